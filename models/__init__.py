@@ -1,0 +1,1 @@
+"""Shipped preset models (installed as the package springnet.models)."""

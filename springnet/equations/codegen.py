@@ -1,0 +1,143 @@
+"""Compile a PhaseSystem to numpy functions (sympy.lambdify with common subexpressions).
+
+The compiled phase works on a state vector ``y`` and an input vector ``w``
+(held: ``[u, ud]``; free: ``[F]``). Implicit algebraic unknowns (dmt) are
+solved by Newton's method on every evaluation, to round-off.
+"""
+from __future__ import annotations
+
+import numpy as np
+import sympy as sp
+from scipy import optimize
+
+from ..errors import SimulationError
+from .derive import PhaseSystem
+
+_MODULES = [{"Heaviside": lambda x, h=0.0: np.heaviside(x, h)}, "numpy"]
+
+
+def _lambdify(args, exprs):
+    return sp.lambdify(args, exprs, modules=_MODULES, cse=True)
+
+
+class CompiledPhase:
+    def __init__(self, system: PhaseSystem):
+        self.system = system
+        self.phase = system.phase
+        self.n = len(system.y)
+        self.m = len(system.inputs)
+        self.nz = len(system.z)
+        self.implicit = system.implicit
+        self.state_names = list(system.state_names)
+        self.input_names = list(system.input_names)
+        self.linear = system.linear
+        args = list(system.y) + list(system.z if self.implicit else []) + list(system.inputs)
+        self._args = args
+        self.output_names = list(system.outputs)
+        self.node_names = list(system.positions)
+        if self.linear is not None and self.n:
+            A, B = self.linear.A, self.linear.B
+            self._rhs = lambda y, w: A @ y + B @ w
+        else:
+            f = _lambdify(args, list(system.rhs) or [0])
+            self._rhs_raw = f
+            self._rhs = self._rhs_eval
+        self._out = _lambdify(args, [system.outputs[k] for k in self.output_names])
+        self._pos = _lambdify(args, [system.positions[k] for k in self.node_names])
+        if self.implicit:
+            G = sp.Matrix(system.residual)
+            J = G.jacobian(system.z)
+            self._G = _lambdify(args, list(G))
+            self._J = _lambdify(args, J.tolist())
+            self._z_last = np.zeros(self.nz)
+            self.max_residual = 0.0
+            # a force scale for the Newton tolerance
+            self._zscale = 1e-12
+
+    # -- algebraic unknowns
+    def solve_z(self, y, w, z0=None):
+        """Newton's method on G(y, z, w) = 0 (then a bracketing fallback for one unknown)."""
+        z = np.array(self._z_last if z0 is None else z0, dtype=float)
+        for _ in range(60):
+            g = np.asarray(self._G(*y, *z, *w), dtype=float)
+            J = np.atleast_2d(np.asarray(self._J(*y, *z, *w), dtype=float))
+            try:
+                dz = np.linalg.solve(J, g)
+            except np.linalg.LinAlgError:
+                break
+            z = z - dz
+            if np.all(np.abs(dz) <= 1e-15 * np.maximum(np.abs(z), 1e-9)) or np.all(dz == 0):
+                break
+        else:
+            z = self._fallback(y, w, z)
+        g = np.asarray(self._G(*y, *z, *w), dtype=float)
+        jn = np.max(np.abs(np.atleast_2d(np.asarray(self._J(*y, *z, *w), dtype=float))))
+        scale = jn * max(np.max(np.abs(z)), 1e-12)
+        res = float(np.max(np.abs(g)) / scale) if scale > 0 else float(np.max(np.abs(g)))
+        if not np.isfinite(res) or res > 1e-6:
+            z = self._fallback(y, w, z)
+            g = np.asarray(self._G(*y, *z, *w), dtype=float)
+            res = float(np.max(np.abs(g)) / scale) if scale > 0 else float(np.max(np.abs(g)))
+        self.max_residual = max(self.max_residual, res)
+        self._z_last = z
+        return z
+
+    def _fallback(self, y, w, z):
+        if self.nz == 1:
+            f = lambda s: float(np.asarray(self._G(*y, s, *w), dtype=float)[0])
+            lo, hi = z[0] - 1e-9, z[0] + 1e-9
+            for _ in range(200):
+                if f(lo) * f(hi) <= 0:
+                    return np.array([optimize.brentq(f, lo, hi, xtol=1e-300, rtol=4 * np.finfo(float).eps)])
+                lo, hi = lo - 2 * (hi - lo), hi + 2 * (hi - lo)
+        sol = optimize.root(lambda s: np.asarray(self._G(*y, *s, *w), dtype=float), z, tol=1e-15)
+        if not sol.success:
+            raise SimulationError(f"the algebraic node equations of phase {self.phase} have no solution: {sol.message}")
+        return sol.x
+
+    def _full_args(self, y, w):
+        if self.implicit:
+            return (*y, *self.solve_z(y, w), *w)
+        return (*y, *w)
+
+    def _rhs_eval(self, y, w):
+        return np.asarray(self._rhs_raw(*self._full_args(y, w)), dtype=float).reshape(self.n)
+
+    def rhs(self, y, w):
+        """State derivative."""
+        if self.implicit:
+            return self._rhs_eval(y, w)
+        return self._rhs(y, w)
+
+    # -- vectorised evaluations over a trajectory: Y (n, T), W (m, T)
+    def _eval_many(self, fn, names, Y, W):
+        Y = np.atleast_2d(np.asarray(Y, dtype=float)).reshape(self.n, -1)
+        W = np.atleast_2d(np.asarray(W, dtype=float)).reshape(self.m, -1)
+        T = max(Y.shape[1], W.shape[1])
+        Y = np.broadcast_to(Y, (self.n, T))
+        W = np.broadcast_to(W, (self.m, T))
+        if self.implicit:
+            cols = [fn(*Y[:, i], *self.solve_z(Y[:, i], W[:, i]), *W[:, i]) for i in range(T)]
+            arr = np.array(cols, dtype=float).reshape(T, len(names)).T
+        else:
+            vals = fn(*Y, *W)
+            arr = np.array([np.broadcast_to(np.asarray(v, dtype=float), (T,)) for v in vals])
+        return {k: arr[i] for i, k in enumerate(names)}
+
+    def outputs(self, Y, W):
+        return self._eval_many(self._out, self.output_names, Y, W)
+
+    def positions(self, Y, W):
+        return self._eval_many(self._pos, self.node_names, Y, W)
+
+    def position_vector(self, y, w):
+        d = self.positions(np.asarray(y).reshape(self.n, 1), np.asarray(w).reshape(self.m, 1))
+        return np.array([d[k][0] for k in self.node_names])
+
+    def state_from_positions(self, x_nodes):
+        """Phase state from the positions of every node (order: network.nodes)."""
+        return self.system.state_matrix @ np.asarray(x_nodes, dtype=float)
+
+
+def compile_phase(system: PhaseSystem) -> CompiledPhase:
+    return CompiledPhase(system)

@@ -1,0 +1,305 @@
+"""Sympy derivation of the equations of the massless nodes, per phase.
+
+Phases (PHYSICS §3-§6):
+
+* ``free``: every node but ground moves; an external force ``F`` acts on the probe.
+* ``held``: the probe position ``u`` and velocity ``ud`` are prescribed (relaxation,
+  dynamic, and tip contact).
+
+Force balance at every free node. Nodes touched by a rate element (dashpot,
+hertz_dashpot, custom law with ``v``) are *dynamic*: their balances are linear
+in the node velocities, ``C(x) xdot = g(x)``. Nodes touched by springs only are
+*algebraic*. A cluster of dynamic nodes joined to no fixed node through rate
+elements ("floating") moves freely as a whole: its members' relative positions
+are states and the cluster's common position is algebraic, fixed by the sum of
+the cluster's balances (in which internal dashpot forces cancel).
+Algebraic unknowns are eliminated exactly when their equations are linear, and
+kept as a residual solved by Newton's method at run time when not (dmt).
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+import networkx as nx
+import numpy as np
+import sympy as sp
+
+from ..errors import SpringnetError
+from ..network.elements import E_SYM, V_SYM
+from ..network.graph import GROUND, Network
+
+PHASES = ("free", "held")
+
+
+@dataclass
+class LinearForm:
+    """``ydot = A y + B w`` with inputs ``w`` (held: [u, ud]; free: [F]); outputs ``o = Cy y + Dw w``."""
+    A: np.ndarray
+    B: np.ndarray
+    outputs: dict = field(default_factory=dict)   # name -> (Cy row, Dw row), for linear outputs only
+
+
+@dataclass
+class PhaseSystem:
+    phase: str
+    network: Network
+    numeric: bool
+    state_names: list
+    y: list
+    input_names: list
+    inputs: list
+    z_names: list
+    z: list
+    z_explicit: dict | None          # z symbol -> expression in y, inputs (None if implicit)
+    residual: list                   # algebraic residuals G(y, z, w) = 0 (implicit case)
+    rhs: list                        # ydot in y, inputs (and z if implicit)
+    positions: dict                  # node -> expression
+    outputs: dict                    # name -> expression
+    state_matrix: np.ndarray         # y = S @ x_nodes (x over network.nodes), numeric
+    dynamic_nodes: list
+    algebraic_nodes: list
+    floating: list                   # list of (anchor, [members])
+    balances: dict                   # node -> balance expression (before elimination), for show
+    linear: LinearForm | None = None
+
+    @property
+    def implicit(self) -> bool:
+        return bool(self.z) and self.z_explicit is None
+
+    @property
+    def n_states(self) -> int:
+        return len(self.y)
+
+
+def _sym(name):
+    return sp.Symbol(name, real=True)
+
+
+def derive(net: Network, phase: str = "held", numeric: bool = True) -> PhaseSystem:
+    if phase not in PHASES:
+        raise ValueError(f"unknown phase {phase!r}")
+    probe = net.probe
+    held = phase == "held"
+    nodes = net.nodes
+    X = {n: _sym(f"x_{n}") for n in nodes}
+    V = {n: _sym(f"v_{n}") for n in nodes}
+    X[GROUND] = sp.Integer(0)
+    V[GROUND] = sp.Integer(0)
+    if held:
+        u, ud = _sym("u"), _sym("ud")
+        X[probe], V[probe] = u, ud
+        inputs, input_names = [u, ud], ["u", "ud"]
+    else:
+        F = _sym("F")
+        inputs, input_names = [F], ["F"]
+    fixed = {GROUND} | ({probe} if held else set())
+    free_nodes = [n for n in nodes if n not in fixed]
+
+    laws = []
+    for el in net.elements:
+        f0 = el.f0 if numeric else el.f0_sym
+        f1 = el.f1 if numeric else el.f1_sym
+        laws.append((el, f0, f1))
+
+    # -- rate graph and node classification
+    rg = nx.Graph()
+    rg.add_nodes_from(nodes + [GROUND])
+    for el, f0, f1 in laws:
+        if f1 != 0:
+            rg.add_edge(el.a, el.b)
+    dynamic = [n for n in free_nodes if rg.degree(n) > 0]
+    algebraic = [n for n in free_nodes if rg.degree(n) == 0]
+    floating, grounded_dyn = [], []
+    seen = set()
+    for n in dynamic:
+        if n in seen:
+            continue
+        comp = nx.node_connected_component(rg, n)
+        seen |= comp
+        members = [m for m in dynamic if m in comp]
+        if comp & fixed:
+            grounded_dyn += members
+        else:
+            floating.append((members[0], members))
+
+    # -- states, algebraic unknowns, velocity substitution
+    y, names, yd = [], [], []
+    Xsub, Vsub = {}, {}
+    z, z_names = [], []
+    rows = []                       # state_matrix rows over nodes
+    idx = {n: i for i, n in enumerate(nodes)}
+    for n in dynamic:
+        if n in grounded_dyn:
+            s = X[n]
+            y.append(s); names.append(f"x_{n}")
+            d = _sym(f"xdot_{n}"); yd.append(d); Vsub[V[n]] = d
+            row = np.zeros(len(nodes)); row[idx[n]] = 1.0; rows.append(row)
+    for anchor, members in floating:
+        va = _sym(f"vcommon_{anchor}")
+        Vsub[V[anchor]] = va
+        z.append(X[anchor]); z_names.append(f"x_{anchor}")
+        for m in members[1:]:
+            r = _sym(f"r_{m}_{anchor}")
+            y.append(r); names.append(f"x_{m}-x_{anchor}")
+            d = _sym(f"rdot_{m}_{anchor}"); yd.append(d)
+            Xsub[X[m]] = X[anchor] + r
+            Vsub[V[m]] = va + d
+            row = np.zeros(len(nodes)); row[idx[m]] = 1.0; row[idx[anchor]] = -1.0; rows.append(row)
+    for n in algebraic:
+        z.append(X[n]); z_names.append(f"x_{n}")
+
+    def node_x(n):
+        return X[n].xreplace(Xsub) if n in Xsub or X[n] in Xsub else X[n]
+
+    Xfull = {n: (Xsub.get(X[n], X[n]) if isinstance(X[n], sp.Symbol) else X[n]) for n in X}
+    forces = {}       # label -> (f0, f1, v) in terms of y, z, yd, inputs
+    for el, f0, f1 in laws:
+        e = Xfull[el.a] - Xfull[el.b]
+        a0 = f0.xreplace({E_SYM: e})
+        a1 = f1.xreplace({E_SYM: e})
+        if a1 != 0:
+            v = sp.expand((V[el.a] - V[el.b]).xreplace(Vsub))
+            if any(s.name.startswith("vcommon_") for s in v.free_symbols):
+                raise AssertionError("floating cluster velocity did not cancel")  # pragma: no cover
+        else:
+            v = sp.Integer(0)
+        forces[el.label] = (a0, a1, v)
+
+    def balance(n):
+        total = sp.Integer(0)
+        for el, _, _ in laws:
+            if n not in (el.a, el.b):
+                continue
+            a0, a1, v = forces[el.label]
+            f = a0 + a1 * v
+            total += -f if el.a == n else f
+        if not held and n == probe:
+            total += inputs[0]
+        return total
+
+    balances = {n: balance(n) for n in free_nodes}
+    ctx_file = net.file
+
+    # -- algebraic equations: spring-only nodes and floating clusters
+    G = [balances[n] for n in algebraic]
+    for anchor, members in floating:
+        G.insert(len(G) - len(algebraic) if algebraic else len(G), sp.expand(sum(balances[m] for m in members)))
+    # keep order consistent with z: floating anchors first, then algebraic nodes
+    G = [sp.expand(sum(balances[m] for m in members)) for _, members in floating] + [balances[n] for n in algebraic]
+    for g in G:
+        if any(d in g.free_symbols for d in yd):  # pragma: no cover - guaranteed by construction
+            raise AssertionError("rate term in an algebraic equation")
+
+    # -- dynamic equations: C(y, z) yd = -B0
+    anchors = {a for a, _ in floating}
+    dyn_eqs = [balances[n] for n in dynamic if n not in anchors]
+    if dyn_eqs:
+        Bm = sp.Matrix(dyn_eqs)
+        C = Bm.jacobian(yd)
+        B0 = Bm.xreplace({d: 0 for d in yd})
+        rest = {s: 0 for s in list(y) + list(z) + list(inputs)}
+        Crest = C.xreplace(rest)
+        if numeric:
+            try:
+                Cnum = np.array(Crest.evalf(), dtype=float)
+            except TypeError:
+                Cnum = None
+            if Cnum is None or not np.all(np.isfinite(Cnum)) or np.linalg.matrix_rank(Cnum) < Cnum.shape[0]:
+                bad = [n for n in dynamic if n not in anchors]
+                raise SpringnetError(
+                    f"the dashpot cluster at nodes {', '.join(bad)} leaves the damping matrix singular "
+                    f"(a rate coefficient vanishes at rest, e.g. a hertz_dashpot with no dashpot in parallel)",
+                    file=ctx_file)
+        if numeric and not C.free_symbols:
+            Cinv = np.linalg.inv(np.array(C.evalf(), dtype=float))
+            rhs = list(sp.Matrix(-Cinv) * B0)
+        else:
+            rhs = list(C.LUsolve(-B0))
+    else:
+        rhs = []
+
+    # -- eliminate algebraic unknowns
+    z_explicit = None
+    residual = list(G)
+    if z:
+        Gm = sp.Matrix(G)
+        Jz = Gm.jacobian(z)
+        linear = not (Jz.free_symbols & set(z))
+        if linear:
+            G0 = Gm.xreplace({s: 0 for s in z})
+            if numeric and not Jz.free_symbols:
+                Jn = np.array(Jz.evalf(), dtype=float)
+                if np.linalg.matrix_rank(Jn) < len(z):
+                    raise SpringnetError(
+                        f"the spring-only nodes {', '.join(z_names)} are not held in place: the stiffness matrix is "
+                        "singular (check for zero stiffness)", file=ctx_file)
+                sol = list(sp.Matrix(-np.linalg.inv(Jn)) * G0)
+            else:
+                sol = list(Jz.LUsolve(-G0))
+                if not numeric:
+                    sol = [sp.simplify(s) for s in sol]
+            z_explicit = dict(zip(z, sol))
+            rhs = [sp.expand(r.xreplace(z_explicit)) if numeric else sp.simplify(r.xreplace(z_explicit)) for r in rhs]
+        elif numeric:
+            Jrest = np.array(Jz.xreplace({s: 0 for s in list(y) + list(z) + list(inputs)}).evalf(), dtype=float)
+            if np.linalg.matrix_rank(Jrest) < len(z):
+                raise SpringnetError(
+                    f"the spring-only nodes {', '.join(z_names)} have a singular stiffness at rest", file=ctx_file)
+
+    def finish(expr):
+        if z_explicit is not None:
+            expr = expr.xreplace(z_explicit)
+        return sp.expand(expr) if numeric else sp.simplify(expr)
+
+    ydsub = dict(zip(yd, rhs))
+    positions = {n: finish(Xfull[n]) for n in nodes}
+    outputs = {}
+    reaction = sp.Integer(0)
+    for el, _, _ in laws:
+        a0, a1, v = forces[el.label]
+        v = v.xreplace(ydsub)
+        f = a0 + a1 * v
+        outputs[f"force_{el.label}"] = finish(f)
+        if a1 != 0:
+            outputs[f"power_{el.label}"] = finish(a1 * v * v)
+        if probe in (el.a, el.b):
+            reaction += -f if el.a == probe else f
+    outputs["reaction"] = finish(reaction)
+    outputs["surface"] = positions[probe]
+
+    sys = PhaseSystem(phase=phase, network=net, numeric=numeric, state_names=names, y=y,
+                      input_names=input_names, inputs=inputs, z_names=z_names, z=z,
+                      z_explicit=z_explicit, residual=residual, rhs=rhs, positions=positions,
+                      outputs=outputs, state_matrix=np.array(rows).reshape(len(rows), len(nodes)),
+                      dynamic_nodes=dynamic, algebraic_nodes=algebraic, floating=floating,
+                      balances=balances)
+    if numeric and not sys.implicit:
+        sys.linear = _linear_form(sys)
+    return sys
+
+
+def _const_matrix(exprs, syms):
+    if not exprs:
+        return np.zeros((0, len(syms)))
+    M = sp.Matrix(exprs).jacobian(syms) if syms else sp.zeros(len(exprs), 0)
+    if M.free_symbols:
+        return None
+    return np.array(M.evalf(), dtype=float).reshape(len(exprs), len(syms))
+
+
+def _linear_form(sys: PhaseSystem) -> LinearForm | None:
+    syms = list(sys.y) + list(sys.inputs)
+    if sys.rhs:
+        rest = {s: 0 for s in syms}
+        if any(abs(float(r.xreplace(rest))) > 0 for r in sys.rhs):
+            return None
+    M = _const_matrix(sys.rhs, syms)
+    if M is None:
+        return None
+    n = len(sys.y)
+    lf = LinearForm(A=M[:, :n], B=M[:, n:])
+    for name, expr in list(sys.outputs.items()) + [(f"x_{k}", v) for k, v in sys.positions.items()]:
+        row = _const_matrix([expr], syms)
+        if row is not None and float(expr.xreplace({s: 0 for s in syms})) == 0:
+            lf.outputs[name] = (row[0, :n], row[0, n:])
+    return lf

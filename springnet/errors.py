@@ -1,0 +1,61 @@
+"""The one exception type that reaches users: a clear, one-line message."""
+from __future__ import annotations
+
+import difflib
+
+
+class SpringnetError(Exception):
+    """Bad input or an impossible model.
+
+    ``str(err)`` is one line naming the file, the line, the element and the problem:
+    ``models/x.yaml:7: element 2 (spring surface-n1): missing parameter 'k'``.
+    """
+
+    def __init__(self, problem: str, *, file: str | None = None, line: int | None = None,
+                 context: str | None = None):
+        self.problem = problem
+        self.file = file
+        self.line = line
+        self.context = context
+        super().__init__(self.format())
+
+    def format(self) -> str:
+        parts = []
+        loc = ""
+        if self.file:
+            loc = str(self.file)
+            if self.line:
+                loc += f":{self.line}"
+        elif self.line:
+            loc = f"line {self.line}"
+        if loc:
+            parts.append(loc)
+        if self.context:
+            parts.append(self.context)
+        parts.append(self.problem)
+        return ": ".join(p.replace("\n", " ") for p in parts)
+
+    def located(self, file=None, line=None, context=None) -> "SpringnetError":
+        """Fill in location details that were unknown where the error was raised."""
+        if self.file is None and file is not None:
+            self.file = file
+        if self.line is None and line is not None:
+            self.line = line
+        if self.context is None and context is not None:
+            self.context = context
+        self.args = (self.format(),)
+        return self
+
+
+class SimulationError(SpringnetError):
+    """A simulation could not be completed (integrator failure, chattering, ...)."""
+
+
+def did_you_mean(word: str, choices) -> str:
+    """`` (did you mean 'x'?)`` or an empty string."""
+    close = difflib.get_close_matches(str(word), [str(c) for c in choices], n=1, cutoff=0.6)
+    return f" (did you mean '{close[0]}'?)" if close else ""
+
+
+def unknown_key(key, allowed, what: str = "key") -> str:
+    return f"unknown {what} '{key}'" + did_you_mean(key, allowed)

@@ -1,0 +1,3 @@
+"""Experiment types (one module each), registered by name."""
+from . import relaxation, creep, dynamic  # noqa: F401
+from .base import REGISTRY  # noqa: F401

@@ -1,0 +1,126 @@
+"""Experiment registry and strict, unit-checked parsing of experiment blocks."""
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+from ..errors import SpringnetError, unknown_key
+from ..io.loader import LineDict
+from ..io.units import quantity
+
+REGISTRY: dict[str, "Experiment"] = {}
+PENDING = ("tapping", "prescribed", "sweep")   # tip experiments: the tapping issue
+
+SOLVER_KEYS = {"method": None, "rtol": "", "atol": "", "backend": None, "max_step": "s"}
+
+
+@dataclass
+class Field:
+    unit: str | None = None        # SI unit, "" dimensionless; None: not a quantity
+    default: object = None
+    required: bool = False
+    kind: str = "quantity"         # quantity | int | str | bool | list | mapping | any
+    doc: str = ""
+
+
+class Experiment:
+    """One experiment type: ``fields`` (schema) and ``run(model, params) -> Result``."""
+    name = ""
+    fields: dict[str, Field] = {}
+    needs_network = True
+
+    def parse(self, raw, file=None) -> dict:
+        return parse_block(raw, self.fields, file=file, context=f"experiment {self.name}")
+
+    def run(self, model, params: dict):  # pragma: no cover - abstract
+        raise NotImplementedError
+
+
+def register(cls):
+    REGISTRY[cls.name] = cls()
+    return cls
+
+
+def parse_value(value, f: Field, what: str):
+    if f.kind == "quantity":
+        return quantity(value, f.unit, what=what)
+    if f.kind == "int":
+        try:
+            v = quantity(value, "", what=what)
+        except SpringnetError:
+            raise
+        if v != int(v) or v < 0:
+            raise SpringnetError(f"{what} = {value!r} must be a whole number")
+        return int(v)
+    if f.kind == "bool":
+        if not isinstance(value, bool):
+            raise SpringnetError(f"{what} = {value!r} must be true or false")
+        return value
+    if f.kind == "str":
+        return str(value)
+    if f.kind == "list":
+        if not isinstance(value, list):
+            value = [value]
+        return [quantity(v, f.unit, what=f"{what}[{i}]") for i, v in enumerate(value)]
+    return value
+
+
+def parse_block(raw, fields: dict, *, file=None, context=None, allow_type=True) -> dict:
+    if raw is None:
+        raw = {}
+    if not isinstance(raw, dict):
+        raise SpringnetError("must be a mapping", file=file, context=context,
+                             line=getattr(raw, "line", None))
+    allowed = list(fields) + (["type"] if allow_type else [])
+    out = {}
+    for key, value in raw.items():
+        line = raw.line_of(key) if isinstance(raw, LineDict) else None
+        if key not in allowed:
+            raise SpringnetError(unknown_key(key, allowed), file=file, line=line, context=context)
+        if key == "type":
+            continue
+        try:
+            out[key] = parse_value(value, fields[key], key)
+        except SpringnetError as err:
+            raise err.located(file=file, line=line, context=context) from None
+    for key, f in fields.items():
+        if key not in out:
+            if f.required:
+                raise SpringnetError(f"missing key '{key}'" + (f" ({f.doc})" if f.doc else ""), file=file,
+                                     line=getattr(raw, "line", None), context=context)
+            out[key] = f.default
+    return out
+
+
+def parse_solver(raw, file=None, defaults=None) -> dict:
+    out = dict(defaults or {})
+    if raw is None:
+        return out
+    if not isinstance(raw, dict):
+        raise SpringnetError("solver: must be a mapping such as {method: Radau, rtol: 1e-10}", file=file)
+    for key, value in raw.items():
+        line = raw.line_of(key) if isinstance(raw, LineDict) else None
+        if key not in SOLVER_KEYS:
+            raise SpringnetError(unknown_key(key, SOLVER_KEYS), file=file, line=line, context="solver")
+        unit = SOLVER_KEYS[key]
+        out[key] = str(value) if unit is None else quantity(value, unit, what=f"solver.{key}")
+        if key in ("rtol", "atol") and not out[key] > 0:
+            raise SpringnetError(f"solver.{key} must be positive", file=file, line=line)
+    return out
+
+
+def experiment_for(raw, file=None) -> "Experiment":
+    if not isinstance(raw, dict):
+        raise SpringnetError("experiment: must be a mapping with a type", file=file, line=getattr(raw, "line", None))
+    etype = raw.get("type")
+    line = raw.line_of("type") if isinstance(raw, LineDict) else None
+    if etype is None:
+        raise SpringnetError(f"experiment: missing key 'type' (one of {', '.join(sorted(REGISTRY))})",
+                             file=file, line=getattr(raw, "line", None))
+    if etype in PENDING and etype not in REGISTRY:
+        raise SpringnetError(f"the {etype} experiment is not available yet in this version of springnet "
+                             "(bench experiments: relaxation, creep, dynamic)", file=file, line=line)
+    if etype not in REGISTRY:
+        from ..errors import did_you_mean
+        raise SpringnetError(f"unknown experiment type '{etype}'" + did_you_mean(etype, REGISTRY)
+                             + f" (known: {', '.join(sorted(REGISTRY))})", file=file, line=line)
+    return REGISTRY[etype]

@@ -1,0 +1,81 @@
+"""Shared machinery of the bench experiments (relaxation, creep): a step input on one phase.
+
+A linear phase is solved exactly (matrix exponential); any other by solve_ivp
+at a tolerance the user sets.
+"""
+from __future__ import annotations
+
+import time
+
+import numpy as np
+from scipy.integrate import solve_ivp
+
+from ..errors import SimulationError
+from ..solver.linear import step_response
+
+DEFAULT_SOLVER = {"method": "Radau", "rtol": 1e-10}
+
+
+def time_grid(duration, t_step, points, times=None):
+    if times is not None:
+        t = np.asarray(times, dtype=float)
+        return np.sort(t)
+    t = np.linspace(0.0, duration, int(points))
+    if 0 < t_step < duration:
+        t = np.union1d(t, [t_step])
+    return t
+
+
+def step_run(phase, w_before, w_after, t_step, t, solver, state_scale):
+    """Integrate ``phase`` at rest with inputs ``w_before`` until ``t_step``, then ``w_after``.
+
+    Returns (Y (n, T), W (m, T), info). At exactly ``t_step`` the value after the step is reported.
+    """
+    n = phase.n
+    W = np.where(t[None, :] < t_step, np.asarray(w_before)[:, None], np.asarray(w_after)[:, None])
+    Y = np.zeros((n, t.size))
+    after = t >= t_step
+    info = {"method": "none (no internal states)"}
+    if n == 0 or not after.any():
+        return Y, W, info
+    y0 = np.zeros(n)
+    # an input that enters through its rate (ud) makes the states jump with it
+    if phase.phase == "held":
+        du = w_after[0] - w_before[0]
+        if du != 0:
+            y0 = _jump(phase, y0, w_before[0], w_after[0])
+    tau = t[after] - t_step
+    lf = phase.linear
+    if lf is not None:
+        b = lf.B @ np.asarray(w_after, dtype=float)
+        Y[:, after] = step_response(lf.A, b, y0, tau)
+        info = {"method": "exact (matrix exponential of the linear reduced system)"}
+        return Y, W, info
+    method = solver.get("method", "Radau")
+    rtol = float(solver.get("rtol", 1e-10))
+    atol = float(solver.get("atol", rtol * state_scale))
+    wa = np.asarray(w_after, dtype=float)
+    t0 = time.perf_counter()
+    sol = solve_ivp(lambda s, y: phase.rhs(y, wa), (0.0, float(tau[-1]) if tau[-1] > 0 else 1e-30), y0,
+                    method=method, t_eval=tau, rtol=rtol, atol=atol, dense_output=False)
+    if not sol.success:
+        raise SimulationError(f"the integrator failed: {sol.message}")
+    Y[:, after] = sol.y
+    info = {"method": f"solve_ivp {method}", "rtol": rtol, "atol": atol, "nfev": int(sol.nfev),
+            "integration_time_s": time.perf_counter() - t0}
+    return Y, W, info
+
+
+def _jump(phase, y0, u0, u1):
+    """States after a position step of the held probe: dy/du = d(rhs)/d(ud) (dashpots are rigid to impulses)."""
+    lf = phase.linear
+    if lf is not None:
+        return y0 + lf.B[:, 1] * (u1 - u0)
+
+    def dydu(u, y):
+        return phase.rhs(y, np.array([u, 1.0])) - phase.rhs(y, np.array([u, 0.0]))
+
+    if np.allclose(dydu(u0, y0), 0) and np.allclose(dydu(u1, y0), 0):
+        return y0
+    sol = solve_ivp(dydu, (u0, u1), y0, method="DOP853", rtol=1e-12, atol=1e-15 * max(abs(u1 - u0), 1e-30))
+    return sol.y[:, -1]

@@ -1,0 +1,44 @@
+"""Creep: a constant external force on the probe from t_step on (PHYSICS §4)."""
+from __future__ import annotations
+
+from .base import Experiment, Field, register
+from .bench import step_run, time_grid
+from ..results import Result
+
+
+@register
+class Creep(Experiment):
+    name = "creep"
+    fields = {
+        "force": Field("N", required=True, doc="applied force, e.g. -35 nN (downward)"),
+        "t_step": Field("s", 0.0),
+        "duration": Field("s", required=True),
+        "points": Field("", 2001, kind="int"),
+        "solver": Field(None, None, kind="mapping"),
+    }
+
+    def run(self, model, p, times=None):
+        phase = model.phase("free")
+        t = time_grid(p["duration"], p["t_step"], p["points"], times)
+        F = p["force"]
+        scale = abs(F) / max(model.static_stiffness_estimate(), 1e-30)
+        Y, W, info = step_run(phase, [0.0], [F], p["t_step"], t, model.solver_options(p),
+                              state_scale=max(scale, 1e-15))
+        out = phase.outputs(Y, W)
+        pos = phase.positions(Y, W)
+        ts = {"t": t, "surface": out["surface"], "force": W[0]}
+        for node in phase.node_names:
+            if node != model.network.probe:
+                ts[f"x_{node}"] = pos[node]
+        for k, v in out.items():
+            if k.startswith(("force_", "power_")):
+                ts[k] = v
+        after = t >= p["t_step"]
+        x = ts["surface"]
+        summary = {
+            "instant_displacement": float(x[after][0]) if after.any() else 0.0,
+            "final_displacement": float(x[-1]),
+        }
+        if phase.implicit:
+            summary["constraint_residual"] = phase.max_residual
+        return Result("creep", model.name, ts, summary), info

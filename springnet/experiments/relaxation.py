@@ -1,0 +1,47 @@
+"""Stress relaxation: the probe is held at 0 until t_step, then at ``displacement`` (PHYSICS §4)."""
+from __future__ import annotations
+
+import numpy as np
+
+from .base import Experiment, Field, register
+from .bench import step_run, time_grid
+from ..results import Result
+
+
+@register
+class Relaxation(Experiment):
+    name = "relaxation"
+    fields = {
+        "displacement": Field("m", required=True, doc="probe step, e.g. -5 nm"),
+        "t_step": Field("s", 0.0),
+        "duration": Field("s", required=True),
+        "points": Field("", 2001, kind="int"),
+        "solver": Field(None, None, kind="mapping"),
+    }
+
+    def run(self, model, p, times=None):
+        phase = model.phase("held")
+        t = time_grid(p["duration"], p["t_step"], p["points"], times)
+        u1 = p["displacement"]
+        Y, W, info = step_run(phase, [0.0, 0.0], [u1, 0.0], p["t_step"], t, model.solver_options(p),
+                              state_scale=max(abs(u1), 1e-12))
+        out = phase.outputs(Y, W)
+        pos = phase.positions(Y, W)
+        ts = {"t": t, "force": out["reaction"], "surface": out["surface"]}
+        for node in phase.node_names:
+            if node != model.network.probe:
+                ts[f"x_{node}"] = pos[node]
+        for k, v in out.items():
+            if k.startswith(("force_", "power_")):
+                ts[k] = v
+        after = t >= p["t_step"]
+        F = ts["force"]
+        summary = {
+            "initial_force": float(F[after][0]) if after.any() else 0.0,
+            "final_force": float(F[-1]),
+            "relaxed_fraction": float(1 - F[-1] / F[after][0]) if after.any() and F[after][0] != 0 else 0.0,
+            "relaxation_times": model.relaxation_times(),
+        }
+        if phase.implicit:
+            summary["constraint_residual"] = phase.max_residual
+        return Result("relaxation", model.name, ts, summary), info

@@ -1,0 +1,134 @@
+"""Element types: one small class each, in a registry.
+
+An element joins node ``a`` to node ``b``; extension ``e = x_a - x_b``, rate
+``v = de/dt``. ``force(e, v, p)`` is the law ``f(e, v)``; the element exerts
+``-f`` on ``a`` and ``+f`` on ``b`` (PHYSICS §2). Rate terms must be linear in
+``v``; the split ``f = f0(e) + f1(e) v`` is done symbolically and checked.
+"""
+from __future__ import annotations
+
+import sympy as sp
+
+from ..errors import SpringnetError
+from .expr import parse_expression
+
+REGISTRY: dict[str, type["ElementType"]] = {}
+
+
+def register(cls):
+    REGISTRY[cls.name] = cls
+    return cls
+
+
+class ElementType:
+    """Base class. Subclasses set ``name``, ``params`` (name -> SI unit) and ``law``."""
+    name = ""
+    params: dict[str, str] = {}
+    positive: tuple[str, ...] = ()       # parameters that must be > 0
+    nonnegative: tuple[str, ...] = ()    # parameters that must be >= 0
+    primary: str | None = None           # the parameter that names the element in outputs
+    extra_keys: tuple[str, ...] = ()     # YAML keys other than parameters
+
+    def __init__(self, spec: dict | None = None):
+        self.spec = spec or {}
+
+    def parameter_names(self) -> list[str]:
+        return list(self.params)
+
+    def parameter_unit(self, pname):
+        return self.params.get(pname)
+
+    def law(self, e, v, p):  # pragma: no cover - abstract
+        raise NotImplementedError
+
+
+def reduced_modulus(p):
+    return 1 / ((1 - p["nu_tip"] ** 2) / p["E_tip"] + (1 - p["nu_sample"] ** 2) / p["E_sample"])
+
+
+@register
+class Spring(ElementType):
+    name = "spring"
+    params = {"k": "N/m"}
+    nonnegative = ("k",)
+    primary = "k"
+
+    def law(self, e, v, p):
+        return p["k"] * e
+
+
+@register
+class Dashpot(ElementType):
+    name = "dashpot"
+    params = {"c": "N*s/m"}
+    positive = ("c",)
+    primary = "c"
+
+    def law(self, e, v, p):
+        return p["c"] * v
+
+
+@register
+class DMT(ElementType):
+    """Compression-only Hertz/DMT equilibrium spring: f = -(4/3) E* sqrt(R) delta^(3/2), delta = max(-e, 0)."""
+    name = "dmt"
+    params = {"E_sample": "Pa", "E_tip": "Pa", "nu_sample": "", "nu_tip": "", "R": "m"}
+    positive = ("E_sample", "E_tip", "R")
+
+    def law(self, e, v, p):
+        delta = sp.Max(-e, 0)
+        return -sp.Rational(4, 3) * reduced_modulus(p) * sp.sqrt(p["R"]) * delta ** sp.Rational(3, 2)
+
+
+@register
+class HertzDashpot(ElementType):
+    """García's contact dashpot: f = eta sqrt(R delta) de/dt while delta = max(-e, 0) > 0."""
+    name = "hertz_dashpot"
+    params = {"eta": "Pa*s", "R": "m"}
+    positive = ("eta", "R")
+    primary = "eta"
+
+    def law(self, e, v, p):
+        return p["eta"] * sp.sqrt(p["R"] * sp.Max(-e, 0)) * v
+
+
+@register
+class Custom(ElementType):
+    """Any force law ``force: "<expression in e, v and parameter names>"``."""
+    name = "custom"
+    params = {}
+    extra_keys = ("force",)
+
+    def __init__(self, spec=None, parameter_names=()):
+        super().__init__(spec)
+        text = self.spec.get("force")
+        if text is None:
+            raise SpringnetError("missing key 'force' (a custom element needs force: \"<expression in e, v>\")")
+        self.text = str(text)
+        syms = {n: sp.Symbol(n, real=True) for n in parameter_names}
+        syms["e"] = E_SYM
+        syms["v"] = V_SYM
+        self.expr = parse_expression(self.text, syms)
+        self.used = sorted(s.name for s in self.expr.free_symbols if s.name not in ("e", "v"))
+        self.params = {n: None for n in self.used}
+
+    def law(self, e, v, p):
+        sub = {sp.Symbol(n, real=True): p[n] for n in self.used}
+        sub[E_SYM] = e
+        sub[V_SYM] = v
+        return self.expr.xreplace(sub)
+
+
+E_SYM = sp.Symbol("e", real=True)
+V_SYM = sp.Symbol("v", real=True)
+
+
+def split_rate(expr):
+    """Split ``f(e, v)`` into ``(f0(e), f1(e))`` with ``f = f0 + f1 v``; raise if not linear in v."""
+    f1 = sp.diff(expr, V_SYM)
+    if f1.has(V_SYM) or sp.simplify(sp.diff(f1, V_SYM)) != 0:
+        raise SpringnetError("force law is not linear in the rate v (rate terms must be of the form f1(e)*v)")
+    f0 = expr.xreplace({V_SYM: 0})
+    if sp.simplify(expr - (f0 + f1 * V_SYM)) != 0:
+        raise SpringnetError("force law is not linear in the rate v")
+    return f0, f1

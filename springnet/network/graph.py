@@ -1,0 +1,186 @@
+"""The network: a validated graph of nodes and typed elements (networkx)."""
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+import networkx as nx
+import sympy as sp
+
+from ..errors import SpringnetError, unknown_key
+from ..io.model import ModelSpec
+from ..io.units import quantity
+from .elements import REGISTRY, Custom, split_rate, E_SYM, V_SYM
+
+GROUND = "ground"
+
+
+@dataclass
+class Element:
+    index: int
+    label: str
+    kind: object              # ElementType instance
+    a: str
+    b: str
+    values: dict              # parameter -> SI float
+    refs: dict                # parameter -> name in parameters: (or None)
+    line: int | None
+    file: str | None
+    f0: object = None         # f = f0(e) + f1(e) v, with E_SYM, V_SYM and numeric values
+    f1: object = None
+    f0_sym: object = None     # the same with parameter symbols (for show)
+    f1_sym: object = None
+
+    @property
+    def type(self) -> str:
+        return self.kind.name
+
+    @property
+    def context(self) -> str:
+        return f"element {self.index} ({self.type} {self.a}-{self.b})"
+
+    @property
+    def is_rate(self) -> bool:
+        return self.f1 != 0
+
+    def nodes(self):
+        return (self.a, self.b)
+
+
+@dataclass
+class Network:
+    name: str
+    probe: str
+    elements: list
+    file: str | None = None
+    parameters: dict = field(default_factory=dict)   # name -> SI float (those that were resolved)
+    graph: nx.MultiGraph = None
+
+    @property
+    def nodes(self) -> list[str]:
+        """Every node but ground, probe first, then in order of appearance."""
+        seen = [self.probe]
+        for el in self.elements:
+            for n in el.nodes():
+                if n != GROUND and n not in seen:
+                    seen.append(n)
+        return seen
+
+    @property
+    def is_linear(self) -> bool:
+        for el in self.elements:
+            f = el.f0 + el.f1 * V_SYM
+            if sp.diff(f, E_SYM, 2) != 0 or sp.diff(f, E_SYM, V_SYM) != 0:
+                return False
+        return True
+
+    def element(self, label):
+        for el in self.elements:
+            if el.label == label:
+                return el
+        raise KeyError(label)
+
+
+def resolve_value(raw, unit, spec: ModelSpec, what: str, context: str, line, file):
+    """A number, a quantity string, or the name of a parameter; returns (SI float, ref name or None)."""
+    if isinstance(raw, str) and raw.strip() in spec.parameters:
+        ref = raw.strip()
+        pfile, pline = spec.parameter_lines.get(ref, (file, None))
+        try:
+            return quantity(spec.parameters[ref], unit, what=f"{what} = {ref} = {spec.parameters[ref]!r}"), ref
+        except SpringnetError as err:
+            raise SpringnetError(err.problem + f" (parameter '{ref}' at {pfile}:{pline})",
+                                 file=file, line=line, context=context) from None
+    if isinstance(raw, str) and raw.strip().isidentifier():
+        raise SpringnetError(f"{what}: '{raw}' is not a number, a quantity or a name in parameters:"
+                             + (f" (parameters: {', '.join(spec.parameters)})" if spec.parameters else " (there is no parameters: block)"),
+                             file=file, line=line, context=context)
+    try:
+        return quantity(raw, unit, what=what), None
+    except SpringnetError as err:
+        raise err.located(file=file, line=line, context=context) from None
+
+
+def build_network(spec: ModelSpec) -> Network:
+    if spec.is_static:
+        raise SpringnetError(f"model '{spec.name}' is a static sample law (tip_force: {spec.tip_force}), not a network",
+                             file=spec.file)
+    elements = []
+    resolved = {}
+    labels = set()
+    for es in spec.elements:
+        cls = REGISTRY[es.type]
+        ctx, line, file = es.context, es.line, spec.file
+        try:
+            kind = cls(es.raw, parameter_names=list(spec.parameters)) if cls is Custom else cls(es.raw)
+        except SpringnetError as err:
+            raise err.located(file=file, line=line, context=ctx) from None
+        allowed = ("type", "between", "name") + tuple(kind.params) + kind.extra_keys
+        for key in es.raw:
+            if key not in allowed:
+                raise SpringnetError(unknown_key(key, allowed) + f" ({es.type} takes: {', '.join(allowed[3:]) or 'force'})",
+                                     file=file, line=line, context=ctx)
+        values, refs = {}, {}
+        for pname, unit in kind.params.items():
+            if cls is Custom:
+                raw = pname
+            elif pname in es.raw:
+                raw = es.raw[pname]
+            else:
+                raise SpringnetError(f"missing parameter '{pname}' ({unit or 'dimensionless'})",
+                                     file=file, line=line, context=ctx)
+            values[pname], refs[pname] = resolve_value(raw, unit, spec, pname, ctx, line, file)
+            if refs[pname]:
+                resolved[refs[pname]] = values[pname]
+        for pname in kind.positive:
+            if not values[pname] > 0:
+                raise SpringnetError(f"{pname} = {values[pname]:g} must be positive", file=file, line=line, context=ctx)
+        for pname in kind.nonnegative:
+            if values[pname] < 0:
+                raise SpringnetError(f"{pname} = {values[pname]:g} must not be negative", file=file, line=line, context=ctx)
+        for pname in ("nu_sample", "nu_tip"):
+            if pname in values and not -1 < values[pname] < 0.5 + 1e-12:
+                raise SpringnetError(f"{pname} = {values[pname]:g} must lie in (-1, 0.5]", file=file, line=line, context=ctx)
+        label = es.name or (refs.get(kind.primary) if kind.primary else None) or f"{es.type}_{es.a}_{es.b}"
+        base, n = str(label), 2
+        label = base
+        while label in labels:
+            label = f"{base}_{n}"
+            n += 1
+        labels.add(label)
+        el = Element(index=es.index, label=label, kind=kind, a=es.a, b=es.b, values=values, refs=refs,
+                     line=line, file=file)
+        try:
+            numeric = kind.law(E_SYM, V_SYM, {k: sp.Float(v) for k, v in values.items()})
+            el.f0, el.f1 = split_rate(sp.sympify(numeric))
+            syms = {k: sp.Symbol(refs[k] or f"{k}_{es.index}", real=True, positive=k not in ("nu_sample", "nu_tip") or None)
+                    for k in values}
+            el.f0_sym, el.f1_sym = split_rate(sp.sympify(kind.law(E_SYM, V_SYM, syms)))
+        except SpringnetError as err:
+            raise err.located(file=file, line=line, context=ctx) from None
+        elements.append(el)
+    net = Network(name=spec.name, probe=spec.probe, elements=elements, file=spec.file, parameters=resolved)
+    validate(net)
+    return net
+
+
+def validate(net: Network) -> None:
+    g = nx.MultiGraph()
+    for el in net.elements:
+        g.add_edge(el.a, el.b, key=el.index, element=el)
+    net.graph = g
+    file = net.file
+    if net.probe not in g:
+        raise SpringnetError(f"the probe node '{net.probe}' appears in no element (set probe: to the node the tip touches)",
+                             file=file, line=net.elements[0].line if net.elements else None)
+    comp_probe = nx.node_connected_component(g, net.probe)
+    if GROUND not in comp_probe:
+        nodes = sorted(comp_probe, key=lambda n: (n != net.probe, n))
+        el = next(e for e in net.elements if e.a in comp_probe or e.b in comp_probe)
+        raise SpringnetError(f"nodes {', '.join(nodes)} have no path to ground (join them to 'ground' through springs or dashpots)",
+                             file=file, line=el.line)
+    for comp in nx.connected_components(g):
+        if net.probe in comp:
+            continue
+        el = next(e for e in net.elements if e.a in comp)
+        raise SpringnetError(f"the network is not connected: nodes {', '.join(sorted(comp))} are not joined to "
+                             f"the probe '{net.probe}'", file=file, line=el.line, context=el.context)

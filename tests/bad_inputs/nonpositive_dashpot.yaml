@@ -1,0 +1,10 @@
+name: sls_zero_dashpot
+description: Standard linear solid whose dashpot has zero damping
+parameters:
+  k_e: 7.5 N/m
+  k: 7.5 N/m
+elements:
+  - {type: spring,  between: [surface, ground], k: k_e}
+  - {type: spring,  between: [surface, n1],     k: k}
+  - {type: dashpot, between: [n1, ground],      c: 0}
+experiment: {type: relaxation, displacement: -5 nm, t_step: 20 us, duration: 200 us}

@@ -1,0 +1,249 @@
+"""Deliberately bad input files, each asserting its one-line error message.
+
+Contract (shared/spec/FORMAT.md, "Bad input"): on bad input the CLI prints
+exactly one line to stderr,
+
+    error: <path>:<line>: <context>: <problem>
+
+where <path> is the file path as given on the command line, <line> is the
+1-based YAML line of the offending key or list item, and <context> names
+the element as ``element N (type a-b)`` when an element is at fault.  It
+exits with code 2, prints no traceback, and leaves no ``summary.json`` in
+the output directory.
+
+Every element in these files is written on one line in flow style, so the
+line of the element's list item and the line of its offending key coincide.
+``test_expected_lines_point_at_the_offending_text`` checks the line numbers
+of the table against the files themselves (it needs no package).
+"""
+
+import re
+import subprocess
+import sys
+from pathlib import Path
+
+import pytest
+
+HERE = Path(__file__).resolve().parent
+REPO = HERE.parent.parent
+# Paths are handed to the CLI relative to the repository root (the working
+# directory of every run), so "the path as given" is checkable exactly.
+REL = HERE.relative_to(REPO)
+
+PWNED = Path("/tmp/springnet_pwned")
+
+
+def case(file, lines, marker, substrings, context=None, show=True):
+    """One bad file.
+
+    lines: None (line not asserted beyond being an integer), or a tuple of
+        the acceptable 1-based line numbers (first one is the preferred).
+    marker: text that the preferred line of the file must contain (checks
+        the table's counting).
+    substrings: must all appear in the stderr line (case-sensitive).
+    context: the full ``element N (type a-b)`` context where unambiguous;
+        asserted in a separate test.
+    show: whether ``springnet show FILE`` must reject the file too (False
+        for failures that live only in the experiment block).
+    """
+    return pytest.param(file, lines, marker, substrings, context, show, id=file[:-5])
+
+
+CASES = [
+    case("unknown_key.yaml", (7,), "elemnts:",
+         ["unknown key 'elemnts'", "did you mean 'elements'?"]),
+    case("unknown_key_in_element.yaml", (7,), "kk: 7.5 N/m",
+         ["unknown key 'kk'", "element 1"],
+         context="element 1 (spring surface-ground)"),
+    case("unknown_element_type.yaml", (9,), "type: sprung",
+         ["unknown element type 'sprung'", "did you mean 'spring'?"],
+         context="element 2"),
+    case("missing_parameter.yaml", (7,), "between: [surface, ground]}",
+         ["missing parameter 'k'", "element 1 (spring surface-ground)"],
+         context="element 1 (spring surface-ground)"),
+    case("undefined_parameter_name.yaml", (9,), "k: kk",
+         ["'kk'", "element", "parameters"],
+         context="element 2 (spring surface-n1)"),
+    case("wrong_unit.yaml", (7,), "k: 5 nm",
+         ["element 1 (spring surface-ground)", "N/m"],
+         context="element 1 (spring surface-ground)"),
+    # The offending line is the dashpot's (preferred) or the parameter's.
+    case("wrong_unit_via_parameter.yaml", (10, 6), "type: dashpot",
+         ["element", "(dashpot", "dashpot", "s/m"],
+         context="element 3 (dashpot n1-ground)"),
+    case("bad_quantity.yaml", (7,), 'k: "7.5 N//m"',
+         ["element 1", "k"],
+         context="element 1 (spring surface-ground)"),
+    # Network-level failures: no single offending key, line not pinned.
+    case("disconnected.yaml", None, None,
+         ["not connected", "a", "b"]),
+    case("no_path_to_ground.yaml", None, None,
+         ["no path to ground", "surface"]),
+    case("nonlinear_rate.yaml", (7,), 'force: "c*v**2"',
+         ["not linear in", "v", "element 1 (custom"],
+         context="element 1 (custom surface-ground)"),
+    case("code_injection.yaml", (6,), "__import__",
+         ["not allowed"],
+         context="element 1 (custom surface-ground)"),
+    case("code_injection_attribute.yaml", (6,), "e.__class__",
+         ["not allowed"],
+         context="element 1 (custom surface-ground)"),
+    # PyYAML reports the unclosed '[' at line 7 (context mark) and the token
+    # that broke it at line 10 (problem mark); either is acceptable.
+    case("invalid_yaml.yaml", (7, 10), "elements: [",
+         ["invalid YAML"]),
+    case("unknown_experiment_type.yaml", (11,), "type: relax,",
+         ["unknown experiment type 'relax'", "did you mean 'relaxation'?"],
+         show=False),
+    case("unknown_experiment_key.yaml", (11,), "displacment:",
+         ["unknown key 'displacment'", "did you mean 'displacement'?"],
+         show=False),
+    case("nonpositive_dashpot.yaml", (9,), "c: 0}",
+         ["element", "dashpot", "positive"],
+         context="element 3 (dashpot n1-ground)"),
+    case("self_loop.yaml", (11,), "between: [n1, n1]",
+         ["element", "same node"],
+         context="element 4 (spring n1-n1)"),
+    case("missing_probe.yaml", None, None,
+         ["probe", "surface"]),
+    case("unknown_preset_scene.yaml", (2,), "model: slss",
+         ["unknown model 'slss'", "did you mean 'sls'?"]),
+]
+
+ELEMENT_CASES = [p for p in CASES if p.values[4] is not None]
+SHOW_CASES = [p for p in CASES if p.values[5]]
+
+
+def run_cli(*args):
+    return subprocess.run(
+        [sys.executable, "-m", "springnet", *args],
+        capture_output=True, text=True, timeout=120, cwd=REPO,
+    )
+
+
+def simulate(path, out):
+    return run_cli("simulate", str(path), "--out", str(out))
+
+
+def describe(proc):
+    return (f"exit code {proc.returncode}\n--- stderr ---\n{proc.stderr}"
+            f"--- stdout ---\n{proc.stdout}")
+
+
+def assert_one_error_line(proc, given_path):
+    """Exit 2, exactly one stderr line of the contract's form, no traceback.
+
+    Returns (line_number, line).
+    """
+    why = describe(proc)
+    assert proc.returncode == 2, why
+    assert "Traceback" not in proc.stderr and "Traceback" not in proc.stdout, why
+    lines = proc.stderr.splitlines()
+    assert len(lines) == 1, why
+    line = lines[0]
+    assert Path(given_path).name in line, why
+    m = re.match(re.escape(f"error: {given_path}:") + r"(\d+): (.+): (.+)$", line)
+    assert m, f"not of the form 'error: {given_path}:<line>: <context>: <problem>'\n" + why
+    return int(m.group(1)), line
+
+
+def _reset_pwned():
+    if PWNED.exists():
+        PWNED.unlink()
+
+
+@pytest.mark.parametrize("file, lines, marker, substrings, context, show", CASES)
+def test_expected_lines_point_at_the_offending_text(file, lines, marker, substrings,
+                                                    context, show):
+    text = (HERE / file).read_text().splitlines()
+    if lines is not None:
+        assert marker in text[lines[0] - 1], (file, lines[0], text[lines[0] - 1])
+
+
+@pytest.mark.parametrize("file, lines, marker, substrings, context, show", CASES)
+def test_simulate_rejects(file, lines, marker, substrings, context, show, tmp_path):
+    path = REL / file
+    out = tmp_path / "out"
+    _reset_pwned()
+    proc = simulate(path, out)
+    assert not PWNED.exists(), "the force expression was executed:\n" + describe(proc)
+    lineno, line = assert_one_error_line(proc, path)
+    for s in substrings:
+        assert s in line, f"missing {s!r}\n" + describe(proc)
+    if lines is not None:
+        assert lineno in lines, f"line {lineno}, expected one of {lines}\n" + describe(proc)
+    assert not (out / "summary.json").exists(), "output presented as complete"
+
+
+@pytest.mark.parametrize("file, lines, marker, substrings, context, show", ELEMENT_CASES)
+def test_element_context(file, lines, marker, substrings, context, show, tmp_path):
+    path = REL / file
+    proc = simulate(path, tmp_path / "out")
+    _, line = assert_one_error_line(proc, path)
+    assert context in line, f"missing context {context!r}\n" + describe(proc)
+
+
+@pytest.mark.parametrize("file, lines, marker, substrings, context, show", SHOW_CASES)
+def test_show_rejects(file, lines, marker, substrings, context, show):
+    path = REL / file
+    _reset_pwned()
+    proc = run_cli("show", str(path))
+    assert not PWNED.exists(), "the force expression was executed:\n" + describe(proc)
+    _, line = assert_one_error_line(proc, path)
+    for s in substrings:
+        assert s in line, f"missing {s!r}\n" + describe(proc)
+
+
+def test_code_injection_leaves_no_trace(tmp_path):
+    _reset_pwned()
+    proc = simulate(REL / "code_injection.yaml", tmp_path / "out")
+    assert proc.returncode == 2, describe(proc)
+    assert "not allowed" in proc.stderr, describe(proc)
+    assert not PWNED.exists(), "the force expression was executed"
+
+
+def test_set_unknown_name(tmp_path):
+    path = REL / "good_sls.yaml"
+    out = tmp_path / "out"
+    proc = run_cli("simulate", str(path), "--out", str(out), "--set", "nonexistent=3")
+    why = describe(proc)
+    assert proc.returncode == 2, why
+    assert "Traceback" not in proc.stderr and "Traceback" not in proc.stdout, why
+    lines = proc.stderr.splitlines()
+    assert len(lines) == 1, why
+    assert lines[0].startswith("error: "), why
+    assert "nonexistent" in lines[0], why
+    assert not (out / "summary.json").exists(), "output presented as complete"
+
+
+def test_missing_file(tmp_path):
+    path = REL / "no_such_model.yaml"
+    out = tmp_path / "out"
+    proc = simulate(path, out)
+    why = describe(proc)
+    assert proc.returncode == 2, why
+    assert "Traceback" not in proc.stderr and "Traceback" not in proc.stdout, why
+    lines = proc.stderr.splitlines()
+    assert len(lines) == 1, why
+    assert lines[0].startswith("error: "), why
+    assert "no_such_model.yaml" in lines[0], why
+    # Case-insensitive: the OS wording is "No such file or directory".
+    assert "no such file" in lines[0].lower(), why
+    assert not (out / "summary.json").exists()
+
+
+def test_good_model_simulates(tmp_path):
+    """The harness detects success too: the valid model runs and completes."""
+    out = tmp_path / "out"
+    proc = simulate(REL / "good_sls.yaml", out)
+    why = describe(proc)
+    assert proc.returncode == 0, why
+    assert "Traceback" not in proc.stderr, why
+    assert (out / "summary.json").is_file(), why
+    assert (out / "timeseries.csv").is_file(), why
+
+
+def test_good_model_shows():
+    proc = run_cli("show", str(REL / "good_sls.yaml"))
+    assert proc.returncode == 0, describe(proc)
+    assert "Traceback" not in proc.stderr, describe(proc)
