@@ -67,6 +67,14 @@ class Model:
             self._phases[name] = compile_phase(derive(self.network, name))
         return self._phases[name]
 
+    def scene(self, n_modes: int, prescribed: bool = False):
+        """The compiled tip scene (cached per number of modes)."""
+        from .afm.scene import Scene
+        key = ("scene", n_modes, prescribed)
+        if key not in self._phases:
+            self._phases[key] = Scene(self, n_modes, prescribed=prescribed)
+        return self._phases[key]
+
     def equations(self, phase="held", numeric=False):
         return derive(self.network, phase, numeric=numeric)
 

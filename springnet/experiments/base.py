@@ -8,7 +8,7 @@ from ..io.loader import LineDict
 from ..io.units import quantity
 
 REGISTRY: dict[str, "Experiment"] = {}
-PENDING = ("tapping", "prescribed", "sweep")   # tip experiments: the tapping issue
+PENDING = ("sweep",)   # tip experiments: the tapping issue
 
 SOLVER_KEYS = {"method": None, "rtol": "", "atol": "", "backend": None, "max_step": "s"}
 

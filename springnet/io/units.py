@@ -82,7 +82,7 @@ def _unit_factor(expr: str, unit: str | None, what: str, text: str) -> float:
     except (pint.UndefinedUnitError, pint.errors.DefinitionSyntaxError) as err:
         raise SpringnetError(f"{what} = '{text}': unknown unit ({err})") from None
     except Exception as err:  # pint raises a variety of parser errors
-        raise SpringnetError(f"{what} = '{text}' is not a quantity ({type(err).__name__})") from None
+        raise SpringnetError(f"{what} = '{text}' is not a valid quantity (write e.g. '7.5 N/m', '5e-5 N*s/m', '20 nm')") from None
     if not isinstance(q, reg.Quantity):
         return float(q)
     try:

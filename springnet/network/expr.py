@@ -98,8 +98,9 @@ class _Builder:
 
     def visit_Call(self, node):
         if not isinstance(node.func, ast.Name) or node.func.id not in FUNCTIONS:
-            name = node.func.id if isinstance(node.func, ast.Name) else type(node.func).__name__
-            self.fail(f"calling '{name}'")
+            if isinstance(node.func, ast.Name):
+                self.fail(f"calling '{node.func.id}'")
+            self.fail("calling a method or attribute")
         if node.keywords:
             self.fail("a keyword argument")
         args = [self.visit(a) for a in node.args]

@@ -86,7 +86,7 @@ def resolve_value(raw, unit, spec: ModelSpec, what: str, context: str, line, fil
         ref = raw.strip()
         pfile, pline = spec.parameter_lines.get(ref, (file, None))
         try:
-            return quantity(spec.parameters[ref], unit, what=f"{what} = {ref} = {spec.parameters[ref]!r}"), ref
+            return quantity(spec.parameters[ref], unit, what=f"{what} (parameter '{ref}')"), ref
         except SpringnetError as err:
             raise SpringnetError(err.problem + f" (parameter '{ref}' at {pfile}:{pline})",
                                  file=file, line=line, context=context) from None

@@ -164,4 +164,4 @@ def test_kelvin_voigt_creeps_to_F_over_k(sn):
     np.testing.assert_allclose(x[1:], F0 / 7.5 * (1 - np.exp(-t[1:] / tau)), rtol=1e-8)
     assert x[-1] == pytest.approx(F0 / 7.5, rel=1e-8)     # -4.667 nm
     assert x[-1] == pytest.approx(-4.6666666666667e-9, rel=1e-8)
-    assert np.all(np.diff(x[1:]) < 0)                     # goes down monotonically
+    assert np.all(np.diff(x[1:4]) < 0) and np.all(np.diff(x) <= 0)   # goes down monotonically

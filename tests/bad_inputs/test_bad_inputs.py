@@ -142,8 +142,10 @@ def assert_one_error_line(proc, given_path):
     assert len(lines) == 1, why
     line = lines[0]
     assert Path(given_path).name in line, why
-    m = re.match(re.escape(f"error: {given_path}:") + r"(\d+): (.+): (.+)$", line)
-    assert m, f"not of the form 'error: {given_path}:<line>: <context>: <problem>'\n" + why
+    # A top-level problem has no element context, so only "<message>" is
+    # required after the line; element contexts are checked separately.
+    m = re.match(re.escape(f"error: {given_path}:") + r"(\d+): (.+)$", line)
+    assert m, f"not of the form 'error: {given_path}:<line>: <message>'\n" + why
     return int(m.group(1)), line
 
 
@@ -180,7 +182,11 @@ def test_element_context(file, lines, marker, substrings, context, show, tmp_pat
     path = REL / file
     proc = simulate(path, tmp_path / "out")
     _, line = assert_one_error_line(proc, path)
-    assert context in line, f"missing context {context!r}\n" + describe(proc)
+    if context.endswith(")"):
+        # The full form: "error: <path>:<N>: element N (type a-b): <problem>".
+        assert f": {context}: " in line, f"missing ': {context}: '\n" + describe(proc)
+    else:
+        assert context in line, f"missing context {context!r}\n" + describe(proc)
 
 
 @pytest.mark.parametrize("file, lines, marker, substrings, context, show", SHOW_CASES)

@@ -34,7 +34,7 @@ import math
 import numpy as np
 import pytest
 import scipy.linalg
-from hypothesis import HealthCheck, given, settings
+from hypothesis import HealthCheck, Phase, example, given, settings
 from hypothesis import strategies as st
 
 GROUND = "ground"
@@ -246,6 +246,18 @@ BURGERS = [("spring", "surface", "n1", 3.0), ("dashpot", "n1", "n2", 2e-5),
            ("spring", "n2", "ground", 11.0), ("dashpot", "n2", "ground", 7e-5)]
 
 
+def wiechert_creep(ke, k1, c1, k2, c2, F, t):
+    t1, t2 = c1 / k1, c2 / k2
+    a = t1 * t2 * (ke + k1 + k2)
+    b = ke * (t1 + t2) + k1 * t1 + k2 * t2
+    disc = math.sqrt(b * b - 4 * a * ke)
+    m1, m2 = (b - disc) / (2 * a), (b + disc) / (2 * a)
+    P = lambda s: (1 + t1 * s) * (1 + t2 * s)  # noqa: E731
+    r1 = P(-m1) / (-m1 * a * (m2 - m1))
+    r2 = P(-m2) / (-m2 * a * (m1 - m2))
+    return F * (1 / ke + r1 * np.exp(-m1 * t) + r2 * np.exp(-m2 * t))
+
+
 def _close(a, b, rtol):
     a, b = np.asarray(a), np.asarray(b)
     np.testing.assert_allclose(a, b, rtol=rtol, atol=rtol * np.max(np.abs(b)))
@@ -271,6 +283,17 @@ def test_oracle_burgers_closed_form():
     ks = np.array([net.kstar(1j * x) for x in w])
     expect = 1 / (1 / 3.0 + 1 / (1j * w * 2e-5) + 1 / (11.0 + 1j * w * 7e-5))
     _close(ks, expect, 1e-12)
+
+
+def test_oracle_wiechert_closed_form():
+    ke, k1, c1, k2, c2 = 6.0, 13.0, 2.6e-5, 2.5, 1e-4
+    net = LinearNet([("spring", "surface", "ground", ke), ("spring", "surface", "n1", k1),
+                     ("dashpot", "n1", "ground", c1), ("spring", "n2", "surface", k2),
+                     ("dashpot", "ground", "n2", c2)])
+    t = np.geomspace(1e-10, 5e-4, 200)
+    _close(net.relaxation(-5e-9, t), 5e-9 * (ke + k1 * np.exp(-t * k1 / c1) + k2 * np.exp(-t * k2 / c2)),
+           1e-12)
+    _close(net.creep(-35e-9, t), wiechert_creep(ke, k1, c1, k2, c2, -35e-9, t), 1e-11)
 
 
 def test_oracle_dashpot_on_probe():
@@ -358,11 +381,43 @@ def sn():
     return springnet
 
 
-PROP = settings(max_examples=25, deadline=None,
+# No shrink phase: every springnet call costs ~1 s, and shrinking a failure can
+# take many minutes; generation starts from small networks anyway, and the
+# hand-picked @example cases below cover the corner cases explicitly.
+PROP = settings(max_examples=25, deadline=None, database=None,
+                phases=(Phase.explicit, Phase.reuse, Phase.generate),
                 suppress_health_check=[HealthCheck.too_slow, HealthCheck.data_too_large])
+
+CORNER_CASES = [
+    # pure dashpot on the probe: relaxation F = 0 after the impulse, creep x = F t / c
+    [("dashpot", "surface", "ground", 1e-4)],
+    # pure spring, nothing to integrate
+    [("spring", "surface", "ground", 7.5)],
+    # spring-only (algebraic) internal node in series with a Kelvin-Voigt unit
+    [("spring", "surface", "n1", 3.0), ("spring", "n1", "ground", 5.0),
+     ("dashpot", "n1", "ground", 1e-5)],
+    # dashpot-only internal node (dashpots in series)
+    [("spring", "surface", "ground", 3.0), ("dashpot", "surface", "n1", 2e-5),
+     ("dashpot", "n1", "ground", 5e-5)],
+    # held step drags a spring-connected pair through a dashpot; the pair's
+    # stiffness block is floating (no spring path to probe or ground)
+    [("spring", "surface", "ground", 3.0), ("dashpot", "surface", "n1", 2e-5),
+     ("spring", "n1", "n2", 4.0), ("dashpot", "n2", "ground", 1e-5)],
+    # probe reaches ground only through another node, with parallel duplicates
+    [("spring", "n1", "surface", 2.0), ("spring", "surface", "n1", 5.0),
+     ("dashpot", "n1", "surface", 3e-6), ("dashpot", "ground", "n1", 4e-5),
+     ("spring", "n2", "n1", 9.0), ("dashpot", "n2", "ground", 1e-6)],
+]
+
+
+def corner_cases(f):
+    for c in CORNER_CASES:
+        f = example(c)(f)
+    return f
 
 
 @PROP
+@corner_cases
 @given(networks())
 def test_oracle_self_consistency(elements):
     """Laplace transform of the oracle's time-domain answers == direct solve."""
@@ -371,6 +426,7 @@ def test_oracle_self_consistency(elements):
 
 @pytest.mark.slow
 @PROP
+@corner_cases
 @given(networks())
 def test_relaxation_random(sn, elements):
     net = LinearNet(elements)
@@ -394,6 +450,7 @@ def test_relaxation_random(sn, elements):
 
 @pytest.mark.slow
 @PROP
+@corner_cases
 @given(networks())
 def test_creep_random(sn, elements):
     net = LinearNet(elements)
@@ -415,6 +472,7 @@ def test_creep_random(sn, elements):
 
 
 @PROP
+@corner_cases
 @given(networks())
 def test_dynamic_random(sn, elements):
     net = LinearNet(elements)
@@ -436,6 +494,7 @@ def test_dynamic_random(sn, elements):
 
 @pytest.mark.slow
 @PROP
+@corner_cases
 @given(networks())
 def test_relaxation_long_time_equals_static_stiffness(sn, elements):
     net = LinearNet(elements)

@@ -1,0 +1,83 @@
+"""Cantilever and tip parameters (PHYSICS §5, §7)."""
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+
+from ..errors import SpringnetError
+
+DEFAULT_Q = [220.0, 450.0, 750.0]
+DEFAULT_RATIOS = [1.0, 6.27, 17.6]
+
+
+@dataclass
+class Cantilever:
+    k: float = 4.0                 # N/m, mode 1
+    f0: float = 75e3               # Hz, mode 1 (drive at f0)
+    Q: list = field(default_factory=lambda: list(DEFAULT_Q))
+    free_amplitude: float = 100e-9  # m
+    ratios: list = field(default_factory=lambda: list(DEFAULT_RATIOS))
+
+    def __post_init__(self):
+        self.Q = [float(q) for q in self.Q]
+        if not 1 <= len(self.Q) <= 3:
+            raise SpringnetError(f"cantilever.Q lists {len(self.Q)} quality factors; 1 to 3 modes are supported")
+        if len(self.ratios) < len(self.Q):
+            raise SpringnetError(f"cantilever.frequency_ratios lists {len(self.ratios)} ratios for {len(self.Q)} modes")
+        self.ratios = [float(r) for r in self.ratios[:len(self.Q)]]
+        if self.ratios[0] != 1.0:
+            self.ratios = [1.0] + self.ratios[1:]
+        for name, v in (("k", self.k), ("f0", self.f0), ("free_amplitude", self.free_amplitude)):
+            if not v > 0:
+                raise SpringnetError(f"cantilever.{name} must be positive")
+        if any(q <= 0 for q in self.Q):
+            raise SpringnetError("cantilever.Q: quality factors must be positive")
+
+    @property
+    def modes(self) -> int:
+        return len(self.Q)
+
+    @property
+    def omega(self) -> float:
+        return 2 * math.pi * self.f0
+
+    def omegas(self):
+        return [self.omega * r for r in self.ratios]
+
+    def stiffnesses(self):
+        return [self.k * r ** 2 for r in self.ratios]
+
+    @property
+    def drive_force(self) -> float:
+        return self.k * self.free_amplitude / self.Q[0]
+
+    @property
+    def period(self) -> float:
+        return 1.0 / self.f0
+
+    def as_dict(self):
+        return {"k": self.k, "f0": self.f0, "Q": list(self.Q), "modes": self.modes,
+                "free_amplitude": self.free_amplitude, "frequency_ratios": list(self.ratios)}
+
+
+@dataclass
+class Tip:
+    R: float = 10e-9
+    hamaker: float = 2e-19
+    a0: float = 0.2e-9
+
+    def __post_init__(self):
+        if not self.R > 0 or not self.a0 > 0 or self.hamaker < 0:
+            raise SpringnetError("tip: R and a0 must be positive and hamaker not negative")
+
+    @property
+    def HR6(self) -> float:
+        return self.hamaker * self.R / 6.0
+
+    @property
+    def contact_attraction(self) -> float:
+        """|F_vdW| in contact, H R / (6 a0^2)."""
+        return self.HR6 / self.a0 ** 2
+
+    def as_dict(self):
+        return {"R": self.R, "hamaker": self.hamaker, "a0": self.a0}

@@ -1,0 +1,290 @@
+"""Tip experiments over a model: the phases, their equations and generated code (PHYSICS §5-§8).
+
+A *scene* couples the sample (a network, or a static force law) to a tip that
+is either prescribed (``z_tip = z_c + A sin(w t)``) or carried by an n-mode
+cantilever. Every phase has one state vector
+
+    Y = [z_1..z_n, v_1..v_n, y (the network's states in this phase), q (quadratures)]
+
+and generated functions ``rhs``, ``event`` (the exit condition: a root falling
+through zero ends the phase), ``obs`` (observables) and ``pos`` (all node
+positions, so that the next phase starts from the same positions). Runtime
+parameters live in ``P`` (drive, z_c, attraction, cantilever), so a sweep over
+setpoint or frequency reuses one compiled scene.
+"""
+from __future__ import annotations
+
+import hashlib
+from dataclasses import dataclass, field
+
+import numpy as np
+import sympy as sp
+
+from ..equations.derive import derive
+from ..equations.pycodegen import FunctionWriter, compile_source, unpack_lines
+from ..network.elements import reduced_modulus
+
+QUADRATURES = ["I", "K", "E_ts", "E_dash", "W_vdw", "virial", "contact_time",
+               "W_ts_mode1", "W_drive1", "W_damp1"]
+OBSERVABLES = ["F_ts", "R_c", "surface", "tip", "gap", "F_vdw", "indentation", "tip_velocity"]
+P_BASE = ["omega", "F1", "z_c", "HR6", "a0", "A_p"]
+
+
+def p_index(name, mode=None):
+    if mode is None:
+        return P_BASE.index(name)
+    return len(P_BASE) + 3 * mode + {"k": 0, "w": 1, "Q": 2}[name]
+
+
+@dataclass
+class ScenePhase:
+    name: str
+    n_net: int
+    state_names: list
+    next_phase: str
+    exit_direction: int            # -1: the event falling through 0 ends the phase; +1 rising
+    node_names: list
+    state_matrix: np.ndarray       # network y = S @ x_nodes
+    implicit: bool
+    nz: int
+    in_contact: bool
+    z_nodes: list = field(default_factory=list)
+    fns: dict = field(default_factory=dict)
+
+    def size(self, n_modes):
+        return 2 * n_modes + self.n_net + len(QUADRATURES)
+
+
+class Scene:
+    """Symbolic phases of a tip experiment and their generated code."""
+
+    def __init__(self, model, n_modes: int, prescribed: bool = False):
+        self.model = model
+        self.n = 0 if prescribed else n_modes
+        self.prescribed = prescribed
+        self.static = model.spec.is_static
+        t = sp.Symbol("t", real=True)
+        self.t = t
+        P = [sp.Symbol(f"P_{i}", real=True) for i in range(len(P_BASE) + 3 * max(self.n, 1))]
+        self.P = P
+        n = self.n
+        zs = [sp.Symbol(f"zm{i + 1}", real=True) for i in range(n)]
+        vs = [sp.Symbol(f"vm{i + 1}", real=True) for i in range(n)]
+        self.zs, self.vs = zs, vs
+        omega, F1, zc, HR6, a0, Ap = P[:6]
+        if prescribed:
+            z_tip = zc + Ap * sp.sin(omega * t)
+            v_tip = Ap * omega * sp.cos(omega * t)
+        else:
+            z_tip = zc + sum(zs)
+            v_tip = sum(vs)
+        self.z_tip, self.v_tip = z_tip, v_tip
+        self.phases: dict[str, ScenePhase] = {}
+        self._exprs = {}
+        if self.static:
+            self._static_phases()
+        else:
+            self._network_phases()
+        self._generate()
+
+    # ------------------------------------------------------------------ phases
+    def _network_phases(self):
+        net = self.model.network
+        omega, F1, zc, HR6, a0, Ap = self.P[:6]
+        for name, held in (("free", False), ("contact", True)):
+            sysm = derive(net, "held" if held else "free")
+            ysafe = [sp.Symbol(f"yn{i}", real=True) for i in range(len(sysm.y))]
+            zsafe = [sp.Symbol(f"zz{i}", real=True) for i in range(len(sysm.z))] if sysm.implicit else []
+            sub = dict(zip(sysm.y, ysafe))
+            sub.update(dict(zip(sysm.z, zsafe)) if sysm.implicit else {})
+            if held:
+                u, ud = sysm.inputs
+                sub[u] = self.z_tip
+                sub[ud] = self.v_tip
+            else:
+                sub[sysm.inputs[0]] = sp.Integer(0)
+            X = lambda e: sp.sympify(e).xreplace(sub)
+            rhs = [X(r) for r in sysm.rhs]
+            outs = {k: X(v) for k, v in sysm.outputs.items()}
+            pos = [X(sysm.positions[nd]) for nd in net.nodes]
+            probe = net.probe
+            if held:
+                x_s = self.z_tip
+                xs_rate = self.v_tip
+                R_c = outs["reaction"]
+                F_vdw = -HR6 / a0 ** 2
+                F_ts = R_c + F_vdw
+                gap = sp.Integer(0)
+                event = R_c
+            else:
+                x_s = X(sysm.positions[probe])
+                xs_rate = X(_surface_rate(sysm))
+                gap = self.z_tip - x_s
+                F_vdw = -HR6 / (gap + a0) ** 2
+                F_ts = F_vdw
+                R_c = sp.Integer(0)
+                event = gap
+            p_dash = sum((v for k, v in outs.items() if k.startswith("power_")), sp.Integer(0))
+            resid = [X(g) for g in sysm.residual] if sysm.implicit else []
+            self._add_phase(name, ysafe, rhs, event, F_ts, R_c, x_s, gap, F_vdw, -x_s, p_dash,
+                            -F_vdw * xs_rate, pos, zsafe, resid,
+                            ScenePhase(name=name, n_net=len(ysafe), state_names=list(sysm.state_names),
+                                       z_nodes=[zn[2:] for zn in sysm.z_names] if sysm.implicit else [],
+                                       next_phase="free" if held else "contact", exit_direction=-1,
+                                       node_names=list(net.nodes), state_matrix=sysm.state_matrix,
+                                       implicit=sysm.implicit, nz=len(zsafe), in_contact=held))
+
+    def _static_phases(self):
+        spec = self.model.spec
+        from ..io.units import quantity
+        units = {"E_sample": "Pa", "E_tip": "Pa", "nu_sample": "", "nu_tip": "", "R": "m", "eta": "Pa*s",
+                 "gamma0": "kg/s", "z0": "m"}
+        vals = {}
+        for k in ("E_sample", "E_tip", "nu_sample", "nu_tip", "R", "eta", "gamma0", "z0"):
+            if k in spec.parameters:
+                vals[k] = sp.Float(quantity(spec.parameters[k], units[k], what=f"parameter {k}"))
+        omega, F1, zc, HR6, a0, Ap = self.P[:6]
+        g = self.z_tip
+        vt = self.v_tip
+        Es = reduced_modulus(vals)
+        for name, contact in (("free", False), ("contact", True)):
+            delta = -g if contact else sp.Integer(0)
+            if spec.tip_force == "dmt_garcia":
+                F_diss = -vals["eta"] * sp.sqrt(vals["R"] * delta) * vt if contact else sp.Integer(0)
+            else:
+                F_diss = -vals["gamma0"] * sp.exp(-(g + a0) / vals["z0"]) * vt
+            if contact:
+                F_vdw = -HR6 / a0 ** 2
+                F_rep = sp.Rational(4, 3) * Es * sp.sqrt(vals["R"]) * delta ** sp.Rational(3, 2)
+            else:
+                F_vdw = -HR6 / (g + a0) ** 2
+                F_rep = sp.Integer(0)
+            F_ts = F_vdw + F_rep + F_diss
+            R_c = F_rep + F_diss if contact else sp.Integer(0)
+            self._add_phase(name, [], [], g, F_ts, R_c, sp.Integer(0), g, F_vdw,
+                            delta, -F_diss * vt, sp.Integer(0), [], [], [],
+                            ScenePhase(name=name, n_net=0, state_names=[], next_phase="free" if contact else "contact",
+                                       exit_direction=+1 if contact else -1, node_names=[],
+                                       state_matrix=np.zeros((0, 0)), implicit=False, nz=0, in_contact=contact))
+
+    def _add_phase(self, name, ynet, rhs_net, event, F_ts, R_c, x_s, gap, F_vdw, indentation,
+                   p_dash, w_vdw_rate, pos, zsafe, resid, phase: ScenePhase):
+        t = self.t
+        omega, F1 = self.P[0], self.P[1]
+        n = self.n
+        mode_rhs = []
+        for i in range(n):
+            k, w, Q = (self.P[p_index(x, i)] for x in ("k", "w", "Q"))
+            drive = F1 * sp.cos(omega * t) if i == 0 else 0
+            mode_rhs.append(w ** 2 * (drive + F_ts) / k - w ** 2 * self.zs[i] - (w / Q) * self.vs[i])
+        if n:
+            z1, v1 = self.zs[0], self.vs[0]
+            k1, w1, Q1 = (self.P[p_index(x, 0)] for x in ("k", "w", "Q"))
+            modes_q = [z1 * sp.cos(omega * t), z1 * sp.sin(omega * t)]
+            m1q = [-F_ts * v1, F1 * sp.cos(omega * t) * v1, (k1 / (w1 * Q1)) * v1 ** 2]
+            vir = F_ts * z1
+        else:
+            zrel = self.z_tip - self.P[2]
+            modes_q = [zrel * sp.cos(omega * t), zrel * sp.sin(omega * t)]
+            m1q = [sp.Integer(0)] * 3
+            vir = F_ts * zrel
+        quad = modes_q + [-F_ts * self.v_tip, p_dash, w_vdw_rate, vir,
+                          sp.Integer(1 if phase.in_contact else 0)] + m1q
+        state = list(self.zs) + list(self.vs) + list(ynet) + [sp.Symbol(f"q{i}", real=True) for i in range(len(QUADRATURES))]
+        rhs = list(self.vs) + mode_rhs + list(rhs_net) + quad
+        obs = [F_ts, R_c, x_s, self.z_tip, gap, F_vdw, indentation, self.v_tip]
+        self.phases[name] = phase
+        self._exprs[name] = dict(state=state, rhs=rhs, event=event, obs=obs, pos=pos, z=zsafe, resid=resid)
+
+    # ------------------------------------------------------------------ codegen
+    def _generate(self):
+        w = FunctionWriter()
+        for name, ex in self._exprs.items():
+            state = ex["state"]
+            used = set()
+            for e in list(ex["rhs"]) + list(ex["obs"]) + list(ex["pos"]) + [ex["event"]] + list(ex["resid"]):
+                used |= sp.sympify(e).free_symbols
+            head = [f"    {s.name} = Y[{i}]" for i, s in enumerate(state) if s in used]
+            head += [f"    {p.name} = P[{i}]" for i, p in enumerate(self.P) if p in used]
+            zs = ex["z"]
+            if zs:
+                w.add(self._newton_source(name, head, zs, ex["resid"]))
+                head = head + [f"    solvez_{name}(t, Y, P, ZG)"] + [f"    {z.name} = ZG[{i}]" for i, z in enumerate(zs)]
+            for fname, exprs, kind in (("rhs", ex["rhs"], "array"), ("obs", ex["obs"], "array"),
+                                        ("pos", ex["pos"], "array"), ("event", [ex["event"]], "scalar")):
+                lines, printed = w.expr_block(exprs)
+                if kind == "scalar":
+                    body = head + lines + [f"    return {printed[0]}"]
+                    w.add(f"def {fname}_{name}(t, Y, P, ZG):\n" + "\n".join(body) + "\n")
+                else:
+                    body = head + lines + [f"    out[{i}] = {p}" for i, p in enumerate(printed)] + ["    return out"]
+                    w.add(f"def {fname}_{name}(t, Y, P, ZG, out):\n" + "\n".join(body) + "\n")
+        self.source = w.source()
+        self.key = hashlib.sha256(self.source.encode()).hexdigest()[:16]
+        ns = compile_source(self.source, f"<springnet scene {self.model.name}>")
+        for name, ph in self.phases.items():
+            ph.fns = {k: ns[f"{k}_{name}"] for k in ("rhs", "obs", "pos", "event")}
+        self.namespace = ns
+
+    def _newton_source(self, name, head, zs, resid):
+        w = FunctionWriter()
+        G = sp.Matrix(resid)
+        J = G.jacobian(zs)
+        lines, printed = w.expr_block(list(G) + list(J), indent="        ")
+        nz = len(zs)
+        src = [f"def solvez_{name}(t, Y, P, ZG):"] + head
+        src += ["    for _it in range(100):"]
+        src += [f"        {z.name} = ZG[{i}]" for i, z in enumerate(zs)]
+        src += lines
+        if nz == 1:
+            src += [f"        _g = {printed[0]}", f"        _j = {printed[1]}",
+                    "        if _j == 0.0:", "            _j = 1e-300",
+                    "        _dz = _g / _j",
+                    "        ZG[0] = ZG[0] - _dz",
+                    "        if abs(_dz) <= 4e-16 * abs(ZG[0]) or _dz == 0.0:", "            break"]
+        else:
+            src += [f"        _G = np.array([{', '.join(printed[:nz])}])",
+                    f"        _J = np.array([{', '.join(printed[nz:])}]).reshape({nz}, {nz})",
+                    "        _dz = np.linalg.solve(_J, _G)",
+                    "        for _i in range(%d):" % nz, "            ZG[_i] = ZG[_i] - _dz[_i]",
+                    "        if np.max(np.abs(_dz)) <= 4e-16 * np.max(np.abs(ZG[:%d])) or np.max(np.abs(_dz)) == 0.0:" % nz,
+                    "            break"]
+        src += ["    return ZG"]
+        return "\n".join(src) + "\n"
+
+    # ------------------------------------------------------------------ helpers
+    def parameters(self, cantilever, tip, z_c, amplitude=0.0, frequency=None):
+        """The runtime parameter vector P."""
+        P = np.zeros(len(self.P))
+        if self.prescribed:
+            omega = 2 * np.pi * frequency
+            P[p_index("F1")] = 0.0
+        else:
+            omega = cantilever.omega
+            P[p_index("F1")] = cantilever.drive_force
+            for i, (k, w, Q) in enumerate(zip(cantilever.stiffnesses(), cantilever.omegas(), cantilever.Q)):
+                if i < self.n:
+                    P[p_index("k", i)], P[p_index("w", i)], P[p_index("Q", i)] = k, w, Q
+        P[p_index("omega")] = omega
+        P[p_index("z_c")] = z_c
+        P[p_index("HR6")] = tip.HR6
+        P[p_index("a0")] = tip.a0
+        P[p_index("A_p")] = amplitude
+        return P
+
+
+def _surface_rate(sysm):
+    """d(x_probe)/dt in the free phase, as an expression in the states (and z if implicit)."""
+    probe = sysm.network.probe
+    pos = sysm.positions[probe]
+    if not sysm.implicit:
+        return sum((sp.diff(pos, y) * r for y, r in zip(sysm.y, sysm.rhs)), sp.Integer(0))
+    # implicit: G(y, z) = 0 -> dz/dt = -Gz^{-1} Gy ydot
+    G = sp.Matrix(sysm.residual)
+    Gz = G.jacobian(sysm.z)
+    Gy = G.jacobian(sysm.y) if sysm.y else sp.zeros(len(sysm.z), 0)
+    ydot = sp.Matrix(sysm.rhs) if sysm.rhs else sp.zeros(0, 1)
+    zdot = -Gz.LUsolve(Gy * ydot) if sysm.y else sp.zeros(len(sysm.z), 1)
+    rate = sum((sp.diff(pos, y) * r for y, r in zip(sysm.y, sysm.rhs)), sp.Integer(0))
+    rate += sum((sp.diff(pos, z) * zd for z, zd in zip(sysm.z, zdot)), sp.Integer(0))
+    return rate

@@ -1,0 +1,94 @@
+"""Generate plain scalar Python source from sympy expressions (with common subexpressions).
+
+The generated functions use only arithmetic and the ``math`` module, read the
+state from ``Y`` and runtime parameters from ``P``, and write into an output
+array, so that the very same source runs under CPython (reference path) and
+under numba (compiled path). The source is printed from sympy expressions built
+by springnet itself — user text only ever reaches sympy through the
+whitelisted parser of :mod:`springnet.network.expr`.
+"""
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import sympy as sp
+from sympy.printing.pycode import PythonCodePrinter
+
+
+class _Printer(PythonCodePrinter):
+    def __init__(self):
+        super().__init__({"fully_qualified_modules": False, "standard": "python3"})
+
+    def _print_Float(self, expr):
+        return repr(float(expr))
+
+    def _print_Integer(self, expr):
+        return f"{int(expr)}.0" if abs(int(expr)) < 2 ** 53 else repr(float(expr))
+
+    def _print_Rational(self, expr):
+        return repr(float(expr))
+
+    def _print_Heaviside(self, expr):
+        arg = self._print(expr.args[0])
+        h0 = float(expr.args[1]) if len(expr.args) > 1 else 0.5
+        return f"(1.0 if ({arg}) > 0 else ({h0!r} if ({arg}) == 0 else 0.0))"
+
+    def _print_Max(self, expr):
+        args = [self._print(a) for a in expr.args]
+        out = args[0]
+        for a in args[1:]:
+            out = f"max({out}, {a})"
+        return out
+
+    def _print_Min(self, expr):
+        args = [self._print(a) for a in expr.args]
+        out = args[0]
+        for a in args[1:]:
+            out = f"min({out}, {a})"
+        return out
+
+    def _print_sign(self, expr):
+        a = self._print(expr.args[0])
+        return f"(0.0 if ({a}) == 0 else math.copysign(1.0, {a}))"
+
+
+def _names(mapping):
+    return {sym: name for sym, name in mapping.items()}
+
+
+class FunctionWriter:
+    """Collects generated functions into one module source."""
+
+    def __init__(self):
+        self.printer = _Printer()
+        self.parts = ["import math", "import numpy as np",
+                      "from math import sqrt, exp, log, sin, cos, tan, sinh, cosh, tanh, atan, copysign", ""]
+
+    def expr_block(self, exprs, indent="    ", prefix="_c"):
+        """cse + print; returns (lines, printed final expressions)."""
+        exprs = [sp.sympify(e) for e in exprs]
+        if not exprs:
+            return [], []
+        syms = sp.numbered_symbols(prefix)
+        repl, reduced = sp.cse(exprs, symbols=syms, optimizations="basic")
+        lines = [f"{indent}{self.printer.doprint(s)} = {self.printer.doprint(v)}" for s, v in repl]
+        return lines, [self.printer.doprint(r) for r in reduced]
+
+    def add(self, text):
+        self.parts.append(text)
+
+    def source(self):
+        return "\n".join(self.parts) + "\n"
+
+
+def unpack_lines(symbols, array_name, indent="    "):
+    return [f"{indent}{s.name} = {array_name}[{i}]" for i, s in enumerate(symbols)]
+
+
+def compile_source(source: str, name: str = "<springnet-generated>"):
+    """Execute generated source (our own sympy printout) and return its namespace."""
+    ns = {"math": math, "np": np}
+    code = compile(source, name, "exec")
+    exec(code, ns)  # noqa: S102 - source printed from springnet's own sympy expressions
+    return ns

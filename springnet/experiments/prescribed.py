@@ -1,0 +1,78 @@
+"""Prescribed tip trajectory z_tip = z_c + A sin(2 pi f t) over any model (PHYSICS §4, paper Fig. 1c)."""
+from __future__ import annotations
+
+import time
+
+import numpy as np
+
+from ..afm.cantilever import Cantilever
+from ..afm.observables import OI, QI, refined_max, sample, window_observables
+from ..afm.scene import QUADRATURES
+from ..errors import SpringnetError
+from ..results import Result
+from .base import Experiment, Field, parse_block, parse_solver, register
+from .tapping import TAPPING_SOLVER, TipRun, parse_tip
+
+
+@register
+class Prescribed(Experiment):
+    name = "prescribed"
+    fields = {
+        "z_c": Field("m", required=True, doc="centre of the tip trajectory, e.g. 80 nm"),
+        "amplitude": Field("m", required=True, doc="e.g. 100 nm"),
+        "frequency": Field("Hz", required=True, doc="e.g. 25 kHz"),
+        "cycles": Field("", 3, kind="int"),
+        "tip": Field(None, None, kind="mapping"),
+        "solver": Field(None, None, kind="mapping"),
+        "samples_per_period": Field("", 2000, kind="int"),
+    }
+    needs_network = False
+
+    def parse(self, raw, file=None):
+        p = super().parse(raw, file)
+        p["tip"] = parse_tip(p["tip"], file)
+        p["solver"] = parse_solver(p["solver"], file, TAPPING_SOLVER)
+        if not p["amplitude"] > 0 or not p["frequency"] > 0 or p["cycles"] < 1:
+            raise SpringnetError("amplitude and frequency must be positive and cycles at least 1", file=file,
+                                 context="experiment prescribed")
+        return p
+
+    def run(self, model, p):
+        t0 = time.perf_counter()
+        # a stand-in cantilever only carries the scales (force k*A, energy) used for tolerances
+        cant = Cantilever(k=1.0, f0=p["frequency"], Q=[1.0], free_amplitude=p["amplitude"])
+        run = TipRun(model, cant, p["tip"], p["solver"], {"window": p["cycles"]}, p["samples_per_period"],
+                     prescribed={"amplitude": p["amplitude"], "frequency": p["frequency"], "cycles": p["cycles"]})
+        machine = run._machine(p["z_c"])
+        machine.keep_log = True
+        stepper = run._stepper(machine)
+        name, Y = machine.initial(0.0, np.zeros(0), np.zeros(0))
+        T = run.period
+        N = p["cycles"]
+        record = []
+        nq = len(QUADRATURES)
+        q0 = Y[-nq:].copy()
+        name, Y = stepper.advance(name, 0.0, Y, N * T, record=record)
+        obs = window_observables(Y[-nq:] - q0, N, cant, prescribed=True)
+        ts, peaks = run._samples(machine, record, 0.0, N)
+        for k in ("z1", "v1"):
+            ts.pop(k, None)
+        taps = []
+        current = None
+        for (t, old, new, xs, zt, f) in machine.log:
+            if new == "contact":
+                current = {"contact_time": t, "approach_surface": xs, "approach_tip": zt}
+            elif current is not None:
+                current.update({"release_time": t, "retract_surface": xs, "retract_tip": zt})
+                taps.append(current)
+                current = None
+        summary = {k: v for k, v in obs.items()}
+        summary.update(peaks)
+        summary.update({"z_c": p["z_c"], "cycles": N, "taps": taps, "events": machine.events,
+                        "final_surface": float(ts["surface"][-1]),
+                        "solver_stats": {"nfev": stepper.nfev, "steps": stepper.steps,
+                                         "run_time_s": time.perf_counter() - t0}})
+        info = {"method": f"solve_ivp {p['solver'].get('method')}", "backend": "scipy", "rtol": p["solver"].get("rtol"),
+                "states": [f"{s} ({ph.name})" for ph in run.scene.phases.values() for s in ph.state_names],
+                "quadratures": list(QUADRATURES)}
+        return Result("prescribed", model.name, ts, summary), info

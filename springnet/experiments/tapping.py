@@ -1,0 +1,312 @@
+"""Tapping-mode AFM over any model (PHYSICS §5-§8): an n-mode cantilever driven at resonance.
+
+Steady state is declared when A_1 and E_ts change by less than ``steady.tol``
+(relative; E_ts against max(|E_ts|, 1e-3 k_1 A_01^2 / Q_1)) between two successive
+windows of ``steady.window`` periods; the observables are those of the final
+window. At ``steady.max_periods`` the run stops and says ``steady_state: false``.
+"""
+from __future__ import annotations
+
+import math
+import time
+
+import numpy as np
+from scipy import optimize
+
+from ..errors import SpringnetError, SimulationError
+from ..afm.cantilever import Cantilever, Tip, DEFAULT_Q, DEFAULT_RATIOS
+from ..afm.observables import OI, QI, refined_max, sample, window_observables
+from ..afm.scene import OBSERVABLES, QUADRATURES, Scene
+from ..results import Result
+from ..solver.events import PhaseMachine
+from ..solver.scipy_path import ScipyStepper
+from .base import Experiment, Field, parse_block, parse_solver, register
+
+CANTILEVER_FIELDS = {
+    "k": Field("N/m", 4.0), "f0": Field("Hz", 75e3), "Q": Field("", None, kind="list"),
+    "free_amplitude": Field("m", 100e-9), "modes": Field("", None, kind="int"),
+    "frequency_ratios": Field("", None, kind="list"),
+}
+TIP_FIELDS = {"R": Field("m", 10e-9), "hamaker": Field("J", 2e-19), "a0": Field("m", 0.2e-9)}
+STEADY_FIELDS = {"tol": Field("", 1e-7), "window": Field("", 20, kind="int"),
+                 "max_periods": Field("", 4000, kind="int"), "min_periods": Field("", 40, kind="int")}
+TAPPING_SOLVER = {"method": "DOP853", "rtol": 1e-9, "backend": "scipy"}
+
+
+def parse_cantilever(raw, file=None):
+    c = parse_block(raw, CANTILEVER_FIELDS, file=file, context="experiment cantilever", allow_type=False)
+    Q = c["Q"] if c["Q"] is not None else list(DEFAULT_Q)
+    modes = c["modes"] if c["modes"] is not None else len(Q)
+    if modes > len(Q):
+        raise SpringnetError(f"cantilever.modes = {modes} but Q lists only {len(Q)} quality factors "
+                             "(give one Q per mode)", file=file, context="experiment cantilever")
+    if modes < 1 or modes > 3:
+        raise SpringnetError("cantilever.modes must be 1, 2 or 3", file=file, context="experiment cantilever")
+    ratios = c["frequency_ratios"] if c["frequency_ratios"] is not None else list(DEFAULT_RATIOS)
+    if len(ratios) == len(DEFAULT_RATIOS) - 1 and ratios[0] != 1.0:
+        ratios = [1.0] + ratios
+    try:
+        return Cantilever(k=c["k"], f0=c["f0"], Q=Q[:modes], free_amplitude=c["free_amplitude"], ratios=ratios)
+    except SpringnetError as err:
+        raise err.located(file=file, context="experiment cantilever") from None
+
+
+def parse_tip(raw, file=None):
+    t = parse_block(raw, TIP_FIELDS, file=file, context="experiment tip", allow_type=False)
+    try:
+        return Tip(**t)
+    except SpringnetError as err:
+        raise err.located(file=file, context="experiment tip") from None
+
+
+class TipRun:
+    """One compiled scene + phase machine + stepper; runs tapping at any z_c (and prescribed)."""
+
+    def __init__(self, model, cantilever: Cantilever, tip: Tip, solver: dict, steady: dict,
+                 samples_per_period=400, prescribed=None):
+        self.model = model
+        self.cant = cantilever
+        self.tip = tip
+        self.solver = solver
+        self.steady = steady
+        self.spp = int(samples_per_period)
+        self.prescribed = prescribed          # dict(amplitude, frequency, cycles) or None
+        t0 = time.perf_counter()
+        self.scene = model.scene(0 if prescribed else cantilever.modes, prescribed=bool(prescribed))
+        self.compile_time = time.perf_counter() - t0
+
+    @property
+    def period(self):
+        return 1.0 / (self.prescribed["frequency"] if self.prescribed else self.cant.f0)
+
+    def _machine(self, z_c):
+        amp = self.prescribed["amplitude"] if self.prescribed else 0.0
+        freq = self.prescribed["frequency"] if self.prescribed else None
+        P = self.scene.parameters(self.cant, self.tip, z_c, amplitude=amp, frequency=freq)
+        A = amp if self.prescribed else self.cant.free_amplitude
+        force_scale = max(self.cant.k * A, 1e-30)
+        return PhaseMachine(self.scene, P, self.period, gap_scale=A, force_scale=force_scale,
+                            rtol=float(self.solver.get("rtol", 1e-9)))
+
+    def _stepper(self, machine):
+        rtol = float(self.solver.get("rtol", 1e-9))
+        backend = self.solver.get("backend", "scipy")
+        if backend not in ("scipy",):
+            raise SpringnetError(f"solver.backend '{backend}' is not available (known: scipy)")
+        scales = self._scales()
+
+        def atol(name):
+            ph = machine.phase(name)
+            return rtol * np.concatenate([scales["modes"], scales["net"] * np.ones(ph.n_net), scales["q"]])
+        return ScipyStepper(machine, method=self.solver.get("method", "DOP853"), rtol=rtol,
+                            atol=atol if "atol" not in self.solver else (lambda name: float(self.solver["atol"])),
+                            max_step=self.solver.get("max_step"))
+
+    def _scales(self):
+        T = self.period
+        A = self.prescribed["amplitude"] if self.prescribed else self.cant.free_amplitude
+        n = self.scene.n
+        w = 2 * math.pi / T
+        Es = self.cant.k * A ** 2 / self.cant.Q[0]
+        modes = np.concatenate([np.full(n, A), np.full(n, A * w)])
+        q = np.array([A * T, A * T, Es, Es, Es, Es / self.cant.Q[0] * T * self.cant.Q[0], T, Es, Es, Es]) * 1e-2
+        return {"modes": modes, "net": 1e-2 * A, "q": q}
+
+    def initial(self, machine):
+        n = self.scene.n
+        z = np.zeros(n)
+        v = np.zeros(n)
+        if n:
+            v[0] = self.cant.free_amplitude * self.cant.omega   # z_1 = A01 sin(w t)
+        return machine.initial(0.0, z, v)
+
+    # ---------------------------------------------------------------- tapping
+    def tapping(self, z_c, record_samples=True):
+        t_start = time.perf_counter()
+        machine = self._machine(z_c)
+        stepper = self._stepper(machine)
+        T = self.period
+        N = int(self.steady["window"])
+        tol = float(self.steady["tol"])
+        floor = 1e-3 * self.cant.k * self.cant.free_amplitude ** 2 / self.cant.Q[0]
+        max_p = int(self.steady["max_periods"])
+        min_p = int(self.steady["min_periods"])
+        name, Y = self.initial(machine)
+        t = 0.0
+        nq = len(QUADRATURES)
+        prev = None
+        history = []
+        periods = 0
+        steady = False
+        changes = (float("nan"), float("nan"))
+        converged_once = False
+        while True:
+            final = converged_once or periods + N >= max_p
+            record = [] if (final and record_samples) else None
+            q0 = Y[-nq:].copy()
+            t_a = t
+            name, Y = stepper.advance(name, t, Y, t + N * T, record=record)
+            t = t_a + N * T
+            periods += N
+            obs = window_observables(Y[-nq:] - q0, N, self.cant)
+            history.append((periods, obs["amplitude"], obs["dissipated_energy"]))
+            if prev is not None:
+                dA = abs(obs["amplitude"] - prev["amplitude"]) / max(abs(obs["amplitude"]), 1e-300)
+                dE = abs(obs["dissipated_energy"] - prev["dissipated_energy"]) / max(abs(obs["dissipated_energy"]), floor)
+                changes = (dA, dE)
+                ok = dA < tol and dE < tol and periods >= min_p
+            else:
+                ok = False
+            prev = obs
+            if final and (ok or periods + N > max_p):
+                steady = ok
+                break
+            # converged: one more window, recorded, confirms it and is the measured window
+            converged_once = ok
+        summary = dict(obs)
+        summary.update({"z_c": z_c, "steady_state": bool(steady), "periods": periods, "window_periods": N,
+                        "steady_tol": tol, "last_rel_change_amplitude": changes[0],
+                        "last_rel_change_dissipation": changes[1], "events": machine.events,
+                        "max_chatter_run": machine.max_chatter_run})
+        if not steady:
+            summary["steady_state_note"] = (
+                f"no steady state within {max_p} periods (relative changes {changes[0]:.3g} in A_1, "
+                f"{changes[1]:.3g} in E_ts per {N}-period window, tolerance {tol:g})"
+                + ("; a sample without recovery keeps yielding" if self._no_recovery() else ""))
+        ts = {}
+        if record_samples:
+            ts, peaks = self._samples(machine, record, t - N * T, N)
+            summary.update(peaks)
+        summary["solver_stats"] = {"nfev": stepper.nfev, "steps": stepper.steps,
+                                   "run_time_s": time.perf_counter() - t_start,
+                                   "time_per_period_s": (time.perf_counter() - t_start) / periods}
+        summary["history"] = [list(h) for h in history]
+        return summary, ts
+
+    def _no_recovery(self):
+        net = self.model.network
+        if net is None:
+            return False
+        try:
+            from .dynamic import linear_reaction
+            A, B, C, D, _ = linear_reaction(self.model.phase("held").system)
+            k0 = -(C @ np.linalg.solve(A, -B[:, 0]) + D[0]) if A.size else -D[0]
+            return abs(k0) < 1e-9
+        except Exception:  # noqa: BLE001 - informational only
+            return False
+
+    def _samples(self, machine, record, t_a, N):
+        T = self.period
+        count = int(N * self.spp)
+        times = t_a + np.arange(count + 1) * (T / self.spp)
+        times[-1] = min(times[-1], record[-1][1])
+        obs, contact, modes, node_names, nodes = sample(machine, record, times)
+        ts = {"t": times, "tip": obs[OI["tip"]], "surface": obs[OI["surface"]], "force": obs[OI["F_ts"]],
+              "reaction": obs[OI["R_c"]], "gap": obs[OI["gap"]], "contact": contact.astype(float)}
+        for i in range(machine.n):
+            ts[f"z{i + 1}"] = modes[i]
+        for i in range(machine.n):
+            ts[f"v{i + 1}"] = modes[machine.n + i]
+        if nodes is not None:
+            for j, nd in enumerate(node_names):
+                if nd != self.model.network.probe:
+                    ts[f"x_{nd}"] = nodes[j]
+        peaks = {}
+        for key, which in (("max_force", "F_ts"), ("max_reaction", "R_c"), ("max_indentation", "indentation")):
+            vals = obs[OI[which]]
+            if which == "R_c":
+                vals = np.where(contact, vals, -np.inf) if contact.any() else vals
+            best, _ = refined_max(machine, record, times, vals, which)
+            peaks[key] = best if np.isfinite(best) else 0.0
+        if not contact.any():
+            peaks["max_reaction"] = 0.0
+        peaks["max_indentation"] = max(peaks["max_indentation"], 0.0)
+        peaks["min_reaction_in_contact"] = float(np.min(obs[OI["R_c"]][contact])) if contact.any() else 0.0
+        return ts, peaks
+
+    # ---------------------------------------------------------------- setpoint targeting
+    def z_c_for_setpoint(self, target, z_guess=None, xtol=None):
+        """Find z_c with A_1/A_01 = target (bracketing on z_c; the amplitude grows with z_c)."""
+        A01 = self.cant.free_amplitude
+        if not 0 < target < 1:
+            raise SpringnetError(f"setpoint {target:g} must lie strictly between 0 and 1")
+        cache = {}
+
+        def f(zc):
+            if zc not in cache:
+                s, _ = self.tapping(zc, record_samples=False)
+                cache[zc] = s
+            return cache[zc]["setpoint"] - target
+
+        lo = z_guess if z_guess is not None else target * A01
+        hi = lo
+        flo = f(lo)
+        step = 0.1 * A01
+        while flo > 0:
+            hi, lo = lo, lo - step
+            flo = f(lo)
+            step *= 1.5
+        fhi = f(hi) if hi != lo else flo
+        while fhi < 0:
+            lo, flo = hi, fhi
+            hi = hi + step
+            fhi = f(hi)
+            step *= 1.5
+        z = optimize.brentq(f, lo, hi, xtol=xtol or 1e-6 * A01, rtol=1e-10)
+        return z, len(cache)
+
+
+@register
+class Tapping(Experiment):
+    name = "tapping"
+    fields = {
+        "z_c": Field("m", None, doc="cantilever rest position above the surface, e.g. 80 nm"),
+        "setpoint": Field("", None, doc="A_1/A_01 to reach by adjusting z_c (instead of z_c)"),
+        "cantilever": Field(None, None, kind="mapping"),
+        "tip": Field(None, None, kind="mapping"),
+        "attraction_on_sample": Field(None, False, kind="bool"),
+        "solver": Field(None, None, kind="mapping"),
+        "steady": Field(None, None, kind="mapping"),
+        "samples_per_period": Field("", 400, kind="int"),
+    }
+    needs_network = False
+
+    def parse(self, raw, file=None):
+        p = super().parse(raw, file)
+        p["cantilever"] = parse_cantilever(p["cantilever"], file)
+        p["tip"] = parse_tip(p["tip"], file)
+        p["steady"] = parse_block(p["steady"], STEADY_FIELDS, file=file, context="experiment steady", allow_type=False)
+        p["solver"] = parse_solver(p["solver"], file, TAPPING_SOLVER)
+        if p["attraction_on_sample"]:
+            raise SpringnetError("attraction_on_sample: true is not supported yet (the attraction acts on the tip only)",
+                                 file=file, context="experiment tapping")
+        if p["z_c"] is None and p["setpoint"] is None:
+            raise SpringnetError("give z_c (e.g. 80 nm) or a setpoint (A_1/A_01)", file=file,
+                                 context="experiment tapping")
+        return p
+
+    def run(self, model, p):
+        run = TipRun(model, p["cantilever"], p["tip"], p["solver"], p["steady"], p["samples_per_period"])
+        extra = {}
+        z_c = p["z_c"]
+        if p["setpoint"] is not None:
+            z_c, evals = run.z_c_for_setpoint(p["setpoint"], z_guess=z_c)
+            extra = {"setpoint_target": p["setpoint"], "setpoint_runs": evals}
+        summary, ts = run.tapping(z_c)
+        summary.update(extra)
+        summary["compile_time_s"] = run.compile_time
+        summary["cantilever"] = p["cantilever"].as_dict()
+        summary["tip"] = p["tip"].as_dict()
+        info = {"method": f"solve_ivp {p['solver'].get('method', 'DOP853')}", "backend": "scipy",
+                "rtol": p["solver"].get("rtol"), "events": "contact/release located by root finding (terminal events)",
+                "states": _states(model, run.scene), "quadratures": list(QUADRATURES)}
+        return Result("tapping", model.name, ts, summary), info
+
+
+def _states(model, scene):
+    names = [f"z{i + 1}" for i in range(scene.n)] + [f"v{i + 1}" for i in range(scene.n)]
+    for ph in scene.phases.values():
+        for s in ph.state_names:
+            label = f"{s} ({ph.name})"
+            names.append(label)
+    return names

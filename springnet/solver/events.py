@@ -1,0 +1,140 @@
+"""Phase bookkeeping shared by every time-stepping backend: the state layout, the start-of-phase
+exit test (grazing), the restart in the next phase with continuous positions, chattering detection."""
+from __future__ import annotations
+
+import numpy as np
+
+from ..errors import SimulationError
+
+CHATTER_LIMIT = 25          # consecutive phases that end at once
+INSTANT = 1e-9              # a phase shorter than INSTANT * period "ends at once"
+
+
+class PhaseMachine:
+    """Knows the phases of a scene and how to go from one to the next."""
+
+    def __init__(self, scene, P, period, gap_scale, force_scale, rtol=1e-10):
+        self.scene = scene
+        self.P = np.asarray(P, dtype=float)
+        self.period = period
+        self.n = scene.n
+        self.nq = None
+        # "on the boundary" means within the integrator's own accuracy
+        eps = max(1e-12, 10 * rtol)
+        self.tol = {"gap": eps * gap_scale, "force": eps * force_scale}
+        # a phase that stays although it starts a hair past its boundary gets its event shifted by just
+        # enough to start positive (far below the integrator's accuracy, so no energy goes missing)
+        self.nudge = {"gap": 1e-13 * gap_scale, "force": 1e-13 * force_scale}
+        self.rate_tol = {"gap": 1e3 * eps * gap_scale / period, "force": 1e3 * eps * force_scale / period}
+        self.zg = {name: np.zeros(max(ph.nz, 1)) for name, ph in scene.phases.items()}
+        self.events = 0
+        self.log = []            # (t, from phase, to phase, surface position, tip position, F_ts before)
+        self.keep_log = False
+        self.chatter_run = 0
+        self.max_chatter_run = 0
+
+    def phase(self, name):
+        return self.scene.phases[name]
+
+    def kind(self, name):
+        ph = self.phase(name)
+        return "force" if (ph.in_contact and not self.scene.static) else "gap"
+
+    # h(t, Y) falls through 0 when the phase ends
+    def exit_function(self, name):
+        ph = self.phase(name)
+        ev = ph.fns["event"]
+        zg = self.zg[name]
+        P = self.P
+        if ph.exit_direction < 0:
+            return lambda t, Y: ev(t, Y, P, zg)
+        return lambda t, Y: -ev(t, Y, P, zg)
+
+    def rhs(self, name):
+        ph = self.phase(name)
+        f = ph.fns["rhs"]
+        zg = self.zg[name]
+        P = self.P
+        size = ph.size(self.n)
+        out = np.empty(size)
+
+        def rhs(t, Y):
+            return f(t, Y, P, zg, out).copy()
+        return rhs
+
+    def starts_exiting(self, name, t, Y):
+        """(exit_now, offset): at a phase start on its own boundary, does the phase end at once?"""
+        h = self.exit_function(name)
+        kind = self.kind(name)
+        tol, rtol = self.tol[kind], self.rate_tol[kind]
+        h0 = h(t, Y)
+        if h0 > tol:
+            return False, 0.0
+        if h0 < -tol:
+            return True, 0.0
+        f = self.rhs(name)
+        dt = 1e-7 * self.period
+        d = f(t, Y)
+        slope = (h(t + dt, Y + dt * d) - h(t - dt, Y - dt * d)) / (2 * dt)
+        if slope < -rtol:
+            return True, 0.0
+        return False, max(0.0, -h0) + self.nudge[kind]
+
+    def switch(self, name, t, Y):
+        """State of the next phase, with every node at the same position."""
+        ph = self.phase(name)
+        nxt = self.phase(ph.next_phase)
+        n2 = 2 * self.n
+        q = Y[n2 + ph.n_net:]
+        if ph.node_names:
+            xpos = np.empty(len(ph.node_names))
+            ph.fns["pos"](t, Y, self.P, self.zg[name], xpos)
+            ynew = nxt.state_matrix @ xpos
+            if nxt.implicit:
+                zg = self.zg[ph.next_phase]
+                for i, node in enumerate(nxt.z_nodes):
+                    zg[i] = xpos[ph.node_names.index(node)]
+        else:
+            ynew = np.zeros(0)
+        self.events += 1
+        if self.keep_log:
+            o = self.observe(name, t, Y)
+            self.log.append((t, name, ph.next_phase, o[2], o[3], o[0]))
+        return ph.next_phase, np.concatenate([Y[:n2], ynew, q])
+
+    def note_duration(self, name, duration, t):
+        if duration < INSTANT * self.period:
+            self.chatter_run += 1
+            self.max_chatter_run = max(self.max_chatter_run, self.chatter_run)
+            if self.chatter_run > CHATTER_LIMIT:
+                raise SimulationError(
+                    f"chattering: {self.chatter_run} contact/release events within {INSTANT:g} periods at "
+                    f"t = {t:.9g} s (phase {name}); the tip grazes the surface with no consistent contact state")
+        else:
+            self.chatter_run = 0
+
+    def initial(self, t, z, v):
+        """Start free (or in contact if the tip starts below the surface at rest)."""
+        name = "free"
+        ph = self.phase(name)
+        Y = np.concatenate([z, v, np.zeros(ph.n_net), np.zeros(len(self.scene_quadratures()))])
+        if self.exit_function(name)(t, Y) < 0:
+            name, Y = self.switch(name, t, Y)
+        return name, Y
+
+    def scene_quadratures(self):
+        from ..afm.scene import QUADRATURES
+        return QUADRATURES
+
+    def observe(self, name, t, Y):
+        ph = self.phase(name)
+        out = np.empty(8)
+        ph.fns["obs"](t, Y, self.P, self.zg[name], out)
+        return out
+
+    def positions(self, name, t, Y):
+        ph = self.phase(name)
+        out = np.empty(len(ph.node_names))
+        if ph.node_names:
+            ph.fns["pos"](t, Y, self.P, self.zg[name], out)
+        return out

@@ -1,0 +1,59 @@
+"""Reference time stepping: scipy's solve_ivp, one call per phase, terminal events, restarts."""
+from __future__ import annotations
+
+import numpy as np
+from scipy.integrate import solve_ivp
+
+from ..errors import SimulationError
+from .events import PhaseMachine
+
+
+class ScipyStepper:
+    """Advance a scene through its phases with solve_ivp (any of its methods)."""
+
+    name = "scipy"
+
+    def __init__(self, machine: PhaseMachine, method="DOP853", rtol=1e-10, atol=None, max_step=None):
+        self.m = machine
+        self.method = method
+        self.rtol = rtol
+        self.atol = atol           # callable(phase) -> vector, or None
+        self.max_step = max_step or machine.period / 50
+        self.nfev = 0
+        self.steps = 0
+
+    def advance(self, name, t, Y, t_end, record=None):
+        """Integrate from t to t_end; returns (phase, Y). ``record`` collects (t0, t1, phase, dense)."""
+        m = self.m
+        first = 1e-7 * m.period
+        while t < t_end:
+            exit_now, offset = m.starts_exiting(name, t, Y)
+            if exit_now:
+                m.note_duration(name, 0.0, t)
+                name, Y = m.switch(name, t, Y)
+                continue
+            h = m.exit_function(name)
+            event = lambda s, y, h=h, off=offset: h(s, y) + off
+            event.terminal = True
+            event.direction = -1
+            atol = self.atol(name) if self.atol else 1e-12
+            sol = solve_ivp(m.rhs(name), (t, t_end), Y, method=self.method, rtol=self.rtol, atol=atol,
+                            events=event, max_step=self.max_step, first_step=min(first, t_end - t),
+                            dense_output=record is not None)
+            if sol.status < 0:
+                raise SimulationError(f"solve_ivp ({self.method}) failed at t = {sol.t[-1]:.9g} s: {sol.message}")
+            self.nfev += sol.nfev
+            self.steps += len(sol.t) - 1
+            if record is not None:
+                record.append((t, sol.t[-1], name, sol.sol))
+            t_new = sol.t[-1]
+            Y = sol.y[:, -1].copy()
+            if sol.status == 1:
+                t_ev = sol.t_events[0][-1]
+                Y = sol.y_events[0][-1].copy()
+                m.note_duration(name, t_ev - t, t_ev)
+                t = t_ev
+                name, Y = m.switch(name, t, Y)
+            else:
+                t = t_new
+        return name, Y
