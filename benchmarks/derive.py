@@ -199,11 +199,28 @@ def random_network(springnet, seed0, max_attempts=50):
             m.phase("free")
         except springnet.SpringnetError as err:
             reason = f"{stage}: {err}"
-            rejected.append({"seed": seed, "stage": stage, "reason": str(reason)})
+            rejected.append({"seed": seed, "stage": stage, "kind": "rejected (SpringnetError)", "reason": reason})
             print(f"    random network seed {seed} rejected ({reason})", flush=True)
+            continue
+        except Exception as err:  # noqa: BLE001 - not a clean rejection: a package bug, reported as such
+            reason = f"{stage}: {type(err).__name__}: {err}"
+            where = traceback.extract_tb(err.__traceback__)[-1]
+            rejected.append({"seed": seed, "stage": stage, "kind": f"crash ({type(err).__name__})", "reason": reason,
+                             "raised_at": f"{Path(where.filename).name}:{where.lineno} in {where.name}",
+                             "floating_dashpot_clusters": floating_clusters(data, stage)})
+            print(f"    random network seed {seed} CRASHED ({reason}, at {rejected[-1]['raised_at']})", flush=True)
             continue
         return seed, data, rejected
     raise RuntimeError(f"no acceptable random network in seeds {seed0}..{seed0 + max_attempts - 1}: {rejected}")
+
+
+def floating_clusters(data, stage):
+    """Dashpot-connected node groups joined to no fixed node by dashpots (diagnostic for crashes)."""
+    import networkx as nx
+    fixed = {"ground"} | ({"surface"} if stage == "phase held" else set())
+    g = nx.Graph()
+    g.add_edges_from(tuple(e["between"]) for e in data["elements"] if e["type"] == "dashpot")
+    return [sorted(c) for c in nx.connected_components(g) if not c & fixed and len(c) > 1]
 
 
 def measure_preset(springnet, name, repeat):
@@ -408,11 +425,12 @@ def main(argv=None):
 
     gs = goals(cases, presets, args.quick)
     tables = [derive_table(cases), scaling_table(cases)]
-    rej = ", ".join(f"seed {r['seed']} ({r['reason']})" for r in rejected) or "none"
+    rej = "; ".join(f"seed {r['seed']}: {r['kind']}: {r['reason']}"
+                    + (f" [{r['raised_at']}]" if r.get("raised_at") else "") for r in rejected) or "none"
     note = (f"random network: seed {seed}, {rcase['nodes']} nodes, {rcase['elements']} elements "
             f"({sum(e['type'] == 'spring' for e in data['elements'])} springs, "
             f"{sum(e['type'] == 'dashpot' for e in data['elements'])} dashpots); "
-            f"rejected before it: {len(rejected)} ({rej})")
+            f"rejected/crashed before it: {len(rejected)} ({rej})")
     if presets:
         tables.append(preset_table(presets))
     tables.append(goals_table(gs))

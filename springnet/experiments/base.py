@@ -8,7 +8,6 @@ from ..io.loader import LineDict
 from ..io.units import quantity
 
 REGISTRY: dict[str, "Experiment"] = {}
-PENDING = ("sweep",)   # tip experiments: the tapping issue
 
 SOLVER_KEYS = {"method": None, "rtol": "", "atol": "", "backend": None, "max_step": "s"}
 
@@ -116,9 +115,6 @@ def experiment_for(raw, file=None) -> "Experiment":
     if etype is None:
         raise SpringnetError(f"experiment: missing key 'type' (one of {', '.join(sorted(REGISTRY))})",
                              file=file, line=getattr(raw, "line", None))
-    if etype in PENDING and etype not in REGISTRY:
-        raise SpringnetError(f"the {etype} experiment is not available yet in this version of springnet "
-                             "(bench experiments: relaxation, creep, dynamic)", file=file, line=line)
     if etype not in REGISTRY:
         from ..errors import did_you_mean
         raise SpringnetError(f"unknown experiment type '{etype}'" + did_you_mean(etype, REGISTRY)
