@@ -313,7 +313,7 @@ def preset_table(presets):
     rows = []
     for p in presets:
         if "skipped" in p:
-            rows.append([p["preset"], "-", "-", "-", "-", "-", "-", "skipped: static sample law (no network)"])
+            rows.append([p["preset"], "-", "-", "-", "-", "-", "skipped: static sample law (no network)"])
             continue
         cells = [p["preset"], f"{p['states_held']}/{p['states_free']}"]
         notes = []
@@ -424,7 +424,14 @@ def main(argv=None):
             presets.append(measure_preset(springnet, p["name"], args.repeat))
 
     gs = goals(cases, presets, args.quick)
-    tables = [derive_table(cases), scaling_table(cases)]
+
+    def safe(fn, *a):
+        try:
+            return fn(*a)
+        except Exception:  # noqa: BLE001 - a formatting bug must not lose the measurements
+            return f"({fn.__name__} failed)\n" + traceback.format_exc()
+
+    tables = [safe(derive_table, cases), safe(scaling_table, cases)]
     rej = "; ".join(f"seed {r['seed']}: {r['kind']}: {r['reason']}"
                     + (f" [{r['raised_at']}]" if r.get("raised_at") else "") for r in rejected) or "none"
     note = (f"random network: seed {seed}, {rcase['nodes']} nodes, {rcase['elements']} elements "
@@ -432,8 +439,8 @@ def main(argv=None):
             f"{sum(e['type'] == 'dashpot' for e in data['elements'])} dashpots); "
             f"rejected/crashed before it: {len(rejected)} ({rej})")
     if presets:
-        tables.append(preset_table(presets))
-    tables.append(goals_table(gs))
+        tables.append(safe(preset_table, presets))
+    tables.append(safe(goals_table, gs))
 
     print()
     for i, t in enumerate(tables):

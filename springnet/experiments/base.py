@@ -94,8 +94,11 @@ def parse_solver(raw, file=None, defaults=None) -> dict:
     out = dict(defaults or {})
     if raw is None:
         return out
+    if isinstance(raw, str):
+        raw = {"backend": raw} if raw in ("scipy", "compiled", "auto") else {"method": raw}
     if not isinstance(raw, dict):
-        raise SpringnetError("solver: must be a mapping such as {method: Radau, rtol: 1e-10}", file=file)
+        raise SpringnetError("solver: must be a mapping such as {method: Radau, rtol: 1e-10}, or a backend name "
+                             "(scipy, compiled)", file=file)
     for key, value in raw.items():
         line = raw.line_of(key) if isinstance(raw, LineDict) else None
         if key not in SOLVER_KEYS:

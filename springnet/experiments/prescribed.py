@@ -41,7 +41,8 @@ class Prescribed(Experiment):
         t0 = time.perf_counter()
         # a stand-in cantilever only carries the scales (force k*A, energy) used for tolerances
         cant = Cantilever(k=1.0, f0=p["frequency"], Q=[1.0], free_amplitude=p["amplitude"])
-        run = TipRun(model, cant, p["tip"], p["solver"], {"window": p["cycles"]}, p["samples_per_period"],
+        solver = dict(p["solver"], backend="scipy")   # event log per tap: reference path (a few cycles only)
+        run = TipRun(model, cant, p["tip"], solver, {"window": p["cycles"]}, p["samples_per_period"],
                      prescribed={"amplitude": p["amplitude"], "frequency": p["frequency"], "cycles": p["cycles"]})
         machine = run._machine(p["z_c"])
         machine.keep_log = True
@@ -49,12 +50,17 @@ class Prescribed(Experiment):
         name, Y = machine.initial(0.0, np.zeros(0), np.zeros(0))
         T = run.period
         N = p["cycles"]
-        record = []
         nq = len(QUADRATURES)
         q0 = Y[-nq:].copy()
-        name, Y = stepper.advance(name, 0.0, Y, N * T, record=record)
+        times = run._sample_times(0.0, N)
+        if hasattr(stepper, "advance"):
+            record = []
+            name, Y = stepper.advance(name, 0.0, Y, N * T, record=record)
+            samples = _scipy_samples(stepper, machine, record, times)
+        else:
+            raise SpringnetError("prescribed runs use the scipy backend")
         obs = window_observables(Y[-nq:] - q0, N, cant, prescribed=True)
-        ts, peaks = run._samples(machine, record, 0.0, N)
+        ts, peaks = run._samples(machine, samples, times)
         for k in ("z1", "v1"):
             ts.pop(k, None)
         taps = []
@@ -76,3 +82,16 @@ class Prescribed(Experiment):
                 "states": [f"{s} ({ph.name})" for ph in run.scene.phases.values() for s in ph.state_names],
                 "quadratures": list(QUADRATURES)}
         return Result("prescribed", model.name, ts, summary), info
+
+
+def _scipy_samples(stepper, machine, record, times):
+    from ..afm.observables import refined_max, sample
+    from ..afm.scene import OBSERVABLES
+    obs, contact, modes, node_names, nodes = sample(machine, record, times)
+    peaks = {}
+    for which in (0, 1, 6):
+        vals = np.where(contact, obs[which], -np.inf) if which == 1 else obs[which]
+        if which == 1 and not contact.any():
+            continue
+        peaks[which] = refined_max(machine, record, times, vals, OBSERVABLES[which])[0]
+    return {"obs": obs, "contact": contact, "modes": modes, "node_names": node_names, "nodes": nodes, "peaks": peaks}

@@ -30,7 +30,7 @@ CANTILEVER_FIELDS = {
 TIP_FIELDS = {"R": Field("m", 10e-9), "hamaker": Field("J", 2e-19), "a0": Field("m", 0.2e-9)}
 STEADY_FIELDS = {"tol": Field("", 1e-7), "window": Field("", 20, kind="int"),
                  "max_periods": Field("", 4000, kind="int"), "min_periods": Field("", 40, kind="int")}
-TAPPING_SOLVER = {"method": "DOP853", "rtol": 1e-9, "backend": "scipy"}
+TAPPING_SOLVER = {"method": "DOP853", "rtol": 1e-9, "backend": "auto"}
 
 
 def parse_cantilever(raw, file=None):
@@ -90,16 +90,25 @@ class TipRun:
 
     def _stepper(self, machine):
         rtol = float(self.solver.get("rtol", 1e-9))
-        backend = self.solver.get("backend", "scipy")
-        if backend not in ("scipy",):
-            raise SpringnetError(f"solver.backend '{backend}' is not available (known: scipy)")
+        backend = self.solver.get("backend", "auto")
         scales = self._scales()
-
-        def atol(name):
-            ph = machine.phase(name)
-            return rtol * np.concatenate([scales["modes"], scales["net"] * np.ones(ph.n_net), scales["q"]])
-        return ScipyStepper(machine, method=self.solver.get("method", "DOP853"), rtol=rtol,
-                            atol=atol if "atol" not in self.solver else (lambda name: float(self.solver["atol"])),
+        if "atol" in self.solver:
+            atol = lambda name: float(self.solver["atol"])
+        else:
+            def atol(name):
+                ph = machine.phase(name)
+                return rtol * np.concatenate([scales["modes"], scales["net"] * np.ones(ph.n_net), scales["q"]])
+        if backend == "auto":
+            from ..solver.compiled import available
+            backend = "compiled" if available() and self.solver.get("method", "DOP853") == "DOP853" else "scipy"
+        if backend == "compiled":
+            from ..solver.compiled import CompiledStepper
+            st = CompiledStepper(machine, rtol=rtol, atol=atol, max_step=self.solver.get("max_step"))
+            self.compile_time += st.load_time
+            return st
+        if backend != "scipy":
+            raise SpringnetError(f"solver.backend '{backend}' is unknown (known: auto, compiled, scipy)")
+        return ScipyStepper(machine, method=self.solver.get("method", "DOP853"), rtol=rtol, atol=atol,
                             max_step=self.solver.get("max_step"))
 
     def _scales(self):
@@ -140,12 +149,13 @@ class TipRun:
         steady = False
         changes = (float("nan"), float("nan"))
         converged_once = False
+        samples = None
         while True:
             final = converged_once or periods + N >= max_p
-            record = [] if (final and record_samples) else None
             q0 = Y[-nq:].copy()
             t_a = t
-            name, Y = stepper.advance(name, t, Y, t + N * T, record=record)
+            times = self._sample_times(t_a, N) if (final and record_samples) else None
+            name, Y, samples = stepper.advance_window(name, t, Y, t + N * T, sample_times=times, track=times is not None)
             t = t_a + N * T
             periods += N
             obs = window_observables(Y[-nq:] - q0, N, self.cant)
@@ -175,9 +185,9 @@ class TipRun:
                 + ("; a sample without recovery keeps yielding" if self._no_recovery() else ""))
         ts = {}
         if record_samples:
-            ts, peaks = self._samples(machine, record, t - N * T, N)
+            ts, peaks = self._samples(machine, samples, self._sample_times(t - N * T, N))
             summary.update(peaks)
-        summary["solver_stats"] = {"nfev": stepper.nfev, "steps": stepper.steps,
+        summary["solver_stats"] = {"backend": stepper.name, "nfev": stepper.nfev, "steps": stepper.steps,
                                    "run_time_s": time.perf_counter() - t_start,
                                    "time_per_period_s": (time.perf_counter() - t_start) / periods}
         summary["history"] = [list(h) for h in history]
@@ -195,12 +205,12 @@ class TipRun:
         except Exception:  # noqa: BLE001 - informational only
             return False
 
-    def _samples(self, machine, record, t_a, N):
-        T = self.period
-        count = int(N * self.spp)
-        times = t_a + np.arange(count + 1) * (T / self.spp)
-        times[-1] = min(times[-1], record[-1][1])
-        obs, contact, modes, node_names, nodes = sample(machine, record, times)
+    def _sample_times(self, t_a, N):
+        return t_a + np.arange(int(N * self.spp) + 1) * (self.period / self.spp)
+
+    def _samples(self, machine, samples, times):
+        obs, contact = samples["obs"], samples["contact"]
+        modes, node_names, nodes = samples["modes"], samples["node_names"], samples["nodes"]
         ts = {"t": times, "tip": obs[OI["tip"]], "surface": obs[OI["surface"]], "force": obs[OI["F_ts"]],
               "reaction": obs[OI["R_c"]], "gap": obs[OI["gap"]], "contact": contact.astype(float)}
         for i in range(machine.n):
@@ -215,9 +225,12 @@ class TipRun:
         for key, which in (("max_force", "F_ts"), ("max_reaction", "R_c"), ("max_indentation", "indentation")):
             vals = obs[OI[which]]
             if which == "R_c":
-                vals = np.where(contact, vals, -np.inf) if contact.any() else vals
-            best, _ = refined_max(machine, record, times, vals, which)
-            peaks[key] = best if np.isfinite(best) else 0.0
+                vals = vals[contact] if contact.any() else np.zeros(1)
+            best = float(np.max(vals)) if vals.size else 0.0
+            refined = samples["peaks"].get(OI[which], np.nan)
+            if np.isfinite(refined):
+                best = max(best, float(refined))
+            peaks[key] = best
         if not contact.any():
             peaks["max_reaction"] = 0.0
         peaks["max_indentation"] = max(peaks["max_indentation"], 0.0)
@@ -297,7 +310,10 @@ class Tapping(Experiment):
         summary["compile_time_s"] = run.compile_time
         summary["cantilever"] = p["cantilever"].as_dict()
         summary["tip"] = p["tip"].as_dict()
-        info = {"method": f"solve_ivp {p['solver'].get('method', 'DOP853')}", "backend": "scipy",
+        backend = summary["solver_stats"]["backend"]
+        method = p["solver"].get("method", "DOP853")
+        info = {"method": ("DOP853 (compiled, numba)" if backend == "compiled" else f"solve_ivp {method}"),
+                "backend": backend,
                 "rtol": p["solver"].get("rtol"), "events": "contact/release located by root finding (terminal events)",
                 "states": _states(model, run.scene), "quadratures": list(QUADRATURES)}
         return Result("tapping", model.name, ts, summary), info

@@ -57,3 +57,27 @@ class ScipyStepper:
             else:
                 t = t_new
         return name, Y
+
+    def advance_window(self, name, t, Y, t_end, sample_times=None, track=False):
+        """Like the compiled stepper: integrate a window; optionally sample and find the peaks."""
+        from ..afm.observables import refined_max, sample
+        record = [] if sample_times is not None else None
+        name, Y = self.advance(name, t, Y, t_end, record=record)
+        samples = None
+        if sample_times is not None:
+            times = np.asarray(sample_times, dtype=float)
+            obs, contact, modes, node_names, nodes = sample(self.m, record, times)
+            peaks = {}
+            if track:
+                for which in (0, 1, 6):
+                    vals = obs[which]
+                    if which == 1:
+                        if not contact.any():
+                            peaks[which] = np.nan
+                            continue
+                        vals = np.where(contact, vals, -np.inf)
+                    from ..afm.scene import OBSERVABLES
+                    peaks[which] = refined_max(self.m, record, times, vals, OBSERVABLES[which])[0]
+            samples = {"obs": obs, "contact": contact, "modes": modes, "node_names": node_names,
+                       "nodes": nodes, "peaks": peaks}
+        return name, Y, samples

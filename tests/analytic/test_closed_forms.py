@@ -204,11 +204,26 @@ def check_dynamic(model, kstar_fn, freqs=FREQS):
     np.testing.assert_allclose(f, freqs, rtol=1e-12)
     ks = kstar_fn(2 * np.pi * f)
     atol = 1e-12 * np.abs(ks)
-    np.testing.assert_allclose(r.spectrum["storage"], ks.real, rtol=RTOL_K, atol=atol, err_msg="K'")
-    np.testing.assert_allclose(r.spectrum["loss"], ks.imag, rtol=RTOL_K, atol=atol, err_msg="K''")
+    assert_close_pointwise(r.spectrum["storage"], ks.real, RTOL_K, atol, "K'")
+    assert_close_pointwise(r.spectrum["loss"], ks.imag, RTOL_K, atol, "K''")
     np.testing.assert_allclose(r.spectrum["loss_tangent"], ks.imag / ks.real, rtol=1e-7,
                                err_msg="loss tangent")
     return r
+
+
+def assert_close_pointwise(actual, expected, rtol, atol, what=""):
+    """assert |actual - expected| <= rtol |expected| + atol with an array atol."""
+    actual = np.asarray(actual, float)
+    expected = np.asarray(expected, float)
+    assert actual.shape == expected.shape, (what, actual.shape, expected.shape)
+    err = np.abs(actual - expected)
+    bad = ~(err <= rtol * np.abs(expected) + atol)
+    if bad.any():
+        i = np.flatnonzero(bad)
+        rel = err[bad] / np.maximum(np.abs(expected[bad]), 1e-300)
+        raise AssertionError(
+            f"{what}: {bad.sum()}/{bad.size} points off; first at index {i[0]}: got "
+            f"{actual[i[0]]!r}, expected {expected[i[0]]!r}; worst relative error {rel.max():.3g}")
 
 
 def el(t, a, b, v):

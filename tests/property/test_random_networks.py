@@ -360,6 +360,21 @@ def networks(draw):
     return elements
 
 
+def assert_close_pointwise(actual, expected, rtol, atol, what=""):
+    """assert |actual - expected| <= rtol |expected| + atol with an array atol."""
+    actual = np.asarray(actual, float)
+    expected = np.asarray(expected, float)
+    assert actual.shape == expected.shape, (what, actual.shape, expected.shape)
+    err = np.abs(actual - expected)
+    bad = ~(err <= rtol * np.abs(expected) + atol)
+    if bad.any():
+        i = np.flatnonzero(bad)
+        rel = err[bad] / np.maximum(np.abs(expected[bad]), 1e-300)
+        raise AssertionError(
+            f"{what}: {bad.sum()}/{bad.size} points off; first at index {i[0]}: got "
+            f"{actual[i[0]]!r}, expected {expected[i[0]]!r}; worst relative error {rel.max():.3g}")
+
+
 def _to_dict(elements, name="random"):
     return {"name": name, "elements": [
         {"type": t, "between": [a, b], ("k" if t == "spring" else "c"): float(v)}
@@ -482,10 +497,8 @@ def test_dynamic_random(sn, elements):
     np.testing.assert_allclose(f, freqs, rtol=1e-12)
     ks = np.array([net.kstar(2j * np.pi * x) for x in f])
     atol = 1e-9 * np.abs(ks)
-    np.testing.assert_allclose(r.spectrum["storage"], ks.real, rtol=1e-7, atol=atol,
-                               err_msg=f"K' of {elements}")
-    np.testing.assert_allclose(r.spectrum["loss"], ks.imag, rtol=1e-7, atol=atol,
-                               err_msg=f"K'' of {elements}")
+    assert_close_pointwise(r.spectrum["storage"], ks.real, 1e-7, atol, f"K' of {elements}")
+    assert_close_pointwise(r.spectrum["loss"], ks.imag, 1e-7, atol, f"K'' of {elements}")
     good = np.abs(ks.real) > 1e-6 * np.abs(ks)
     np.testing.assert_allclose(np.asarray(r.spectrum["loss_tangent"])[good],
                                (ks.imag / ks.real)[good], rtol=1e-6,

@@ -1,0 +1,226 @@
+"""The compiled path: a scene's generated functions and the DOP853 integrator, compiled by numba.
+
+The module source is written once per scene (named by a hash of its source)
+into the cache folder (``$SPRINGNET_CACHE``, default ``~/.cache/springnet``)
+and compiled with ``numba.njit(cache=True)``, so a second process loads the
+machine code from disk instead of compiling again.
+"""
+from __future__ import annotations
+
+import hashlib
+import importlib.util
+import os
+import re
+import sys
+import time
+from pathlib import Path
+
+import numpy as np
+
+from ..errors import SimulationError, SpringnetError
+from .compiled_template import TEMPLATE
+from .events import CHATTER_LIMIT, INSTANT
+
+TRACKED = (0, 1, 6)        # F_ts, R_c, indentation (OBSERVABLES order)
+_MODULES = {}
+
+
+def cache_dir() -> Path:
+    d = os.environ.get("SPRINGNET_CACHE")
+    path = Path(d) if d else Path.home() / ".cache" / "springnet"
+    path.mkdir(parents=True, exist_ok=True)
+    return path
+
+
+def available() -> bool:
+    try:
+        import numba  # noqa: F401
+        return True
+    except ImportError:
+        return False
+
+
+def _module_source(scene) -> str:
+    names = list(scene.phases)
+    phs = [scene.phases[k] for k in names]
+    n = scene.n
+    sizes = [ph.size(n) for ph in phs]
+    nnodes = len(phs[0].node_names)
+    src = re.sub(r"^def ", "@njit(cache=True)\ndef ", scene.source, flags=re.M)
+    lines = ["from numba import njit", src, ""]
+    lines.append(f"NPH = {len(phs)}")
+    lines.append(f"SIZE = np.array({sizes}, dtype=np.int64)")
+    lines.append(f"MAXSIZE = {max(sizes)}")
+    lines.append("NOBS = 8")
+    lines.append(f"NMODE2 = {2 * n}")
+    lines.append(f"NNODES = {nnodes}")
+    lines.append(f"EXITDIR = np.array({[1.0 if ph.exit_direction < 0 else -1.0 for ph in phs]})")
+    kinds = [1 if (ph.in_contact and not scene.static) else 0 for ph in phs]
+    lines.append(f"KIND = np.array({kinds}, dtype=np.int64)")
+    lines.append(f"INCONTACT = np.array({[1 if ph.in_contact else 0 for ph in phs]}, dtype=np.int64)")
+    lines.append(f"TRACKED = np.array({list(TRACKED)}, dtype=np.int64)")
+    lines.append(f"NTRACK = {len(TRACKED)}")
+    for fn, sig, ret in (("rhs", "t, Y, P, ZG, out", True), ("obs", "t, Y, P, ZG, out", True),
+                         ("pos", "t, Y, P, ZG, out", True), ("event", "t, Y, P, ZG", True)):
+        body = [f"@njit(cache=True)", f"def {fn}_ph(ph, {sig}):"]
+        for i, name in enumerate(names):
+            kw = "if" if i == 0 else "elif"
+            body.append(f"    {kw} ph == {i}:")
+            body.append(f"        return {fn}_{name}({sig})")
+        body.append(f"    return {fn}_{names[-1]}({sig})")
+        lines.append("\n".join(body) + "\n")
+    # phase switch with continuous node positions
+    body = ["@njit(cache=True)", "def switch_ph(ph, t, Y, P, ZG):"]
+    for i, name in enumerate(names):
+        ph = phs[i]
+        j = names.index(ph.next_phase)
+        nxt = phs[j]
+        kw = "if" if i == 0 else "elif"
+        body.append(f"    {kw} ph == {i}:")
+        off = 2 * n
+        nq = sizes[i] - off - ph.n_net
+        body.append(f"        q = Y[{off + ph.n_net}:{off + ph.n_net + nq}].copy()")
+        if nnodes:
+            body.append(f"        pos = np.empty({nnodes})")
+            body.append(f"        pos_{name}(t, Y, P, ZG[{i}], pos)")
+            S = nxt.state_matrix
+            for r in range(nxt.n_net):
+                terms = " + ".join(f"{S[r, c]!r} * pos[{c}]" for c in range(S.shape[1]) if S[r, c] != 0) or "0.0"
+                body.append(f"        Y[{off + r}] = {terms}")
+            for k, node in enumerate(nxt.z_nodes):
+                body.append(f"        ZG[{j}, {k}] = pos[{ph.node_names.index(node)}]")
+        body.append(f"        Y[{off + nxt.n_net}:{off + nxt.n_net + nq}] = q")
+        body.append(f"        return {j}")
+    body.append("    return ph")
+    lines.append("\n".join(body) + "\n")
+    lines.append(TEMPLATE)
+    return "\n".join(lines)
+
+
+def load_module(scene):
+    """Import (compiling on first use, from the disk cache afterwards) the scene's compiled module."""
+    import numba
+    source = _module_source(scene)
+    key = hashlib.sha256((source + numba.__version__ + sys.version).encode()).hexdigest()[:20]
+    if key in _MODULES:
+        return _MODULES[key]
+    path = cache_dir() / f"scene_{key}.py"
+    if not path.exists():
+        tmp = path.with_suffix(f".{os.getpid()}.tmp")
+        tmp.write_text(source)
+        os.replace(tmp, path)
+    spec = importlib.util.spec_from_file_location(f"springnet_scene_{key}", path)
+    mod = importlib.util.module_from_spec(spec)
+    sys.modules[spec.name] = mod        # numba's disk cache resolves functions through sys.modules
+    spec.loader.exec_module(mod)
+    _MODULES[key] = mod
+    return mod
+
+
+class CompiledStepper:
+    """Same phases, events and restarts as the scipy path, integrated in compiled code."""
+
+    name = "compiled"
+
+    def __init__(self, machine, rtol=1e-9, atol=None, max_step=None):
+        if not available():
+            raise SpringnetError("solver.backend compiled needs numba (pip install numba)")
+        self.m = machine
+        scene = machine.scene
+        t0 = time.perf_counter()
+        self.mod = load_module(scene)
+        self.names = list(scene.phases)
+        self.rtol = float(rtol)
+        self.maxsize = int(self.mod.MAXSIZE)
+        self.ATOL = np.zeros((len(self.names), self.maxsize))
+        for i, name in enumerate(self.names):
+            a = atol(name) if callable(atol) else np.full(self.maxsize, 1e-12 if atol is None else atol)
+            a = np.broadcast_to(np.asarray(a, dtype=float), (scene.phases[name].size(scene.n),))
+            self.ATOL[i, :a.size] = a
+        self.max_step = float(max_step or machine.period / 50)
+        self.ZG = np.zeros((len(self.names), max(max(ph.nz for ph in scene.phases.values()), 1)))
+        self.TOL = np.array([machine.tol["gap"], machine.tol["force"]])
+        self.NUDGE = np.array([machine.nudge["gap"], machine.nudge["force"]])
+        self.RATETOL = np.array([machine.rate_tol["gap"], machine.rate_tol["force"]])
+        self.h = 1e-3 * machine.period
+        self.stats = np.zeros(6)
+        self._warm(scene)
+        self.load_time = time.perf_counter() - t0
+
+    def _warm(self, scene):
+        # trigger compilation (or the cache load) now, so run times exclude it
+        Y = np.zeros(self.maxsize)
+        self._call(0, 0.0, Y, 0.0, np.zeros(0), False)
+
+    @property
+    def nfev(self):
+        return int(self.stats[0])
+
+    @property
+    def steps(self):
+        return int(self.stats[1])
+
+    def _call(self, ph, t, Y, t_end, times, track):
+        m = self.m
+        T = times.size
+        samp_obs = np.zeros((8, T))
+        samp_Y = np.zeros((2 * m.n, T))
+        nn = int(self.mod.NNODES)
+        samp_pos = np.zeros((nn, T))
+        samp_ph = np.zeros(T, dtype=np.int64)
+        best = np.full(len(TRACKED), -np.inf)
+        best_state = np.zeros((len(TRACKED), 4 + self.maxsize))
+        # the machine's Newton guesses are shared with the Python-side helpers
+        for i, name in enumerate(self.names):
+            zg = m.zg[name]
+            self.ZG[i, :zg.size] = zg
+        out = self.mod.advance(ph, t, Y, t_end, m.P, self.ZG, self.h, self.rtol, self.ATOL, self.max_step,
+                               self.TOL, self.NUDGE, self.RATETOL, m.period, times, samp_obs, samp_Y,
+                               samp_pos, samp_ph, 0, track, best, best_state, self.stats,
+                               float(CHATTER_LIMIT), INSTANT)
+        for i, name in enumerate(self.names):
+            m.zg[name][:] = self.ZG[i, :m.zg[name].size]
+        return out, (samp_obs, samp_Y, samp_pos, samp_ph, best, best_state)
+
+    def advance_window(self, name, t, Y, t_end, sample_times=None, track=False):
+        m = self.m
+        ph = self.names.index(name)
+        buf = np.zeros(self.maxsize)
+        buf[:Y.size] = Y
+        times = np.asarray(sample_times if sample_times is not None else np.zeros(0), dtype=float)
+        ev0 = self.stats[3]
+        (ph, t_out, h, ns, status), (sobs, sY, spos, sph, best, best_state) = self._call(
+            ph, t, buf, t_end, times, bool(track))
+        m.events += int(self.stats[3] - ev0)
+        m.max_chatter_run = max(m.max_chatter_run, int(self.stats[5]))
+        if status == 2:
+            raise SimulationError(f"chattering: more than {CHATTER_LIMIT} contact/release events within "
+                                  f"{INSTANT:g} periods at t = {t_out:.9g} s; the tip grazes the surface with no "
+                                  "consistent contact state")
+        if status == 3:
+            raise SimulationError(f"the compiled integrator's step size underflowed at t = {t_out:.9g} s "
+                                  "(a stiff network? try solver: {backend: scipy, method: Radau})")
+        self.h = h
+        name = self.names[ph]
+        size = m.phase(name).size(m.n)
+        Y = buf[:size].copy()
+        samples = None
+        if times.size:
+            contact = np.array([m.phase(self.names[p]).in_contact for p in sph], dtype=bool)
+            node_names = m.phase(self.names[0]).node_names
+            peaks = {}
+            if track:
+                for w, which in enumerate(TRACKED):
+                    if not np.isfinite(best[w]):
+                        peaks[which] = np.nan
+                        continue
+                    t0, hh, pph, tcut = best_state[w, :4]
+                    pph = int(pph)
+                    n = int(self.mod.SIZE[pph])
+                    Y0 = best_state[w, 4:4 + n].copy()
+                    Yb = np.zeros(self.maxsize)
+                    Yb[:n] = Y0
+                    peaks[which] = self.mod.refine(pph, t0, hh, Yb, m.P, self.ZG, which, t0, tcut)
+            samples = {"obs": sobs, "contact": contact, "modes": sY, "node_names": node_names,
+                       "nodes": spos if len(node_names) else None, "peaks": peaks}
+        return name, Y, samples

@@ -1,0 +1,347 @@
+"""Source of the compiled integrator (DOP853 with dense output, events, phase restarts).
+
+It is appended to every scene's generated module and compiled with numba
+together with that scene's functions (``rhs_ph``, ``event_ph``, ``obs_ph``,
+``pos_ph``, ``switch_ph``), so that a whole window of drive periods runs with
+no Python call per step. The method, its error norm, step-size control and
+dense output are those of scipy's DOP853 (Hairer's DOP853 coefficients), so
+the compiled and the reference path agree step for step in spirit; events
+are located on the dense output by the Illinois method.
+"""
+
+TEMPLATE = r'''
+from scipy.integrate._ivp import dop853_coefficients as _dc
+_A = _dc.A.copy()
+_B = _dc.B.copy()
+_C = _dc.C.copy()
+_E3 = _dc.E3.copy()
+_E5 = _dc.E5.copy()
+_D = _dc.D.copy()
+_NS = 12
+_SAFETY = 0.9
+_MIN_FACTOR = 0.2
+_MAX_FACTOR = 10.0
+_ERR_EXP = -1.0 / 8.0
+_EPS = 2.220446049250313e-16
+
+
+@njit(cache=True)
+def _exitf(ph, t, Y, P, ZG):
+    return EXITDIR[ph] * event_ph(ph, t, Y, P, ZG)
+
+
+@njit(cache=True)
+def _step(ph, t, y, f, h, P, ZG, K, n, ynew):
+    for i in range(n):
+        K[0, i] = f[i]
+    tmp = np.empty(MAXSIZE)
+    for s in range(1, _NS):
+        for i in range(n):
+            acc = 0.0
+            for j in range(s):
+                acc += K[j, i] * _A[s, j]
+            tmp[i] = y[i] + h * acc
+        rhs_ph(ph, t + _C[s] * h, tmp, P, ZG, K[s])
+    for i in range(n):
+        acc = 0.0
+        for j in range(_NS):
+            acc += K[j, i] * _B[j]
+        ynew[i] = y[i] + h * acc
+    rhs_ph(ph, t + h, ynew, P, ZG, K[_NS])
+
+
+@njit(cache=True)
+def _error_norm(K, h, y, ynew, n, rtol, atol):
+    e5 = 0.0
+    e3 = 0.0
+    for i in range(n):
+        sc = atol[i] + max(abs(y[i]), abs(ynew[i])) * rtol
+        a5 = 0.0
+        a3 = 0.0
+        for j in range(_NS + 1):
+            a5 += K[j, i] * _E5[j]
+            a3 += K[j, i] * _E3[j]
+        a5 /= sc
+        a3 /= sc
+        e5 += a5 * a5
+        e3 += a3 * a3
+    if e5 == 0.0 and e3 == 0.0:
+        return 0.0
+    return abs(h) * e5 / math.sqrt((e5 + 0.01 * e3) * n)
+
+
+@njit(cache=True)
+def _dense(ph, t, y, ynew, h, P, ZG, K, n, F):
+    tmp = np.empty(MAXSIZE)
+    for s in range(_NS + 1, 16):
+        for i in range(n):
+            acc = 0.0
+            for j in range(s):
+                acc += K[j, i] * _A[s, j]
+            tmp[i] = y[i] + h * acc
+        rhs_ph(ph, t + _C[s] * h, tmp, P, ZG, K[s])
+    for i in range(n):
+        dy = ynew[i] - y[i]
+        F[0, i] = dy
+        F[1, i] = h * K[0, i] - dy
+        F[2, i] = 2.0 * dy - h * (K[_NS, i] + K[0, i])
+        for r in range(4):
+            acc = 0.0
+            for j in range(16):
+                acc += _D[r, j] * K[j, i]
+            F[3 + r, i] = h * acc
+
+
+@njit(cache=True)
+def _interp(t0, h, y0, F, n, s, out):
+    x = (s - t0) / h
+    for i in range(n):
+        v = 0.0
+        for k in range(7):
+            v += F[6 - k, i]
+            if k % 2 == 0:
+                v *= x
+            else:
+                v *= 1.0 - x
+        out[i] = v + y0[i]
+
+
+@njit(cache=True)
+def _record(ph, s, Ys, P, ZG, samp_obs, samp_Y, samp_pos, samp_ph, k, n):
+    o = np.empty(NOBS)
+    obs_ph(ph, s, Ys, P, ZG, o)
+    for i in range(NOBS):
+        samp_obs[i, k] = o[i]
+    for i in range(NMODE2):
+        samp_Y[i, k] = Ys[i]
+    if NNODES > 0:
+        pp = np.empty(NNODES)
+        pos_ph(ph, s, Ys, P, ZG, pp)
+        for i in range(NNODES):
+            samp_pos[i, k] = pp[i]
+    samp_ph[k] = ph
+
+
+@njit(cache=True)
+def advance(ph, t, Y, t_end, P, ZG, h, rtol, ATOL, max_step, TOL, NUDGE, RATETOL, period,
+            samp_t, samp_obs, samp_Y, samp_pos, samp_ph, ns, track, best, best_state, stats,
+            chatter_limit, instant):
+    """Integrate from t to t_end through any number of phase changes.
+
+    Returns (ph, t, h, ns, status): status 0 done, 2 chattering, 3 step size underflow.
+    best[w] / best_state[w]: running maxima of observables TRACKED[w] with the start of their step
+    (t0, h, ph in best_state[w, :3], the state after that) for refinement.
+    """
+    K = np.zeros((16, MAXSIZE))
+    F = np.zeros((7, MAXSIZE))
+    ynew = np.empty(MAXSIZE)
+    f = np.empty(MAXSIZE)
+    ytmp = np.empty(MAXSIZE)
+    yev = np.empty(MAXSIZE)
+    o = np.empty(NOBS)
+    nsamp = samp_t.shape[0]
+    need_start = True
+    offset = 0.0
+    ev_old = 0.0
+    t_phase = t
+    while t < t_end:
+        n = SIZE[ph]
+        if need_start:
+            # a phase that starts on its own exit boundary may end at once (grazing)
+            kind = KIND[ph]
+            h0 = _exitf(ph, t, Y, P, ZG[ph])
+            exit_now = False
+            offset = 0.0
+            if h0 < -TOL[kind]:
+                exit_now = True
+            elif h0 <= TOL[kind]:
+                rhs_ph(ph, t, Y, P, ZG[ph], f)
+                dt = 1e-7 * period
+                for i in range(n):
+                    ytmp[i] = Y[i] + dt * f[i]
+                hp = _exitf(ph, t + dt, ytmp, P, ZG[ph])
+                for i in range(n):
+                    ytmp[i] = Y[i] - dt * f[i]
+                hm = _exitf(ph, t - dt, ytmp, P, ZG[ph])
+                if (hp - hm) / (2.0 * dt) < -RATETOL[kind]:
+                    exit_now = True
+                else:
+                    offset = max(0.0, -h0) + NUDGE[kind]
+            if exit_now:
+                stats[4] += 1.0
+                if stats[4] > stats[5]:
+                    stats[5] = stats[4]
+                if stats[4] > chatter_limit:
+                    return ph, t, h, ns, 2
+                ph = switch_ph(ph, t, Y, P, ZG)
+                stats[3] += 1.0
+                t_phase = t
+                continue
+            need_start = False
+            rhs_ph(ph, t, Y, P, ZG[ph], f)
+            stats[0] += 1.0
+            ev_old = _exitf(ph, t, Y, P, ZG[ph]) + offset
+            n = SIZE[ph]
+        while ns < nsamp and samp_t[ns] <= t:
+            _record(ph, samp_t[ns], Y, P, ZG[ph], samp_obs, samp_Y, samp_pos, samp_ph, ns, n)
+            ns += 1
+        # ---- one accepted step
+        min_step = 10.0 * abs(np.nextafter(t, np.inf) - t)
+        h_abs = min(max(h, min_step), max_step)
+        rejected = False
+        while True:
+            if h_abs < min_step:
+                return ph, t, h_abs, ns, 3
+            t_new = t + h_abs
+            if t_new > t_end:
+                t_new = t_end
+            hh = t_new - t
+            _step(ph, t, Y, f, hh, P, ZG[ph], K, n, ynew)
+            stats[0] += 12.0
+            err = _error_norm(K, hh, Y, ynew, n, rtol, ATOL[ph])
+            if err < 1.0:
+                if err == 0.0:
+                    factor = _MAX_FACTOR
+                else:
+                    factor = min(_MAX_FACTOR, _SAFETY * err ** _ERR_EXP)
+                if rejected:
+                    factor = min(1.0, factor)
+                h_next = hh * factor if t_new < t_end else max(h_abs * factor, hh * factor)
+                break
+            h_abs = hh * max(_MIN_FACTOR, _SAFETY * err ** _ERR_EXP)
+            rejected = True
+            stats[2] += 1.0
+        stats[1] += 1.0
+        ev_new = _exitf(ph, t_new, ynew, P, ZG[ph]) + offset
+        crossing = ev_old >= 0.0 and ev_new <= 0.0 and not (ev_old == 0.0 and ev_new == 0.0)
+        want_samples = ns < nsamp and samp_t[ns] <= t_new
+        have_dense = False
+        if crossing or want_samples or track:
+            _dense(ph, t, Y, ynew, hh, P, ZG[ph], K, n, F)
+            stats[0] += 3.0
+            have_dense = True
+        t_cut = t_new
+        if crossing:
+            a, b = t, t_new
+            fa, fb = ev_old, ev_new
+            side = 0
+            for _it in range(200):
+                if fa == fb:
+                    s = 0.5 * (a + b)
+                else:
+                    s = b - fb * (b - a) / (fb - fa)
+                if not (a < s < b):
+                    s = 0.5 * (a + b)
+                _interp(t, hh, Y, F, n, s, yev)
+                fs = _exitf(ph, s, yev, P, ZG[ph]) + offset
+                if fs <= 0.0:
+                    b, fb = s, fs
+                    if side == -1:
+                        fa *= 0.5
+                    side = -1
+                else:
+                    a, fa = s, fs
+                    if side == 1:
+                        fb *= 0.5
+                    side = 1
+                if b - a <= 4.0 * _EPS * max(abs(a), abs(b)) + 1e-300:
+                    break
+            t_cut = b
+            _interp(t, hh, Y, F, n, t_cut, yev)
+        while ns < nsamp and samp_t[ns] <= t_cut:
+            _interp(t, hh, Y, F, n, samp_t[ns], ytmp)
+            _record(ph, samp_t[ns], ytmp, P, ZG[ph], samp_obs, samp_Y, samp_pos, samp_ph, ns, n)
+            ns += 1
+        if track and have_dense:
+            for q in range(5):
+                s = t + (t_cut - t) * (q + 1) / 5.0
+                _interp(t, hh, Y, F, n, s, ytmp)
+                obs_ph(ph, s, ytmp, P, ZG[ph], o)
+                for w in range(NTRACK):
+                    v = o[TRACKED[w]]
+                    if TRACKED[w] == 1 and INCONTACT[ph] == 0:
+                        continue
+                    if v > best[w]:
+                        best[w] = v
+                        best_state[w, 0] = t
+                        best_state[w, 1] = hh
+                        best_state[w, 2] = ph
+                        best_state[w, 3] = t_cut
+                        for i in range(n):
+                            best_state[w, 4 + i] = Y[i]
+        if crossing:
+            for i in range(n):
+                Y[i] = yev[i]
+            t = t_cut
+            if t - t_phase < instant * period:
+                stats[4] += 1.0
+                if stats[4] > stats[5]:
+                    stats[5] = stats[4]
+                if stats[4] > chatter_limit:
+                    return ph, t, h, ns, 2
+            else:
+                stats[4] = 0.0
+            ph = switch_ph(ph, t, Y, P, ZG)
+            stats[3] += 1.0
+            t_phase = t
+            need_start = True
+            h = max(h_next, 1e-6 * period)
+        else:
+            for i in range(n):
+                Y[i] = ynew[i]
+                f[i] = K[_NS, i]
+            t = t_new
+            ev_old = ev_new
+            h = h_next
+    while ns < nsamp and samp_t[ns] <= t:
+        _record(ph, samp_t[ns], Y, P, ZG[ph], samp_obs, samp_Y, samp_pos, samp_ph, ns, SIZE[ph])
+        ns += 1
+    return ph, t, h, ns, 0
+
+
+@njit(cache=True)
+def refine(ph, t0, hh, Y0, P, ZG, which, ta, tb):
+    """Maximum of observable ``which`` within one step [t0, t0+hh] (golden section on the dense output)."""
+    n = SIZE[ph]
+    K = np.zeros((16, MAXSIZE))
+    F = np.zeros((7, MAXSIZE))
+    ynew = np.empty(MAXSIZE)
+    f = np.empty(MAXSIZE)
+    y = np.empty(MAXSIZE)
+    o = np.empty(NOBS)
+    rhs_ph(ph, t0, Y0, P, ZG[ph], f)
+    _step(ph, t0, Y0, f, hh, P, ZG[ph], K, n, ynew)
+    _dense(ph, t0, Y0, ynew, hh, P, ZG[ph], K, n, F)
+    g = 0.6180339887498949
+    a, b = ta, tb
+    c = b - g * (b - a)
+    d = a + g * (b - a)
+    _interp(t0, hh, Y0, F, n, c, y)
+    obs_ph(ph, c, y, P, ZG[ph], o)
+    fc = o[which]
+    _interp(t0, hh, Y0, F, n, d, y)
+    obs_ph(ph, d, y, P, ZG[ph], o)
+    fd = o[which]
+    for _it in range(200):
+        if b - a <= 1e-13 * (abs(b) + abs(a)):
+            break
+        if fc > fd:
+            b, d, fd = d, c, fc
+            c = b - g * (b - a)
+            _interp(t0, hh, Y0, F, n, c, y)
+            obs_ph(ph, c, y, P, ZG[ph], o)
+            fc = o[which]
+        else:
+            a, c, fc = c, d, fd
+            d = a + g * (b - a)
+            _interp(t0, hh, Y0, F, n, d, y)
+            obs_ph(ph, d, y, P, ZG[ph], o)
+            fd = o[which]
+    best = max(fc, fd)
+    for s in (ta, tb):
+        _interp(t0, hh, Y0, F, n, s, y)
+        obs_ph(ph, s, y, P, ZG[ph], o)
+        if o[which] > best:
+            best = o[which]
+    return best
+'''
