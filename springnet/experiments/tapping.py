@@ -187,7 +187,8 @@ class TipRun:
         if record_samples:
             ts, peaks = self._samples(machine, samples, self._sample_times(t - N * T, N))
             summary.update(peaks)
-        summary["solver_stats"] = {"backend": stepper.name, "nfev": stepper.nfev, "steps": stepper.steps,
+        summary["solver_stats"] = {"backend": stepper.name, "kernel": getattr(stepper, "kernel", "scipy solve_ivp"),
+                                   "nfev": stepper.nfev, "steps": stepper.steps,
                                    "run_time_s": time.perf_counter() - t_start,
                                    "time_per_period_s": (time.perf_counter() - t_start) / periods}
         summary["history"] = [list(h) for h in history]

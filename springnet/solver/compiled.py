@@ -22,6 +22,41 @@ from .compiled_template import TEMPLATE
 from .events import CHATTER_LIMIT, INSTANT
 
 TRACKED = (0, 1, 6)        # F_ts, R_c, indentation (OBSERVABLES order)
+_ACCESSORS = """
+@njit(cache=True)
+def size_(ph, P):
+    return SIZE[ph]
+
+
+@njit(cache=True)
+def maxsize_(P):
+    return MAXSIZE
+
+
+@njit(cache=True)
+def nmode2_(P):
+    return NMODE2
+
+
+@njit(cache=True)
+def nnodes_(P):
+    return NNODES
+
+
+@njit(cache=True)
+def exitdir_(ph, P):
+    return EXITDIR[ph]
+
+
+@njit(cache=True)
+def kind_(ph, P):
+    return KIND[ph]
+
+
+@njit(cache=True)
+def incontact_(ph, P):
+    return INCONTACT[ph]
+"""
 _MODULES = {}
 
 
@@ -58,8 +93,7 @@ def _module_source(scene) -> str:
     kinds = [1 if (ph.in_contact and not scene.static) else 0 for ph in phs]
     lines.append(f"KIND = np.array({kinds}, dtype=np.int64)")
     lines.append(f"INCONTACT = np.array({[1 if ph.in_contact else 0 for ph in phs]}, dtype=np.int64)")
-    lines.append(f"TRACKED = np.array({list(TRACKED)}, dtype=np.int64)")
-    lines.append(f"NTRACK = {len(TRACKED)}")
+    lines.append(_ACCESSORS)
     for fn, sig, ret in (("rhs", "t, Y, P, ZG, out", True), ("obs", "t, Y, P, ZG, out", True),
                          ("pos", "t, Y, P, ZG, out", True), ("event", "t, Y, P, ZG", True)):
         body = [f"@njit(cache=True)", f"def {fn}_ph(ph, {sig}):"]
@@ -97,10 +131,15 @@ def _module_source(scene) -> str:
     return "\n".join(lines)
 
 
-def load_module(scene):
-    """Import (compiling on first use, from the disk cache afterwards) the scene's compiled module."""
+def generic_source() -> str:
+    from .generic_kernel import SOURCE
+    return "import math\nimport numpy as np\n" + SOURCE + "\n" + TEMPLATE
+
+
+def load_module(scene=None, source=None):
+    """Import (compiling on first use, from the disk cache afterwards) a compiled scene module."""
     import numba
-    source = _module_source(scene)
+    source = source if source is not None else _module_source(scene)
     key = hashlib.sha256((source + numba.__version__ + sys.version).encode()).hexdigest()[:20]
     if key in _MODULES:
         return _MODULES[key]
@@ -128,10 +167,20 @@ class CompiledStepper:
         self.m = machine
         scene = machine.scene
         t0 = time.perf_counter()
-        self.mod = load_module(scene)
+        from .generic_kernel import linear_data, pack
+        model = scene.model
+        data = None if model.spec.is_static else linear_data(model)
+        if model.spec.is_static or data is not None:
+            self.kernel = "generic (linear network matrices / static law)"
+            self.mod = load_module(source=generic_source())
+            self.P = pack(model, machine.P, scene.n, scene.prescribed, data)
+        else:
+            self.kernel = "generated (nonlinear network)"
+            self.mod = load_module(scene)
+            self.P = np.asarray(machine.P, dtype=float)
         self.names = list(scene.phases)
         self.rtol = float(rtol)
-        self.maxsize = int(self.mod.MAXSIZE)
+        self.maxsize = int(self.mod.maxsize_(self.P))
         self.ATOL = np.zeros((len(self.names), self.maxsize))
         for i, name in enumerate(self.names):
             a = atol(name) if callable(atol) else np.full(self.maxsize, 1e-12 if atol is None else atol)
@@ -165,7 +214,7 @@ class CompiledStepper:
         T = times.size
         samp_obs = np.zeros((8, T))
         samp_Y = np.zeros((2 * m.n, T))
-        nn = int(self.mod.NNODES)
+        nn = int(self.mod.nnodes_(self.P))
         samp_pos = np.zeros((nn, T))
         samp_ph = np.zeros(T, dtype=np.int64)
         best = np.full(len(TRACKED), -np.inf)
@@ -174,7 +223,7 @@ class CompiledStepper:
         for i, name in enumerate(self.names):
             zg = m.zg[name]
             self.ZG[i, :zg.size] = zg
-        out = self.mod.advance(ph, t, Y, t_end, m.P, self.ZG, self.h, self.rtol, self.ATOL, self.max_step,
+        out = self.mod.advance(ph, t, Y, t_end, self.P, self.ZG, self.h, self.rtol, self.ATOL, self.max_step,
                                self.TOL, self.NUDGE, self.RATETOL, m.period, times, samp_obs, samp_Y,
                                samp_pos, samp_ph, 0, track, best, best_state, self.stats,
                                float(CHATTER_LIMIT), INSTANT)
@@ -216,11 +265,11 @@ class CompiledStepper:
                         continue
                     t0, hh, pph, tcut = best_state[w, :4]
                     pph = int(pph)
-                    n = int(self.mod.SIZE[pph])
+                    n = int(self.mod.size_(pph, self.P))
                     Y0 = best_state[w, 4:4 + n].copy()
                     Yb = np.zeros(self.maxsize)
                     Yb[:n] = Y0
-                    peaks[which] = self.mod.refine(pph, t0, hh, Yb, m.P, self.ZG, which, t0, tcut)
+                    peaks[which] = self.mod.refine(pph, t0, hh, Yb, self.P, self.ZG, which, t0, tcut)
             samples = {"obs": sobs, "contact": contact, "modes": sY, "node_names": node_names,
                        "nodes": spos if len(node_names) else None, "peaks": peaks}
         return name, Y, samples

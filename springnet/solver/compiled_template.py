@@ -23,18 +23,20 @@ _MIN_FACTOR = 0.2
 _MAX_FACTOR = 10.0
 _ERR_EXP = -1.0 / 8.0
 _EPS = 2.220446049250313e-16
+TRACKED = np.array([0, 1, 6], dtype=np.int64)   # F_ts, R_c, indentation
+NTRACK = 3
 
 
 @njit(cache=True)
 def _exitf(ph, t, Y, P, ZG):
-    return EXITDIR[ph] * event_ph(ph, t, Y, P, ZG)
+    return exitdir_(ph, P) * event_ph(ph, t, Y, P, ZG)
 
 
 @njit(cache=True)
 def _step(ph, t, y, f, h, P, ZG, K, n, ynew):
     for i in range(n):
         K[0, i] = f[i]
-    tmp = np.empty(MAXSIZE)
+    tmp = np.empty(maxsize_(P))
     for s in range(1, _NS):
         for i in range(n):
             acc = 0.0
@@ -72,7 +74,7 @@ def _error_norm(K, h, y, ynew, n, rtol, atol):
 
 @njit(cache=True)
 def _dense(ph, t, y, ynew, h, P, ZG, K, n, F):
-    tmp = np.empty(MAXSIZE)
+    tmp = np.empty(maxsize_(P))
     for s in range(_NS + 1, 16):
         for i in range(n):
             acc = 0.0
@@ -108,16 +110,17 @@ def _interp(t0, h, y0, F, n, s, out):
 
 @njit(cache=True)
 def _record(ph, s, Ys, P, ZG, samp_obs, samp_Y, samp_pos, samp_ph, k, n):
-    o = np.empty(NOBS)
+    o = np.empty(8)
     obs_ph(ph, s, Ys, P, ZG, o)
-    for i in range(NOBS):
+    for i in range(8):
         samp_obs[i, k] = o[i]
-    for i in range(NMODE2):
+    for i in range(nmode2_(P)):
         samp_Y[i, k] = Ys[i]
-    if NNODES > 0:
-        pp = np.empty(NNODES)
+    nn = nnodes_(P)
+    if nn > 0:
+        pp = np.empty(nn)
         pos_ph(ph, s, Ys, P, ZG, pp)
-        for i in range(NNODES):
+        for i in range(nn):
             samp_pos[i, k] = pp[i]
     samp_ph[k] = ph
 
@@ -132,23 +135,24 @@ def advance(ph, t, Y, t_end, P, ZG, h, rtol, ATOL, max_step, TOL, NUDGE, RATETOL
     best[w] / best_state[w]: running maxima of observables TRACKED[w] with the start of their step
     (t0, h, ph in best_state[w, :3], the state after that) for refinement.
     """
-    K = np.zeros((16, MAXSIZE))
-    F = np.zeros((7, MAXSIZE))
-    ynew = np.empty(MAXSIZE)
-    f = np.empty(MAXSIZE)
-    ytmp = np.empty(MAXSIZE)
-    yev = np.empty(MAXSIZE)
-    o = np.empty(NOBS)
+    ms = maxsize_(P)
+    K = np.zeros((16, ms))
+    F = np.zeros((7, ms))
+    ynew = np.empty(ms)
+    f = np.empty(ms)
+    ytmp = np.empty(ms)
+    yev = np.empty(ms)
+    o = np.empty(8)
     nsamp = samp_t.shape[0]
     need_start = True
     offset = 0.0
     ev_old = 0.0
     t_phase = t
     while t < t_end:
-        n = SIZE[ph]
+        n = size_(ph, P)
         if need_start:
             # a phase that starts on its own exit boundary may end at once (grazing)
-            kind = KIND[ph]
+            kind = kind_(ph, P)
             h0 = _exitf(ph, t, Y, P, ZG[ph])
             exit_now = False
             offset = 0.0
@@ -181,7 +185,7 @@ def advance(ph, t, Y, t_end, P, ZG, h, rtol, ATOL, max_step, TOL, NUDGE, RATETOL
             rhs_ph(ph, t, Y, P, ZG[ph], f)
             stats[0] += 1.0
             ev_old = _exitf(ph, t, Y, P, ZG[ph]) + offset
-            n = SIZE[ph]
+            n = size_(ph, P)
         while ns < nsamp and samp_t[ns] <= t:
             _record(ph, samp_t[ns], Y, P, ZG[ph], samp_obs, samp_Y, samp_pos, samp_ph, ns, n)
             ns += 1
@@ -259,7 +263,7 @@ def advance(ph, t, Y, t_end, P, ZG, h, rtol, ATOL, max_step, TOL, NUDGE, RATETOL
                 obs_ph(ph, s, ytmp, P, ZG[ph], o)
                 for w in range(NTRACK):
                     v = o[TRACKED[w]]
-                    if TRACKED[w] == 1 and INCONTACT[ph] == 0:
+                    if TRACKED[w] == 1 and incontact_(ph, P) == 0:
                         continue
                     if v > best[w]:
                         best[w] = v
@@ -294,7 +298,7 @@ def advance(ph, t, Y, t_end, P, ZG, h, rtol, ATOL, max_step, TOL, NUDGE, RATETOL
             ev_old = ev_new
             h = h_next
     while ns < nsamp and samp_t[ns] <= t:
-        _record(ph, samp_t[ns], Y, P, ZG[ph], samp_obs, samp_Y, samp_pos, samp_ph, ns, SIZE[ph])
+        _record(ph, samp_t[ns], Y, P, ZG[ph], samp_obs, samp_Y, samp_pos, samp_ph, ns, size_(ph, P))
         ns += 1
     return ph, t, h, ns, 0
 
@@ -302,13 +306,14 @@ def advance(ph, t, Y, t_end, P, ZG, h, rtol, ATOL, max_step, TOL, NUDGE, RATETOL
 @njit(cache=True)
 def refine(ph, t0, hh, Y0, P, ZG, which, ta, tb):
     """Maximum of observable ``which`` within one step [t0, t0+hh] (golden section on the dense output)."""
-    n = SIZE[ph]
-    K = np.zeros((16, MAXSIZE))
-    F = np.zeros((7, MAXSIZE))
-    ynew = np.empty(MAXSIZE)
-    f = np.empty(MAXSIZE)
-    y = np.empty(MAXSIZE)
-    o = np.empty(NOBS)
+    n = size_(ph, P)
+    ms = maxsize_(P)
+    K = np.zeros((16, ms))
+    F = np.zeros((7, ms))
+    ynew = np.empty(ms)
+    f = np.empty(ms)
+    y = np.empty(ms)
+    o = np.empty(8)
     rhs_ph(ph, t0, Y0, P, ZG[ph], f)
     _step(ph, t0, Y0, f, hh, P, ZG[ph], K, n, ynew)
     _dense(ph, t0, Y0, ynew, hh, P, ZG[ph], K, n, F)

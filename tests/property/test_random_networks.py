@@ -499,10 +499,13 @@ def test_dynamic_random(sn, elements):
     atol = 1e-9 * np.abs(ks)
     assert_close_pointwise(r.spectrum["storage"], ks.real, 1e-7, atol, f"K' of {elements}")
     assert_close_pointwise(r.spectrum["loss"], ks.imag, 1e-7, atol, f"K'' of {elements}")
+    # tan = K''/K'; its tolerance follows from the K', K'' tolerances by propagation:
+    # d tan = dK''/|K'| + |K''| dK'/K'^2  (K' may be tiny next to K'')
     good = np.abs(ks.real) > 1e-6 * np.abs(ks)
-    np.testing.assert_allclose(np.asarray(r.spectrum["loss_tangent"])[good],
-                               (ks.imag / ks.real)[good], rtol=1e-6,
-                               err_msg=f"tan delta of {elements}")
+    kr, ki, at = np.abs(ks.real[good]), np.abs(ks.imag[good]), atol[good]
+    tol_tan = (1e-7 * ki + at) / kr + ki * (1e-7 * kr + at) / kr ** 2
+    assert_close_pointwise(np.asarray(r.spectrum["loss_tangent"])[good],
+                           ks.imag[good] / ks.real[good], 0.0, tol_tan, f"tan delta of {elements}")
 
 
 @pytest.mark.slow

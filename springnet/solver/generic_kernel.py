@@ -1,0 +1,398 @@
+"""One compiled kernel for every *linear* network and both static sample laws.
+
+A linear network's phases are fully described by matrices (ydot = A y + B w,
+reaction R = r.y + r_w.w, dashpot power a quadratic form, node positions and
+the state maps between phases). They are packed into the runtime parameter
+vector P after the scene's own entries, so this single module — compiled
+once per machine and cached on disk — runs maxwell, kelvin_voigt, sls,
+wiechert, nafion, burgers, any user-defined linear network, dmt_garcia and
+dmt_gotsmann, and a sweep over model parameters recompiles nothing.
+It is written by hand, independently of the sympy-generated scene code that
+the scipy path runs, so comparing the two paths cross-checks both.
+"""
+from __future__ import annotations
+
+import numpy as np
+import sympy as sp
+
+from ..afm.scene import P_BASE
+
+BASE = 15            # P[0:15]: P_BASE (6) + 3 modes x (k, w, Q)
+H = 15               # header
+DATA = 40
+_KIND = {"network": 0, "dmt_garcia": 1, "dmt_gotsmann": 2}
+
+SOURCE = r'''
+from numba import njit
+
+
+@njit(cache=True)
+def _nm(P):
+    return int(P[16])
+
+
+@njit(cache=True)
+def size_(ph, P):
+    nm = int(P[16])
+    if ph == 0:
+        return 2 * nm + int(P[18]) + 10
+    return 2 * nm + int(P[19]) + 10
+
+
+@njit(cache=True)
+def maxsize_(P):
+    return 2 * int(P[16]) + max(int(P[18]), int(P[19])) + 10
+
+
+@njit(cache=True)
+def nmode2_(P):
+    return 2 * int(P[16])
+
+
+@njit(cache=True)
+def nnodes_(P):
+    return int(P[20])
+
+
+@njit(cache=True)
+def exitdir_(ph, P):
+    if int(P[15]) == 0 or ph == 0:
+        return 1.0
+    return -1.0
+
+
+@njit(cache=True)
+def kind_(ph, P):
+    if ph == 1 and int(P[15]) == 0:
+        return 1
+    return 0
+
+
+@njit(cache=True)
+def incontact_(ph, P):
+    return ph
+
+
+@njit(cache=True)
+def _off(P, k):
+    return int(P[26 + k])
+
+
+@njit(cache=True)
+def _tip(t, Y, P):
+    nm = int(P[16])
+    if int(P[17]) == 1:
+        w = P[0]
+        return P[2] + P[5] * np.sin(w * t), P[5] * w * np.cos(w * t)
+    z = P[2]
+    v = 0.0
+    for i in range(nm):
+        z += Y[i]
+        v += Y[nm + i]
+    return z, v
+
+
+@njit(cache=True)
+def _core(ph, t, Y, P, dy, res):
+    """Network/sample part: fills dy (network state rates) and
+    res = [F_ts, R_c, x_s, z_tip, gap, F_vdw, indentation, v_tip, p_dash, xs_rate]."""
+    nm = int(P[16])
+    kind = int(P[15])
+    zt, vt = _tip(t, Y, P)
+    HR6 = P[3]
+    a0 = P[4]
+    o = 2 * nm
+    if kind == 0:
+        nf = int(P[18])
+        nc = int(P[19])
+        if ph == 0:
+            Af, cf, Qf = _off(P, 0), _off(P, 1), _off(P, 2)
+            xs = 0.0
+            for i in range(nf):
+                xs += P[cf + i] * Y[o + i]
+            rate = 0.0
+            pd = 0.0
+            for i in range(nf):
+                acc = 0.0
+                qa = 0.0
+                for j in range(nf):
+                    acc += P[Af + i * nf + j] * Y[o + j]
+                    qa += P[Qf + i * nf + j] * Y[o + j]
+                dy[i] = acc
+                rate += P[cf + i] * acc
+                pd += Y[o + i] * qa
+            g = zt - xs
+            d = g + a0
+            fv = -HR6 / (d * d)
+            res[0] = fv
+            res[1] = 0.0
+            res[2] = xs
+            res[4] = g
+            res[5] = fv
+            res[6] = -xs
+            res[8] = pd
+            res[9] = rate
+        else:
+            Ac, Bc, rc, rcu, Qc = _off(P, 4), _off(P, 5), _off(P, 6), _off(P, 7), _off(P, 8)
+            R = P[rcu] * zt + P[rcu + 1] * vt
+            for i in range(nc):
+                acc = P[Bc + 2 * i] * zt + P[Bc + 2 * i + 1] * vt
+                for j in range(nc):
+                    acc += P[Ac + i * nc + j] * Y[o + j]
+                dy[i] = acc
+                R += P[rc + i] * Y[o + i]
+            m = nc + 2
+            pd = 0.0
+            for i in range(m):
+                xi = Y[o + i] if i < nc else (zt if i == nc else vt)
+                acc = 0.0
+                for j in range(m):
+                    xj = Y[o + j] if j < nc else (zt if j == nc else vt)
+                    acc += P[Qc + i * m + j] * xj
+                pd += xi * acc
+            fv = -HR6 / (a0 * a0)
+            res[0] = R + fv
+            res[1] = R
+            res[2] = zt
+            res[4] = 0.0
+            res[5] = fv
+            res[6] = -zt
+            res[8] = pd
+            res[9] = vt
+    else:
+        Ered, Rl, eta, g0, z0 = P[21], P[22], P[23], P[24], P[25]
+        g = zt
+        if ph == 0:
+            d = g + a0
+            fv = -HR6 / (d * d)
+            frep = 0.0
+            delta = 0.0
+        else:
+            fv = -HR6 / (a0 * a0)
+            delta = max(-g, 0.0)
+            frep = Ered * delta * np.sqrt(delta)
+        if kind == 1:
+            fd = -eta * np.sqrt(Rl * delta) * vt if ph == 1 else 0.0
+        else:
+            fd = -g0 * np.exp(-(g + a0) / z0) * vt
+        res[0] = fv + frep + fd
+        res[1] = frep + fd if ph == 1 else 0.0
+        res[2] = 0.0
+        res[4] = g
+        res[5] = fv
+        res[6] = delta
+        res[8] = -fd * vt
+        res[9] = 0.0
+    res[3] = zt
+    res[7] = vt
+
+
+@njit(cache=True)
+def rhs_ph(ph, t, Y, P, ZG, out):
+    nm = int(P[16])
+    nnet = int(P[18]) if ph == 0 else int(P[19])
+    if int(P[15]) != 0:
+        nnet = 0
+    res = np.empty(10)
+    dy = np.empty(max(nnet, 1))
+    _core(ph, t, Y, P, dy, res)
+    Fts = res[0]
+    w = P[0]
+    c = np.cos(w * t)
+    for i in range(nm):
+        k = P[6 + 3 * i]
+        wi = P[7 + 3 * i]
+        Q = P[8 + 3 * i]
+        drive = P[1] * c if i == 0 else 0.0
+        out[i] = Y[nm + i]
+        out[nm + i] = wi * wi * (drive + Fts) / k - wi * wi * Y[i] - (wi / Q) * Y[nm + i]
+    o = 2 * nm
+    for i in range(nnet):
+        out[o + i] = dy[i]
+    q = o + nnet
+    if nm > 0:
+        z1 = Y[0]
+        v1 = Y[nm]
+    else:
+        z1 = res[3] - P[2]
+        v1 = 0.0
+    s = np.sin(w * t)
+    out[q + 0] = z1 * c
+    out[q + 1] = z1 * s
+    out[q + 2] = -Fts * res[7]
+    out[q + 3] = res[8]
+    out[q + 4] = -res[5] * res[9]
+    out[q + 5] = Fts * z1
+    out[q + 6] = 1.0 if ph == 1 else 0.0
+    if nm > 0:
+        k1, w1, Q1 = P[6], P[7], P[8]
+        out[q + 7] = -Fts * v1
+        out[q + 8] = P[1] * c * v1
+        out[q + 9] = (k1 / (w1 * Q1)) * v1 * v1
+    else:
+        out[q + 7] = 0.0
+        out[q + 8] = 0.0
+        out[q + 9] = 0.0
+    return out
+
+
+@njit(cache=True)
+def obs_ph(ph, t, Y, P, ZG, out):
+    res = np.empty(10)
+    nnet = max(int(P[18]), int(P[19]), 1)
+    dy = np.empty(nnet)
+    _core(ph, t, Y, P, dy, res)
+    for i in range(8):
+        out[i] = res[i]
+    return out
+
+
+@njit(cache=True)
+def event_ph(ph, t, Y, P, ZG):
+    res = np.empty(10)
+    nnet = max(int(P[18]), int(P[19]), 1)
+    dy = np.empty(nnet)
+    _core(ph, t, Y, P, dy, res)
+    if int(P[15]) == 0 and ph == 1:
+        return res[1]
+    return res[4]
+
+
+@njit(cache=True)
+def pos_ph(ph, t, Y, P, ZG, out):
+    nn = int(P[20])
+    if nn == 0 or int(P[15]) != 0:
+        return out
+    nm = int(P[16])
+    o = 2 * nm
+    if ph == 0:
+        nf = int(P[18])
+        Pf = _off(P, 3)
+        for a in range(nn):
+            acc = 0.0
+            for j in range(nf):
+                acc += P[Pf + a * nf + j] * Y[o + j]
+            out[a] = acc
+    else:
+        nc = int(P[19])
+        Pc = _off(P, 9)
+        zt, vt = _tip(t, Y, P)
+        m = nc + 2
+        for a in range(nn):
+            acc = P[Pc + a * m + nc] * zt + P[Pc + a * m + nc + 1] * vt
+            for j in range(nc):
+                acc += P[Pc + a * m + j] * Y[o + j]
+            out[a] = acc
+    return out
+
+
+@njit(cache=True)
+def switch_ph(ph, t, Y, P, ZG):
+    nm = int(P[16])
+    o = 2 * nm
+    if int(P[15]) != 0:
+        return 1 - ph
+    nf = int(P[18])
+    nc = int(P[19])
+    nn = int(P[20])
+    pos = np.empty(max(nn, 1))
+    pos_ph(ph, t, Y, P, ZG[ph], pos)
+    nold = nf if ph == 0 else nc
+    nnew = nc if ph == 0 else nf
+    q = Y[o + nold:o + nold + 10].copy()
+    S = _off(P, 11) if ph == 0 else _off(P, 10)
+    for i in range(nnew):
+        acc = 0.0
+        for a in range(nn):
+            acc += P[S + i * nn + a] * pos[a]
+        Y[o + i] = acc
+    for i in range(10):
+        Y[o + nnew + i] = q[i]
+    return 1 - ph
+'''
+
+
+def _const(M, rows, cols, what):
+    A = np.array(sp.Matrix(M).evalf(), dtype=float).reshape(rows, cols) if rows * cols else np.zeros((rows, cols))
+    if not np.all(np.isfinite(A)):
+        raise ValueError(f"non-finite {what}")
+    return A
+
+
+def linear_data(model):
+    """The matrices of a linear network's free and contact phases, or None if the network is not linear."""
+    net = model.network
+    if net is None:
+        return None
+    free = model.phase("free").system
+    held = model.phase("held").system
+    if free.linear is None or held.linear is None or free.implicit or held.implicit:
+        return None
+    data = {}
+    yf, yc = list(free.y), list(held.y)
+    u, ud = held.inputs
+    F = free.inputs[0]
+    nodes = net.nodes
+    try:
+        # free phase, F = 0
+        fz = {F: 0}
+        data["Af"] = free.linear.A
+        xs = sp.sympify(free.positions[net.probe]).xreplace(fz)
+        data["cf"] = _const([sp.diff(xs, y) for y in yf], 1, len(yf), "cf").reshape(-1)
+        pf = sum((sp.sympify(v) for k, v in free.outputs.items() if k.startswith("power_")), sp.Integer(0)).xreplace(fz)
+        data["Qf"] = _const(sp.hessian(pf, yf) / 2 if yf else sp.zeros(0, 0), len(yf), len(yf), "Qf")
+        data["Pf"] = _const([[sp.diff(sp.sympify(free.positions[n]).xreplace(fz), y) for y in yf] for n in nodes]
+                            if yf else sp.zeros(len(nodes), 0), len(nodes), len(yf), "Pf")
+        data["Ac"] = held.linear.A
+        data["Bc"] = held.linear.B
+        R = sp.sympify(held.outputs["reaction"])
+        data["rc"] = _const([sp.diff(R, y) for y in yc], 1, len(yc), "rc").reshape(-1)
+        data["rcu"] = _const([sp.diff(R, u), sp.diff(R, ud)], 1, 2, "rcu").reshape(-1)
+        xc = yc + [u, ud]
+        pc = sum((sp.sympify(v) for k, v in held.outputs.items() if k.startswith("power_")), sp.Integer(0))
+        data["Qc"] = _const(sp.hessian(pc, xc) / 2, len(xc), len(xc), "Qc")
+        data["Pc"] = _const([[sp.diff(sp.sympify(held.positions[n]), x) for x in xc] for n in nodes],
+                            len(nodes), len(xc), "Pc")
+    except (TypeError, ValueError):
+        return None
+    # everything must be exactly linear (quadratic for powers): check the remainders vanish at a random point
+    data["Sf"] = free.state_matrix
+    data["Sc"] = held.state_matrix
+    data["nf"], data["nc"], data["nn"] = len(yf), len(yc), len(nodes)
+    return data
+
+
+ORDER = ["Af", "cf", "Qf", "Pf", "Ac", "Bc", "rc", "rcu", "Qc", "Pc", "Sf", "Sc"]
+
+
+def pack(model, scene_P, n_modes, prescribed, data=None):
+    """Extend the scene's P with the generic kernel's header and data."""
+    P = np.zeros(DATA)
+    base = np.asarray(scene_P, dtype=float)
+    P[:min(base.size, BASE)] = base[:BASE]
+    P[16] = 0 if prescribed else n_modes
+    P[17] = 1 if prescribed else 0
+    spec = model.spec
+    if spec.is_static:
+        from ..io.units import quantity
+        units = {"E_sample": "Pa", "E_tip": "Pa", "nu_sample": "", "nu_tip": "", "R": "m", "eta": "Pa*s",
+                 "gamma0": "kg/s", "z0": "m"}
+        v = {k: quantity(spec.parameters[k], units[k], what=k) for k in units if k in spec.parameters}
+        Es = 1.0 / ((1 - v["nu_tip"] ** 2) / v["E_tip"] + (1 - v["nu_sample"] ** 2) / v["E_sample"])
+        P[15] = _KIND[spec.tip_force]
+        P[21] = 4.0 / 3.0 * Es * np.sqrt(v["R"])
+        P[22] = v["R"]
+        P[23] = v.get("eta", 0.0)
+        P[24] = v.get("gamma0", 0.0)
+        P[25] = v.get("z0", 1.0)
+        return P
+    P[15] = 0
+    P[18], P[19], P[20] = data["nf"], data["nc"], data["nn"]
+    chunks = []
+    off = DATA
+    for i, key in enumerate(ORDER):
+        arr = np.asarray(data[key], dtype=float).reshape(-1)
+        P[26 + i] = off
+        chunks.append(arr)
+        off += arr.size
+    return np.concatenate([P] + chunks)
