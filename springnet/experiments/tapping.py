@@ -22,14 +22,17 @@ from ..solver.events import PhaseMachine
 from ..solver.scipy_path import ScipyStepper
 from .base import Experiment, Field, parse_block, parse_solver, register
 
+_DEBUG = False
 CANTILEVER_FIELDS = {
     "k": Field("N/m", 4.0), "f0": Field("Hz", 75e3), "Q": Field("", None, kind="list"),
     "free_amplitude": Field("m", 100e-9), "modes": Field("", None, kind="int"),
     "frequency_ratios": Field("", None, kind="list"),
 }
 TIP_FIELDS = {"R": Field("m", 10e-9), "hamaker": Field("J", 2e-19), "a0": Field("m", 0.2e-9)}
-STEADY_FIELDS = {"tol": Field("", 1e-7), "window": Field("", 20, kind="int"),
-                 "max_periods": Field("", 4000, kind="int"), "min_periods": Field("", 40, kind="int")}
+STEADY_FIELDS = {"tol": Field("", 1e-7), "window": Field("", 10, kind="int"),
+                 "max_periods": Field("", 4000, kind="int"), "min_periods": Field("", 0, kind="int"),
+                 "method": Field(None, "shooting", kind="str", doc="shooting or brute"),
+                 "shooting_warmup": Field("", 3, kind="int"), "shooting_iterations": Field("", 12, kind="int")}
 TAPPING_SOLVER = {"method": "DOP853", "rtol": 1e-9, "backend": "auto"}
 
 
@@ -121,12 +124,20 @@ class TipRun:
         q = np.array([A * T, A * T, Es, Es, Es, Es / self.cant.Q[0] * T * self.cant.Q[0], T, Es, Es, Es]) * 1e-2
         return {"modes": modes, "net": 1e-2 * A, "q": q}
 
-    def initial(self, machine):
+    def initial(self, machine, z_c=None, guess=False):
+        """Mode 1's free steady state z_1 = A01 sin(w t) (PHYSICS §7); with ``guess``, for shooting,
+        the harmonic estimate of the tapping orbit instead: A = min(A01, z_c), sin(phi) = A/A01."""
         n = self.scene.n
         z = np.zeros(n)
         v = np.zeros(n)
         if n:
-            v[0] = self.cant.free_amplitude * self.cant.omega   # z_1 = A01 sin(w t)
+            A01, w = self.cant.free_amplitude, self.cant.omega
+            if guess and z_c is not None and 0 < z_c < A01:
+                A = z_c
+                phi = math.asin(A / A01)
+                z[0], v[0] = A * math.cos(phi), A * w * math.sin(phi)   # z_1 = A cos(w t - phi)
+            else:
+                v[0] = A01 * w   # z_1 = A01 sin(w t)
         return machine.initial(0.0, z, v)
 
     # ---------------------------------------------------------------- tapping
@@ -140,7 +151,8 @@ class TipRun:
         floor = 1e-3 * self.cant.k * self.cant.free_amplitude ** 2 / self.cant.Q[0]
         max_p = int(self.steady["max_periods"])
         min_p = int(self.steady["min_periods"])
-        name, Y = self.initial(machine)
+        use_shooting = self.steady.get("method", "shooting") == "shooting"
+        name, Y = self.initial(machine, z_c, guess=use_shooting)
         t = 0.0
         nq = len(QUADRATURES)
         prev = None
@@ -150,8 +162,15 @@ class TipRun:
         changes = (float("nan"), float("nan"))
         converged_once = False
         samples = None
+        shooting = {"used": False}
+        if use_shooting:
+            name, t, Y, shooting = self._shoot(machine, stepper, name, t, Y)
+            periods += shooting["periods"]
+            converged_once = shooting["converged"]
+        prev_ok_possible = not converged_once      # after shooting, the first window has nothing to compare to
         while True:
             final = converged_once or periods + N >= max_p
+            Y[-nq:] = 0.0           # quadratures restart every window: their error control stays relative
             q0 = Y[-nq:].copy()
             t_a = t
             times = self._sample_times(t_a, N) if (final and record_samples) else None
@@ -168,16 +187,23 @@ class TipRun:
             else:
                 ok = False
             prev = obs
+            if _DEBUG:
+                print("window", periods, changes)
             if final and (ok or periods + N > max_p):
                 steady = ok
                 break
             # converged: one more window, recorded, confirms it and is the measured window
-            converged_once = ok
+            if prev_ok_possible:
+                converged_once = ok
+            prev_ok_possible = True
         summary = dict(obs)
         summary.update({"z_c": z_c, "steady_state": bool(steady), "periods": periods, "window_periods": N,
                         "steady_tol": tol, "last_rel_change_amplitude": changes[0],
                         "last_rel_change_dissipation": changes[1], "events": machine.events,
-                        "max_chatter_run": machine.max_chatter_run})
+                        "max_chatter_run": machine.max_chatter_run,
+                        "steady_method": ("Newton shooting on the period map, confirmed by the window criterion"
+                                          if shooting.get("used") else "brute force (window criterion)"),
+                        "shooting": {k: v for k, v in shooting.items() if k != "used"}})
         if not steady:
             summary["steady_state_note"] = (
                 f"no steady state within {max_p} periods (relative changes {changes[0]:.3g} in A_1, "
@@ -193,6 +219,105 @@ class TipRun:
                                    "time_per_period_s": (time.perf_counter() - t_start) / periods}
         summary["history"] = [list(h) for h in history]
         return summary, ts
+
+    def _shoot(self, machine, stepper, name, t, Y):
+        """Newton's method on the period map x -> Phi(x) (x: mode and network states at t = k T).
+
+        The Jacobian of Phi is formed once by finite differences (one period per state), then
+        updated by Broyden's rule. Returns the state on the orbit (or where it stopped) and a report.
+        """
+        T = self.period
+        n2 = 2 * machine.n
+        warm = int(self.steady.get("shooting_warmup", 3))
+        report = {"used": True, "periods": 0, "iterations": 0, "converged": False}
+        name, Y, _ = stepper.advance_window(name, t, Y, t + warm * T)
+        t += warm * T
+        report["periods"] += warm
+        sc = self._scales()
+        ph = machine.phase(name)
+        m = n2 + ph.n_net
+        scale = np.concatenate([sc["modes"], np.full(ph.n_net, sc["net"] * 10)])[:m]
+
+        def period_map(x, name0, t0, Yq):
+            Yx = np.concatenate([x, Yq])
+            nm, Y1, _ = stepper.advance_window(name0, t0, Yx, t0 + T)
+            report["periods"] += 1
+            if nm != name0:
+                return None, nm, Y1
+            return Y1[:m].copy(), nm, Y1
+
+        x = Y[:m].copy()
+        q = Y[m:].copy()
+        fx, nm, Y1 = period_map(x, name, t, q)
+        if fx is None:
+            return nm, t + T, Y1, dict(report, note="the phase at the Poincare section changed; brute force")
+        t += T
+        x, q, Y = fx, Y1[m:].copy(), Y1
+        fx, nm, Y1 = period_map(x, name, t, q)
+        if fx is None:
+            return nm, t + T, Y1, dict(report, note="the phase at the Poincare section changed; brute force")
+        r = fx - x
+
+        def jacobian(x, fx):
+            J = np.empty((m, m))
+            for j in range(m):
+                eps = 1e-6 * scale[j]
+                xp = x.copy()
+                xp[j] += eps
+                fp, _, _ = period_map(xp, name, t, q)
+                if fp is None:
+                    return None
+                J[:, j] = (fp - fx) / eps
+            return J
+
+        norm = lambda v: float(np.max(np.abs(v) / scale))
+        best = (norm(r), x, fx, Y1)
+        target = 0.1 * float(self.steady["tol"])
+        M = None
+        last_rate = 1.0
+        for it in range(int(self.steady.get("shooting_iterations", 12))):
+            report["iterations"] = it + 1
+            if M is None or it < 2 or last_rate > 0.2:
+                J = jacobian(x, fx)
+                if J is None:
+                    report["note"] = "a perturbation changed the contact pattern"
+                    break
+                M = J - np.eye(m)
+                report["jacobians"] = report.get("jacobians", 0) + 1
+            try:
+                dx = np.linalg.solve(M, -r)
+            except np.linalg.LinAlgError:
+                report["note"] = "singular shooting matrix"
+                break
+            lam, res0 = 1.0, norm(r)
+            while True:                       # backtracking: never accept a step that makes things worse
+                xn = x + lam * dx
+                fn, _, Yn = period_map(xn, name, t, q)
+                rn = fn - xn if fn is not None else None
+                if rn is not None and (norm(rn) < res0 or lam < 0.1):
+                    break
+                lam *= 0.5
+                if lam < 0.05:
+                    break
+            if rn is None:
+                report["note"] = "a Newton step changed the contact pattern"
+                break
+            step = xn - x
+            M = M + np.outer((rn - r) - M @ step, step) / float(step @ step)     # Broyden update
+            last_rate = norm(rn) / max(res0, 1e-300)
+            x, r, fx, Y1 = xn, rn, fn, Yn
+            res = norm(r)
+            if _DEBUG:
+                print("shoot", it, lam, res)
+            if res < best[0]:
+                best = (res, x, fx, Y1)
+            if res < target:
+                report["converged"] = True
+                break
+        report["residual"] = best[0]
+        # continue from the image of the best point: the state one period after it, at t + T
+        Yout = best[3].copy()
+        return name, t + T, Yout, report
 
     def _no_recovery(self):
         net = self.model.network

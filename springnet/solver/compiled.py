@@ -192,7 +192,7 @@ class CompiledStepper:
         self.NUDGE = np.array([machine.nudge["gap"], machine.nudge["force"]])
         self.RATETOL = np.array([machine.rate_tol["gap"], machine.rate_tol["force"]])
         self.h = 1e-3 * machine.period
-        self.stats = np.zeros(6)
+        self.stats = np.zeros(8)
         self._warm(scene)
         self.load_time = time.perf_counter() - t0
 

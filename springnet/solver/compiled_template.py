@@ -215,6 +215,7 @@ def advance(ph, t, Y, t_end, P, ZG, h, rtol, ATOL, max_step, TOL, NUDGE, RATETOL
             h_abs = hh * max(_MIN_FACTOR, _SAFETY * err ** _ERR_EXP)
             rejected = True
             stats[2] += 1.0
+            stats[6 + ph] += 1.0
         stats[1] += 1.0
         ev_new = _exitf(ph, t_new, ynew, P, ZG[ph]) + offset
         crossing = ev_old >= 0.0 and ev_new <= 0.0 and not (ev_old == 0.0 and ev_new == 0.0)

@@ -324,6 +324,14 @@ def linear_data(model):
     net = model.network
     if net is None:
         return None
+    cached = getattr(model, "_linear_data", False)
+    if cached is not False:
+        return cached
+    model._linear_data = _linear_data(model, net)
+    return model._linear_data
+
+
+def _linear_data(model, net):
     free = model.phase("free").system
     held = model.phase("held").system
     if free.linear is None or held.linear is None or free.implicit or held.implicit:

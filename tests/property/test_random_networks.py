@@ -396,8 +396,8 @@ def sn():
     return springnet
 
 
-# No shrink phase: every springnet call costs ~1 s, and shrinking a failure can
-# take many minutes; generation starts from small networks anyway, and the
+# No shrink phase: springnet calls cost 0.1-1 s each, and shrinking a failure
+# can take many minutes; generation starts from small networks anyway, and the
 # hand-picked @example cases below cover the corner cases explicitly.
 PROP = settings(max_examples=25, deadline=None, database=None,
                 phases=(Phase.explicit, Phase.reuse, Phase.generate),
@@ -453,8 +453,7 @@ def test_relaxation_random(sn, elements):
         displacement=u0, t_step=t_step, duration=float(times[-1]), times=times)
     t = np.asarray(r.timeseries["t"])
     Fg = np.asarray(r.timeseries["force"])
-    kmax = max(v for ty, *_, v in elements if ty == "spring") if any(
-        e[0] == "spring" for e in elements) else 1.0
+    kmax = max([v for ty, *_, v in elements if ty == "spring"] + [1.0])
     after = t > t_step
     expect = net.eval_model(mdl, t[after] - t_step, "Finf")
     scale = max(np.abs(expect).max(), abs(u0) * kmax)
@@ -496,7 +495,10 @@ def test_dynamic_random(sn, elements):
     f = np.asarray(r.spectrum["frequency"])
     np.testing.assert_allclose(f, freqs, rtol=1e-12)
     ks = np.array([net.kstar(2j * np.pi * x) for x in f])
-    atol = 1e-9 * np.abs(ks)
+    # round-off floor: condensing K + iwC costs ~eps * max|entries| absolutely, which
+    # can exceed 1e-9 |K*| when K* is far smaller than the element stiffnesses
+    zscale = np.array([np.abs(net.K + 2j * np.pi * x * net.C).max() for x in f])
+    atol = 1e-9 * np.abs(ks) + 1e-13 * zscale
     assert_close_pointwise(r.spectrum["storage"], ks.real, 1e-7, atol, f"K' of {elements}")
     assert_close_pointwise(r.spectrum["loss"], ks.imag, 1e-7, atol, f"K'' of {elements}")
     # tan = K''/K'; its tolerance follows from the K', K'' tolerances by propagation:
@@ -519,10 +521,10 @@ def test_relaxation_long_time_equals_static_stiffness(sn, elements):
     kstat = net.static_stiffness()
     # oracle vs oracle: modal long-time limit == condensed static stiffness
     kmax = max([v for ty, *_, v in elements if ty == "spring"] + [1.0])
-    assert abs(mdl["slope"]) * 1e-3 <= 1e-12 * abs(u0) * kmax  # no drift in relaxation
     assert abs(mdl["Finf"] - (-kstat * u0)) <= 1e-9 * abs(u0) * kmax
     rates = mdl["rates"][np.abs(mdl["a"]) > 1e-14 * abs(u0) * kmax]
     t_end = t_step + (40.0 / rates.min() if rates.size else 1e-5)
+    assert abs(mdl["slope"]) * t_end <= 1e-12 * abs(u0) * kmax  # a held probe: no drift
     times = np.array([0.0, 0.5 * t_step, t_end])
     r = sn.from_dict(_to_dict(elements)).relaxation(
         displacement=u0, t_step=t_step, duration=t_end, times=times)
