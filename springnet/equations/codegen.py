@@ -111,8 +111,9 @@ class CompiledPhase:
 
     # -- vectorised evaluations over a trajectory: Y (n, T), W (m, T)
     def _eval_many(self, fn, names, Y, W):
-        Y = np.atleast_2d(np.asarray(Y, dtype=float)).reshape(self.n, -1)
+        Y = np.asarray(Y, dtype=float)
         W = np.atleast_2d(np.asarray(W, dtype=float)).reshape(self.m, -1)
+        Y = Y.reshape(self.n, -1) if self.n else np.zeros((0, W.shape[1]))
         T = max(Y.shape[1], W.shape[1])
         Y = np.broadcast_to(Y, (self.n, T))
         W = np.broadcast_to(W, (self.m, T))

@@ -27,11 +27,12 @@ def transfer(A, Bcol, Crow, D, s):
     """C (sI - A)^{-1} B + D for complex ``s`` (array)."""
     n = A.shape[0]
     s = np.asarray(s, dtype=complex)
-    if n == 0:
-        return np.broadcast_to(D, s.shape).astype(complex)
     I = np.eye(n)
     out = np.empty(s.shape, dtype=complex)
     for i, si in enumerate(s.flat):
+        if n == 0:
+            out.flat[i] = D(si)
+            continue
         B = Bcol(si)
         out.flat[i] = Crow @ np.linalg.solve(si * I - A, B) + D(si)
     return out
