@@ -32,7 +32,7 @@ TIP_FIELDS = {"R": Field("m", 10e-9), "hamaker": Field("J", 2e-19), "a0": Field(
 STEADY_FIELDS = {"tol": Field("", 1e-7), "window": Field("", 10, kind="int"),
                  "max_periods": Field("", 4000, kind="int"), "min_periods": Field("", 0, kind="int"),
                  "method": Field(None, "shooting", kind="str", doc="shooting or brute"),
-                 "shooting_warmup": Field("", 3, kind="int"), "shooting_iterations": Field("", 12, kind="int")}
+                 "shooting_warmup": Field("", 3, kind="int"), "shooting_iterations": Field("", 20, kind="int")}
 TAPPING_SOLVER = {"method": "DOP853", "rtol": 1e-9, "backend": "auto"}
 
 
@@ -141,7 +141,9 @@ class TipRun:
         return machine.initial(0.0, z, v)
 
     # ---------------------------------------------------------------- tapping
-    def tapping(self, z_c, record_samples=True):
+    last_state = None
+
+    def tapping(self, z_c, record_samples=True, start=None):
         t_start = time.perf_counter()
         machine = self._machine(z_c)
         stepper = self._stepper(machine)
@@ -152,7 +154,10 @@ class TipRun:
         max_p = int(self.steady["max_periods"])
         min_p = int(self.steady["min_periods"])
         use_shooting = self.steady.get("method", "shooting") == "shooting"
-        name, Y = self.initial(machine, z_c, guess=use_shooting)
+        if start is not None and start[1].size == machine.phase(start[0]).size(machine.n):
+            name, Y = start[0], start[1].copy()         # continuation from a nearby orbit
+        else:
+            name, Y = self.initial(machine, z_c, guess=use_shooting)
         t = 0.0
         nq = len(QUADRATURES)
         prev = None
@@ -218,6 +223,7 @@ class TipRun:
                                    "run_time_s": time.perf_counter() - t_start,
                                    "time_per_period_s": (time.perf_counter() - t_start) / periods}
         summary["history"] = [list(h) for h in history]
+        self.last_state = (name, Y.copy())
         return summary, ts
 
     def _shoot(self, machine, stepper, name, t, Y):
@@ -270,12 +276,12 @@ class TipRun:
                 J[:, j] = (fp - fx) / eps
             return J
 
-        norm = lambda v: float(np.max(np.abs(v) / scale))
+        norm = lambda v: float(np.sqrt(np.mean((v / scale) ** 2)))
         best = (norm(r), x, fx, Y1)
-        target = 0.1 * float(self.steady["tol"])
+        target = 1e-3 * float(self.steady["tol"])
         M = None
         last_rate = 1.0
-        for it in range(int(self.steady.get("shooting_iterations", 12))):
+        for it in range(int(self.steady.get("shooting_iterations", 20))):
             report["iterations"] = it + 1
             if M is None or it < 2 or last_rate > 0.2:
                 J = jacobian(x, fx)
@@ -294,16 +300,29 @@ class TipRun:
                 xn = x + lam * dx
                 fn, _, Yn = period_map(xn, name, t, q)
                 rn = fn - xn if fn is not None else None
-                if rn is not None and (norm(rn) < res0 or lam < 0.1):
+                if rn is not None and norm(rn) < res0:
                     break
                 lam *= 0.5
-                if lam < 0.05:
+                if lam < 0.1:
+                    # outside Newton's basin: take plain periods (the physical transient) instead
+                    xn, fn = fx, None
+                    for _k in range(int(self.steady.get("shooting_picard", 10))):
+                        fn, _, Yn = period_map(xn, name, t, q)
+                        if fn is None:
+                            break
+                        xn, fn = fn, fn
+                    if fn is not None:
+                        fn, _, Yn = period_map(xn, name, t, q)
+                    rn = fn - xn if fn is not None else None
+                    lam = 0.0
+                    M = None
                     break
             if rn is None:
                 report["note"] = "a Newton step changed the contact pattern"
                 break
             step = xn - x
-            M = M + np.outer((rn - r) - M @ step, step) / float(step @ step)     # Broyden update
+            if M is not None and lam > 0:
+                M = M + np.outer((rn - r) - M @ step, step) / float(step @ step)     # Broyden update
             last_rate = norm(rn) / max(res0, 1e-300)
             x, r, fx, Y1 = xn, rn, fn, Yn
             res = norm(r)
@@ -365,34 +384,48 @@ class TipRun:
 
     # ---------------------------------------------------------------- setpoint targeting
     def z_c_for_setpoint(self, target, z_guess=None, xtol=None):
-        """Find z_c with A_1/A_01 = target (bracketing on z_c; the amplitude grows with z_c)."""
+        """Find z_c with A_1/A_01 = target: safeguarded secant on z_c (A_1 grows with z_c), each run
+        warm-started from the previous run's orbit. Returns (z_c, number of tapping runs)."""
         A01 = self.cant.free_amplitude
         if not 0 < target < 1:
             raise SpringnetError(f"setpoint {target:g} must lie strictly between 0 and 1")
+        xtol = xtol or 1e-6 * A01
         cache = {}
 
         def f(zc):
             if zc not in cache:
-                s, _ = self.tapping(zc, record_samples=False)
+                warm = self.last_state if cache else None
+                s, _ = self.tapping(zc, record_samples=False, start=warm)
                 cache[zc] = s
             return cache[zc]["setpoint"] - target
 
-        lo = z_guess if z_guess is not None else target * A01
-        hi = lo
-        flo = f(lo)
-        step = 0.1 * A01
-        while flo > 0:
-            hi, lo = lo, lo - step
-            flo = f(lo)
-            step *= 1.5
-        fhi = f(hi) if hi != lo else flo
-        while fhi < 0:
-            lo, flo = hi, fhi
-            hi = hi + step
-            fhi = f(hi)
-            step *= 1.5
-        z = optimize.brentq(f, lo, hi, xtol=xtol or 1e-6 * A01, rtol=1e-10)
-        return z, len(cache)
+        z0 = z_guess if z_guess is not None else target * A01
+        z1 = z0 + 0.02 * A01
+        f0, f1 = f(z0), f(z1)
+        lo = hi = None                      # bracket: f(lo) < 0 < f(hi)
+        for z, fz in ((z0, f0), (z1, f1)):
+            if fz < 0:
+                lo = z if lo is None or z > lo else lo
+            else:
+                hi = z if hi is None or z < hi else hi
+        for _ in range(40):
+            if abs(f1) < 1e-9 or abs(z1 - z0) < xtol:
+                break
+            z2 = z1 - f1 * (z1 - z0) / (f1 - f0) if f1 != f0 else z1 + 0.05 * A01
+            if lo is not None and hi is not None and not (lo < z2 < hi):
+                z2 = 0.5 * (lo + hi)
+            elif lo is None and z2 >= (hi if hi is not None else np.inf):
+                z2 = (hi if hi is not None else z1) - 0.1 * A01
+            elif hi is None and z2 <= (lo if lo is not None else -np.inf):
+                z2 = (lo if lo is not None else z1) + 0.1 * A01
+            f2 = f(z2)
+            if f2 < 0:
+                lo = z2 if lo is None or z2 > lo else lo
+            else:
+                hi = z2 if hi is None or z2 < hi else hi
+            z0, f0, z1, f1 = z1, f1, z2, f2
+        best = min(cache, key=lambda z: abs(cache[z]["setpoint"] - target))
+        return best, len(cache)
 
 
 @register

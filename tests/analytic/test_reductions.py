@@ -192,3 +192,26 @@ def test_dashpots_in_series_equal_one(sn):
     t, F = relax(m, 10e-6)
     a = t > T_STEP
     close(F[a], np.full(a.sum(), -k * U0))
+
+
+def test_series_springs_and_series_dashpots_in_one_arm(sn):
+    """SLS whose arm is k_a -- c1 -- c2 -- k_b in series == SLS with
+    k = k_a k_b/(k_a+k_b), c = c1 c2/(c1+c2).  The damping matrix of the free
+    nodes (n1, n2, n3) is singular (no dashpot reaches ground) but the system is
+    a regular index-1 DAE: n2 is a dashpot-only node between two dashpots."""
+    ke, ka, kb, c1, c2 = 3.0, 2.0, 4.0, 1e-5, 2e-5
+    m = sn.from_dict({"name": "chain", "elements": [
+        el("spring", "surface", "ground", ke), el("spring", "surface", "n1", ka),
+        el("dashpot", "n1", "n2", c1), el("dashpot", "n2", "n3", c2),
+        el("spring", "n3", "ground", kb)]})
+    k, c = ka * kb / (ka + kb), c1 * c2 / (c1 + c2)
+    tau = c / k
+    w = 2 * np.pi * FREQS
+    close_k(kstar(m), ke + k * 1j * w * tau / (1 + 1j * w * tau))
+    t, F = relax(m, 60e-6)
+    a = t > T_STEP
+    close(F[a], -U0 * (ke + k * np.exp(-(t[a] - T_STEP) / tau)))
+    t, x = creep(m, 100e-6)
+    a = t > T_STEP
+    tr = c * (ke + k) / (ke * k)
+    close(x[a], F0 * (1 / ke - (1 / ke - 1 / (ke + k)) * np.exp(-(t[a] - T_STEP) / tr)))

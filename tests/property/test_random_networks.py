@@ -418,6 +418,10 @@ CORNER_CASES = [
     # stiffness block is floating (no spring path to probe or ground)
     [("spring", "surface", "ground", 3.0), ("dashpot", "surface", "n1", 2e-5),
      ("spring", "n1", "n2", 4.0), ("dashpot", "n2", "ground", 1e-5)],
+    # chain of two dashpots between spring-held nodes: the damping matrix of the free
+    # nodes is singular (no dashpot reaches ground), yet the pencil is regular, index 1
+    [("spring", "surface", "ground", 3.0), ("spring", "surface", "n1", 2.0),
+     ("dashpot", "n1", "n2", 1e-5), ("dashpot", "n2", "n3", 2e-5), ("spring", "n3", "ground", 4.0)],
     # probe reaches ground only through another node, with parallel duplicates
     [("spring", "n1", "surface", 2.0), ("spring", "surface", "n1", 5.0),
      ("dashpot", "n1", "surface", 3e-6), ("dashpot", "ground", "n1", 4e-5),
