@@ -99,8 +99,13 @@ class Model:
         return parse_solver(p.get("solver"), self.spec.experiment_file, DEFAULT_SOLVER)
 
     # -- experiments
-    def run(self, experiment: dict | None = None, **overrides):
-        """Run an experiment block (a dict as in the YAML); default: the file's own."""
+    def run(self, experiment: dict | None = None, *, workers=None, scheduler=None, store=None, progress=None,
+            **overrides):
+        """Run an experiment block (a dict as in the YAML); default: the file's own.
+
+        Sweeps also take ``workers`` (local processes), ``scheduler`` (a dask.distributed address or
+        Client), ``store`` (a folder where each finished point is kept, so an interrupted sweep resumes)
+        and ``progress`` (a progress bar; default: when stderr is a terminal)."""
         raw = experiment if experiment is not None else self.spec.experiment
         file = self.spec.experiment_file if experiment is None else "<experiment>"
         if raw is None:
@@ -110,7 +115,10 @@ class Model:
         raw = dict(raw, **overrides) if overrides else raw
         exp = experiment_for(raw, file)
         params = exp.parse(raw, file)
-        return self._run(exp, params)
+        kw = {}
+        if exp.name == "sweep":
+            kw = {"workers": workers, "scheduler": scheduler, "store": store, "progress": progress}
+        return self._run(exp, params, **kw)
 
     simulate = run
 
@@ -143,7 +151,8 @@ class Model:
 
     def _kw(self, etype, kw):
         exp = REGISTRY[etype]
-        extra = {k: kw.pop(k) for k in ("times", "frequencies") if k in kw}
+        extra = {k: kw.pop(k) for k in ("times", "frequencies", "workers", "scheduler", "store", "progress",
+                                        "_interrupt_after") if k in kw}
         raw = {"type": etype, **kw}
         params = exp.parse(raw, "<api>")
         return exp, params, {k: v for k, v in extra.items() if v is not None}

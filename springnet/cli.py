@@ -2,6 +2,7 @@
 from __future__ import annotations
 
 import argparse
+import os
 import re
 import sys
 from pathlib import Path
@@ -37,8 +38,9 @@ def cmd_simulate(args) -> int:
     spec = load_spec(args.file)
     spec = apply_overrides(spec, _parse_set(args.set))
     model = Model(spec)
-    result = model.run()
     outdir = Path(args.out) if args.out else Path(Path(args.file).stem)
+    workers = args.workers if args.workers is not None else (os.cpu_count() or 1)
+    result = model.run(workers=workers, scheduler=args.scheduler, store=outdir / "points")
     written = result.save(outdir, plot=args.plot)
     s = result.summary
     print(f"{s['model']}: {s['experiment']} in {s['wall_time_s']:.3g} s -> {outdir}/")
@@ -86,6 +88,9 @@ def build_parser() -> argparse.ArgumentParser:
     s.add_argument("--set", action="append", metavar="NAME=VALUE",
                    help="override a parameter (k=10) or experiment key (experiment.z_c=60nm); repeatable")
     s.add_argument("--plot", action="store_true", help="also write PNG figures")
+    s.add_argument("--workers", type=int, default=None, help="sweeps: local worker processes (default: all cores)")
+    s.add_argument("--scheduler", default=None, metavar="ADDRESS",
+                   help="sweeps: run on a dask.distributed scheduler, e.g. tcp://127.0.0.1:8786")
     s.set_defaults(func=cmd_simulate)
     pr = sub.add_parser("presets", help="list the shipped models")
     pr.set_defaults(func=cmd_presets)

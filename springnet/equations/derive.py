@@ -181,11 +181,11 @@ def derive(net: Network, phase: str = "held", numeric: bool = True) -> PhaseSyst
     ctx_file = net.file
 
     # -- algebraic equations: spring-only nodes and floating clusters
-    G = [balances[n] for n in algebraic]
-    for anchor, members in floating:
-        G.insert(len(G) - len(algebraic) if algebraic else len(G), sp.expand(sum(balances[m] for m in members)))
-    # keep order consistent with z: floating anchors first, then algebraic nodes
-    G = [sp.expand(sum(balances[m] for m in members)) for _, members in floating] + [balances[n] for n in algebraic]
+    # (order as z: floating anchors first, then spring-only nodes). Inside a floating cluster the
+    # dashpot forces cancel in the sum exactly; drop their floating-point remainders.
+    no_rates = {d: 0 for d in yd}
+    G = ([sp.expand(sum(balances[m] for m in members)).xreplace(no_rates) for _, members in floating]
+         + [balances[n] for n in algebraic])
     for g in G:
         if any(d in g.free_symbols for d in yd):  # pragma: no cover - guaranteed by construction
             raise AssertionError("rate term in an algebraic equation")

@@ -2,15 +2,21 @@
 any model parameter (paper Figs. 6-10)."""
 from __future__ import annotations
 
+import hashlib
 import itertools
+import json
+import os
+import sys
 import time
+from concurrent.futures import ProcessPoolExecutor, as_completed
+from pathlib import Path
 
 import numpy as np
 
 from ..errors import SpringnetError, did_you_mean
 from ..io.loader import LineDict
 from ..io.units import quantity
-from ..results import Result
+from ..results import Result, _jsonable
 from .base import Experiment, Field, register
 from .tapping import Tapping, TipRun
 
@@ -47,7 +53,7 @@ class Sweep(Experiment):
         p["vary_raw"] = vary
         return p
 
-    def run(self, model, p):
+    def run(self, model, p, workers=None, scheduler=None, store=None, progress=None, _interrupt_after=None):
         file = model.spec.experiment_file
         vary = p["vary_raw"]
         axes = {}
@@ -56,44 +62,62 @@ class Sweep(Experiment):
             vals = values if isinstance(values, list) else [values]
             axes[key] = [self._value(model, key, v, file, line) for v in vals]
         names = list(axes)
-        grid = list(itertools.product(*[axes[k] for k in names]))
-        runs = []
+        grid = [dict(zip(names, point)) for point in itertools.product(*[axes[k] for k in names])]
+        base_raw = _plain(p["base_raw"])
         t0 = time.perf_counter()
-        base_raw = dict(p["base_raw"])
-        curves = []
-        model_cache = {}
-        for point in grid:
-            given = dict(zip(names, point))
-            run_model = self._model_for(model, given, model_cache)
-            exp_raw = self._experiment_for(base_raw, given)
-            tap = Tapping()
-            tp = tap.parse(dict(exp_raw, type="tapping"), file)
-            tr = TipRun(run_model, tp["cantilever"], tp["tip"], tp["solver"], tp["steady"], tp["samples_per_period"])
-            extra = {}
-            z_c = tp["z_c"]
-            if "setpoint" in given:
-                z_c, evals = tr.z_c_for_setpoint(given["setpoint"], z_guess=z_c)
-                extra = {"setpoint_runs": evals}
-            summary, ts = tr.tapping(z_c, record_samples=True)
-            row = {k: (v if k != "setpoint" else v) for k, v in given.items()}
-            if "setpoint" in given:
-                row["setpoint_target"] = row.pop("setpoint")
-            row.update({k: summary[k] for k in SUMMARY_COLUMNS if k in summary})
-            row.update(extra)
-            runs.append(row)
-            if p["curves"]:
-                T = 1.0 / tp["cantilever"].f0
-                last = ts["t"] >= ts["t"][-1] - T
-                curves.append({"given": given, "tip": ts["tip"][last], "force": ts["force"][last],
-                               "tip_velocity": np.gradient(ts["tip"][last], ts["t"][last])})
-        columns = list(runs[0]) if runs else []
-        table = {c: np.array([float(r[c]) if r.get(c) is not None else np.nan for r in runs]) for c in columns}
+        tasks = [(i, given, _point_key(model.spec, base_raw, given)) for i, given in enumerate(grid)]
+        results = {}
+        store_dir = Path(store) if store else None
+        if store_dir is not None:
+            store_dir.mkdir(parents=True, exist_ok=True)
+            for i, given, key in tasks:
+                f = store_dir / f"point-{i:05d}-{key}.json"
+                if f.exists():
+                    try:
+                        results[i] = json.loads(f.read_text())
+                    except (OSError, ValueError):
+                        pass       # a point being written when interrupted: recompute it
+        resumed = len(results)
+        todo = [(i, given, key) for i, given, key in tasks if i not in results]
+        payload = (model.spec, base_raw, file, bool(p["curves"]), str(store_dir) if store_dir else None)
+        chains = _chains(todo)
+        bar = _progress(len(tasks), resumed, progress)
+
+        def finished(i, key, res):
+            results[i] = res
+            bar.update(1)
+            if _interrupt_after is not None and len(results) - resumed >= _interrupt_after:
+                raise KeyboardInterrupt("sweep interrupted (test hook)")
+
+        mode = "sequential"
+        try:
+            if scheduler:
+                mode = f"dask.distributed ({scheduler if isinstance(scheduler, str) else 'client'})"
+                _run_dask(scheduler, payload, chains, finished)
+            elif (workers or 1) > 1 and len(chains) > 1:
+                mode = f"{workers} local processes"
+                _run_processes(workers, payload, chains, finished)
+            else:
+                cache = {}
+                for chain in chains:
+                    run_chain(payload, chain, cache, on_point=finished)
+        finally:
+            bar.close()
+        runs = [results[i]["row"] for i in range(len(grid))]
+        curves = [dict(results[i]["curve"], given=grid[i]) for i in range(len(grid)) if results[i].get("curve")]
+        columns = []
+        for r in runs:
+            for c in r:
+                if c not in columns:
+                    columns.append(c)
+        table = {c: np.array([_num(r.get(c)) for r in runs]) for c in columns}
         summary = {"runs": runs, "vary": {k: list(v) for k, v in axes.items()}, "points": len(runs),
-                   "sweep_time_s": time.perf_counter() - t0,
+                   "resumed_points": resumed, "computed_points": len(runs) - resumed,
+                   "sweep_time_s": time.perf_counter() - t0, "parallel": mode,
                    "all_steady": all(r.get("steady_state") for r in runs)}
         res = Result("sweep", model.name, {}, summary, extra_csv={"sweep.csv": table})
         res.curves = curves
-        return res, {"method": "sequential tapping runs (solve_ivp)", "states": []}
+        return res, {"method": f"tapping runs ({mode})", "states": []}
 
     def _value(self, model, key, v, file, line):
         if key == "setpoint":
@@ -146,3 +170,163 @@ class Sweep(Experiment):
             from ..api import Model, apply_overrides
             cache[key] = Model(apply_overrides(model.spec.copy(), params))
         return cache[key]
+
+
+# ---------------------------------------------------------------------------- one point
+def _plain(obj):
+    if isinstance(obj, dict):
+        return {str(k): _plain(v) for k, v in obj.items()}
+    if isinstance(obj, (list, tuple)):
+        return [_plain(v) for v in obj]
+    return obj
+
+
+def _num(v):
+    if v is None:
+        return np.nan
+    if isinstance(v, bool):
+        return float(v)
+    try:
+        return float(v)
+    except (TypeError, ValueError):
+        return np.nan
+
+
+def _point_key(spec, base, given):
+    text = json.dumps({"model": spec.name, "parameters": _plain(spec.parameters),
+                       "elements": [(e.type, e.a, e.b, _plain(e.raw)) for e in spec.elements],
+                       "tip_force": spec.tip_force, "base": base, "given": given}, sort_keys=True, default=str)
+    return hashlib.sha256(text.encode()).hexdigest()[:12]
+
+
+_WORKER_CACHE: dict = {}
+
+
+def _chains(todo):
+    """Points that differ only in setpoint form a chain, run in order of decreasing setpoint so that
+    each point starts from its neighbour's z_c and orbit (continuation)."""
+    groups = {}
+    for i, given, key in todo:
+        rest = json.dumps({k: v for k, v in given.items() if k != "setpoint"}, sort_keys=True, default=str)
+        groups.setdefault(rest, []).append((i, given, key))
+    chains = []
+    for items in groups.values():
+        items.sort(key=lambda it: -it[1].get("setpoint", 0.0))
+        chains.append(items)
+    return chains
+
+
+def store_point(store, i, key, res):
+    if store is None:
+        return
+    f = Path(store) / f"point-{i:05d}-{key}.json"
+    tmp = f.with_suffix(f".{os.getpid()}.tmp")
+    tmp.write_text(json.dumps(_jsonable(res)))
+    tmp.replace(f)                      # atomic: a point is stored whole or not at all
+
+
+def run_chain(payload, chain, cache=None, on_point=None):
+    """Run the points of one chain in order; store each as soon as it is done. Top level: it pickles."""
+    from ..api import Model, apply_overrides
+    spec, base_raw, file, keep_curve, store = payload
+    cache = _WORKER_CACHE if cache is None else cache
+    sweep = Sweep()
+    out = []
+    tr = None
+    prev = []           # (setpoint, z_c) of the points done in this chain
+    for i, given, key in chain:
+        params = {k: v for k, v in given.items() if k in spec.parameters}
+        mkey = (spec.name, json.dumps(_plain(spec.parameters), sort_keys=True, default=str),
+                tuple(sorted((k, str(v)) for k, v in params.items())))
+        if mkey not in cache:
+            cache[mkey] = Model(apply_overrides(spec.copy(), params)) if params else Model(spec)
+        model = cache[mkey]
+        exp_raw = sweep._experiment_for(base_raw, given)
+        tp = Tapping().parse(dict(exp_raw, type="tapping"), file)
+        if tr is None:
+            tr = TipRun(model, tp["cantilever"], tp["tip"], tp["solver"], tp["steady"], tp["samples_per_period"])
+        extra = {}
+        z_c = tp["z_c"]
+        if "setpoint" in given:
+            target = given["setpoint"]
+            guess = None
+            if prev:
+                slope = ((prev[-1][1] - prev[-2][1]) / (prev[-1][0] - prev[-2][0])
+                         if len(prev) > 1 and prev[-1][0] != prev[-2][0] else tr.cant.free_amplitude)
+                guess = prev[-1][1] + slope * (target - prev[-1][0])
+            z_c, evals = tr.z_c_for_setpoint(target, z_guess=guess if guess is not None else z_c,
+                                             z_second=None if guess is None else guess + 1e-3 * tr.cant.free_amplitude,
+                                             warm=bool(prev))
+            extra = {"setpoint_runs": evals}
+            summary, ts = tr.tapping(z_c, record_samples=True, start=tr.last_state)
+            prev.append((summary["setpoint"], z_c))
+        else:
+            summary, ts = tr.tapping(z_c, record_samples=True)
+        row = {k: v for k, v in given.items()}
+        if "setpoint" in given:
+            row["setpoint_target"] = row.pop("setpoint")
+        row.update({k: summary[k] for k in SUMMARY_COLUMNS if k in summary})
+        row.update(extra)
+        row["time_s"] = summary["solver_stats"]["run_time_s"]
+        res = {"row": _jsonable(row)}
+        if keep_curve and ts:
+            T = 1.0 / tp["cantilever"].f0
+            last = ts["t"] >= ts["t"][-1] - T
+            res["curve"] = {"tip": ts["tip"][last].tolist(), "force": ts["force"][last].tolist()}
+        store_point(store, i, key, res)
+        out.append((i, key, res))
+        if on_point is not None:
+            on_point(i, key, res)
+    return out
+
+
+def _worker_init():
+    os.environ.setdefault("MPLBACKEND", "Agg")
+
+
+def _run_processes(workers, payload, chains, finished):
+    import multiprocessing as mp
+    ctx = mp.get_context("fork" if sys.platform.startswith("linux") else "spawn")
+    with ProcessPoolExecutor(max_workers=workers, mp_context=ctx, initializer=_worker_init) as ex:
+        futs = [ex.submit(run_chain, payload, chain) for chain in chains]
+        try:
+            for fut in as_completed(futs):
+                for i, key, res in fut.result():
+                    finished(i, key, res)
+        except BaseException:
+            for f in futs:
+                f.cancel()
+            raise
+
+
+def _run_dask(scheduler, payload, chains, finished):
+    try:
+        from distributed import Client, as_completed as das_completed
+    except ImportError:
+        raise SpringnetError("--scheduler needs dask.distributed (pip install 'springnet[distributed]')") from None
+    own = isinstance(scheduler, str)
+    client = Client(scheduler) if own else scheduler
+    try:
+        futs = [client.submit(run_chain, payload, chain, pure=False) for chain in chains]
+        for fut in das_completed(futs):
+            for i, key, res in fut.result():
+                finished(i, key, res)
+    finally:
+        if own:
+            client.close()
+
+
+class _NoBar:
+    def update(self, n):
+        pass
+
+    def close(self):
+        pass
+
+
+def _progress(total, done, progress):
+    show = progress if progress is not None else sys.stderr.isatty()
+    if not show:
+        return _NoBar()
+    from tqdm import tqdm
+    return tqdm(total=total, initial=done, desc="sweep", unit="point", file=sys.stderr)

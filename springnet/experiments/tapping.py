@@ -383,7 +383,7 @@ class TipRun:
         return ts, peaks
 
     # ---------------------------------------------------------------- setpoint targeting
-    def z_c_for_setpoint(self, target, z_guess=None, xtol=None):
+    def z_c_for_setpoint(self, target, z_guess=None, xtol=None, z_second=None, warm=False):
         """Find z_c with A_1/A_01 = target: safeguarded secant on z_c (A_1 grows with z_c), each run
         warm-started from the previous run's orbit. Returns (z_c, number of tapping runs)."""
         A01 = self.cant.free_amplitude
@@ -394,13 +394,13 @@ class TipRun:
 
         def f(zc):
             if zc not in cache:
-                warm = self.last_state if cache else None
-                s, _ = self.tapping(zc, record_samples=False, start=warm)
+                start = self.last_state if (cache or warm) else None
+                s, _ = self.tapping(zc, record_samples=False, start=start)
                 cache[zc] = s
             return cache[zc]["setpoint"] - target
 
         z0 = z_guess if z_guess is not None else target * A01
-        z1 = z0 + 0.02 * A01
+        z1 = z_second if z_second is not None else z0 + 0.02 * A01
         f0, f1 = f(z0), f(z1)
         lo = hi = None                      # bracket: f(lo) < 0 < f(hi)
         for z, fz in ((z0, f0), (z1, f1)):
