@@ -22,7 +22,8 @@ def describe(model, latex: bool = False, numeric: bool = False) -> str:
     lines.append(f"probe: {net.probe}    nodes: {', '.join(net.nodes)} (+ ground)")
     lines.append("elements:")
     for el in net.elements:
-        vals = ", ".join(f"{k}={el.refs[k] or ''}{'=' if el.refs[k] else ''}{v:g}" for k, v in el.values.items())
+        vals = ", ".join(f"{k}={v:g}" if el.refs[k] in (None, k) else f"{k}={el.refs[k]}={v:g}"
+                         for k, v in el.values.items())
         law = el.f0_sym + el.f1_sym * sp.Symbol("v")
         lines.append(f"  {el.index}. {el.label:<12} {el.type:<13} {el.a}-{el.b}   {vals}   f(e, v) = {_fmt(law, latex)}")
     use_numeric = numeric or len(net.elements) > SYMBOLIC_LIMIT

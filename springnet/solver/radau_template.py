@@ -1,0 +1,727 @@
+"""Source of the compiled *stiff* integrator (Radau IIA order 5, dense output, events, phase restarts).
+
+``RADAU_TEMPLATE`` defines ``advance_radau`` and ``refine_radau`` with exactly the
+arguments, return values and semantics of ``advance`` / ``refine`` in
+:mod:`compiled_template` (phase starts with the grazing test, events located by
+the Illinois method on the dense output, samples, running maxima, chattering
+detection, stats); only the step and its dense output differ. The step is a
+port of scipy's ``Radau`` (scipy/integrate/_ivp/radau.py): simplified Newton
+iterations on the transformed real and complex systems (LU factors written
+here, reused while the step size and Jacobian stay), scipy's error estimate
+(filtered through the real LU), the predictive (Gustafsson) step-size
+controller, its Newton-rate based Jacobian refresh, and the cubic collocation
+polynomial as dense output. The Jacobian is a forward-difference one with
+scipy's adaptive increments (``num_jac``), evaluated in compiled code.
+
+The last ``_RNQ`` (10) entries of every phase's state are quadratures: their
+rates depend on the other states only. They are left out of the Newton system
+(which therefore has size n - 10); their stage values follow explicitly from
+the converged stages (q + h sum_j a_ij g(Y_j)), and they take part in the
+error estimate (through the block-triangular structure of the full
+iteration matrix) and in the dense output, exactly as if the whole system had
+been integrated by Radau.
+
+The source is self-contained (it only needs the scene functions and the
+accessors), with names distinct from the DOP853 template's, so either or
+both may be appended to a scene module.
+"""
+
+RADAU_TEMPLATE = r'''
+from scipy.integrate._ivp import radau as _rd
+_RNQ = 10                                 # quadratures at the end of every phase's state
+_RC = _rd.C.copy()
+_RE = _rd.E.copy()
+_RT = _rd.T.copy()
+_RTI = _rd.TI.copy()
+_RPD = _rd.P.copy()                       # dense output: Q = Z^T P
+_RMU_REAL = float(_rd.MU_REAL)
+_RMU_CR = float(_rd.MU_COMPLEX.real)
+_RMU_CI = float(_rd.MU_COMPLEX.imag)
+_RS6 = 6.0 ** 0.5
+# Radau IIA (order 5) Butcher matrix, for the explicit quadrature stages
+_RA = np.array([[(88.0 - 7.0 * _RS6) / 360.0, (296.0 - 169.0 * _RS6) / 1800.0, (-2.0 + 3.0 * _RS6) / 225.0],
+                [(296.0 + 169.0 * _RS6) / 1800.0, (88.0 + 7.0 * _RS6) / 360.0, (-2.0 - 3.0 * _RS6) / 225.0],
+                [(16.0 - _RS6) / 36.0, (16.0 + _RS6) / 36.0, 1.0 / 9.0]])
+_RNEWTON_MAXITER = 6
+_RMIN_FACTOR = 0.2
+_RMAX_FACTOR = 10.0
+_REPS = 2.220446049250313e-16
+_RJ_REJECT = _REPS ** 0.875
+_RJ_SMALL = _REPS ** 0.75
+_RJ_BIG = _REPS ** 0.25
+_RJ_MINF = 1e3 * _REPS
+_R_TRACKED = np.array([0, 1, 6], dtype=np.int64)   # F_ts, R_c, indentation
+_R_NTRACK = 3
+
+
+@njit(cache=True)
+def _rexitf(ph, t, Y, P, ZG):
+    return exitdir_(ph, P) * event_ph(ph, t, Y, P, ZG)
+
+
+@njit(cache=True)
+def _rrecord(ph, s, Ys, P, ZG, samp_obs, samp_Y, samp_pos, samp_ph, k, n):
+    o = np.empty(8)
+    obs_ph(ph, s, Ys, P, ZG, o)
+    for i in range(8):
+        samp_obs[i, k] = o[i]
+    for i in range(nmode2_(P)):
+        samp_Y[i, k] = Ys[i]
+    nn = nnodes_(P)
+    if nn > 0:
+        pp = np.empty(nn)
+        pos_ph(ph, s, Ys, P, ZG, pp)
+        for i in range(nn):
+            samp_pos[i, k] = pp[i]
+    samp_ph[k] = ph
+
+
+@njit(cache=True)
+def _rlu(A, piv, m):
+    """In-place LU factorisation with partial pivoting of A[:m, :m] (real or complex), LAPACK getrf style."""
+    for k in range(m):
+        p = k
+        amax = abs(A[k, k])
+        for i in range(k + 1, m):
+            v = abs(A[i, k])
+            if v > amax:
+                amax = v
+                p = i
+        piv[k] = p
+        if p != k:
+            for j in range(m):
+                tmp = A[k, j]
+                A[k, j] = A[p, j]
+                A[p, j] = tmp
+        d = A[k, k]
+        if d != 0:
+            for i in range(k + 1, m):
+                l = A[i, k] / d
+                A[i, k] = l
+                if l != 0:
+                    for j in range(k + 1, m):
+                        A[i, j] -= l * A[k, j]
+
+
+@njit(cache=True)
+def _rlus(A, piv, b, m):
+    """Solve with the factors of _rlu, b overwritten."""
+    for k in range(m):
+        p = piv[k]
+        if p != k:
+            tmp = b[k]
+            b[k] = b[p]
+            b[p] = tmp
+    for i in range(m):
+        acc = b[i]
+        for j in range(i):
+            acc -= A[i, j] * b[j]
+        b[i] = acc
+    for i in range(m - 1, -1, -1):
+        acc = b[i]
+        for j in range(i + 1, m):
+            acc -= A[i, j] * b[j]
+        b[i] = acc / A[i, i]
+
+
+@njit(cache=True)
+def _rfactor(J, h, LUr, pr, LUc, pc, m):
+    """LU factors of MU_REAL/h I - J and MU_COMPLEX/h I - J (the Newton block)."""
+    mr = _RMU_REAL / h
+    mc = complex(_RMU_CR / h, _RMU_CI / h)
+    for i in range(m):
+        for j in range(m):
+            LUr[i, j] = -J[i, j]
+            LUc[i, j] = -J[i, j]
+        LUr[i, i] += mr
+        LUc[i, i] += mc
+    _rlu(LUr, pr, m)
+    _rlu(LUc, pc, m)
+
+
+@njit(cache=True)
+def _rjac(ph, t, y, f, P, ZG, thr, fac, J, n, m, ytmp, f1, f2, stats):
+    """Forward-difference Jacobian columns d f / d y_j (all n rows, the m non-quadrature columns),
+    with the increments of scipy's num_jac and their adaptation (fac, updated in place)."""
+    for i in range(n):
+        ytmp[i] = y[i]
+    for j in range(m):
+        if fac[j] <= 0.0:
+            fac[j] = _REPS ** 0.5
+        fsign = 1.0 if f[j] >= 0.0 else -1.0
+        ysc = fsign * max(thr[j], abs(y[j]))
+        if ysc == 0.0:
+            ysc = fsign * 1e-300
+        hj = (y[j] + fac[j] * ysc) - y[j]
+        it = 0
+        while hj == 0.0 and it < 400:
+            fac[j] *= 10.0
+            hj = (y[j] + fac[j] * ysc) - y[j]
+            it += 1
+        ytmp[j] = y[j] + hj
+        rhs_ph(ph, t, ytmp, P, ZG, f1)
+        stats[0] += 1.0
+        mi = 0
+        md = -1.0
+        for i in range(n):
+            d = abs(f1[i] - f[i])
+            if d > md:
+                md = d
+                mi = i
+        sc = max(abs(f[mi]), abs(f1[mi]))
+        use2 = False
+        if md < _RJ_REJECT * sc:
+            nf = 10.0 * fac[j]
+            hn = (y[j] + nf * ysc) - y[j]
+            ytmp[j] = y[j] + hn
+            rhs_ph(ph, t, ytmp, P, ZG, f2)
+            stats[0] += 1.0
+            mi2 = 0
+            md2 = -1.0
+            for i in range(n):
+                d = abs(f2[i] - f[i])
+                if d > md2:
+                    md2 = d
+                    mi2 = i
+            sc2 = max(abs(f[mi2]), abs(f2[mi2]))
+            if md * sc2 < md2 * sc:
+                fac[j] = nf
+                hj = hn
+                md = md2
+                sc = sc2
+                use2 = True
+        if use2:
+            for i in range(n):
+                J[i, j] = (f2[i] - f[i]) / hj
+        else:
+            for i in range(n):
+                J[i, j] = (f1[i] - f[i]) / hj
+        if md < _RJ_SMALL * sc:
+            fac[j] *= 10.0
+        elif md > _RJ_BIG * sc:
+            fac[j] *= 0.1
+        fac[j] = max(fac[j], _RJ_MINF)
+        ytmp[j] = y[j]
+
+
+@njit(cache=True)
+def _rnewton(ph, t, y, h, Z0, Z, scale, tol, LUr, pr, LUc, pc, P, ZG, n, m, Fs, ytmp, W, dW,
+             fr, fc, stats, maxiter, tight):
+    """scipy's solve_collocation_system on the m non-quadrature components.
+
+    Returns (converged, n_iter, rate) with rate < 0 meaning "none". With ``tight`` (refinement),
+    iterate up to maxiter times until the scaled correction is below tol or stops decreasing."""
+    mr = _RMU_REAL / h
+    mc = complex(_RMU_CR / h, _RMU_CI / h)
+    for i in range(3):
+        for j in range(m):
+            W[i, j] = _RTI[i, 0] * Z0[0, j] + _RTI[i, 1] * Z0[1, j] + _RTI[i, 2] * Z0[2, j]
+            Z[i, j] = Z0[i, j]
+    for j in range(m, n):
+        ytmp[j] = y[j]
+    tic0 = complex(_RTI[1, 0], _RTI[2, 0])
+    tic1 = complex(_RTI[1, 1], _RTI[2, 1])
+    tic2 = complex(_RTI[1, 2], _RTI[2, 2])
+    dW_old = -1.0
+    rate = -1.0
+    converged = False
+    k = 0
+    for k in range(maxiter):
+        for i in range(3):
+            for j in range(m):
+                ytmp[j] = y[j] + Z[i, j]
+            rhs_ph(ph, t + _RC[i] * h, ytmp, P, ZG, Fs[i])
+        stats[0] += 3.0
+        finite = True
+        for i in range(3):
+            for j in range(n):
+                if not np.isfinite(Fs[i, j]):
+                    finite = False
+        if not finite:
+            break
+        for j in range(m):
+            fr[j] = Fs[0, j] * _RTI[0, 0] + Fs[1, j] * _RTI[0, 1] + Fs[2, j] * _RTI[0, 2] - mr * W[0, j]
+            fc[j] = Fs[0, j] * tic0 + Fs[1, j] * tic1 + Fs[2, j] * tic2 - mc * complex(W[1, j], W[2, j])
+        _rlus(LUr, pr, fr, m)
+        _rlus(LUc, pc, fc, m)
+        acc = 0.0
+        for j in range(m):
+            dW[0, j] = fr[j]
+            dW[1, j] = fc[j].real
+            dW[2, j] = fc[j].imag
+            for i in range(3):
+                v = dW[i, j] / scale[j]
+                acc += v * v
+        dW_norm = math.sqrt(acc / (3 * m)) if m > 0 else 0.0
+        if dW_old >= 0.0:
+            rate = dW_norm / dW_old if dW_old > 0.0 else 0.0
+        if tight:
+            if rate >= 0.0 and rate >= 1.0 and k >= 2:
+                break
+        elif rate >= 0.0 and (rate >= 1.0 or rate ** (maxiter - k) / (1.0 - rate) * dW_norm > tol):
+            break
+        for i in range(3):
+            for j in range(m):
+                W[i, j] += dW[i, j]
+        for i in range(3):
+            for j in range(m):
+                Z[i, j] = _RT[i, 0] * W[0, j] + _RT[i, 1] * W[1, j] + _RT[i, 2] * W[2, j]
+        if tight:
+            if dW_norm <= tol:
+                converged = True
+                break
+        elif dW_norm == 0.0 or (rate >= 0.0 and rate / (1.0 - rate) * dW_norm < tol):
+            converged = True
+            break
+        dW_old = dW_norm
+    return converged, k + 1, rate
+
+
+@njit(cache=True)
+def _rstages(ph, t, t_new, y, h, Z, P, ZG, n, m, Fs, ytmp, stats):
+    """Rates at the converged stages (Fs[2] is then f at (t_new, y_new)) and the quadratures' stages."""
+    for j in range(m, n):
+        ytmp[j] = y[j]
+    for i in range(3):
+        for j in range(m):
+            ytmp[j] = y[j] + Z[i, j]
+        ts = t_new if i == 2 else t + _RC[i] * h
+        rhs_ph(ph, ts, ytmp, P, ZG, Fs[i])
+    stats[0] += 3.0
+    for i in range(3):
+        for j in range(m, n):
+            Z[i, j] = h * (_RA[i, 0] * Fs[0, j] + _RA[i, 1] * Fs[1, j] + _RA[i, 2] * Fs[2, j])
+
+
+@njit(cache=True)
+def _rerrsolve(r, J, LUr, pr, h, n, m, e):
+    """e = (MU_REAL/h I - J_full)^-1 r for the full (block lower triangular) iteration matrix."""
+    for j in range(m):
+        e[j] = r[j]
+    _rlus(LUr, pr, e, m)
+    mr = _RMU_REAL / h
+    for i in range(m, n):
+        acc = r[i]
+        for j in range(m):
+            acc += J[i, j] * e[j]
+        e[i] = acc / mr
+
+
+@njit(cache=True)
+def _rerrnorm(e, y, ynew, atol, rtol, n):
+    acc = 0.0
+    for i in range(n):
+        sc = atol[i] + max(abs(y[i]), abs(ynew[i])) * rtol
+        v = e[i] / sc
+        acc += v * v
+    return math.sqrt(acc / n)
+
+
+@njit(cache=True)
+def _rpredict(h_abs, h_abs_old, err, err_old):
+    if err == 0.0:
+        return np.inf
+    if err_old <= 0.0 or h_abs_old <= 0.0:
+        mult = 1.0
+    else:
+        mult = h_abs / h_abs_old * (err_old / err) ** 0.25
+    return min(1.0, mult) * err ** -0.25
+
+
+@njit(cache=True)
+def _rdense(Z, n, Qd):
+    for i in range(n):
+        for k in range(3):
+            Qd[i, k] = Z[0, i] * _RPD[0, k] + Z[1, i] * _RPD[1, k] + Z[2, i] * _RPD[2, k]
+
+
+@njit(cache=True)
+def _rinterp(t0, h, y0, Qd, n, s, out):
+    x = (s - t0) / h
+    x2 = x * x
+    x3 = x2 * x
+    for i in range(n):
+        out[i] = y0[i] + Qd[i, 0] * x + Qd[i, 1] * x2 + Qd[i, 2] * x3
+
+
+@njit(cache=True)
+def advance_radau(ph, t, Y, t_end, P, ZG, h, rtol, ATOL, max_step, TOL, NUDGE, RATETOL, period,
+                  samp_t, samp_obs, samp_Y, samp_pos, samp_ph, ns, track, best, best_state, stats,
+                  chatter_limit, instant):
+    """Like ``advance`` (same arguments, returns (ph, t, h, ns, status)), stepping with Radau IIA."""
+    ms = maxsize_(P)
+    nph = ZG.shape[0]
+    J = np.zeros((ms, ms))
+    LUr = np.zeros((ms, ms))
+    LUc = np.zeros((ms, ms), dtype=np.complex128)
+    pr = np.zeros(ms, dtype=np.int64)
+    pc = np.zeros(ms, dtype=np.int64)
+    jfac = np.zeros((nph, ms))           # num_jac's increments, per phase
+    Z = np.zeros((3, ms))
+    Z0 = np.zeros((3, ms))
+    Fs = np.zeros((3, ms))
+    W = np.zeros((3, ms))
+    dW = np.zeros((3, ms))
+    fr = np.zeros(ms)
+    fc = np.zeros(ms, dtype=np.complex128)
+    Qd = np.zeros((ms, 3))               # dense output of the step being taken / last taken
+    Qp = np.zeros((ms, 3))               # dense output of the previous step (predictor)
+    yprev = np.zeros(ms)
+    scale = np.empty(ms)
+    ZE = np.empty(ms)
+    r = np.empty(ms)
+    er = np.empty(ms)
+    f1 = np.empty(ms)
+    f2 = np.empty(ms)
+    ynew = np.empty(ms)
+    f = np.empty(ms)
+    ytmp = np.empty(ms)
+    yev = np.empty(ms)
+    o = np.empty(8)
+    newton_tol = max(10.0 * _REPS / rtol, min(0.03, rtol ** 0.5))
+    nsamp = samp_t.shape[0]
+    need_start = True
+    offset = 0.0
+    ev_old = 0.0
+    t_phase = t
+    current_jac = False
+    lu_ok = False
+    lu_h = 0.0
+    have_sol = False
+    t_sol = 0.0
+    h_sol = 1.0
+    h_old = -1.0
+    err_old = -1.0
+    while t < t_end:
+        n = size_(ph, P)
+        if need_start:
+            # a phase that starts on its own exit boundary may end at once (grazing)
+            kind = kind_(ph, P)
+            h0 = _rexitf(ph, t, Y, P, ZG[ph])
+            exit_now = False
+            offset = 0.0
+            if h0 < -TOL[kind]:
+                exit_now = True
+            elif h0 <= TOL[kind]:
+                rhs_ph(ph, t, Y, P, ZG[ph], f)
+                dt = 1e-7 * period
+                for i in range(n):
+                    ytmp[i] = Y[i] + dt * f[i]
+                hp = _rexitf(ph, t + dt, ytmp, P, ZG[ph])
+                for i in range(n):
+                    ytmp[i] = Y[i] - dt * f[i]
+                hm = _rexitf(ph, t - dt, ytmp, P, ZG[ph])
+                if (hp - hm) / (2.0 * dt) < -RATETOL[kind]:
+                    exit_now = True
+                else:
+                    offset = max(0.0, -h0) + NUDGE[kind]
+            if exit_now:
+                stats[4] += 1.0
+                if stats[4] > stats[5]:
+                    stats[5] = stats[4]
+                if stats[4] > chatter_limit:
+                    return ph, t, h, ns, 2
+                ph = switch_ph(ph, t, Y, P, ZG)
+                stats[3] += 1.0
+                t_phase = t
+                continue
+            need_start = False
+            rhs_ph(ph, t, Y, P, ZG[ph], f)
+            stats[0] += 1.0
+            ev_old = _rexitf(ph, t, Y, P, ZG[ph]) + offset
+            n = size_(ph, P)
+            # a fresh Radau solver for the phase: Jacobian at the start, no history
+            _rjac(ph, t, Y, f, P, ZG[ph], ATOL[ph], jfac[ph], J, n, max(n - _RNQ, 0), ytmp, f1, f2, stats)
+            current_jac = True
+            lu_ok = False
+            have_sol = False
+            h_old = -1.0
+            err_old = -1.0
+        m = max(n - _RNQ, 0)
+        while ns < nsamp and samp_t[ns] <= t:
+            _rrecord(ph, samp_t[ns], Y, P, ZG[ph], samp_obs, samp_Y, samp_pos, samp_ph, ns, n)
+            ns += 1
+        # ---- one accepted step (scipy Radau._step_impl)
+        min_step = 10.0 * abs(np.nextafter(t, np.inf) - t)
+        h_entry = h
+        if h > max_step:
+            h_abs = max_step
+            hold_l = -1.0
+            eold_l = -1.0
+        elif h < min_step:
+            h_abs = min_step
+            hold_l = -1.0
+            eold_l = -1.0
+        else:
+            h_abs = h
+            hold_l = h_old
+            eold_l = err_old
+        rejected = False
+        n_iter = 1
+        rate = -1.0
+        error_norm = 0.0
+        safety = 0.9
+        h_req = h_abs
+        while True:
+            if h_abs < min_step:
+                return ph, t, h_abs, ns, 3
+            h_req = h_abs
+            t_new = t + h_abs
+            if t_new > t_end:
+                t_new = t_end
+            hh = t_new - t
+            h_abs = hh
+            if have_sol:
+                for i in range(3):
+                    x = (t + hh * _RC[i] - t_sol) / h_sol
+                    x2 = x * x
+                    x3 = x2 * x
+                    for j in range(m):
+                        Z0[i, j] = yprev[j] + Qp[j, 0] * x + Qp[j, 1] * x2 + Qp[j, 2] * x3 - Y[j]
+            else:
+                for i in range(3):
+                    for j in range(m):
+                        Z0[i, j] = 0.0
+            for j in range(m):
+                scale[j] = ATOL[ph, j] + abs(Y[j]) * rtol
+            converged = False
+            while not converged:
+                if lu_ok and lu_h != hh:
+                    lu_ok = False
+                if not lu_ok:
+                    _rfactor(J, hh, LUr, pr, LUc, pc, m)
+                    lu_ok = True
+                    lu_h = hh
+                converged, n_iter, rate = _rnewton(ph, t, Y, hh, Z0, Z, scale, newton_tol, LUr, pr, LUc, pc,
+                                                   P, ZG[ph], n, m, Fs, ytmp, W, dW, fr, fc, stats,
+                                                   _RNEWTON_MAXITER, False)
+                if not converged:
+                    if current_jac:
+                        break
+                    _rjac(ph, t, Y, f, P, ZG[ph], ATOL[ph], jfac[ph], J, n, m, ytmp, f1, f2, stats)
+                    current_jac = True
+                    lu_ok = False
+            if not converged:
+                h_abs *= 0.5
+                lu_ok = False
+                stats[2] += 1.0
+                if 6 + ph < stats.shape[0]:
+                    stats[6 + ph] += 1.0
+                continue
+            _rstages(ph, t, t_new, Y, hh, Z, P, ZG[ph], n, m, Fs, ytmp, stats)
+            for i in range(n):
+                ynew[i] = Y[i] + Z[2, i]
+                ZE[i] = (Z[0, i] * _RE[0] + Z[1, i] * _RE[1] + Z[2, i] * _RE[2]) / hh
+                r[i] = f[i] + ZE[i]
+            _rerrsolve(r, J, LUr, pr, hh, n, m, er)
+            error_norm = _rerrnorm(er, Y, ynew, ATOL[ph], rtol, n)
+            safety = 0.9 * (2 * _RNEWTON_MAXITER + 1) / (2 * _RNEWTON_MAXITER + n_iter)
+            if rejected and error_norm > 1.0:
+                for i in range(n):
+                    ytmp[i] = Y[i] + er[i]
+                rhs_ph(ph, t, ytmp, P, ZG[ph], f1)
+                stats[0] += 1.0
+                for i in range(n):
+                    r[i] = f1[i] + ZE[i]
+                _rerrsolve(r, J, LUr, pr, hh, n, m, er)
+                error_norm = _rerrnorm(er, Y, ynew, ATOL[ph], rtol, n)
+            if error_norm > 1.0 or not np.isfinite(error_norm):
+                if np.isfinite(error_norm):
+                    fct = _rpredict(h_abs, hold_l, error_norm, eold_l)
+                    h_abs *= max(_RMIN_FACTOR, safety * fct)
+                else:
+                    h_abs *= 0.5
+                lu_ok = False
+                rejected = True
+                stats[2] += 1.0
+                if 6 + ph < stats.shape[0]:
+                    stats[6 + ph] += 1.0
+                continue
+            break
+        recompute_jac = n_iter > 2 and rate > 1e-3
+        factor = _rpredict(h_abs, hold_l, error_norm, eold_l)
+        factor = min(_RMAX_FACTOR, safety * factor)
+        if not recompute_jac and factor < 1.2:
+            factor = 1.0
+        else:
+            lu_ok = False
+        if t_new < t_end:
+            h_next = h_abs * factor
+        else:
+            h_next = max(h_req, h_abs) * factor
+        h_old = h_entry
+        err_old = error_norm
+        _rdense(Z, n, Qd)
+        stats[1] += 1.0
+        ev_new = _rexitf(ph, t_new, ynew, P, ZG[ph]) + offset
+        crossing = ev_old >= 0.0 and ev_new <= 0.0 and not (ev_old == 0.0 and ev_new == 0.0)
+        want_samples = ns < nsamp and samp_t[ns] <= t_new
+        have_dense = crossing or want_samples or track
+        t_cut = t_new
+        if crossing:
+            a, b = t, t_new
+            fa, fb = ev_old, ev_new
+            side = 0
+            for _it in range(200):
+                if fa == fb:
+                    s = 0.5 * (a + b)
+                else:
+                    s = b - fb * (b - a) / (fb - fa)
+                if not (a < s < b):
+                    s = 0.5 * (a + b)
+                _rinterp(t, hh, Y, Qd, n, s, yev)
+                fs = _rexitf(ph, s, yev, P, ZG[ph]) + offset
+                if fs <= 0.0:
+                    b, fb = s, fs
+                    if side == -1:
+                        fa *= 0.5
+                    side = -1
+                else:
+                    a, fa = s, fs
+                    if side == 1:
+                        fb *= 0.5
+                    side = 1
+                if b - a <= 4.0 * _REPS * max(abs(a), abs(b)) + 1e-300:
+                    break
+            t_cut = b
+            _rinterp(t, hh, Y, Qd, n, t_cut, yev)
+        while ns < nsamp and samp_t[ns] <= t_cut:
+            _rinterp(t, hh, Y, Qd, n, samp_t[ns], ytmp)
+            _rrecord(ph, samp_t[ns], ytmp, P, ZG[ph], samp_obs, samp_Y, samp_pos, samp_ph, ns, n)
+            ns += 1
+        if track and have_dense:
+            for q in range(5):
+                s = t + (t_cut - t) * (q + 1) / 5.0
+                _rinterp(t, hh, Y, Qd, n, s, ytmp)
+                obs_ph(ph, s, ytmp, P, ZG[ph], o)
+                for w in range(_R_NTRACK):
+                    v = o[_R_TRACKED[w]]
+                    if _R_TRACKED[w] == 1 and incontact_(ph, P) == 0:
+                        continue
+                    if v > best[w]:
+                        best[w] = v
+                        best_state[w, 0] = t
+                        best_state[w, 1] = hh
+                        best_state[w, 2] = ph
+                        best_state[w, 3] = t_cut
+                        for i in range(n):
+                            best_state[w, 4 + i] = Y[i]
+        if crossing:
+            for i in range(n):
+                Y[i] = yev[i]
+            t = t_cut
+            if t - t_phase < instant * period:
+                stats[4] += 1.0
+                if stats[4] > stats[5]:
+                    stats[5] = stats[4]
+                if stats[4] > chatter_limit:
+                    return ph, t, h, ns, 2
+            else:
+                stats[4] = 0.0
+            ph = switch_ph(ph, t, Y, P, ZG)
+            stats[3] += 1.0
+            t_phase = t
+            need_start = True
+            h = max(h_next, 1e-6 * period)
+        else:
+            for i in range(n):
+                yprev[i] = Y[i]
+                Y[i] = ynew[i]
+                f[i] = Fs[2, i]
+                for k in range(3):
+                    Qp[i, k] = Qd[i, k]
+            t_sol = t
+            h_sol = hh
+            have_sol = True
+            t = t_new
+            ev_old = ev_new
+            h = h_next
+            if recompute_jac:
+                if t < t_end:
+                    _rjac(ph, t, Y, f, P, ZG[ph], ATOL[ph], jfac[ph], J, n, m, ytmp, f1, f2, stats)
+                current_jac = True
+            else:
+                current_jac = False
+    while ns < nsamp and samp_t[ns] <= t:
+        _rrecord(ph, samp_t[ns], Y, P, ZG[ph], samp_obs, samp_Y, samp_pos, samp_ph, ns, size_(ph, P))
+        ns += 1
+    return ph, t, h, ns, 0
+
+
+@njit(cache=True)
+def refine_radau(ph, t0, hh, Y0, P, ZG, which, ta, tb):
+    """Like ``refine``: maximum of observable ``which`` within one Radau step [t0, t0+hh]
+    (the step's collocation polynomial rebuilt by Newton iterations to convergence, then golden section)."""
+    n = size_(ph, P)
+    m = max(n - _RNQ, 0)
+    ms = maxsize_(P)
+    J = np.zeros((ms, ms))
+    LUr = np.zeros((ms, ms))
+    LUc = np.zeros((ms, ms), dtype=np.complex128)
+    pr = np.zeros(ms, dtype=np.int64)
+    pc = np.zeros(ms, dtype=np.int64)
+    fac = np.zeros(ms)
+    Z = np.zeros((3, ms))
+    Z0 = np.zeros((3, ms))
+    Fs = np.zeros((3, ms))
+    W = np.zeros((3, ms))
+    dW = np.zeros((3, ms))
+    fr = np.zeros(ms)
+    fc = np.zeros(ms, dtype=np.complex128)
+    Qd = np.zeros((ms, 3))
+    f = np.empty(ms)
+    f1 = np.empty(ms)
+    f2 = np.empty(ms)
+    ytmp = np.empty(ms)
+    y = np.empty(ms)
+    thr = np.empty(ms)
+    scale = np.empty(ms)
+    st = np.zeros(8)
+    o = np.empty(8)
+    ymax = 0.0
+    for j in range(m):
+        ymax = max(ymax, abs(Y0[j]))
+    for j in range(ms):
+        thr[j] = 1e-8 * ymax + 1e-300
+    for j in range(m):
+        scale[j] = abs(Y0[j]) + thr[j]
+    rhs_ph(ph, t0, Y0, P, ZG[ph], f)
+    _rjac(ph, t0, Y0, f, P, ZG[ph], thr, fac, J, n, m, ytmp, f1, f2, st)
+    _rfactor(J, hh, LUr, pr, LUc, pc, m)
+    conv, nit, rate = _rnewton(ph, t0, Y0, hh, Z0, Z, scale, 1e-15, LUr, pr, LUc, pc, P, ZG[ph], n, m,
+                               Fs, ytmp, W, dW, fr, fc, st, 60, True)
+    _rstages(ph, t0, t0 + hh, Y0, hh, Z, P, ZG[ph], n, m, Fs, ytmp, st)
+    _rdense(Z, n, Qd)
+    g = 0.6180339887498949
+    a, b = ta, tb
+    c = b - g * (b - a)
+    d = a + g * (b - a)
+    _rinterp(t0, hh, Y0, Qd, n, c, y)
+    obs_ph(ph, c, y, P, ZG[ph], o)
+    fc_ = o[which]
+    _rinterp(t0, hh, Y0, Qd, n, d, y)
+    obs_ph(ph, d, y, P, ZG[ph], o)
+    fd = o[which]
+    for _it in range(200):
+        if b - a <= 1e-13 * (abs(b) + abs(a)):
+            break
+        if fc_ > fd:
+            b, d, fd = d, c, fc_
+            c = b - g * (b - a)
+            _rinterp(t0, hh, Y0, Qd, n, c, y)
+            obs_ph(ph, c, y, P, ZG[ph], o)
+            fc_ = o[which]
+        else:
+            a, c, fc_ = c, d, fd
+            d = a + g * (b - a)
+            _rinterp(t0, hh, Y0, Qd, n, d, y)
+            obs_ph(ph, d, y, P, ZG[ph], o)
+            fd = o[which]
+    best = max(fc_, fd)
+    for s in (ta, tb):
+        _rinterp(t0, hh, Y0, Qd, n, s, y)
+        obs_ph(ph, s, y, P, ZG[ph], o)
+        if o[which] > best:
+            best = o[which]
+    return best
+'''
