@@ -41,8 +41,7 @@ class Prescribed(Experiment):
         t0 = time.perf_counter()
         # a stand-in cantilever only carries the scales (force k*A, energy) used for tolerances
         cant = Cantilever(k=1.0, f0=p["frequency"], Q=[1.0], free_amplitude=p["amplitude"])
-        solver = dict(p["solver"], backend="scipy")   # event log per tap: reference path (a few cycles only)
-        run = TipRun(model, cant, p["tip"], solver, {"window": p["cycles"]}, p["samples_per_period"],
+        run = TipRun(model, cant, p["tip"], p["solver"], {"window": p["cycles"]}, p["samples_per_period"],
                      prescribed={"amplitude": p["amplitude"], "frequency": p["frequency"], "cycles": p["cycles"]})
         machine = run._machine(p["z_c"])
         machine.keep_log = True
@@ -53,14 +52,16 @@ class Prescribed(Experiment):
         nq = len(QUADRATURES)
         q0 = Y[-nq:].copy()
         times = run._sample_times(0.0, N)
-        if hasattr(stepper, "advance"):
+        if stepper.name == "scipy":
             record = []
             name, Y = stepper.advance(name, 0.0, Y, N * T, record=record)
             samples = _scipy_samples(stepper, machine, record, times)
         else:
-            raise SpringnetError("prescribed runs use the scipy backend")
+            name, Y, samples = stepper.advance_window(name, 0.0, Y, N * T, sample_times=times, track=True)
         obs = window_observables(Y[-nq:] - q0, N, cant, prescribed=True)
         ts, peaks = run._samples(machine, samples, times)
+        if stepper.name != "scipy":
+            machine.log = _log_from_samples(ts)
         for k in ("z1", "v1"):
             ts.pop(k, None)
         taps = []
@@ -78,7 +79,9 @@ class Prescribed(Experiment):
                         "final_surface": float(ts["surface"][-1]),
                         "solver_stats": {"nfev": stepper.nfev, "steps": stepper.steps,
                                          "run_time_s": time.perf_counter() - t0}})
-        info = {"method": f"solve_ivp {p['solver'].get('method')}", "backend": "scipy", "rtol": p["solver"].get("rtol"),
+        info = {"method": (f"solve_ivp {p['solver'].get('method')}" if stepper.name == "scipy"
+                           else "DOP853 (compiled, numba)"), "backend": stepper.name, "rtol": p["solver"].get("rtol"),
+                "taps_from": "event log" if stepper.name == "scipy" else "samples (samples_per_period)",
                 "states": [f"{s} ({ph.name})" for ph in run.scene.phases.values() for s in ph.state_names],
                 "quadratures": list(QUADRATURES)}
         return Result("prescribed", model.name, ts, summary), info
@@ -95,3 +98,16 @@ def _scipy_samples(stepper, machine, record, times):
             continue
         peaks[which] = refined_max(machine, record, times, vals, OBSERVABLES[which])[0]
     return {"obs": obs, "contact": contact, "modes": modes, "node_names": node_names, "nodes": nodes, "peaks": peaks}
+
+
+def _log_from_samples(ts):
+    """Contact and release from the sampled contact flag: the surface and tip at the samples that
+    bracket each event on the free side (exact for a surface at rest out of contact)."""
+    c = ts["contact"] > 0.5
+    log = []
+    for i in range(1, c.size):
+        if c[i] and not c[i - 1]:
+            log.append((ts["t"][i], "free", "contact", ts["surface"][i - 1], ts["tip"][i], ts["force"][i]))
+        elif c[i - 1] and not c[i]:
+            log.append((ts["t"][i], "contact", "free", ts["surface"][i], ts["tip"][i - 1], ts["force"][i]))
+    return log

@@ -19,6 +19,7 @@ import numpy as np
 
 from ..errors import SimulationError, SpringnetError
 from .compiled_template import TEMPLATE
+from .radau_template import RADAU_TEMPLATE
 from .events import CHATTER_LIMIT, INSTANT
 
 TRACKED = (0, 1, 6)        # F_ts, R_c, indentation (OBSERVABLES order)
@@ -75,7 +76,7 @@ def available() -> bool:
         return False
 
 
-def _module_source(scene) -> str:
+def _module_source(scene, template=TEMPLATE) -> str:
     names = list(scene.phases)
     phs = [scene.phases[k] for k in names]
     n = scene.n
@@ -127,13 +128,19 @@ def _module_source(scene) -> str:
         body.append(f"        return {j}")
     body.append("    return ph")
     lines.append("\n".join(body) + "\n")
-    lines.append(TEMPLATE)
+    lines.append(template)
     return "\n".join(lines)
 
 
 def generic_source() -> str:
     from .generic_kernel import SOURCE
     return "import math\nimport numpy as np\n" + SOURCE + "\n" + TEMPLATE
+
+
+def generic_source_radau() -> str:
+    """The generic kernel with the Radau IIA integrator (advance_radau / refine_radau) instead of DOP853."""
+    from .generic_kernel import SOURCE
+    return "import math\nimport numpy as np\n" + SOURCE + "\n" + RADAU_TEMPLATE
 
 
 def load_module(scene=None, source=None):
@@ -161,9 +168,13 @@ class CompiledStepper:
 
     name = "compiled"
 
-    def __init__(self, machine, rtol=1e-9, atol=None, max_step=None):
+    def __init__(self, machine, rtol=1e-9, atol=None, max_step=None, method="DOP853"):
         if not available():
             raise SpringnetError("solver.backend compiled needs numba (pip install numba)")
+        if method not in ("DOP853", "Radau"):
+            raise SpringnetError(f"the compiled backend integrates with DOP853 or Radau, not '{method}'")
+        self.method = method
+        radau = method == "Radau"
         self.m = machine
         scene = machine.scene
         t0 = time.perf_counter()
@@ -172,12 +183,16 @@ class CompiledStepper:
         data = None if model.spec.is_static else linear_data(model)
         if model.spec.is_static or data is not None:
             self.kernel = "generic (linear network matrices / static law)"
-            self.mod = load_module(source=generic_source())
+            self.mod = load_module(source=generic_source_radau() if radau else generic_source())
             self.P = pack(model, machine.P, scene.n, scene.prescribed, data)
         else:
             self.kernel = "generated (nonlinear network)"
-            self.mod = load_module(scene)
+            self.mod = load_module(source=_module_source(scene, RADAU_TEMPLATE)) if radau else load_module(scene)
             self.P = np.asarray(machine.P, dtype=float)
+        if radau:
+            self.kernel += ", Radau IIA"
+        self._advance = self.mod.advance_radau if radau else self.mod.advance
+        self._refine = self.mod.refine_radau if radau else self.mod.refine
         self.names = list(scene.phases)
         self.rtol = float(rtol)
         self.maxsize = int(self.mod.maxsize_(self.P))
@@ -223,7 +238,7 @@ class CompiledStepper:
         for i, name in enumerate(self.names):
             zg = m.zg[name]
             self.ZG[i, :zg.size] = zg
-        out = self.mod.advance(ph, t, Y, t_end, self.P, self.ZG, self.h, self.rtol, self.ATOL, self.max_step,
+        out = self._advance(ph, t, Y, t_end, self.P, self.ZG, self.h, self.rtol, self.ATOL, self.max_step,
                                self.TOL, self.NUDGE, self.RATETOL, m.period, times, samp_obs, samp_Y,
                                samp_pos, samp_ph, 0, track, best, best_state, self.stats,
                                float(CHATTER_LIMIT), INSTANT)
@@ -269,7 +284,7 @@ class CompiledStepper:
                     Y0 = best_state[w, 4:4 + n].copy()
                     Yb = np.zeros(self.maxsize)
                     Yb[:n] = Y0
-                    peaks[which] = self.mod.refine(pph, t0, hh, Yb, self.P, self.ZG, which, t0, tcut)
+                    peaks[which] = self._refine(pph, t0, hh, Yb, self.P, self.ZG, which, t0, tcut)
             samples = {"obs": sobs, "contact": contact, "modes": sY, "node_names": node_names,
                        "nodes": spos if len(node_names) else None, "peaks": peaks}
         return name, Y, samples
