@@ -106,7 +106,8 @@ class TipRun:
             backend = "compiled" if available() and self.solver.get("method", "DOP853") == "DOP853" else "scipy"
         if backend == "compiled":
             from ..solver.compiled import CompiledStepper
-            st = CompiledStepper(machine, rtol=rtol, atol=atol, max_step=self.solver.get("max_step"))
+            method = "Radau" if self.solver.get("method", "DOP853") == "Radau" else "DOP853"
+            st = CompiledStepper(machine, rtol=rtol, atol=atol, max_step=self.solver.get("max_step"), method=method)
             self.compile_time += st.load_time
             return st
         if backend != "scipy":
@@ -471,7 +472,8 @@ class Tapping(Experiment):
         summary["tip"] = p["tip"].as_dict()
         backend = summary["solver_stats"]["backend"]
         method = p["solver"].get("method", "DOP853")
-        info = {"method": ("DOP853 (compiled, numba)" if backend == "compiled" else f"solve_ivp {method}"),
+        compiled_method = "Radau" if method == "Radau" else "DOP853"
+        info = {"method": (f"{compiled_method} (compiled, numba)" if backend == "compiled" else f"solve_ivp {method}"),
                 "backend": backend,
                 "rtol": p["solver"].get("rtol"), "events": "contact/release located by root finding (terminal events)",
                 "states": _states(model, run.scene), "quadratures": list(QUADRATURES)}

@@ -262,8 +262,9 @@ class CompiledStepper:
                                   f"{INSTANT:g} periods at t = {t_out:.9g} s; the tip grazes the surface with no "
                                   "consistent contact state")
         if status == 3:
-            raise SimulationError(f"the compiled integrator's step size underflowed at t = {t_out:.9g} s "
-                                  "(a stiff network? try solver: {backend: scipy, method: Radau})")
+            hint = ("" if self.method == "Radau" else
+                    " (a stiff network? try solver: {backend: compiled, method: Radau})")
+            raise SimulationError(f"the compiled integrator's step size underflowed at t = {t_out:.9g} s" + hint)
         self.h = h
         name = self.names[ph]
         size = m.phase(name).size(m.n)

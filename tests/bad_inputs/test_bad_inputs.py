@@ -114,11 +114,42 @@ ELEMENT_CASES = [p for p in CASES if p.values[4] is not None]
 SHOW_CASES = [p for p in CASES if p.values[5]]
 
 
-def run_cli(*args):
+class _Proc:
+    def __init__(self, returncode, stdout, stderr):
+        self.returncode, self.stdout, self.stderr = returncode, stdout, stderr
+
+
+def run_cli_subprocess(*args):
+    """The real thing: a new interpreter, as a user runs it."""
     return subprocess.run(
         [sys.executable, "-m", "springnet", *args],
         capture_output=True, text=True, timeout=120, cwd=REPO,
     )
+
+
+def run_cli(*args):
+    """In-process ``springnet.cli.main`` (fast: one import for the whole table). An escaping exception
+    is reported as the traceback a user would have seen, so the assertions stay the same."""
+    import contextlib
+    import io
+    import os
+    import traceback
+    from springnet.cli import main
+    out, err = io.StringIO(), io.StringIO()
+    old = os.getcwd()
+    os.chdir(REPO)
+    try:
+        with contextlib.redirect_stdout(out), contextlib.redirect_stderr(err):
+            try:
+                rc = main(list(args))
+            except SystemExit as exc:
+                rc = exc.code if isinstance(exc.code, int) else 1
+            except BaseException:  # noqa: BLE001 - that is the failure being tested for
+                traceback.print_exc()
+                rc = 1
+    finally:
+        os.chdir(old)
+    return _Proc(rc, out.getvalue(), err.getvalue())
 
 
 def simulate(path, out):
@@ -253,3 +284,14 @@ def test_good_model_shows():
     proc = run_cli("show", str(REL / "good_sls.yaml"))
     assert proc.returncode == 0, describe(proc)
     assert "Traceback" not in proc.stderr, describe(proc)
+
+
+@pytest.mark.parametrize("file", ["unknown_element_type.yaml", "code_injection.yaml", "wrong_unit.yaml"])
+def test_real_process_exit_code_and_single_line(file, tmp_path):
+    """The same contract through a real interpreter (exit status, stderr, no traceback)."""
+    path = REL / file
+    _reset_pwned()
+    proc = run_cli_subprocess("simulate", str(path), "--out", str(tmp_path / "out"))
+    assert not PWNED.exists()
+    assert_one_error_line(proc, path)
+    assert not (tmp_path / "out" / "summary.json").exists()
