@@ -148,7 +148,7 @@ class Scene:
         vt = self.v_tip
         Es = reduced_modulus(vals)
         for name, contact in (("free", False), ("contact", True)):
-            delta = -g if contact else sp.Integer(0)
+            delta = sp.Max(-g, 0) if contact else sp.Integer(0)   # RK stages may overshoot the event
             if spec.tip_force == "dmt_garcia":
                 F_diss = -vals["eta"] * sp.sqrt(vals["R"] * delta) * vt if contact else sp.Integer(0)
             else:

@@ -78,9 +78,10 @@ class Sweep(Experiment):
                     except (OSError, ValueError):
                         pass       # a point being written when interrupted: recompute it
         resumed = len(results)
-        todo = [(i, given, key) for i, given, key in tasks if i not in results]
         payload = (model.spec, base_raw, file, bool(p["curves"]), str(store_dir) if store_dir else None)
-        chains = _chains(todo)
+        # a chain keeps its finished points: they seed the continuation exactly as in an uninterrupted run
+        chains = [c for c in _chains([(i, g, k, results.get(i)) for i, g, k in tasks])
+                  if any(item[3] is None for item in c)]
         bar = _progress(len(tasks), resumed, progress)
 
         def finished(i, key, res):
@@ -202,13 +203,14 @@ def _point_key(spec, base, given):
 _WORKER_CACHE: dict = {}
 
 
-def _chains(todo):
+def _chains(tasks):
     """Points that differ only in setpoint form a chain, run in order of decreasing setpoint so that
     each point starts from its neighbour's z_c and orbit (continuation)."""
     groups = {}
-    for i, given, key in todo:
+    for item in tasks:
+        given = item[1]
         rest = json.dumps({k: v for k, v in given.items() if k != "setpoint"}, sort_keys=True, default=str)
-        groups.setdefault(rest, []).append((i, given, key))
+        groups.setdefault(rest, []).append(item)
     chains = []
     for items in groups.values():
         items.sort(key=lambda it: -it[1].get("setpoint", 0.0))
@@ -234,7 +236,13 @@ def run_chain(payload, chain, cache=None, on_point=None):
     out = []
     tr = None
     prev = []           # (setpoint, z_c) of the points done in this chain
-    for i, given, key in chain:
+    seed = None         # the orbit a finished point left (resume)
+    for i, given, key, done in chain:
+        if done is not None:
+            if "setpoint" in given:
+                prev.append((done["row"]["setpoint"], done["row"]["z_c"]))
+            seed = done.get("state")
+            continue
         params = {k: v for k, v in given.items() if k in spec.parameters}
         mkey = (spec.name, json.dumps(_plain(spec.parameters), sort_keys=True, default=str),
                 tuple(sorted((k, str(v)) for k, v in params.items())))
@@ -245,6 +253,9 @@ def run_chain(payload, chain, cache=None, on_point=None):
         tp = Tapping().parse(dict(exp_raw, type="tapping"), file)
         if tr is None:
             tr = TipRun(model, tp["cantilever"], tp["tip"], tp["solver"], tp["steady"], tp["samples_per_period"])
+        if seed is not None:
+            tr.last_state = (seed[0], np.array(seed[1], dtype=float))
+            seed = None
         extra = {}
         z_c = tp["z_c"]
         if "setpoint" in given:
@@ -267,8 +278,8 @@ def run_chain(payload, chain, cache=None, on_point=None):
             row["setpoint_target"] = row.pop("setpoint")
         row.update({k: summary[k] for k in SUMMARY_COLUMNS if k in summary})
         row.update(extra)
-        row["time_s"] = summary["solver_stats"]["run_time_s"]
-        res = {"row": _jsonable(row)}
+        res = {"row": _jsonable(row), "time_s": summary["solver_stats"]["run_time_s"],
+               "state": [tr.last_state[0], tr.last_state[1].tolist()]}
         if keep_curve and ts:
             T = 1.0 / tp["cantilever"].f0
             last = ts["t"] >= ts["t"][-1] - T

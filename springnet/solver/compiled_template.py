@@ -305,21 +305,11 @@ def advance(ph, t, Y, t_end, P, ZG, h, rtol, ATOL, max_step, TOL, NUDGE, RATETOL
 
 
 @njit(cache=True)
-def refine(ph, t0, hh, Y0, P, ZG, which, ta, tb):
-    """Maximum of observable ``which`` within one step [t0, t0+hh] (golden section on the dense output)."""
-    n = size_(ph, P)
-    ms = maxsize_(P)
-    K = np.zeros((16, ms))
-    F = np.zeros((7, ms))
-    ynew = np.empty(ms)
-    f = np.empty(ms)
-    y = np.empty(ms)
+def _golden(ph, t0, hh, Y0, F, n, P, ZG, which, a, b):
+    """(max, argmax) of observable ``which`` on [a, b] inside one step's dense output."""
     o = np.empty(8)
-    rhs_ph(ph, t0, Y0, P, ZG[ph], f)
-    _step(ph, t0, Y0, f, hh, P, ZG[ph], K, n, ynew)
-    _dense(ph, t0, Y0, ynew, hh, P, ZG[ph], K, n, F)
+    y = np.empty(maxsize_(P))
     g = 0.6180339887498949
-    a, b = ta, tb
     c = b - g * (b - a)
     d = a + g * (b - a)
     _interp(t0, hh, Y0, F, n, c, y)
@@ -343,11 +333,40 @@ def refine(ph, t0, hh, Y0, P, ZG, which, ta, tb):
             _interp(t0, hh, Y0, F, n, d, y)
             obs_ph(ph, d, y, P, ZG[ph], o)
             fd = o[which]
-    best = max(fc, fd)
+    if fc > fd:
+        return fc, c
+    return fd, d
+
+
+@njit(cache=True)
+def refine(ph, t0, hh, Y0, P, ZG, which, ta, tb):
+    """Maximum of observable ``which`` within one step [t0, t0+hh] (golden section on the dense output);
+    a maximum on the step's right end is followed into one more step of the same size (same phase)."""
+    n = size_(ph, P)
+    ms = maxsize_(P)
+    K = np.zeros((16, ms))
+    F = np.zeros((7, ms))
+    ynew = np.empty(ms)
+    f = np.empty(ms)
+    y = np.empty(ms)
+    o = np.empty(8)
+    rhs_ph(ph, t0, Y0, P, ZG[ph], f)
+    _step(ph, t0, Y0, f, hh, P, ZG[ph], K, n, ynew)
+    _dense(ph, t0, Y0, ynew, hh, P, ZG[ph], K, n, F)
+    best, tbest = _golden(ph, t0, hh, Y0, F, n, P, ZG, which, ta, tb)
     for s in (ta, tb):
         _interp(t0, hh, Y0, F, n, s, y)
         obs_ph(ph, s, y, P, ZG[ph], o)
-        if o[which] > best:
-            best = o[which]
+        if o[which] >= best:
+            best, tbest = o[which], s
+    full = abs((tb - t0) - hh) <= 1e-12 * abs(hh)
+    if full and tbest >= tb - 1e-9 * (tb - ta):
+        y1 = ynew.copy()
+        rhs_ph(ph, tb, y1, P, ZG[ph], f)
+        _step(ph, tb, y1, f, hh, P, ZG[ph], K, n, ynew)
+        _dense(ph, tb, y1, ynew, hh, P, ZG[ph], K, n, F)
+        b2, t2 = _golden(ph, tb, hh, y1, F, n, P, ZG, which, tb, tb + hh)
+        if b2 > best:
+            best = b2
     return best
 '''

@@ -17,6 +17,10 @@ def pytest_terminal_summary(terminalreporter):
             what = {k: e[k] for k in ("type", "z_c", "samples_per_period") if k in e}
             if "cantilever" in e:
                 what["Q"] = e["cantilever"].get("Q")
+            if (e.get("tip") or {}).get("hamaker") in (0, "0"):
+                what["hamaker"] = 0
+            if "solver" in e or "steady" in e:
+                what.update({k: e[k] for k in ("solver", "steady") if k in e})
             if e.get("type") == "sweep":
                 what["vary"] = e.get("vary")
             tr.write_line(f"{dt:7.2f} s  {model}  {what}")

@@ -81,6 +81,8 @@ def test_one_mode_tip_work_is_E_ts():
     """With one mode z_tip = z_c + z_1, so -(1/N) oint F_ts dz_1 is E_ts itself."""
     s = run_cached("sls", tapping_experiment()).summary
     assert rel(s["mode1_tip_work"], s["dissipated_energy"]) < 1e-9
+    report(f"sls Q={SMALL_Q} (one mode): cleveland_minus_mode1_work = {s['cleveland_minus_mode1_work']:.4e} J "
+           f"({s['cleveland_minus_mode1_work'] / s['mode1_tip_work']:+.3%} of E_ts)")
 
 
 @pytest.mark.parametrize("hamaker", ["2e-19 J", 0], ids=["attraction", "no_attraction"])
