@@ -452,6 +452,10 @@ def main(argv=None):
         print("note: springnet.api.derive/compile_phase not found; derive/lambdify split unavailable")
 
     elapsed = time.perf_counter() - started
+    commit_end = C._git("rev-parse", "HEAD")
+    if commit_end != machine.get("git_commit"):
+        print(f"warning: the repository moved from {machine.get('git_commit')} to {commit_end} during the run "
+              "(modules were imported at the start)")
     result = {
         "benchmark": "derive",
         "created": C.now_iso(),
@@ -465,6 +469,7 @@ def main(argv=None):
         "machine": machine,
         "load_average_start": load0,
         "load_average_end": C.load_average(),
+        "git_commit_end": commit_end,
         "elapsed_s": elapsed,
         "derive_cases": cases,
         "random_network": {"seed": seed, "rejected": rejected, "n_rejected": len(rejected)},

@@ -84,7 +84,7 @@ def parse_args(argv=None):
     ap.add_argument("--periods", type=int, default=None, help="N for the compiled path and Verlet (default 20; quick 10)")
     ap.add_argument("--max-scipy-periods", type=int, default=None, help="N cap for solve_ivp (default 10; quick 4)")
     ap.add_argument("--budget", type=float, default=None,
-                    help="target seconds per solve_ivp configuration (default 1.5; quick 0.5)")
+                    help="target seconds per solve_ivp configuration (default 1.0; quick 0.5)")
     ap.add_argument("--max-config-seconds", type=float, default=30.0,
                     help="skip a configuration whose 2 periods would take longer (also an alarm; default 30)")
     ap.add_argument("--repeat", type=int, default=None, help="repeats of cheap measurements (median; default 5; quick 3)")
@@ -94,7 +94,7 @@ def parse_args(argv=None):
     a = ap.parse_args(argv)
     a.periods = a.periods or (10 if a.quick else 20)
     a.max_scipy_periods = a.max_scipy_periods or (4 if a.quick else 10)
-    a.budget = a.budget if a.budget is not None else (0.5 if a.quick else 1.5)
+    a.budget = a.budget if a.budget is not None else (0.5 if a.quick else 1.0)
     a.repeat = a.repeat or (3 if a.quick else 5)
     a.verlet_settle = a.verlet_settle if a.verlet_settle is not None else (200 if a.quick else 600)
     a.scenes = [s.strip() for s in a.scenes.split(",") if s.strip()]
@@ -404,7 +404,6 @@ class PeerVerlet:
     def _snls_setup(self, model, kernels):
         from springnet.network.elements import reduced_modulus
         net = model.network
-        els = {(e.type, frozenset((e.a, e.b))): e for e in net.elements}
         probe = net.probe
         dmt = [e for e in net.elements if e.type == "dmt"]
         if (len(net.elements) != 3 or len(dmt) != 1 or {dmt[0].a, dmt[0].b} != {probe, "ground"}):
@@ -429,7 +428,6 @@ class PeerVerlet:
         self.n1 = n1
         self.kind = "snls"
         self.kernel = kernels["snls"]
-        del els
 
     def start(self, name, Y):
         """Verlet state from a springnet state (positions of all nodes carried over)."""
@@ -530,31 +528,33 @@ class Scene:
 
     def window(self, cfg, N, repeat=1, seconds=None):
         """Integrate N periods from the orbit state; (time per period samples, observables, stats)."""
-        times = []
+        walls, cpus = [], []
         obs = stats = None
         for _ in range(max(1, repeat)):
             machine, stepper = self.fresh(cfg)
             Y = self.Y0.copy()
             with limit(seconds):
-                t0 = time.perf_counter()
+                t0, c0 = time.perf_counter(), time.thread_time()
                 name, Y1, _ = stepper.advance_window(self.ph0, 0.0, Y, N * self.T)
-                dt = time.perf_counter() - t0
-            times.append(dt / N)
+                dt, dc = time.perf_counter() - t0, time.thread_time() - c0
+            walls.append(dt / N)
+            cpus.append(dc / N)
             obs = self.window_observables(Y1[-self.nq:] - self.Y0[-self.nq:], N, self.cant)
             stats = {"nfev_per_period": stepper.nfev / N, "steps_per_period": stepper.steps / N,
                      "events": machine.events}
-        return times, obs, stats
+        return walls, cpus, obs, stats
 
     def reference(self, N):
         if N not in self.refs:
-            _, obs, st = self.window({"backend": "compiled", "rtol": REF_RTOL}, N)
+            _, _, obs, st = self.window({"backend": "compiled", "rtol": REF_RTOL}, N)
             self.refs[N] = obs
         return self.refs[N]
 
 
-def row(method, rtol, N, times, obs, stats, ref, **extra):
-    r = {"method": method, "rtol": rtol, "periods": N, "time_per_period_s": C.median(times),
-         "time_samples_s": times, "amplitude": obs["amplitude"], "phase_deg": obs["phase_deg"],
+def row(method, rtol, N, walls, cpus, obs, stats, ref, **extra):
+    r = {"method": method, "rtol": rtol, "periods": N, "time_per_period_s": C.median(walls),
+         "cpu_per_period_s": C.median(cpus), "time_samples_s": walls, "cpu_samples_s": cpus,
+         "amplitude": obs["amplitude"], "phase_deg": obs["phase_deg"],
          "dissipated_energy": obs["dissipated_energy"]}
     r.update(stats or {})
     r.update(errors(obs, ref))
@@ -577,20 +577,54 @@ def run_scene(springnet, kernels, name, args, log):
     out["reference"] = {"method": f"compiled rtol {REF_RTOL:g}", "periods": N,
                         **{k: ref[k] for k in ("amplitude", "phase_deg", "dissipated_energy")}}
     nx = min(args.max_scipy_periods, 4)
-    try:
-        tx, ox, _ = sc.window({"backend": "scipy", "method": "DOP853", "rtol": CHECK_RTOL}, nx,
-                              seconds=args.max_config_seconds * 2)
-        out["reference_check"] = {"method": f"solve_ivp DOP853 rtol {CHECK_RTOL:g} vs compiled rtol {REF_RTOL:g}",
-                                  "periods": nx, **errors(ox, sc.reference(nx)), "time_per_period_s": tx[0]}
-    except TimeLimit:
-        out["reference_check"] = {"note": "DOP853 rtol 1e-12 cut by the time limit"}
-    # compiled path
-    for rt in (QUICK_COMPILED if args.quick else COMPILED_RTOLS):
+    fails = []
+    for rt in (CHECK_RTOL, 10 * CHECK_RTOL):
         try:
-            times, obs, st = sc.window({"backend": "compiled", "rtol": rt}, N, repeat=args.repeat)
-            rows.append(row("compiled", rt, N, times, obs, st, ref))
-        except Exception as err:  # noqa: BLE001 - reported
-            out["skipped"].append({"method": "compiled", "rtol": rt, "why": f"{type(err).__name__}: {err}"})
+            tx, _, ox, _ = sc.window({"backend": "scipy", "method": "DOP853", "rtol": rt}, nx,
+                                  seconds=args.max_config_seconds * 2)
+            out["reference_check"] = {"method": f"solve_ivp DOP853 rtol {rt:g} vs compiled rtol {REF_RTOL:g}",
+                                      "periods": nx, **errors(ox, sc.reference(nx)), "time_per_period_s": tx[0],
+                                      "failed_tighter": fails}
+            break
+        except TimeLimit:
+            fails.append({"rtol": rt, "why": "cut by the time limit"})
+        except Exception as err:  # noqa: BLE001 - reported (a package failure)
+            fails.append({"rtol": rt, "why": f"{type(err).__name__}: {err}"})
+    else:
+        out["reference_check"] = {"note": "solve_ivp DOP853 cross-check failed", "failed_tighter": fails}
+    # compiled path and peer Verlet: measured in interleaved rounds (each round runs every tolerance and
+    # Verlet once), so that the machine's load drifts affect them alike; medians over the rounds
+    machine, _ = sc.fresh({"backend": "compiled", "rtol": 1e-9})
+    pv = PeerVerlet(kernels, sc.model, sc.cant, sc.tip, Z_C, machine)
+    if pv.kind is None:
+        out["skipped"].append({"method": "Verlet", "why": pv.why_not})
+    ctimes, ccpu = {}, {}
+    cobs = {}
+    failed = {}
+    vtimes, vcpu = [], []
+    vq = None
+    for _round in range(max(1, args.repeat)):
+        for rt in (QUICK_COMPILED if args.quick else COMPILED_RTOLS):
+            if rt in failed:
+                continue
+            try:
+                walls, cpus, obs, st = sc.window({"backend": "compiled", "rtol": rt}, N)
+                ctimes.setdefault(rt, []).extend(walls)
+                ccpu.setdefault(rt, []).extend(cpus)
+                cobs[rt] = (obs, st)
+            except Exception as err:  # noqa: BLE001 - reported
+                failed[rt] = f"{type(err).__name__}: {err}"
+        if pv.kind is not None:
+            state = pv.start(sc.ph0, sc.Y0)
+            t0, c0 = time.perf_counter(), time.thread_time()
+            vq = pv.run(state, N)
+            vtimes.append((time.perf_counter() - t0) / N)
+            vcpu.append((time.thread_time() - c0) / N)
+    for rt in (QUICK_COMPILED if args.quick else COMPILED_RTOLS):
+        if rt in cobs:
+            rows.append(row("compiled", rt, N, ctimes[rt], ccpu[rt], cobs[rt][0], cobs[rt][1], ref))
+        if rt in failed:
+            out["skipped"].append({"method": "compiled", "rtol": rt, "why": failed[rt]})
     # solve_ivp
     plan = QUICK_SCIPY if args.quick else {m: SCIPY_RTOLS for m in SCIPY_METHODS}
     for meth, rtols in plan.items():
@@ -601,45 +635,37 @@ def run_scene(springnet, kernels, name, args, log):
                 out["skipped"].append({"method": meth, "rtol": rt, "why": f"a looser rtol ({too_slow:g}) was already too slow"})
                 continue
             try:
-                t1, _, _ = sc.window(cfg, 1, seconds=args.max_config_seconds / 2)
+                t1, _, _, _ = sc.window(cfg, 1, seconds=args.max_config_seconds / 2)
                 tp = t1[0]
                 if 2 * tp > args.max_config_seconds:
                     raise TimeLimit()
-                n = int(min(args.max_scipy_periods, max(2, math.floor(args.budget / tp))))
-                rep = 3 if n * tp * 3 < args.budget else 1
-                times, obs, st = sc.window(cfg, n, repeat=rep, seconds=args.max_config_seconds)
-                rows.append(row(f"solve_ivp {meth}", rt, n, times, obs, st, sc.reference(n)))
+                if args.max_scipy_periods * tp * 3 <= args.budget:
+                    n, rep = args.max_scipy_periods, 3
+                else:
+                    n, rep = int(min(args.max_scipy_periods, max(2, math.floor(args.budget / tp)))), 1
+                walls, cpus, obs, st = sc.window(cfg, n, repeat=rep, seconds=args.max_config_seconds)
+                rows.append(row(f"solve_ivp {meth}", rt, n, walls, cpus, obs, st, sc.reference(n)))
             except TimeLimit:
                 too_slow = rt
                 out["skipped"].append({"method": meth, "rtol": rt,
                                        "why": f"2 periods predicted > {args.max_config_seconds:g} s"})
             except Exception as err:  # noqa: BLE001 - reported
                 out["skipped"].append({"method": meth, "rtol": rt, "why": f"{type(err).__name__}: {err}"})
-    # peer Verlet
-    machine, _ = sc.fresh({"backend": "compiled", "rtol": 1e-9})
-    pv = PeerVerlet(kernels, sc.model, sc.cant, sc.tip, Z_C, machine)
-    if pv.kind is None:
-        out["skipped"].append({"method": "Verlet", "why": pv.why_not})
-    else:
-        times = []
-        q = None
-        for _ in range(max(1, min(args.repeat, 3))):
-            state = pv.start(sc.ph0, sc.Y0)
-            t0 = time.perf_counter()
-            q = pv.run(state, N)
-            times.append((time.perf_counter() - t0) / N)
-        obs = pv.observables(q, N)
-        rows.append(row("Verlet (peer)", None, N, times, obs,
+    # peer Verlet rows
+    if pv.kind is not None:
+        obs = pv.observables(vq, N)
+        rows.append(row("Verlet (peer)", None, N, vtimes, vcpu, obs,
                         {"steps_per_period": VERLET_STEPS, "events": obs["events"]}, ref,
                         dt=pv.dt, note="same orbit state, same N periods"))
         # its own steady state: settle, then one window
         state = pv.start(sc.ph0, sc.Y0)
-        t0 = time.perf_counter()
+        t0, c0 = time.perf_counter(), time.thread_time()
         pv.run(state, args.verlet_settle)
         q = pv.run(state, N)
         tt = (time.perf_counter() - t0) / (args.verlet_settle + N)
+        tc = (time.thread_time() - c0) / (args.verlet_settle + N)
         obs = pv.observables(q, N)
-        rows.append(row("Verlet (own steady state)", None, N, [tt], obs,
+        rows.append(row("Verlet (own steady state)", None, N, [tt], [tc], obs,
                         {"steps_per_period": VERLET_STEPS, "events": obs["events"]}, ref, dt=pv.dt,
                         note=f"window after {args.verlet_settle} periods of its own transient"))
     out["goals"] = scene_goals(rows)
@@ -674,40 +700,43 @@ def time_at_error(points, target):
 
 
 def scene_goals(rows):
-    g = {}
-    pts = lambda meth: [(r["time_per_period_s"], r["err_E_ts"]) for r in rows if r["method"] == meth]
-    tc, hc = time_at_error(pts("compiled"), GOAL_E)
-    td, hd = time_at_error(pts("solve_ivp DOP853"), GOAL_E)
-    g["E_ts_target"] = GOAL_E
-    g["compiled_time_at_target_s"], g["compiled_how"] = tc, hc
-    g["dop853_time_at_target_s"], g["dop853_how"] = td, hd
-    g["speedup_vs_dop853"] = td / tc if tc and td else None
-    if g["speedup_vs_dop853"] and hc == "bound":
-        g["speedup_note"] = "compiled already below the target at its loosest tolerance: the speedup is a lower bound"
-    g["speedup_goal_met"] = bool(g["speedup_vs_dop853"] and g["speedup_vs_dop853"] >= GOAL_SPEEDUP)
-    for label in ("Verlet (peer)", "Verlet (own steady state)"):
-        v = [r for r in rows if r["method"] == label]
-        if not v:
-            continue
-        v = v[0]
-        key = "verlet" if label == "Verlet (peer)" else "verlet_steady"
-        cand = [r for r in rows if r["method"] == "compiled" and r["err_E_ts"] <= v["err_E_ts"] / GOAL_VERLET_ACC]
-        tv = rows_time = v["time_per_period_s"]
-        if label != "Verlet (peer)":
-            tv = [r for r in rows if r["method"] == "Verlet (peer)"][0]["time_per_period_s"]
-        del rows_time
-        d = {"verlet_err_E_ts": v["err_E_ts"], "verlet_time_per_period_s": tv}
-        if cand:
-            best = min(cand, key=lambda r: r["time_per_period_s"])
-            d.update({"compiled_rtol": best["rtol"], "compiled_err_E_ts": best["err_E_ts"],
-                      "compiled_time_per_period_s": best["time_per_period_s"],
-                      "accuracy_ratio": v["err_E_ts"] / max(best["err_E_ts"], 1e-300),
-                      "speed_ratio": tv / best["time_per_period_s"]})
-            d["goal_met"] = d["speed_ratio"] > 1.0
-        else:
-            d["goal_met"] = False
-            d["note"] = "no compiled tolerance reached 100x smaller E_ts error"
-        g[key] = d
+    """Goal ratios on wall time (primary, as asked) and on CPU time of the thread (robust to other load)."""
+    g = {"E_ts_target": GOAL_E}
+    for clock, tk in (("wall", "time_per_period_s"), ("cpu", "cpu_per_period_s")):
+        d = {}
+        pts = lambda meth: [(r[tk], r["err_E_ts"]) for r in rows if r["method"] == meth]
+        tc, hc = time_at_error(pts("compiled"), GOAL_E)
+        td, hd = time_at_error(pts("solve_ivp DOP853"), GOAL_E)
+        d["compiled_time_at_target_s"], d["compiled_how"] = tc, hc
+        d["dop853_time_at_target_s"], d["dop853_how"] = td, hd
+        d["speedup_vs_dop853"] = td / tc if tc and td else None
+        if d["speedup_vs_dop853"] and hc == "bound":
+            d["speedup_note"] = "compiled already below the target at its loosest tolerance: the speedup is a lower bound"
+        if d["speedup_vs_dop853"] and hd == "bound":
+            d["speedup_note"] = "DOP853 already below the target at its loosest tolerance: the speedup is an upper bound"
+        d["speedup_goal_met"] = bool(d["speedup_vs_dop853"] and d["speedup_vs_dop853"] >= GOAL_SPEEDUP)
+        for label in ("Verlet (peer)", "Verlet (own steady state)"):
+            v = [r for r in rows if r["method"] == label]
+            if not v:
+                continue
+            v = v[0]
+            key = "verlet" if label == "Verlet (peer)" else "verlet_steady"
+            cand = [r for r in rows if r["method"] == "compiled" and r["err_E_ts"] <= v["err_E_ts"] / GOAL_VERLET_ACC]
+            # time: always the same-orbit measurement (the steady-state row's time includes its settling)
+            tv = [r for r in rows if r["method"] == "Verlet (peer)"][0][tk]
+            e = {"verlet_err_E_ts": v["err_E_ts"], "verlet_time_per_period_s": tv}
+            if cand:
+                best = min(cand, key=lambda r: r[tk])
+                e.update({"compiled_rtol": best["rtol"], "compiled_err_E_ts": best["err_E_ts"],
+                          "compiled_time_per_period_s": best[tk],
+                          "accuracy_ratio": v["err_E_ts"] / max(best["err_E_ts"], 1e-300),
+                          "speed_ratio": tv / best[tk]})
+                e["goal_met"] = e["speed_ratio"] > 1.0
+            else:
+                e["goal_met"] = False
+                e["note"] = "no compiled tolerance reached 100x smaller E_ts error"
+            d[key] = e
+        g[clock] = d
     return g
 
 
@@ -719,14 +748,17 @@ def steady_state_goal(springnet, repeat, log):
     first_wall = time.perf_counter() - t0
     runs = []
     for _ in range(max(2, repeat)):
+        c0 = time.thread_time()
         r = m.tapping(z_c="80 nm")
+        cpu = time.thread_time() - c0
         s = r.summary
-        runs.append({"run_time_s": s["solver_stats"]["run_time_s"], "periods": s["periods"],
+        runs.append({"run_time_s": s["solver_stats"]["run_time_s"], "cpu_s": cpu, "periods": s["periods"],
                      "wall_time_s": s.get("wall_time_s"), "steady_state": s["steady_state"]})
     s = r.summary
     out = {"call": 'springnet.load("sls").tapping(z_c="80 nm") (default settings: compiled DOP853, rtol 1e-9)',
            "first_call_wall_s": first_wall, "first_call_compile_time_s": r1.summary.get("compile_time_s"),
            "second_call": runs[0], "median_run_time_s": C.median([x["run_time_s"] for x in runs]),
+           "median_cpu_s": C.median([x["cpu_s"] for x in runs]),
            "runs": runs, "steady_method": s.get("steady_method"), "shooting": s.get("shooting"),
            "solver": s.get("solver")}
     if ref:
@@ -743,6 +775,7 @@ def steady_state_goal(springnet, repeat, log):
         out["reference_file"] = str(REFERENCE_JSON)
         t = out["second_call"]["run_time_s"]
         out["goal"] = {"time_s": t, "time_ok": t <= GOAL_STEADY_S, "median_time_ok": out["median_run_time_s"] <= GOAL_STEADY_S,
+                       "cpu_ok": out["second_call"]["cpu_s"] <= GOAL_STEADY_S,
                        "E_ts_ok": errs["dissipated_energy"] <= GOAL_STEADY_E, "A1_ok": errs["amplitude"] <= GOAL_STEADY_A}
         out["goal"]["met"] = all(out["goal"][k] for k in ("time_ok", "E_ts_ok", "A1_ok"))
     return out
@@ -761,15 +794,16 @@ def ms(x):
 
 
 def print_scene(sc, log):
-    headers = ["method", "rtol", "N", "ms/period", "nfev/period", "rel err A1", "|err phi| deg", "rel err E_ts"]
+    headers = ["method", "rtol", "N", "ms/period", "cpu ms/period", "nfev/period", "rel err A1", "|err phi| deg",
+               "rel err E_ts"]
     body = []
     for r in sc["rows"]:
         body.append([r["method"], "-" if r["rtol"] is None else f"{r['rtol']:.0e}", r["periods"],
-                     ms(r["time_per_period_s"]),
+                     ms(r["time_per_period_s"]), ms(r.get("cpu_per_period_s")),
                      "-" if r.get("nfev_per_period") is None else f"{r['nfev_per_period']:.0f}",
                      e_(r["err_A1"]), e_(r["err_phase_deg"]), e_(r["err_E_ts"])])
     ref = sc["reference"]
-    log(C.table(headers, body, align="lrrrrrrr",
+    log(C.table(headers, body, align="lrrrrrrrr",
                 title=f"-- {sc['scene']} (z_c 80 nm; reference compiled rtol {REF_RTOL:g}: A1 {ref['amplitude']:.9e} m, "
                       f"phi {ref['phase_deg']:.9f} deg, E_ts {ref['dissipated_energy']:.9e} J)"))
     chk = sc.get("reference_check", {})
@@ -778,55 +812,67 @@ def print_scene(sc, log):
             f"phi {e_(chk['err_phase_deg'])} deg, E_ts {e_(chk['err_E_ts'])}")
     elif chk:
         log(f"   reference check: {chk.get('note')}")
+    for f in chk.get("failed_tighter", []):
+        log(f"   reference check at DOP853 rtol {f['rtol']:g} FAILED: {f['why']}")
     for s in sc["skipped"]:
         log(f"   skipped: {s['method']}" + (f" rtol {s['rtol']:g}" if s.get("rtol") else "") + f": {s['why']}")
 
 
 def print_goals(res, log):
     log("\n== goals (ratios from this run)")
-    hdr = ["scene", "compiled @1e-6", "DOP853 @1e-6", "speedup", "Verlet err E", "Verlet ms", "compiled rtol",
-           "compiled err E", "compiled ms", "acc ratio", "speed ratio", "Verlet-ss err E"]
+    hdr = ["scene", "clock", "compiled @1e-6", "DOP853 @1e-6", "speedup", "Verlet err E", "Verlet ms",
+           "compiled rtol", "compiled err E", "compiled ms", "acc ratio", "speed ratio", "Verlet-ss err E", "ss speed"]
     body = []
     for sc in res["scenes"]:
-        g = sc.get("goals", {})
-        v = g.get("verlet", {})
-        vs = g.get("verlet_steady", {})
-        sp = g.get("speedup_vs_dop853")
-        body.append([sc["scene"],
-                     (ms(g.get("compiled_time_at_target_s")) + (" (<=)" if g.get("compiled_how") == "bound" else "")),
-                     (ms(g.get("dop853_time_at_target_s")) + (" (<=)" if g.get("dop853_how") == "bound" else "")),
-                     "-" if sp is None else f"{sp:.0f}x" + (" (>=)" if g.get("compiled_how") == "bound" else ""),
-                     e_(v.get("verlet_err_E_ts")), ms(v.get("verlet_time_per_period_s")),
-                     "-" if v.get("compiled_rtol") is None else f"{v['compiled_rtol']:.0e}",
-                     e_(v.get("compiled_err_E_ts")), ms(v.get("compiled_time_per_period_s")),
-                     "-" if v.get("accuracy_ratio") is None else f"{v['accuracy_ratio']:.0f}x",
-                     "-" if v.get("speed_ratio") is None else f"{v['speed_ratio']:.2f}x",
-                     e_(vs.get("verlet_err_E_ts"))])
-    log(C.table(hdr, body, align="l" + "r" * (len(hdr) - 1),
-                title="time per period (ms) at E_ts error 1e-6 (Pareto front, log-log); Verlet vs the fastest "
-                      "compiled tolerance with >= 100x smaller E_ts error (speed ratio = Verlet time / compiled time)"))
+        for clock in ("wall", "cpu"):
+            g = sc.get("goals", {}).get(clock, {})
+            v = g.get("verlet", {})
+            vs = g.get("verlet_steady", {})
+            sp = g.get("speedup_vs_dop853")
+            body.append([sc["scene"], clock,
+                         ms(g.get("compiled_time_at_target_s")) + (" (<=)" if g.get("compiled_how") == "bound" else ""),
+                         ms(g.get("dop853_time_at_target_s")) + (" (<=)" if g.get("dop853_how") == "bound" else ""),
+                         "-" if sp is None else f"{sp:.0f}x" + (" (>=)" if g.get("compiled_how") == "bound" else ""),
+                         e_(v.get("verlet_err_E_ts")), ms(v.get("verlet_time_per_period_s")),
+                         "-" if v.get("compiled_rtol") is None else f"{v['compiled_rtol']:.0e}",
+                         e_(v.get("compiled_err_E_ts")), ms(v.get("compiled_time_per_period_s")),
+                         "-" if v.get("accuracy_ratio") is None else f"{v['accuracy_ratio']:.0f}x",
+                         "-" if v.get("speed_ratio") is None else f"{v['speed_ratio']:.2f}x",
+                         e_(vs.get("verlet_err_E_ts")),
+                         "-" if vs.get("speed_ratio") is None else f"{vs['speed_ratio']:.2f}x"])
+    log(C.table(hdr, body, align="ll" + "r" * (len(hdr) - 2),
+                title="time per period (ms) at E_ts error 1e-6 (Pareto front, log-log interpolation); Verlet vs the "
+                      "fastest compiled tolerance with >= 100x smaller E_ts error (speed ratio = Verlet time / compiled "
+                      "time; 'ss': the same against Verlet's own steady-state error); wall = wall clock, cpu = thread CPU time"))
     for sc in res["scenes"]:
-        g = sc.get("goals", {})
+        g = sc.get("goals", {}).get("wall", {})
+        gc = sc.get("goals", {}).get("cpu", {})
         v = g.get("verlet", {})
         sp = g.get("speedup_vs_dop853")
-        log(f"  {sc['scene']}: compiled >= {GOAL_SPEEDUP:g}x faster than DOP853 at E_ts 1e-6: "
-            f"{'MET' if g.get('speedup_goal_met') else 'NOT MET'} ({'-' if sp is None else f'{sp:.0f}x'}); "
-            f"faster than Verlet while >= 100x more accurate: {'MET' if v.get('goal_met') else 'NOT MET'}"
-            + (f" ({v['speed_ratio']:.2f}x faster, {v['accuracy_ratio']:.0f}x more accurate)" if v.get("speed_ratio") else "")
-            + (f" [{v['note']}]" if v.get("note") else ""))
+        spc = gc.get("speedup_vs_dop853")
+        log(f"  {sc['scene']}: compiled >= {GOAL_SPEEDUP:g}x faster than DOP853 at E_ts 1e-6 (wall): "
+            f"{'MET' if g.get('speedup_goal_met') else 'NOT MET'} ({'-' if sp is None else f'{sp:.0f}x'}; cpu "
+            f"{'-' if spc is None else f'{spc:.0f}x'}); faster than Verlet while >= 100x more accurate (wall): "
+            f"{'MET' if v.get('goal_met') else 'NOT MET'}"
+            + (f" ({v['speed_ratio']:.2f}x, {v['accuracy_ratio']:.0f}x more accurate)" if v.get("speed_ratio") else "")
+            + (f" [{v['note']}]" if v.get("note") else "")
+            + (f" [{g['speedup_note']}]" if g.get("speedup_note") else ""))
     st = res.get("steady_state")
     if st and "goal" in st:
         e = st["errors_vs_reference"]
         g = st["goal"]
-        log(f"  sls 3-mode steady state ({st['call']}): second call run_time {st['second_call']['run_time_s'] * 1e3:.1f} ms "
-            f"(median of {len(st['runs'])}: {st['median_run_time_s'] * 1e3:.1f} ms), {st['second_call']['periods']} periods, "
-            f"steady {st['second_call']['steady_state']}; vs reference: A1 {e_(e['amplitude'])}, "
-            f"phi {e_(e['phase_abs_deg'])} deg, E_ts {e_(e['dissipated_energy'])}, E_dash {e_(e.get('dashpot_dissipation'))}, "
-            f"W_vdw {e_(e.get('vdw_work'))}")
+        sc2 = st["second_call"]
+        log(f"  sls 3-mode steady state ({st['call']}): second call run_time {sc2['run_time_s'] * 1e3:.1f} ms wall, "
+            f"{sc2['cpu_s'] * 1e3:.1f} ms CPU (median of {len(st['runs'])}: {st['median_run_time_s'] * 1e3:.1f} ms wall, "
+            f"{st['median_cpu_s'] * 1e3:.1f} ms CPU), {sc2['periods']} periods "
+            f"({st['shooting'].get('periods')} in shooting), steady {sc2['steady_state']}; vs reference: "
+            f"A1 {e_(e['amplitude'])}, phi {e_(e['phase_abs_deg'])} deg, E_ts {e_(e['dissipated_energy'])}, "
+            f"E_dash {e_(e.get('dashpot_dissipation'))}, W_vdw {e_(e.get('vdw_work'))}")
         log(f"    goal <= 50 ms, E_ts <= 1e-6, A1 <= 1e-8: {'MET' if g['met'] else 'NOT MET'} "
-            f"(time {'ok' if g['time_ok'] else 'over'}, median {'ok' if g['median_time_ok'] else 'over'}, "
-            f"E_ts {'ok' if g['E_ts_ok'] else 'off'}, A1 {'ok' if g['A1_ok'] else 'off'}); first call "
-            f"{st['first_call_wall_s']:.2f} s wall (scene derivation + kernel load {st['first_call_compile_time_s']:.2f} s)")
+            f"(time {'ok' if g['time_ok'] else 'over'}, median {'ok' if g['median_time_ok'] else 'over'}, CPU "
+            f"{'ok' if g['cpu_ok'] else 'over'}, E_ts {'ok' if g['E_ts_ok'] else 'off'}, A1 {'ok' if g['A1_ok'] else 'off'}); "
+            f"first call {st['first_call_wall_s']:.2f} s wall (scene derivation + kernel load "
+            f"{st['first_call_compile_time_s']:.2f} s)")
 
 
 def plot(res, path):

@@ -1,0 +1,3 @@
+# Paper Fig. 3d: stress relaxation, 5 nm step at t = 20 us.
+model: wiechert
+experiment: {type: relaxation, displacement: -5 nm, t_step: 20 us, duration: 200 us}
