@@ -41,7 +41,10 @@ class Prescribed(Experiment):
         t0 = time.perf_counter()
         # a stand-in cantilever only carries the scales (force k*A, energy) used for tolerances
         cant = Cantilever(k=1.0, f0=p["frequency"], Q=[1.0], free_amplitude=p["amplitude"])
-        run = TipRun(model, cant, p["tip"], p["solver"], {"window": p["cycles"]}, p["samples_per_period"],
+        solver = dict(p["solver"])
+        if solver.get("backend", "auto") == "auto":
+            solver["backend"] = "scipy"    # a few cycles, and taps from the exact event log
+        run = TipRun(model, cant, p["tip"], solver, {"window": p["cycles"]}, p["samples_per_period"],
                      prescribed={"amplitude": p["amplitude"], "frequency": p["frequency"], "cycles": p["cycles"]})
         machine = run._machine(p["z_c"])
         machine.keep_log = True

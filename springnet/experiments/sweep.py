@@ -157,9 +157,7 @@ class Sweep(Experiment):
         exp["cantilever"] = cant
         exp["tip"] = tip
         if "setpoint" in given:
-            exp.pop("setpoint", None)
-        elif exp.get("z_c") is None:
-            exp["z_c"] = exp.get("z_c")
+            exp["setpoint"] = given["setpoint"]     # z_c (if any) is then only the first guess
         return exp
 
     def _model_for(self, model, given, cache):

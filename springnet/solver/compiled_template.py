@@ -156,18 +156,20 @@ def advance(ph, t, Y, t_end, P, ZG, h, rtol, ATOL, max_step, TOL, NUDGE, RATETOL
             h0 = _exitf(ph, t, Y, P, ZG[ph])
             exit_now = False
             offset = 0.0
-            if h0 < -TOL[kind]:
+            rhs_ph(ph, t, Y, P, ZG[ph], f)
+            dt = 1e-7 * period
+            for i in range(n):
+                ytmp[i] = Y[i] + dt * f[i]
+            hp = _exitf(ph, t + dt, ytmp, P, ZG[ph])
+            for i in range(n):
+                ytmp[i] = Y[i] - dt * f[i]
+            hm = _exitf(ph, t - dt, ytmp, P, ZG[ph])
+            slope = (hp - hm) / (2.0 * dt)
+            band = TOL[kind] + abs(slope) * (1e-15 + 64.0 * _EPS * abs(t))
+            if h0 < -band:
                 exit_now = True
-            elif h0 <= TOL[kind]:
-                rhs_ph(ph, t, Y, P, ZG[ph], f)
-                dt = 1e-7 * period
-                for i in range(n):
-                    ytmp[i] = Y[i] + dt * f[i]
-                hp = _exitf(ph, t + dt, ytmp, P, ZG[ph])
-                for i in range(n):
-                    ytmp[i] = Y[i] - dt * f[i]
-                hm = _exitf(ph, t - dt, ytmp, P, ZG[ph])
-                if (hp - hm) / (2.0 * dt) < -RATETOL[kind]:
+            elif h0 <= band:
+                if slope < -RATETOL[kind]:
                     exit_now = True
                 else:
                     offset = max(0.0, -h0) + NUDGE[kind]
@@ -258,8 +260,8 @@ def advance(ph, t, Y, t_end, P, ZG, h, rtol, ATOL, max_step, TOL, NUDGE, RATETOL
             _record(ph, samp_t[ns], ytmp, P, ZG[ph], samp_obs, samp_Y, samp_pos, samp_ph, ns, n)
             ns += 1
         if track and have_dense:
-            for q in range(5):
-                s = t + (t_cut - t) * (q + 1) / 5.0
+            for q in range(6):
+                s = t + (t_cut - t) * q / 5.0
                 _interp(t, hh, Y, F, n, s, ytmp)
                 obs_ph(ph, s, ytmp, P, ZG[ph], o)
                 for w in range(NTRACK):

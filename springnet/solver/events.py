@@ -63,20 +63,23 @@ class PhaseMachine:
         return rhs
 
     def starts_exiting(self, name, t, Y):
-        """(exit_now, offset): at a phase start on its own boundary, does the phase end at once?"""
+        """(exit_now, offset): at a phase start on its own boundary, does the phase end at once?
+
+        "On the boundary" allows for the integrator's accuracy and for the time resolution of the event
+        location (|dh/dt| times a few ulps of t): within that band the sign of dh/dt decides."""
         h = self.exit_function(name)
         kind = self.kind(name)
-        tol, rtol = self.tol[kind], self.rate_tol[kind]
         h0 = h(t, Y)
-        if h0 > tol:
-            return False, 0.0
-        if h0 < -tol:
-            return True, 0.0
         f = self.rhs(name)
         dt = 1e-7 * self.period
         d = f(t, Y)
         slope = (h(t + dt, Y + dt * d) - h(t - dt, Y - dt * d)) / (2 * dt)
-        if slope < -rtol:
+        tol = self.tol[kind] + abs(slope) * (1e-15 + 64 * np.finfo(float).eps * abs(t))
+        if h0 > tol:
+            return False, 0.0
+        if h0 < -tol:
+            return True, 0.0
+        if slope < -self.rate_tol[kind]:
             return True, 0.0
         return False, max(0.0, -h0) + self.nudge[kind]
 
