@@ -80,15 +80,22 @@ def main(argv=None):
     print(f"  warm-up (sequential, 2 points; scene derivation + kernel load/compile): {warm_s:.2f} s", flush=True)
     del warm
 
-    walls = []
+    import resource
+    walls, cpus = [], []
     res = None
     load0 = C.load_average()
     for _ in range(max(1, args.repeat)):
         m = springnet.load("sls")          # a fresh model each time: scene derivation is part of the sweep
+        r0s, r0c = resource.getrusage(resource.RUSAGE_SELF), resource.getrusage(resource.RUSAGE_CHILDREN)
         t0 = time.perf_counter()
         res = m.run(exp, workers=args.workers, store=None, progress=False)
         walls.append(time.perf_counter() - t0)
+        r1s, r1c = resource.getrusage(resource.RUSAGE_SELF), resource.getrusage(resource.RUSAGE_CHILDREN)
+        # CPU of this process and of the (reaped) worker processes
+        cpus.append((r1s.ru_utime + r1s.ru_stime - r0s.ru_utime - r0s.ru_stime)
+                    + (r1c.ru_utime + r1c.ru_stime - r0c.ru_utime - r0c.ru_stime))
     wall = C.median(walls)
+    cpu = C.median(cpus)
     s = res.summary
     runs = s["runs"]
     n = len(runs)
@@ -109,13 +116,14 @@ def main(argv=None):
                      f"{max(e):.1e}" if e else "-",
                      f"{sum(r.get('setpoint_runs', 0) for r in rr) / max(len(rr), 1):.1f}",
                      f"{np.mean([r['periods'] for r in rr]):.0f}" if rr else "-",
-                     f"{sum(r['time_s'] for r in rr):.2f}",
+                     (f"{sum(r['time_s'] for r in rr):.2f}" if rr and all(r.get("time_s") is not None for r in rr)
+                      else "-"),
                      f"{min(r['z_c'] for r in rr) * 1e9:.2f}..{max(r['z_c'] for r in rr) * 1e9:.2f}"])
     print()
-    print(C.table(["f0 kHz", "points", "steady", "max |sp err|", "runs/point", "periods (final)", "cpu-ish s",
+    print(C.table(["f0 kHz", "points", "steady", "max |sp err|", "runs/point", "periods (final)", "final runs s",
                    "z_c nm"], rows,
-                  title="-- per frequency (runs/point: tapping runs for z_c targeting; 'cpu-ish s': sum of the points' "
-                        "own run times inside the workers)"))
+                  title="-- per frequency (runs/point: tapping runs of the z_c targeting; periods: of the final run; "
+                        "'final runs s': sum of the final runs' own run times, '-' when the sweep rows do not carry them)"))
     print()
     summary_rows = [
         ["points", n],
@@ -123,6 +131,9 @@ def main(argv=None):
         ["wall time (s)" + (f", median of {len(walls)}" if len(walls) > 1 else ""), f"{wall:.2f}"],
         ["sweep_time_s (inside the sweep)", f"{s.get('sweep_time_s', float('nan')):.2f}"],
         ["points / s", f"{n / wall:.1f}"],
+        ["CPU time, parent + workers (s)", f"{cpu:.2f}"],
+        [f"CPU / {args.workers} workers (s; wall on an idle machine ~)", f"{cpu / max(args.workers, 1):.2f}"],
+        ["CPU utilisation (CPU / (wall x workers))", f"{cpu / (wall * max(args.workers, 1)):.0%}"],
         ["steady state reached", f"{steady} / {n}"],
         ["max |setpoint - target|", f"{max(sp_err):.2e}" if sp_err else "-"],
         ["median |setpoint - target|", f"{C.median(sp_err):.2e}" if sp_err else "-"],
@@ -130,7 +141,7 @@ def main(argv=None):
                          f"{worst['setpoint']:.9f}") if worst else "-"],
         ["tapping runs per point (targeting)", f"mean {np.mean(targ):.1f}, max {max(targ)}" if targ else "-"],
         ["periods per final run", f"mean {np.mean(periods):.0f}, max {max(periods)}" if periods else "-"],
-        ["sum of per-point run times (s)", f"{sum(times):.2f}"],
+        ["sum of final-run times (s)", f"{sum(times):.2f}" if times else "- (not in the sweep rows)"],
         ["warm-up (excluded, s)", f"{warm_s:.2f}"],
         ["goal: <= 10 s wall on 2 cores", "MET" if wall <= GOAL_S and steady == n else
          ("NOT MET" + (f" ({wall:.1f} s)" if wall > GOAL_S else "") + (f" ({n - steady} not steady)" if steady < n else ""))],
@@ -149,10 +160,11 @@ def main(argv=None):
            "experiment": exp, "f0_Hz": freqs, "setpoints": setpoints, "points": n, "workers": args.workers,
            "parallel": s.get("parallel"), "wall_s": wall, "wall_samples_s": walls,
            "sweep_time_s": s.get("sweep_time_s"), "points_per_s": n / wall, "steady_points": steady,
+           "cpu_s": cpu, "cpu_samples_s": cpus,
            "all_steady": s.get("all_steady"), "setpoint_error_max": max(sp_err) if sp_err else None,
            "setpoint_error_median": C.median(sp_err) if sp_err else None,
            "setpoint_runs_mean": float(np.mean(targ)) if targ else None,
-           "point_time_sum_s": sum(times), "warmup_s": warm_s, "goal_s": GOAL_S,
+           "point_time_sum_s": sum(times) if times else None, "warmup_s": warm_s, "goal_s": GOAL_S,
            "goal_met": wall <= GOAL_S and steady == n, "load_average_start": load0,
            "load_average_end": C.load_average(), "notes": notes,
            "runs": runs}

@@ -20,15 +20,19 @@ For each tapping scene (default: sls, wiechert, nafion, snls, kelvin_voigt over 
     root finding; in contact the surface follows the tip, release when the network reaction
     becomes negative), vdW as PHYSICS §5, observables by trapezoid sums over the steps. It is
     compiled with numba (@njit) like the compiled path, so the comparison is compiled against
-    compiled; its drive and quadrature trigonometry comes from a one-period table (dt divides T);
+    compiled; its drive and quadrature trigonometry comes from a one-period table (dt divides T),
+    and a variant evaluating cos/sin at every step (as the peer codes do) is timed alongside;
   * per configuration: wall time per period (median of repeats where cheap; compile/load time
-    excluded and reported separately), function evaluations per period, relative error of A_1,
+    excluded and reported separately; the thread's CPU time too, which other load on the machine
+    hardly disturbs), function evaluations per period, relative error of A_1,
     absolute error of phi_1 (degrees) and relative error of E_ts against the reference;
   * Verlet is also run to its *own* steady state (--verlet-settle periods) and its final window
     compared with the reference: the error a user of the peer scheme actually gets;
   * solve_ivp configurations are capped: a 1-period probe decides N (<= 10 periods, about
     --budget seconds per configuration) and a configuration is skipped when 2 periods would take
     more than --max-config-seconds (or a measurement is cut by that alarm);
+  * the compiled kernels' first compile is measured once in a subprocess with an empty
+    SPRINGNET_CACHE (skip with --no-cold-compile; skipped with --quick);
   * goals: the ratios below are computed from this one run (the machine may be noisy):
       - compiled path >= 30x faster than solve_ivp DOP853 at E_ts error 1e-6 (log-log
         interpolation on each method's Pareto front of time per period vs E_ts error);
@@ -61,6 +65,7 @@ SCIPY_RTOLS = (1e-4, 1e-5, 1e-6, 1e-7, 1e-8, 1e-9, 1e-10)
 COMPILED_RTOLS = (1e-4, 1e-5, 1e-6, 1e-7, 1e-8, 1e-9, 1e-10, 1e-11, 1e-12)
 QUICK_SCIPY = {"DOP853": (1e-4, 1e-6, 1e-8), "RK45": (1e-4, 1e-7)}
 QUICK_COMPILED = (1e-4, 1e-6, 1e-8, 1e-10, 1e-12)
+RADAU_RTOLS = (1e-4, 1e-6, 1e-8, 1e-10)
 REF_RTOL = 1e-13
 CHECK_RTOL = 1e-12
 VERLET_STEPS = 10_000
@@ -90,8 +95,15 @@ def parse_args(argv=None):
     ap.add_argument("--repeat", type=int, default=None, help="repeats of cheap measurements (median; default 5; quick 3)")
     ap.add_argument("--verlet-settle", type=int, default=None,
                     help="periods Verlet runs to its own steady state before its window (default 600; quick 200)")
+    ap.add_argument("--compiled-radau", action="store_true",
+                    help="also the compiled backend's Radau IIA (solver method Radau, backend compiled) at rtol "
+                         "1e-4..1e-10 (its first use compiles a kernel per scene kind)")
+    ap.add_argument("--no-cold-compile", action="store_true",
+                    help="skip measuring the compiled kernels' first compile (a subprocess with an empty "
+                         "SPRINGNET_CACHE; default on, off with --quick)")
     ap.add_argument("--blas-threads", type=int, default=1, help="pin BLAS threads before numpy loads (default 1; 0: leave)")
     a = ap.parse_args(argv)
+    a.cold_compile = not (a.no_cold_compile or a.quick)
     a.periods = a.periods or (10 if a.quick else 20)
     a.max_scipy_periods = a.max_scipy_periods or (4 if a.quick else 10)
     a.budget = a.budget if a.budget is not None else (0.5 if a.quick else 1.0)
@@ -142,7 +154,7 @@ def build_verlet():
             a[i] = w[i] * w[i] * (drive + F) / k[i] - w[i] * w[i] * z[i] - (w[i] / Q[i]) * v[i]
 
     @njit(cache=False)
-    def verlet_linear(nsteps, dt, COS, SIN, k, w, Q, F1, zc, HR6, a0, z, v, ph0, yf, yc,
+    def verlet_linear(nsteps, dt, COS, SIN, direct, wd, k, w, Q, F1, zc, HR6, a0, z, v, ph0, yf, yc,
                       Af, cf, Ac, Bc, rc, rcu, Pf, Pc, Sf, Sc, out):
         """Peer scheme over a linear network: explicit Euler on ydot = A y (+ B [z_tip, v_tip]) for
         the dashpot nodes (the spring-only nodes are eliminated exactly in A), velocity Verlet for the
@@ -176,15 +188,22 @@ def build_verlet():
             for i in range(nc):
                 R += rc[i] * yc[i]
             F = R - HR6 / (a0 * a0)
-        accel(z, v, a, F, COS[0], k, w, Q, F1)
+        accel(z, v, a, F, 1.0 if direct else COS[0], k, w, Q, F1)
+        c_old = 1.0 if direct else COS[0]
+        s_old = 0.0 if direct else SIN[0]
         I = 0.0
         K = 0.0
         E = 0.0
         tc = 0.0
         events = 0
         for n in range(nsteps):
-            j0 = n % ntab
-            j1 = (n + 1) % ntab
+            if direct:                      # the drive and quadrature trigonometry evaluated at each step
+                c_new = math.cos(wd * (n + 1) * dt)
+                s_new = math.sin(wd * (n + 1) * dt)
+            else:                           # ... or read from the one-period table
+                j1 = (n + 1) % ntab
+                c_new = COS[j1]
+                s_new = SIN[j1]
             z1_old = z[0]
             zt_old = zt
             F_old = F
@@ -260,14 +279,16 @@ def build_verlet():
                     R += rc[i] * yc[i]
                 F = R - HR6 / (a0 * a0)
                 tc += dt
-            accel(z, vp, an, F, COS[j1], k, w, Q, F1)
+            accel(z, vp, an, F, c_new, k, w, Q, F1)
             vt = 0.0
             for i in range(nm):
                 v[i] += 0.5 * (a[i] + an[i]) * dt
                 a[i] = an[i]
                 vt += v[i]
-            I += 0.5 * dt * (z1_old * COS[j0] + z[0] * COS[j1])
-            K += 0.5 * dt * (z1_old * SIN[j0] + z[0] * SIN[j1])
+            I += 0.5 * dt * (z1_old * c_old + z[0] * c_new)
+            K += 0.5 * dt * (z1_old * s_old + z[0] * s_new)
+            c_old = c_new
+            s_old = s_new
             E -= 0.5 * (F_old + F) * (zt - zt_old)
         out[0] = I
         out[1] = K
@@ -290,7 +311,7 @@ def build_verlet():
         return x
 
     @njit(cache=False)
-    def verlet_snls(nsteps, dt, COS, SIN, k, w, Q, F1, zc, HR6, a0, z, v, ph0, st, Kh, ks, cd, out):
+    def verlet_snls(nsteps, dt, COS, SIN, direct, wd, k, w, Q, F1, zc, HR6, a0, z, v, ph0, st, Kh, ks, cd, out):
         """Peer scheme for the snls (s-dmt-0, s-k-n1, n1-c-0): st = [x_n1, x_surface]."""
         nm = z.size
         ntab = COS.size
@@ -313,15 +334,22 @@ def build_verlet():
             xs = zt
             dd = -zt if zt < 0.0 else 0.0
             F = Kh * dd * math.sqrt(dd) - ks * (zt - x1) - HR6 / (a0 * a0)
-        accel(z, v, a, F, COS[0], k, w, Q, F1)
+        accel(z, v, a, F, 1.0 if direct else COS[0], k, w, Q, F1)
+        c_old = 1.0 if direct else COS[0]
+        s_old = 0.0 if direct else SIN[0]
         I = 0.0
         K = 0.0
         E = 0.0
         tc = 0.0
         events = 0
         for n in range(nsteps):
-            j0 = n % ntab
-            j1 = (n + 1) % ntab
+            if direct:                      # the drive and quadrature trigonometry evaluated at each step
+                c_new = math.cos(wd * (n + 1) * dt)
+                s_new = math.sin(wd * (n + 1) * dt)
+            else:                           # ... or read from the one-period table
+                j1 = (n + 1) % ntab
+                c_new = COS[j1]
+                s_new = SIN[j1]
             z1_old = z[0]
             zt_old = zt
             F_old = F
@@ -351,12 +379,14 @@ def build_verlet():
                 dd = -zt if zt < 0.0 else 0.0
                 F = Kh * dd * math.sqrt(dd) - ks * (zt - x1) - HR6 / (a0 * a0)
                 tc += dt
-            accel(z, vp, an, F, COS[j1], k, w, Q, F1)
+            accel(z, vp, an, F, c_new, k, w, Q, F1)
             for i in range(nm):
                 v[i] += 0.5 * (a[i] + an[i]) * dt
                 a[i] = an[i]
-            I += 0.5 * dt * (z1_old * COS[j0] + z[0] * COS[j1])
-            K += 0.5 * dt * (z1_old * SIN[j0] + z[0] * SIN[j1])
+            I += 0.5 * dt * (z1_old * c_old + z[0] * c_new)
+            K += 0.5 * dt * (z1_old * s_old + z[0] * s_new)
+            c_old = c_new
+            s_old = s_new
             E -= 0.5 * (F_old + F) * (zt - zt_old)
         st[0] = x1
         st[1] = xs
@@ -447,19 +477,23 @@ class PeerVerlet:
         st = np.array([pos[nodes.index(self.n1)], pos[nodes.index(self.machine.scene.model.network.probe)]])
         return [z, v, ph, st]
 
-    def run(self, state, periods):
-        """Advance ``periods`` drive periods from ``state`` (in place); returns quadratures."""
+    def run(self, state, periods, direct=False):
+        """Advance ``periods`` drive periods from ``state`` (in place); returns quadratures.
+        ``direct``: evaluate cos/sin of the drive at every step instead of reading the one-period table."""
         np = self.np
         out = np.zeros(5)
         tip = self.tip
+        wd = self.cant.omega
         if self.kind == "linear":
             z, v, ph, yf, yc = state
-            ph = self.kernel(int(periods * VERLET_STEPS), self.dt, self.COS, self.SIN, self.k, self.w, self.Q, self.F1,
-                             self.z_c, tip.HR6, tip.a0, z, v, ph, yf, yc, *self.mats, out)
+            ph = self.kernel(int(round(periods * VERLET_STEPS)), self.dt, self.COS, self.SIN, bool(direct), wd,
+                             self.k, self.w, self.Q, self.F1, self.z_c, tip.HR6, tip.a0, z, v, ph, yf, yc,
+                             *self.mats, out)
         else:
             z, v, ph, st = state
-            ph = self.kernel(int(periods * VERLET_STEPS), self.dt, self.COS, self.SIN, self.k, self.w, self.Q, self.F1,
-                             self.z_c, tip.HR6, tip.a0, z, v, ph, st, self.Kh, self.ks, self.cd, out)
+            ph = self.kernel(int(round(periods * VERLET_STEPS)), self.dt, self.COS, self.SIN, bool(direct), wd,
+                             self.k, self.w, self.Q, self.F1, self.z_c, tip.HR6, tip.a0, z, v, ph, st,
+                             self.Kh, self.ks, self.cd, out)
         state[2] = ph
         return out
 
@@ -602,29 +636,45 @@ def run_scene(springnet, kernels, name, args, log):
     cobs = {}
     failed = {}
     vtimes, vcpu = [], []
-    vq = None
+    vtimes2, vcpu2 = [], []
+    vq = vq2 = None
+    plan = [("compiled", rt, {"backend": "compiled", "rtol": rt}) for rt in (QUICK_COMPILED if args.quick else COMPILED_RTOLS)]
+    if args.compiled_radau:
+        plan += [("compiled Radau", rt, {"backend": "compiled", "method": "Radau", "rtol": rt}) for rt in RADAU_RTOLS]
+        try:                                  # first use: compile (or load) the Radau kernel, untimed
+            _, st0 = sc.fresh({"backend": "compiled", "method": "Radau", "rtol": 1e-6})
+            out["radau_kernel_load_time_s"] = st0.load_time
+        except Exception as err:  # noqa: BLE001 - reported
+            for lab, rt, _c in plan:
+                if lab == "compiled Radau":
+                    failed[(lab, rt)] = f"{type(err).__name__}: {err}"
     for _round in range(max(1, args.repeat)):
-        for rt in (QUICK_COMPILED if args.quick else COMPILED_RTOLS):
-            if rt in failed:
+        for lab, rt, cfg in plan:
+            if (lab, rt) in failed:
                 continue
             try:
-                walls, cpus, obs, st = sc.window({"backend": "compiled", "rtol": rt}, N)
-                ctimes.setdefault(rt, []).extend(walls)
-                ccpu.setdefault(rt, []).extend(cpus)
-                cobs[rt] = (obs, st)
+                walls, cpus, obs, st = sc.window(cfg, N)
+                ctimes.setdefault((lab, rt), []).extend(walls)
+                ccpu.setdefault((lab, rt), []).extend(cpus)
+                cobs[(lab, rt)] = (obs, st)
             except Exception as err:  # noqa: BLE001 - reported
-                failed[rt] = f"{type(err).__name__}: {err}"
+                failed[(lab, rt)] = f"{type(err).__name__}: {err}"
         if pv.kind is not None:
             state = pv.start(sc.ph0, sc.Y0)
             t0, c0 = time.perf_counter(), time.thread_time()
             vq = pv.run(state, N)
             vtimes.append((time.perf_counter() - t0) / N)
             vcpu.append((time.thread_time() - c0) / N)
-    for rt in (QUICK_COMPILED if args.quick else COMPILED_RTOLS):
-        if rt in cobs:
-            rows.append(row("compiled", rt, N, ctimes[rt], ccpu[rt], cobs[rt][0], cobs[rt][1], ref))
-        if rt in failed:
-            out["skipped"].append({"method": "compiled", "rtol": rt, "why": failed[rt]})
+            state = pv.start(sc.ph0, sc.Y0)
+            t0, c0 = time.perf_counter(), time.thread_time()
+            vq2 = pv.run(state, N, direct=True)
+            vtimes2.append((time.perf_counter() - t0) / N)
+            vcpu2.append((time.thread_time() - c0) / N)
+    for key in [(lab, rt) for lab, rt, _c in plan]:
+        if key in cobs:
+            rows.append(row(key[0], key[1], N, ctimes[key], ccpu[key], cobs[key][0], cobs[key][1], ref))
+        if key in failed:
+            out["skipped"].append({"method": key[0], "rtol": key[1], "why": failed[key]})
     # solve_ivp
     plan = QUICK_SCIPY if args.quick else {m: SCIPY_RTOLS for m in SCIPY_METHODS}
     for meth, rtols in plan.items():
@@ -656,7 +706,11 @@ def run_scene(springnet, kernels, name, args, log):
         obs = pv.observables(vq, N)
         rows.append(row("Verlet (peer)", None, N, vtimes, vcpu, obs,
                         {"steps_per_period": VERLET_STEPS, "events": obs["events"]}, ref,
-                        dt=pv.dt, note="same orbit state, same N periods"))
+                        dt=pv.dt, note="same orbit state, same N periods; drive cos/sin from a one-period table"))
+        obs2 = pv.observables(vq2, N)
+        rows.append(row("Verlet (peer, trig/step)", None, N, vtimes2, vcpu2, obs2,
+                        {"steps_per_period": VERLET_STEPS, "events": obs2["events"]}, ref, dt=pv.dt,
+                        note="as Verlet (peer) with cos/sin of the drive evaluated at every step, as the peer codes do"))
         # its own steady state: settle, then one window
         state = pv.start(sc.ph0, sc.Y0)
         t0, c0 = time.perf_counter(), time.thread_time()
@@ -715,15 +769,17 @@ def scene_goals(rows):
         if d["speedup_vs_dop853"] and hd == "bound":
             d["speedup_note"] = "DOP853 already below the target at its loosest tolerance: the speedup is an upper bound"
         d["speedup_goal_met"] = bool(d["speedup_vs_dop853"] and d["speedup_vs_dop853"] >= GOAL_SPEEDUP)
-        for label in ("Verlet (peer)", "Verlet (own steady state)"):
+        for label, key, tlabel in (("Verlet (peer)", "verlet", "Verlet (peer)"),
+                                   ("Verlet (own steady state)", "verlet_steady", "Verlet (peer)"),
+                                   ("Verlet (peer, trig/step)", "verlet_trig", "Verlet (peer, trig/step)")):
             v = [r for r in rows if r["method"] == label]
-            if not v:
+            tv = [r for r in rows if r["method"] == tlabel]
+            if not v or not tv:
                 continue
             v = v[0]
-            key = "verlet" if label == "Verlet (peer)" else "verlet_steady"
             cand = [r for r in rows if r["method"] == "compiled" and r["err_E_ts"] <= v["err_E_ts"] / GOAL_VERLET_ACC]
-            # time: always the same-orbit measurement (the steady-state row's time includes its settling)
-            tv = [r for r in rows if r["method"] == "Verlet (peer)"][0][tk]
+            # time: a same-orbit measurement (the steady-state row's time includes its settling)
+            tv = tv[0][tk]
             e = {"verlet_err_E_ts": v["err_E_ts"], "verlet_time_per_period_s": tv}
             if cand:
                 best = min(cand, key=lambda r: r[tk])
@@ -738,6 +794,50 @@ def scene_goals(rows):
             d[key] = e
         g[clock] = d
     return g
+
+
+COLD_SCRIPT = r"""
+import json, sys, time
+import springnet
+from springnet.experiments.tapping import TipRun, parse_cantilever, parse_tip, STEADY_FIELDS
+from springnet.experiments.base import parse_block
+out = {}
+for name in sys.argv[1:]:
+    m = springnet.load(name)
+    t0 = time.perf_counter()
+    run = TipRun(m, parse_cantilever({}), parse_tip({}), {"backend": "compiled", "rtol": 1e-9},
+                 parse_block({}, STEADY_FIELDS, allow_type=False))
+    t1 = time.perf_counter()
+    st = run._stepper(run._machine(80e-9))
+    out[name] = {"scene_derivation_s": t1 - t0, "kernel_compile_s": st.load_time, "kernel": st.kernel}
+print(json.dumps(out))
+"""
+
+
+def cold_compile(scenes, log):
+    """First compile of the compiled kernels, in a subprocess with an empty kernel cache."""
+    import os
+    import subprocess
+    import tempfile
+    linear = [s for s in scenes if s != "snls"][:1]          # all linear presets share one generic kernel
+    names = linear + (["snls"] if "snls" in scenes else [])
+    if not names:
+        return None
+    with tempfile.TemporaryDirectory(prefix="springnet-cold-") as tmp:
+        env = dict(os.environ, SPRINGNET_CACHE=tmp)
+        t0 = time.perf_counter()
+        p = subprocess.run([sys.executable, "-c", COLD_SCRIPT, *names], env=env, capture_output=True, text=True,
+                           timeout=600)
+        wall = time.perf_counter() - t0
+    if p.returncode != 0:
+        log("cold compile subprocess failed:\n" + p.stderr[-2000:])
+        return {"error": p.stderr[-2000:]}
+    res = json.loads(p.stdout.strip().splitlines()[-1])
+    res["subprocess_wall_s"] = wall
+    log("compiled kernels, first compile (empty SPRINGNET_CACHE, subprocess): " + "; ".join(
+        f"{k} ({v['kernel']}): {v['kernel_compile_s']:.1f} s" for k, v in res.items() if isinstance(v, dict))
+        + f" (later processes load them from the disk cache in ~0.1 s)")
+    return res
 
 
 def steady_state_goal(springnet, repeat, log):
@@ -821,13 +921,15 @@ def print_scene(sc, log):
 def print_goals(res, log):
     log("\n== goals (ratios from this run)")
     hdr = ["scene", "clock", "compiled @1e-6", "DOP853 @1e-6", "speedup", "Verlet err E", "Verlet ms",
-           "compiled rtol", "compiled err E", "compiled ms", "acc ratio", "speed ratio", "Verlet-ss err E", "ss speed"]
+           "compiled rtol", "compiled err E", "compiled ms", "acc ratio", "speed ratio", "Verlet-ss err E", "ss speed",
+           "trig/step ms", "trig speed"]
     body = []
     for sc in res["scenes"]:
         for clock in ("wall", "cpu"):
             g = sc.get("goals", {}).get(clock, {})
             v = g.get("verlet", {})
             vs = g.get("verlet_steady", {})
+            vt = g.get("verlet_trig", {})
             sp = g.get("speedup_vs_dop853")
             body.append([sc["scene"], clock,
                          ms(g.get("compiled_time_at_target_s")) + (" (<=)" if g.get("compiled_how") == "bound" else ""),
@@ -839,15 +941,19 @@ def print_goals(res, log):
                          "-" if v.get("accuracy_ratio") is None else f"{v['accuracy_ratio']:.0f}x",
                          "-" if v.get("speed_ratio") is None else f"{v['speed_ratio']:.2f}x",
                          e_(vs.get("verlet_err_E_ts")),
-                         "-" if vs.get("speed_ratio") is None else f"{vs['speed_ratio']:.2f}x"])
+                         "-" if vs.get("speed_ratio") is None else f"{vs['speed_ratio']:.2f}x",
+                         ms(vt.get("verlet_time_per_period_s")),
+                         "-" if vt.get("speed_ratio") is None else f"{vt['speed_ratio']:.2f}x"])
     log(C.table(hdr, body, align="ll" + "r" * (len(hdr) - 2),
                 title="time per period (ms) at E_ts error 1e-6 (Pareto front, log-log interpolation); Verlet vs the "
                       "fastest compiled tolerance with >= 100x smaller E_ts error (speed ratio = Verlet time / compiled "
-                      "time; 'ss': the same against Verlet's own steady-state error); wall = wall clock, cpu = thread CPU time"))
+                      "time; 'ss': the same against Verlet's own steady-state error; 'trig': against the Verlet variant "
+                      "that evaluates the drive's cos/sin at every step); wall = wall clock, cpu = thread CPU time"))
     for sc in res["scenes"]:
         g = sc.get("goals", {}).get("wall", {})
         gc = sc.get("goals", {}).get("cpu", {})
         v = g.get("verlet", {})
+        vc = gc.get("verlet", {})
         sp = g.get("speedup_vs_dop853")
         spc = gc.get("speedup_vs_dop853")
         log(f"  {sc['scene']}: compiled >= {GOAL_SPEEDUP:g}x faster than DOP853 at E_ts 1e-6 (wall): "
@@ -855,6 +961,7 @@ def print_goals(res, log):
             f"{'-' if spc is None else f'{spc:.0f}x'}); faster than Verlet while >= 100x more accurate (wall): "
             f"{'MET' if v.get('goal_met') else 'NOT MET'}"
             + (f" ({v['speed_ratio']:.2f}x, {v['accuracy_ratio']:.0f}x more accurate)" if v.get("speed_ratio") else "")
+            + (f"; cpu: {'MET' if vc.get('goal_met') else 'NOT MET'} ({vc['speed_ratio']:.2f}x)" if vc.get("speed_ratio") else "")
             + (f" [{v['note']}]" if v.get("note") else "")
             + (f" [{g['speedup_note']}]" if g.get("speedup_note") else ""))
     st = res.get("steady_state")
@@ -884,9 +991,9 @@ def plot(res, path):
     cols = min(3, n)
     rows_ = math.ceil(n / cols)
     fig, axes = plt.subplots(rows_, cols, figsize=(5.2 * cols, 4.2 * rows_), squeeze=False)
-    style = {"compiled": ("o-", "C0"), "solve_ivp DOP853": ("s-", "C1"), "solve_ivp RK45": ("^-", "C2"),
+    style = {"compiled": ("o-", "C0"), "compiled Radau": ("o--", "C5"), "solve_ivp DOP853": ("s-", "C1"), "solve_ivp RK45": ("^-", "C2"),
              "solve_ivp LSODA": ("v-", "C3"), "solve_ivp Radau": ("D-", "C4"),
-             "Verlet (peer)": ("*", "k"), "Verlet (own steady state)": ("x", "k")}
+             "Verlet (peer)": ("*", "k"), "Verlet (peer, trig/step)": ("P", "0.45"), "Verlet (own steady state)": ("x", "k")}
     for ax, sc in zip(axes.flat, scenes):
         for meth, (mk, col) in style.items():
             rr = [r for r in sc["rows"] if r["method"] == meth]
@@ -894,7 +1001,7 @@ def plot(res, path):
                 continue
             x = [max(r["err_E_ts"], 1e-16) for r in rr]
             y = [r["time_per_period_s"] * 1e3 for r in rr]
-            ax.loglog(x, y, mk, color=col, label=meth, ms=10 if mk in ("*", "x") else 5)
+            ax.loglog(x, y, mk, color=col, label=meth, ms=10 if mk in ("*", "x", "P") else 5)
         ax.axvline(GOAL_E, color="0.7", lw=0.8, ls="--")
         ax.set_title(f"{sc['scene']} (z_c 80 nm, 3 modes)")
         ax.set_xlabel("relative error of E_ts")
@@ -961,6 +1068,11 @@ def main(argv=None):
         log("Verlet warm-up failed:\n" + traceback.format_exc())
     res["verlet_compile_time_s"] = t_compile
     log(f"Verlet kernels compiled (numba, incl. scene set-up) in {C.fmt_s(t_compile)} s")
+    if args.cold_compile:
+        try:
+            res["cold_compile"] = cold_compile(args.scenes, log)
+        except Exception:  # noqa: BLE001 - reported
+            log("cold compile measurement failed:\n" + traceback.format_exc())
     for name in args.scenes:
         try:
             sc = run_scene(springnet, kernels, name, args, log)

@@ -7,19 +7,40 @@ the Illinois method on the dense output, samples, running maxima, chattering
 detection, stats); only the step and its dense output differ. The step is a
 port of scipy's ``Radau`` (scipy/integrate/_ivp/radau.py): simplified Newton
 iterations on the transformed real and complex systems (LU factors written
-here, reused while the step size and Jacobian stay), scipy's error estimate
-(filtered through the real LU), the predictive (Gustafsson) step-size
-controller, its Newton-rate based Jacobian refresh, and the cubic collocation
-polynomial as dense output. The Jacobian is a forward-difference one with
-scipy's adaptive increments (``num_jac``), evaluated in compiled code.
+here, kept while the step size and the Jacobian stay), scipy's error estimate
+(filtered through the real LU, re-filtered after a rejection), the predictive
+(Gustafsson) step-size controller with scipy's safety factor, the cubic
+collocation polynomial as dense output and the extrapolated previous polynomial
+as Newton predictor. The Jacobian is a forward-difference one with scipy's
+adaptive increments (``num_jac``), evaluated in compiled code from ``rhs_ph``.
+Every phase start is a fresh scipy solver: Jacobian at the start, no step
+history, no predictor.
 
 The last ``_RNQ`` (10) entries of every phase's state are quadratures: their
 rates depend on the other states only. They are left out of the Newton system
 (which therefore has size n - 10); their stage values follow explicitly from
 the converged stages (q + h sum_j a_ij g(Y_j)), and they take part in the
-error estimate (through the block-triangular structure of the full
-iteration matrix) and in the dense output, exactly as if the whole system had
-been integrated by Radau.
+error estimate (through the block lower-triangular structure of the full
+iteration matrix, so the estimate equals the full system's) and in the dense
+output, exactly as if the whole system had been integrated by Radau.
+
+Two deliberate differences from scipy, both about cost, neither about the
+step-size control:
+
+* the Newton iterate that is accepted is one whose stage rates have been
+  evaluated (its correction bounds its error: accepted when |dW| / (1 - rate)
+  < newton_tol); those rates give the quadratures' stages and f(t_new, y_new)
+  for free. The iteration count that enters the safety factor and scipy's
+  Jacobian refresh rule is the one scipy would have reported.
+* a solve that needed a third round of rate evaluations with a contraction
+  rate above ``_RJAC_RATE`` (1e-5) refreshes the Jacobian (scipy: only above
+  1e-3 after three of its iterations). The Jacobian taken where the tip leaves
+  the surface carries the van der Waals stiffness, and scipy's rule would keep
+  it through the whole free flight at three rounds a step.
+
+With a stats vector of 13 or more entries (the caller's choice; 8 are required),
+stats[8:13] receive diagnostics: rounds of stage evaluations, Jacobians, Newton
+failures, error rejections, LU factorisations.
 
 The source is self-contained (it only needs the scene functions and the
 accessors), with names distinct from the DOP853 template's, so either or
@@ -43,6 +64,7 @@ _RA = np.array([[(88.0 - 7.0 * _RS6) / 360.0, (296.0 - 169.0 * _RS6) / 1800.0, (
                 [(296.0 + 169.0 * _RS6) / 1800.0, (88.0 + 7.0 * _RS6) / 360.0, (-2.0 - 3.0 * _RS6) / 225.0],
                 [(16.0 - _RS6) / 36.0, (16.0 + _RS6) / 36.0, 1.0 / 9.0]])
 _RNEWTON_MAXITER = 6
+_RJAC_RATE = 1e-5
 _RMIN_FACTOR = 0.2
 _RMAX_FACTOR = 10.0
 _REPS = 2.220446049250313e-16
@@ -143,6 +165,8 @@ def _rfactor(J, h, LUr, pr, LUc, pc, m):
 def _rjac(ph, t, y, f, P, ZG, thr, fac, J, n, m, ytmp, f1, f2, stats):
     """Forward-difference Jacobian columns d f / d y_j (all n rows, the m non-quadrature columns),
     with the increments of scipy's num_jac and their adaptation (fac, updated in place)."""
+    if stats.shape[0] >= 13:
+        stats[9] += 1.0
     for i in range(n):
         ytmp[i] = y[i]
     for j in range(m):
@@ -205,12 +229,18 @@ def _rjac(ph, t, y, f, P, ZG, thr, fac, J, n, m, ytmp, f1, f2, stats):
 
 
 @njit(cache=True)
-def _rnewton(ph, t, y, h, Z0, Z, scale, tol, LUr, pr, LUc, pc, P, ZG, n, m, Fs, ytmp, W, dW,
+def _rnewton(ph, t, t_new, y, h, Z0, Z, scale, tol, LUr, pr, LUc, pc, P, ZG, n, m, Fs, ytmp, W, dW,
              fr, fc, stats, maxiter, tight):
-    """scipy's solve_collocation_system on the m non-quadrature components.
+    """scipy's solve_collocation_system on the m non-quadrature components, then the quadratures' stages.
 
-    Returns (converged, n_iter, rate) with rate < 0 meaning "none". With ``tight`` (refinement),
-    iterate up to maxiter times until the scaled correction is below tol or stops decreasing."""
+    Returns (converged, n_iter, rate), rate < 0 meaning "none"; n_iter counts the rounds of three
+    rate evaluations. One difference in bookkeeping from scipy: the iterate that is accepted is
+    one whose stage rates Fs have been evaluated (scipy accepts Z + dZ unevaluated and then needs
+    f(t_new, y_new) anyway), so the quadratures' stages q + h sum_j a_ij g(Y_j) and
+    f(t_new, y_new) = Fs[2] come from converged stages at no extra cost. Its correction dW then
+    bounds its error, and it is accepted when |dW| / (1 - rate) < tol (scipy: rate / (1 - rate)
+    |dW| for Z + dZ); divergence is judged exactly as in scipy. With ``tight`` (refinement):
+    up to maxiter rounds until |dW| <= tol or the corrections stop decreasing."""
     mr = _RMU_REAL / h
     mc = complex(_RMU_CR / h, _RMU_CI / h)
     for i in range(3):
@@ -225,12 +255,14 @@ def _rnewton(ph, t, y, h, Z0, Z, scale, tol, LUr, pr, LUc, pc, P, ZG, n, m, Fs, 
     dW_old = -1.0
     rate = -1.0
     converged = False
+    evaluated = False
+    n_scipy = 0
     k = 0
     for k in range(maxiter):
         for i in range(3):
             for j in range(m):
                 ytmp[j] = y[j] + Z[i, j]
-            rhs_ph(ph, t + _RC[i] * h, ytmp, P, ZG, Fs[i])
+            rhs_ph(ph, t_new if i == 2 else t + _RC[i] * h, ytmp, P, ZG, Fs[i])
         stats[0] += 3.0
         finite = True
         for i in range(3):
@@ -239,6 +271,7 @@ def _rnewton(ph, t, y, h, Z0, Z, scale, tol, LUr, pr, LUc, pc, P, ZG, n, m, Fs, 
                     finite = False
         if not finite:
             break
+        evaluated = True
         for j in range(m):
             fr[j] = Fs[0, j] * _RTI[0, 0] + Fs[1, j] * _RTI[0, 1] + Fs[2, j] * _RTI[0, 2] - mr * W[0, j]
             fc[j] = Fs[0, j] * tic0 + Fs[1, j] * tic1 + Fs[2, j] * tic2 - mc * complex(W[1, j], W[2, j])
@@ -255,10 +288,21 @@ def _rnewton(ph, t, y, h, Z0, Z, scale, tol, LUr, pr, LUc, pc, P, ZG, n, m, Fs, 
         dW_norm = math.sqrt(acc / (3 * m)) if m > 0 else 0.0
         if dW_old >= 0.0:
             rate = dW_norm / dW_old if dW_old > 0.0 else 0.0
+        if n_scipy == 0 and (dW_norm == 0.0 or (0.0 <= rate < 1.0 and rate / (1.0 - rate) * dW_norm < tol)):
+            n_scipy = k + 1          # where scipy would have stopped (accepting Z + dZ)
         if tight:
-            if rate >= 0.0 and rate >= 1.0 and k >= 2:
+            if dW_norm <= tol:
+                converged = True
                 break
-        elif rate >= 0.0 and (rate >= 1.0 or rate ** (maxiter - k) / (1.0 - rate) * dW_norm > tol):
+            if rate >= 1.0 and k >= 2:
+                break
+        else:
+            if dW_norm == 0.0 or (0.0 <= rate < 1.0 and dW_norm / (1.0 - rate) < tol):
+                converged = True
+                break
+            if rate >= 0.0 and (rate >= 1.0 or rate ** (maxiter - k) / (1.0 - rate) * dW_norm > tol):
+                break
+        if k == maxiter - 1:
             break
         for i in range(3):
             for j in range(m):
@@ -266,31 +310,14 @@ def _rnewton(ph, t, y, h, Z0, Z, scale, tol, LUr, pr, LUc, pc, P, ZG, n, m, Fs, 
         for i in range(3):
             for j in range(m):
                 Z[i, j] = _RT[i, 0] * W[0, j] + _RT[i, 1] * W[1, j] + _RT[i, 2] * W[2, j]
-        if tight:
-            if dW_norm <= tol:
-                converged = True
-                break
-        elif dW_norm == 0.0 or (rate >= 0.0 and rate / (1.0 - rate) * dW_norm < tol):
-            converged = True
-            break
         dW_old = dW_norm
-    return converged, k + 1, rate
-
-
-@njit(cache=True)
-def _rstages(ph, t, t_new, y, h, Z, P, ZG, n, m, Fs, ytmp, stats):
-    """Rates at the converged stages (Fs[2] is then f at (t_new, y_new)) and the quadratures' stages."""
-    for j in range(m, n):
-        ytmp[j] = y[j]
-    for i in range(3):
-        for j in range(m):
-            ytmp[j] = y[j] + Z[i, j]
-        ts = t_new if i == 2 else t + _RC[i] * h
-        rhs_ph(ph, ts, ytmp, P, ZG, Fs[i])
-    stats[0] += 3.0
-    for i in range(3):
-        for j in range(m, n):
-            Z[i, j] = h * (_RA[i, 0] * Fs[0, j] + _RA[i, 1] * Fs[1, j] + _RA[i, 2] * Fs[2, j])
+    if evaluated and (converged or tight):
+        for i in range(3):
+            for j in range(m, n):
+                Z[i, j] = h * (_RA[i, 0] * Fs[0, j] + _RA[i, 1] * Fs[1, j] + _RA[i, 2] * Fs[2, j])
+    if n_scipy == 0:
+        n_scipy = k + 1
+    return converged, k + 1, n_scipy, rate
 
 
 @njit(cache=True)
@@ -458,6 +485,7 @@ def advance_radau(ph, t, Y, t_end, P, ZG, h, rtol, ATOL, max_step, TOL, NUDGE, R
             eold_l = err_old
         rejected = False
         n_iter = 1
+        n_rounds = 1
         rate = -1.0
         error_norm = 0.0
         safety = 0.9
@@ -489,26 +517,31 @@ def advance_radau(ph, t, Y, t_end, P, ZG, h, rtol, ATOL, max_step, TOL, NUDGE, R
                 if lu_ok and lu_h != hh:
                     lu_ok = False
                 if not lu_ok:
+                    if stats.shape[0] >= 13:
+                        stats[12] += 1.0
                     _rfactor(J, hh, LUr, pr, LUc, pc, m)
                     lu_ok = True
                     lu_h = hh
-                converged, n_iter, rate = _rnewton(ph, t, Y, hh, Z0, Z, scale, newton_tol, LUr, pr, LUc, pc,
-                                                   P, ZG[ph], n, m, Fs, ytmp, W, dW, fr, fc, stats,
-                                                   _RNEWTON_MAXITER, False)
+                converged, n_rounds, n_iter, rate = _rnewton(
+                    ph, t, t_new, Y, hh, Z0, Z, scale, newton_tol, LUr, pr, LUc, pc, P, ZG[ph], n, m,
+                    Fs, ytmp, W, dW, fr, fc, stats, _RNEWTON_MAXITER, False)
                 if not converged:
                     if current_jac:
                         break
                     _rjac(ph, t, Y, f, P, ZG[ph], ATOL[ph], jfac[ph], J, n, m, ytmp, f1, f2, stats)
                     current_jac = True
                     lu_ok = False
+            if stats.shape[0] >= 13:
+                stats[8] += n_rounds          # optional diagnostics, see the module docstring
             if not converged:
+                if stats.shape[0] >= 13:
+                    stats[10] += 1.0
                 h_abs *= 0.5
                 lu_ok = False
                 stats[2] += 1.0
-                if 6 + ph < stats.shape[0]:
+                if ph < 2:
                     stats[6 + ph] += 1.0
                 continue
-            _rstages(ph, t, t_new, Y, hh, Z, P, ZG[ph], n, m, Fs, ytmp, stats)
             for i in range(n):
                 ynew[i] = Y[i] + Z[2, i]
                 ZE[i] = (Z[0, i] * _RE[0] + Z[1, i] * _RE[1] + Z[2, i] * _RE[2]) / hh
@@ -533,12 +566,14 @@ def advance_radau(ph, t, Y, t_end, P, ZG, h, rtol, ATOL, max_step, TOL, NUDGE, R
                     h_abs *= 0.5
                 lu_ok = False
                 rejected = True
+                if stats.shape[0] >= 13:
+                    stats[11] += 1.0
                 stats[2] += 1.0
-                if 6 + ph < stats.shape[0]:
+                if ph < 2:
                     stats[6 + ph] += 1.0
                 continue
             break
-        recompute_jac = n_iter > 2 and rate > 1e-3
+        recompute_jac = (n_iter > 2 and rate > 1e-3) or (n_rounds > 2 and rate > _RJAC_RATE)
         factor = _rpredict(h_abs, hold_l, error_norm, eold_l)
         factor = min(_RMAX_FACTOR, safety * factor)
         if not recompute_jac and factor < 1.2:
@@ -688,9 +723,8 @@ def refine_radau(ph, t0, hh, Y0, P, ZG, which, ta, tb):
     rhs_ph(ph, t0, Y0, P, ZG[ph], f)
     _rjac(ph, t0, Y0, f, P, ZG[ph], thr, fac, J, n, m, ytmp, f1, f2, st)
     _rfactor(J, hh, LUr, pr, LUc, pc, m)
-    conv, nit, rate = _rnewton(ph, t0, Y0, hh, Z0, Z, scale, 1e-15, LUr, pr, LUc, pc, P, ZG[ph], n, m,
-                               Fs, ytmp, W, dW, fr, fc, st, 60, True)
-    _rstages(ph, t0, t0 + hh, Y0, hh, Z, P, ZG[ph], n, m, Fs, ytmp, st)
+    conv, nr, nit, rate = _rnewton(ph, t0, t0 + hh, Y0, hh, Z0, Z, scale, 1e-14, LUr, pr, LUc, pc, P, ZG[ph],
+                               n, m, Fs, ytmp, W, dW, fr, fc, st, 60, True)
     _rdense(Z, n, Qd)
     g = 0.6180339887498949
     a, b = ta, tb

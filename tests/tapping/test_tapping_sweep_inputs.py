@@ -30,7 +30,9 @@ def test_sweep_rows(sweep):
     assert len(runs) == 4
     got = sorted((row["f0"], row["setpoint_target"]) for row in runs)
     want = sorted(itertools.product([50e3, 75e3], SETPOINTS))
-    assert got == pytest.approx(want)
+    assert len(got) == len(want)
+    for g, w in zip(got, want):
+        assert g == pytest.approx(w, rel=1e-12)
     for row in runs:
         assert abs(row["setpoint"] - row["setpoint_target"]) < 1e-4, row
         assert abs(row["amplitude"] / A01 - row["setpoint"]) < 1e-12
