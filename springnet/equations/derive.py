@@ -60,6 +60,7 @@ class PhaseSystem:
     algebraic_nodes: list
     floating: list                   # list of (anchor, [members])
     balances: dict                   # node -> balance expression (before elimination), for show
+    rates: dict = field(default_factory=dict)   # rate element -> (f1, rate v): its power is f1 v^2
     linear: LinearForm | None = None
 
     @property
@@ -254,6 +255,7 @@ def derive(net: Network, phase: str = "held", numeric: bool = True) -> PhaseSyst
     ydsub = dict(zip(yd, rhs))
     positions = {n: finish(Xfull[n]) for n in nodes}
     outputs = {}
+    rates = {}
     reaction = sp.Integer(0)
     for el, _, _ in laws:
         a0, a1, v = forces[el.label]
@@ -261,7 +263,10 @@ def derive(net: Network, phase: str = "held", numeric: bool = True) -> PhaseSyst
         f = a0 + a1 * v
         outputs[f"force_{el.label}"] = finish(f)
         if a1 != 0:
-            outputs[f"power_{el.label}"] = finish(a1 * v * v)
+            # the power f1 v^2 is kept as a product: expanding it would square the size of v
+            vf, a1f = finish(v), finish(a1)
+            rates[el.label] = (a1f, vf)
+            outputs[f"power_{el.label}"] = a1f * vf * vf
         if probe in (el.a, el.b):
             reaction += -f if el.a == probe else f
     outputs["reaction"] = finish(reaction)
@@ -272,34 +277,53 @@ def derive(net: Network, phase: str = "held", numeric: bool = True) -> PhaseSyst
                       z_explicit=z_explicit, residual=residual, rhs=rhs, positions=positions,
                       outputs=outputs, state_matrix=np.array(rows).reshape(len(rows), len(nodes)),
                       dynamic_nodes=dynamic, algebraic_nodes=algebraic, floating=floating,
-                      balances=balances)
+                      balances=balances, rates=rates)
     if numeric and not sys.implicit:
         sys.linear = _linear_form(sys)
     return sys
 
 
+def linear_coefficients(expr, syms):
+    """(row, constant) if ``expr`` is affine in ``syms`` with numeric coefficients, else None.
+
+    Reads the coefficients off the expanded sum (linear in its number of terms; no differentiation)."""
+    expr = sp.expand(sp.sympify(expr))
+    index = {s: i for i, s in enumerate(syms)}
+    row = np.zeros(len(syms))
+    const = 0.0
+    for term, coeff in expr.as_coefficients_dict().items():
+        if not coeff.is_number:
+            return None
+        if term == 1:
+            const += float(coeff)
+        elif term in index:
+            row[index[term]] += float(coeff)
+        else:
+            return None
+    return row, const
+
+
 def _const_matrix(exprs, syms):
-    if not exprs:
-        return np.zeros((0, len(syms)))
-    M = sp.Matrix(exprs).jacobian(syms) if syms else sp.zeros(len(exprs), 0)
-    if M.free_symbols:
-        return None
-    return np.array(M.evalf(), dtype=float).reshape(len(exprs), len(syms))
+    rows = []
+    for e in exprs:
+        rc = linear_coefficients(e, syms)
+        if rc is None or rc[1] != 0.0:
+            return None
+        rows.append(rc[0])
+    return np.array(rows).reshape(len(exprs), len(syms))
 
 
 def _linear_form(sys: PhaseSystem) -> LinearForm | None:
     syms = list(sys.y) + list(sys.inputs)
-    if sys.rhs:
-        rest = {s: 0 for s in syms}
-        if any(abs(float(r.xreplace(rest))) > 0 for r in sys.rhs):
-            return None
     M = _const_matrix(sys.rhs, syms)
     if M is None:
         return None
     n = len(sys.y)
     lf = LinearForm(A=M[:, :n], B=M[:, n:])
     for name, expr in list(sys.outputs.items()) + [(f"x_{k}", v) for k, v in sys.positions.items()]:
-        row = _const_matrix([expr], syms)
-        if row is not None and float(expr.xreplace({s: 0 for s in syms})) == 0:
-            lf.outputs[name] = (row[0, :n], row[0, n:])
+        if name.startswith("power_"):
+            continue                     # quadratic by construction
+        rc = linear_coefficients(expr, syms)
+        if rc is not None and rc[1] == 0.0:
+            lf.outputs[name] = (rc[0][:n], rc[0][n:])
     return lf

@@ -263,11 +263,12 @@ def run_chain(payload, chain, cache=None, on_point=None):
                 slope = ((prev[-1][1] - prev[-2][1]) / (prev[-1][0] - prev[-2][0])
                          if len(prev) > 1 and prev[-1][0] != prev[-2][0] else tr.cant.free_amplitude)
                 guess = prev[-1][1] + slope * (target - prev[-1][0])
+            found = {}
             z_c, evals = tr.z_c_for_setpoint(target, z_guess=guess if guess is not None else z_c,
                                              z_second=None if guess is None else guess + 1e-3 * tr.cant.free_amplitude,
-                                             warm=bool(prev))
+                                             warm=bool(prev), results=found)
             extra = {"setpoint_runs": evals}
-            summary, ts = tr.tapping(z_c, record_samples=True, start=tr.last_state)
+            summary, ts, _ = found[z_c]
             prev.append((summary["setpoint"], z_c))
         else:
             summary, ts = tr.tapping(z_c, record_samples=True)

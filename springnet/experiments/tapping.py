@@ -32,7 +32,8 @@ TIP_FIELDS = {"R": Field("m", 10e-9), "hamaker": Field("J", 2e-19), "a0": Field(
 STEADY_FIELDS = {"tol": Field("", 1e-7), "window": Field("", 10, kind="int"),
                  "max_periods": Field("", 4000, kind="int"), "min_periods": Field("", 0, kind="int"),
                  "method": Field(None, "shooting", kind="str", doc="shooting or brute"),
-                 "shooting_warmup": Field("", 3, kind="int"), "shooting_iterations": Field("", 20, kind="int")}
+                 "shooting_warmup": Field("", 3, kind="int"), "shooting_iterations": Field("", 20, kind="int"),
+                 "confirm_window": Field("", 5, kind="int", doc="window after a converged shooting")}
 TAPPING_SOLVER = {"method": "DOP853", "rtol": 1e-9, "backend": "auto"}
 
 
@@ -174,6 +175,8 @@ class TipRun:
             periods += shooting["periods"]
             converged_once = shooting["converged"]
         prev_ok_possible = not converged_once      # after shooting, the first window has nothing to compare to
+        if converged_once:
+            N = int(self.steady.get("confirm_window", 5))   # on the orbit: short windows confirm it
         while True:
             final = converged_once or periods + N >= max_p
             Y[-nq:] = 0.0           # quadratures restart every window: their error control stays relative
@@ -284,7 +287,7 @@ class TipRun:
         last_rate = 1.0
         for it in range(int(self.steady.get("shooting_iterations", 20))):
             report["iterations"] = it + 1
-            if M is None or it < 2 or last_rate > 0.2:
+            if M is None or it < 2 or last_rate > 0.5:
                 J = jacobian(x, fx)
                 if J is None:
                     report["note"] = "a perturbation changed the contact pattern"
@@ -384,7 +387,8 @@ class TipRun:
         return ts, peaks
 
     # ---------------------------------------------------------------- setpoint targeting
-    def z_c_for_setpoint(self, target, z_guess=None, xtol=None, z_second=None, warm=False):
+    def z_c_for_setpoint(self, target, z_guess=None, xtol=None, z_second=None, warm=False, ftol=1e-7,
+                         results=None):
         """Find z_c with A_1/A_01 = target: safeguarded secant on z_c (A_1 grows with z_c), each run
         warm-started from the previous run's orbit. Returns (z_c, number of tapping runs)."""
         A01 = self.cant.free_amplitude
@@ -396,8 +400,10 @@ class TipRun:
         def f(zc):
             if zc not in cache:
                 start = self.last_state if (cache or warm) else None
-                s, _ = self.tapping(zc, record_samples=False, start=start)
+                s, ts = self.tapping(zc, record_samples=results is not None, start=start)
                 cache[zc] = s
+                if results is not None:
+                    results[zc] = (s, ts, self.last_state)
             return cache[zc]["setpoint"] - target
 
         z0 = z_guess if z_guess is not None else target * A01
@@ -410,7 +416,7 @@ class TipRun:
             else:
                 hi = z if hi is None or z < hi else hi
         for _ in range(40):
-            if abs(f1) < 1e-9 or abs(z1 - z0) < xtol:
+            if abs(f1) < ftol or abs(z1 - z0) < xtol:
                 break
             z2 = z1 - f1 * (z1 - z0) / (f1 - f0) if f1 != f0 else z1 + 0.05 * A01
             if lo is not None and hi is not None and not (lo < z2 < hi):
@@ -426,6 +432,8 @@ class TipRun:
                 hi = z2 if hi is None or z2 < hi else hi
             z0, f0, z1, f1 = z1, f1, z2, f2
         best = min(cache, key=lambda z: abs(cache[z]["setpoint"] - target))
+        if results is not None:
+            self.last_state = results[best][2]
         return best, len(cache)
 
 
@@ -463,9 +471,12 @@ class Tapping(Experiment):
         extra = {}
         z_c = p["z_c"]
         if p["setpoint"] is not None:
-            z_c, evals = run.z_c_for_setpoint(p["setpoint"], z_guess=z_c)
+            found = {}
+            z_c, evals = run.z_c_for_setpoint(p["setpoint"], z_guess=z_c, results=found)
             extra = {"setpoint_target": p["setpoint"], "setpoint_runs": evals}
-        summary, ts = run.tapping(z_c)
+            summary, ts, _ = found[z_c]
+        else:
+            summary, ts = run.tapping(z_c)
         summary.update(extra)
         summary["compile_time_s"] = run.compile_time
         summary["cantilever"] = p["cantilever"].as_dict()

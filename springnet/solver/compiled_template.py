@@ -22,6 +22,7 @@ _SAFETY = 0.9
 _MIN_FACTOR = 0.2
 _MAX_FACTOR = 10.0
 _ERR_EXP = -1.0 / 8.0
+_BETA = 0.0
 _EPS = 2.220446049250313e-16
 TRACKED = np.array([0, 1, 6], dtype=np.int64)   # F_ts, R_c, indentation
 NTRACK = 3
@@ -33,10 +34,9 @@ def _exitf(ph, t, Y, P, ZG):
 
 
 @njit(cache=True)
-def _step(ph, t, y, f, h, P, ZG, K, n, ynew):
+def _step(ph, t, y, f, h, P, ZG, K, n, ynew, tmp):
     for i in range(n):
         K[0, i] = f[i]
-    tmp = np.empty(maxsize_(P))
     for s in range(1, _NS):
         for i in range(n):
             acc = 0.0
@@ -73,8 +73,7 @@ def _error_norm(K, h, y, ynew, n, rtol, atol):
 
 
 @njit(cache=True)
-def _dense(ph, t, y, ynew, h, P, ZG, K, n, F):
-    tmp = np.empty(maxsize_(P))
+def _dense(ph, t, y, ynew, h, P, ZG, K, n, F, tmp):
     for s in range(_NS + 1, 16):
         for i in range(n):
             acc = 0.0
@@ -142,11 +141,13 @@ def advance(ph, t, Y, t_end, P, ZG, h, rtol, ATOL, max_step, TOL, NUDGE, RATETOL
     f = np.empty(ms)
     ytmp = np.empty(ms)
     yev = np.empty(ms)
+    work = np.empty(ms)
     o = np.empty(8)
     nsamp = samp_t.shape[0]
     need_start = True
     offset = 0.0
     ev_old = 0.0
+    err_old = 1e-4
     t_phase = t
     while t < t_end:
         n = size_(ph, P)
@@ -202,14 +203,15 @@ def advance(ph, t, Y, t_end, P, ZG, h, rtol, ATOL, max_step, TOL, NUDGE, RATETOL
             if t_new > t_end:
                 t_new = t_end
             hh = t_new - t
-            _step(ph, t, Y, f, hh, P, ZG[ph], K, n, ynew)
+            _step(ph, t, Y, f, hh, P, ZG[ph], K, n, ynew, work)
             stats[0] += 12.0
             err = _error_norm(K, hh, Y, ynew, n, rtol, ATOL[ph])
             if err < 1.0:
                 if err == 0.0:
                     factor = _MAX_FACTOR
                 else:
-                    factor = min(_MAX_FACTOR, _SAFETY * err ** _ERR_EXP)
+                    # PI step-size control (Gustafsson; Hairer's DOPRI "beta"): damps accept/reject cycles
+                    factor = min(_MAX_FACTOR, _SAFETY * err ** (_ERR_EXP + 0.75 * _BETA) * err_old ** (-_BETA))
                 if rejected:
                     factor = min(1.0, factor)
                 h_next = hh * factor if t_new < t_end else max(h_abs * factor, hh * factor)
@@ -219,12 +221,13 @@ def advance(ph, t, Y, t_end, P, ZG, h, rtol, ATOL, max_step, TOL, NUDGE, RATETOL
             stats[2] += 1.0
             stats[6 + ph] += 1.0
         stats[1] += 1.0
+        err_old = max(err, 1e-4)
         ev_new = _exitf(ph, t_new, ynew, P, ZG[ph]) + offset
         crossing = ev_old >= 0.0 and ev_new <= 0.0 and not (ev_old == 0.0 and ev_new == 0.0)
         want_samples = ns < nsamp and samp_t[ns] <= t_new
         have_dense = False
         if crossing or want_samples or track:
-            _dense(ph, t, Y, ynew, hh, P, ZG[ph], K, n, F)
+            _dense(ph, t, Y, ynew, hh, P, ZG[ph], K, n, F, work)
             stats[0] += 3.0
             have_dense = True
         t_cut = t_new
@@ -352,9 +355,10 @@ def refine(ph, t0, hh, Y0, P, ZG, which, ta, tb):
     f = np.empty(ms)
     y = np.empty(ms)
     o = np.empty(8)
+    work = np.empty(ms)
     rhs_ph(ph, t0, Y0, P, ZG[ph], f)
-    _step(ph, t0, Y0, f, hh, P, ZG[ph], K, n, ynew)
-    _dense(ph, t0, Y0, ynew, hh, P, ZG[ph], K, n, F)
+    _step(ph, t0, Y0, f, hh, P, ZG[ph], K, n, ynew, work)
+    _dense(ph, t0, Y0, ynew, hh, P, ZG[ph], K, n, F, work)
     best, tbest = _golden(ph, t0, hh, Y0, F, n, P, ZG, which, ta, tb)
     for s in (ta, tb):
         _interp(t0, hh, Y0, F, n, s, y)
@@ -365,8 +369,8 @@ def refine(ph, t0, hh, Y0, P, ZG, which, ta, tb):
     if full and tbest >= tb - 1e-9 * (tb - ta):
         y1 = ynew.copy()
         rhs_ph(ph, tb, y1, P, ZG[ph], f)
-        _step(ph, tb, y1, f, hh, P, ZG[ph], K, n, ynew)
-        _dense(ph, tb, y1, ynew, hh, P, ZG[ph], K, n, F)
+        _step(ph, tb, y1, f, hh, P, ZG[ph], K, n, ynew, work)
+        _dense(ph, tb, y1, ynew, hh, P, ZG[ph], K, n, F, work)
         b2, t2 = _golden(ph, tb, hh, y1, F, n, P, ZG, which, tb, tb + hh)
         if b2 > best:
             best = b2

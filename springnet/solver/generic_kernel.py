@@ -93,9 +93,9 @@ def _tip(t, Y, P):
 
 
 @njit(cache=True)
-def _core(ph, t, Y, P, dy, res):
-    """Network/sample part: fills dy (network state rates) and
-    res = [F_ts, R_c, x_s, z_tip, gap, F_vdw, indentation, v_tip, p_dash, xs_rate]."""
+def _core(ph, t, Y, P, dy, odd, write):
+    """Network/sample part. Writes the network state rates into dy[odd:] when ``write`` and returns
+    (F_ts, R_c, x_s, z_tip, gap, F_vdw, indentation, v_tip, p_dash, xs_rate) — no allocation."""
     nm = int(P[16])
     kind = int(P[15])
     zt, vt = _tip(t, Y, P)
@@ -118,20 +118,14 @@ def _core(ph, t, Y, P, dy, res):
                 for j in range(nf):
                     acc += P[Af + i * nf + j] * Y[o + j]
                     qa += P[Qf + i * nf + j] * Y[o + j]
-                dy[i] = acc
+                if write:
+                    dy[odd + i] = acc
                 rate += P[cf + i] * acc
                 pd += Y[o + i] * qa
             g = zt - xs
             d = g + a0
             fv = -HR6 / (d * d)
-            res[0] = fv
-            res[1] = 0.0
-            res[2] = xs
-            res[4] = g
-            res[5] = fv
-            res[6] = -xs
-            res[8] = pd
-            res[9] = rate
+            return fv, 0.0, xs, zt, g, fv, -xs, vt, pd, rate
         else:
             Ac, Bc, rc, rcu, Qc = _off(P, 4), _off(P, 5), _off(P, 6), _off(P, 7), _off(P, 8)
             R = P[rcu] * zt + P[rcu + 1] * vt
@@ -139,7 +133,8 @@ def _core(ph, t, Y, P, dy, res):
                 acc = P[Bc + 2 * i] * zt + P[Bc + 2 * i + 1] * vt
                 for j in range(nc):
                     acc += P[Ac + i * nc + j] * Y[o + j]
-                dy[i] = acc
+                if write:
+                    dy[odd + i] = acc
                 R += P[rc + i] * Y[o + i]
             m = nc + 2
             pd = 0.0
@@ -151,14 +146,7 @@ def _core(ph, t, Y, P, dy, res):
                     acc += P[Qc + i * m + j] * xj
                 pd += xi * acc
             fv = -HR6 / (a0 * a0)
-            res[0] = R + fv
-            res[1] = R
-            res[2] = zt
-            res[4] = 0.0
-            res[5] = fv
-            res[6] = -zt
-            res[8] = pd
-            res[9] = vt
+            return R + fv, R, zt, zt, 0.0, fv, -zt, vt, pd, vt
     else:
         Ered, Rl, eta, g0, z0 = P[21], P[22], P[23], P[24], P[25]
         g = zt
@@ -175,16 +163,8 @@ def _core(ph, t, Y, P, dy, res):
             fd = -eta * np.sqrt(Rl * delta) * vt if ph == 1 else 0.0
         else:
             fd = -g0 * np.exp(-(g + a0) / z0) * vt
-        res[0] = fv + frep + fd
-        res[1] = frep + fd if ph == 1 else 0.0
-        res[2] = 0.0
-        res[4] = g
-        res[5] = fv
-        res[6] = delta
-        res[8] = -fd * vt
-        res[9] = 0.0
-    res[3] = zt
-    res[7] = vt
+        Rc = frep + fd if ph == 1 else 0.0
+        return fv + frep + fd, Rc, 0.0, zt, g, fv, delta, vt, -fd * vt, 0.0
 
 
 @njit(cache=True)
@@ -193,10 +173,7 @@ def rhs_ph(ph, t, Y, P, ZG, out):
     nnet = int(P[18]) if ph == 0 else int(P[19])
     if int(P[15]) != 0:
         nnet = 0
-    res = np.empty(10)
-    dy = np.empty(max(nnet, 1))
-    _core(ph, t, Y, P, dy, res)
-    Fts = res[0]
+    Fts, Rc, xs, zt, gap, fv, ind, vt, pd, rate = _core(ph, t, Y, P, out, 2 * nm, True)
     w = P[0]
     c = np.cos(w * t)
     for i in range(nm):
@@ -207,21 +184,19 @@ def rhs_ph(ph, t, Y, P, ZG, out):
         out[i] = Y[nm + i]
         out[nm + i] = wi * wi * (drive + Fts) / k - wi * wi * Y[i] - (wi / Q) * Y[nm + i]
     o = 2 * nm
-    for i in range(nnet):
-        out[o + i] = dy[i]
     q = o + nnet
     if nm > 0:
         z1 = Y[0]
         v1 = Y[nm]
     else:
-        z1 = res[3] - P[2]
+        z1 = zt - P[2]
         v1 = 0.0
     s = np.sin(w * t)
     out[q + 0] = z1 * c
     out[q + 1] = z1 * s
-    out[q + 2] = -Fts * res[7]
-    out[q + 3] = res[8]
-    out[q + 4] = -res[5] * res[9]
+    out[q + 2] = -Fts * vt
+    out[q + 3] = pd
+    out[q + 4] = -fv * rate
     out[q + 5] = Fts * z1
     out[q + 6] = 1.0 if ph == 1 else 0.0
     if nm > 0:
@@ -238,24 +213,24 @@ def rhs_ph(ph, t, Y, P, ZG, out):
 
 @njit(cache=True)
 def obs_ph(ph, t, Y, P, ZG, out):
-    res = np.empty(10)
-    nnet = max(int(P[18]), int(P[19]), 1)
-    dy = np.empty(nnet)
-    _core(ph, t, Y, P, dy, res)
-    for i in range(8):
-        out[i] = res[i]
+    Fts, Rc, xs, zt, gap, fv, ind, vt, pd, rate = _core(ph, t, Y, P, out, 0, False)
+    out[0] = Fts
+    out[1] = Rc
+    out[2] = xs
+    out[3] = zt
+    out[4] = gap
+    out[5] = fv
+    out[6] = ind
+    out[7] = vt
     return out
 
 
 @njit(cache=True)
 def event_ph(ph, t, Y, P, ZG):
-    res = np.empty(10)
-    nnet = max(int(P[18]), int(P[19]), 1)
-    dy = np.empty(nnet)
-    _core(ph, t, Y, P, dy, res)
+    Fts, Rc, xs, zt, gap, fv, ind, vt, pd, rate = _core(ph, t, Y, P, Y, 0, False)
     if int(P[15]) == 0 and ph == 1:
-        return res[1]
-    return res[4]
+        return Rc
+    return gap
 
 
 @njit(cache=True)
@@ -312,13 +287,6 @@ def switch_ph(ph, t, Y, P, ZG):
 '''
 
 
-def _const(M, rows, cols, what):
-    A = np.array(sp.Matrix(M).evalf(), dtype=float).reshape(rows, cols) if rows * cols else np.zeros((rows, cols))
-    if not np.all(np.isfinite(A)):
-        raise ValueError(f"non-finite {what}")
-    return A
-
-
 def linear_data(model):
     """The matrices of a linear network's free and contact phases, or None if the network is not linear."""
     net = model.network
@@ -332,38 +300,53 @@ def linear_data(model):
 
 
 def _linear_data(model, net):
+    from ..equations.derive import linear_coefficients
     free = model.phase("free").system
     held = model.phase("held").system
     if free.linear is None or held.linear is None or free.implicit or held.implicit:
         return None
-    data = {}
     yf, yc = list(free.y), list(held.y)
     u, ud = held.inputs
     F = free.inputs[0]
     nodes = net.nodes
+    xc = yc + [u, ud]
+
+    def row(expr, syms, what, sub=None):
+        e = sp.sympify(expr)
+        if sub:
+            e = e.xreplace(sub)
+        rc = linear_coefficients(e, syms)
+        if rc is None or rc[1] != 0.0:
+            raise ValueError(what)
+        return rc[0]
+
+    def quadratic(sysm, syms, sub=None):
+        """Q with sum of dashpot powers = x^T Q x, from each rate element's (constant f1, linear v)."""
+        Q = np.zeros((len(syms), len(syms)))
+        for label, (a1, v) in sysm.rates.items():
+            a1 = sp.sympify(a1)
+            if not a1.is_number:
+                raise ValueError("rate coefficient depends on the state")
+            g = row(v, syms, f"rate of {label}", sub)
+            Q += float(a1) * np.outer(g, g)
+        return Q
+
+    fz = {F: 0}
     try:
-        # free phase, F = 0
-        fz = {F: 0}
-        data["Af"] = free.linear.A
-        xs = sp.sympify(free.positions[net.probe]).xreplace(fz)
-        data["cf"] = _const([sp.diff(xs, y) for y in yf], 1, len(yf), "cf").reshape(-1)
-        pf = sum((sp.sympify(v) for k, v in free.outputs.items() if k.startswith("power_")), sp.Integer(0)).xreplace(fz)
-        data["Qf"] = _const(sp.hessian(pf, yf) / 2 if yf else sp.zeros(0, 0), len(yf), len(yf), "Qf")
-        data["Pf"] = _const([[sp.diff(sp.sympify(free.positions[n]).xreplace(fz), y) for y in yf] for n in nodes]
-                            if yf else sp.zeros(len(nodes), 0), len(nodes), len(yf), "Pf")
-        data["Ac"] = held.linear.A
-        data["Bc"] = held.linear.B
-        R = sp.sympify(held.outputs["reaction"])
-        data["rc"] = _const([sp.diff(R, y) for y in yc], 1, len(yc), "rc").reshape(-1)
-        data["rcu"] = _const([sp.diff(R, u), sp.diff(R, ud)], 1, 2, "rcu").reshape(-1)
-        xc = yc + [u, ud]
-        pc = sum((sp.sympify(v) for k, v in held.outputs.items() if k.startswith("power_")), sp.Integer(0))
-        data["Qc"] = _const(sp.hessian(pc, xc) / 2, len(xc), len(xc), "Qc")
-        data["Pc"] = _const([[sp.diff(sp.sympify(held.positions[n]), x) for x in xc] for n in nodes],
-                            len(nodes), len(xc), "Pc")
-    except (TypeError, ValueError):
+        data = {
+            "Af": free.linear.A,
+            "cf": row(free.positions[net.probe], yf, "cf", fz),
+            "Qf": quadratic(free, yf, fz),
+            "Pf": np.array([row(free.positions[n], yf, "Pf", fz) for n in nodes]).reshape(len(nodes), len(yf)),
+            "Ac": held.linear.A,
+            "Bc": held.linear.B,
+            "rc": row(held.outputs["reaction"], xc, "rc")[:len(yc)],
+            "rcu": row(held.outputs["reaction"], xc, "rcu")[len(yc):],
+            "Qc": quadratic(held, xc),
+            "Pc": np.array([row(held.positions[n], xc, "Pc") for n in nodes]).reshape(len(nodes), len(xc)),
+        }
+    except ValueError:
         return None
-    # everything must be exactly linear (quadratic for powers): check the remainders vanish at a random point
     data["Sf"] = free.state_matrix
     data["Sc"] = held.state_matrix
     data["nf"], data["nc"], data["nn"] = len(yf), len(yc), len(nodes)

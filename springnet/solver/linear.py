@@ -6,11 +6,43 @@ from scipy import linalg
 
 
 def step_response(A, b, y0, tau):
-    """y(tau) for ydot = A y + b (b constant), y(0) = y0, at the times ``tau`` (>= 0). Shape (n, T)."""
+    """y(tau) for ydot = A y + b (b constant), y(0) = y0, at the times ``tau`` (>= 0). Shape (n, T).
+
+    By the eigen-decomposition of A when it is well conditioned (networks of springs and dashpots have
+    real, negative, distinct-enough rates), otherwise by one matrix exponential per time."""
     n = A.shape[0]
     tau = np.asarray(tau, dtype=float)
     if n == 0:
         return np.zeros((0, tau.size))
+    out = _by_eigenvectors(A, b, y0, tau)
+    if out is not None:
+        return out
+    return _by_expm(A, b, y0, tau)
+
+
+def _by_eigenvectors(A, b, y0, tau):
+    try:
+        lam, V = np.linalg.eig(A)
+        if np.linalg.cond(V) > 1e6 or np.any(lam == 0):
+            return None
+        Vi = np.linalg.inv(V)
+        scale = np.linalg.norm(A)
+        if np.linalg.norm((V * lam) @ Vi - A) > 1e-13 * scale * np.linalg.cond(V):
+            return None
+        yinf = -np.linalg.solve(A, b)
+        c = Vi @ (y0 - yinf)
+        out = (V @ (c[:, None] * np.exp(np.outer(lam, tau)))) + yinf[:, None]
+    except np.linalg.LinAlgError:
+        return None
+    if np.iscomplexobj(out):
+        if np.max(np.abs(out.imag)) > 1e-12 * (np.max(np.abs(out.real)) + 1e-300):
+            return None
+        out = out.real
+    return out
+
+
+def _by_expm(A, b, y0, tau):
+    n = A.shape[0]
     M = np.zeros((n + 1, n + 1))
     M[:n, :n] = A
     M[:n, n] = b

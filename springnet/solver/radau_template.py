@@ -427,18 +427,20 @@ def advance_radau(ph, t, Y, t_end, P, ZG, h, rtol, ATOL, max_step, TOL, NUDGE, R
             h0 = _rexitf(ph, t, Y, P, ZG[ph])
             exit_now = False
             offset = 0.0
-            if h0 < -TOL[kind]:
+            rhs_ph(ph, t, Y, P, ZG[ph], f)
+            dt = 1e-7 * period
+            for i in range(n):
+                ytmp[i] = Y[i] + dt * f[i]
+            hp = _rexitf(ph, t + dt, ytmp, P, ZG[ph])
+            for i in range(n):
+                ytmp[i] = Y[i] - dt * f[i]
+            hm = _rexitf(ph, t - dt, ytmp, P, ZG[ph])
+            slope = (hp - hm) / (2.0 * dt)
+            band = TOL[kind] + abs(slope) * (1e-15 + 64.0 * _REPS * abs(t))
+            if h0 < -band:
                 exit_now = True
-            elif h0 <= TOL[kind]:
-                rhs_ph(ph, t, Y, P, ZG[ph], f)
-                dt = 1e-7 * period
-                for i in range(n):
-                    ytmp[i] = Y[i] + dt * f[i]
-                hp = _rexitf(ph, t + dt, ytmp, P, ZG[ph])
-                for i in range(n):
-                    ytmp[i] = Y[i] - dt * f[i]
-                hm = _rexitf(ph, t - dt, ytmp, P, ZG[ph])
-                if (hp - hm) / (2.0 * dt) < -RATETOL[kind]:
+            elif h0 <= band:
+                if slope < -RATETOL[kind]:
                     exit_now = True
                 else:
                     offset = max(0.0, -h0) + NUDGE[kind]
@@ -625,8 +627,8 @@ def advance_radau(ph, t, Y, t_end, P, ZG, h, rtol, ATOL, max_step, TOL, NUDGE, R
             _rrecord(ph, samp_t[ns], ytmp, P, ZG[ph], samp_obs, samp_Y, samp_pos, samp_ph, ns, n)
             ns += 1
         if track and have_dense:
-            for q in range(5):
-                s = t + (t_cut - t) * (q + 1) / 5.0
+            for q in range(6):
+                s = t + (t_cut - t) * q / 5.0
                 _rinterp(t, hh, Y, Qd, n, s, ytmp)
                 obs_ph(ph, s, ytmp, P, ZG[ph], o)
                 for w in range(_R_NTRACK):
@@ -684,9 +686,77 @@ def advance_radau(ph, t, Y, t_end, P, ZG, h, rtol, ATOL, max_step, TOL, NUDGE, R
 
 
 @njit(cache=True)
+def _rbuild(ph, t0, hh, Y0, P, ZG, n, m, J, LUr, pr, LUc, pc, Z0, Z, Fs, W, dW, fr, fc, ytmp, scale, Qd, ynew,
+            fresh):
+    """Rebuild one Radau step [t0, t0+hh] from its start (Newton iterated to convergence): dense output
+    Qd and end state ynew. ``fresh``: Jacobian and LU at (t0, Y0), otherwise the ones passed are reused."""
+    st = np.zeros(8)
+    ms = maxsize_(P)
+    f = np.empty(ms)
+    f1 = np.empty(ms)
+    f2 = np.empty(ms)
+    thr = np.empty(ms)
+    fac = np.zeros(ms)
+    ymax = 0.0
+    for j in range(m):
+        ymax = max(ymax, abs(Y0[j]))
+    for j in range(ms):
+        thr[j] = 1e-8 * ymax + 1e-300
+    for j in range(m):
+        scale[j] = abs(Y0[j]) + thr[j]
+    if fresh:
+        rhs_ph(ph, t0, Y0, P, ZG, f)
+        _rjac(ph, t0, Y0, f, P, ZG, thr, fac, J, n, m, ytmp, f1, f2, st)
+        _rfactor(J, hh, LUr, pr, LUc, pc, m)
+    for i in range(3):
+        for j in range(m):
+            Z0[i, j] = 0.0
+    _rnewton(ph, t0, t0 + hh, Y0, hh, Z0, Z, scale, 1e-14, LUr, pr, LUc, pc, P, ZG, n, m,
+             Fs, ytmp, W, dW, fr, fc, st, 60, True)
+    _rdense(Z, n, Qd)
+    for i in range(n):
+        ynew[i] = Y0[i] + Z[2, i]
+
+
+@njit(cache=True)
+def _rgolden(ph, t0, hh, Y0, Qd, n, P, ZG, which, a, b):
+    """(max, argmax) of observable ``which`` on [a, b] inside one step's dense output."""
+    o = np.empty(8)
+    y = np.empty(maxsize_(P))
+    g = 0.6180339887498949
+    c = b - g * (b - a)
+    d = a + g * (b - a)
+    _rinterp(t0, hh, Y0, Qd, n, c, y)
+    obs_ph(ph, c, y, P, ZG[ph], o)
+    fc = o[which]
+    _rinterp(t0, hh, Y0, Qd, n, d, y)
+    obs_ph(ph, d, y, P, ZG[ph], o)
+    fd = o[which]
+    for _it in range(200):
+        if b - a <= 1e-13 * (abs(b) + abs(a)):
+            break
+        if fc > fd:
+            b, d, fd = d, c, fc
+            c = b - g * (b - a)
+            _rinterp(t0, hh, Y0, Qd, n, c, y)
+            obs_ph(ph, c, y, P, ZG[ph], o)
+            fc = o[which]
+        else:
+            a, c, fc = c, d, fd
+            d = a + g * (b - a)
+            _rinterp(t0, hh, Y0, Qd, n, d, y)
+            obs_ph(ph, d, y, P, ZG[ph], o)
+            fd = o[which]
+    if fc > fd:
+        return fc, c
+    return fd, d
+
+
+@njit(cache=True)
 def refine_radau(ph, t0, hh, Y0, P, ZG, which, ta, tb):
-    """Like ``refine``: maximum of observable ``which`` within one Radau step [t0, t0+hh]
-    (the step's collocation polynomial rebuilt by Newton iterations to convergence, then golden section)."""
+    """Like ``refine``: maximum of observable ``which`` within one Radau step [t0, t0+hh] (the step's
+    collocation polynomial rebuilt by Newton iterations to convergence, then golden section); a
+    maximum on the step's right end is followed into one more step of the same size (same phase)."""
     n = size_(ph, P)
     m = max(n - _RNQ, 0)
     ms = maxsize_(P)
@@ -695,7 +765,6 @@ def refine_radau(ph, t0, hh, Y0, P, ZG, which, ta, tb):
     LUc = np.zeros((ms, ms), dtype=np.complex128)
     pr = np.zeros(ms, dtype=np.int64)
     pc = np.zeros(ms, dtype=np.int64)
-    fac = np.zeros(ms)
     Z = np.zeros((3, ms))
     Z0 = np.zeros((3, ms))
     Fs = np.zeros((3, ms))
@@ -704,58 +773,26 @@ def refine_radau(ph, t0, hh, Y0, P, ZG, which, ta, tb):
     fr = np.zeros(ms)
     fc = np.zeros(ms, dtype=np.complex128)
     Qd = np.zeros((ms, 3))
-    f = np.empty(ms)
-    f1 = np.empty(ms)
-    f2 = np.empty(ms)
     ytmp = np.empty(ms)
-    y = np.empty(ms)
-    thr = np.empty(ms)
     scale = np.empty(ms)
-    st = np.zeros(8)
+    ynew = np.empty(ms)
+    y = np.empty(ms)
     o = np.empty(8)
-    ymax = 0.0
-    for j in range(m):
-        ymax = max(ymax, abs(Y0[j]))
-    for j in range(ms):
-        thr[j] = 1e-8 * ymax + 1e-300
-    for j in range(m):
-        scale[j] = abs(Y0[j]) + thr[j]
-    rhs_ph(ph, t0, Y0, P, ZG[ph], f)
-    _rjac(ph, t0, Y0, f, P, ZG[ph], thr, fac, J, n, m, ytmp, f1, f2, st)
-    _rfactor(J, hh, LUr, pr, LUc, pc, m)
-    conv, nr, nit, rate = _rnewton(ph, t0, t0 + hh, Y0, hh, Z0, Z, scale, 1e-14, LUr, pr, LUc, pc, P, ZG[ph],
-                               n, m, Fs, ytmp, W, dW, fr, fc, st, 60, True)
-    _rdense(Z, n, Qd)
-    g = 0.6180339887498949
-    a, b = ta, tb
-    c = b - g * (b - a)
-    d = a + g * (b - a)
-    _rinterp(t0, hh, Y0, Qd, n, c, y)
-    obs_ph(ph, c, y, P, ZG[ph], o)
-    fc_ = o[which]
-    _rinterp(t0, hh, Y0, Qd, n, d, y)
-    obs_ph(ph, d, y, P, ZG[ph], o)
-    fd = o[which]
-    for _it in range(200):
-        if b - a <= 1e-13 * (abs(b) + abs(a)):
-            break
-        if fc_ > fd:
-            b, d, fd = d, c, fc_
-            c = b - g * (b - a)
-            _rinterp(t0, hh, Y0, Qd, n, c, y)
-            obs_ph(ph, c, y, P, ZG[ph], o)
-            fc_ = o[which]
-        else:
-            a, c, fc_ = c, d, fd
-            d = a + g * (b - a)
-            _rinterp(t0, hh, Y0, Qd, n, d, y)
-            obs_ph(ph, d, y, P, ZG[ph], o)
-            fd = o[which]
-    best = max(fc_, fd)
+    _rbuild(ph, t0, hh, Y0, P, ZG[ph], n, m, J, LUr, pr, LUc, pc, Z0, Z, Fs, W, dW, fr, fc, ytmp, scale, Qd,
+            ynew, True)
+    best, tbest = _rgolden(ph, t0, hh, Y0, Qd, n, P, ZG, which, ta, tb)
     for s in (ta, tb):
         _rinterp(t0, hh, Y0, Qd, n, s, y)
         obs_ph(ph, s, y, P, ZG[ph], o)
-        if o[which] > best:
-            best = o[which]
+        if o[which] >= best:
+            best, tbest = o[which], s
+    full = abs((tb - t0) - hh) <= 1e-12 * abs(hh)
+    if full and tbest >= tb - 1e-9 * (tb - ta):
+        y1 = ynew.copy()
+        _rbuild(ph, tb, hh, y1, P, ZG[ph], n, m, J, LUr, pr, LUc, pc, Z0, Z, Fs, W, dW, fr, fc, ytmp, scale,
+                Qd, ynew, False)
+        b2, t2 = _rgolden(ph, tb, hh, y1, Qd, n, P, ZG, which, tb, tb + hh)
+        if b2 > best:
+            best = b2
     return best
 '''
