@@ -22,7 +22,6 @@ from ..solver.events import PhaseMachine
 from ..solver.scipy_path import ScipyStepper
 from .base import Experiment, Field, parse_block, parse_solver, register
 
-_DEBUG = False
 CANTILEVER_FIELDS = {
     "k": Field("N/m", 4.0), "f0": Field("Hz", 75e3), "Q": Field("", None, kind="list"),
     "free_amplitude": Field("m", 100e-9), "modes": Field("", None, kind="int"),
@@ -196,8 +195,6 @@ class TipRun:
             else:
                 ok = False
             prev = obs
-            if _DEBUG:
-                print("window", periods, changes)
             if final and (ok or periods + N > max_p):
                 steady = ok
                 break
@@ -330,8 +327,6 @@ class TipRun:
             last_rate = norm(rn) / max(res0, 1e-300)
             x, r, fx, Y1 = xn, rn, fn, Yn
             res = norm(r)
-            if _DEBUG:
-                print("shoot", it, lam, res)
             if res < best[0]:
                 best = (res, x, fx, Y1)
             if res < target:
