@@ -33,7 +33,8 @@ STEADY_FIELDS = {"tol": Field("", 1e-7), "window": Field("", 10, kind="int"),
                  "method": Field(None, "shooting", kind="str", doc="shooting or brute"),
                  "shooting_warmup": Field("", 3, kind="int"), "shooting_iterations": Field("", 20, kind="int"),
                  "confirm_window": Field("", 5, kind="int", doc="window after a converged shooting")}
-TAPPING_SOLVER = {"method": "DOP853", "rtol": 1e-9, "backend": "auto"}
+TAPPING_SOLVER = {"rtol": 1e-9, "backend": "auto"}
+STIFF_THRESHOLD = 1e3     # max |rate| x period above which the implicit method (Radau IIA) is chosen
 
 
 def parse_cantilever(raw, file=None):
@@ -101,19 +102,40 @@ class TipRun:
             def atol(name):
                 ph = machine.phase(name)
                 return rtol * np.concatenate([scales["modes"], scales["net"] * np.ones(ph.n_net), scales["q"]])
+        requested = self.solver.get("method")
         if backend == "auto":
             from ..solver.compiled import available
-            backend = "compiled" if available() and self.solver.get("method", "DOP853") == "DOP853" else "scipy"
+            backend = "compiled" if available() and requested in (None, "DOP853", "Radau") else "scipy"
         if backend == "compiled":
             from ..solver.compiled import CompiledStepper
-            method = "Radau" if self.solver.get("method", "DOP853") == "Radau" else "DOP853"
+            method = requested or ("Radau" if self.stiffness() > STIFF_THRESHOLD else "DOP853")
             st = CompiledStepper(machine, rtol=rtol, atol=atol, max_step=self.solver.get("max_step"), method=method)
             self.compile_time += st.load_time
             return st
         if backend != "scipy":
             raise SpringnetError(f"solver.backend '{backend}' is unknown (known: auto, compiled, scipy)")
-        return ScipyStepper(machine, method=self.solver.get("method", "DOP853"), rtol=rtol, atol=atol,
-                            max_step=self.solver.get("max_step"))
+        return ScipyStepper(machine, method=requested or ("Radau" if self.stiffness() > STIFF_THRESHOLD else "DOP853"),
+                            rtol=rtol, atol=atol, max_step=self.solver.get("max_step"))
+
+    def stiffness(self) -> float:
+        """Fastest internal rate of the sample times the drive period (max |eigenvalue| x T over the
+        network's free and contact phases, linearised at rest); DOP853 pays for it above ~1e3."""
+        if getattr(self, "_stiffness", None) is not None:
+            return self._stiffness
+        rate = 0.0
+        net = self.model.network
+        if net is not None:
+            from .dynamic import linear_reaction
+            for phase in ("held", "free"):
+                try:
+                    sysm = self.model.phase(phase).system
+                    A = sysm.linear.A if sysm.linear is not None else linear_reaction(self.model.phase("held").system)[0]
+                    if A.size:
+                        rate = max(rate, float(np.max(np.abs(np.linalg.eigvals(A)))))
+                except Exception:  # noqa: BLE001 - a diagnostic; never fails a run
+                    pass
+        self._stiffness = rate * self.period
+        return self._stiffness
 
     def _scales(self):
         T = self.period
@@ -220,6 +242,7 @@ class TipRun:
             ts, peaks = self._samples(machine, samples, self._sample_times(t - N * T, N))
             summary.update(peaks)
         summary["solver_stats"] = {"backend": stepper.name, "kernel": getattr(stepper, "kernel", "scipy solve_ivp"),
+                                   "method": getattr(stepper, "method", None),
                                    "nfev": stepper.nfev, "steps": stepper.steps,
                                    "run_time_s": time.perf_counter() - t_start,
                                    "time_per_period_s": (time.perf_counter() - t_start) / periods}
@@ -477,10 +500,10 @@ class Tapping(Experiment):
         summary["cantilever"] = p["cantilever"].as_dict()
         summary["tip"] = p["tip"].as_dict()
         backend = summary["solver_stats"]["backend"]
-        method = p["solver"].get("method", "DOP853")
-        compiled_method = "Radau" if method == "Radau" else "DOP853"
-        info = {"method": (f"{compiled_method} (compiled, numba)" if backend == "compiled" else f"solve_ivp {method}"),
-                "backend": backend,
+        method = summary["solver_stats"].get("method") or "DOP853"
+        info = {"method": (f"{method} (compiled, numba)" if backend == "compiled" else f"solve_ivp {method}"),
+                "backend": backend, "stiffness_rate_x_period": run.stiffness(),
+                "stiffness_rule": f"Radau IIA when max|rate| x T > {STIFF_THRESHOLD:g} and no method is given",
                 "rtol": p["solver"].get("rtol"), "events": "contact/release located by root finding (terminal events)",
                 "states": _states(model, run.scene), "quadratures": list(QUADRATURES)}
         return Result("tapping", model.name, ts, summary), info
