@@ -229,7 +229,7 @@ def _rjac(ph, t, y, f, P, ZG, thr, fac, J, n, m, ytmp, f1, f2, stats):
 
 
 @njit(cache=True)
-def _rnewton(ph, t, t_new, y, h, Z0, Z, scale, tol, LUr, pr, LUc, pc, P, ZG, n, m, Fs, ytmp, W, dW,
+def _rnewton(ph, t, t_new, y, h, Z0, Z, iscale, tol, LUr, pr, LUc, pc, P, ZG, n, m, Fs, ytmp, W, dW,
              fr, fc, stats, maxiter, tight):
     """scipy's solve_collocation_system on the m non-quadrature components, then the quadratures' stages.
 
@@ -264,12 +264,11 @@ def _rnewton(ph, t, t_new, y, h, Z0, Z, scale, tol, LUr, pr, LUc, pc, P, ZG, n, 
                 ytmp[j] = y[j] + Z[i, j]
             rhs_ph(ph, t_new if i == 2 else t + _RC[i] * h, ytmp, P, ZG, Fs[i])
         stats[0] += 3.0
-        finite = True
+        tot = 0.0
         for i in range(3):
             for j in range(n):
-                if not np.isfinite(Fs[i, j]):
-                    finite = False
-        if not finite:
+                tot += Fs[i, j]
+        if not np.isfinite(tot):           # some rate is inf or nan (or they overflow together)
             break
         evaluated = True
         for j in range(m):
@@ -283,7 +282,7 @@ def _rnewton(ph, t, t_new, y, h, Z0, Z, scale, tol, LUr, pr, LUc, pc, P, ZG, n, 
             dW[1, j] = fc[j].real
             dW[2, j] = fc[j].imag
             for i in range(3):
-                v = dW[i, j] / scale[j]
+                v = dW[i, j] * iscale[j]
                 acc += v * v
         dW_norm = math.sqrt(acc / (3 * m)) if m > 0 else 0.0
         if dW_old >= 0.0:
@@ -513,7 +512,7 @@ def advance_radau(ph, t, Y, t_end, P, ZG, h, rtol, ATOL, max_step, TOL, NUDGE, R
                     for j in range(m):
                         Z0[i, j] = 0.0
             for j in range(m):
-                scale[j] = ATOL[ph, j] + abs(Y[j]) * rtol
+                scale[j] = 1.0 / (ATOL[ph, j] + abs(Y[j]) * rtol)      # (inverse) Newton scale
             converged = False
             while not converged:
                 if lu_ok and lu_h != hh:
@@ -703,7 +702,7 @@ def _rbuild(ph, t0, hh, Y0, P, ZG, n, m, J, LUr, pr, LUc, pc, Z0, Z, Fs, W, dW, 
     for j in range(ms):
         thr[j] = 1e-8 * ymax + 1e-300
     for j in range(m):
-        scale[j] = abs(Y0[j]) + thr[j]
+        scale[j] = 1.0 / (abs(Y0[j]) + thr[j])
     if fresh:
         rhs_ph(ph, t0, Y0, P, ZG, f)
         _rjac(ph, t0, Y0, f, P, ZG, thr, fac, J, n, m, ytmp, f1, f2, st)

@@ -1,0 +1,269 @@
+"""The compiled Radau IIA path (springnet/solver/radau_template.py): its coefficients, a toy stiff ODE
+against scipy's Radau, agreement with the DOP853 path on non-stiff scenes, and a stiff Wiechert network
+(one arm with tau = c/k = 1e-12 s) that the explicit path cannot afford."""
+import time
+
+import numpy as np
+import pytest
+from scipy.integrate import solve_ivp
+
+import springnet
+from springnet.errors import SpringnetError
+from springnet.solver import compiled
+
+pytestmark = pytest.mark.skipif(not compiled.available(), reason="the compiled path needs numba")
+
+OBS = ("amplitude", "phase_deg", "dissipated_energy")
+
+
+def rel(a, b):
+    return abs(a - b) / max(abs(b), 1e-300)
+
+
+# ----------------------------------------------------------------------------- coefficients
+def test_radau_tables_are_consistent():
+    ns = {}
+    exec("import numpy as np\n" + compiled.RADAU_TEMPLATE.split("@njit")[0], ns)
+    A, C, T, TI, P = ns["_RA"], ns["_RC"], ns["_RT"], ns["_RTI"], ns["_RPD"]
+    # collocation (simplifying) conditions C(3): sum_j a_ij c_j^(k-1) = c_i^k / k
+    for k in (1, 2, 3):
+        assert np.allclose(A @ C ** (k - 1), C ** k / k, rtol=0, atol=1e-15)
+    # A^-1 = T diag(mu_real, [[a, -b], [b, a]]) TI, which the Newton iteration uses
+    a, b = ns["_RMU_CR"], ns["_RMU_CI"]
+    L = np.array([[ns["_RMU_REAL"], 0, 0], [0, a, -b], [0, b, a]])
+    assert np.allclose(np.linalg.inv(A), T @ L @ TI, rtol=1e-12, atol=1e-12)
+    # dense output: the polynomial reaches the last stage at x = 1
+    assert np.allclose(P.sum(axis=1), [0, 0, 1], atol=1e-13)
+
+
+def test_unknown_compiled_method_is_refused():
+    with pytest.raises(SpringnetError, match="DOP853 or Radau"):
+        compiled.CompiledStepper(None, method="RK45")
+
+
+# ----------------------------------------------------------------------------- toy problem vs scipy
+TOY = '''
+import math
+import numpy as np
+from numba import njit
+
+
+@njit(cache=True)
+def size_(ph, P):
+    return 12
+
+
+@njit(cache=True)
+def maxsize_(P):
+    return 12
+
+
+@njit(cache=True)
+def nmode2_(P):
+    return 2
+
+
+@njit(cache=True)
+def nnodes_(P):
+    return 0
+
+
+@njit(cache=True)
+def exitdir_(ph, P):
+    return 1.0
+
+
+@njit(cache=True)
+def kind_(ph, P):
+    return 0
+
+
+@njit(cache=True)
+def incontact_(ph, P):
+    return 0
+
+
+@njit(cache=True)
+def rhs_ph(ph, t, Y, P, ZG, out):
+    # van der Pol plus 10 quadratures of functions of (t, y)
+    out[0] = Y[1]
+    out[1] = P[0] * (1.0 - Y[0] * Y[0]) * Y[1] - Y[0]
+    for k in range(10):
+        out[2 + k] = Y[0] ** (k % 3 + 1) * math.cos((k + 1) * t) + 0.1 * k * Y[1]
+    return out
+
+
+@njit(cache=True)
+def obs_ph(ph, t, Y, P, ZG, out):
+    for i in range(8):
+        out[i] = 0.0
+    out[0] = Y[0]
+    out[6] = Y[1]
+    return out
+
+
+@njit(cache=True)
+def event_ph(ph, t, Y, P, ZG):
+    return 1.0
+
+
+@njit(cache=True)
+def pos_ph(ph, t, Y, P, ZG, out):
+    return out
+
+
+@njit(cache=True)
+def switch_ph(ph, t, Y, P, ZG):
+    return ph
+'''
+
+
+@pytest.fixture(scope="module")
+def toy():
+    return compiled.load_module(source=TOY + compiled.RADAU_TEMPLATE)
+
+
+def toy_run(mod, mu, t_end, rtol, atol, nsamp=50):
+    P = np.array([mu])
+    Y = np.zeros(12)
+    Y[0] = 2.0
+    stats = np.zeros(8)
+    samp_t = np.linspace(0.0, t_end, nsamp)
+    so = np.zeros((8, nsamp))
+    best = np.full(3, -np.inf)
+    bs = np.zeros((3, 16))
+    out = mod.advance_radau(0, 0.0, Y, t_end, P, np.zeros((1, 1)), 1e-4, rtol, np.full((1, 12), atol), np.inf,
+                            np.zeros(2), np.zeros(2), np.zeros(2), 1.0, samp_t, so, np.zeros((2, nsamp)),
+                            np.zeros((0, nsamp)), np.zeros(nsamp, dtype=np.int64), 0, True, best, bs, stats,
+                            1e9, 1e-9)
+    return out, Y, stats, samp_t, so, best, bs
+
+
+@pytest.mark.parametrize("mu, t_end, rtol, atol", [(1.0, 10.0, 1e-8, 1e-10), (1000.0, 100.0, 1e-6, 1e-8)])
+def test_toy_matches_scipy_radau(toy, mu, t_end, rtol, atol):
+    """Same method, same controller: step counts within a few per cent of scipy's, same accuracy
+    (against a compiled run at rtol 1e-12, dense output, quadratures and refined maximum included)."""
+    (ph, t, h, ns, status), Y, stats, samp_t, so, best, bs = toy_run(toy, mu, t_end, rtol, atol)
+    assert status == 0 and t == t_end and ns == samp_t.size
+    _, Yref, _, _, soref, _, _ = toy_run(toy, mu, t_end, 1e-12, 1e-14)
+    _, _, _, tfine, sofine, _, _ = toy_run(toy, mu, t_end, 1e-12, 1e-14, nsamp=200001)
+
+    def fun(t, y):
+        return toy.rhs_ph(0, t, y, np.array([mu]), np.zeros(1), np.empty(12))
+
+    y0 = np.zeros(12)
+    y0[0] = 2.0
+    sp = solve_ivp(fun, (0, t_end), y0, method="Radau", rtol=rtol, atol=atol, first_step=1e-4)
+    steps = stats[1]
+    assert abs(steps - (len(sp.t) - 1)) <= 0.03 * steps, (steps, len(sp.t) - 1)
+    err = np.max(np.abs(Y - Yref) / (np.abs(Yref) + 1e-6))
+    err_sp = np.max(np.abs(sp.y[:, -1] - Yref) / (np.abs(Yref) + 1e-6))
+    assert err <= 10 * err_sp + 10 * rtol, (err, err_sp)
+    # samples come from the dense output
+    assert np.max(np.abs(so - soref)) <= 100 * rtol
+    # the running maximum, refined on its step's collocation polynomial
+    t0, hh, pph, tc = bs[0, :4]
+    peak = toy.refine_radau(0, t0, hh, bs[0, 4:].copy(), np.array([mu]), np.zeros((1, 1)), 0, t0, tc)
+    true = sofine[0].max()
+    assert abs(peak - true) <= 10 * rtol * abs(true) and peak >= best[0] - 1e-12, (peak, true)
+
+
+# ----------------------------------------------------------------------------- non-stiff scenes
+def test_sls_radau_agrees_with_dop853():
+    m = springnet.load("sls")
+    kw = dict(z_c="80 nm", cantilever={"Q": [30]}, steady={"method": "brute", "tol": 1e-8})
+    out = {}
+    for method in ("DOP853", "Radau"):
+        s = m.tapping(**kw, solver={"backend": "compiled", "rtol": 1e-10, "method": method}).summary
+        assert s["steady_state"] and s["solver_stats"]["backend"] == "compiled"
+        out[method] = s
+    assert "Radau" in out["Radau"]["solver_stats"]["kernel"]
+    assert "Radau" not in out["DOP853"]["solver_stats"]["kernel"]
+    for k in OBS + ("max_force", "max_indentation"):
+        assert rel(out["Radau"][k], out["DOP853"][k]) < 1e-6, (k, out["Radau"][k], out["DOP853"][k])
+    assert out["Radau"]["events"] == out["DOP853"]["events"]
+
+
+def test_static_law_prescribed_radau():
+    """A static contact law under a prescribed tip: no Newton unknowns at all (only quadratures)."""
+    m = springnet.load("dmt_gotsmann")
+    out = {meth: m.prescribed(z_c="80 nm", amplitude="100 nm", frequency="25 kHz",
+                              solver={"backend": "compiled", "method": meth, "rtol": 1e-10}).summary
+           for meth in ("DOP853", "Radau")}
+    for k in ("dissipated_energy", "max_force", "max_indentation"):
+        assert rel(out["Radau"][k], out["DOP853"][k]) < 1e-8, k
+
+
+@pytest.mark.slow
+def test_nonlinear_network_radau():
+    """The generated (nonlinear network) module with the Radau template."""
+    m = springnet.load("snls")
+    out = {meth: m.tapping(z_c="80 nm", solver={"backend": "compiled", "method": meth, "rtol": 1e-10}).summary
+           for meth in ("DOP853", "Radau")}
+    assert "generated" in out["Radau"]["solver_stats"]["kernel"]
+    for k in OBS + ("max_force",):
+        assert rel(out["Radau"][k], out["DOP853"][k]) < 1e-6, k
+
+
+# ----------------------------------------------------------------------------- stiff network
+def wiechert(c_fast):
+    return springnet.from_dict({"name": "stiff", "elements": [
+        {"type": "spring", "between": ["surface", "ground"], "k": 20},
+        {"type": "spring", "between": ["surface", "n1"], "k": 10},
+        {"type": "dashpot", "between": ["n1", "ground"], "c": c_fast},
+        {"type": "spring", "between": ["surface", "n2"], "k": 5},
+        {"type": "dashpot", "between": ["n2", "ground"], "c": 1e-4}]})
+
+
+def stiff_run(c_fast, method, rtol=1e-9, repeat=1):
+    """Tapping with the default (3-mode) cantilever; the fastest of ``repeat`` runs (timings are noisy)."""
+    m = wiechert(c_fast)
+    best = None
+    for _ in range(repeat):
+        s = m.tapping(z_c="80 nm", steady={"tol": 1e-7},
+                      solver={"backend": "compiled", "method": method, "rtol": rtol}).summary
+        if best is None or s["solver_stats"]["run_time_s"] < best["solver_stats"]["run_time_s"]:
+            best = s
+    return best
+
+
+def per_period(s):
+    return s["solver_stats"]["run_time_s"] / s["periods"]
+
+
+def test_stiff_wiechert_radau():
+    # warm the two compiled modules so that run times exclude loading them
+    stiff_run(1e-6, "DOP853")
+    stiff_run(1e-6, "Radau")
+    dop7 = stiff_run(1e-6, "DOP853", repeat=3)          # tau = 1e-7 s: explicit integration is fine
+    rad7 = stiff_run(1e-6, "Radau", repeat=3)
+    rad12 = stiff_run(1e-11, "Radau", repeat=3)          # tau = 1e-12 s: needs the implicit method
+    rad12t = stiff_run(1e-11, "Radau", rtol=1e-10)
+    dop9 = stiff_run(1e-8, "DOP853")                     # tau = 1e-9 s, still affordable explicitly
+    rows = [("tau=1e-7  DOP853", dop7), ("tau=1e-7  Radau", rad7), ("tau=1e-12 Radau", rad12),
+            ("tau=1e-12 Radau rtol 1e-10", rad12t), ("tau=1e-9  DOP853", dop9)]
+    print()
+    for label, s in rows:
+        st = s["solver_stats"]
+        print(f"{label:28s} {per_period(s) * 1e3:7.3f} ms/period  {st['steps'] / s['periods']:7.0f} steps/period "
+              f"{st['nfev'] / s['periods']:8.0f} nfev/period  periods {s['periods']}  A {s['amplitude']:.10e} "
+              f"phi {s['phase_deg']:.9f}  E_ts {s['dissipated_energy']:.6e}")
+    for s in (dop7, rad7, rad12, rad12t):
+        assert s["steady_state"]
+    # the same observables as a 10x tighter run
+    assert rel(rad12["amplitude"], rad12t["amplitude"]) < 1e-6
+    assert rel(rad12["phase_deg"], rad12t["phase_deg"]) < 1e-6
+    assert rel(rad12["dissipated_energy"], rad12t["dissipated_energy"]) < 1e-5
+    # the two methods agree where both apply
+    for k in OBS:
+        assert rel(rad7[k], dop7[k]) < 1e-6, k
+    # cost: the stiff arm costs the implicit method (almost) nothing; against DOP853 on the non-stiff
+    # network, Radau's order 5 needs ~10x the steps at rtol 1e-9 (observed ~3-5x the time per period
+    # with the tapping overheads; the bound is loose because other jobs share the machine)
+    assert per_period(rad12) < 2.0 * per_period(rad7)
+    assert per_period(rad12) < 10.0 * per_period(dop7)
+    # sanity: as c -> 0 the fast arm tends to a bare dashpot c = 1e-11 (a tiny effect on A and phase)
+    print(f"tau=1e-12 Radau vs tau=1e-9 DOP853: dA/A {rel(rad12['amplitude'], dop9['amplitude']):.2e}, "
+          f"dphi/phi {rel(rad12['phase_deg'], dop9['phase_deg']):.2e}, E_ts {rad12['dissipated_energy']:.4e} vs "
+          f"{dop9['dissipated_energy']:.4e} J")
+    assert rel(rad12["amplitude"], dop9["amplitude"]) < 1e-3
