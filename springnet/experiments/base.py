@@ -9,7 +9,7 @@ from ..io.units import quantity
 
 REGISTRY: dict[str, "Experiment"] = {}
 
-SOLVER_KEYS = {"method": None, "rtol": "", "atol": "", "backend": None, "max_step": "s"}
+SOLVER_KEYS = {"method": None, "rtol": "", "atol": "", "backend": None, "max_step": "s", "fast_modes": None}
 
 
 @dataclass

@@ -108,8 +108,10 @@ class TipRun:
             backend = "compiled" if available() and requested in (None, "DOP853", "Radau") else "scipy"
         if backend == "compiled":
             from ..solver.compiled import CompiledStepper
-            method = requested or ("Radau" if self.stiffness() > STIFF_THRESHOLD else "DOP853")
-            st = CompiledStepper(machine, rtol=rtol, atol=atol, max_step=self.solver.get("max_step"), method=method)
+            method = requested or ("Radau" if self.stiffness(after_fast_modes=self._quasi_static()) > STIFF_THRESHOLD
+                                   else "DOP853")
+            st = CompiledStepper(machine, rtol=rtol, atol=atol, max_step=self.solver.get("max_step"), method=method,
+                                 fast_modes=self._quasi_static())
             self.compile_time += st.load_time
             return st
         if backend != "scipy":
@@ -117,12 +119,32 @@ class TipRun:
         return ScipyStepper(machine, method=requested or ("Radau" if self.stiffness() > STIFF_THRESHOLD else "DOP853"),
                             rtol=rtol, atol=atol, max_step=self.solver.get("max_step"))
 
-    def stiffness(self) -> float:
+    def _quasi_static(self) -> bool:
+        """solver.fast_modes: "integrate" (default: every mode integrated, Radau IIA when stiff) or
+        "quasi-static" (a linear network's modes faster than 1e6/T follow their input to second order;
+        cheap, but the fast relaxation right after release is not represented: for an arm with
+        tau = 1e-12 s that shifts W_vdw by about 3e-4 of E_ts)."""
+        mode = str(self.solver.get("fast_modes", "integrate"))
+        if mode not in ("integrate", "quasi-static"):
+            raise SpringnetError(f"solver.fast_modes must be 'integrate' or 'quasi-static', not '{mode}'")
+        return mode == "quasi-static"
+
+    def stiffness(self, after_fast_modes=False) -> float:
         """Fastest internal rate of the sample times the drive period (max |eigenvalue| x T over the
-        network's free and contact phases, linearised at rest); DOP853 pays for it above ~1e3."""
-        if getattr(self, "_stiffness", None) is not None:
-            return self._stiffness
-        rate = 0.0
+        network's free and contact phases, linearised at rest); DOP853 pays for it above ~1e3.
+        ``after_fast_modes``: of the rates the compiled path integrates — a linear network's modes
+        faster than 1e6/T follow their input quasi-statically (solver.generic_kernel.reduce_stiff)."""
+        if after_fast_modes:
+            rates = self._rates()
+            if self.model.network is not None and _is_linear_network(self.model):
+                rates = [r for r in rates if r * self.period <= 1e6]
+            return max(rates, default=0.0) * self.period
+        return max(self._rates(), default=0.0) * self.period
+
+    def _rates(self):
+        if getattr(self, "_rate_list", None) is not None:
+            return self._rate_list
+        rates = []
         net = self.model.network
         if net is not None:
             from .dynamic import linear_reaction
@@ -131,11 +153,11 @@ class TipRun:
                     sysm = self.model.phase(phase).system
                     A = sysm.linear.A if sysm.linear is not None else linear_reaction(self.model.phase("held").system)[0]
                     if A.size:
-                        rate = max(rate, float(np.max(np.abs(np.linalg.eigvals(A)))))
+                        rates += [float(r) for r in np.abs(np.linalg.eigvals(A))]
                 except Exception:  # noqa: BLE001 - a diagnostic; never fails a run
                     pass
-        self._stiffness = rate * self.period
-        return self._stiffness
+        self._rate_list = rates
+        return rates
 
     def _scales(self):
         T = self.period
@@ -507,6 +529,11 @@ class Tapping(Experiment):
                 "rtol": p["solver"].get("rtol"), "events": "contact/release located by root finding (terminal events)",
                 "states": _states(model, run.scene), "quadratures": list(QUADRATURES)}
         return Result("tapping", model.name, ts, summary), info
+
+
+def _is_linear_network(model):
+    from ..solver.generic_kernel import linear_data
+    return linear_data(model) is not None
 
 
 def _states(model, scene):

@@ -168,7 +168,7 @@ class CompiledStepper:
 
     name = "compiled"
 
-    def __init__(self, machine, rtol=1e-9, atol=None, max_step=None, method="DOP853"):
+    def __init__(self, machine, rtol=1e-9, atol=None, max_step=None, method="DOP853", fast_modes=False):
         if not available():
             raise SpringnetError("solver.backend compiled needs numba (pip install numba)")
         if method not in ("DOP853", "Radau"):
@@ -178,11 +178,17 @@ class CompiledStepper:
         self.m = machine
         scene = machine.scene
         t0 = time.perf_counter()
-        from .generic_kernel import linear_data, pack
+        from .generic_kernel import linear_data, pack, reduce_stiff
         model = scene.model
         data = None if model.spec.is_static else linear_data(model)
+        self.maps = None
+        if data is not None and fast_modes:
+            data, self.maps = reduce_stiff(data, machine.period)
         if model.spec.is_static or data is not None:
             self.kernel = "generic (linear network matrices / static law)"
+            if self.maps is not None:
+                self.kernel += (f"; {sum(data['eliminated'])} network modes faster than 1e6/T follow their input "
+                                "quasi-statically (to second order)")
             self.mod = load_module(source=generic_source_radau() if radau else generic_source())
             self.P = pack(model, machine.P, scene.n, scene.prescribed, data)
         else:
@@ -199,7 +205,9 @@ class CompiledStepper:
         self.ATOL = np.zeros((len(self.names), self.maxsize))
         for i, name in enumerate(self.names):
             a = atol(name) if callable(atol) else np.full(self.maxsize, 1e-12 if atol is None else atol)
-            a = np.broadcast_to(np.asarray(a, dtype=float), (scene.phases[name].size(scene.n),))
+            a = np.broadcast_to(np.asarray(a, dtype=float), (scene.phases[name].size(scene.n),)).copy()
+            if self.maps is not None:
+                a = self._to_kernel(i, a, atol_vector=True)
             self.ATOL[i, :a.size] = a
         self.max_step = float(max_step or machine.period / 50)
         self.ZG = np.zeros((len(self.names), max(max(ph.nz for ph in scene.phases.values()), 1)))
@@ -210,6 +218,39 @@ class CompiledStepper:
         self.stats = np.zeros(8)
         self._warm(scene)
         self.load_time = time.perf_counter() - t0
+
+    # -- quasi-static fast modes: the kernel's network states are the slow modal amplitudes
+    def _to_kernel(self, ph, Y, atol_vector=False):
+        n2 = 2 * self.m.n
+        nfull = self.m.phase(self.names[ph]).n_net
+        Ws, Vs, U = self.maps[ph]
+        y = Y[n2:n2 + nfull]
+        if atol_vector:
+            eta = np.full(Ws.shape[0], float(np.min(y)) if y.size else 0.0)
+        else:
+            eta = Ws @ y
+        return np.concatenate([Y[:n2], eta, Y[n2 + nfull:]])
+
+    def _from_kernel(self, ph, buf, t):
+        m = self.m
+        n2 = 2 * m.n
+        Ws, Vs, U = self.maps[ph]
+        ns = Ws.shape[0]
+        eta = buf[n2:n2 + ns]
+        w = self._tip(t, buf[:n2])
+        y = Vs @ eta + U @ w
+        q = buf[n2 + ns:n2 + ns + 10]
+        return np.concatenate([buf[:n2], y, q])
+
+    def _tip(self, t, modes):
+        from ..afm.scene import p_index
+        P = self.m.P
+        if self.m.scene.prescribed:
+            w = P[p_index("omega")]
+            A = P[p_index("A_p")]
+            return np.array([P[p_index("z_c")] + A * np.sin(w * t), A * w * np.cos(w * t)])
+        n = self.m.n
+        return np.array([P[p_index("z_c")] + modes[:n].sum(), modes[n:2 * n].sum()])
 
     def _warm(self, scene):
         # trigger compilation (or the cache load) now, so run times exclude it
@@ -250,7 +291,8 @@ class CompiledStepper:
         m = self.m
         ph = self.names.index(name)
         buf = np.zeros(self.maxsize)
-        buf[:Y.size] = Y
+        Yk = self._to_kernel(ph, Y) if self.maps is not None else Y
+        buf[:Yk.size] = Yk
         times = np.asarray(sample_times if sample_times is not None else np.zeros(0), dtype=float)
         ev0 = self.stats[3]
         (ph, t_out, h, ns, status), (sobs, sY, spos, sph, best, best_state) = self._call(
@@ -267,8 +309,11 @@ class CompiledStepper:
             raise SimulationError(f"the compiled integrator's step size underflowed at t = {t_out:.9g} s" + hint)
         self.h = h
         name = self.names[ph]
-        size = m.phase(name).size(m.n)
-        Y = buf[:size].copy()
+        if self.maps is not None:
+            Y = self._from_kernel(ph, buf, t_out)
+        else:
+            size = m.phase(name).size(m.n)
+            Y = buf[:size].copy()
         samples = None
         if times.size:
             contact = np.array([m.phase(self.names[p]).in_contact for p in sph], dtype=bool)

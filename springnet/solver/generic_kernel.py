@@ -387,3 +387,70 @@ def pack(model, scene_P, n_modes, prescribed, data=None):
         chunks.append(arr)
         off += arr.size
     return np.concatenate([P] + chunks)
+
+
+def reduce_stiff(data, period, threshold=1e6):
+    """Eliminate the network's very fast modes (|rate| x period > threshold) quasi-statically.
+
+    In modal coordinates eta = W y of each phase's ydot = A y + B w, a mode with rate lambda, |lambda| T
+    huge, follows its input: eta_f = -G_f w / lambda - G_f w' / lambda^2 + O((omega/lambda)^3), with
+    w = [z_tip, v_tip] and w' taken as [v_tip, 0] (the dropped acceleration term is second order).
+    The mode is not dropped: its force, its dissipation and the node positions keep its slaved value.
+    Returns (reduced data, maps) or (data, None) when nothing is that fast or A is not diagonalisable
+    with real rates (then a stiff method is needed instead)."""
+    out = dict(data)
+    maps = {}
+    reduced_any = False
+    for ph, (Akey, Bkey) in enumerate((("Af", None), ("Ac", "Bc"))):
+        A = np.asarray(data[Akey], dtype=float)
+        n = A.shape[0]
+        if n == 0:
+            maps[ph] = (np.zeros((0, 0)), np.zeros((0, 0)), np.zeros((0, 2)))
+            continue
+        lam, V = np.linalg.eig(A)
+        if np.max(np.abs(lam.imag)) > 1e-9 * np.max(np.abs(lam)) or np.linalg.cond(V) > 1e8:
+            return data, None
+        lam, V = lam.real, V.real
+        W = np.linalg.inv(V)
+        fast = np.abs(lam) * period > threshold
+        slow = ~fast
+        reduced_any |= bool(fast.any())
+        Vs, Vf, Ws = V[:, slow], V[:, fast], W[slow, :]
+        if Bkey is None:
+            U = np.zeros((n, 2))
+        else:
+            G = W @ np.asarray(data[Bkey], dtype=float)
+            Gf, lf = G[fast, :], lam[fast]
+            J = np.array([[0.0, 1.0], [0.0, 0.0]])              # [z, v] -> [v, 0]
+            Mf = -Gf / lf[:, None] - (Gf @ J) / (lf ** 2)[:, None]
+            U = Vf @ Mf
+        maps[ph] = (Ws, Vs, U)
+    if not reduced_any:
+        return data, None
+    Wf, Vsf, _ = maps[0]
+    Wc, Vsc, Uc = maps[1]
+    out["Af"] = Wf @ data["Af"] @ Vsf
+    out["cf"] = data["cf"] @ Vsf
+    out["Qf"] = Vsf.T @ data["Qf"] @ Vsf
+    out["Pf"] = data["Pf"] @ Vsf
+    # entering the free phase, the slow state is chosen to keep the probe (row 0: network.nodes lists the
+    # probe first) exactly where it was — the gap stays continuous at release — and the other nodes as
+    # close as the slow subspace allows (the fast modes relax at once, as they physically do)
+    D = np.ones(data["nn"])
+    D[0] = 1e10
+    out["Sf"] = np.linalg.pinv(D[:, None] * out["Pf"]) * D[None, :] if out["Pf"].size else Wf @ data["Sf"]
+    nc = data["nc"]
+    out["Ac"] = Wc @ data["Ac"] @ Vsc
+    out["Bc"] = Wc @ (data["Ac"] @ Uc + data["Bc"])
+    out["rc"] = data["rc"] @ Vsc
+    out["rcu"] = data["rcu"] + data["rc"] @ Uc
+    Tc = np.zeros((nc + 2, Vsc.shape[1] + 2))
+    Tc[:nc, :Vsc.shape[1]] = Vsc
+    Tc[:nc, Vsc.shape[1]:] = Uc
+    Tc[nc:, Vsc.shape[1]:] = np.eye(2)
+    out["Qc"] = Tc.T @ data["Qc"] @ Tc
+    out["Pc"] = data["Pc"] @ Tc
+    out["Sc"] = Wc @ data["Sc"]
+    out["nf"], out["nc"] = Vsf.shape[1], Vsc.shape[1]
+    out["eliminated"] = int(data["nf"] - out["nf"]), int(data["nc"] - out["nc"])
+    return out, maps
