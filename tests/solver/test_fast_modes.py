@@ -20,7 +20,8 @@ def test_fast_arm_becomes_its_dashpot_in_contact():
     m = stiff_wiechert(1e-11)
     red, maps = reduce_stiff(linear_data(m), 1 / 75e3)
     assert maps is not None and red["nc"] == 1 and red["nf"] == 1
-    np.testing.assert_allclose(red["rcu"], [-(20 + 10), -1e-11], rtol=1e-9)
+    # static stiffness k_e + k2 (the fast arm has relaxed), and -c ud from the fast arm
+    np.testing.assert_allclose(red["rcu"], [-(20 + 5), -1e-11], rtol=1e-9)
     # slow dynamics untouched: the c2 arm's rate in contact
     np.testing.assert_allclose(np.linalg.eigvals(red["Ac"]), [-5e4], rtol=1e-12)
 
