@@ -274,6 +274,15 @@ class TipRun:
         if record_samples:
             ts, peaks = self._samples(machine, samples, self._sample_times(t - N * T, N))
             summary.update(peaks)
+            if self.model.network is not None and ts["t"].size > 1:
+                summary["surface_drift_per_period"] = float(ts["surface"][-1] - ts["surface"][0]) / N
+        if self._no_recovery() and summary.get("contact_fraction", 0.0) > 0:
+            # no static stiffness: every contact yields the sample further, so no orbit with contact repeats
+            summary["steady_state"] = False
+            summary["steady_state_note"] = (
+                "no steady state: the sample has no recovery (zero static stiffness), so every contact yields it "
+                f"further (surface drift {summary.get('surface_drift_per_period', float('nan')):.3g} m per period); "
+                "the tip reaches a free oscillation only once the surface has yielded out of reach")
         summary["solver_stats"] = {"backend": stepper.name, "kernel": getattr(stepper, "kernel", "scipy solve_ivp"),
                                    "method": getattr(stepper, "method", None),
                                    "nfev": stepper.nfev, "steps": stepper.steps,
