@@ -403,16 +403,19 @@ class TipRun:
         return name, t + T, Yout, report
 
     def _no_recovery(self):
+        """True when nothing but rate elements joins the probe to ground: at rest every dashpot is
+        force-free, so no element can pull the surface back (Maxwell, Burgers). Elastic elements include
+        nonlinear ones (dmt, custom laws with an e-dependent part)."""
         net = self.model.network
         if net is None:
             return False
-        try:
-            from .dynamic import linear_reaction
-            A, B, C, D, _ = linear_reaction(self.model.phase("held").system)
-            k0 = -(C @ np.linalg.solve(A, -B[:, 0]) + D[0]) if A.size else -D[0]
-            return abs(k0) < 1e-9
-        except Exception:  # noqa: BLE001 - informational only
-            return False
+        import networkx as nx
+        g = nx.Graph()
+        g.add_nodes_from(net.nodes + ["ground"])
+        for el in net.elements:
+            if el.f0 != 0:
+                g.add_edge(el.a, el.b)
+        return not nx.has_path(g, net.probe, "ground")
 
     def _sample_times(self, t_a, N):
         return t_a + np.arange(int(N * self.spp) + 1) * (self.period / self.spp)
