@@ -121,14 +121,9 @@ class TipRun:
                             rtol=rtol, atol=atol, max_step=max_step)
 
     def _default_max_step(self) -> float:
-        """T/50, and at most 1/5.7 of the highest mode's period: below that DOP853's error estimate on
-        the lightly damped high mode stops alternating accept/reject (measured: 40 -> 7 rejections per
-        period for 3 modes, 20% fewer evaluations)."""
-        T = self.period
-        if self.prescribed or not self.scene.n:
-            return T / 50
-        f_top = self.cant.f0 * max(self.cant.ratios[:self.scene.n])
-        return min(T / 50, 1.0 / (5.7 * f_top))
+        """T/50. (The compiled integrator also learns a step cap just below the size where a lightly
+        damped high mode makes DOP853 alternate accept/reject: 40 -> ~10 rejections per period.)"""
+        return self.period / 50
 
     def _quasi_static(self) -> bool:
         """solver.fast_modes: "integrate" (default: every mode integrated, Radau IIA when stiff) or

@@ -148,6 +148,8 @@ def advance(ph, t, Y, t_end, P, ZG, h, rtol, ATOL, max_step, TOL, NUDGE, RATETOL
     offset = 0.0
     ev_old = 0.0
     err_old = 1e-4
+    h_cap = max_step
+    h_acc = 0.0
     t_phase = t
     while t < t_end:
         n = size_(ph, P)
@@ -194,7 +196,7 @@ def advance(ph, t, Y, t_end, P, ZG, h, rtol, ATOL, max_step, TOL, NUDGE, RATETOL
             ns += 1
         # ---- one accepted step
         min_step = 10.0 * abs(np.nextafter(t, np.inf) - t)
-        h_abs = min(max(h, min_step), max_step)
+        h_abs = min(max(h, min_step), max_step, h_cap)
         rejected = False
         while True:
             if h_abs < min_step:
@@ -216,12 +218,18 @@ def advance(ph, t, Y, t_end, P, ZG, h, rtol, ATOL, max_step, TOL, NUDGE, RATETOL
                     factor = min(1.0, factor)
                 h_next = hh * factor if t_new < t_end else max(h_abs * factor, hh * factor)
                 break
+            if not rejected and hh <= 1.5 * h_acc:
+                # a step that grew a little into a rejection: remember the size (a lightly damped high mode
+                # makes the controller alternate accept/reject just above it); the cap relaxes 0.5% a step
+                h_cap = max(0.9 * hh, min_step)
             h_abs = hh * max(_MIN_FACTOR, _SAFETY * err ** _ERR_EXP)
             rejected = True
             stats[2] += 1.0
             stats[6 + ph] += 1.0
         stats[1] += 1.0
         err_old = max(err, 1e-4)
+        h_cap = min(h_cap * 1.005, max_step)
+        h_acc = hh
         ev_new = _exitf(ph, t_new, ynew, P, ZG[ph]) + offset
         crossing = ev_old >= 0.0 and ev_new <= 0.0 and not (ev_old == 0.0 and ev_new == 0.0)
         want_samples = ns < nsamp and samp_t[ns] <= t_new
@@ -296,6 +304,7 @@ def advance(ph, t, Y, t_end, P, ZG, h, rtol, ATOL, max_step, TOL, NUDGE, RATETOL
             t_phase = t
             need_start = True
             h = max(h_next, 1e-6 * period)
+            h_cap = max_step
         else:
             for i in range(n):
                 Y[i] = ynew[i]
