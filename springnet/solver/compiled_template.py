@@ -238,72 +238,7 @@ def advance(ph, t, Y, t_end, P, ZG, h, rtol, ATOL, max_step, TOL, NUDGE, RATETOL
             _dense(ph, t, Y, ynew, hh, P, ZG[ph], K, n, F, work)
             stats[0] += 3.0
             have_dense = True
-        t_cut = t_new
-        if crossing:
-            a, b = t, t_new
-            fa, fb = ev_old, ev_new
-            side = 0
-            for _it in range(200):
-                if fa == fb:
-                    s = 0.5 * (a + b)
-                else:
-                    s = b - fb * (b - a) / (fb - fa)
-                if not (a < s < b):
-                    s = 0.5 * (a + b)
-                _interp(t, hh, Y, F, n, s, yev)
-                fs = _exitf(ph, s, yev, P, ZG[ph]) + offset
-                if fs <= 0.0:
-                    b, fb = s, fs
-                    if side == -1:
-                        fa *= 0.5
-                    side = -1
-                else:
-                    a, fa = s, fs
-                    if side == 1:
-                        fb *= 0.5
-                    side = 1
-                if b - a <= 4.0 * _EPS * max(abs(a), abs(b)) + 1e-300:
-                    break
-            t_cut = b
-            _interp(t, hh, Y, F, n, t_cut, yev)
-        while ns < nsamp and samp_t[ns] <= t_cut:
-            _interp(t, hh, Y, F, n, samp_t[ns], ytmp)
-            _record(ph, samp_t[ns], ytmp, P, ZG[ph], samp_obs, samp_Y, samp_pos, samp_ph, ns, n)
-            ns += 1
-        if track and have_dense:
-            for q in range(6):
-                s = t + (t_cut - t) * q / 5.0
-                _interp(t, hh, Y, F, n, s, ytmp)
-                obs_ph(ph, s, ytmp, P, ZG[ph], o)
-                for w in range(NTRACK):
-                    v = o[TRACKED[w]]
-                    if TRACKED[w] == 1 and incontact_(ph, P) == 0:
-                        continue
-                    if v > best[w]:
-                        best[w] = v
-                        best_state[w, 0] = t
-                        best_state[w, 1] = hh
-                        best_state[w, 2] = ph
-                        best_state[w, 3] = t_cut
-                        for i in range(n):
-                            best_state[w, 4 + i] = Y[i]
-        if crossing:
-            for i in range(n):
-                Y[i] = yev[i]
-            t = t_cut
-            if t - t_phase < instant * period:
-                stats[4] += 1.0
-                if stats[4] > stats[5]:
-                    stats[5] = stats[4]
-                if stats[4] > chatter_limit:
-                    return ph, t, h, ns, 2
-            else:
-                stats[4] = 0.0
-            ph = switch_ph(ph, t, Y, P, ZG)
-            stats[3] += 1.0
-            t_phase = t
-            need_start = True
-            h = max(h_next, 1e-6 * period)
+        #@EVENT_BLOCK@
             h_cap = max_step
         else:
             for i in range(n):
@@ -385,3 +320,8 @@ def refine(ph, t0, hh, Y0, P, ZG, which, ta, tb):
             best = b2
     return best
 '''
+
+from .event_block import splice as _splice  # noqa: E402
+
+TEMPLATE = _splice(TEMPLATE, interp="_interp", dense="F", exitf="_exitf", eps="_EPS",
+                   record="_record", ntrack="NTRACK", tracked="TRACKED")

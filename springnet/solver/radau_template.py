@@ -593,72 +593,7 @@ def advance_radau(ph, t, Y, t_end, P, ZG, h, rtol, ATOL, max_step, TOL, NUDGE, R
         crossing = ev_old >= 0.0 and ev_new <= 0.0 and not (ev_old == 0.0 and ev_new == 0.0)
         want_samples = ns < nsamp and samp_t[ns] <= t_new
         have_dense = crossing or want_samples or track
-        t_cut = t_new
-        if crossing:
-            a, b = t, t_new
-            fa, fb = ev_old, ev_new
-            side = 0
-            for _it in range(200):
-                if fa == fb:
-                    s = 0.5 * (a + b)
-                else:
-                    s = b - fb * (b - a) / (fb - fa)
-                if not (a < s < b):
-                    s = 0.5 * (a + b)
-                _rinterp(t, hh, Y, Qd, n, s, yev)
-                fs = _rexitf(ph, s, yev, P, ZG[ph]) + offset
-                if fs <= 0.0:
-                    b, fb = s, fs
-                    if side == -1:
-                        fa *= 0.5
-                    side = -1
-                else:
-                    a, fa = s, fs
-                    if side == 1:
-                        fb *= 0.5
-                    side = 1
-                if b - a <= 4.0 * _REPS * max(abs(a), abs(b)) + 1e-300:
-                    break
-            t_cut = b
-            _rinterp(t, hh, Y, Qd, n, t_cut, yev)
-        while ns < nsamp and samp_t[ns] <= t_cut:
-            _rinterp(t, hh, Y, Qd, n, samp_t[ns], ytmp)
-            _rrecord(ph, samp_t[ns], ytmp, P, ZG[ph], samp_obs, samp_Y, samp_pos, samp_ph, ns, n)
-            ns += 1
-        if track and have_dense:
-            for q in range(6):
-                s = t + (t_cut - t) * q / 5.0
-                _rinterp(t, hh, Y, Qd, n, s, ytmp)
-                obs_ph(ph, s, ytmp, P, ZG[ph], o)
-                for w in range(_R_NTRACK):
-                    v = o[_R_TRACKED[w]]
-                    if _R_TRACKED[w] == 1 and incontact_(ph, P) == 0:
-                        continue
-                    if v > best[w]:
-                        best[w] = v
-                        best_state[w, 0] = t
-                        best_state[w, 1] = hh
-                        best_state[w, 2] = ph
-                        best_state[w, 3] = t_cut
-                        for i in range(n):
-                            best_state[w, 4 + i] = Y[i]
-        if crossing:
-            for i in range(n):
-                Y[i] = yev[i]
-            t = t_cut
-            if t - t_phase < instant * period:
-                stats[4] += 1.0
-                if stats[4] > stats[5]:
-                    stats[5] = stats[4]
-                if stats[4] > chatter_limit:
-                    return ph, t, h, ns, 2
-            else:
-                stats[4] = 0.0
-            ph = switch_ph(ph, t, Y, P, ZG)
-            stats[3] += 1.0
-            t_phase = t
-            need_start = True
-            h = max(h_next, 1e-6 * period)
+        #@EVENT_BLOCK@
         else:
             for i in range(n):
                 yprev[i] = Y[i]
@@ -795,3 +730,8 @@ def refine_radau(ph, t0, hh, Y0, P, ZG, which, ta, tb):
             best = b2
     return best
 '''
+
+from .event_block import splice as _splice  # noqa: E402
+
+RADAU_TEMPLATE = _splice(RADAU_TEMPLATE, interp="_rinterp", dense="Qd", exitf="_rexitf", eps="_REPS",
+                         record="_rrecord", ntrack="_R_NTRACK", tracked="_R_TRACKED")
