@@ -13,42 +13,32 @@ def _plt():
     return plt
 
 
-def plot_relaxation(result, outdir: Path):
+def _plot_step(result, outdir: Path, column: str, ylabel: str, title: str, after: str, name: str):
+    """A bench step response on linear time and on log time after the step."""
     plt = _plt()
     ts = result.timeseries
     fig, (ax, ax2) = plt.subplots(1, 2, figsize=(10, 4))
-    ax.plot(ts["t"] * 1e6, ts["force"] * 1e9)
-    ax.set(xlabel="time (µs)", ylabel="holding force (nN)", title=f"{result.model}: stress relaxation")
+    ax.plot(ts["t"] * 1e6, ts[column] * 1e9)
+    ax.set(xlabel="time (µs)", ylabel=ylabel, title=f"{result.model}: {title}")
     t0 = result.summary.get("parameters", {}).get("t_step", 0.0) or 0.0
     m = ts["t"] > t0
-    ax2.semilogx((ts["t"][m] - t0) * 1e6, ts["force"][m] * 1e9)
-    ax2.set(xlabel="time after step (µs)", ylabel="force (nN)", title="log time")
+    ax2.semilogx((ts["t"][m] - t0) * 1e6, ts[column][m] * 1e9)
+    ax2.set(xlabel=f"time after {after} (µs)", ylabel=ylabel, title="log time")
     for a in (ax, ax2):
         a.grid(alpha=0.3)
     fig.tight_layout()
-    path = outdir / "relaxation.png"
+    path = outdir / f"{name}.png"
     fig.savefig(path, dpi=120)
     plt.close(fig)
     return [path]
+
+
+def plot_relaxation(result, outdir: Path):
+    return _plot_step(result, outdir, "force", "holding force (nN)", "stress relaxation", "step", "relaxation")
 
 
 def plot_creep(result, outdir: Path):
-    plt = _plt()
-    ts = result.timeseries
-    fig, (ax, ax2) = plt.subplots(1, 2, figsize=(10, 4))
-    ax.plot(ts["t"] * 1e6, ts["surface"] * 1e9)
-    ax.set(xlabel="time (µs)", ylabel="surface position (nm)", title=f"{result.model}: creep")
-    t0 = result.summary.get("parameters", {}).get("t_step", 0.0) or 0.0
-    m = ts["t"] > t0
-    ax2.semilogx((ts["t"][m] - t0) * 1e6, ts["surface"][m] * 1e9)
-    ax2.set(xlabel="time after load (µs)", ylabel="surface position (nm)", title="log time")
-    for a in (ax, ax2):
-        a.grid(alpha=0.3)
-    fig.tight_layout()
-    path = outdir / "creep.png"
-    fig.savefig(path, dpi=120)
-    plt.close(fig)
-    return [path]
+    return _plot_step(result, outdir, "surface", "surface position (nm)", "creep", "load", "creep")
 
 
 def plot_dynamic(result, outdir: Path):

@@ -79,3 +79,20 @@ def _jump(phase, y0, u0, u1):
         return y0
     sol = solve_ivp(dydu, (u0, u1), y0, method="DOP853", rtol=1e-12, atol=1e-15 * max(abs(u1 - u0), 1e-30))
     return sol.y[:, -1]
+
+
+def step_timeseries(model, phase, Y, W, t, first: dict) -> dict:
+    """Columns of a bench step run: ``first`` (t, force, surface in the order wanted),
+    then every internal node's position and every element's force and dashpot's power."""
+    out = phase.outputs(Y, W)
+    pos = phase.positions(Y, W)
+    ts = {"t": t}
+    for k, v in first.items():
+        ts[k] = out[v] if isinstance(v, str) else v
+    for node in phase.node_names:
+        if node != model.network.probe:
+            ts[f"x_{node}"] = pos[node]
+    for k, v in out.items():
+        if k.startswith(("force_", "power_")):
+            ts[k] = v
+    return ts

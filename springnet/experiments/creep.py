@@ -2,7 +2,7 @@
 from __future__ import annotations
 
 from .base import Experiment, Field, register
-from .bench import step_run, time_grid
+from .bench import step_run, step_timeseries, time_grid
 from ..results import Result
 
 
@@ -24,15 +24,7 @@ class Creep(Experiment):
         scale = abs(F) / max(model.static_stiffness_estimate(), 1e-30)
         Y, W, info = step_run(phase, [0.0], [F], p["t_step"], t, model.solver_options(p),
                               state_scale=max(scale, 1e-15))
-        out = phase.outputs(Y, W)
-        pos = phase.positions(Y, W)
-        ts = {"t": t, "surface": out["surface"], "force": W[0]}
-        for node in phase.node_names:
-            if node != model.network.probe:
-                ts[f"x_{node}"] = pos[node]
-        for k, v in out.items():
-            if k.startswith(("force_", "power_")):
-                ts[k] = v
+        ts = step_timeseries(model, phase, Y, W, t, {"surface": "surface", "force": W[0]})
         after = t >= p["t_step"]
         x = ts["surface"]
         summary = {

@@ -1,10 +1,8 @@
 """Stress relaxation: the probe is held at 0 until t_step, then at ``displacement`` (PHYSICS §4)."""
 from __future__ import annotations
 
-import numpy as np
-
 from .base import Experiment, Field, register
-from .bench import step_run, time_grid
+from .bench import step_run, step_timeseries, time_grid
 from ..results import Result
 
 
@@ -25,15 +23,7 @@ class Relaxation(Experiment):
         u1 = p["displacement"]
         Y, W, info = step_run(phase, [0.0, 0.0], [u1, 0.0], p["t_step"], t, model.solver_options(p),
                               state_scale=max(abs(u1), 1e-12))
-        out = phase.outputs(Y, W)
-        pos = phase.positions(Y, W)
-        ts = {"t": t, "force": out["reaction"], "surface": out["surface"]}
-        for node in phase.node_names:
-            if node != model.network.probe:
-                ts[f"x_{node}"] = pos[node]
-        for k, v in out.items():
-            if k.startswith(("force_", "power_")):
-                ts[k] = v
+        ts = step_timeseries(model, phase, Y, W, t, {"force": "reaction", "surface": "surface"})
         after = t >= p["t_step"]
         F = ts["force"]
         summary = {
