@@ -48,6 +48,20 @@ class _Printer(PythonCodePrinter):
             out = f"min({out}, {a})"
         return out
 
+    def _print_Pow(self, expr, rational=False):
+        # small constant powers as products and square roots: pow() is a library call (a dmt law's
+        # x**1.5 at every evaluation), x*x and x*sqrt(x) are a few instructions
+        e = expr.exp
+        if e.is_number and e.is_real:
+            ev = float(e)
+            b = f"({self._print(expr.base)})"
+            forms = {2.0: f"({b}*{b})", 3.0: f"({b}*{b}*{b})", 0.5: f"sqrt{b}", 1.5: f"({b}*sqrt{b})",
+                     -1.0: f"(1.0/{b})", -2.0: f"(1.0/({b}*{b}))", -0.5: f"(1.0/sqrt{b})",
+                     -1.5: f"(1.0/({b}*sqrt{b}))"}
+            if ev in forms:
+                return forms[ev]
+        return super()._print_Pow(expr, rational=rational)
+
     def _print_sign(self, expr):
         a = self._print(expr.args[0])
         return f"(0.0 if ({a}) == 0 else math.copysign(1.0, {a}))"

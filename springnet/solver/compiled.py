@@ -82,7 +82,9 @@ def _module_source(scene, template=TEMPLATE) -> str:
     n = scene.n
     sizes = [ph.size(n) for ph in phs]
     nnodes = len(phs[0].node_names)
-    src = re.sub(r"^def ", "@njit(cache=True)\ndef ", scene.source, flags=re.M)
+    # the per-phase functions are inlined into their dispatchers (numba IR inlining): a call to a
+    # branching function with array arguments otherwise costs reference-count updates at every call
+    src = re.sub(r"^def ", "@njit(cache=True, inline='always')\ndef ", scene.source, flags=re.M)
     lines = ["from numba import njit", src, ""]
     lines.append(f"NPH = {len(phs)}")
     lines.append(f"SIZE = np.array({sizes}, dtype=np.int64)")
@@ -128,6 +130,7 @@ def _module_source(scene, template=TEMPLATE) -> str:
         body.append(f"        return {j}")
     body.append("    return ph")
     lines.append("\n".join(body) + "\n")
+    lines.append("rhs_fast = rhs_ph\n")
     lines.append(template)
     return "\n".join(lines)
 

@@ -24,6 +24,10 @@ _MAX_FACTOR = 10.0
 _ERR_EXP = -1.0 / 8.0
 _BETA = 0.0
 _EPS = 2.220446049250313e-16
+# The last _NQ entries of every phase's state are quadratures (observables' integrals): no
+# right-hand side reads them, so the intermediate stages skip them (only the step's result and
+# its error estimate need them).
+_NQ = @NQ@
 TRACKED = np.array([0, 1, 6], dtype=np.int64)   # F_ts, R_c, indentation
 NTRACK = 3
 
@@ -35,21 +39,28 @@ def _exitf(ph, t, Y, P, ZG):
 
 @njit(cache=True)
 def _step(ph, t, y, f, h, P, ZG, K, n, ynew, tmp):
+    # one call site for the right-hand side (rhs_fast may be inlined: one copy of it here)
     for i in range(n):
         K[0, i] = f[i]
-    for s in range(1, _NS):
-        for i in range(n):
-            acc = 0.0
-            for j in range(s):
-                acc += K[j, i] * _A[s, j]
-            tmp[i] = y[i] + h * acc
-        rhs_ph(ph, t + _C[s] * h, tmp, P, ZG, K[s])
-    for i in range(n):
-        acc = 0.0
-        for j in range(_NS):
-            acc += K[j, i] * _B[j]
-        ynew[i] = y[i] + h * acc
-    rhs_ph(ph, t + h, ynew, P, ZG, K[_NS])
+    nd = n - _NQ
+    for s in range(1, _NS + 1):
+        if s < _NS:
+            for i in range(nd):
+                acc = 0.0
+                for j in range(s):
+                    acc += K[j, i] * _A[s, j]
+                tmp[i] = y[i] + h * acc
+            ts = t + _C[s] * h
+            arg = tmp
+        else:
+            for i in range(n):
+                acc = 0.0
+                for j in range(_NS):
+                    acc += K[j, i] * _B[j]
+                ynew[i] = y[i] + h * acc
+            ts = t + h
+            arg = ynew
+        rhs_fast(ph, ts, arg, P, ZG, K[s])
 
 
 @njit(cache=True)
@@ -74,8 +85,9 @@ def _error_norm(K, h, y, ynew, n, rtol, atol):
 
 @njit(cache=True)
 def _dense(ph, t, y, ynew, h, P, ZG, K, n, F, tmp):
+    nd = n - _NQ
     for s in range(_NS + 1, 16):
-        for i in range(n):
+        for i in range(nd):
             acc = 0.0
             for j in range(s):
                 acc += K[j, i] * _A[s, j]
@@ -323,5 +335,7 @@ def refine(ph, t0, hh, Y0, P, ZG, which, ta, tb):
 
 from .event_block import splice as _splice  # noqa: E402
 
-TEMPLATE = _splice(TEMPLATE, interp="_interp", dense="F", exitf="_exitf", eps="_EPS",
+from ..afm.scene import QUADRATURES as _Q  # noqa: E402
+
+TEMPLATE = _splice(TEMPLATE.replace("@NQ@", str(len(_Q))), interp="_interp", dense="F", exitf="_exitf", eps="_EPS",
                    record="_record", ntrack="NTRACK", tracked="TRACKED")

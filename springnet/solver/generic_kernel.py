@@ -26,12 +26,12 @@ SOURCE = r'''
 from numba import njit
 
 
-@njit(cache=True)
+@njit(cache=True, inline='always')
 def _nm(P):
     return int(P[16])
 
 
-@njit(cache=True)
+@njit(cache=True, inline='always')
 def size_(ph, P):
     nm = int(P[16])
     if ph == 0:
@@ -39,51 +39,53 @@ def size_(ph, P):
     return 2 * nm + int(P[19]) + 10
 
 
-@njit(cache=True)
+@njit(cache=True, inline='always')
 def maxsize_(P):
     return 2 * int(P[16]) + max(int(P[18]), int(P[19])) + 10
 
 
-@njit(cache=True)
+@njit(cache=True, inline='always')
 def nmode2_(P):
     return 2 * int(P[16])
 
 
-@njit(cache=True)
+@njit(cache=True, inline='always')
 def nnodes_(P):
     return int(P[20])
 
 
-@njit(cache=True)
+@njit(cache=True, inline='always')
 def exitdir_(ph, P):
     if int(P[15]) == 0 or ph == 0:
         return 1.0
     return -1.0
 
 
-@njit(cache=True)
+@njit(cache=True, inline='always')
 def kind_(ph, P):
     if ph == 1 and int(P[15]) == 0:
         return 1
     return 0
 
 
-@njit(cache=True)
+@njit(cache=True, inline='always')
 def incontact_(ph, P):
     return ph
 
 
-@njit(cache=True)
+@njit(cache=True, inline='always')
 def _off(P, k):
     return int(P[26 + k])
 
 
-@njit(cache=True)
-def _tip(t, Y, P):
+@njit(cache=True, inline='always')
+def _tipcs(Y, P, c, s):
+    """Tip position and velocity, given c = cos(w t), s = sin(w t). (The drive's trigonometry is
+    computed once per evaluation by the caller: LLVM speculates cos/sin out of a branch, so a
+    branch that computed them here would cost them at every call, prescribed or not.)"""
     nm = int(P[16])
     if int(P[17]) == 1:
-        w = P[0]
-        return P[2] + P[5] * np.sin(w * t), P[5] * w * np.cos(w * t)
+        return P[2] + P[5] * s, P[5] * P[0] * c
     z = P[2]
     v = 0.0
     for i in range(nm):
@@ -92,13 +94,19 @@ def _tip(t, Y, P):
     return z, v
 
 
-@njit(cache=True)
-def _core(ph, t, Y, P, dy, odd, write):
+@njit(cache=True, inline='always')
+def _tip(t, Y, P):
+    w = P[0]
+    return _tipcs(Y, P, np.cos(w * t), np.sin(w * t))
+
+
+@njit(cache=True, inline='always')
+def _core(ph, t, Y, P, dy, odd, write, c, s):
     """Network/sample part. Writes the network state rates into dy[odd:] when ``write`` and returns
     (F_ts, R_c, x_s, z_tip, gap, F_vdw, indentation, v_tip, p_dash, xs_rate) — no allocation."""
     nm = int(P[16])
     kind = int(P[15])
-    zt, vt = _tip(t, Y, P)
+    zt, vt = _tipcs(Y, P, c, s)
     HR6 = P[3]
     a0 = P[4]
     o = 2 * nm
@@ -167,15 +175,16 @@ def _core(ph, t, Y, P, dy, odd, write):
         return fv + frep + fd, Rc, 0.0, zt, g, fv, delta, vt, -fd * vt, 0.0
 
 
-@njit(cache=True)
-def rhs_ph(ph, t, Y, P, ZG, out):
+@njit(cache=True, inline='always')
+def rhs_fast(ph, t, Y, P, ZG, out):
     nm = int(P[16])
     nnet = int(P[18]) if ph == 0 else int(P[19])
     if int(P[15]) != 0:
         nnet = 0
-    Fts, Rc, xs, zt, gap, fv, ind, vt, pd, rate = _core(ph, t, Y, P, out, 2 * nm, True)
     w = P[0]
     c = np.cos(w * t)
+    s = np.sin(w * t)
+    Fts, Rc, xs, zt, gap, fv, ind, vt, pd, rate = _core(ph, t, Y, P, out, 2 * nm, True, c, s)
     for i in range(nm):
         k = P[6 + 3 * i]
         wi = P[7 + 3 * i]
@@ -191,7 +200,6 @@ def rhs_ph(ph, t, Y, P, ZG, out):
     else:
         z1 = zt - P[2]
         v1 = 0.0
-    s = np.sin(w * t)
     out[q + 0] = z1 * c
     out[q + 1] = z1 * s
     out[q + 2] = -Fts * vt
@@ -212,8 +220,13 @@ def rhs_ph(ph, t, Y, P, ZG, out):
 
 
 @njit(cache=True)
+def rhs_ph(ph, t, Y, P, ZG, out):
+    return rhs_fast(ph, t, Y, P, ZG, out)
+
+
+@njit(cache=True)
 def obs_ph(ph, t, Y, P, ZG, out):
-    Fts, Rc, xs, zt, gap, fv, ind, vt, pd, rate = _core(ph, t, Y, P, out, 0, False)
+    Fts, Rc, xs, zt, gap, fv, ind, vt, pd, rate = _core(ph, t, Y, P, out, 0, False, np.cos(P[0] * t), np.sin(P[0] * t))
     out[0] = Fts
     out[1] = Rc
     out[2] = xs
@@ -227,7 +240,7 @@ def obs_ph(ph, t, Y, P, ZG, out):
 
 @njit(cache=True)
 def event_ph(ph, t, Y, P, ZG):
-    Fts, Rc, xs, zt, gap, fv, ind, vt, pd, rate = _core(ph, t, Y, P, Y, 0, False)
+    Fts, Rc, xs, zt, gap, fv, ind, vt, pd, rate = _core(ph, t, Y, P, Y, 0, False, np.cos(P[0] * t), np.sin(P[0] * t))
     if int(P[15]) == 0 and ph == 1:
         return Rc
     return gap
