@@ -65,10 +65,13 @@ def _step(ph, t, y, f, h, P, ZG, K, n, ynew, tmp):
 
 @njit(cache=True)
 def _error_norm(K, h, y, ynew, n, rtol, atol):
+    # quadratures: absolute tolerance only (atol = rtol x their per-period scale), so that their
+    # accuracy does not loosen as they accumulate over a long window
     e5 = 0.0
     e3 = 0.0
+    nd = n - _NQ
     for i in range(n):
-        sc = atol[i] + max(abs(y[i]), abs(ynew[i])) * rtol
+        sc = atol[i] + max(abs(y[i]), abs(ynew[i])) * rtol if i < nd else atol[i]
         a5 = 0.0
         a3 = 0.0
         for j in range(_NS + 1):

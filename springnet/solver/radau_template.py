@@ -23,6 +23,9 @@ the converged stages (q + h sum_j a_ij g(Y_j)), and they take part in the
 error estimate (through the block lower-triangular structure of the full
 iteration matrix, so the estimate equals the full system's) and in the dense
 output, exactly as if the whole system had been integrated by Radau.
+(Their weight in the error norm is scipy's, relative part included, unlike the
+DOP853 kernel's absolute-only weight for them: this port keeps scipy's step
+sequence, which its tests check.)
 
 Two deliberate differences from scipy, both about cost, neither about the
 step-size control:
