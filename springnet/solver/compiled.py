@@ -130,7 +130,6 @@ def _module_source(scene, template=TEMPLATE) -> str:
         body.append(f"        return {j}")
     body.append("    return ph")
     lines.append("\n".join(body) + "\n")
-    lines.append("rhs_fast = rhs_ph\n")
     lines.append(template)
     return "\n".join(lines)
 

@@ -10,6 +10,10 @@ are located on the dense output by the Illinois method.
 """
 
 TEMPLATE = r'''
+try:                 # a module may define an inlinable right-hand side for the hot loops
+    rhs_fast
+except NameError:
+    rhs_fast = rhs_ph
 from scipy.integrate._ivp import dop853_coefficients as _dc
 _A = _dc.A.copy()
 _B = _dc.B.copy()

@@ -79,7 +79,7 @@ _R_TRACKED = np.array([0, 1, 6], dtype=np.int64)   # F_ts, R_c, indentation
 _R_NTRACK = 3
 
 
-@njit(cache=True)
+@njit(cache=True, inline='always')
 def _rexitf(ph, t, Y, P, ZG):
     return exitdir_(ph, P) * event_ph(ph, t, Y, P, ZG)
 
@@ -128,7 +128,7 @@ def _rlu(A, piv, m):
                         A[i, j] -= l * A[k, j]
 
 
-@njit(cache=True)
+@njit(cache=True, inline='always')
 def _rlus(A, piv, b, m):
     """Solve with the factors of _rlu, b overwritten."""
     for k in range(m):
@@ -231,7 +231,7 @@ def _rjac(ph, t, y, f, P, ZG, thr, fac, J, n, m, ytmp, f1, f2, stats):
         ytmp[j] = y[j]
 
 
-@njit(cache=True)
+@njit(cache=True, inline='always')
 def _rnewton(ph, t, t_new, y, h, Z0, Z, iscale, tol, LUr, pr, LUc, pc, P, ZG, n, m, Fs, ytmp, W, dW,
              fr, fc, stats, maxiter, tight):
     """scipy's solve_collocation_system on the m non-quadrature components, then the quadratures' stages.
@@ -322,7 +322,7 @@ def _rnewton(ph, t, t_new, y, h, Z0, Z, iscale, tol, LUr, pr, LUc, pc, P, ZG, n,
     return converged, k + 1, n_scipy, rate
 
 
-@njit(cache=True)
+@njit(cache=True, inline='always')
 def _rerrsolve(r, J, LUr, pr, h, n, m, e):
     """e = (MU_REAL/h I - J_full)^-1 r for the full (block lower triangular) iteration matrix."""
     for j in range(m):
@@ -336,7 +336,7 @@ def _rerrsolve(r, J, LUr, pr, h, n, m, e):
         e[i] = acc / mr
 
 
-@njit(cache=True)
+@njit(cache=True, inline='always')
 def _rerrnorm(e, y, ynew, atol, rtol, n):
     acc = 0.0
     for i in range(n):
@@ -346,7 +346,7 @@ def _rerrnorm(e, y, ynew, atol, rtol, n):
     return math.sqrt(acc / n)
 
 
-@njit(cache=True)
+@njit(cache=True, inline='always')
 def _rpredict(h_abs, h_abs_old, err, err_old):
     if err == 0.0:
         return np.inf
@@ -357,14 +357,14 @@ def _rpredict(h_abs, h_abs_old, err, err_old):
     return min(1.0, mult) * err ** -0.25
 
 
-@njit(cache=True)
+@njit(cache=True, inline='always')
 def _rdense(Z, n, Qd):
     for i in range(n):
         for k in range(3):
             Qd[i, k] = Z[0, i] * _RPD[0, k] + Z[1, i] * _RPD[1, k] + Z[2, i] * _RPD[2, k]
 
 
-@njit(cache=True)
+@njit(cache=True, inline='always')
 def _rinterp(t0, h, y0, Qd, n, s, out):
     x = (s - t0) / h
     x2 = x * x

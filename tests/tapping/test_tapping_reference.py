@@ -10,7 +10,17 @@ import pytest
 from tapping_helpers import rel, report, run_cached, with_backend
 import springnet
 
-REF = Path("/work/shared/reference")
+def _reference_dir():
+    """$SPRINGNET_REFERENCE, else ../shared/reference beside the checkout, else /work/shared/reference."""
+    import os
+    for cand in (os.environ.get("SPRINGNET_REFERENCE"), Path(__file__).resolve().parents[3] / "shared" / "reference",
+                 "/work/shared/reference"):
+        if cand and Path(cand).is_dir():
+            return Path(cand)
+    return Path("/work/shared/reference")
+
+
+REF = _reference_dir()
 CASES = ["tap_public_sls_fig3b", "tap_public_snls_z70"]
 # springnet summary name -> reference outputs name
 TIGHT = {"amplitude": "amplitude", "phase_deg": "phase_deg", "setpoint": "setpoint"}
@@ -29,7 +39,6 @@ def _run(case):
     return run_cached(str(path), with_backend(dict(exp))).summary, json.loads((REF / f"{case}.json").read_text())["outputs"]
 
 
-@pytest.mark.slow
 @pytest.mark.parametrize("case", CASES)
 def test_reference_amplitude_phase_energies(case):
     s, ref = _run(case)
@@ -46,7 +55,6 @@ def test_reference_amplitude_phase_energies(case):
     assert not bad, "; ".join(bad)
 
 
-@pytest.mark.slow
 @pytest.mark.parametrize("case", CASES)
 def test_reference_contact_observables(case):
     """Contact fraction and the peaks (the reference's sampled/refined values), to 1e-4."""
