@@ -10,6 +10,12 @@ are located on the dense output by the Illinois method.
 """
 
 TEMPLATE = r'''
+try:                 # a module may widen a phase's start band (a jump it knows to be resolved)
+    startband_
+except NameError:
+    @njit(cache=True)
+    def startband_(ph, P, ZG):
+        return 0.0
 try:                 # a module may define an inlinable right-hand side for the hot loops
     rhs_fast
 except NameError:
@@ -187,7 +193,7 @@ def advance(ph, t, Y, t_end, P, ZG, h, rtol, ATOL, max_step, TOL, NUDGE, RATETOL
                 ytmp[i] = Y[i] - dt * f[i]
             hm = _exitf(ph, t - dt, ytmp, P, ZG[ph])
             slope = (hp - hm) / (2.0 * dt)
-            band = TOL[kind] + abs(slope) * (1e-15 + 64.0 * _EPS * abs(t))
+            band = TOL[kind] + abs(slope) * (1e-15 + 64.0 * _EPS * abs(t)) + startband_(ph, P, ZG[ph])
             if h0 < -band:
                 exit_now = True
             elif h0 <= band:

@@ -274,6 +274,16 @@ def pos_ph(ph, t, Y, P, ZG, out):
     return out
 
 
+@njit(cache=True, inline='always')
+def startband_(ph, P, ZG):
+    """Quasi-static fast modes: entering the free phase, the surface has been moved by the jump
+    ZG[0] (the fast modes' relaxation, resolved in reality within their time while the tip moves
+    on); a start gap within that of zero is the boundary, not an exit."""
+    if int(P[15]) == 0 and ph == 0:
+        return abs(ZG[0])
+    return 0.0
+
+
 @njit(cache=True)
 def switch_ph(ph, t, Y, P, ZG):
     nm = int(P[16])
@@ -296,6 +306,21 @@ def switch_ph(ph, t, Y, P, ZG):
         Y[o + i] = acc
     for i in range(10):
         Y[o + nnew + i] = q[i]
+    if ph == 1:
+        # quasi-static fast modes (else Jd, Jq are zero): entering the free phase they relax at once,
+        # moving the surface by dx = Jd.pos (the start band of the free phase, see startband_) and
+        # dissipating pos.Jq.pos in their dashpots
+        Jd, Jq = _off(P, 12), _off(P, 13)
+        dx = 0.0
+        ed = 0.0
+        for a in range(nn):
+            dx += P[Jd + a] * pos[a]
+            acc = 0.0
+            for b in range(nn):
+                acc += P[Jq + a * nn + b] * pos[b]
+            ed += pos[a] * acc
+        Y[o + nnew + 3] += ed
+        ZG[0, 0] = dx
     return 1 - ph
 '''
 
@@ -366,7 +391,7 @@ def _linear_data(model, net):
     return data
 
 
-ORDER = ["Af", "cf", "Qf", "Pf", "Ac", "Bc", "rc", "rcu", "Qc", "Pc", "Sf", "Sc"]
+ORDER = ["Af", "cf", "Qf", "Pf", "Ac", "Bc", "rc", "rcu", "Qc", "Pc", "Sf", "Sc", "Jd", "Jq"]
 
 
 def pack(model, scene_P, n_modes, prescribed, data=None):
@@ -394,8 +419,10 @@ def pack(model, scene_P, n_modes, prescribed, data=None):
     P[18], P[19], P[20] = data["nf"], data["nc"], data["nn"]
     chunks = []
     off = DATA
+    nn = int(data["nn"])
+    jump = {"Jd": np.zeros(nn), "Jq": np.zeros((nn, nn))}      # no quasi-static modes: no jump
     for i, key in enumerate(ORDER):
-        arr = np.asarray(data[key], dtype=float).reshape(-1)
+        arr = np.asarray(data[key] if key in data else jump[key], dtype=float).reshape(-1)
         P[26 + i] = off
         chunks.append(arr)
         off += arr.size
@@ -414,6 +441,7 @@ def reduce_stiff(data, period, threshold=1e6):
     out = dict(data)
     maps = {}
     reduced_any = False
+    free_fast = {"lam": np.zeros(0), "V": None, "W": None}
     for ph, (Akey, Bkey) in enumerate((("Af", None), ("Ac", "Bc"))):
         A = np.asarray(data[Akey], dtype=float)
         n = A.shape[0]
@@ -430,6 +458,7 @@ def reduce_stiff(data, period, threshold=1e6):
         reduced_any |= bool(fast.any())
         Vs, Vf, Ws = V[:, slow], V[:, fast], W[slow, :]
         if Bkey is None:
+            free_fast = {"lam": lam[fast], "V": Vf, "W": W[fast, :]}
             U = np.zeros((n, 2))
         else:
             G = W @ np.asarray(data[Bkey], dtype=float)
@@ -446,12 +475,20 @@ def reduce_stiff(data, period, threshold=1e6):
     out["cf"] = data["cf"] @ Vsf
     out["Qf"] = Vsf.T @ data["Qf"] @ Vsf
     out["Pf"] = data["Pf"] @ Vsf
-    # entering the free phase, the slow state is chosen to keep the probe (row 0: network.nodes lists the
-    # probe first) exactly where it was — the gap stays continuous at release — and the other nodes as
-    # close as the slow subspace allows (the fast modes relax at once, as they physically do)
-    D = np.ones(data["nn"])
-    D[0] = 1e10
-    out["Sf"] = np.linalg.pinv(D[:, None] * out["Pf"]) * D[None, :] if out["Pf"].size else Wf @ data["Sf"]
+    # entering the free phase, the fast modes relax at once (within their time, while the tip moves on):
+    # the slow state is the exact modal projection of the full state, the surface moves by
+    # dx = Jd.pos, and that relaxation dissipates pos.Jq.pos in the dashpots (y = y_s + Vf e^(Lf t) eta_f)
+    Sf = np.asarray(data["Sf"], dtype=float)
+    out["Sf"] = Wf @ Sf
+    lam_f = free_fast["lam"]
+    if lam_f.size:
+        Vff, Wff = free_fast["V"], free_fast["W"]
+        Qf = np.asarray(data["Qf"], dtype=float)
+        ys = Vsf @ Wf                                            # y_full -> slow part
+        cross = 2.0 * ys.T @ Qf @ Vff @ np.diag(-1.0 / lam_f) @ Wff
+        G = (Vff.T @ Qf @ Vff) / -(lam_f[:, None] + lam_f[None, :])
+        out["Jq"] = Sf.T @ (cross + Wff.T @ G @ Wff) @ Sf
+        out["Jd"] = -(np.asarray(data["cf"], dtype=float) @ Vff @ Wff @ Sf)
     nc = data["nc"]
     out["Ac"] = Wc @ data["Ac"] @ Vsc
     out["Bc"] = Wc @ (data["Ac"] @ Uc + data["Bc"])

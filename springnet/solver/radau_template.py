@@ -373,6 +373,14 @@ def _rinterp(t0, h, y0, Qd, n, s, out):
         out[i] = y0[i] + Qd[i, 0] * x + Qd[i, 1] * x2 + Qd[i, 2] * x3
 
 
+try:                 # a module may widen a phase's start band (a jump it knows to be resolved)
+    startband_
+except NameError:
+    @njit(cache=True)
+    def startband_(ph, P, ZG):
+        return 0.0
+
+
 @njit(cache=True)
 def advance_radau(ph, t, Y, t_end, P, ZG, h, rtol, ATOL, max_step, TOL, NUDGE, RATETOL, period,
                   samp_t, samp_obs, samp_Y, samp_pos, samp_ph, ns, track, best, best_state, stats,
@@ -438,7 +446,7 @@ def advance_radau(ph, t, Y, t_end, P, ZG, h, rtol, ATOL, max_step, TOL, NUDGE, R
                 ytmp[i] = Y[i] - dt * f[i]
             hm = _rexitf(ph, t - dt, ytmp, P, ZG[ph])
             slope = (hp - hm) / (2.0 * dt)
-            band = TOL[kind] + abs(slope) * (1e-15 + 64.0 * _REPS * abs(t))
+            band = TOL[kind] + abs(slope) * (1e-15 + 64.0 * _REPS * abs(t)) + startband_(ph, P, ZG[ph])
             if h0 < -band:
                 exit_now = True
             elif h0 <= band:

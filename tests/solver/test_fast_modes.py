@@ -39,11 +39,35 @@ def test_quasi_static_against_integrating_every_mode():
     fast = m.tapping(z_c="80 nm", solver={"fast_modes": "quasi-static"}).summary
     assert "Radau" in full["solver"]["method"] and "DOP853" in fast["solver"]["method"]
     assert full["steady_state"] and fast["steady_state"]
-    assert abs(fast["amplitude"] / full["amplitude"] - 1) < 1e-6
-    assert abs(fast["phase_deg"] - full["phase_deg"]) < 1e-4
-    assert abs(fast["dashpot_dissipation"] / full["dashpot_dissipation"] - 1) < 1e-4
-    # documented limitation: the fast relaxation right after release is not represented (W_vdw)
-    assert abs(fast["dissipated_energy"] / full["dissipated_energy"] - 1) < 1e-3
+    # the same contacts: the fast modes' relaxation at release (the surface moves by O(tau v)) is
+    # not taken for a new contact
+    assert fast["events"] == full["events"] and fast["max_chatter_run"] == 0
+    assert abs(fast["amplitude"] / full["amplitude"] - 1) < 1e-8
+    assert abs(fast["phase_deg"] - full["phase_deg"]) < 1e-6
+    assert abs(fast["dissipated_energy"] / full["dissipated_energy"] - 1) < 1e-6
+    assert abs(fast["dashpot_dissipation"] / full["dashpot_dissipation"] - 1) < 1e-6
+    # documented limitation: the small vdW work differs at O(tau) (1e-4 relative at tau = 1e-12 s)
+    assert abs(fast["vdw_work"] / full["vdw_work"] - 1) < 3e-4
+
+
+def test_quasi_static_release_jump_terms():
+    """Entering the free phase the fast mode relaxes at once: the slow state is the exact modal
+    projection, the surface moves by Jd.pos and the relaxation dissipates pos.Jq.pos >= 0."""
+    m = stiff_wiechert(1e-11)
+    data = linear_data(m)
+    red, maps = reduce_stiff(data, 1 / 75e3)
+    rng = np.random.default_rng(3)
+    for _ in range(5):
+        pos = rng.normal(size=data["nn"]) * 1e-9
+        y = data["Sf"] @ pos
+        # exact free evolution for 1e-10 s (>> the fast time 1.4e-12 s, << the slow one 25 us)
+        from scipy.linalg import expm
+        y1 = expm(data["Af"] * 1e-10) @ y
+        ys = maps[0][1] @ (red["Sf"] @ pos)
+        np.testing.assert_allclose(red["cf"] @ (red["Sf"] @ pos) - data["cf"] @ y, red["Jd"] @ pos, rtol=1e-9)
+        assert abs((data["cf"] @ y1 - data["cf"] @ y) - red["Jd"] @ pos) < 1e-5 * np.max(np.abs(y))
+        np.testing.assert_allclose(y1, ys, rtol=0, atol=1e-5 * np.max(np.abs(y)))
+        assert pos @ red["Jq"] @ pos >= -1e-30
 
 
 def test_fast_modes_option_is_checked():
