@@ -10,12 +10,7 @@ are located on the dense output by the Illinois method.
 """
 
 TEMPLATE = r'''
-try:                 # a module may widen a phase's start band (a jump it knows to be resolved)
-    startband_
-except NameError:
-    @njit(cache=True)
-    def startband_(ph, P, ZG):
-        return 0.0
+#@STARTBAND@
 try:                 # a module may define an inlinable right-hand side for the hot loops
     rhs_fast
 except NameError:

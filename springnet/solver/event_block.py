@@ -10,6 +10,17 @@ kernel's names (its interpolant, dense data, exit function, sampler, tracked col
 from string import Template
 
 MARKER = "        #@EVENT_BLOCK@\n"
+START_MARKER = "#@STARTBAND@\n"
+
+# a scene module may define startband_ (a phase start band it knows to be safe, e.g. the quasi-static
+# fast modes' surface move at release); otherwise it is zero
+_START_BAND = '''try:
+    startband_
+except NameError:
+    @njit(cache=True)
+    def startband_(ph, P, ZG):
+        return 0.0
+'''
 
 _BLOCK = Template(r'''        t_cut = t_new
         if crossing:
@@ -87,4 +98,6 @@ def splice(template: str, *, interp: str, dense: str, exitf: str, eps: str, reco
         raise ValueError("template must hold the event-block marker exactly once")
     block = _BLOCK.substitute(INTERP=interp, DENSE=dense, EXITF=exitf, EPS=eps, RECORD=record,
                               NTRACK=ntrack, TRACKED=tracked)
-    return template.replace(MARKER, block)
+    if template.count(START_MARKER) != 1:
+        raise ValueError("template must hold the start-band marker exactly once")
+    return template.replace(MARKER, block).replace(START_MARKER, _START_BAND)

@@ -373,12 +373,7 @@ def _rinterp(t0, h, y0, Qd, n, s, out):
         out[i] = y0[i] + Qd[i, 0] * x + Qd[i, 1] * x2 + Qd[i, 2] * x3
 
 
-try:                 # a module may widen a phase's start band (a jump it knows to be resolved)
-    startband_
-except NameError:
-    @njit(cache=True)
-    def startband_(ph, P, ZG):
-        return 0.0
+#@STARTBAND@
 
 
 @njit(cache=True)
