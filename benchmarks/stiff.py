@@ -6,12 +6,13 @@ The sample: a Wiechert model, k_e 20 N/m, a fast arm k1 10 N/m with c1 = k1 * ta
 k2 5 N/m, c2 1e-4 N s/m (tau2 = 20 us), tapped with the default 3-mode cantilever (f0 75 kHz,
 T = 13.3 us) at z_c 80 nm. For each tau of the fast arm:
 
-  * the default run (`m.tapping(z_c="80 nm")`): springnet picks DOP853 or, when the fastest rate
-    times the period exceeds 1e3, Radau IIA (both compiled); summary.json's solver.method says which;
-  * the opt-in `solver: {fast_modes: quasi-static}` run, where network modes faster than 1e6/T
-    follow their input to second order (DOP853 on the remaining states; no arm is dropped);
+  * the default run (`m.tapping(z_c="80 nm")`, fast_modes auto): a linear network's modes faster
+    than 3e6/T follow their input quasi-statically (to second order, with their relaxation at
+    release accounted for; no arm is dropped) and DOP853 runs the rest; otherwise DOP853, or Radau
+    IIA when the fastest rate times the period exceeds 1e3; summary.json's solver says which;
+  * `solver: {fast_modes: integrate}`: every mode integrated (Radau IIA when stiff);
   * each against the same configuration at a 10x tighter rtol (and steady tol), to show that the
-    stiff treatment is converged, and quasi-static against the default run.
+    stiff treatment is converged, and the default against every mode integrated.
 
 Per configuration: wall time of the whole steady-state run (median of --repeat, after one warm-up
 call that loads the kernels), periods integrated, ms per period, and relative differences of A_1,
@@ -78,14 +79,14 @@ def main(argv=None):
     rows, out = [], []
     for tau in taus:
         m = model(springnet, tau)
-        for label, solver in (("default", {}), ("quasi-static", {"fast_modes": "quasi-static"})):
+        for label, solver in (("default", {}), ("integrate", {"fast_modes": "integrate"})):
             wall, s = timed(m, dict(solver), {}, args.repeat)
             rtol = float(s["solver"].get("rtol") or 1e-9)
             _, tight = timed(m, {**solver, "rtol": rtol / 10}, {"tol": 1e-7}, 1)
             r = {"tau_s": tau, "config": label, "method": s["solver"]["method"],
                  "stiffness_rate_x_period": s["solver"].get("stiffness_rate_x_period"),
                  "wall_s": wall, "periods": s["periods"], "ms_per_period": 1e3 * wall / s["periods"],
-                 "steady_state": s["steady_state"],
+                 "steady_state": s["steady_state"], "fast_modes": s["solver"].get("fast_modes", ""),
                  **{k: s[k] for k in OBS},
                  **{f"rel_vs_tighter_{k}": rel(s[k], tight[k]) for k in OBS}}
             out.append(r)
@@ -94,10 +95,10 @@ def main(argv=None):
     by = {(r["tau_s"], r["config"]): r for r in out}
     base = by.get((taus[0], "default"))
     for r in out:
-        d = by.get((r["tau_s"], "default"))
-        if r["config"] == "quasi-static" and d is not None:
+        d = by.get((r["tau_s"], "integrate"))
+        if r["config"] == "default" and d is not None:
             for k in OBS:
-                r[f"rel_vs_default_{k}"] = rel(r[k], d[k])
+                r[f"rel_vs_integrate_{k}"] = rel(r[k], d[k])
         r["time_ratio_vs_first_tau"] = r["wall_s"] / base["wall_s"] if base else None
         r["per_period_ratio_vs_first_tau"] = r["ms_per_period"] / base["ms_per_period"] if base else None
         rows.append([f"{r['tau_s']:g}", r["config"], r["method"].split(" ")[0],
@@ -105,15 +106,16 @@ def main(argv=None):
                      f"{r['wall_s'] * 1e3:.1f}", r["periods"], f"{r['ms_per_period']:.3f}",
                      f"{r['time_ratio_vs_first_tau']:.2f}x", f"{r['per_period_ratio_vs_first_tau']:.2f}x",
                      f"{max(r[f'rel_vs_tighter_{k}'] for k in OBS):.1e}",
-                     f"{max(r[f'rel_vs_default_{k}'] for k in OBS):.1e}" if "rel_vs_default_amplitude" in r else "-"])
+                     f"{max(r[f'rel_vs_integrate_{k}'] for k in OBS):.1e}" if "rel_vs_integrate_amplitude" in r else "-",
+                     r.get("fast_modes", "")[:40]])
     print()
     print(C.table(["tau s", "config", "method", "rate*T", "run ms", "periods", "ms/period", "run ratio",
-                   "per-period ratio", "max rel vs 10x tighter", "max rel vs default"], rows,
+                   "per-period ratio", "max rel vs 10x tighter", "max rel vs every mode", "fast modes"], rows,
                   title=f"-- ratios against the default run at tau = {taus[0]:g} s"))
     goals = []
     stiff = [t for t in taus if t <= 1e-12]
     for t in stiff:
-        for label in ("default", "quasi-static"):
+        for label in ("default", "integrate"):
             r = by.get((t, label))
             if r is None or base is None:
                 continue

@@ -109,14 +109,15 @@ class TipRun:
             backend = "compiled" if available() and requested in (None, "DOP853", "Radau") else "scipy"
         if backend == "compiled":
             from ..solver.compiled import CompiledStepper
-            method = requested or ("Radau" if self.stiffness(after_fast_modes=self._quasi_static()) > STIFF_THRESHOLD
-                                   else "DOP853")
-            st = CompiledStepper(machine, rtol=rtol, atol=atol, max_step=max_step, method=method,
-                                 fast_modes=self._quasi_static())
+            qs = self._quasi_static("compiled")
+            method = requested or ("Radau" if self.stiffness(after_fast_modes=qs) > STIFF_THRESHOLD else "DOP853")
+            st = CompiledStepper(machine, rtol=rtol, atol=atol, max_step=max_step, method=method, fast_modes=qs)
             self.compile_time += st.load_time
             return st
         if backend != "scipy":
             raise SpringnetError(f"solver.backend '{backend}' is unknown (known: auto, compiled, scipy)")
+        if self._quasi_static("scipy"):
+            raise SpringnetError("solver.fast_modes: quasi-static needs the compiled backend (numba)")
         return ScipyStepper(machine, method=requested or ("Radau" if self.stiffness() > STIFF_THRESHOLD else "DOP853"),
                             rtol=rtol, atol=atol, max_step=max_step)
 
@@ -125,25 +126,33 @@ class TipRun:
         damped high mode makes DOP853 alternate accept/reject: 40 -> ~10 rejections per period.)"""
         return self.period / 50
 
-    def _quasi_static(self) -> bool:
-        """solver.fast_modes: "integrate" (default: every mode integrated, Radau IIA when stiff) or
-        "quasi-static" (a linear network's modes faster than 1e6/T follow their input to second order;
-        cheap, but the fast relaxation right after release is not represented: for an arm with
-        tau = 1e-12 s that shifts W_vdw by about 3e-4 of E_ts)."""
-        mode = str(self.solver.get("fast_modes", "integrate"))
-        if mode not in ("integrate", "quasi-static"):
-            raise SpringnetError(f"solver.fast_modes must be 'integrate' or 'quasi-static', not '{mode}'")
+    def _quasi_static(self, backend="compiled") -> bool:
+        """solver.fast_modes: "auto" (default), "integrate" or "quasi-static".
+
+        quasi-static: a linear network's modes faster than QS_THRESHOLD/T (3e6/T) follow their input to
+        second order, and entering the free phase they relax at once with their surface move, its van der
+        Waals work and its dissipation accounted for (solver.generic_kernel.reduce_stiff); no arm is
+        dropped, the rest runs on DOP853. integrate: every mode integrated (Radau IIA when stiff).
+        auto: quasi-static on the compiled backend when a linear network has such modes, else integrate."""
+        mode = str(self.solver.get("fast_modes", "auto"))
+        if mode not in ("auto", "integrate", "quasi-static"):
+            raise SpringnetError(f"solver.fast_modes must be 'auto', 'integrate' or 'quasi-static', not '{mode}'")
+        if mode == "auto":
+            from ..solver.generic_kernel import QS_THRESHOLD
+            return (backend == "compiled" and self.model.network is not None and _is_linear_network(self.model)
+                    and max(self._rates(), default=0.0) * self.period > QS_THRESHOLD)
         return mode == "quasi-static"
 
     def stiffness(self, after_fast_modes=False) -> float:
         """Fastest internal rate of the sample times the drive period (max |eigenvalue| x T over the
         network's free and contact phases, linearised at rest); DOP853 pays for it above ~1e3.
         ``after_fast_modes``: of the rates the compiled path integrates — a linear network's modes
-        faster than 1e6/T follow their input quasi-statically (solver.generic_kernel.reduce_stiff)."""
+        faster than QS_THRESHOLD/T follow their input quasi-statically (solver.generic_kernel.reduce_stiff)."""
         if after_fast_modes:
+            from ..solver.generic_kernel import QS_THRESHOLD
             rates = self._rates()
             if self.model.network is not None and _is_linear_network(self.model):
-                rates = [r for r in rates if r * self.period <= 1e6]
+                rates = [r for r in rates if r * self.period <= QS_THRESHOLD]
             return max(rates, default=0.0) * self.period
         return max(self._rates(), default=0.0) * self.period
 
@@ -539,11 +548,16 @@ class Tapping(Experiment):
         summary["compile_time_s"] = run.compile_time
         summary["cantilever"] = p["cantilever"].as_dict()
         summary["tip"] = p["tip"].as_dict()
+        from ..solver.generic_kernel import QS_THRESHOLD
         backend = summary["solver_stats"]["backend"]
         method = summary["solver_stats"].get("method") or "DOP853"
         info = {"method": (f"{method} (compiled, numba)" if backend == "compiled" else f"solve_ivp {method}"),
                 "backend": backend, "stiffness_rate_x_period": run.stiffness(),
-                "stiffness_rule": f"Radau IIA when max|rate| x T > {STIFF_THRESHOLD:g} and no method is given",
+                "stiffness_rule": (f"linear-network modes with |rate| x T > {QS_THRESHOLD:g} quasi-static (fast_modes: "
+                                   f"auto), then Radau IIA when max|rate| x T > {STIFF_THRESHOLD:g} and no method is given"),
+                "fast_modes": ("quasi-static: " + summary["solver_stats"]["kernel"].split("; ", 1)[1]
+                               if "; " in str(summary["solver_stats"].get("kernel", "")) and "quasi" in
+                               str(summary["solver_stats"].get("kernel", "")) else "every mode integrated"),
                 "rtol": p["solver"].get("rtol"), "events": "contact/release located by root finding (terminal events)",
                 "states": _states(model, run.scene), "quadratures": list(QUADRATURES)}
         return Result("tapping", model.name, ts, summary), info

@@ -180,7 +180,7 @@ class CompiledStepper:
         self.m = machine
         scene = machine.scene
         t0 = time.perf_counter()
-        from .generic_kernel import linear_data, pack, reduce_stiff
+        from .generic_kernel import QS_THRESHOLD, linear_data, pack, reduce_stiff
         model = scene.model
         data = None if model.spec.is_static else linear_data(model)
         self.maps = None
@@ -189,7 +189,7 @@ class CompiledStepper:
         if model.spec.is_static or data is not None:
             self.kernel = "generic (linear network matrices / static law)"
             if self.maps is not None:
-                self.kernel += (f"; {sum(data['eliminated'])} network modes faster than 1e6/T follow their input "
+                self.kernel += (f"; {sum(data['eliminated'])} network modes faster than {QS_THRESHOLD:g}/T follow their input "
                                 "quasi-statically (to second order)")
             self.mod = load_module(source=generic_source_radau() if radau else generic_source())
             self.P = pack(model, machine.P, scene.n, scene.prescribed, data)

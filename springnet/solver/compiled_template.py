@@ -267,6 +267,10 @@ def advance(ph, t, Y, t_end, P, ZG, h, rtol, ATOL, max_step, TOL, NUDGE, RATETOL
             t = t_new
             ev_old = ev_new
             h = h_next
+            if offset > 0.0 and ev_new - offset > offset:
+                # clear of its start band: the phase's event is its plain boundary again
+                ev_old = ev_new - offset
+                offset = 0.0
     while ns < nsamp and samp_t[ns] <= t:
         _record(ph, samp_t[ns], Y, P, ZG[ph], samp_obs, samp_Y, samp_pos, samp_ph, ns, size_(ph, P))
         ns += 1

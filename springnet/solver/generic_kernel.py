@@ -21,6 +21,9 @@ BASE = 15            # P[0:15]: P_BASE (6) + 3 modes x (k, w, Q)
 H = 15               # header
 DATA = 40
 _KIND = {"network": 0, "dmt_garcia": 1, "dmt_gotsmann": 2}
+# network modes with |rate| x T above this follow their input quasi-statically (reduce_stiff): the
+# expansion's error falls as (1/(rate T))^2, ~3e-7 of E_ts at this threshold, ~2e-8 at 1e7
+QS_THRESHOLD = 3e6
 
 SOURCE = r'''
 from numba import njit
@@ -309,7 +312,8 @@ def switch_ph(ph, t, Y, P, ZG):
     if ph == 1:
         # quasi-static fast modes (else Jd, Jq are zero): entering the free phase they relax at once,
         # moving the surface by dx = Jd.pos (the start band of the free phase, see startband_) and
-        # dissipating pos.Jq.pos in their dashpots
+        # dissipating pos.Jq.pos in their dashpots; the van der Waals work over that move (gap ~ 0,
+        # force -H R / (6 a0^2)) is added to W_vdw
         Jd, Jq = _off(P, 12), _off(P, 13)
         dx = 0.0
         ed = 0.0
@@ -320,6 +324,7 @@ def switch_ph(ph, t, Y, P, ZG):
                 acc += P[Jq + a * nn + b] * pos[b]
             ed += pos[a] * acc
         Y[o + nnew + 3] += ed
+        Y[o + nnew + 4] += P[3] / (P[4] * P[4]) * dx
         ZG[0, 0] = dx
     return 1 - ph
 '''
@@ -429,7 +434,7 @@ def pack(model, scene_P, n_modes, prescribed, data=None):
     return np.concatenate([P] + chunks)
 
 
-def reduce_stiff(data, period, threshold=1e6):
+def reduce_stiff(data, period, threshold=None):
     """Eliminate the network's very fast modes (|rate| x period > threshold) quasi-statically.
 
     In modal coordinates eta = W y of each phase's ydot = A y + B w, a mode with rate lambda, |lambda| T
@@ -438,6 +443,7 @@ def reduce_stiff(data, period, threshold=1e6):
     The mode is not dropped: its force, its dissipation and the node positions keep its slaved value.
     Returns (reduced data, maps) or (data, None) when nothing is that fast or A is not diagonalisable
     with real rates (then a stiff method is needed instead)."""
+    threshold = QS_THRESHOLD if threshold is None else threshold
     out = dict(data)
     maps = {}
     reduced_any = False

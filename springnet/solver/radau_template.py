@@ -613,6 +613,10 @@ def advance_radau(ph, t, Y, t_end, P, ZG, h, rtol, ATOL, max_step, TOL, NUDGE, R
             t = t_new
             ev_old = ev_new
             h = h_next
+            if offset > 0.0 and ev_new - offset > offset:
+                # clear of its start band: the phase's event is its plain boundary again
+                ev_old = ev_new - offset
+                offset = 0.0
             if recompute_jac:
                 if t < t_end:
                     _rjac(ph, t, Y, f, P, ZG[ph], ATOL[ph], jfac[ph], J, n, m, ytmp, f1, f2, stats)

@@ -34,20 +34,30 @@ def test_nothing_to_reduce_for_ordinary_arms():
 
 
 def test_quasi_static_against_integrating_every_mode():
+    """tau = 1e-12 s: the default (fast_modes auto -> quasi-static, DOP853) against every mode
+    integrated (Radau IIA): the same contacts and observables, and each balances its energy."""
     m = stiff_wiechert(1e-11)
-    full = m.tapping(z_c="80 nm").summary                                  # Radau IIA, chosen by stiffness
-    fast = m.tapping(z_c="80 nm", solver={"fast_modes": "quasi-static"}).summary
+    full = m.tapping(z_c="80 nm", solver={"fast_modes": "integrate"}).summary
+    fast = m.tapping(z_c="80 nm").summary
     assert "Radau" in full["solver"]["method"] and "DOP853" in fast["solver"]["method"]
+    assert fast["solver"]["fast_modes"].startswith("quasi-static") and full["solver"]["fast_modes"] == "every mode integrated"
     assert full["steady_state"] and fast["steady_state"]
     # the same contacts: the fast modes' relaxation at release (the surface moves by O(tau v)) is
     # not taken for a new contact
     assert fast["events"] == full["events"] and fast["max_chatter_run"] == 0
     assert abs(fast["amplitude"] / full["amplitude"] - 1) < 1e-8
     assert abs(fast["phase_deg"] - full["phase_deg"]) < 1e-6
-    assert abs(fast["dissipated_energy"] / full["dissipated_energy"] - 1) < 1e-6
-    assert abs(fast["dashpot_dissipation"] / full["dashpot_dissipation"] - 1) < 1e-6
-    # documented limitation: the small vdW work differs at O(tau) (1e-4 relative at tau = 1e-12 s)
-    assert abs(fast["vdw_work"] / full["vdw_work"] - 1) < 3e-4
+    for k in ("dissipated_energy", "dashpot_dissipation", "vdw_work"):
+        assert abs(fast[k] / full[k] - 1) < 1e-6, (k, fast[k], full[k])
+    for s in (fast, full):
+        assert abs(s["energy_balance_residual"]) < 1e-7 * s["dissipated_energy"]
+
+
+def test_auto_integrates_modes_below_the_threshold():
+    """tau = 1e-10 s (rate x T ~ 1e5 < 3e6): every mode integrated, by Radau IIA (stiff)."""
+    s = stiff_wiechert(1e-9).tapping(z_c="80 nm").summary
+    assert "Radau" in s["solver"]["method"] and s["solver"]["fast_modes"] == "every mode integrated"
+    assert 1e3 < s["solver"]["stiffness_rate_x_period"] < 3e6
 
 
 def test_quasi_static_release_jump_terms():
