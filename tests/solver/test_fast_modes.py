@@ -53,6 +53,16 @@ def test_quasi_static_against_integrating_every_mode():
         assert abs(s["energy_balance_residual"]) < 1e-7 * s["dissipated_energy"]
 
 
+def test_stiff_default_against_a_ten_times_tighter_run():
+    m = stiff_wiechert(1e-11)
+    a = m.tapping(z_c="80 nm").summary
+    b = m.tapping(z_c="80 nm", solver={"rtol": 1e-10}, steady={"tol": 1e-8}).summary
+    assert a["solver"]["fast_modes"].startswith("quasi-static")
+    assert abs(a["amplitude"] / b["amplitude"] - 1) < 1e-7
+    for k in ("dissipated_energy", "dashpot_dissipation", "vdw_work"):
+        assert abs(a[k] / b[k] - 1) < 1e-6, k
+
+
 def test_auto_integrates_modes_below_the_threshold():
     """tau = 1e-10 s (rate x T ~ 1e5 < 3e6): every mode integrated, by Radau IIA (stiff)."""
     s = stiff_wiechert(1e-9).tapping(z_c="80 nm").summary

@@ -216,12 +216,14 @@ def wiechert(c_fast):
 
 
 def stiff_run(c_fast, method, rtol=1e-9, repeat=1):
-    """Tapping with the default (3-mode) cantilever; the fastest of ``repeat`` runs (timings are noisy)."""
+    """Tapping with the default (3-mode) cantilever, every mode integrated by ``method``; the fastest
+    of ``repeat`` runs (timings are noisy)."""
     m = wiechert(c_fast)
     best = None
     for _ in range(repeat):
         s = m.tapping(z_c="80 nm", steady={"tol": 1e-7},
-                      solver={"backend": "compiled", "method": method, "rtol": rtol}).summary
+                      solver={"backend": "compiled", "method": method, "rtol": rtol,
+                              "fast_modes": "integrate"}).summary
         if best is None or s["solver_stats"]["run_time_s"] < best["solver_stats"]["run_time_s"]:
             best = s
     return best
