@@ -259,11 +259,9 @@ def test_stiff_wiechert_radau():
     # the two methods agree where both apply
     for k in OBS:
         assert rel(rad7[k], dop7[k]) < 1e-6, k
-    # cost: the stiff arm costs the implicit method (almost) nothing; against DOP853 on the non-stiff
-    # network, Radau's order 5 needs ~10x the steps at rtol 1e-9 (observed ~3-5x the time per period
-    # with the tapping overheads; the bound is loose because other jobs share the machine)
-    assert per_period(rad12) < 2.0 * per_period(rad7)
-    assert per_period(rad12) < 10.0 * per_period(dop7)
+    # cost is measured in benchmarks/stiff.py, not asserted here (timings belong in benchmarks); what is
+    # asserted is that the stiff arm does not change the implicit method's work per period much
+    assert rad12["solver_stats"]["steps"] / rad12["periods"] < 2.0 * rad7["solver_stats"]["steps"] / rad7["periods"]
     # sanity: as c -> 0 the fast arm tends to a bare dashpot c = 1e-11 (a tiny effect on A and phase)
     print(f"tau=1e-12 Radau vs tau=1e-9 DOP853: dA/A {rel(rad12['amplitude'], dop9['amplitude']):.2e}, "
           f"dphi/phi {rel(rad12['phase_deg'], dop9['phase_deg']):.2e}, E_ts {rad12['dissipated_energy']:.4e} vs "
