@@ -23,15 +23,20 @@ def step_response(A, b, y0, tau):
 def _by_eigenvectors(A, b, y0, tau):
     try:
         lam, V = np.linalg.eig(A)
-        if np.linalg.cond(V) > 1e6 or np.any(lam == 0):
+        if np.linalg.cond(V) > 1e6:
             return None
         Vi = np.linalg.inv(V)
         scale = np.linalg.norm(A)
         if np.linalg.norm((V * lam) @ Vi - A) > 1e-13 * scale * np.linalg.cond(V):
             return None
-        yinf = -np.linalg.solve(A, b)
-        c = Vi @ (y0 - yinf)
-        out = (V @ (c[:, None] * np.exp(np.outer(lam, tau)))) + yinf[:, None]
+        # y = y0 + V diag((e^(lam t) - 1) / lam) V^-1 (A y0 + b): no equilibrium y_inf = -A^-1 b, which a
+        # flow mode (a rate that is zero up to round-off, e.g. a dashpot to ground in series with springs
+        # under a constant force) makes huge and the difference of two huge numbers at small t
+        g = Vi @ (A @ y0 + b)
+        lt = np.outer(lam, tau)
+        with np.errstate(divide="ignore", invalid="ignore"):
+            phi = np.where(lam[:, None] == 0, tau[None, :], np.expm1(lt) / lam[:, None])
+        out = y0[:, None] + V @ (g[:, None] * phi)
     except np.linalg.LinAlgError:
         return None
     if np.iscomplexobj(out):

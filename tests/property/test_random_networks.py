@@ -422,6 +422,13 @@ CORNER_CASES = [
     # nodes is singular (no dashpot reaches ground), yet the pencil is regular, index 1
     [("spring", "surface", "ground", 3.0), ("spring", "surface", "n1", 2.0),
      ("dashpot", "n1", "n2", 1e-5), ("dashpot", "n2", "n3", 2e-5), ("spring", "n3", "ground", 4.0)],
+    # found by the property test: a flow mode (dashpot to ground behind a spring) whose rate the numeric
+    # elimination leaves at ~1e-10 instead of 0, beside a floating dashpot cluster with a loop; the
+    # step response once went through y_inf = -A^-1 b (~1e6 m) and lost 30% of the instant creep
+    [("dashpot", "n2", "ground", 2.66e-05), ("spring", "n1", "n2", 23.848), ("spring", "surface", "n1", 1.009),
+     ("spring", "n5", "surface", 31.62), ("dashpot", "n3", "n1", 8.12e-05), ("dashpot", "n6", "n1", 9.94e-05),
+     ("spring", "n6", "n4", 12.15), ("dashpot", "n3", "n4", 2.383e-06), ("dashpot", "surface", "n1", 3.085e-06),
+     ("dashpot", "n4", "surface", 5.666e-05), ("spring", "n4", "n3", 41.12)],
     # probe reaches ground only through another node, with parallel duplicates
     [("spring", "n1", "surface", 2.0), ("spring", "surface", "n1", 5.0),
      ("dashpot", "n1", "surface", 3e-6), ("dashpot", "ground", "n1", 4e-5),
