@@ -19,6 +19,7 @@ from ..afm.observables import OI, QI, refined_max, sample, window_observables
 from ..afm.scene import OBSERVABLES, QUADRATURES, Scene
 from ..results import Result
 from ..solver.events import PhaseMachine
+from ..solver.generic_kernel import QS_THRESHOLD, linear_data, reduce_stiff
 from ..solver.scipy_path import ScipyStepper
 from .base import Experiment, Field, parse_block, parse_solver, register
 
@@ -138,21 +139,25 @@ class TipRun:
         if mode not in ("auto", "integrate", "quasi-static"):
             raise SpringnetError(f"solver.fast_modes must be 'auto', 'integrate' or 'quasi-static', not '{mode}'")
         if mode == "auto":
-            from ..solver.generic_kernel import QS_THRESHOLD
-            return (backend == "compiled" and self.model.network is not None and _is_linear_network(self.model)
-                    and max(self._rates(), default=0.0) * self.period > QS_THRESHOLD)
+            return backend == "compiled" and self._reducible()
         return mode == "quasi-static"
+
+    def _reducible(self) -> bool:
+        """Whether reduce_stiff takes modes out of this sample (a linear network with modes faster than
+        QS_THRESHOLD/T and real, well-separated rates): the one place that decides it, so that the stiffness
+        that picks the integrator is that of what the compiled path really integrates."""
+        if getattr(self, "_reducible_cache", None) is None:
+            data = linear_data(self.model) if self.model.network is not None else None
+            self._reducible_cache = data is not None and reduce_stiff(data, self.period)[1] is not None
+        return self._reducible_cache
 
     def stiffness(self, after_fast_modes=False) -> float:
         """Fastest internal rate of the sample times the drive period (max |eigenvalue| x T over the
         network's free and contact phases, linearised at rest); DOP853 pays for it above ~1e3.
         ``after_fast_modes``: of the rates the compiled path integrates — a linear network's modes
         faster than QS_THRESHOLD/T follow their input quasi-statically (solver.generic_kernel.reduce_stiff)."""
-        if after_fast_modes:
-            from ..solver.generic_kernel import QS_THRESHOLD
-            rates = self._rates()
-            if self.model.network is not None and _is_linear_network(self.model):
-                rates = [r for r in rates if r * self.period <= QS_THRESHOLD]
+        if after_fast_modes and self._reducible():
+            rates = [r for r in self._rates() if r * self.period <= QS_THRESHOLD]
             return max(rates, default=0.0) * self.period
         return max(self._rates(), default=0.0) * self.period
 
@@ -289,6 +294,7 @@ class TipRun:
                 "the tip reaches a free oscillation only once the surface has yielded out of reach")
         summary["solver_stats"] = {"backend": stepper.name, "kernel": getattr(stepper, "kernel", "scipy solve_ivp"),
                                    "method": getattr(stepper, "method", None),
+                                   "fast_modes": getattr(stepper, "fast_modes", "every mode integrated"),
                                    "nfev": stepper.nfev, "steps": stepper.steps,
                                    "run_time_s": time.perf_counter() - t_start,
                                    "time_per_period_s": (time.perf_counter() - t_start) / periods}
@@ -548,24 +554,16 @@ class Tapping(Experiment):
         summary["compile_time_s"] = run.compile_time
         summary["cantilever"] = p["cantilever"].as_dict()
         summary["tip"] = p["tip"].as_dict()
-        from ..solver.generic_kernel import QS_THRESHOLD
         backend = summary["solver_stats"]["backend"]
         method = summary["solver_stats"].get("method") or "DOP853"
         info = {"method": (f"{method} (compiled, numba)" if backend == "compiled" else f"solve_ivp {method}"),
                 "backend": backend, "stiffness_rate_x_period": run.stiffness(),
                 "stiffness_rule": (f"linear-network modes with |rate| x T > {QS_THRESHOLD:g} quasi-static (fast_modes: "
                                    f"auto), then Radau IIA when max|rate| x T > {STIFF_THRESHOLD:g} and no method is given"),
-                "fast_modes": ("quasi-static: " + summary["solver_stats"]["kernel"].split("; ", 1)[1]
-                               if "; " in str(summary["solver_stats"].get("kernel", "")) and "quasi" in
-                               str(summary["solver_stats"].get("kernel", "")) else "every mode integrated"),
+                "fast_modes": summary["solver_stats"]["fast_modes"],
                 "rtol": p["solver"].get("rtol"), "events": "contact/release located by root finding (terminal events)",
                 "states": _states(model, run.scene), "quadratures": list(QUADRATURES)}
         return Result("tapping", model.name, ts, summary), info
-
-
-def _is_linear_network(model):
-    from ..solver.generic_kernel import linear_data
-    return linear_data(model) is not None
 
 
 def _states(model, scene):

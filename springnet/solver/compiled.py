@@ -186,11 +186,14 @@ class CompiledStepper:
         self.maps = None
         if data is not None and fast_modes:
             data, self.maps = reduce_stiff(data, machine.period)
+        self.fast_modes = "every mode integrated"
+        if self.maps is not None:
+            self.fast_modes = (f"quasi-static: {sum(data['eliminated'])} network modes faster than {QS_THRESHOLD:g}/T "
+                               "follow their input (to second order), their relaxation at release accounted for")
         if model.spec.is_static or data is not None:
             self.kernel = "generic (linear network matrices / static law)"
             if self.maps is not None:
-                self.kernel += (f"; {sum(data['eliminated'])} network modes faster than {QS_THRESHOLD:g}/T follow their input "
-                                "quasi-statically (to second order)")
+                self.kernel += "; " + self.fast_modes
             self.mod = load_module(source=generic_source_radau() if radau else generic_source())
             self.P = pack(model, machine.P, scene.n, scene.prescribed, data)
         else:
