@@ -8,6 +8,20 @@ from ..errors import SpringnetError
 
 DEFAULT_Q = [220.0, 450.0, 750.0]
 DEFAULT_RATIOS = [1.0, 6.27, 17.6]
+MAX_Q = 1e8                  # vacuum cantilevers reach Q ~ 1e5; beyond 1e8 the drive force underflows
+
+
+def _positive(name: str, value, maximum: float = math.inf) -> float:
+    """``value`` as a positive finite float (at most ``maximum``), or a SpringnetError naming it."""
+    try:
+        v = float(value)
+    except (TypeError, ValueError, OverflowError):
+        raise SpringnetError(f"{name} must be a positive number") from None
+    if not (0 < v < math.inf):
+        raise SpringnetError(f"{name} = {v:g} must be positive and finite")
+    if v > maximum:
+        raise SpringnetError(f"{name} = {v:g} is above the {maximum:g} springnet accepts")
+    return v
 
 
 @dataclass
@@ -19,19 +33,17 @@ class Cantilever:
     ratios: list = field(default_factory=lambda: list(DEFAULT_RATIOS))
 
     def __post_init__(self):
-        self.Q = [float(q) for q in self.Q]
+        self.Q = [_positive(f"cantilever.Q[{i}]", q, MAX_Q) for i, q in enumerate(self.Q)]
         if not 1 <= len(self.Q) <= 3:
             raise SpringnetError(f"cantilever.Q lists {len(self.Q)} quality factors; 1 to 3 modes are supported")
         if len(self.ratios) < len(self.Q):
             raise SpringnetError(f"cantilever.frequency_ratios lists {len(self.ratios)} ratios for {len(self.Q)} modes")
-        self.ratios = [float(r) for r in self.ratios[:len(self.Q)]]
+        self.ratios = [_positive(f"cantilever.frequency_ratios[{i}]", r) for i, r in enumerate(self.ratios[:len(self.Q)])]
         if self.ratios[0] != 1.0:
             self.ratios = [1.0] + self.ratios[1:]
-        for name, v in (("k", self.k), ("f0", self.f0), ("free_amplitude", self.free_amplitude)):
-            if not v > 0:
-                raise SpringnetError(f"cantilever.{name} must be positive")
-        if any(q <= 0 for q in self.Q):
-            raise SpringnetError("cantilever.Q: quality factors must be positive")
+        self.k = _positive("cantilever.k", self.k)
+        self.f0 = _positive("cantilever.f0", self.f0)
+        self.free_amplitude = _positive("cantilever.free_amplitude", self.free_amplitude)
 
     @property
     def modes(self) -> int:
@@ -67,8 +79,10 @@ class Tip:
     a0: float = 0.2e-9
 
     def __post_init__(self):
-        if not self.R > 0 or not self.a0 > 0 or self.hamaker < 0:
-            raise SpringnetError("tip: R and a0 must be positive and hamaker not negative")
+        self.R = _positive("tip.R", self.R)
+        self.a0 = _positive("tip.a0", self.a0)
+        if self.hamaker != 0:
+            self.hamaker = _positive("tip.hamaker (0 switches attraction off)", self.hamaker)
 
     @property
     def HR6(self) -> float:

@@ -3,13 +3,15 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
-from ..errors import SpringnetError, unknown_key
-from ..io.loader import LineDict
+from ..errors import SpringnetError, did_you_mean, unknown_key
+from ..io.loader import LineDict, expect_text, kind_of, line_of, shorten
 from ..io.units import quantity
 
 REGISTRY: dict[str, "Experiment"] = {}
+MAX_POINTS = 1_000_000     # samples of a relaxation or creep curve, frequencies of a spectrum
 
-SOLVER_KEYS = {"method": None, "rtol": "", "atol": "", "backend": None, "max_step": "s", "fast_modes": None}
+SOLVER_KEYS = {"method": None, "rtol": "", "atol": "", "backend": None, "max_step": "s", "fast_modes": None,
+               "max_steps_per_period": "", "max_wall_time": "s"}
 
 
 @dataclass
@@ -19,6 +21,7 @@ class Field:
     required: bool = False
     kind: str = "quantity"         # quantity | int | str | bool | list | mapping | any
     doc: str = ""
+    maximum: float | None = None   # int: the largest value accepted
 
 
 class Experiment:
@@ -43,19 +46,18 @@ def parse_value(value, f: Field, what: str):
     if f.kind == "quantity":
         return quantity(value, f.unit, what=what)
     if f.kind == "int":
-        try:
-            v = quantity(value, "", what=what)
-        except SpringnetError:
-            raise
+        v = quantity(value, "", what=what)
         if v != int(v) or v < 0:
-            raise SpringnetError(f"{what} = {value!r} must be a whole number")
+            raise SpringnetError(f"{what} = {kind_of(value)} must be a whole number")
+        if f.maximum is not None and v > f.maximum:
+            raise SpringnetError(f"{what} = {kind_of(value)} is more than the {f.maximum:.0f} springnet accepts")
         return int(v)
     if f.kind == "bool":
         if not isinstance(value, bool):
-            raise SpringnetError(f"{what} = {value!r} must be true or false")
+            raise SpringnetError(f"{what} = {kind_of(value)} must be true or false")
         return value
     if f.kind == "str":
-        return str(value)
+        return expect_text(value, what)
     if f.kind == "list":
         if not isinstance(value, list):
             value = [value]
@@ -74,7 +76,7 @@ def parse_block(raw, fields: dict, *, file=None, context=None, allow_type=True) 
     for key, value in raw.items():
         line = raw.line_of(key) if isinstance(raw, LineDict) else None
         if key not in allowed:
-            raise SpringnetError(unknown_key(key, allowed), file=file, line=line, context=context)
+            raise SpringnetError(unknown_key(shorten(key), allowed), file=file, line=line, context=context)
         if key == "type":
             continue
         try:
@@ -102,9 +104,12 @@ def parse_solver(raw, file=None, defaults=None) -> dict:
     for key, value in raw.items():
         line = raw.line_of(key) if isinstance(raw, LineDict) else None
         if key not in SOLVER_KEYS:
-            raise SpringnetError(unknown_key(key, SOLVER_KEYS), file=file, line=line, context="solver")
+            raise SpringnetError(unknown_key(shorten(key), SOLVER_KEYS), file=file, line=line, context="solver")
         unit = SOLVER_KEYS[key]
-        out[key] = str(value) if unit is None else quantity(value, unit, what=f"solver.{key}")
+        try:
+            out[key] = expect_text(value, f"solver.{key}") if unit is None else quantity(value, unit, what=f"solver.{key}")
+        except SpringnetError as err:
+            raise err.located(file=file, line=line) from None
         if key in ("rtol", "atol") and not out[key] > 0:
             raise SpringnetError(f"solver.{key} must be positive", file=file, line=line)
     return out
@@ -118,8 +123,25 @@ def experiment_for(raw, file=None) -> "Experiment":
     if etype is None:
         raise SpringnetError(f"experiment: missing key 'type' (one of {', '.join(sorted(REGISTRY))})",
                              file=file, line=getattr(raw, "line", None))
+    etype = expect_text(etype, "experiment type", file=file, line=line)
     if etype not in REGISTRY:
-        from ..errors import did_you_mean
-        raise SpringnetError(f"unknown experiment type '{etype}'" + did_you_mean(etype, REGISTRY)
+        raise SpringnetError(f"unknown experiment type '{shorten(etype)}'" + did_you_mean(etype, REGISTRY)
                              + f" (known: {', '.join(sorted(REGISTRY))})", file=file, line=line)
     return REGISTRY[etype]
+
+
+def check_step_times(p: dict, raw, file=None, context=None) -> dict:
+    """Relaxation and creep: 0 <= t_step < duration, and at least two points."""
+    def refuse(key, problem):
+        raise SpringnetError(problem, file=file, line=line_of(raw, key), context=context)
+
+    if not p["duration"] > 0:
+        refuse("duration", f"duration = {p['duration']:g} s must be positive")
+    if p["t_step"] < 0:
+        refuse("t_step", f"t_step = {p['t_step']:g} s must not be negative")
+    if not p["t_step"] < p["duration"]:
+        refuse("duration", f"duration = {p['duration']:g} s must be longer than t_step = {p['t_step']:g} s "
+                           "(the step must happen within the run)")
+    if p["points"] < 2:
+        refuse("points", f"points = {p['points']} must be at least 2")
+    return p

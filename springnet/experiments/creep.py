@@ -1,7 +1,7 @@
 """Creep: a constant external force on the probe from t_step on (PHYSICS §4)."""
 from __future__ import annotations
 
-from .base import Experiment, Field, register
+from .base import MAX_POINTS, Experiment, Field, check_step_times, register
 from .bench import step_run, step_timeseries, time_grid
 from ..results import Result
 
@@ -13,9 +13,12 @@ class Creep(Experiment):
         "force": Field("N", required=True, doc="applied force, e.g. -35 nN (downward)"),
         "t_step": Field("s", 0.0),
         "duration": Field("s", required=True),
-        "points": Field("", 2001, kind="int"),
+        "points": Field("", 2001, kind="int", maximum=MAX_POINTS),
         "solver": Field(None, None, kind="mapping"),
     }
+
+    def parse(self, raw, file=None):
+        return check_step_times(super().parse(raw, file), raw, file, f"experiment {self.name}")
 
     def run(self, model, p, times=None):
         phase = model.phase("free")

@@ -3,6 +3,11 @@
 Mappings become :class:`LineDict` (a dict with ``.line`` for the mapping and
 ``.key_lines`` for each key), sequences :class:`LineList` (``.line``,
 ``.item_lines``). Only YAML's safe types are constructed.
+
+Hostile input is refused before anything is built from it: a file larger than
+``MAX_BYTES``, text that is not UTF-8, collections nested more than
+``MAX_DEPTH`` deep, and documents that expand (YAML aliases counted as often
+as they are used) to more than ``MAX_VALUES`` values.
 """
 from __future__ import annotations
 
@@ -11,6 +16,42 @@ from pathlib import Path
 import yaml
 
 from ..errors import SpringnetError, unknown_key
+
+MAX_BYTES = 1_000_000     # a model, scene or --set value: at most 1 MB of text
+MAX_DEPTH = 32            # mappings and lists nested at most 32 deep (aliases expanded)
+MAX_VALUES = 100_000      # scalars, mappings and lists, aliases expanded
+SHOWN = 80                # at most this many characters of a user's value in a message
+
+
+def shorten(text, limit: int = SHOWN) -> str:
+    """``text`` cut to ``limit`` characters (ending in '...') for a message."""
+    if isinstance(text, int) and abs(text).bit_length() > 4 * limit:     # str() of a huge int is slow or refused
+        return f"an integer of about {int(abs(text).bit_length() * 0.30103) + 1} digits"
+    text = str(text)
+    return text if len(text) <= limit else text[:limit - 3] + "..."
+
+
+def kind_of(value) -> str:
+    """How a message names a value: ``a mapping``, ``a list``, ``empty`` or the value (shortened)."""
+    if isinstance(value, dict):
+        return "a mapping"
+    if isinstance(value, (list, tuple)):
+        return "a list"
+    if value is None:
+        return "empty"
+    if isinstance(value, bool):
+        return "true" if value else "false"
+    return repr(shorten(value)) if isinstance(value, str) else shorten(value)
+
+
+def expect_text(value, what: str, *, file=None, line=None, context=None) -> str:
+    """``value`` as a string; a mapping, list, true/false or nothing where text belongs is an error.
+    Numbers are accepted (a node may be called 1)."""
+    huge = isinstance(value, int) and abs(value).bit_length() > 4 * SHOWN
+    if isinstance(value, (str, int, float)) and not isinstance(value, bool) and not huge:
+        return str(value)
+    raise SpringnetError(f"{what} must be a name (text), not {kind_of(value)}", file=file, line=line,
+                         context=context)
 
 
 class LineDict(dict):
@@ -39,24 +80,54 @@ class LineList(list):
 
 
 class _Loader(yaml.SafeLoader):
-    pass
+    """SafeLoader that refuses collections nested more than MAX_DEPTH deep while composing."""
+
+    def __init__(self, stream):
+        super().__init__(stream)
+        self.depth = 0
+
+    def compose_node(self, parent, index):
+        collection = self.check_event(yaml.SequenceStartEvent, yaml.MappingStartEvent)
+        if collection:
+            self.depth += 1
+            if self.depth > MAX_DEPTH:
+                raise SpringnetError(f"lists and mappings nested more than {MAX_DEPTH} deep; springnet refuses it",
+                                     line=self.peek_event().start_mark.line + 1)
+        try:
+            return super().compose_node(parent, index)
+        finally:
+            if collection:
+                self.depth -= 1
 
 
 def _construct_mapping(loader, node, deep=True):
-    loader.flatten_mapping(node)
+    explicit = sum(key.tag != "tag:yaml.org,2002:merge" for key, _ in node.value)
+    loader.flatten_mapping(node)           # merged entries (<<: *base) first, then the mapping's own
+    merged = len(node.value) - explicit
     out = LineDict()
     out.line = node.start_mark.line + 1
-    for key_node, value_node in node.value:
+    own = set()
+    for i, (key_node, value_node) in enumerate(node.value):
         key = loader.construct_object(key_node, deep=True)
         try:
             hash(key)
         except TypeError:
             raise SpringnetError("a mapping key must be a plain value", line=key_node.start_mark.line + 1)
-        if key in out:
-            raise SpringnetError(f"duplicate key '{key}'", line=key_node.start_mark.line + 1)
+        if i >= merged:                    # the mapping's own keys override merged ones, once each
+            if key in own:
+                raise SpringnetError(f"duplicate key '{shorten(key)}'", line=key_node.start_mark.line + 1)
+            own.add(key)
         out[key] = loader.construct_object(value_node, deep=True)
         out.key_lines[key] = key_node.start_mark.line + 1
     return out
+
+
+def _construct_int(loader, node):
+    try:
+        return loader.construct_yaml_int(node)
+    except ValueError:       # Python refuses to convert integers of more than 4300 digits
+        raise SpringnetError(f"the number {shorten(node.value)} is too large (beyond double precision)",
+                             line=node.start_mark.line + 1) from None
 
 
 def _construct_sequence(loader, node, deep=True):
@@ -68,32 +139,99 @@ def _construct_sequence(loader, node, deep=True):
 
 _Loader.add_constructor(yaml.resolver.BaseResolver.DEFAULT_MAPPING_TAG, _construct_mapping)
 _Loader.add_constructor(yaml.resolver.BaseResolver.DEFAULT_SEQUENCE_TAG, _construct_sequence)
+_Loader.add_constructor("tag:yaml.org,2002:int", _construct_int)
 
 
-def load_yaml_text(text: str, filename: str = "<string>"):
+def _children(node):
+    if isinstance(node, yaml.MappingNode):
+        return [n for pair in node.value for n in pair]
+    if isinstance(node, yaml.SequenceNode):
+        return node.value
+    return ()
+
+
+def _check_expansion(root, what: str = "the file") -> None:
+    """Refuse a node graph that, with every alias expanded, holds more than MAX_VALUES values or nests
+    more than MAX_DEPTH deep. Counted per node and memoised, so nothing is expanded to count it."""
+    seen = {}                                   # id(node) -> (values, depth); None while being counted
+
+    def count(node):
+        key = id(node)
+        if key in seen:
+            if seen[key] is None:
+                raise SpringnetError("a YAML alias refers to a mapping or list that contains it; springnet refuses it",
+                                     line=node.start_mark.line + 1)
+            return seen[key]
+        seen[key] = None
+        values, depth = 1, 0
+        for child in _children(node):
+            v, d = count(child)
+            values, depth = values + v, max(depth, d)
+            if values > MAX_VALUES:
+                raise SpringnetError(f"{what} expands to more than {MAX_VALUES} values (YAML aliases?); "
+                                     "springnet refuses it", line=node.start_mark.line + 1)
+        if isinstance(node, yaml.CollectionNode):
+            depth += 1
+            if depth > MAX_DEPTH:
+                raise SpringnetError(f"lists and mappings nested more than {MAX_DEPTH} deep (YAML aliases "
+                                     "expanded); springnet refuses it", line=node.start_mark.line + 1)
+        seen[key] = (values, depth)
+        return seen[key]
+
+    count(root)
+
+
+def load_yaml_text(text: str, filename: str = "<string>", what: str = "the file"):
+    """Parse ``text`` (at most MAX_BYTES characters); ``what`` names it in messages."""
+    if len(text) > MAX_BYTES:
+        raise SpringnetError(f"{what} is longer than {MAX_BYTES} characters; springnet refuses it", file=filename)
+    loader = _Loader(text)
     try:
-        data = yaml.load(text, Loader=_Loader)  # noqa: S506 - _Loader derives from SafeLoader
+        node = loader.get_single_node()
+        if node is None:
+            return None
+        _check_expansion(node, what)
+        return loader.construct_document(node)
     except SpringnetError as err:
         raise err.located(file=filename)
     except yaml.MarkedYAMLError as err:
         mark = err.problem_mark or err.context_mark
         line = mark.line + 1 if mark is not None else None
         problem = (err.problem or err.context or "syntax error").strip()
-        raise SpringnetError(f"invalid YAML: {problem}", file=filename, line=line) from None
+        raise SpringnetError(f"invalid YAML: {shorten(problem)}", file=filename, line=line) from None
     except yaml.YAMLError as err:
-        raise SpringnetError(f"invalid YAML: {err}".splitlines()[0], file=filename) from None
-    return data
+        raise SpringnetError(shorten(f"invalid YAML: {err}".splitlines()[0]), file=filename) from None
+    except (RecursionError, MemoryError):       # a last resort: the limits above should come first
+        raise SpringnetError(f"{what} is too large or too deeply nested to load; springnet refuses it",
+                             file=filename) from None
+    finally:
+        loader.dispose()
+
+
+def read_text(path: Path) -> str:
+    """The UTF-8 text of a file of at most MAX_BYTES bytes."""
+    try:
+        with path.open("rb") as fh:
+            raw = fh.read(MAX_BYTES + 1)
+    except FileNotFoundError:
+        raise SpringnetError("no such file", file=str(path)) from None
+    except IsADirectoryError:
+        raise SpringnetError("is a directory, not a model file", file=str(path)) from None
+    except OSError as err:
+        raise SpringnetError(f"cannot read file: {err.strerror or err}", file=str(path)) from None
+    if len(raw) > MAX_BYTES:
+        raise SpringnetError(f"the file is larger than {MAX_BYTES} bytes (1 MB); springnet refuses it",
+                             file=str(path), line=1)
+    try:
+        return raw.decode("utf-8")
+    except UnicodeDecodeError as err:
+        raise SpringnetError(f"the file is not UTF-8 text (byte 0x{raw[err.start]:02x} at offset {err.start})",
+                             file=str(path), line=raw.count(b"\n", 0, err.start) + 1) from None
 
 
 def load_yaml_file(path) -> LineDict:
     path = Path(path)
-    try:
-        text = path.read_text(encoding="utf-8")
-    except FileNotFoundError:
-        raise SpringnetError("no such file", file=str(path)) from None
-    except (OSError, UnicodeDecodeError) as err:
-        raise SpringnetError(f"cannot read file: {err}", file=str(path)) from None
-    data = load_yaml_text(text, str(path))
+    data = load_yaml_text(read_text(path), str(path))
     if data is None:
         raise SpringnetError("the file is empty", file=str(path))
     if not isinstance(data, dict):
@@ -107,7 +245,7 @@ def check_keys(mapping, allowed, *, file=None, context=None, required=()):
     for key in mapping:
         if key not in allowed:
             line = mapping.line_of(key) if isinstance(mapping, LineDict) else None
-            raise SpringnetError(unknown_key(key, allowed), file=file, line=line, context=context)
+            raise SpringnetError(unknown_key(shorten(key), allowed), file=file, line=line, context=context)
     for key in required:
         if key not in mapping:
             line = mapping.line if isinstance(mapping, LineDict) else None

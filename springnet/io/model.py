@@ -6,7 +6,7 @@ from dataclasses import dataclass, field
 from pathlib import Path
 
 from ..errors import SpringnetError, did_you_mean
-from .loader import LineDict, LineList, check_keys, load_yaml_file, load_yaml_text
+from .loader import LineDict, LineList, check_keys, expect_text, kind_of, load_yaml_file, load_yaml_text, shorten
 
 TOP_KEYS = ("name", "description", "reference", "probe", "parameters", "elements",
             "tip_force", "experiment", "model", "notes")
@@ -14,6 +14,8 @@ STATIC_LAWS = {
     "dmt_garcia": ("E_sample", "E_tip", "nu_sample", "nu_tip", "R", "eta"),
     "dmt_gotsmann": ("E_sample", "E_tip", "nu_sample", "nu_tip", "R", "gamma0", "z0"),
 }
+MAX_ELEMENTS = 2000
+MODEL_SUFFIXES = (".yaml", ".yml")
 
 
 @dataclass
@@ -25,10 +27,11 @@ class ElementSpec:
     raw: dict                  # the YAML mapping
     line: int | None
     name: str | None = None
+    file: str | None = None    # the file that defines the element (a scene's model file)
 
     @property
     def context(self) -> str:
-        return f"element {self.index} ({self.type} {self.a}-{self.b})"
+        return f"element {self.index} ({self.type} {shorten(self.a, 30)}-{shorten(self.b, 30)})"
 
 
 @dataclass
@@ -71,22 +74,28 @@ def preset_names() -> list[str]:
 
 
 def resolve_path(name_or_path, base_dir: Path | None = None) -> Path:
-    """A preset name (file stem in models/) or a path."""
+    """A preset name (file stem in models/) or a path. A plain name that is a preset is the preset even
+    when a folder of that name exists (``springnet simulate sls`` writes ./sls/ and must work again)."""
     text = str(name_or_path)
     p = Path(text)
+    looks_like_path = ("/" in text) or text.endswith(MODEL_SUFFIXES)
+    preset = presets_dir() / f"{p.stem if looks_like_path else text}.yaml"
     candidates = [p]
     if base_dir is not None and not p.is_absolute():
         candidates.insert(0, base_dir / p)
     for c in candidates:
         if c.is_file():
             return c
-    looks_like_path = ("/" in text) or text.endswith((".yaml", ".yml"))
-    preset = presets_dir() / f"{p.stem if looks_like_path else text}.yaml"
     if not looks_like_path and preset.is_file():
         return preset
+    for c in candidates:
+        if c.is_dir():
+            raise SpringnetError("is a directory, not a model file", file=text)
+        if c.exists():
+            raise SpringnetError("is not a regular file, not a model file", file=text)
     if looks_like_path:
         raise SpringnetError("no such file", file=text)
-    raise SpringnetError(f"unknown model '{text}'" + did_you_mean(text, preset_names())
+    raise SpringnetError(f"unknown model '{shorten(text)}'" + did_you_mean(text, preset_names())
                          + " (not a file, and not a preset: see 'springnet presets')")
 
 
@@ -96,6 +105,31 @@ def load_spec(name_or_path, *, base_dir: Path | None = None, _depth: int = 0) ->
     given = Path(str(name_or_path))
     label = str(name_or_path) if (_depth == 0 and given.is_file()) else str(path)
     return spec_from_data(data, label, path.parent, _depth)
+
+
+def _load_reference(ref: str, source_dir, depth, file, line) -> ModelSpec:
+    """The model a scene's ``model:`` names: a preset, or a .yaml/.yml file that looks like a model.
+    Nothing of a file that is not a model file is quoted (``model: /etc/passwd``)."""
+    def refuse(why):
+        return SpringnetError(f"model: '{shorten(ref)}' is not a springnet model file ({why})", file=file, line=line)
+
+    def resolve():
+        try:
+            return resolve_path(ref, source_dir)
+        except SpringnetError as err:      # unknown model, no such file, ...: said at the scene's model: line
+            problem = err.problem if err.file is None else f"model: '{shorten(ref)}': {err.problem}"
+            raise SpringnetError(problem, file=file, line=line) from None
+
+    if not ref.lower().endswith(MODEL_SUFFIXES):
+        if ref in preset_names():
+            return load_spec(presets_dir() / f"{ref}.yaml", _depth=depth + 1)
+        resolve()
+        raise refuse(".yaml or .yml")
+    path = resolve()
+    data = load_yaml_file(path)
+    if not any(key in TOP_KEYS for key in data):
+        raise refuse("none of its keys is a model key such as elements:")
+    return spec_from_data(data, str(path), path.parent, depth + 1)
 
 
 def spec_from_text(text: str, filename: str = "<string>") -> ModelSpec:
@@ -111,19 +145,17 @@ def spec_from_data(data, file: str, source_dir: Path | None = None, _depth: int 
     check_keys(data, TOP_KEYS, file=file)
     if "model" in data:
         return _scene(data, file, source_dir, _depth)
-    name = str(data.get("name", Path(file).stem))
-    spec = ModelSpec(name=name, file=file, source_dir=source_dir,
-                     description=str(data.get("description", "") or ""),
-                     reference=str(data.get("reference", "") or ""))
+    spec = ModelSpec(name=_text(data, "name", file, Path(file).stem), file=file, source_dir=source_dir,
+                     description=_text(data, "description", file), reference=_text(data, "reference", file))
     probe = data.get("probe", "surface")
     if not isinstance(probe, str) or not probe:
-        raise SpringnetError("probe must be a node name", file=file, line=data.line_of("probe"))
+        raise SpringnetError(f"probe must be a node name, not {kind_of(probe)}", file=file, line=data.line_of("probe"))
     spec.probe = probe
     _read_parameters(spec, data, file)
     if "tip_force" in data:
-        law = data["tip_force"]
+        law = expect_text(data["tip_force"], "tip_force", file=file, line=data.line_of("tip_force"))
         if law not in STATIC_LAWS:
-            raise SpringnetError(f"unknown tip_force '{law}'" + did_you_mean(law, STATIC_LAWS)
+            raise SpringnetError(f"unknown tip_force '{shorten(law)}'" + did_you_mean(law, STATIC_LAWS)
                                  + f" (known: {', '.join(STATIC_LAWS)})", file=file, line=data.line_of("tip_force"))
         if "elements" in data:
             raise SpringnetError("a model has either elements: (a network) or tip_force: (a static sample law), not both",
@@ -141,6 +173,14 @@ def spec_from_data(data, file: str, source_dir: Path | None = None, _depth: int 
     return spec
 
 
+def _text(data, key, file, default=""):
+    """A top-level text entry (name:, description:, reference:); empty gives ``default``."""
+    value = data.get(key)
+    if value is None or value == "":
+        return default
+    return expect_text(value, f"{key}:", file=file, line=data.line_of(key))
+
+
 def _scene(data, file, source_dir, depth):
     if depth > 4:
         raise SpringnetError("scene files nest too deeply (model: refers to another scene)", file=file)
@@ -148,32 +188,25 @@ def _scene(data, file, source_dir, depth):
         if key in data:
             raise SpringnetError(f"a scene file (with model:) cannot also define {key}:", file=file, line=data.line_of(key))
     ref = data["model"]
-    if not isinstance(ref, str):
-        raise SpringnetError("model: must be a preset name or a path", file=file, line=data.line_of("model"))
-    try:
-        base = load_spec(ref, base_dir=source_dir, _depth=depth + 1)
-    except SpringnetError as err:
-        if err.file in (ref, None) or err.file.endswith(ref):
-            err.file, err.line = file, data.line_of("model")
-            err.args = (err.format(),)
-        raise
-    if "name" in data:
-        base.name = str(data["name"])
-    if "description" in data:
-        base.description = str(data["description"])
-    if "reference" in data:
-        base.reference = str(data["reference"])
+    if not isinstance(ref, str) or not ref:
+        raise SpringnetError(f"model: must be a preset name or a path, not {kind_of(ref)}", file=file,
+                             line=data.line_of("model"))
+    base = _load_reference(ref, source_dir, depth, file, data.line_of("model"))
+    for key in ("name", "description", "reference"):
+        if key in data:
+            setattr(base, key, _text(data, key, file))
     params = data.get("parameters") or {}
     if not isinstance(params, dict):
         raise SpringnetError("parameters: must be a mapping of names to values", file=file, line=data.line_of("parameters"))
     for key, value in params.items():
+        line = params.line_of(key) if isinstance(params, LineDict) else None
         if key not in base.parameters:
-            line = params.line_of(key) if isinstance(params, LineDict) else None
-            raise SpringnetError(f"parameter '{key}' is not a parameter of model '{ref}'"
+            raise SpringnetError(f"parameter '{shorten(key)}' is not a parameter of model '{shorten(ref)}'"
                                  + did_you_mean(key, base.parameters)
                                  + f" (its parameters: {', '.join(base.parameters) or 'none'})", file=file, line=line)
+        _check_parameter_value(key, value, file, line)
         base.parameters[key] = value
-        base.parameter_lines[key] = (file, params.line_of(key) if isinstance(params, LineDict) else None)
+        base.parameter_lines[key] = (file, line)
     if "experiment" in data:
         base.experiment = data["experiment"]
         base.experiment_file = file
@@ -188,11 +221,17 @@ def _read_parameters(spec, data, file):
     for key, value in params.items():
         line = params.line_of(key) if isinstance(params, LineDict) else None
         if not isinstance(key, str) or not key.isidentifier() or key in ("e", "v"):
-            raise SpringnetError(f"parameter name '{key}' must be an identifier other than e and v", file=file, line=line)
-        if isinstance(value, (dict, list)) or isinstance(value, bool) or value is None:
-            raise SpringnetError(f"parameter '{key}' must be a number or a quantity string", file=file, line=line)
+            raise SpringnetError(f"parameter name '{shorten(key)}' must be an identifier other than e and v",
+                                 file=file, line=line)
+        _check_parameter_value(key, value, file, line)
         spec.parameters[key] = value
         spec.parameter_lines[key] = (file, line)
+
+
+def _check_parameter_value(key, value, file, line):
+    if isinstance(value, (dict, list)) or isinstance(value, bool) or value is None:
+        raise SpringnetError(f"parameter '{shorten(key)}' must be a number or a quantity string, not {kind_of(value)}",
+                             file=file, line=line)
 
 
 def _read_elements(spec, data, file):
@@ -203,6 +242,9 @@ def _read_elements(spec, data, file):
                              file=file, line=1)
     if not isinstance(elements, list) or not elements:
         raise SpringnetError("elements: must be a non-empty list", file=file, line=data.line_of("elements"))
+    if len(elements) > MAX_ELEMENTS:
+        raise SpringnetError(f"elements: lists {len(elements)} elements; springnet takes at most {MAX_ELEMENTS}",
+                             file=file, line=data.line_of("elements"))
     for i, item in enumerate(elements):
         line = elements.line_of(i) if isinstance(elements, LineList) else None
         ctx = f"element {i + 1}"
@@ -212,18 +254,22 @@ def _read_elements(spec, data, file):
         etype = item.get("type")
         if etype is None:
             raise SpringnetError("missing key 'type'", file=file, line=line, context=ctx)
+        etype = expect_text(etype, "type", file=file, line=line, context=ctx)
         if etype not in REGISTRY:
-            raise SpringnetError(f"unknown element type '{etype}'" + did_you_mean(etype, REGISTRY)
+            raise SpringnetError(f"unknown element type '{shorten(etype)}'" + did_you_mean(etype, REGISTRY)
                                  + f" (known: {', '.join(sorted(REGISTRY))})", file=file, line=line, context=ctx)
         between = item.get("between")
         if (not isinstance(between, list) or len(between) != 2
                 or not all(isinstance(n, (str, int)) and not isinstance(n, bool) for n in between)):
             raise SpringnetError("between: must list two node names, e.g. [surface, ground]",
                                  file=file, line=line, context=f"{ctx} ({etype})")
-        a, b = str(between[0]), str(between[1])
-        es = ElementSpec(index=i + 1, type=etype, a=a, b=b, raw=item, line=line, name=item.get("name"))
+        a, b = (expect_text(n, "between:", file=file, line=line, context=f"{ctx} ({etype})") for n in between)
+        name = item.get("name")
+        if name is not None:
+            name = expect_text(name, "name", file=file, line=line, context=f"{ctx} ({etype} {a}-{b})")
+        es = ElementSpec(index=i + 1, type=etype, a=a, b=b, raw=item, line=line, name=name, file=file)
         if a == b:
-            raise SpringnetError(f"joins the same node '{a}' to itself", file=file, line=line, context=es.context)
+            raise SpringnetError(f"joins the same node '{shorten(a)}' to itself", file=file, line=line, context=es.context)
         spec.elements.append(es)
 
 

@@ -10,6 +10,7 @@ from __future__ import annotations
 import sympy as sp
 
 from ..errors import SpringnetError
+from ..io.loader import kind_of
 from .expr import parse_expression
 
 REGISTRY: dict[str, type["ElementType"]] = {}
@@ -104,7 +105,9 @@ class Custom(ElementType):
         text = self.spec.get("force")
         if text is None:
             raise SpringnetError("missing key 'force' (a custom element needs force: \"<expression in e, v>\")")
-        self.text = str(text)
+        if not isinstance(text, str):
+            raise SpringnetError(f"force must be a string expression in e and v (e.g. \"k*e + c*v\"), not {kind_of(text)}")
+        self.text = text
         syms = {n: sp.Symbol(n, real=True) for n in parameter_names}
         syms["e"] = E_SYM
         syms["v"] = V_SYM

@@ -1,4 +1,10 @@
-"""The network: a validated graph of nodes and typed elements (networkx)."""
+"""The network: a validated graph of nodes and typed elements (networkx).
+
+Validation refuses a probe that no element touches, nodes without a path to
+ground, parts not joined to the probe, a node other than ground and the
+probe that only one element joins (a misspelt node name), and custom force
+laws whose terms are not forces (:mod:`.dimensions`).
+"""
 from __future__ import annotations
 
 from dataclasses import dataclass, field
@@ -6,9 +12,11 @@ from dataclasses import dataclass, field
 import networkx as nx
 import sympy as sp
 
-from ..errors import SpringnetError, unknown_key
+from ..errors import SpringnetError, did_you_mean, unknown_key
+from ..io.loader import shorten
 from ..io.model import ModelSpec
 from ..io.units import quantity
+from .dimensions import check_dimensions
 from .elements import REGISTRY, Custom, split_rate, E_SYM, V_SYM
 
 GROUND = "ground"
@@ -36,7 +44,7 @@ class Element:
 
     @property
     def context(self) -> str:
-        return f"element {self.index} ({self.type} {self.a}-{self.b})"
+        return f"element {self.index} ({self.type} {shorten(self.a, 30)}-{shorten(self.b, 30)})"
 
     @property
     def is_rate(self) -> bool:
@@ -88,10 +96,12 @@ def resolve_value(raw, unit, spec: ModelSpec, what: str, context: str, line, fil
         try:
             return quantity(spec.parameters[ref], unit, what=f"{what} (parameter '{ref}')"), ref
         except SpringnetError as err:
+            if pfile != file:       # overridden by a scene file or --set: point there
+                raise SpringnetError(err.problem, file=pfile, line=pline, context=context) from None
             raise SpringnetError(err.problem + f" (parameter '{ref}' at {pfile}:{pline})",
                                  file=file, line=line, context=context) from None
     if isinstance(raw, str) and raw.strip().isidentifier():
-        raise SpringnetError(f"{what}: '{raw}' is not a number, a quantity or a name in parameters:"
+        raise SpringnetError(f"{what}: '{shorten(raw)}' is not a number, a quantity or a name in parameters:"
                              + (f" (parameters: {', '.join(spec.parameters)})" if spec.parameters else " (there is no parameters: block)"),
                              file=file, line=line, context=context)
     try:
@@ -109,7 +119,7 @@ def build_network(spec: ModelSpec) -> Network:
     labels = set()
     for es in spec.elements:
         cls = REGISTRY[es.type]
-        ctx, line, file = es.context, es.line, spec.file
+        ctx, line, file = es.context, es.line, es.file or spec.file
         try:
             kind = cls(es.raw, parameter_names=list(spec.parameters)) if cls is Custom else cls(es.raw)
         except SpringnetError as err:
@@ -117,7 +127,7 @@ def build_network(spec: ModelSpec) -> Network:
         allowed = ("type", "between", "name") + tuple(kind.params) + kind.extra_keys
         for key in es.raw:
             if key not in allowed:
-                raise SpringnetError(unknown_key(key, allowed) + f" ({es.type} takes: {', '.join(allowed[3:]) or 'force'})",
+                raise SpringnetError(unknown_key(shorten(key), allowed) + f" ({es.type} takes: {', '.join(allowed[3:]) or 'force'})",
                                      file=file, line=line, context=ctx)
         values, refs = {}, {}
         for pname, unit in kind.params.items():
@@ -160,6 +170,7 @@ def build_network(spec: ModelSpec) -> Network:
         elements.append(el)
     net = Network(name=spec.name, probe=spec.probe, elements=elements, file=spec.file, parameters=resolved)
     validate(net)
+    check_dimensions(net, spec)
     return net
 
 
@@ -170,17 +181,30 @@ def validate(net: Network) -> None:
     net.graph = g
     file = net.file
     if net.probe not in g:
-        raise SpringnetError(f"the probe node '{net.probe}' appears in no element (set probe: to the node the tip touches)",
-                             file=file, line=net.elements[0].line if net.elements else None)
+        raise SpringnetError(f"the probe node '{shorten(net.probe)}' appears in no element (set probe: to the node the tip touches)",
+                             file=net.elements[0].file if net.elements else file,
+                             line=net.elements[0].line if net.elements else None)
     comp_probe = nx.node_connected_component(g, net.probe)
     if GROUND not in comp_probe:
         nodes = sorted(comp_probe, key=lambda n: (n != net.probe, n))
         el = next(e for e in net.elements if e.a in comp_probe or e.b in comp_probe)
-        raise SpringnetError(f"nodes {', '.join(nodes)} have no path to ground (join them to 'ground' through springs or dashpots)",
-                             file=file, line=el.line)
+        raise SpringnetError(f"nodes {shorten(', '.join(nodes))} have no path to ground (join them to 'ground' through springs or dashpots)",
+                             file=el.file, line=el.line)
     for comp in nx.connected_components(g):
         if net.probe in comp:
             continue
         el = next(e for e in net.elements if e.a in comp)
-        raise SpringnetError(f"the network is not connected: nodes {', '.join(sorted(comp))} are not joined to "
-                             f"the probe '{net.probe}'", file=file, line=el.line, context=el.context)
+        raise SpringnetError(f"the network is not connected: nodes {shorten(', '.join(sorted(comp)))} are not joined to "
+                             f"the probe '{shorten(net.probe)}'", file=el.file, line=el.line, context=el.context)
+    _check_dangling(net, g)
+
+
+def _check_dangling(net: Network, g: nx.MultiGraph) -> None:
+    """A node other than ground and the probe that one element only joins carries no force: a typo."""
+    for node in net.nodes:
+        if node != net.probe and g.degree(node) == 1:
+            el = next(e for e in net.elements if node in e.nodes())
+            others = [GROUND] + [n for n in g if n not in (node, GROUND)]
+            hint = did_you_mean(node, others) or " (a node other than ground and the probe needs two or more)"
+            raise SpringnetError(f"node '{shorten(node)}' is joined by one element only" + hint,
+                                 file=el.file, line=el.line, context=el.context)

@@ -31,6 +31,8 @@ REPO = HERE.parent.parent
 REL = HERE.relative_to(REPO)
 
 PWNED = Path("/tmp/springnet_pwned")
+# an error line quotes at most ~80 characters of any user value
+MAX_LINE = 400
 
 
 def case(file, lines, marker, substrings, context=None, show=True):
@@ -108,6 +110,114 @@ CASES = [
          ["probe", "surface"]),
     case("unknown_preset_scene.yaml", (2,), "model: slss",
          ["unknown model 'slss'", "did you mean 'sls'?"]),
+    # A mapping or a list where a name or a number goes (no TypeError: unhashable type).
+    case("element_type_mapping.yaml", (6,), "type: {x: 1}",
+         ["type must be a name (text), not a mapping"],
+         context="element 1"),
+    case("element_name_list.yaml", (6,), "name: [1]",
+         ["name must be a name (text), not a list"],
+         context="element 1 (spring surface-ground)"),
+    case("between_mapping.yaml", (6,), "between: [{a: 1}, ground]",
+         ["between: must list two node names"],
+         context="element 1"),
+    case("probe_list.yaml", (3,), "probe: [x]",
+         ["probe must be a node name, not a list"]),
+    case("tip_force_list.yaml", (3,), "tip_force: [a]",
+         ["tip_force must be a name (text), not a list"]),
+    case("parameter_mapping.yaml", (4,), "k: {a: 1}",
+         ["parameter 'k' must be a number or a quantity string, not a mapping"]),
+    case("custom_force_mapping.yaml", (6,), "force: {a: 1}",
+         ["force must be a string expression", "not a mapping"],
+         context="element 1 (custom surface-ground)"),
+    case("experiment_type_list.yaml", (11,), "type: [1, 2, 3]",
+         ["experiment type must be a name (text), not a list"],
+         show=False),
+    case("scene_model_mapping.yaml", (2,), "model: {a: 1}",
+         ["model: must be a preset name or a path, not a mapping"]),
+    case("scene_parameter_mapping.yaml", (4,), "k: {a: 1}",
+         ["parameter 'k' must be a number or a quantity string, not a mapping"]),
+    # Quantities must be finite doubles.
+    case("duration_huge_integer.yaml", (11,), "duration: 1111",
+         ["duration = an integer of about 400 digits is too large (beyond double precision)"],
+         show=False),
+    case("parameter_overflow.yaml", (6, 4), "type: spring",
+         ["k (parameter 'k')", "is too large (beyond double precision)"],
+         context="element 1 (spring surface-ground)"),
+    case("duration_nan.yaml", (11,), "duration: .nan",
+         ["duration = nan is not a number (NaN)"],
+         show=False),
+    case("t_step_inf.yaml", (11,), "t_step: .inf",
+         ["t_step = inf is not finite"],
+         show=False),
+    # Force laws whose numbers are no finite real doubles, or that nest too deep.
+    case("force_power_tower.yaml", (6,), "((((9**64)**64)**64)**64)**64",
+         ["(9**64)**64 overflows double precision"],
+         context="element 1 (custom surface-ground)"),
+    case("force_overflow.yaml", (7,), 'force: "exp(1e10)*e + c*v"',
+         ["exp(1e10) overflows double precision"],
+         context="element 1 (custom surface-ground)"),
+    case("force_imaginary.yaml", (6,), 'force: "sqrt(-1)*e + k*e"',
+         ["sqrt(-1) is not real"],
+         context="element 1 (custom surface-ground)"),
+    case("force_division_by_zero.yaml", (6,), 'force: "1/0*e + k*e"',
+         ["1/0 is a division by zero"],
+         context="element 1 (custom surface-ground)"),
+    case("force_nested.yaml", (6,), "force: \"-----",
+         ["is nested more than 50 levels deep"],
+         context="element 1 (custom surface-ground)"),
+    # Every additive term of a custom law must be a force.
+    case("force_dimension.yaml", (7,), 'force: "k + c*v"',
+         ["force 'k + c*v': the term k is N/m but a force law's terms must be forces (N)"],
+         context="element 1 (custom surface-ground)"),
+    case("force_dimension_inferred.yaml", (6,), 'force: "k*e + k*v"',
+         ["the term k*v is N/s", "k, a bare number, taken as N/m"],
+         context="element 1 (custom surface-ground)"),
+    case("force_dimension_exp.yaml", (7,), 'force: "k*e*exp(e)"',
+         ["the argument of exp is m but must be dimensionless"],
+         context="element 2 (custom surface-ground)"),
+    case("force_dimension_shared.yaml", (7,), 'force: "k"',
+         ["the term k is N/m", "k is the k of element 1 (spring surface-ground)"],
+         context="element 2 (custom surface-ground)"),
+    # Experiments that cannot give a meaningful result.
+    case("dynamic_negative_f_min.yaml", (11,), "f_min: -1 Hz",
+         ["f_min = -1 Hz must be positive"],
+         show=False),
+    case("dynamic_f_max_below_f_min.yaml", (11,), "f_max: 1 kHz",
+         ["f_max = 1000 Hz must be above f_min"],
+         show=False),
+    case("dynamic_no_points.yaml", (11,), "points: 0",
+         ["points must be at least 1"],
+         show=False),
+    case("relaxation_short_duration.yaml", (11,), "duration: 10 us",
+         ["duration = 1e-05 s must be longer than t_step = 2e-05 s"],
+         show=False),
+    case("relaxation_one_point.yaml", (11,), "points: 1",
+         ["points = 1 must be at least 2"],
+         show=False),
+    case("creep_zero_duration.yaml", (11,), "duration: 0 s",
+         ["duration = 0 s must be positive"],
+         show=False),
+    case("tapping_tip_nan.yaml", (14,), "tip: {R: .nan",
+         ["R = nan is not a number (NaN)"],
+         show=False),
+    # A node that one element only joins (a misspelt node name).
+    case("dangling_node.yaml", (10,), "between: [n1, grund]",
+         ["node 'grund' is joined by one element only", "did you mean 'ground'?"],
+         context="element 3 (dashpot n1-grund)"),
+    # Hostile files: refused when loaded, quickly and in one line.
+    case("alias_bomb.yaml", (7,), "f: &f",
+         ["the file expands to more than 100000 values (YAML aliases?); springnet refuses it"]),
+    case("deep_nesting.yaml", (11,), "junk: [[[[",
+         ["lists and mappings nested more than 32 deep"]),
+    case("not_utf8.yaml", (6,), "c: 50",
+         ["the file is not UTF-8 text (byte 0xb5 at offset"]),
+    case("secret_keys.yaml", (2,), "api_token:",
+         ["unknown key 'api_token'"]),
+    # model: must name a preset or a .yaml/.yml model file; nothing of another file is quoted.
+    case("scene_model_passwd.yaml", (2,), "model: /etc/passwd",
+         ["model: '/etc/passwd' is not a springnet model file (.yaml or .yml)"]),
+    case("scene_model_secret.yaml", (2,), "model: secret_keys.yaml",
+         ["model: 'secret_keys.yaml' is not a springnet model file"]),
 ]
 
 ELEMENT_CASES = [p for p in CASES if p.values[4] is not None]
@@ -188,7 +298,7 @@ def _reset_pwned():
 @pytest.mark.parametrize("file, lines, marker, substrings, context, show", CASES)
 def test_expected_lines_point_at_the_offending_text(file, lines, marker, substrings,
                                                     context, show):
-    text = (HERE / file).read_text().splitlines()
+    text = (HERE / file).read_text(encoding="utf-8", errors="replace").splitlines()
     if lines is not None:
         assert marker in text[lines[0] - 1], (file, lines[0], text[lines[0] - 1])
 
@@ -203,6 +313,7 @@ def test_simulate_rejects(file, lines, marker, substrings, context, show, tmp_pa
     lineno, line = assert_one_error_line(proc, path)
     for s in substrings:
         assert s in line, f"missing {s!r}\n" + describe(proc)
+    assert len(line) < MAX_LINE, f"an error line of {len(line)} characters\n" + describe(proc)[:2000]
     if lines is not None:
         assert lineno in lines, f"line {lineno}, expected one of {lines}\n" + describe(proc)
     assert not (out / "summary.json").exists(), "output presented as complete"
@@ -295,3 +406,59 @@ def test_real_process_exit_code_and_single_line(file, tmp_path):
     assert not PWNED.exists()
     assert_one_error_line(proc, path)
     assert not (tmp_path / "out" / "summary.json").exists()
+
+
+def assert_one_error(proc, *substrings):
+    """Exit 2, exactly one stderr line starting 'error: ', no traceback, every substring in it."""
+    why = describe(proc)
+    assert proc.returncode == 2, why
+    assert "Traceback" not in proc.stderr and "Traceback" not in proc.stdout, why
+    lines = proc.stderr.splitlines()
+    assert len(lines) == 1 and lines[0].startswith("error: "), why
+    for s in substrings:
+        assert s in lines[0], f"missing {s!r}\n" + why
+    assert len(lines[0]) < MAX_LINE, why[:2000]
+    return lines[0]
+
+
+@pytest.mark.parametrize("file, substrings", [
+    ("tapping_huge_q.yaml", ["cantilever.Q[0] = 1e+308 is above the 1e+08 springnet accepts"]),
+    ("tapping_zero_ratio.yaml", ["cantilever.frequency_ratios[1] = 0 must be positive and finite"]),
+])
+def test_cantilever_rejects(file, substrings, tmp_path):
+    """Cantilever values that end in a ZeroDivisionError later. (tapping.parse_cantilever gives these no
+    line number, so they are not in CASES.)"""
+    path = REL / file
+    line = assert_one_error(simulate(path, tmp_path / "out"), str(path), "experiment cantilever", *substrings)
+    assert not (tmp_path / "out" / "summary.json").exists(), line
+
+
+@pytest.mark.parametrize("file, secrets", [
+    ("scene_model_passwd.yaml", ["root", "/bin/"]),
+    ("scene_model_secret.yaml", ["api_token", "abc123", "password", "hunter2"]),
+])
+def test_model_reference_quotes_nothing_of_a_foreign_file(file, secrets, tmp_path):
+    line = assert_one_error(simulate(REL / file, tmp_path / "out"), "is not a springnet model file")
+    for s in secrets:
+        assert s not in line, line
+
+
+def test_error_inside_a_referenced_model_names_that_file(tmp_path):
+    """model: of a legitimate .yaml model with a typo: the message points into that model file."""
+    scene = tmp_path / "scene.yaml"
+    scene.write_text(f"model: {HERE / 'unknown_key.yaml'}\n"
+                     "experiment: {type: relaxation, displacement: -5 nm, t_step: 20 us, duration: 200 us}\n")
+    assert_one_error(simulate(scene, tmp_path / "out"), f"{HERE / 'unknown_key.yaml'}:7: ",
+                     "unknown key 'elemnts'")
+
+
+def test_directory_is_not_a_model_file(tmp_path):
+    line = assert_one_error(simulate(REL, tmp_path / "out"), str(REL), "is a directory, not a model file")
+    assert "no such file" not in line.lower()
+
+
+def test_alias_bomb_is_refused_quickly(tmp_path):
+    import time
+    t0 = time.perf_counter()
+    assert_one_error(run_cli("show", str(REL / "alias_bomb.yaml")), "expands to more than 100000 values")
+    assert time.perf_counter() - t0 < 5

@@ -349,6 +349,12 @@ def networks(draw):
         a = draw(st.sampled_from(allnodes))
         b = draw(st.sampled_from([x for x in allnodes if x != a]))
         pairs.append((a, b))
+    # a node other than ground and the probe joined by one element only carries no force and is refused
+    # as a modelling error (a typo such as 'grund'): give every such node a second element
+    for nm in names[1:]:
+        ends = [x for pair in pairs for x in pair if nm in pair and x != nm]
+        if len(ends) == 1:
+            pairs.append((nm, draw(st.sampled_from([x for x in allnodes if x != nm]))))
     elements = []
     for a, b in pairs:
         if draw(st.booleans()):
@@ -424,9 +430,10 @@ CORNER_CASES = [
      ("dashpot", "n1", "n2", 1e-5), ("dashpot", "n2", "n3", 2e-5), ("spring", "n3", "ground", 4.0)],
     # found by the property test: a flow mode (dashpot to ground behind a spring) whose rate the numeric
     # elimination leaves at ~1e-10 instead of 0, beside a floating dashpot cluster with a loop; the
-    # step response once went through y_inf = -A^-1 b (~1e6 m) and lost 30% of the instant creep
+    # step response once went through y_inf = -A^-1 b (~1e6 m) and lost 30% of the instant creep (it also
+    # held a dangling spring to a node n5, which carried no force; such a node is refused now)
     [("dashpot", "n2", "ground", 2.66e-05), ("spring", "n1", "n2", 23.848), ("spring", "surface", "n1", 1.009),
-     ("spring", "n5", "surface", 31.62), ("dashpot", "n3", "n1", 8.12e-05), ("dashpot", "n6", "n1", 9.94e-05),
+     ("dashpot", "n3", "n1", 8.12e-05), ("dashpot", "n6", "n1", 9.94e-05),
      ("spring", "n6", "n4", 12.15), ("dashpot", "n3", "n4", 2.383e-06), ("dashpot", "surface", "n1", 3.085e-06),
      ("dashpot", "n4", "surface", 5.666e-05), ("spring", "n4", "n3", 41.12)],
     # probe reaches ground only through another node, with parallel duplicates

@@ -1,0 +1,11 @@
+name: f_max_below
+description: A spectrum whose upper end is below its lower end
+parameters:
+  k_e: 7.5 N/m
+  k: 7.5 N/m
+  c: 5e-5 N*s/m
+elements:
+  - {type: spring,  between: [surface, ground], k: k_e}
+  - {type: spring,  between: [surface, n1],     k: k}
+  - {type: dashpot, between: [n1, ground],      c: c}
+experiment: {type: dynamic, f_min: 1 MHz, f_max: 1 kHz, points: 200}

@@ -1,0 +1,11 @@
+name: experiment_type_list
+description: An experiment whose type is a list
+parameters:
+  k_e: 7.5 N/m
+  k: 7.5 N/m
+  c: 5e-5 N*s/m
+elements:
+  - {type: spring,  between: [surface, ground], k: k_e}
+  - {type: spring,  between: [surface, n1],     k: k}
+  - {type: dashpot, between: [n1, ground],      c: c}
+experiment: {type: [1, 2, 3]}
