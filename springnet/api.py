@@ -8,13 +8,15 @@
 from __future__ import annotations
 
 import copy
+import hashlib
+import json
 import time
 from pathlib import Path
 
 import numpy as np
 
 from .errors import SpringnetError, did_you_mean
-from .io.loader import LineDict, load_yaml_text
+from .io.loader import LineDict, load_yaml_text, shorten
 from .io.model import ModelSpec, load_spec, preset_names, presets_dir, spec_from_data, spec_from_text
 from .network.graph import build_network
 from .equations.derive import derive
@@ -99,13 +101,14 @@ class Model:
         return parse_solver(p.get("solver"), self.spec.experiment_file, DEFAULT_SOLVER)
 
     # -- experiments
-    def run(self, experiment: dict | None = None, *, workers=None, scheduler=None, store=None, progress=None,
-            **overrides):
+    def run(self, experiment: dict | None = None, *, workers=None, scheduler=None, scheduler_timeout=10.0,
+            store=None, progress=None, **overrides):
         """Run an experiment block (a dict as in the YAML); default: the file's own.
 
         Sweeps also take ``workers`` (local processes), ``scheduler`` (a dask.distributed address or
-        Client), ``store`` (a folder where each finished point is kept, so an interrupted sweep resumes)
-        and ``progress`` (a progress bar; default: when stderr is a terminal)."""
+        Client; ``scheduler_timeout``: seconds to try to reach an address), ``store`` (a folder where each
+        finished point is kept, so an interrupted sweep resumes) and ``progress`` (a progress bar; default:
+        when stderr is a terminal)."""
         raw = experiment if experiment is not None else self.spec.experiment
         file = self.spec.experiment_file if experiment is None else "<experiment>"
         if raw is None:
@@ -117,7 +120,8 @@ class Model:
         params = exp.parse(raw, file)
         kw = {}
         if exp.name == "sweep":
-            kw = {"workers": workers, "scheduler": scheduler, "store": store, "progress": progress}
+            kw = {"workers": workers, "scheduler": scheduler, "scheduler_timeout": scheduler_timeout,
+                  "store": store, "progress": progress}
         return self._run(exp, params, **kw)
 
     simulate = run
@@ -151,9 +155,9 @@ class Model:
 
     def _kw(self, etype, kw):
         exp = REGISTRY[etype]
-        extra = {k: kw.pop(k) for k in ("times", "frequencies", "workers", "scheduler", "store", "progress",
-                                        "_interrupt_after") if k in kw}
-        raw = {"type": etype, **kw}
+        extra = {k: kw.pop(k) for k in ("times", "frequencies", "workers", "scheduler", "scheduler_timeout", "store",
+                                        "progress", "_interrupt_after") if k in kw}
+        raw = {"type": etype, **{k: v for k, v in kw.items() if v is not None}}   # None: the default
         params = exp.parse(raw, "<api>")
         return exp, params, {k: v for k, v in extra.items() if v is not None}
 
@@ -190,6 +194,16 @@ def _si(v):
     return str(v)
 
 
+def spec_digest(spec: ModelSpec, **extra) -> str:
+    """A digest of what a run's results depend on: the model (name, probe, parameters, elements, static
+    law), the springnet version and ``extra`` (e.g. the experiment block and the --set overrides)."""
+    from . import __version__
+    from .experiments.sweep import _plain
+    data = {"springnet": __version__, "model": spec.name, "probe": spec.probe, "parameters": spec.parameters,
+            "elements": [(e.type, e.a, e.b, e.raw) for e in spec.elements], "tip_force": spec.tip_force, **extra}
+    return hashlib.sha256(json.dumps(_plain(data), sort_keys=True, default=str).encode()).hexdigest()
+
+
 # -- loading ---------------------------------------------------------------
 def apply_overrides(spec: ModelSpec, overrides) -> ModelSpec:
     """``--set`` style overrides: a parameter name, or ``experiment.key[.sub]``."""
@@ -201,21 +215,21 @@ def apply_overrides(spec: ModelSpec, overrides) -> ModelSpec:
         if name.startswith("experiment."):
             path = name.split(".")[1:]
             if spec.experiment is None:
-                raise SpringnetError(f"--set {name}: the model has no experiment: block", file=spec.file)
+                raise SpringnetError(f"--set {shorten(name)}: the model has no experiment: block", file=spec.file)
             spec.experiment = copy.deepcopy(spec.experiment)
             node = spec.experiment
             for key in path[:-1]:
                 if key not in node or node[key] is None:
                     node[key] = LineDict()
                 if not isinstance(node[key], dict):
-                    raise SpringnetError(f"--set {name}: '{key}' is not a mapping", file=spec.file)
+                    raise SpringnetError(f"--set {shorten(name)}: '{shorten(key)}' is not a mapping", file=spec.file)
                 node = node[key]
             node[path[-1]] = value
         elif name in spec.parameters:
             spec.parameters[name] = value
             spec.parameter_lines[name] = ("--set", None)
         else:
-            raise SpringnetError(f"--set {name}: unknown parameter '{name}'" + did_you_mean(name, spec.parameters)
+            raise SpringnetError(f"--set {shorten(name)}: unknown parameter '{shorten(name)}'" + did_you_mean(name, spec.parameters)
                                  + f" (parameters: {', '.join(spec.parameters) or 'none'}; experiment keys as experiment.KEY)",
                                  file=spec.file)
     return spec

@@ -3,52 +3,146 @@ from __future__ import annotations
 
 import argparse
 import os
-import re
+import signal
 import sys
+import threading
 from pathlib import Path
 
 from .errors import SpringnetError
 
 
 def _parse_set(items):
+    """``--set NAME=VALUE`` pairs. VALUE is read exactly as the YAML value after ``key:`` in a file (the
+    same safe loader and limits, no rewriting), so ``1e-4``, ``60nm``, ``10 N/m`` and ``[220, 450]`` mean
+    what they mean in a model file."""
+    from .io.loader import load_yaml_text, shorten
     out = []
     for item in items or []:
         if "=" not in item:
-            raise SpringnetError(f"--set {item}: expected NAME=VALUE (e.g. --set k=10 or --set experiment.z_c=60nm)")
-        name, value = item.split("=", 1)
-        from .io.loader import load_yaml_text
-        text = value.strip()
+            raise SpringnetError(f"--set {shorten(item)}: expected NAME=VALUE (e.g. --set k=10 or --set experiment.z_c=60nm)")
+        name, value = (part.strip() for part in item.split("=", 1))
+        context = f"--set {shorten(name)}"
         try:
-            parsed = load_yaml_text(text, "--set") if text else text
-        except SpringnetError:
-            parsed = text
-        if isinstance(parsed, str) or parsed is None:
-            parsed = text
-            # "60nm" -> "60 nm" (pint reads both, but be explicit)
-            m = re.fullmatch(r"([-+]?[\d.]+(?:[eE][-+]?\d+)?)([A-Za-zµ].*)", text)
-            if m:
-                parsed = f"{m.group(1)} {m.group(2)}"
-        out.append((name.strip(), parsed))
+            parsed = load_yaml_text(f"value: {value}", "--set", what="the value")
+        except SpringnetError as err:
+            raise SpringnetError(err.problem, context=context) from None
+        if not isinstance(parsed, dict) or list(parsed) != ["value"]:
+            raise SpringnetError("expected one YAML value after '='", context=context)
+        out.append((name, parsed["value"]))
     return out
 
 
 def cmd_simulate(args) -> int:
-    from .api import Model, apply_overrides
+    from .api import Model, apply_overrides, spec_digest
     from .io.model import load_spec
+    from .results import OutputFolder
     spec = load_spec(args.file)
-    spec = apply_overrides(spec, _parse_set(args.set))
+    overrides = _parse_set(args.set)
+    spec = apply_overrides(spec, overrides)
     model = Model(spec)
+    sweep = isinstance(spec.experiment, dict) and spec.experiment.get("type") == "sweep"
     outdir = Path(args.out) if args.out else Path(Path(args.file).stem)
+    folder = OutputFolder(outdir, spec_digest(spec, experiment=spec.experiment, set=overrides),
+                          store="points" if sweep else None).open(force=args.force)
     workers = args.workers if args.workers is not None else (os.cpu_count() or 1)
-    result = model.run(workers=workers, scheduler=args.scheduler, store=outdir / "points")
-    written = result.save(outdir, plot=args.plot)
+    try:
+        result = model.run(workers=workers, scheduler=args.scheduler, scheduler_timeout=args.scheduler_timeout,
+                           store=outdir / "points" if sweep else None)
+        written = result.save(outdir, plot=args.plot)
+    except KeyboardInterrupt as err:
+        raise _stopped(err, folder) from None
+    except BaseException:
+        _close_quietly(folder, None, "failed")
+        raise
     s = result.summary
-    print(f"{s['model']}: {s['experiment']} in {s['wall_time_s']:.3g} s -> {outdir}/")
+    failed = s.get("failed_points") or []
+    folder.close(written, "failed_points" if failed else "complete")
+    print(f"{s['model']}: {s['experiment']} in {s['wall_time_s']:.3g} s")
     for key in _headline_keys(s):
         v = s[key]
         print(f"  {key:<24} {v:.6g}" if isinstance(v, float) else f"  {key:<24} {v}")
-    print("  files: " + ", ".join(p.name for p in written))
-    return 0
+    print(f"wrote {folder.where}{os.sep} ({', '.join(p.name for p in written)})")
+    _warn_about(s)
+    return 1 if failed else 0
+
+
+def _warn_about(s):
+    """On stderr: failed sweep points, runs without a steady state, the engine's warnings."""
+    failed = s.get("failed_points") or []
+    for f in failed[:10]:
+        warn(f"point {f['point']}: {f['error']}")
+    if len(failed) > 10:
+        warn(f"... and {len(failed) - 10} more (summary.json: failed_points)")
+    if s.get("steady_state") is False:
+        note = s.get("steady_state_note")
+        warn("no steady state: the observables are those of the last window (summary.json: steady_state false"
+             + (f"; {note})" if note else ")"))
+    if s.get("non_steady_points"):
+        warn(f"{s['non_steady_points']} of {s['points']} sweep points reached no steady state "
+             "(steady_state false in sweep.csv and summary.json runs)")
+    for w in s.get("warnings") or []:
+        warn(str(w))
+    noted = sum(1 for r in s.get("runs") or [] if r.get("warnings"))
+    if noted:
+        warn(f"{noted} of {s['points']} sweep points have warnings (summary.json runs: warnings)")
+
+
+def warn(text):
+    print(f"warning: {text}", file=sys.stderr)
+
+
+class _Interrupted(KeyboardInterrupt):
+    """SIGINT or SIGTERM, raised in the main thread by the handler that cli.main installs."""
+
+    def __init__(self, signame="SIGINT"):
+        super().__init__(signame)
+        self.signame = signame
+
+
+class _Stop(Exception):
+    """End the command: ``message`` on stderr, exit ``status``."""
+
+    def __init__(self, message, status):
+        super().__init__(message)
+        self.status = status
+
+
+EXIT_SIGNAL = {"SIGINT": 130, "SIGTERM": 143}
+
+
+def _stopped(err, folder) -> _Stop:
+    """An interrupted run: a sweep keeps its finished points and writes sweep.csv with them and a
+    summary.json marked incomplete; a single run leaves no summary.json."""
+    signame = getattr(err, "signame", "SIGINT")
+    previous = {sig: signal.signal(sig, signal.SIG_IGN) for sig in _SIGNALS} if _in_main_thread() else {}
+    try:
+        partial = getattr(err, "partial", None)
+        message = f"interrupted ({signame})"
+        if partial is not None:
+            s = partial.summary
+            s["interrupted"] = signame
+            try:
+                written = partial.save(folder.path)
+            except SpringnetError as exc:
+                written = None
+                message += f"; {exc}"
+            _close_quietly(folder, written, "interrupted")
+            kept = sum(1 for r in s["runs"] if not r.get("failed"))       # failed points are not stored
+            message += (f"; {kept} of {s['points_total']} points kept in {folder.where}{os.sep}points "
+                        "— rerun the same command to finish")
+        else:
+            _close_quietly(folder, None, "interrupted")
+        return _Stop(message, EXIT_SIGNAL.get(signame, 130))
+    finally:
+        for sig, handler in previous.items():
+            signal.signal(sig, handler if handler is not None else signal.SIG_DFL)
+
+
+def _close_quietly(folder, written, status):
+    try:
+        folder.close(written, status)
+    except SpringnetError:
+        pass        # the error that ended the run is the one to report
 
 
 def _headline_keys(s):
@@ -91,6 +185,11 @@ def build_parser() -> argparse.ArgumentParser:
     s.add_argument("--workers", type=int, default=None, help="sweeps: local worker processes (default: all cores)")
     s.add_argument("--scheduler", default=None, metavar="ADDRESS",
                    help="sweeps: run on a dask.distributed scheduler, e.g. tcp://127.0.0.1:8786")
+    s.add_argument("--scheduler-timeout", type=float, default=10.0, metavar="SECONDS",
+                   help="sweeps: how long to try to reach the scheduler (default: 10 s)")
+    s.add_argument("--force", action="store_true",
+                   help="use DIR even if it holds another run or files springnet did not write: first remove "
+                        "what springnet wrote there (its files and points/), nothing else")
     s.set_defaults(func=cmd_simulate)
     pr = sub.add_parser("presets", help="list the shipped models")
     pr.set_defaults(func=cmd_presets)
@@ -103,23 +202,62 @@ def build_parser() -> argparse.ArgumentParser:
     return p
 
 
+_SIGNALS = (signal.SIGINT, signal.SIGTERM)
+
+
+def _in_main_thread():
+    return threading.current_thread() is threading.main_thread()
+
+
+def _on_signal(signum, frame):
+    raise _Interrupted(signal.Signals(signum).name)
+
+
 def main(argv=None) -> int:
+    """Exit status: 0 success, 1 finished with failed sweep points, 2 error (bad input, file system, ...),
+    3 internal error, 130 SIGINT, 143 SIGTERM."""
     parser = build_parser()
     args = parser.parse_args(argv)
+    # SIGINT and SIGTERM stop the run cleanly (also when SIGINT came ignored, as in a background job of a
+    # non-interactive shell); the previous handlers come back on return
+    previous = {sig: signal.signal(sig, _on_signal) for sig in _SIGNALS} if _in_main_thread() else {}
     try:
         return args.func(args)
     except SpringnetError as err:
         print(f"error: {err}", file=sys.stderr)
         return 2
-    except KeyboardInterrupt:
-        print("error: interrupted", file=sys.stderr)
-        return 130
+    except _Stop as stop:
+        print(f"error: {stop}", file=sys.stderr)
+        return stop.status
+    except KeyboardInterrupt as err:
+        signame = getattr(err, "signame", "SIGINT")
+        print(f"error: interrupted ({signame})", file=sys.stderr)
+        return EXIT_SIGNAL.get(signame, 130)
     except BrokenPipeError:          # e.g. springnet presets | head
         try:
             sys.stdout.close()
         except OSError:
             pass
         return 0
+    except OSError as err:           # a backstop: file-system faults are reported where they happen
+        from .results import os_cause
+        where = f"{err.filename}: " if err.filename else ""
+        print(f"error: {where}{os_cause(err)}", file=sys.stderr)
+        return 2
+    except MemoryError:
+        print("error: out of memory (try fewer --workers, fewer points or a coarser samples_per_period)",
+              file=sys.stderr)
+        return 2
+    except Exception as err:         # noqa: BLE001 - the last resort: one line, never a traceback
+        if os.environ.get("SPRINGNET_DEBUG", "") not in ("", "0"):
+            raise
+        text = " ".join(str(err).split())[:200]
+        print(f"error: internal error ({type(err).__name__}: {text}); please report it with the input file "
+              "— set SPRINGNET_DEBUG=1 for the traceback", file=sys.stderr)
+        return 3
+    finally:
+        for sig, handler in previous.items():
+            signal.signal(sig, handler if handler is not None else signal.SIG_DFL)
 
 
 if __name__ == "__main__":  # pragma: no cover

@@ -1,12 +1,23 @@
-"""Result: timeseries (and spectrum) + summary, with CSV/JSON export and plots."""
+"""Result: timeseries (and spectrum) + summary, with CSV/JSON export and plots; output folders.
+
+Every file is written atomically (a temporary name in the same folder, then os.replace), so a file is
+whole or absent; ``summary.json`` is written last: its presence means a finished run. A file-system
+fault is a one-line SpringnetError naming the path and the cause.
+"""
 from __future__ import annotations
 
+import csv
 import json
 import math
+import os
+import re
+import shutil
 from dataclasses import dataclass, field
 from pathlib import Path
 
 import numpy as np
+
+from .errors import SpringnetError
 
 
 def _jsonable(obj):
@@ -26,10 +37,76 @@ def _jsonable(obj):
     return obj
 
 
+# ---------------------------------------------------------------------------- file-system faults
+def os_cause(err: OSError) -> str:
+    """'no space left on device', 'permission denied', 'is a directory', ..."""
+    text = os.strerror(err.errno) if err.errno else (err.strerror or str(err) or type(err).__name__)
+    return text[:1].lower() + text[1:]
+
+
+def write_error(path, err: OSError) -> SpringnetError:
+    return SpringnetError(f"cannot write {os.path.abspath(path)}: {os_cause(err)}")
+
+
+def make_folder(path):
+    path = Path(path)
+    if path.exists() and not path.is_dir():
+        raise SpringnetError(f"cannot use {os.path.abspath(path)} as an output folder: it is a file, not a folder")
+    try:
+        path.mkdir(parents=True, exist_ok=True)
+    except OSError as err:
+        raise SpringnetError(f"cannot create the folder {os.path.abspath(path)}: {os_cause(err)}") from None
+    return path
+
+
+def _discard(path):
+    try:
+        if path.is_dir() and not path.is_symlink():
+            shutil.rmtree(path)
+        else:
+            path.unlink(missing_ok=True)
+    except OSError:
+        pass
+
+
+def atomic_write(path, write):
+    """``write(file)`` into a temporary file beside ``path``, then rename it to ``path``."""
+    path = Path(path)
+    tmp = path.with_name(f".{path.name}.{os.getpid()}.tmp")
+    try:
+        with open(tmp, "w", newline="") as fh:
+            write(fh)
+        os.replace(tmp, path)
+    except OSError as err:
+        _discard(tmp)
+        raise write_error(path, err) from None
+    except BaseException:
+        _discard(tmp)
+        raise
+    return path
+
+
 def write_csv(path, columns: dict):
+    """Header row, then one row per sample: numbers as %.17g, text columns (e.g. a sweep's error) quoted
+    as CSV needs."""
     names = list(columns)
-    data = np.column_stack([np.asarray(columns[k], dtype=float) for k in names]) if names else np.zeros((0, 0))
-    np.savetxt(path, data, delimiter=",", header=",".join(names), comments="", fmt="%.17g")
+    numeric = {}
+    for k in names:
+        try:
+            numeric[k] = np.asarray(columns[k], dtype=float)
+        except (TypeError, ValueError):
+            pass
+
+    def write(fh):
+        out = csv.writer(fh, lineterminator="\n")
+        out.writerow(names)
+        if len(numeric) == len(names):
+            if names:
+                np.savetxt(fh, np.column_stack([numeric[k] for k in names]), delimiter=",", fmt="%.17g")
+            return
+        cols = [["%.17g" % v for v in numeric[k]] if k in numeric else list(columns[k]) for k in names]
+        out.writerows(zip(*cols))
+    return atomic_write(path, write)
 
 
 @dataclass
@@ -43,31 +120,30 @@ class Result:
     plotter: object = None                           # callable(result, outdir) -> [paths]
 
     def to_csv(self, path):
-        write_csv(path, self.timeseries)
-        return Path(path)
+        return write_csv(path, self.timeseries)
 
     def to_json(self, path=None):
         text = json.dumps(_jsonable(self.summary), indent=2)
         if path is not None:
-            Path(path).write_text(text + "\n")
+            atomic_write(path, lambda fh: fh.write(text + "\n"))
         return text
 
     def save(self, outdir, plot: bool = False) -> list:
         """Write every output file into ``outdir``; summary.json last, so its presence means complete."""
-        outdir = Path(outdir)
-        outdir.mkdir(parents=True, exist_ok=True)
+        outdir = make_folder(outdir)
         stale = outdir / "summary.json"
-        if stale.exists():
-            stale.unlink()
+        if stale.is_file() or stale.is_symlink():
+            try:
+                stale.unlink()
+            except OSError as err:
+                raise SpringnetError(f"cannot remove {os.path.abspath(stale)}: {os_cause(err)}") from None
         written = []
         if self.timeseries:
             written.append(self.to_csv(outdir / "timeseries.csv"))
         if self.spectrum is not None:
-            write_csv(outdir / "spectrum.csv", self.spectrum)
-            written.append(outdir / "spectrum.csv")
+            written.append(write_csv(outdir / "spectrum.csv", self.spectrum))
         for name, cols in self.extra_csv.items():
-            write_csv(outdir / name, cols)
-            written.append(outdir / name)
+            written.append(write_csv(outdir / name, cols))
         if plot:
             written += self.plot(outdir)
         self.summary.setdefault("files", [p.name for p in written] + ["summary.json"])
@@ -76,13 +152,148 @@ class Result:
         return written
 
     def plot(self, outdir) -> list:
+        """PNG figures, drawn in a temporary folder and moved into ``outdir`` whole."""
         from . import plots
-        outdir = Path(outdir)
-        outdir.mkdir(parents=True, exist_ok=True)
+        outdir = make_folder(outdir)
         fn = self.plotter or plots.PLOTTERS.get(self.kind)
-        return list(fn(self, outdir)) if fn else []
+        if not fn:
+            return []
+        tmp = outdir / f".plots.{os.getpid()}.tmp"
+        out = []
+        try:
+            tmp.mkdir(exist_ok=True)
+            for p in fn(self, tmp):
+                os.replace(p, outdir / Path(p).name)
+                out.append(outdir / Path(p).name)
+        except OSError as err:
+            raise write_error(outdir / Path(err.filename or "").name if err.filename else outdir, err) from None
+        finally:
+            _discard(tmp)
+        return out
 
     def __repr__(self):
         keys = ", ".join(f"{k}={v:.6g}" if isinstance(v, float) else f"{k}={v}"
                          for k, v in self.summary.items() if isinstance(v, (int, float, str)) and k not in ("model",))
         return f"<Result {self.kind} of {self.model}: {keys[:300]}>"
+
+
+# ---------------------------------------------------------------------------- output folders
+MANIFEST = ".springnet-run.json"
+_TEMPORARY = re.compile(r"^\..+\.\d+\.tmp$")       # atomic_write's and plot()'s temporaries
+
+
+class OutputFolder:
+    """An output folder and its manifest ``DIR/.springnet-run.json``:
+
+        {"springnet": "0.1.0", "inputs": "<digest of model, parameters, --set, experiment, version>",
+         "status": "running" | "complete" | "failed_points" | "interrupted" | "failed",
+         "files": ["timeseries.csv", "summary.json", ...],   # what springnet wrote there
+         "store": "points" | null}                              # a sweep's per-point store (a folder)
+
+    ``open`` refuses a folder that holds another run (other inputs) or files springnet did not write,
+    unless ``force``, which first removes what springnet wrote there (its files and store) and nothing
+    else; the same inputs again are welcome (a sweep resumes from its store). ``close`` records what the
+    run wrote and removes the files of its own previous run that this one did not write."""
+
+    def __init__(self, path, inputs: str, store: str | None = None):
+        self.path = Path(path)
+        self.inputs = inputs
+        self.store = store
+        self.created = False
+        self.previous = []          # files of the previous run of these inputs, still there
+        self.before = set()
+
+    @property
+    def where(self) -> str:
+        return os.path.abspath(self.path)
+
+    def open(self, force: bool = False) -> "OutputFolder":
+        self.created = not self.path.exists()
+        make_folder(self.path)
+        old = self._manifest()
+        ours = set(old["files"]) | ({old["store"]} if old["store"] else set()) if old else set()
+        entries = self._entries()
+        foreign = sorted(n for n in entries if n != MANIFEST and n not in ours and not _TEMPORARY.match(n))
+        problem = None
+        if old is not None and old["inputs"] != self.inputs:
+            problem = ("holds the results of another run (other model, parameters, --set, experiment or "
+                       "springnet version)")
+        elif foreign:
+            problem = "holds files springnet did not write (" + ", ".join(foreign[:3]) + (", ..." if len(foreign) > 3 else "") + ")"
+        if problem and not force:
+            raise SpringnetError(f"output folder {self.where} {problem}; give another --out, or --force to remove "
+                                 "what springnet wrote there and run again")
+        for n in entries:
+            if _TEMPORARY.match(n):
+                _discard(self.path / n)
+        if force and old:
+            for n in sorted(ours):
+                self._remove(n)
+            old = None
+        self.previous = [n for n in old["files"] if (self.path / n).exists()] if old else []
+        self.before = set(self._entries())
+        self._write("running", self.previous)
+        return self
+
+    def close(self, written, status: str):
+        """``written``: the paths this run wrote (None: it failed or was stopped before writing its results;
+        whatever it did write is then listed all the same)."""
+        new = sorted(set(self._entries()) - self.before - {MANIFEST, self.store})
+        if written is None:
+            files = sorted(set(self.previous) | set(new))
+        else:
+            files = [Path(p).name for p in written]
+            for n in self.previous:
+                if n not in files:
+                    self._remove(n)         # stale: of this run's previous run, not written this time
+        store = self.path / self.store if self.store else None
+        if status in ("failed", "interrupted") and self.created and not files and \
+                (store is None or not store.exists() or not any(store.iterdir())):
+            for n in (MANIFEST, self.store):    # nothing kept: leave no folder behind
+                if n:
+                    self._remove(n)
+            try:
+                self.path.rmdir()
+            except OSError:
+                pass
+            return
+        self._write(status, files)
+
+    # -- helpers
+    def _entries(self):
+        try:
+            return os.listdir(self.path)
+        except OSError as err:
+            raise SpringnetError(f"cannot read the folder {self.where}: {os_cause(err)}") from None
+
+    def _manifest(self):
+        try:
+            data = json.loads((self.path / MANIFEST).read_text())
+        except (OSError, ValueError):
+            return None
+        if not (isinstance(data, dict) and isinstance(data.get("inputs"), str) and isinstance(data.get("files"), list)):
+            return None
+        # only plain names inside the folder: --force never reaches outside it
+        files = [n for n in data["files"] if isinstance(n, str) and _plain_name(n)]
+        store = data.get("store") if isinstance(data.get("store"), str) and _plain_name(data["store"]) else None
+        return {"inputs": data["inputs"], "files": files, "store": store}
+
+    def _write(self, status, files):
+        from . import __version__
+        manifest = {"springnet": __version__, "inputs": self.inputs, "status": status, "files": list(files),
+                    "store": self.store}
+        atomic_write(self.path / MANIFEST, lambda fh: fh.write(json.dumps(manifest, indent=2) + "\n"))
+
+    def _remove(self, name):
+        path = self.path / name
+        try:
+            if path.is_dir() and not path.is_symlink():
+                shutil.rmtree(path)
+            else:
+                path.unlink(missing_ok=True)
+        except OSError as err:
+            raise SpringnetError(f"cannot remove {os.path.abspath(path)}: {os_cause(err)}") from None
+
+
+def _plain_name(name: str) -> bool:
+    return name not in ("", ".", "..") and "/" not in name and "\\" not in name and name != MANIFEST

@@ -1,27 +1,41 @@
-"""Sweeps: a grid of tapping runs over setpoint, cantilever keys (f0, k, Q, free_amplitude), z_c and
-any model parameter (paper Figs. 6-10)."""
+"""Sweeps: a grid of tapping runs over setpoint, z_c, cantilever keys (f0, k, Q1, free_amplitude), tip
+keys (R, hamaker, a0) and any model parameter (paper Figs. 6-10).
+
+A vary name is plain where unambiguous, or spelled out: ``cantilever.k``, ``tip.R``, ``parameters.k``;
+values are converted to SI with the unit of what they set. Each finished point is stored in the store
+folder as it completes (an interrupted sweep resumes; a point's key covers the model, the base block
+and the whole grid). A point whose run fails (SpringnetError) is marked failed in its row, not stored,
+and the sweep goes on."""
 from __future__ import annotations
 
-import hashlib
+import copy
 import itertools
 import json
 import os
+import signal
 import sys
+import threading
 import time
 from concurrent.futures import ProcessPoolExecutor, as_completed
 from pathlib import Path
 
 import numpy as np
 
-from ..errors import SpringnetError, did_you_mean
+from ..afm.cantilever import DEFAULT_Q
+from ..errors import SimulationError, SpringnetError, did_you_mean
 from ..io.loader import LineDict
 from ..io.units import quantity
-from ..results import Result, _jsonable
+from ..network.graph import build_network
+from ..results import Result, _jsonable, make_folder, os_cause, write_error
 from .base import Experiment, Field, register
 from .tapping import Tapping, TipRun
 
-CANTILEVER_KEYS = {"f0": "Hz", "k": "N/m", "free_amplitude": "m"}
+CANTILEVER_KEYS = {"f0": "Hz", "k": "N/m", "free_amplitude": "m", "Q1": ""}
 TIP_KEYS = {"R": "m", "hamaker": "J", "a0": "m"}
+EXPERIMENT_KEYS = {"setpoint": "", "z_c": "m"}
+# the units of the static sample laws' parameters (tip_force:), as afm/scene.py reads them
+STATIC_UNITS = {"E_sample": "Pa", "E_tip": "Pa", "nu_sample": "", "nu_tip": "", "R": "m", "eta": "Pa*s",
+                "gamma0": "kg/s", "z0": "m"}
 SUMMARY_COLUMNS = ["amplitude", "phase_deg", "setpoint", "dissipated_energy", "dashpot_dissipation", "vdw_work",
                    "cleveland_dissipation", "virial", "virial_estimate", "max_force", "max_reaction",
                    "max_indentation", "contact_fraction", "z_c", "steady_state", "periods"]
@@ -53,35 +67,40 @@ class Sweep(Experiment):
         p["vary_raw"] = vary
         return p
 
-    def run(self, model, p, workers=None, scheduler=None, store=None, progress=None, _interrupt_after=None):
+    def run(self, model, p, workers=None, scheduler=None, scheduler_timeout=10.0, store=None, progress=None,
+            _interrupt_after=None):
         file = model.spec.experiment_file
         vary = p["vary_raw"]
-        axes = {}
+        axes, labels, targets = {}, {}, {}
         for key, values in vary.items():
             line = vary.line_of(key) if isinstance(vary, LineDict) else None
             vals = values if isinstance(values, list) else [values]
-            axes[key] = [self._value(model, key, v, file, line) for v in vals]
+            targets[key] = self._target(model, key, file, line)
+            axes[key] = [self._value(model, targets[key], key, v, file, line) for v in vals]
+            labels[key] = [v if isinstance(v, str) else f"{v:g}" for v in vals]     # as written, for messages
         names = list(axes)
-        grid = [dict(zip(names, point)) for point in itertools.product(*[axes[k] for k in names])]
-        base_raw = _plain(p["base_raw"])
+        index = list(itertools.product(*[range(len(axes[k])) for k in names]))
+        grid = [{k: axes[k][j] for k, j in zip(names, idx)} for idx in index]
+        points = [", ".join(f"{k} = {labels[k][j]}" for k, j in zip(names, idx)) for idx in index]
+        base = p["base_raw"]
+        for given, label in zip(grid, points):      # bad input is an error before anything runs
+            try:
+                Tapping().parse(self._experiment_for(base, given, targets), file)
+            except SpringnetError as err:
+                raise SpringnetError(f"sweep point {label}: {err.problem}", file=err.file, line=err.line,
+                                     context=err.context) from None
         t0 = time.perf_counter()
-        tasks = [(i, given, _point_key(model.spec, base_raw, given)) for i, given in enumerate(grid)]
-        results = {}
+        tasks = [(i, given, _point_key(model.spec, _plain(base), given, axes)) for i, given in enumerate(grid)]
         store_dir = Path(store) if store else None
+        results = {}
         if store_dir is not None:
-            store_dir.mkdir(parents=True, exist_ok=True)
-            for i, given, key in tasks:
-                f = store_dir / f"point-{i:05d}-{key}.json"
-                if f.exists():
-                    try:
-                        results[i] = json.loads(f.read_text())
-                    except (OSError, ValueError):
-                        pass       # a point being written when interrupted: recompute it
+            make_folder(store_dir)
+            results = _stored_points(store_dir, tasks)
         resumed = len(results)
-        payload = (model.spec, base_raw, file, bool(p["curves"]), str(store_dir) if store_dir else None)
+        payload = (model.spec, base, file, bool(p["curves"]), str(store_dir) if store_dir else None, targets)
         # a chain keeps its finished points: they seed the continuation exactly as in an uninterrupted run
-        chains = [c for c in _chains([(i, g, k, results.get(i)) for i, g, k in tasks])
-                  if any(item[3] is None for item in c)]
+        chains = [c for c in _chains([(i, g, k, points[i], results.get(i)) for i, g, k in tasks])
+                  if any(item[4] is None for item in c)]
         bar = _progress(len(tasks), resumed, progress)
 
         def finished(i, key, res):
@@ -94,7 +113,7 @@ class Sweep(Experiment):
         try:
             if scheduler:
                 mode = f"dask.distributed ({scheduler if isinstance(scheduler, str) else 'client'})"
-                _run_dask(scheduler, payload, chains, finished)
+                _run_dask(scheduler, scheduler_timeout, payload, chains, finished)
             elif (workers or 1) > 1 and len(chains) > 1:
                 mode = f"{workers} local processes"
                 _run_processes(workers, payload, chains, finished)
@@ -102,73 +121,118 @@ class Sweep(Experiment):
                 cache = {}
                 for chain in chains:
                     run_chain(payload, chain, cache, on_point=finished)
+        except KeyboardInterrupt as err:
+            # SIGINT/SIGTERM (cli.main): what is finished is in the store; hand back what a rerun keeps
+            if store_dir is not None:       # (the workers are stopped by now)
+                results.update(_stored_points(store_dir, tasks))
+            err.partial = self._result(model, grid, points, axes, results, resumed, t0, mode, complete=False)
+            raise
         finally:
             bar.close()
-        runs = [results[i]["row"] for i in range(len(grid))]
-        curves = [dict(results[i]["curve"], given=grid[i]) for i in range(len(grid)) if results[i].get("curve")]
+        res = self._result(model, grid, points, axes, results, resumed, t0, mode)
+        return res, {"method": f"tapping runs ({mode})", "states": []}
+
+    def _result(self, model, grid, points, axes, results, resumed, t0, mode, complete=True):
+        done = [i for i in range(len(grid)) if i in results]
+        runs = [results[i]["row"] for i in done]
+        curves = [dict(results[i]["curve"], given=grid[i]) for i in done if results[i].get("curve")]
+        failed = [dict(grid[i], point=points[i], error=results[i]["row"]["error"])
+                  for i in done if results[i]["row"].get("failed")]
+        non_steady = sum(1 for r in runs if not r.get("failed") and r.get("steady_state") is not True)
         columns = []
         for r in runs:
             for c in r:
-                if c not in columns:
+                if c not in columns and not isinstance(r[c], (list, dict)):
                     columns.append(c)
-        table = {c: np.array([_num(r.get(c)) for r in runs]) for c in columns}
-        summary = {"runs": runs, "vary": {k: list(v) for k, v in axes.items()}, "points": len(runs),
+        summary = {"runs": runs, "vary": {k: list(v) for k, v in axes.items()}, "points": len(grid),
+                   "points_total": len(grid), "points_done": len(runs), "complete": complete,
                    "resumed_points": resumed, "computed_points": len(runs) - resumed,
                    "sweep_time_s": time.perf_counter() - t0, "parallel": mode,
-                   "all_steady": all(r.get("steady_state") for r in runs)}
-        res = Result("sweep", model.name, {}, summary, extra_csv={"sweep.csv": table})
+                   "failed_points": failed, "non_steady_points": non_steady,
+                   "all_steady": complete and not failed and non_steady == 0}
+        if not complete:
+            summary = {"model": model.name, "experiment": self.name, **summary}
+        res = Result("sweep", model.name, {}, summary,
+                     extra_csv={"sweep.csv": {c: _column(runs, c) for c in columns}})
         res.curves = curves
-        return res, {"method": f"tapping runs ({mode})", "states": []}
+        return res
 
-    def _value(self, model, key, v, file, line):
-        if key == "setpoint":
-            return quantity(v, "", what="setpoint")
-        if key == "z_c":
-            return quantity(v, "m", what="z_c")
-        if key in CANTILEVER_KEYS:
-            return quantity(v, CANTILEVER_KEYS[key], what=key)
-        if key in TIP_KEYS:
-            return quantity(v, TIP_KEYS[key], what=key)
-        if key == "Q1":
-            return quantity(v, "", what=key)
-        if key in model.spec.parameters:
-            return v
-        allowed = ["setpoint", "z_c", "Q1"] + list(CANTILEVER_KEYS) + list(TIP_KEYS) + list(model.spec.parameters)
-        raise SpringnetError(f"sweep vary: unknown name '{key}'" + did_you_mean(key, allowed)
-                             + f" (vary setpoint, z_c, a cantilever key {', '.join(CANTILEVER_KEYS)}, Q1, a tip key "
-                             f"or a model parameter: {', '.join(model.spec.parameters) or 'none'})",
-                             file=file, line=line)
+    def _target(self, model, key, file, line):
+        """What a vary name sets: (where, name, SI unit) with where experiment, cantilever, tip or parameters.
+        ``cantilever.k``, ``tip.R``, ``parameters.k`` spell it out; a plain name only where unambiguous."""
+        params = model.spec.parameters
+        tables = {"cantilever": CANTILEVER_KEYS, "tip": TIP_KEYS}
+        head, dot, rest = str(key).partition(".")
+        if dot:
+            if head == "parameters" and rest in params:
+                return ("parameters", rest, _parameter_unit(model, rest))
+            if head in tables and rest in tables[head]:
+                return (head, rest, tables[head][rest])
+        elif key in EXPERIMENT_KEYS:
+            return ("experiment", key, EXPERIMENT_KEYS[key])
+        else:
+            own = [w for w, t in tables.items() if key in t]
+            if own and key in params:
+                raise SpringnetError(f"sweep vary: '{key}' is ambiguous: the {own[0]}'s {key} or the model parameter "
+                                     f"{key}; write {own[0]}.{key} or parameters.{key}", file=file, line=line)
+            if own:
+                return (own[0], key, tables[own[0]][key])
+            if key in params:
+                return ("parameters", key, _parameter_unit(model, key))
+        allowed = (list(EXPERIMENT_KEYS) + [f"cantilever.{k}" for k in CANTILEVER_KEYS]
+                   + [f"tip.{k}" for k in TIP_KEYS] + [f"parameters.{k}" for k in params])
+        raise SpringnetError(f"sweep vary: unknown name '{key}'" + did_you_mean(key, allowed + list(params))
+                             + f" (vary setpoint, z_c, a cantilever key ({', '.join(CANTILEVER_KEYS)}), a tip key "
+                             f"({', '.join(TIP_KEYS)}) or a model parameter: {', '.join(params) or 'none'}; "
+                             "cantilever.KEY, tip.KEY and parameters.NAME spell it out)", file=file, line=line)
 
-    def _experiment_for(self, base, given):
-        exp = {k: (dict(v) if isinstance(v, dict) else v) for k, v in base.items()}
-        cant = dict(exp.get("cantilever") or {})
-        tip = dict(exp.get("tip") or {})
+    def _value(self, model, target, key, v, file, line):
+        """A vary value in SI, checked against the unit of what it sets (a model parameter: also against the
+        elements that use it, e.g. a dashpot's c must be positive)."""
+        where, name, unit = target
+        what = f"sweep vary {key}"
+        try:
+            value = quantity(v, unit, what=what)
+        except SpringnetError as err:
+            raise err.located(file=file, line=line) from None
+        if where == "parameters" and model.network is not None:
+            from ..api import apply_overrides
+            try:
+                build_network(apply_overrides(model.spec.copy(), {name: value}))
+            except SpringnetError as err:
+                raise SpringnetError(f"{what} = {v!r}: {err}", file=file, line=line) from None
+        return value
+
+    def _experiment_for(self, base, given, targets):
+        """The tapping block of one point: ``base`` (a copy, keeping its line numbers) with the point's values."""
+        exp = copy.copy(base)
+        cant = copy.copy(exp.get("cantilever") or {})
+        tip = copy.copy(exp.get("tip") or {})
         for key, v in given.items():
-            if key in CANTILEVER_KEYS:
-                cant[key] = v
-            elif key == "Q1":
-                Q = list(cant.get("Q") or [220, 450, 750])
+            where, name, _ = targets[key]
+            if where == "cantilever" and name == "Q1":
+                Q = list(cant.get("Q") or DEFAULT_Q)
                 Q[0] = v
                 cant["Q"] = Q
-            elif key in TIP_KEYS:
-                tip[key] = v
-            elif key == "z_c":
-                exp["z_c"] = v
+            elif where == "cantilever":
+                cant[name] = v
+            elif where == "tip":
+                tip[name] = v
+            elif where == "experiment":
+                exp[name] = v       # setpoint: z_c (if any) is then only the first guess
         exp["cantilever"] = cant
         exp["tip"] = tip
-        if "setpoint" in given:
-            exp["setpoint"] = given["setpoint"]     # z_c (if any) is then only the first guess
+        exp["type"] = "tapping"
         return exp
 
-    def _model_for(self, model, given, cache):
-        params = {k: v for k, v in given.items() if k in model.spec.parameters}
-        if not params:
-            return model
-        key = tuple(sorted((k, str(v)) for k, v in params.items()))
-        if key not in cache:
-            from ..api import Model, apply_overrides
-            cache[key] = Model(apply_overrides(model.spec.copy(), params))
-        return cache[key]
+
+def _parameter_unit(model, name):
+    """The unit of a model parameter: that of the element parameters that use it (None: any)."""
+    if model.network is None:
+        return STATIC_UNITS.get(name)
+    units = {el.kind.params.get(p) for el in model.network.elements for p, ref in el.refs.items() if ref == name}
+    units.discard(None)
+    return units.pop() if len(units) == 1 else None
 
 
 # ---------------------------------------------------------------------------- one point
@@ -191,11 +255,55 @@ def _num(v):
         return np.nan
 
 
-def _point_key(spec, base, given):
-    text = json.dumps({"model": spec.name, "parameters": _plain(spec.parameters),
-                       "elements": [(e.type, e.a, e.b, _plain(e.raw)) for e in spec.elements],
-                       "tip_force": spec.tip_force, "base": base, "given": given}, sort_keys=True, default=str)
-    return hashlib.sha256(text.encode()).hexdigest()[:12]
+def _column(runs, c):
+    """One sweep.csv column: text where a value is text (error), 0/1 for failed, else numbers (NaN if missing)."""
+    vals = [r.get(c) for r in runs]
+    if any(isinstance(v, str) for v in vals):
+        return ["" if v is None else str(v) for v in vals]
+    if c == "failed":
+        return np.array([float(bool(v)) for v in vals])
+    return np.array([_num(v) for v in vals])
+
+
+def _point_key(spec, base, given, axes):
+    """A point's store key: the model, the base block, the point's values and the whole grid (a point of
+    another sweep is never mixed in)."""
+    from ..api import spec_digest
+    return spec_digest(spec, base=base, given=given, vary=axes)[:12]
+
+
+def _point_file(store, i, key):
+    return Path(store) / f"point-{i:05d}-{key}.json"
+
+
+def _stored_points(store, tasks):
+    """The valid stored points of ``tasks`` (index -> point); anything else is recomputed. Removes the
+    temporaries of points that were being written when a run was stopped."""
+    for f in Path(store).glob("point-*.tmp"):
+        f.unlink(missing_ok=True)
+    out = {}
+    for i, given, key in tasks:
+        f = _point_file(store, i, key)
+        try:
+            res = json.loads(f.read_text())
+        except FileNotFoundError:
+            continue
+        except (OSError, ValueError):
+            res = None
+        if _valid_point(res, key, given):
+            out[i] = res
+    return out
+
+
+def _valid_point(res, key, given):
+    if not isinstance(res, dict) or res.get("key") != key or not isinstance(res.get("row"), dict):
+        return False
+    row = res["row"]
+    if "setpoint" in given and not all(isinstance(row.get(k), (int, float)) for k in ("setpoint", "z_c")):
+        return False
+    state = res.get("state")
+    return state is None or (isinstance(state, list) and len(state) == 2 and isinstance(state[0], str)
+                             and isinstance(state[1], list))
 
 
 _WORKER_CACHE: dict = {}
@@ -219,108 +327,195 @@ def _chains(tasks):
 def store_point(store, i, key, res):
     if store is None:
         return
-    f = Path(store) / f"point-{i:05d}-{key}.json"
+    f = _point_file(store, i, key)
     tmp = f.with_suffix(f".{os.getpid()}.tmp")
-    tmp.write_text(json.dumps(_jsonable(res)))
-    tmp.replace(f)                      # atomic: a point is stored whole or not at all
+    try:
+        tmp.write_text(json.dumps(_jsonable(res)))
+        tmp.replace(f)                      # atomic: a point is stored whole or not at all
+    except OSError as err:
+        tmp.unlink(missing_ok=True)
+        raise write_error(f, err) from None
+
+
+def _failed_point(given, targets, err):
+    """The row of a point whose run failed: its values, NaN observables, failed and the message."""
+    row = dict(given)
+    if "setpoint" in given:
+        row["setpoint_target"] = row.pop("setpoint")
+    row.update({k: float("nan") for k in SUMMARY_COLUMNS + ["setpoint_runs"]})
+    row.update(failed=True, error=str(err))
+    return {"row": row, "failed": True}
 
 
 def run_chain(payload, chain, cache=None, on_point=None):
-    """Run the points of one chain in order; store each as soon as it is done. Top level: it pickles."""
-    from ..api import Model, apply_overrides
-    spec, base_raw, file, keep_curve, store = payload
+    """Run the points of one chain in order; store each as soon as it is done. Top level: it pickles.
+    A point whose run fails (SpringnetError) is returned marked failed, not stored, and the chain goes on."""
+    spec, base, file, keep_curve, store, targets = payload
     cache = _WORKER_CACHE if cache is None else cache
     sweep = Sweep()
     out = []
-    tr = None
-    prev = []           # (setpoint, z_c) of the points done in this chain
-    seed = None         # the orbit a finished point left (resume)
-    for i, given, key, done in chain:
+    run = {"tr": None, "prev": [], "seed": None}   # the chain's TipRun, (setpoint, z_c) done, orbit to resume
+    for i, given, key, label, done in chain:
         if done is not None:
             if "setpoint" in given:
-                prev.append((done["row"]["setpoint"], done["row"]["z_c"]))
-            seed = done.get("state")
+                run["prev"].append((done["row"]["setpoint"], done["row"]["z_c"]))
+            run["seed"] = done.get("state")
             continue
-        params = {k: v for k, v in given.items() if k in spec.parameters}
-        mkey = (spec.name, json.dumps(_plain(spec.parameters), sort_keys=True, default=str),
-                tuple(sorted((k, str(v)) for k, v in params.items())))
-        if mkey not in cache:
-            cache[mkey] = Model(apply_overrides(spec.copy(), params)) if params else Model(spec)
-        model = cache[mkey]
-        exp_raw = sweep._experiment_for(base_raw, given)
-        tp = Tapping().parse(dict(exp_raw, type="tapping"), file)
-        if tr is None:
-            tr = TipRun(model, tp["cantilever"], tp["tip"], tp["solver"], tp["steady"], tp["samples_per_period"])
-        if seed is not None:
-            tr.last_state = (seed[0], np.array(seed[1], dtype=float))
-            seed = None
-        extra = {}
-        z_c = tp["z_c"]
-        if "setpoint" in given:
-            target = given["setpoint"]
-            guess = None
-            if prev:
-                slope = ((prev[-1][1] - prev[-2][1]) / (prev[-1][0] - prev[-2][0])
-                         if len(prev) > 1 and prev[-1][0] != prev[-2][0] else tr.cant.free_amplitude)
-                guess = prev[-1][1] + slope * (target - prev[-1][0])
-            found = {}
-            z_c, evals = tr.z_c_for_setpoint(target, z_guess=guess if guess is not None else z_c,
-                                             z_second=None if guess is None else guess + 1e-3 * tr.cant.free_amplitude,
-                                             warm=bool(prev), results=found)
-            extra = {"setpoint_runs": evals}
-            summary, ts, _ = found[z_c]
-            prev.append((summary["setpoint"], z_c))
+        try:
+            res = _run_point(spec, sweep._experiment_for(base, given, targets), given, targets, file,
+                             keep_curve, cache, run)
+        except SpringnetError as err:
+            res = _failed_point(given, targets, err)
         else:
-            summary, ts = tr.tapping(z_c, record_samples=True)
-        row = {k: v for k, v in given.items()}
-        if "setpoint" in given:
-            row["setpoint_target"] = row.pop("setpoint")
-        row.update({k: summary[k] for k in SUMMARY_COLUMNS if k in summary})
-        row.update(extra)
-        res = {"row": _jsonable(row), "time_s": summary["solver_stats"]["run_time_s"],
-               "state": [tr.last_state[0], tr.last_state[1].tolist()]}
-        if keep_curve and ts:
-            T = 1.0 / tp["cantilever"].f0
-            last = ts["t"] >= ts["t"][-1] - T
-            res["curve"] = {"tip": ts["tip"][last].tolist(), "force": ts["force"][last].tolist()}
-        store_point(store, i, key, res)
+            res["key"] = key
+            store_point(store, i, key, res)
         out.append((i, key, res))
         if on_point is not None:
             on_point(i, key, res)
     return out
 
 
-def _worker_init():
+def _run_point(spec, exp_raw, given, targets, file, keep_curve, cache, run):
+    from ..api import Model, apply_overrides
+    params = {targets[k][1]: v for k, v in given.items() if targets[k][0] == "parameters"}
+    mkey = (spec.name, json.dumps(_plain(spec.parameters), sort_keys=True, default=str),
+            tuple(sorted((k, str(v)) for k, v in params.items())))
+    if mkey not in cache:
+        cache[mkey] = Model(apply_overrides(spec.copy(), params)) if params else Model(spec)
+    model = cache[mkey]
+    tp = Tapping().parse(exp_raw, file)
+    if run["tr"] is None:
+        run["tr"] = TipRun(model, tp["cantilever"], tp["tip"], tp["solver"], tp["steady"], tp["samples_per_period"])
+    tr = run["tr"]
+    if run["seed"] is not None:
+        tr.last_state = (run["seed"][0], np.array(run["seed"][1], dtype=float))
+        run["seed"] = None
+    extra = {}
+    z_c = tp["z_c"]
+    prev = run["prev"]
+    if "setpoint" in given:
+        target = given["setpoint"]
+        guess = None
+        if prev:
+            slope = ((prev[-1][1] - prev[-2][1]) / (prev[-1][0] - prev[-2][0])
+                     if len(prev) > 1 and prev[-1][0] != prev[-2][0] else tr.cant.free_amplitude)
+            guess = prev[-1][1] + slope * (target - prev[-1][0])
+        found = {}
+        z_c, evals = tr.z_c_for_setpoint(target, z_guess=guess if guess is not None else z_c,
+                                         z_second=None if guess is None else guess + 1e-3 * tr.cant.free_amplitude,
+                                         warm=bool(prev), results=found)
+        extra = {"setpoint_runs": evals}
+        summary, ts, _ = found[z_c]
+        prev.append((summary["setpoint"], z_c))
+    else:
+        summary, ts = tr.tapping(z_c, record_samples=True)
+    row = {k: v for k, v in given.items()}
+    if "setpoint" in given:
+        row["setpoint_target"] = row.pop("setpoint")
+    row.update({k: summary[k] for k in SUMMARY_COLUMNS if k in summary})
+    row.update(extra)
+    if summary.get("warnings"):
+        row["warnings"] = list(summary["warnings"])
+    res = {"row": _jsonable(row), "time_s": summary["solver_stats"]["run_time_s"],
+           "state": [tr.last_state[0], tr.last_state[1].tolist()]}
+    if keep_curve and ts:
+        T = 1.0 / tp["cantilever"].f0
+        last = ts["t"] >= ts["t"][-1] - T
+        res["curve"] = {"tip": ts["tip"][last].tolist(), "force": ts["force"][last].tolist()}
+    return res
+
+
+# ---------------------------------------------------------------------------- workers
+def _worker_init(parent):
+    """A pool worker: SIGINT is the parent's business (it stops the pool), and the worker dies with its
+    parent, also when that is SIGKILLed (Linux: PR_SET_PDEATHSIG; elsewhere a watchdog thread)."""
     os.environ.setdefault("MPLBACKEND", "Agg")
+    signal.signal(signal.SIGINT, signal.SIG_IGN)
+    signal.signal(signal.SIGTERM, signal.SIG_DFL)
+    if sys.platform.startswith("linux"):
+        try:
+            import ctypes
+            ctypes.CDLL(None, use_errno=True).prctl(1, signal.SIGKILL)     # 1 = PR_SET_PDEATHSIG
+        except (OSError, AttributeError):
+            pass
+    if os.getppid() != parent:          # the parent died before we could ask
+        os._exit(1)
+    threading.Thread(target=_watch_parent, args=(parent,), daemon=True, name="springnet-parent-watch").start()
+
+
+def _watch_parent(parent):
+    while os.getppid() == parent:
+        time.sleep(0.5)
+    os._exit(1)
 
 
 def _run_processes(workers, payload, chains, finished):
     import multiprocessing as mp
+    from concurrent.futures.process import BrokenProcessPool
     ctx = mp.get_context("fork" if sys.platform.startswith("linux") else "spawn")
-    with ProcessPoolExecutor(max_workers=workers, mp_context=ctx, initializer=_worker_init) as ex:
-        futs = [ex.submit(run_chain, payload, chain) for chain in chains]
-        try:
-            for fut in as_completed(futs):
-                for i, key, res in fut.result():
-                    finished(i, key, res)
-        except BaseException:
-            for f in futs:
-                f.cancel()
-            raise
-
-
-def _run_dask(scheduler, payload, chains, finished):
+    ex = ProcessPoolExecutor(max_workers=workers, mp_context=ctx, initializer=_worker_init, initargs=(os.getpid(),))
     try:
-        from distributed import Client, as_completed as das_completed
+        futs = [ex.submit(run_chain, payload, chain) for chain in chains]
+        for fut in as_completed(futs):
+            for i, key, res in fut.result():
+                finished(i, key, res)
+    except BrokenProcessPool:
+        _stop_pool(ex)
+        raise SimulationError("a sweep worker process died (killed, or out of memory?); the points finished "
+                              "are kept in the store") from None
+    except BaseException:
+        _stop_pool(ex)          # at once: no waiting for the chains that are running
+        raise
+    ex.shutdown()
+
+
+def _stop_pool(ex):
+    procs = list((getattr(ex, "_processes", None) or {}).values())
+    for proc in procs:
+        try:
+            proc.kill()
+        except (OSError, ValueError):
+            pass
+    ex.shutdown(wait=False, cancel_futures=True)
+    for proc in procs:
+        proc.join(1.0)
+
+
+def connect(scheduler, timeout=10.0):
+    """A dask.distributed Client for ``scheduler`` (an address), or a one-line SpringnetError."""
+    try:
+        from distributed import Client
+        from distributed.comm.addressing import get_address_host_port
     except ImportError:
         raise SpringnetError("--scheduler needs dask.distributed (pip install 'springnet[distributed]')") from None
+    try:
+        get_address_host_port(scheduler)
+    except ValueError as err:
+        raise SpringnetError(f"--scheduler {scheduler}: {err}") from None
+    try:
+        return Client(scheduler, timeout=timeout)
+    except (OSError, TimeoutError) as err:
+        cause = err
+        while cause.__cause__ is not None or cause.__context__ is not None:
+            cause = cause.__cause__ or cause.__context__
+        text = os_cause(cause) if isinstance(cause, OSError) and cause.errno else str(cause)
+        raise SpringnetError(f"could not reach the dask scheduler at {scheduler} (tried for {timeout:g} s: "
+                             f"{text})") from None
+
+
+def _run_dask(scheduler, timeout, payload, chains, finished):
+    from distributed import as_completed as das_completed
     own = isinstance(scheduler, str)
-    client = Client(scheduler) if own else scheduler
+    client = connect(scheduler, timeout) if own else scheduler
+    futs = []
     try:
         futs = [client.submit(run_chain, payload, chain, pure=False) for chain in chains]
         for fut in das_completed(futs):
             for i, key, res in fut.result():
                 finished(i, key, res)
+    except BaseException:
+        client.cancel(futs)
+        raise
     finally:
         if own:
             client.close()
