@@ -1,17 +1,22 @@
-"""Dynamic test: complex stiffness K*(w) = K' + i K'' at the probe, exact from the reduced linear system.
+"""Dynamic test: complex stiffness K*(w) = K' + i K'' at the probe, exact to round-off at every w.
 
-K* is the force one must apply per unit probe displacement u e^{iwt} in steady state:
-K* = -(C (iw - A)^{-1} (B_u + iw B_ud) + D_u + iw D_ud) for the network reaction R = C y + D w.
-A nonlinear network is linearised about its rest state (said in the summary).
+K* is the force one must apply per unit probe displacement u e^{iwt} in steady state. It is the
+Schur complement at the probe of the network's nodal matrix Z(w) = K + i w C (element stiffnesses
+and damping coefficients stamped on the nodes they join, ground removed):
+K* = Z_pp - Z_pI Z_II^{-1} Z_Ip, one complex linear solve per frequency. No state-space
+realisation is involved, so a fluid network's K*(w -> 0) does not depend on round-off left in
+a zero eigenvalue. A nonlinear network is linearised about its rest state (said in the summary).
 """
 from __future__ import annotations
 
 import numpy as np
 import sympy as sp
 
-from .base import Experiment, Field, register
+from .base import MAX_POINTS, Experiment, Field, register
+from ..errors import SpringnetError
+from ..io.loader import line_of
 from ..results import Result
-from ..solver.linear import transfer
+from ..network.elements import E_SYM
 
 
 @register
@@ -20,33 +25,126 @@ class Dynamic(Experiment):
     fields = {
         "f_min": Field("Hz", 1.0),
         "f_max": Field("Hz", 1e8),
-        "points": Field("", 200, kind="int"),
+        "points": Field("", 200, kind="int", maximum=MAX_POINTS),
         "amplitude": Field("m", None, doc="unused by the linear analysis; kept for documentation"),
     }
 
+    def parse(self, raw, file=None):
+        p = super().parse(raw, file)
+
+        def refuse(key, problem):
+            raise SpringnetError(problem, file=file, line=line_of(raw, key), context="experiment dynamic")
+
+        if not p["f_min"] > 0:
+            refuse("f_min", f"f_min = {p['f_min']:g} Hz must be positive (the spectrum is on a log scale)")
+        if not p["f_max"] > p["f_min"]:
+            refuse("f_max", f"f_max = {p['f_max']:g} Hz must be above f_min = {p['f_min']:g} Hz")
+        if p["points"] < 1:
+            refuse("points", "points must be at least 1")
+        return p
+
     def run(self, model, p, frequencies=None):
-        phase = model.phase("held")
-        sysm = phase.system
-        A, B, C, D, linearised = linear_reaction(sysm)
+        nodal = NodalForm(model.network)
         if frequencies is None:
             f = np.logspace(np.log10(p["f_min"]), np.log10(p["f_max"]), int(p["points"]))
         else:
             f = np.asarray(frequencies, dtype=float)
-        w = 2 * np.pi * f
-        Bcol = lambda s: B[:, 0] + s * B[:, 1]
-        Dfun = lambda s: D[0] + s * D[1]
-        K = -transfer(A, Bcol, C, Dfun, 1j * w)
-        spec = {"frequency": f, "storage": K.real, "loss": K.imag,
-                "loss_tangent": np.divide(K.imag, K.real, out=np.full_like(K.real, np.inf), where=K.real != 0)}
+        K = nodal.complex_stiffness(2 * np.pi * f)
+        with np.errstate(divide="ignore", invalid="ignore"):
+            tan = np.where(K.real != 0, K.imag / np.where(K.real != 0, K.real, 1.0), np.inf)
+        spec = {"frequency": f, "storage": K.real, "loss": K.imag, "loss_tangent": tan}
         i = int(np.argmax(spec["loss_tangent"])) if f.size else 0
         summary = {
-            "static_stiffness": float(-(C @ np.linalg.solve(A, -B[:, 0]) + D[0])) if A.size and np.linalg.matrix_rank(A) == A.shape[0] else (float(-D[0]) if not A.size else None),
+            "static_stiffness": nodal.static_stiffness(),
             "peak_loss_tangent": float(spec["loss_tangent"][i]) if f.size else None,
             "peak_loss_tangent_frequency": float(f[i]) if f.size else None,
-            "linearised_about_rest": linearised,
+            "linearised_about_rest": nodal.linearised,
             "relaxation_times": model.relaxation_times(),
         }
-        return Result("dynamic", model.name, {}, summary, spectrum=spec), {"method": "exact (transfer function of the reduced linear system)"}
+        return (Result("dynamic", model.name, {}, summary, spectrum=spec),
+                {"method": "exact (complex solve of the nodal equations K + i w C, relative to the probe)"})
+
+
+def _slope(expr, at=0.0):
+    """d expr / d e at e = at, as a float (a one-sided limit from compression where the law has a kink)."""
+    d = sp.diff(expr, E_SYM)
+    for point in (at, at - 1e-30):
+        try:
+            v = complex(d.xreplace({E_SYM: point}).evalf())
+        except (TypeError, ValueError):
+            continue
+        if np.isfinite(v.real) and v.imag == 0:
+            return float(v.real)
+    return 0.0
+
+
+class NodalForm:
+    """The linear(ised) network as element admittances y = k + i w c between nodes.
+
+    With the probe displaced by 1, the unknowns are the internal nodes' displacements *relative to the
+    probe*, u = 1 - x: their equations Z_II u = g have as right-hand side each node's admittance to
+    ground (its row sum of the nodal matrix, summed from the elements, not cancelled), and
+    K* = sum of the probe's element admittances times their extensions (1 to ground, u_j to node j).
+    The Schur complement Z_pp - Z_pI Z_II^-1 Z_Ip equals it, but subtracts nearly equal numbers where
+    the internal nodes follow the probe (a fluid network at low frequency: K* -> 0)."""
+
+    def __init__(self, net):
+        nodes = net.nodes
+        self.probe = net.probe
+        inner = [n for n in nodes if n != net.probe]
+        idx = {n: i for i, n in enumerate(inner)}
+        m = len(inner)
+        self.K = np.zeros((m, m))
+        self.C = np.zeros((m, m))
+        self.gk = np.zeros(m)           # admittance of each internal node to ground (k, c parts)
+        self.gc = np.zeros(m)
+        self.pk = np.zeros(m)           # admittance between the probe and each internal node
+        self.pc = np.zeros(m)
+        self.p0 = np.zeros(2)           # probe to ground
+        self.linearised = not net.is_linear
+        for el in net.elements:
+            k = _slope(el.f0)
+            c = float(complex(sp.sympify(el.f1).xreplace({E_SYM: 0}).evalf()).real) if el.f1 != 0 else 0.0
+            ends = sorted((el.a, el.b), key=lambda n: (n == net.probe, n == "ground"))
+            a, b = ends                  # a: an internal node if there is one; b: probe or ground last
+            if a in idx and b in idx:
+                i, j = idx[a], idx[b]
+                for M, v in ((self.K, k), (self.C, c)):
+                    M[i, i] += v
+                    M[j, j] += v
+                    M[i, j] -= v
+                    M[j, i] -= v
+            elif a in idx:
+                i = idx[a]
+                self.K[i, i] += k
+                self.C[i, i] += c
+                if b == "ground":
+                    self.gk[i] += k
+                    self.gc[i] += c
+                else:
+                    self.pk[i] += k
+                    self.pc[i] += c
+            else:                        # probe - ground
+                self.p0 += (k, c)
+
+    def complex_stiffness(self, omega):
+        """K*(w) at every angular frequency of ``omega`` (an array)."""
+        omega = np.ravel(np.asarray(omega, dtype=float))
+        out = np.empty(omega.size, dtype=complex)
+        for n, w in enumerate(omega):
+            val = self.p0[0] + 1j * w * self.p0[1]
+            if self.K.size:
+                u = np.linalg.solve(self.K + 1j * w * self.C, self.gk + 1j * w * self.gc)
+                val = val + (self.pk + 1j * w * self.pc) @ u
+            out[n] = val
+        return out
+
+    def static_stiffness(self) -> float:
+        """K*(0) (internal nodes held by no spring carry no static force: pseudo-inverse)."""
+        val = self.p0[0]
+        if self.K.size:
+            val += self.pk @ (np.linalg.pinv(self.K, rcond=1e-13) @ self.gk)
+        return float(val)
 
 
 def linear_reaction(sysm):

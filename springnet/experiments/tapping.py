@@ -20,6 +20,8 @@ from ..afm.scene import OBSERVABLES, QUADRATURES, Scene
 from ..results import Result
 from ..solver.events import PhaseMachine
 from ..solver.generic_kernel import QS_THRESHOLD, linear_data, reduce_stiff
+from ..solver.auto import AutoStepper
+from ..solver.budget import Budget, WorkLimitExceeded
 from ..solver.scipy_path import ScipyStepper
 from .base import Experiment, Field, parse_block, parse_solver, register
 
@@ -32,28 +34,41 @@ TIP_FIELDS = {"R": Field("m", 10e-9), "hamaker": Field("J", 2e-19), "a0": Field(
 STEADY_FIELDS = {"tol": Field("", 1e-7), "window": Field("", 10, kind="int"),
                  "max_periods": Field("", 4000, kind="int"), "min_periods": Field("", 0, kind="int"),
                  "method": Field(None, "shooting", kind="str", doc="shooting or brute"),
-                 "shooting_warmup": Field("", 3, kind="int"), "shooting_iterations": Field("", 20, kind="int"),
-                 "confirm_window": Field("", 5, kind="int", doc="window after a converged shooting")}
+                 "shooting_warmup": Field("", 3, kind="int"), "shooting_iterations": Field("", 40, kind="int"),
+                 "confirm_window": Field("", 5, kind="int", doc="window after a converged shooting"),
+                 "start": Field(None, "auto", kind="str", doc="shooting's first state: auto, free, repulsive or attractive")}
 TAPPING_SOLVER = {"rtol": 1e-9, "backend": "auto"}
 STIFF_THRESHOLD = 1e3     # max |rate| x period above which the implicit method (Radau IIA) is chosen
+SETPOINT_RUNS = 40         # tapping runs a setpoint search may take
+Z_SEARCH_LOW, Z_SEARCH_HIGH = -10.0, 2.0   # the z_c searched for a setpoint, in units of A_01
+HARMONIC_BELOW = 0.9      # steady.start auto: the harmonic guess below this z_c / A_01, the free start above
+START_CHOICES = ("auto", "free", "repulsive", "attractive")
+CRAWL, CRAWL_RATE = 3, 0.8   # shooting: after 3 Newton steps in a row that keep > 80% of the residual, plain periods
+PICARD_MAX = 320           # shooting: the longest run of plain periods between Newton attempts
+FAR = 1e3                 # shooting: a residual above FAR x target is far from the orbit
+SLOW_REF = 1e-2           # shooting's residual target applies as stated to orbits whose slowest multiplier is 1 - SLOW_REF
+ORBIT_MAX, ORBIT_TOL = 8, 1e-5   # brute force: orbits of up to 8 drive periods are recognised
+UNSTABLE_MARGIN = 1e-3    # an orbit with a Floquet multiplier above 1 + this is unstable
+TRUST = 0.25              # a Newton step of shooting moves no state by more than this fraction of its scale
 
 
 def parse_cantilever(raw, file=None):
     c = parse_block(raw, CANTILEVER_FIELDS, file=file, context="experiment cantilever", allow_type=False)
+    where = {"file": file, "line": getattr(raw, "line", None), "context": "experiment cantilever"}
     Q = c["Q"] if c["Q"] is not None else list(DEFAULT_Q)
     modes = c["modes"] if c["modes"] is not None else len(Q)
     if modes > len(Q):
         raise SpringnetError(f"cantilever.modes = {modes} but Q lists only {len(Q)} quality factors "
-                             "(give one Q per mode)", file=file, context="experiment cantilever")
+                             "(give one Q per mode)", **where)
     if modes < 1 or modes > 3:
-        raise SpringnetError("cantilever.modes must be 1, 2 or 3", file=file, context="experiment cantilever")
+        raise SpringnetError("cantilever.modes must be 1, 2 or 3", **where)
     ratios = c["frequency_ratios"] if c["frequency_ratios"] is not None else list(DEFAULT_RATIOS)
     if len(ratios) == len(DEFAULT_RATIOS) - 1 and ratios[0] != 1.0:
         ratios = [1.0] + ratios
     try:
         return Cantilever(k=c["k"], f0=c["f0"], Q=Q[:modes], free_amplitude=c["free_amplitude"], ratios=ratios)
     except SpringnetError as err:
-        raise err.located(file=file, context="experiment cantilever") from None
+        raise err.located(**where) from None
 
 
 def parse_tip(raw, file=None):
@@ -61,7 +76,7 @@ def parse_tip(raw, file=None):
     try:
         return Tip(**t)
     except SpringnetError as err:
-        raise err.located(file=file, context="experiment tip") from None
+        raise err.located(file=file, line=getattr(raw, "line", None), context="experiment tip") from None
 
 
 class TipRun:
@@ -93,7 +108,14 @@ class TipRun:
         return PhaseMachine(self.scene, P, self.period, gap_scale=A, force_scale=force_scale,
                             rtol=float(self.solver.get("rtol", 1e-9)))
 
-    def _stepper(self, machine):
+    def new_budget(self) -> Budget:
+        """The work bounds of one run (solver.max_steps_per_period, solver.max_wall_time)."""
+        from ..solver.budget import MAX_STEPS_PER_PERIOD, MAX_WALL_TIME
+        return Budget(self.solver.get("max_steps_per_period") or MAX_STEPS_PER_PERIOD,
+                      self.solver.get("max_wall_time") or MAX_WALL_TIME)
+
+    def _stepper(self, machine, budget=None):
+        budget = budget if budget is not None else self.new_budget()
         rtol = float(self.solver.get("rtol", 1e-9))
         backend = self.solver.get("backend", "auto")
         scales = self._scales()
@@ -108,19 +130,28 @@ class TipRun:
         if backend == "auto":
             from ..solver.compiled import available
             backend = "compiled" if available() and requested in (None, "DOP853", "Radau") else "scipy"
+        if backend not in ("compiled", "scipy"):
+            raise SpringnetError(f"solver.backend '{backend}' is unknown (known: auto, compiled, scipy)")
         if backend == "compiled":
             from ..solver.compiled import CompiledStepper
             qs = self._quasi_static("compiled")
-            method = requested or ("Radau" if self.stiffness(after_fast_modes=qs) > STIFF_THRESHOLD else "DOP853")
-            st = CompiledStepper(machine, rtol=rtol, atol=atol, max_step=max_step, method=method, fast_modes=qs)
-            self.compile_time += st.load_time
-            return st
-        if backend != "scipy":
-            raise SpringnetError(f"solver.backend '{backend}' is unknown (known: auto, compiled, scipy)")
-        if self._quasi_static("scipy"):
-            raise SpringnetError("solver.fast_modes: quasi-static needs the compiled backend (numba)")
-        return ScipyStepper(machine, method=requested or ("Radau" if self.stiffness() > STIFF_THRESHOLD else "DOP853"),
-                            rtol=rtol, atol=atol, max_step=max_step)
+            stiff = self.stiffness(after_fast_modes=qs) > STIFF_THRESHOLD
+
+            def make(method, steps_per_period=None):
+                st = CompiledStepper(machine, rtol=rtol, atol=atol, max_step=max_step, method=method, fast_modes=qs,
+                                     budget=budget, steps_per_period=steps_per_period)
+                self.compile_time += st.load_time
+                return st
+        else:
+            if self._quasi_static("scipy"):
+                raise SpringnetError("solver.fast_modes: quasi-static needs the compiled backend (numba)")
+            stiff = self.stiffness() > STIFF_THRESHOLD
+
+            def make(method, steps_per_period=None):
+                return ScipyStepper(machine, method=method, rtol=rtol, atol=atol, max_step=max_step, budget=budget)
+        if requested is None and not stiff:
+            return AutoStepper(make)           # DOP853, handed over to Radau IIA where the run turns stiff
+        return make(requested or "Radau")
 
     def _default_max_step(self) -> float:
         """T/50. (The compiled integrator also learns a step cap just below the size where a lightly
@@ -189,9 +220,11 @@ class TipRun:
         q = np.array([A * T, A * T, Es, Es, Es, Es / self.cant.Q[0] * T * self.cant.Q[0], T, Es, Es, Es]) * 1e-2
         return {"modes": modes, "net": 1e-2 * A, "q": q}
 
-    def initial(self, machine, z_c=None, guess=False):
-        """Mode 1's free steady state z_1 = A01 sin(w t) (PHYSICS §7); with ``guess``, for shooting,
-        the harmonic estimate of the tapping orbit instead: A = min(A01, z_c), sin(phi) = A/A01."""
+    def initial(self, machine, z_c=None, guess=None):
+        """Mode 1's free steady state z_1 = A01 sin(w t) (PHYSICS §7); with ``guess`` ("repulsive" or
+        "attractive"), for shooting, a harmonic estimate of the tapping orbit instead: A = z_c and the
+        phase lag of a conservative interaction, sin(phi) = A/A01, below 90 degrees (repulsive) or
+        above (attractive)."""
         n = self.scene.n
         z = np.zeros(n)
         v = np.zeros(n)
@@ -200,18 +233,35 @@ class TipRun:
             if guess and z_c is not None and 0 < z_c < A01:
                 A = z_c
                 phi = math.asin(A / A01)
+                if guess == "attractive":
+                    phi = math.pi - phi
                 z[0], v[0] = A * math.cos(phi), A * w * math.sin(phi)   # z_1 = A cos(w t - phi)
             else:
                 v[0] = A01 * w   # z_1 = A01 sin(w t)
         return machine.initial(0.0, z, v)
 
+    def _start(self, machine, z_c):
+        """Shooting's first state. steady.start auto: the harmonic estimate on the repulsive branch well
+        below the surface's reach (z_c < HARMONIC_BELOW A01, where the contract's free start, too, ends
+        on that branch: its first swings indent the sample), the free start near grazing, where an
+        attractive and a repulsive orbit may coexist and the free start decides which one the run
+        reaches (as brute force does); free, repulsive, attractive: that start."""
+        start = str(self.steady.get("start", "auto"))
+        if start not in START_CHOICES:
+            raise SpringnetError(f"steady.start must be one of {', '.join(START_CHOICES)}, not '{start}'")
+        A01 = self.cant.free_amplitude
+        if start == "auto":
+            start = "repulsive" if z_c is not None and 0 < z_c < HARMONIC_BELOW * A01 else "free"
+        return self.initial(machine, z_c, None if start == "free" else start)
+
     # ---------------------------------------------------------------- tapping
     last_state = None
 
-    def tapping(self, z_c, record_samples=True, start=None):
+    def tapping(self, z_c, record_samples=True, start=None, budget=None):
         t_start = time.perf_counter()
+        budget = budget if budget is not None else self.new_budget()
         machine = self._machine(z_c)
-        stepper = self._stepper(machine)
+        stepper = self._stepper(machine, budget)
         T = self.period
         N = int(self.steady["window"])
         tol = float(self.steady["tol"])
@@ -219,34 +269,51 @@ class TipRun:
         max_p = int(self.steady["max_periods"])
         min_p = int(self.steady["min_periods"])
         use_shooting = self.steady.get("method", "shooting") == "shooting"
+        t = 0.0
+        periods = 0
         if start is not None and start[1].size == machine.phase(start[0]).size(machine.n):
             name, Y = start[0], start[1].copy()         # continuation from a nearby orbit
+        elif use_shooting:
+            name, Y = self._start(machine, z_c)
         else:
-            name, Y = self.initial(machine, z_c, guess=use_shooting)
-        t = 0.0
+            name, Y = self.initial(machine, z_c)
         nq = len(QUADRATURES)
         prev = None
+        obs = None
         history = []
-        periods = 0
         steady = False
         changes = (float("nan"), float("nan"))
         converged_once = False
         samples = None
+        stopped = None
+        orbit = None
         shooting = {"used": False}
         if use_shooting:
             name, t, Y, shooting = self._shoot(machine, stepper, name, t, Y)
             periods += shooting["periods"]
             converged_once = shooting["converged"]
+            if shooting.get("unstable_orbit"):
+                name, Y = self.initial(machine, z_c)          # PHYSICS §7: from the free steady state
         prev_ok_possible = not converged_once      # after shooting, the first window has nothing to compare to
         if converged_once:
             N = int(self.steady.get("confirm_window", 5))   # on the orbit: short windows confirm it
         while True:
-            final = converged_once or periods + N >= max_p
+            # the last window is recorded: when it is expected to confirm, or at the period or time bound
+            final = converged_once or periods + N >= max_p or budget.elapsed > 0.8 * budget.wall_time
             Y[-nq:] = 0.0           # quadratures restart every window: their error control stays relative
             q0 = Y[-nq:].copy()
             t_a = t
             times = self._sample_times(t_a, N) if (final and record_samples) else None
-            name, Y, samples = stepper.advance_window(name, t, Y, t + N * T, sample_times=times, track=times is not None)
+            try:
+                name, Y, samples = stepper.advance_window(name, t, Y, t + N * T, sample_times=times,
+                                                          track=times is not None)
+            except WorkLimitExceeded as err:
+                if err.kind != "wall_time" or obs is None:
+                    raise
+                stopped = err            # the time bound: report the last whole window
+                budget.hit = err.problem
+                samples = None
+                break
             t = t_a + N * T
             periods += N
             obs = window_observables(Y[-nq:] - q0, N, self.cant)
@@ -259,7 +326,19 @@ class TipRun:
             else:
                 ok = False
             prev = obs
-            if final and (ok or periods + N > max_p):
+            if final and (ok or periods + N > max_p or budget.elapsed > 0.8 * budget.wall_time):
+                if orbit is None and not shooting.get("converged") and budget.elapsed < 0.8 * budget.wall_time:
+                    # brute force: which orbit is this (or is there none)? a period-p orbit is steady in
+                    # windows of whole orbits only: measure it again in those
+                    orbit = self._orbit_period(machine, stepper, name, t, Y)
+                    name, t, Y = orbit.pop("state")
+                    periods += orbit["periods"]
+                    p = orbit["period"]
+                    if not ok and p is not None and p > 1 and N % p:
+                        N = p * math.ceil(N / p)
+                        max_p = periods + 2 * N
+                        prev = None
+                        continue
                 steady = ok
                 break
             # converged: one more window, recorded, confirms it and is the measured window
@@ -273,14 +352,31 @@ class TipRun:
                         "max_chatter_run": machine.max_chatter_run,
                         "steady_method": ("Newton shooting on the period map, confirmed by the window criterion"
                                           if shooting.get("used") else "brute force (window criterion)"),
-                        "shooting": {k: v for k, v in shooting.items() if k != "used"}})
+                        "shooting": {k: v for k, v in shooting.items() if k != "used"},
+                        "budget": budget.as_dict()})
+        if orbit is not None:
+            summary["orbit"] = orbit
+        summary["orbit_period"] = (1 if orbit is None else orbit["period"]) if steady else None
+        if orbit is not None and orbit["period"] is None:
+            summary["orbit_note"] = (f"no periodic orbit of up to {ORBIT_MAX} drive periods: irregular tapping "
+                                     f"(contact and release events per period over the last {2 * ORBIT_MAX}: "
+                                     f"{orbit['events_per_period']}); the observables are those of the last window")
+        # the branch (AFM regimes): a phase lag below 90 degrees means a net repulsive interaction
+        summary["regime"] = "repulsive" if obs["phase_deg"] < 90.0 else "attractive"
+        if getattr(stepper, "switch", None):
+            summary["method_switch"] = stepper.switch
         if not steady:
+            bound = (f"the wall-time budget ({budget.wall_time:g} s, solver.max_wall_time)"
+                     if budget.elapsed > 0.8 * budget.wall_time or stopped is not None else f"{max_p} periods")
             summary["steady_state_note"] = (
-                f"no steady state within {max_p} periods (relative changes {changes[0]:.3g} in A_1, "
+                f"no steady state within {bound} (relative changes {changes[0]:.3g} in A_1, "
                 f"{changes[1]:.3g} in E_ts per {N}-period window, tolerance {tol:g})"
                 + ("; a sample without recovery keeps yielding" if self._no_recovery() else ""))
+            if budget.hit is None and bound != f"{max_p} periods":
+                budget.hit = summary["steady_state_note"]
+                summary["budget"] = budget.as_dict()
         ts = {}
-        if record_samples:
+        if record_samples and samples is not None:
             ts, peaks = self._samples(machine, samples, self._sample_times(t - N * T, N))
             summary.update(peaks)
             if self.model.network is not None and ts["t"].size > 1:
@@ -305,13 +401,17 @@ class TipRun:
     def _shoot(self, machine, stepper, name, t, Y):
         """Newton's method on the period map x -> Phi(x) (x: mode and network states at t = k T).
 
-        The Jacobian of Phi is formed once by finite differences (one period per state), then
-        updated by Broyden's rule. Returns the state on the orbit (or where it stopped) and a report.
+        The Jacobian of Phi is formed by finite differences (one period per state), then updated by
+        Broyden's rule. Steps are bounded (a trust region of ``TRUST`` in the state's scale) and
+        backtracked; an iterate whose period fails (a perturbed orbit that the integrator cannot
+        follow within its bounds, or a changed phase at the section) counts as a worse point, and
+        outside Newton's basin plain periods (the physical transient) are taken instead. Returns the
+        state on the orbit (or where it stopped) and a report.
         """
         T = self.period
         n2 = 2 * machine.n
         warm = int(self.steady.get("shooting_warmup", 3))
-        report = {"used": True, "periods": 0, "iterations": 0, "converged": False}
+        report = {"used": True, "periods": 0, "iterations": 0, "converged": False, "failed_iterates": 0}
         name, Y, _ = stepper.advance_window(name, t, Y, t + warm * T)
         t += warm * T
         report["periods"] += warm
@@ -319,31 +419,49 @@ class TipRun:
         ph = machine.phase(name)
         m = n2 + ph.n_net
         scale = np.concatenate([sc["modes"], np.full(ph.n_net, sc["net"] * 10)])[:m]
+        # the trust region is measured in the free amplitude for every position (a soft sample's surface
+        # may sit tens of nm below its rest), in A_01 w for velocities
+        trust_scale = np.concatenate([sc["modes"], np.full(ph.n_net, sc["modes"][0] if n2 else sc["net"] * 100)])[:m]
 
-        def period_map(x, name0, t0, Yq):
+        def period_map(x, name0, t0, Yq, trial=True):
             Yx = np.concatenate([x, Yq])
-            nm, Y1, _ = stepper.advance_window(name0, t0, Yx, t0 + T)
             report["periods"] += 1
+            try:
+                nm, Y1, _ = stepper.advance_window(name0, t0, Yx, t0 + T, trial=trial)
+            except WorkLimitExceeded as err:
+                if err.kind == "wall_time" or not trial:
+                    raise
+                report["failed_iterates"] += 1
+                return None, None, None
+            except SimulationError:
+                if not trial:
+                    raise
+                report["failed_iterates"] += 1
+                return None, None, None
             if nm != name0:
                 return None, nm, Y1
             return Y1[:m].copy(), nm, Y1
 
         x = Y[:m].copy()
         q = Y[m:].copy()
-        fx, nm, Y1 = period_map(x, name, t, q)
+        fx, nm, Y1 = period_map(x, name, t, q, trial=False)
         if fx is None:
             return nm, t + T, Y1, dict(report, note="the phase at the Poincare section changed; brute force")
         t += T
         x, q, Y = fx, Y1[m:].copy(), Y1
-        fx, nm, Y1 = period_map(x, name, t, q)
+        fx, nm, Y1 = period_map(x, name, t, q, trial=False)
         if fx is None:
             return nm, t + T, Y1, dict(report, note="the phase at the Poincare section changed; brute force")
         r = fx - x
 
-        def jacobian(x, fx):
+        # forward differences: an increment ~ sqrt(rtol) balances the integrator's error (~rtol, not smooth
+        # in x) against the map's curvature; 1e-6 gave multipliers off by 1e-3 (wrong near 1, high Q)
+        rel_fd = min(1e-4, max(1e-6, math.sqrt(float(self.solver.get("rtol", 1e-9)))))
+
+        def jacobian(x, fx, rel=rel_fd):
             J = np.empty((m, m))
             for j in range(m):
-                eps = 1e-6 * scale[j]
+                eps = rel * scale[j]
                 xp = x.copy()
                 xp[j] += eps
                 fp, _, _ = period_map(xp, name, t, q)
@@ -357,7 +475,13 @@ class TipRun:
         target = 1e-3 * float(self.steady["tol"])
         M = None
         last_rate = 1.0
-        for it in range(int(self.steady.get("shooting_iterations", 20))):
+        picard = int(self.steady.get("shooting_picard", 10))
+        crawl = 0
+        budget_periods = int(self.steady["max_periods"]) // 2      # shooting leaves half to brute force
+        for it in range(int(self.steady.get("shooting_iterations", 40))):
+            if report["periods"] + picard + m + 1 > budget_periods:
+                report["note"] = f"shooting stopped at {report['periods']} periods (half of steady.max_periods)"
+                break
             report["iterations"] = it + 1
             if M is None or it < 2 or last_rate > 0.5:
                 J = jacobian(x, fx)
@@ -371,28 +495,56 @@ class TipRun:
             except np.linalg.LinAlgError:
                 report["note"] = "singular shooting matrix"
                 break
+            if not np.all(np.isfinite(dx)):
+                report["note"] = "singular shooting matrix"
+                break
+            size = float(np.max(np.abs(dx) / trust_scale))
+            if size > TRUST:
+                dx *= TRUST / size            # trust region: a linearisation is not trusted further
             lam, res0 = 1.0, norm(r)
-            while True:                       # backtracking: never accept a step that makes things worse
+            plain = crawl >= CRAWL            # Newton has hardly helped for a while: plain periods now
+            while not plain:                  # backtracking: never accept a step that makes things worse
                 xn = x + lam * dx
                 fn, _, Yn = period_map(xn, name, t, q)
                 rn = fn - xn if fn is not None else None
                 if rn is not None and norm(rn) < res0:
                     break
                 lam *= 0.5
-                if lam < 0.1:
-                    # outside Newton's basin: take plain periods (the physical transient) instead
-                    xn, fn = fx, None
-                    for _k in range(int(self.steady.get("shooting_picard", 10))):
-                        fn, _, Yn = period_map(xn, name, t, q)
-                        if fn is None:
-                            break
-                        xn, fn = fn, fn
-                    if fn is not None:
-                        fn, _, Yn = period_map(xn, name, t, q)
-                    rn = fn - xn if fn is not None else None
-                    lam = 0.0
-                    M = None
-                    break
+                plain = lam < 0.1
+            if plain and res0 < FAR * target:
+                # no step helps, near the orbit: stalled at the integrator's noise floor (the confirmation
+                # windows decide); plain periods would only ride the noise
+                report["converged"] = True
+                report["stalled_at"] = res0
+                break
+            if plain:
+                # outside Newton's basin: take plain periods (the physical transient) instead, more each
+                # time (a high-Q cantilever's basin is small and its transient slow)
+                xn, fn = fx, None
+                report["picard_periods"] = report.get("picard_periods", 0) + picard
+                seq = [x, fx]
+                for _k in range(picard):
+                    fn, _, Yn = period_map(xn, name, t, q, trial=False)
+                    if fn is None:
+                        break
+                    xn, fn = fn, fn
+                    seq.append(fn)
+                if fn is not None:
+                    fn, _, Yn = period_map(xn, name, t, q, trial=False)
+                    seq.append(fn)
+                rn = fn - xn if fn is not None else None
+                if rn is not None and len(seq) >= 5:
+                    # the tail of a slow transient is a few modes decaying geometrically: reduced-rank
+                    # extrapolation of the plain periods to their limit, kept only if it is closer
+                    xe = _extrapolate(np.array(seq[-min(len(seq), 2 * m + 2):]) / scale) * scale
+                    if xe is not None:
+                        fe, _, Ye = period_map(xe, name, t, q)
+                        if fe is not None and norm(fe - xe) < norm(rn):
+                            xn, fn, Yn, rn = xe, fe, Ye, fe - xe
+                            report["extrapolations"] = report.get("extrapolations", 0) + 1
+                lam = 0.0
+                M = None
+                picard = min(2 * picard, PICARD_MAX)
             if rn is None:
                 report["note"] = "a Newton step changed the contact pattern"
                 break
@@ -400,17 +552,66 @@ class TipRun:
             if M is not None and lam > 0:
                 M = M + np.outer((rn - r) - M @ step, step) / float(step @ step)     # Broyden update
             last_rate = norm(rn) / max(res0, 1e-300)
+            crawl = crawl + 1 if (lam > 0 and last_rate > CRAWL_RATE) else 0     # steps that hardly help
             x, r, fx, Y1 = xn, rn, fn, Yn
             res = norm(r)
+            report.setdefault("residuals", []).append(float(res))
+            report.setdefault("steps", []).append(float(lam))
             if res < best[0]:
                 best = (res, x, fx, Y1)
-            if res < target:
+            if res < target and M is not None:
+                # the distance to the orbit is the residual over 1 - |mu| (mu: the slowest multiplier): a
+                # high-Q cantilever's orbit needs a smaller residual for the same accuracy
+                slow = 1.0 - float(np.max(np.abs(np.linalg.eigvals(M + np.eye(m)))))
+                need = target * min(1.0, max(slow, 1e-3) / SLOW_REF)
+                report["target"] = need
+                if res < need:
+                    report["converged"] = True
+                    break
+            elif res < target:
                 report["converged"] = True
                 break
         report["residual"] = best[0]
+        if report["converged"] and M is not None:
+            # stability of the orbit found: Newton converges to unstable fixed points as well. The
+            # secant estimate of the period map's Jacobian decides clear cases; near 1 a fresh one
+            # (larger increments: its error is the integrator's tolerance over the increment) does
+            mult = float(np.max(np.abs(np.linalg.eigvals(M + np.eye(m)))))
+            if mult > 1.0 - 1e-2:
+                J = jacobian(best[1], best[2])
+                if J is not None:
+                    mult = float(np.max(np.abs(np.linalg.eigvals(J))))
+            report["floquet_multiplier"] = mult
+            if mult > 1.0 + UNSTABLE_MARGIN:
+                report["converged"] = False
+                report["unstable_orbit"] = True
+                report["note"] = (f"the periodic orbit found is unstable (Floquet multiplier {mult:.6g}): the steady "
+                                  "state is that of the physical transient from the free cantilever (brute force)")
         # continue from the image of the best point: the state one period after it, at t + T
         Yout = best[3].copy()
         return name, t + T, Yout, report
+
+    def _orbit_period(self, machine, stepper, name, t, Y):
+        """The smallest p <= ORBIT_MAX for which the cantilever's state at the drive period repeats every
+        p periods (to ORBIT_TOL of its scale), from 2 ORBIT_MAX plain periods; None if there is none."""
+        T = self.period
+        n2 = 2 * machine.n
+        scale = self._scales()["modes"]
+        xs, events = [], []
+        for _k in range(2 * ORBIT_MAX):
+            ev = machine.events
+            name, Y, _ = stepper.advance_window(name, t, Y, t + T)
+            t += T
+            xs.append(Y[:n2] / scale)
+            events.append(machine.events - ev)
+        xs = np.array(xs)
+        period = None
+        for p in range(1, ORBIT_MAX + 1):
+            if float(np.max(np.abs(xs[p:] - xs[:-p]))) < ORBIT_TOL:
+                period = p
+                break
+        return {"period": period, "events_per_period": events, "periods": 2 * ORBIT_MAX, "tol": ORBIT_TOL,
+                "state": (name, t, Y)}
 
     def _no_recovery(self):
         """True when nothing but rate elements joins the probe to ground: at rest every dashpot is
@@ -461,50 +662,89 @@ class TipRun:
 
     # ---------------------------------------------------------------- setpoint targeting
     def z_c_for_setpoint(self, target, z_guess=None, xtol=None, z_second=None, warm=False, ftol=1e-7,
-                         results=None):
-        """Find z_c with A_1/A_01 = target: safeguarded secant on z_c (A_1 grows with z_c), each run
-        warm-started from the previous run's orbit. Returns (z_c, number of tapping runs)."""
+                         results=None, budget=None):
+        """Find z_c with A_1/A_01 = target; returns (z_c, number of tapping runs).
+
+        A_1 grows with z_c, and on the repulsive branch A_1 ~ z_c (the tip reaches the surface at the
+        bottom of its swing), so d(setpoint)/dz_c ~ 1/A_01: that slope is the model step wherever the
+        secant says nothing (the flat free branch above the surface, a non-increasing pair). Every
+        step stays inside the bracket found so far (bisection when it would leave it) and inside
+        [Z_SEARCH_LOW A_01, Z_SEARCH_HIGH A_01]; at most SETPOINT_RUNS tapping runs, each warm-started
+        from the previous orbit. The result's summary says whether the target was reached
+        (``setpoint_reached``; a target inside a jump between branches cannot be)."""
         A01 = self.cant.free_amplitude
         if not 0 < target < 1:
             raise SpringnetError(f"setpoint {target:g} must lie strictly between 0 and 1")
         xtol = xtol or 1e-6 * A01
+        budget = budget if budget is not None else self.new_budget()
+        z_min, z_max = Z_SEARCH_LOW * A01, Z_SEARCH_HIGH * A01
         cache = {}
 
         def f(zc):
+            zc = float(min(max(zc, z_min), z_max))
             if zc not in cache:
                 start = self.last_state if (cache or warm) else None
-                s, ts = self.tapping(zc, record_samples=results is not None, start=start)
+                s, ts = self.tapping(zc, record_samples=results is not None, start=start, budget=budget)
                 cache[zc] = s
                 if results is not None:
                     results[zc] = (s, ts, self.last_state)
-            return cache[zc]["setpoint"] - target
+            return zc, cache[zc]["setpoint"] - target
 
-        z0 = z_guess if z_guess is not None else target * A01
-        z1 = z_second if z_second is not None else z0 + 0.02 * A01
-        f0, f1 = f(z0), f(z1)
         lo = hi = None                      # bracket: f(lo) < 0 < f(hi)
-        for z, fz in ((z0, f0), (z1, f1)):
+
+        def note(z, fz):
+            nonlocal lo, hi
             if fz < 0:
                 lo = z if lo is None or z > lo else lo
             else:
                 hi = z if hi is None or z < hi else hi
-        for _ in range(40):
-            if abs(f1) < ftol or abs(z1 - z0) < xtol:
+
+        z0, f0 = f(z_guess if z_guess is not None else target * A01)
+        note(z0, f0)
+        z1 = z_second if z_second is not None else z0 - f0 * A01
+        if abs(z1 - z0) < xtol:
+            z1 = z0 + (0.02 if f0 < 0 else -0.02) * A01
+        z1, f1 = f(z1)
+        note(z1, f1)
+        while len(cache) < SETPOINT_RUNS and abs(f1) >= ftol:
+            if lo is not None and hi is not None and hi - lo < xtol:
                 break
-            z2 = z1 - f1 * (z1 - z0) / (f1 - f0) if f1 != f0 else z1 + 0.05 * A01
-            if lo is not None and hi is not None and not (lo < z2 < hi):
-                z2 = 0.5 * (lo + hi)
-            elif lo is None and z2 >= (hi if hi is not None else np.inf):
-                z2 = (hi if hi is not None else z1) - 0.1 * A01
-            elif hi is None and z2 <= (lo if lo is not None else -np.inf):
-                z2 = (lo if lo is not None else z1) + 0.1 * A01
-            f2 = f(z2)
-            if f2 < 0:
-                lo = z2 if lo is None or z2 > lo else lo
-            else:
-                hi = z2 if hi is None or z2 < hi else hi
+            slope = (f1 - f0) / (z1 - z0) if z1 != z0 else 0.0
+            if not slope > 0.1 / A01:
+                slope = 1.0 / A01           # the repulsive-branch model: the secant says nothing here
+            z2 = z1 - f1 / slope
+            if lo is not None and hi is not None:
+                if not lo < z2 < hi:
+                    z2 = 0.5 * (lo + hi)
+            elif hi is not None and z2 >= hi:
+                z2 = hi - max(abs(f1) * A01, 0.05 * A01)
+            elif lo is not None and z2 <= lo:
+                z2 = lo + max(abs(f1) * A01, 0.05 * A01)
+            z2 = min(max(z2, z_min), z_max)
+            if z2 in cache:                 # at a bound of the search, or no progress
+                if lo is not None and hi is not None and 0.5 * (lo + hi) not in cache:
+                    z2 = 0.5 * (lo + hi)
+                else:
+                    break
+            z2, f2 = f(z2)
+            note(z2, f2)
             z0, f0, z1, f1 = z1, f1, z2, f2
         best = min(cache, key=lambda z: abs(cache[z]["setpoint"] - target))
+        s = cache[best]
+        miss = s["setpoint"] - target
+        s["setpoint_error"] = miss
+        s["setpoint_reached"] = bool(abs(miss) <= 100 * ftol)
+        if not s["setpoint_reached"]:
+            if lo is not None and hi is not None and hi - lo < 1e-3 * A01:
+                why = (f"A_1 jumps between z_c = {lo * 1e9:.6g} nm (setpoint {cache[lo]['setpoint']:.6g}) and "
+                       f"{hi * 1e9:.6g} nm ({cache[hi]['setpoint']:.6g}): the target lies between two branches")
+            elif hi is None or lo is None:
+                why = (f"no z_c in [{z_min * 1e9:.4g} nm, {z_max * 1e9:.4g} nm] brackets it"
+                       if len(cache) < SETPOINT_RUNS else f"not bracketed within {SETPOINT_RUNS} runs")
+            else:
+                why = f"not reached within {len(cache)} tapping runs"
+            s.setdefault("warnings", []).append(
+                f"setpoint {target:g} not reached: got {s['setpoint']:.7g} at z_c = {best * 1e9:.6g} nm ({why})")
         if results is not None:
             self.last_state = results[best][2]
         return best, len(cache)
@@ -564,6 +804,21 @@ class Tapping(Experiment):
                 "rtol": p["solver"].get("rtol"), "events": "contact/release located by root finding (terminal events)",
                 "states": _states(model, run.scene), "quadratures": list(QUADRATURES)}
         return Result("tapping", model.name, ts, summary), info
+
+
+def _extrapolate(X):
+    """Reduced-rank extrapolation of the iterates X[0..k] (rows, scaled) to their limit, or None."""
+    D = np.diff(X, axis=0)                    # differences, one per row
+    G = D @ D.T
+    k = G.shape[0]
+    try:
+        gamma = np.linalg.lstsq(G + 1e-14 * np.trace(G) * np.eye(k), np.ones(k), rcond=None)[0]
+    except np.linalg.LinAlgError:
+        return None
+    if not np.all(np.isfinite(gamma)) or abs(gamma.sum()) < 1e-300:
+        return None
+    gamma /= gamma.sum()
+    return gamma @ X[:-1]
 
 
 def _states(model, scene):

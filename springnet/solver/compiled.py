@@ -18,6 +18,7 @@ from pathlib import Path
 import numpy as np
 
 from ..errors import SimulationError, SpringnetError
+from .budget import Budget, WorkLimitExceeded
 from .compiled_template import TEMPLATE
 from .radau_template import RADAU_TEMPLATE
 from .events import CHATTER_LIMIT, INSTANT
@@ -61,11 +62,37 @@ def incontact_(ph, P):
 _MODULES = {}
 
 
+_FALLBACK = {}
+
+
 def cache_dir() -> Path:
+    """The kernel cache ($SPRINGNET_CACHE, default ~/.cache/springnet); a temporary folder (said once on
+    stderr) when that one cannot be written, so that a read-only home still runs (compiling each time)."""
     d = os.environ.get("SPRINGNET_CACHE")
     path = Path(d) if d else Path.home() / ".cache" / "springnet"
-    path.mkdir(parents=True, exist_ok=True)
-    return path
+    try:
+        path.mkdir(parents=True, exist_ok=True)
+        probe = path / f".write-test-{os.getpid()}"
+        probe.write_text("")
+        probe.unlink()
+        return path
+    except OSError as err:
+        if str(path) not in _FALLBACK:
+            import tempfile
+            _FALLBACK[str(path)] = Path(tempfile.mkdtemp(prefix="springnet-cache-"))
+            print(f"warning: the kernel cache {path} cannot be written ({err.strerror or err}); compiling into "
+                  f"{_FALLBACK[str(path)]} for this run (set SPRINGNET_CACHE to a writable folder to keep the kernels)",
+                  file=sys.stderr)
+        return _FALLBACK[str(path)]
+
+
+def purge(path: Path) -> None:
+    """Remove a cached kernel module and numba's cache files of it."""
+    for f in [path] + list((path.parent / "__pycache__").glob(path.stem + ".*")):
+        try:
+            f.unlink()
+        except OSError:
+            pass
 
 
 def available() -> bool:
@@ -145,22 +172,39 @@ def generic_source_radau() -> str:
     return "import math\nimport numpy as np\n" + SOURCE + "\n" + RADAU_TEMPLATE
 
 
-def load_module(scene=None, source=None):
-    """Import (compiling on first use, from the disk cache afterwards) a compiled scene module."""
+def load_module(scene=None, source=None, fresh=False):
+    """Import (compiling on first use, from the disk cache afterwards) a compiled scene module.
+
+    The module file is written atomically (a temporary name, then a rename), so a concurrent process
+    never reads half of it; a file whose content is not the expected source (truncated, damaged) is
+    written again. ``fresh``: discard the cached entry and its numba cache first."""
     import numba
     source = source if source is not None else _module_source(scene)
     key = hashlib.sha256((source + numba.__version__ + sys.version).encode()).hexdigest()[:20]
-    if key in _MODULES:
+    if key in _MODULES and not fresh:
         return _MODULES[key]
     path = cache_dir() / f"scene_{key}.py"
-    if not path.exists():
+    if fresh:
+        purge(path)
+    try:
+        intact = path.read_text() == source
+    except (OSError, UnicodeDecodeError):
+        intact = False
+    if not intact:
+        if path.exists():
+            purge(path)                 # a damaged entry: its numba cache goes with it
         tmp = path.with_suffix(f".{os.getpid()}.tmp")
-        tmp.write_text(source)
-        os.replace(tmp, path)
-    spec = importlib.util.spec_from_file_location(f"springnet_scene_{key}", path)
+        try:
+            tmp.write_text(source)
+            os.replace(tmp, path)
+        except OSError as err:
+            raise SpringnetError(f"cannot write the kernel cache {path}: {err.strerror or err}") from None
+    name = f"springnet_scene_{key}"
+    spec = importlib.util.spec_from_file_location(name, path)
     mod = importlib.util.module_from_spec(spec)
     sys.modules[spec.name] = mod        # numba's disk cache resolves functions through sys.modules
     spec.loader.exec_module(mod)
+    mod.__springnet_path__ = path
     _MODULES[key] = mod
     return mod
 
@@ -170,12 +214,15 @@ class CompiledStepper:
 
     name = "compiled"
 
-    def __init__(self, machine, rtol=1e-9, atol=None, max_step=None, method="DOP853", fast_modes=False):
+    def __init__(self, machine, rtol=1e-9, atol=None, max_step=None, method="DOP853", fast_modes=False,
+                 budget=None, steps_per_period=None):
         if not available():
             raise SpringnetError("solver.backend compiled needs numba (pip install numba)")
         if method not in ("DOP853", "Radau"):
             raise SpringnetError(f"the compiled backend integrates with DOP853 or Radau, not '{method}'")
         self.method = method
+        self.budget = budget if budget is not None else Budget()
+        self.steps_per_period = steps_per_period      # a tighter per-call bound than the budget's (auto DOP853)
         radau = method == "Radau"
         self.m = machine
         scene = machine.scene
@@ -194,19 +241,20 @@ class CompiledStepper:
             self.kernel = "generic (linear network matrices / static law)"
             if self.maps is not None:
                 self.kernel += "; " + self.fast_modes
-            self.mod = load_module(source=generic_source_radau() if radau else generic_source())
+            self._source = generic_source_radau() if radau else generic_source()
             self.P = pack(model, machine.P, scene.n, scene.prescribed, data)
         else:
             self.kernel = "generated (nonlinear network)"
-            self.mod = load_module(source=_module_source(scene, RADAU_TEMPLATE)) if radau else load_module(scene)
+            self._source = _module_source(scene, RADAU_TEMPLATE if radau else TEMPLATE)
             self.P = np.asarray(machine.P, dtype=float)
+        self.mod = load_module(source=self._source)
         if radau:
             self.kernel += ", Radau IIA"
         self._advance = self.mod.advance_radau if radau else self.mod.advance
         self._refine = self.mod.refine_radau if radau else self.mod.refine
         self.names = list(scene.phases)
         self.rtol = float(rtol)
-        self.maxsize = int(self.mod.maxsize_(self.P))
+        self.maxsize = int(self.mod.maxsize_.py_func(self.P))     # (plain Python: no compiled code yet)
         self.ATOL = np.zeros((len(self.names), self.maxsize))
         for i, name in enumerate(self.names):
             a = atol(name) if callable(atol) else np.full(self.maxsize, 1e-12 if atol is None else atol)
@@ -258,9 +306,19 @@ class CompiledStepper:
         return np.array([P[p_index("z_c")] + modes[:n].sum(), modes[n:2 * n].sum()])
 
     def _warm(self, scene):
-        # trigger compilation (or the cache load) now, so run times exclude it
+        """Trigger compilation (or the cache load) now, so run times exclude it. A cache entry that fails
+        to load (numba's cache file damaged, e.g. 'invalid load key') is discarded and rebuilt, said once."""
         Y = np.zeros(self.maxsize)
-        self._call(0, 0.0, Y, 0.0, np.zeros(0), False)
+        try:
+            self._call(0, 0.0, Y, 0.0, np.zeros(0), False, 1)
+        except Exception as err:  # noqa: BLE001 - whatever a damaged cache raises; rebuilt below
+            path = getattr(self.mod, "__springnet_path__", None)
+            print(f"warning: discarded a damaged kernel cache entry ({path}: {type(err).__name__}); rebuilding it",
+                  file=sys.stderr)
+            self.mod = load_module(source=self._source, fresh=True)
+            self._advance = self.mod.advance_radau if self.method == "Radau" else self.mod.advance
+            self._refine = self.mod.refine_radau if self.method == "Radau" else self.mod.refine
+            self._call(0, 0.0, np.zeros(self.maxsize), 0.0, np.zeros(0), False, 1)
 
     @property
     def nfev(self):
@@ -270,7 +328,7 @@ class CompiledStepper:
     def steps(self):
         return int(self.stats[1])
 
-    def _call(self, ph, t, Y, t_end, times, track):
+    def _call(self, ph, t, Y, t_end, times, track, max_work):
         m = self.m
         T = times.size
         samp_obs = np.zeros((8, T))
@@ -287,33 +345,55 @@ class CompiledStepper:
         out = self._advance(ph, t, Y, t_end, self.P, self.ZG, self.h, self.rtol, self.ATOL, self.max_step,
                                self.TOL, self.NUDGE, self.RATETOL, m.period, times, samp_obs, samp_Y,
                                samp_pos, samp_ph, 0, track, best, best_state, self.stats,
-                               float(CHATTER_LIMIT), INSTANT)
+                               float(CHATTER_LIMIT), INSTANT, int(max_work))
         for i, name in enumerate(self.names):
             m.zg[name][:] = self.ZG[i, :m.zg[name].size]
         return out, (samp_obs, samp_Y, samp_pos, samp_ph, best, best_state)
 
-    def advance_window(self, name, t, Y, t_end, sample_times=None, track=False):
+    def _fail(self, status, name, t0, t, Y, max_work):
+        """A kernel status other than 0 as a SimulationError that says where and why."""
+        m = self.m
+        where = m.describe(name, t, Y)
+        if status == 2:
+            raise SimulationError(f"chattering: more than {CHATTER_LIMIT} contact/release events within "
+                                  f"{INSTANT:g} periods at t = {t:.9g} s ({where}); the tip grazes the surface with "
+                                  "no consistent contact state")
+        if status == 3:
+            if m.not_finite(name, t, Y):
+                raise SimulationError(f"the equations give a non-finite value at t = {t:.9g} s ({where}): a force law "
+                                      "overflows there (e.g. an exponential of a deep indentation)")
+            hint = ("" if self.method == "Radau" else
+                    " (a stiff sample? try solver: {method: Radau})")
+            raise SimulationError(f"the compiled integrator's step size underflowed at t = {t:.9g} s ({where})" + hint)
+        if status == 4:
+            periods = (t - t0) / m.period
+            hint = ("try solver: {method: Radau}, or raise solver.max_steps_per_period" if self.method != "Radau"
+                    else "raise solver.max_steps_per_period if this is expected")
+            raise WorkLimitExceeded(
+                f"the {self.method} integrator needed more than {max_work} steps for {max(periods, 0):.3g} drive "
+                f"periods and stopped at t = {t:.9g} s ({where}): the sample is too stiff there for this method; {hint}",
+                kind="steps", t=t, state=(name, Y))
+        raise SimulationError(f"the compiled integrator stopped with status {status} at t = {t:.9g} s")
+
+    def advance_window(self, name, t, Y, t_end, sample_times=None, track=False, trial=False):
         m = self.m
         ph = self.names.index(name)
         buf = np.zeros(self.maxsize)
         Yk = self._to_kernel(ph, Y) if self.maps is not None else Y
         buf[:Yk.size] = Yk
         times = np.asarray(sample_times if sample_times is not None else np.zeros(0), dtype=float)
+        self.budget.check(t)
+        max_work = self.budget.max_work(t_end - t, m.period, self.steps_per_period)
         ev0 = self.stats[3]
         (ph, t_out, h, ns, status), (sobs, sY, spos, sph, best, best_state) = self._call(
-            ph, t, buf, t_end, times, bool(track))
+            ph, t, buf, t_end, times, bool(track), max_work)
         m.events += int(self.stats[3] - ev0)
         m.max_chatter_run = max(m.max_chatter_run, int(self.stats[5]))
-        if status == 2:
-            raise SimulationError(f"chattering: more than {CHATTER_LIMIT} contact/release events within "
-                                  f"{INSTANT:g} periods at t = {t_out:.9g} s; the tip grazes the surface with no "
-                                  "consistent contact state")
-        if status == 3:
-            hint = ("" if self.method == "Radau" else
-                    " (a stiff network? try solver: {backend: compiled, method: Radau})")
-            raise SimulationError(f"the compiled integrator's step size underflowed at t = {t_out:.9g} s" + hint)
-        self.h = h
         name = self.names[ph]
+        if status != 0:
+            Y = self._from_kernel(ph, buf, t_out) if self.maps is not None else buf[:m.phase(name).size(m.n)].copy()
+            self._fail(status, name, t, t_out, Y, max_work)
+        self.h = h
         if self.maps is not None:
             Y = self._from_kernel(ph, buf, t_out)
         else:

@@ -147,10 +147,11 @@ def _record(ph, s, Ys, P, ZG, samp_obs, samp_Y, samp_pos, samp_ph, k, n):
 @njit(cache=True)
 def advance(ph, t, Y, t_end, P, ZG, h, rtol, ATOL, max_step, TOL, NUDGE, RATETOL, period,
             samp_t, samp_obs, samp_Y, samp_pos, samp_ph, ns, track, best, best_state, stats,
-            chatter_limit, instant):
+            chatter_limit, instant, max_work):
     """Integrate from t to t_end through any number of phase changes.
 
-    Returns (ph, t, h, ns, status): status 0 done, 2 chattering, 3 step size underflow.
+    Returns (ph, t, h, ns, status): status 0 done, 2 chattering, 3 step size underflow, 4 work bound:
+    more than ``max_work`` attempted steps and phase starts in this call (the state is where it stopped).
     best[w] / best_state[w]: running maxima of observables TRACKED[w] with the start of their step
     (t0, h, ph in best_state[w, :3], the state after that) for refinement.
     """
@@ -171,10 +172,14 @@ def advance(ph, t, Y, t_end, P, ZG, h, rtol, ATOL, max_step, TOL, NUDGE, RATETOL
     h_cap = max_step
     h_acc = 0.0
     t_phase = t
+    nwork = 0
     while t < t_end:
         n = size_(ph, P)
         if need_start:
             # a phase that starts on its own exit boundary may end at once (grazing)
+            nwork += 1
+            if nwork > max_work:
+                return ph, t, h, ns, 4
             kind = kind_(ph, P)
             h0 = _exitf(ph, t, Y, P, ZG[ph])
             exit_now = False
@@ -221,6 +226,9 @@ def advance(ph, t, Y, t_end, P, ZG, h, rtol, ATOL, max_step, TOL, NUDGE, RATETOL
         while True:
             if h_abs < min_step:
                 return ph, t, h_abs, ns, 3
+            nwork += 1
+            if nwork > max_work:
+                return ph, t, h_abs, ns, 4
             t_new = t + h_abs
             if t_new > t_end:
                 t_new = t_end

@@ -135,6 +135,24 @@ class PhaseMachine:
         ph.fns["obs"](t, Y, self.P, self.zg[name], out)
         return out
 
+    def describe(self, name, t, Y) -> str:
+        """'phase contact, tip at -3.1 nm, gap ... nm, F_ts ... N' for messages (never fails)."""
+        try:
+            with np.errstate(all="ignore"):
+                o = self.observe(name, t, np.asarray(Y, dtype=float))
+            return f"phase {name}, tip at {o[3] * 1e9:.4g} nm, gap {o[4] * 1e9:.4g} nm, F_ts {o[0]:.4g} N"
+        except Exception:  # noqa: BLE001 - a diagnostic inside an error message
+            return f"phase {name}"
+
+    def not_finite(self, name, t, Y) -> bool:
+        """Whether the state or its rate is not finite (a force law overflowing)."""
+        try:
+            with np.errstate(all="ignore"):
+                f = self.rhs(name)(t, np.asarray(Y, dtype=float))
+            return not (np.all(np.isfinite(f)) and np.all(np.isfinite(Y)))
+        except (OverflowError, ValueError, ZeroDivisionError, FloatingPointError):
+            return True
+
     def positions(self, name, t, Y):
         ph = self.phase(name)
         out = np.empty(len(ph.node_names))

@@ -1,4 +1,4 @@
-"""Exact solutions of linear phases: matrix exponentials and transfer functions."""
+"""Exact solutions of linear phases: matrix exponentials."""
 from __future__ import annotations
 
 import numpy as np
@@ -57,19 +57,4 @@ def _by_expm(A, b, y0, tau):
         t = tau[start:start + 512]
         E = linalg.expm(M[None, :, :] * t[:, None, None])
         out[:, start:start + 512] = (E[:, :n, :n] @ y0 + E[:, :n, n]).T
-    return out
-
-
-def transfer(A, Bcol, Crow, D, s):
-    """C (sI - A)^{-1} B + D for complex ``s`` (array)."""
-    n = A.shape[0]
-    s = np.asarray(s, dtype=complex)
-    I = np.eye(n)
-    out = np.empty(s.shape, dtype=complex)
-    for i, si in enumerate(s.flat):
-        if n == 0:
-            out.flat[i] = D(si)
-            continue
-        B = Bcol(si)
-        out.flat[i] = Crow @ np.linalg.solve(si * I - A, B) + D(si)
     return out

@@ -379,7 +379,7 @@ def _rinterp(t0, h, y0, Qd, n, s, out):
 @njit(cache=True)
 def advance_radau(ph, t, Y, t_end, P, ZG, h, rtol, ATOL, max_step, TOL, NUDGE, RATETOL, period,
                   samp_t, samp_obs, samp_Y, samp_pos, samp_ph, ns, track, best, best_state, stats,
-                  chatter_limit, instant):
+                  chatter_limit, instant, max_work):
     """Like ``advance`` (same arguments, returns (ph, t, h, ns, status)), stepping with Radau IIA."""
     ms = maxsize_(P)
     nph = ZG.shape[0]
@@ -424,10 +424,14 @@ def advance_radau(ph, t, Y, t_end, P, ZG, h, rtol, ATOL, max_step, TOL, NUDGE, R
     h_sol = 1.0
     h_old = -1.0
     err_old = -1.0
+    nwork = 0
     while t < t_end:
         n = size_(ph, P)
         if need_start:
             # a phase that starts on its own exit boundary may end at once (grazing)
+            nwork += 1
+            if nwork > max_work:
+                return ph, t, h, ns, 4
             kind = kind_(ph, P)
             h0 = _rexitf(ph, t, Y, P, ZG[ph])
             exit_now = False
@@ -500,6 +504,9 @@ def advance_radau(ph, t, Y, t_end, P, ZG, h, rtol, ATOL, max_step, TOL, NUDGE, R
         while True:
             if h_abs < min_step:
                 return ph, t, h_abs, ns, 3
+            nwork += 1
+            if nwork > max_work:
+                return ph, t, h_abs, ns, 4
             h_req = h_abs
             t_new = t + h_abs
             if t_new > t_end:

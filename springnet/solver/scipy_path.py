@@ -5,7 +5,30 @@ import numpy as np
 from scipy.integrate import solve_ivp
 
 from ..errors import SimulationError
+from .budget import Budget, WorkLimitExceeded
 from .events import PhaseMachine
+
+# a right-hand side evaluation costs about this fraction of an attempted step (DOP853: 12 stages)
+_EVALS_PER_STEP = 12
+
+
+class _Stop(Exception):
+    pass
+
+
+def guarded(f, counter, limit, budget):
+    """``f`` with overflows as inf (the integrator then rejects the step) and a bound on its calls."""
+    def rhs(t, Y):
+        counter[0] += 1
+        if counter[0] > limit:
+            raise _Stop
+        if counter[0] % 2000 == 0:
+            budget.check(t)
+        try:
+            return f(t, Y)
+        except (OverflowError, ZeroDivisionError, ValueError):
+            return np.full(np.shape(Y), np.inf)
+    return rhs
 
 
 class ScipyStepper:
@@ -13,12 +36,13 @@ class ScipyStepper:
 
     name = "scipy"
 
-    def __init__(self, machine: PhaseMachine, method="DOP853", rtol=1e-10, atol=None, max_step=None):
+    def __init__(self, machine: PhaseMachine, method="DOP853", rtol=1e-10, atol=None, max_step=None, budget=None):
         self.m = machine
         self.method = method
         self.rtol = rtol
         self.atol = atol           # callable(phase) -> vector, or None
         self.max_step = max_step or machine.period / 50
+        self.budget = budget if budget is not None else Budget()
         self.nfev = 0
         self.steps = 0
 
@@ -26,6 +50,9 @@ class ScipyStepper:
         """Integrate from t to t_end; returns (phase, Y). ``record`` collects (t0, t1, phase, dense)."""
         m = self.m
         first = 1e-7 * m.period
+        self.budget.check(t)
+        limit = _EVALS_PER_STEP * self.budget.max_work(t_end - t, m.period)
+        counter = [0]
         while t < t_end:
             exit_now, offset = m.starts_exiting(name, t, Y)
             if exit_now:
@@ -37,11 +64,25 @@ class ScipyStepper:
             event.terminal = True
             event.direction = -1
             atol = self.atol(name) if self.atol else 1e-12
-            sol = solve_ivp(m.rhs(name), (t, t_end), Y, method=self.method, rtol=self.rtol, atol=atol,
-                            events=event, max_step=self.max_step, first_step=min(first, t_end - t),
-                            dense_output=record is not None)
+            counter[0] += 1                   # a phase start counts as work (instant phases)
+            try:
+                with np.errstate(over="ignore", invalid="ignore"):
+                    sol = solve_ivp(guarded(m.rhs(name), counter, limit, self.budget), (t, t_end), Y,
+                                    method=self.method, rtol=self.rtol, atol=atol, events=event,
+                                    max_step=self.max_step, first_step=min(first, t_end - t),
+                                    dense_output=record is not None)
+            except _Stop:
+                raise WorkLimitExceeded(
+                    f"solve_ivp ({self.method}) needed more than {limit} evaluations for "
+                    f"{(t_end - t) / m.period:.3g} drive periods from t = {t:.9g} s ({m.describe(name, t, Y)}): "
+                    "the sample is too stiff there for this method; try solver: {method: Radau}, or raise "
+                    "solver.max_steps_per_period", kind="steps", t=t, state=(name, Y)) from None
             if sol.status < 0:
-                raise SimulationError(f"solve_ivp ({self.method}) failed at t = {sol.t[-1]:.9g} s: {sol.message}")
+                yl = sol.y[:, -1]
+                why = (": the equations give a non-finite value there (a force law overflows)"
+                       if m.not_finite(name, sol.t[-1], yl) else f": {sol.message}")
+                raise SimulationError(f"solve_ivp ({self.method}) failed at t = {sol.t[-1]:.9g} s "
+                                      f"({m.describe(name, sol.t[-1], yl)}){why}")
             self.nfev += sol.nfev
             self.steps += len(sol.t) - 1
             if record is not None:
@@ -58,7 +99,7 @@ class ScipyStepper:
                 t = t_new
         return name, Y
 
-    def advance_window(self, name, t, Y, t_end, sample_times=None, track=False):
+    def advance_window(self, name, t, Y, t_end, sample_times=None, track=False, trial=False):
         """Like the compiled stepper: integrate a window; optionally sample and find the peaks."""
         from ..afm.observables import refined_max, sample
         record = [] if sample_times is not None else None

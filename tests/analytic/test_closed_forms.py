@@ -449,3 +449,25 @@ def test_dynamic_default_grid(sn):
     np.testing.assert_allclose(r.spectrum["storage"], ks.real, rtol=RTOL_K)
     np.testing.assert_allclose(r.spectrum["loss"], ks.imag, rtol=RTOL_K)
     np.testing.assert_allclose(r.spectrum["loss_tangent"], ks.imag / ks.real, rtol=1e-7)
+
+
+# ============================================================== fluids at low frequency
+@pytest.mark.parametrize("which", ["maxwell", "burgers"])
+def test_fluid_kstar_exact_down_to_millihertz(sn, which):
+    """A fluid's K*(w) -> 0 as w -> 0: K' ~ w^2 is many decades below |K*| and the network's stiffness.
+    Computed from the nodal equations relative to the probe, it stays exact to round-off at every
+    frequency (the state-space transfer function, or the plain Schur complement, lose ~1e-7 at 1 Hz)."""
+    f = np.logspace(-3, 9, 25)
+    w = 2 * np.pi * f
+    if which == "maxwell":
+        m = sn.load("maxwell", set={"k": 7.5, "c": 1e-4})
+        ks = maxwell_kstar(7.5, 1e-4, w)
+    else:
+        m = sn.load("burgers", set={"k1": BU["k1"], "c1": BU["c1"], "k2": BU["k2"], "c2": BU["c2"]})
+        ks = burgers_kstar(**BU, w=w)
+    r = m.dynamic(frequencies=f)
+    assert_close_pointwise(r.spectrum["storage"], ks.real, 1e-13, 0.0, "K'")
+    assert_close_pointwise(r.spectrum["loss"], ks.imag, 1e-13, 0.0, "K''")
+    # the regime where a subtraction of the network's stiffness scale (~3-7.5 N/m) would lose it all
+    assert r.spectrum["storage"][0] < 1e-12
+    assert r.summary["static_stiffness"] == 0.0

@@ -1,0 +1,59 @@
+"""Work bounds of a run: no input may make springnet integrate unboundedly.
+
+Every integrator call gets a step bound proportional to the time it covers
+(``solver.max_steps_per_period`` attempted steps and phase starts per drive
+period), and a run has a wall-clock budget (``solver.max_wall_time``), checked
+before every call. Both end in a :class:`WorkLimitExceeded` that says which
+bound bit, where, and what to change.
+"""
+from __future__ import annotations
+
+import time
+
+from ..errors import SimulationError
+
+MAX_STEPS_PER_PERIOD = 50_000        # attempted steps + phase starts per drive period, per call
+AUTO_DOP853_STEPS_PER_PERIOD = 5_000  # an automatic DOP853 beyond this hands the run to Radau IIA
+MAX_WALL_TIME = 600.0                 # seconds per run (a sweep: per point)
+
+
+class WorkLimitExceeded(SimulationError):
+    """A work bound was hit. ``kind`` is "steps" or "wall_time"; ``t`` where the integration stopped."""
+
+    def __init__(self, problem, *, kind, t=None, state=None):
+        super().__init__(problem)
+        self.kind = kind
+        self.t = t
+        self.state = state           # (phase name, Y) where it stopped, for a steps bound
+
+
+class Budget:
+    """The bounds of one run (shared by every stepper and window of it)."""
+
+    def __init__(self, steps_per_period=MAX_STEPS_PER_PERIOD, wall_time=MAX_WALL_TIME):
+        self.steps_per_period = float(steps_per_period)
+        self.wall_time = float(wall_time)
+        self.start = time.monotonic()
+        self.hit = None              # a description of the bound that stopped the run, for summary.json
+
+    @property
+    def elapsed(self) -> float:
+        return time.monotonic() - self.start
+
+    def max_work(self, duration, period, steps_per_period=None) -> int:
+        """Attempted steps and phase starts allowed for an integration over ``duration``."""
+        spp = self.steps_per_period if steps_per_period is None else min(steps_per_period, self.steps_per_period)
+        return int(spp * max(1.0, duration / period)) + 100
+
+    def check(self, t=None):
+        """Raise at the wall-clock bound."""
+        if self.elapsed > self.wall_time:
+            raise WorkLimitExceeded(
+                f"the run exceeded its wall-time budget of {self.wall_time:g} s"
+                + (f" (at t = {t:.6g} s)" if t is not None else "")
+                + "; raise solver.max_wall_time, or make the scene cheaper (fewer modes, looser steady.tol)",
+                kind="wall_time", t=t)
+
+    def as_dict(self) -> dict:
+        return {"max_steps_per_period": self.steps_per_period, "max_wall_time_s": self.wall_time,
+                "hit": self.hit}
