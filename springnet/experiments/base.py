@@ -11,7 +11,7 @@ REGISTRY: dict[str, "Experiment"] = {}
 MAX_POINTS = 1_000_000     # samples of a relaxation or creep curve, frequencies of a spectrum
 
 SOLVER_KEYS = {"method": None, "rtol": "", "atol": "", "backend": None, "max_step": "s", "fast_modes": None,
-               "max_steps_per_period": "", "max_wall_time": "s"}
+               "max_steps_per_period": "", "max_wall_time": "s", "max_evaluations": ""}
 
 
 @dataclass

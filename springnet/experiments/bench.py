@@ -11,9 +11,12 @@ import numpy as np
 from scipy.integrate import solve_ivp
 
 from ..errors import SimulationError
+from ..solver.budget import Budget
 from ..solver.linear import step_response
+from ..solver.scipy_path import StopIntegration, guarded
 
 DEFAULT_SOLVER = {"method": "Radau", "rtol": 1e-10}
+MAX_EVALUATIONS = 20_000_000      # a nonlinear bench run stops (one clear error) beyond this many evaluations
 
 
 def time_grid(duration, t_step, points, times=None):
@@ -56,8 +59,17 @@ def step_run(phase, w_before, w_after, t_step, t, solver, state_scale):
     atol = float(solver.get("atol", rtol * state_scale))
     wa = np.asarray(w_after, dtype=float)
     t0 = time.perf_counter()
-    sol = solve_ivp(lambda s, y: phase.rhs(y, wa), (0.0, float(tau[-1]) if tau[-1] > 0 else 1e-30), y0,
-                    method=method, t_eval=tau, rtol=rtol, atol=atol, dense_output=False)
+    budget = Budget(wall_time=solver.get("max_wall_time"))
+    limit = int(solver.get("max_evaluations") or MAX_EVALUATIONS)
+    try:
+        with np.errstate(over="ignore", invalid="ignore"):
+            sol = solve_ivp(guarded(lambda s, y: phase.rhs(y, wa), [0], limit, budget),
+                            (0.0, float(tau[-1]) if tau[-1] > 0 else 1e-30), y0,
+                            method=method, t_eval=tau, rtol=rtol, atol=atol, dense_output=False)
+    except StopIntegration:
+        raise SimulationError(f"solve_ivp ({method}) needed more than {limit} evaluations of the equations "
+                              f"for {float(tau[-1]):.3g} s; shorten duration, loosen solver.rtol or raise "
+                              "solver.max_evaluations") from None
     if not sol.success:
         raise SimulationError(f"the integrator failed: {sol.message}")
     Y[:, after] = sol.y

@@ -43,7 +43,6 @@ SETPOINT_RUNS = 40         # tapping runs a setpoint search may take
 Z_SEARCH_LOW, Z_SEARCH_HIGH = -10.0, 2.0   # the z_c searched for a setpoint, in units of A_01
 HARMONIC_BELOW = 0.9      # steady.start auto: the harmonic guess below this z_c / A_01, the free start above
 START_CHOICES = ("auto", "free", "repulsive", "attractive")
-CRAWL, CRAWL_RATE = 3, 0.8   # shooting: after 3 Newton steps in a row that keep > 80% of the residual, plain periods
 PICARD_MAX = 320           # shooting: the longest run of plain periods between Newton attempts
 FAR = 1e3                 # shooting: a residual above FAR x target is far from the orbit
 SLOW_REF = 1e-2           # shooting's residual target applies as stated to orbits whose slowest multiplier is 1 - SLOW_REF
@@ -110,9 +109,8 @@ class TipRun:
 
     def new_budget(self) -> Budget:
         """The work bounds of one run (solver.max_steps_per_period, solver.max_wall_time)."""
-        from ..solver.budget import MAX_STEPS_PER_PERIOD, MAX_WALL_TIME
-        return Budget(self.solver.get("max_steps_per_period") or MAX_STEPS_PER_PERIOD,
-                      self.solver.get("max_wall_time") or MAX_WALL_TIME)
+        from ..solver.budget import MAX_STEPS_PER_PERIOD
+        return Budget(self.solver.get("max_steps_per_period") or MAX_STEPS_PER_PERIOD, self.solver.get("max_wall_time"))
 
     def _stepper(self, machine, budget=None):
         budget = budget if budget is not None else self.new_budget()
@@ -456,9 +454,9 @@ class TipRun:
 
         # forward differences: an increment ~ sqrt(rtol) balances the integrator's error (~rtol, not smooth
         # in x) against the map's curvature; 1e-6 gave multipliers off by 1e-3 (wrong near 1, high Q)
-        rel_fd = min(1e-4, max(1e-6, math.sqrt(float(self.solver.get("rtol", 1e-9)))))
 
-        def jacobian(x, fx, rel=rel_fd):
+
+        def jacobian(x, fx, rel=1e-6):
             J = np.empty((m, m))
             for j in range(m):
                 eps = rel * scale[j]
@@ -473,10 +471,9 @@ class TipRun:
         norm = lambda v: float(np.sqrt(np.mean((v / scale) ** 2)))
         best = (norm(r), x, fx, Y1)
         target = 1e-3 * float(self.steady["tol"])
-        M = None
+        M = J_fd = None
         last_rate = 1.0
         picard = int(self.steady.get("shooting_picard", 10))
-        crawl = 0
         budget_periods = int(self.steady["max_periods"]) // 2      # shooting leaves half to brute force
         for it in range(int(self.steady.get("shooting_iterations", 40))):
             if report["periods"] + picard + m + 1 > budget_periods:
@@ -489,6 +486,7 @@ class TipRun:
                     report["note"] = "a perturbation changed the contact pattern"
                     break
                 M = J - np.eye(m)
+                J_fd = J
                 report["jacobians"] = report.get("jacobians", 0) + 1
             try:
                 dx = np.linalg.solve(M, -r)
@@ -502,7 +500,7 @@ class TipRun:
             if size > TRUST:
                 dx *= TRUST / size            # trust region: a linearisation is not trusted further
             lam, res0 = 1.0, norm(r)
-            plain = crawl >= CRAWL            # Newton has hardly helped for a while: plain periods now
+            plain = False
             while not plain:                  # backtracking: never accept a step that makes things worse
                 xn = x + lam * dx
                 fn, _, Yn = period_map(xn, name, t, q)
@@ -552,17 +550,16 @@ class TipRun:
             if M is not None and lam > 0:
                 M = M + np.outer((rn - r) - M @ step, step) / float(step @ step)     # Broyden update
             last_rate = norm(rn) / max(res0, 1e-300)
-            crawl = crawl + 1 if (lam > 0 and last_rate > CRAWL_RATE) else 0     # steps that hardly help
             x, r, fx, Y1 = xn, rn, fn, Yn
             res = norm(r)
             report.setdefault("residuals", []).append(float(res))
             report.setdefault("steps", []).append(float(lam))
             if res < best[0]:
                 best = (res, x, fx, Y1)
-            if res < target and M is not None:
-                # the distance to the orbit is the residual over 1 - |mu| (mu: the slowest multiplier): a
-                # high-Q cantilever's orbit needs a smaller residual for the same accuracy
-                slow = 1.0 - float(np.max(np.abs(np.linalg.eigvals(M + np.eye(m)))))
+            if res < target and J_fd is not None:
+                # the distance to the orbit is the residual over 1 - |mu| (mu: the slowest multiplier, from
+                # the last finite-difference Jacobian): a high-Q cantilever's orbit needs a smaller residual
+                slow = 1.0 - float(np.max(np.abs(np.linalg.eigvals(J_fd))))
                 need = target * min(1.0, max(slow, 1e-3) / SLOW_REF)
                 report["target"] = need
                 if res < need:
@@ -578,7 +575,9 @@ class TipRun:
             # (larger increments: its error is the integrator's tolerance over the increment) does
             mult = float(np.max(np.abs(np.linalg.eigvals(M + np.eye(m)))))
             if mult > 1.0 - 1e-2:
-                J = jacobian(best[1], best[2])
+                # increments of 1e-5: the integrator's error (~rtol, not smooth in x) over the increment
+                # would move multipliers near 1 by ~1e-3 at 1e-6
+                J = jacobian(best[1], best[2], rel=1e-5)
                 if J is not None:
                     mult = float(np.max(np.abs(np.linalg.eigvals(J))))
             report["floquet_multiplier"] = mult

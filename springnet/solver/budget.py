@@ -8,13 +8,24 @@ bound bit, where, and what to change.
 """
 from __future__ import annotations
 
+import os
 import time
 
 from ..errors import SimulationError
 
 MAX_STEPS_PER_PERIOD = 50_000        # attempted steps + phase starts per drive period, per call
 AUTO_DOP853_STEPS_PER_PERIOD = 5_000  # an automatic DOP853 beyond this hands the run to Radau IIA
-MAX_WALL_TIME = 600.0                 # seconds per run (a sweep: per point)
+
+
+def default_wall_time() -> float:
+    """600 s per run (a sweep: per point), or $SPRINGNET_MAX_WALL_TIME (seconds) where it is set."""
+    try:
+        value = float(os.environ.get("SPRINGNET_MAX_WALL_TIME", "600"))
+    except ValueError:
+        return 600.0
+    return value if value > 0 else 600.0
+
+
 
 
 class WorkLimitExceeded(SimulationError):
@@ -30,9 +41,9 @@ class WorkLimitExceeded(SimulationError):
 class Budget:
     """The bounds of one run (shared by every stepper and window of it)."""
 
-    def __init__(self, steps_per_period=MAX_STEPS_PER_PERIOD, wall_time=MAX_WALL_TIME):
+    def __init__(self, steps_per_period=MAX_STEPS_PER_PERIOD, wall_time=None):
         self.steps_per_period = float(steps_per_period)
-        self.wall_time = float(wall_time)
+        self.wall_time = float(wall_time if wall_time is not None else default_wall_time())
         self.start = time.monotonic()
         self.hit = None              # a description of the bound that stopped the run, for summary.json
 

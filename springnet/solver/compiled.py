@@ -60,6 +60,15 @@ def incontact_(ph, P):
     return INCONTACT[ph]
 """
 _MODULES = {}
+# every compiled function: IEEE arithmetic (a division by zero gives inf or nan, never a ZeroDivisionError
+# raised out of compiled code; the integrators then reject the step and end with a SimulationError)
+NJIT = """from numba import njit as _njit
+
+
+def njit(*args, **kw):
+    kw.setdefault("error_model", "numpy")
+    return _njit(*args, **kw)
+"""
 
 
 _FALLBACK = {}
@@ -112,7 +121,7 @@ def _module_source(scene, template=TEMPLATE) -> str:
     # the per-phase functions are inlined into their dispatchers (numba IR inlining): a call to a
     # branching function with array arguments otherwise costs reference-count updates at every call
     src = re.sub(r"^def ", "@njit(cache=True, inline='always')\ndef ", scene.source, flags=re.M)
-    lines = ["from numba import njit", src, ""]
+    lines = [NJIT, src, ""]
     lines.append(f"NPH = {len(phs)}")
     lines.append(f"SIZE = np.array({sizes}, dtype=np.int64)")
     lines.append(f"MAXSIZE = {max(sizes)}")
@@ -163,13 +172,13 @@ def _module_source(scene, template=TEMPLATE) -> str:
 
 def generic_source() -> str:
     from .generic_kernel import SOURCE
-    return "import math\nimport numpy as np\n" + SOURCE + "\n" + TEMPLATE
+    return "import math\nimport numpy as np\n" + NJIT + SOURCE + "\n" + TEMPLATE
 
 
 def generic_source_radau() -> str:
     """The generic kernel with the Radau IIA integrator (advance_radau / refine_radau) instead of DOP853."""
     from .generic_kernel import SOURCE
-    return "import math\nimport numpy as np\n" + SOURCE + "\n" + RADAU_TEMPLATE
+    return "import math\nimport numpy as np\n" + NJIT + SOURCE + "\n" + RADAU_TEMPLATE
 
 
 def load_module(scene=None, source=None, fresh=False):
@@ -207,6 +216,19 @@ def load_module(scene=None, source=None, fresh=False):
     mod.__springnet_path__ = path
     _MODULES[key] = mod
     return mod
+
+
+def warm_module(mod, source, warm):
+    """``warm(mod)``: the first calls of a compiled module, which load numba's cache. A cache entry that
+    fails to load (a damaged numba cache file: 'invalid load key', ...) is discarded and rebuilt, said
+    once on stderr."""
+    try:
+        warm(mod)
+    except Exception as err:  # noqa: BLE001 - whatever a damaged cache raises; rebuilt below
+        path = getattr(mod, "__springnet_path__", None)
+        print(f"warning: discarded a damaged kernel cache entry ({path}: {type(err).__name__}); rebuilding it",
+              file=sys.stderr)
+        warm(load_module(source=source, fresh=True))
 
 
 class CompiledStepper:
@@ -250,8 +272,6 @@ class CompiledStepper:
         self.mod = load_module(source=self._source)
         if radau:
             self.kernel += ", Radau IIA"
-        self._advance = self.mod.advance_radau if radau else self.mod.advance
-        self._refine = self.mod.refine_radau if radau else self.mod.refine
         self.names = list(scene.phases)
         self.rtol = float(rtol)
         self.maxsize = int(self.mod.maxsize_.py_func(self.P))     # (plain Python: no compiled code yet)
@@ -306,19 +326,13 @@ class CompiledStepper:
         return np.array([P[p_index("z_c")] + modes[:n].sum(), modes[n:2 * n].sum()])
 
     def _warm(self, scene):
-        """Trigger compilation (or the cache load) now, so run times exclude it. A cache entry that fails
-        to load (numba's cache file damaged, e.g. 'invalid load key') is discarded and rebuilt, said once."""
-        Y = np.zeros(self.maxsize)
-        try:
-            self._call(0, 0.0, Y, 0.0, np.zeros(0), False, 1)
-        except Exception as err:  # noqa: BLE001 - whatever a damaged cache raises; rebuilt below
-            path = getattr(self.mod, "__springnet_path__", None)
-            print(f"warning: discarded a damaged kernel cache entry ({path}: {type(err).__name__}); rebuilding it",
-                  file=sys.stderr)
-            self.mod = load_module(source=self._source, fresh=True)
-            self._advance = self.mod.advance_radau if self.method == "Radau" else self.mod.advance
-            self._refine = self.mod.refine_radau if self.method == "Radau" else self.mod.refine
+        """Trigger compilation (or the cache load) now, so run times exclude it."""
+        def warm(mod):
+            self.mod = mod
+            self._advance = mod.advance_radau if self.method == "Radau" else mod.advance
+            self._refine = mod.refine_radau if self.method == "Radau" else mod.refine
             self._call(0, 0.0, np.zeros(self.maxsize), 0.0, np.zeros(0), False, 1)
+        warm_module(self.mod, self._source, warm)
 
     @property
     def nfev(self):

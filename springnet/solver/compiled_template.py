@@ -220,7 +220,8 @@ def advance(ph, t, Y, t_end, P, ZG, h, rtol, ATOL, max_step, TOL, NUDGE, RATETOL
             _record(ph, samp_t[ns], Y, P, ZG[ph], samp_obs, samp_Y, samp_pos, samp_ph, ns, n)
             ns += 1
         # ---- one accepted step
-        min_step = 10.0 * abs(np.nextafter(t, np.inf) - t)
+        # (at t ~ 0 ten ulps of t would allow steps of 1e-300 s: a floor of 1e-14 periods)
+        min_step = max(10.0 * abs(np.nextafter(t, np.inf) - t), 1e-14 * period)
         h_abs = min(max(h, min_step), max_step, h_cap)
         rejected = False
         while True:

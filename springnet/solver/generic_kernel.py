@@ -26,7 +26,6 @@ _KIND = {"network": 0, "dmt_garcia": 1, "dmt_gotsmann": 2}
 QS_THRESHOLD = 3e6
 
 SOURCE = r'''
-from numba import njit
 
 
 @njit(cache=True, inline='always')

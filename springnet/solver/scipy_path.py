@@ -12,8 +12,8 @@ from .events import PhaseMachine
 _EVALS_PER_STEP = 12
 
 
-class _Stop(Exception):
-    pass
+class StopIntegration(Exception):
+    """Raised by a guarded right-hand side at its evaluation bound."""
 
 
 def guarded(f, counter, limit, budget):
@@ -21,7 +21,7 @@ def guarded(f, counter, limit, budget):
     def rhs(t, Y):
         counter[0] += 1
         if counter[0] > limit:
-            raise _Stop
+            raise StopIntegration
         if counter[0] % 2000 == 0:
             budget.check(t)
         try:
@@ -71,7 +71,7 @@ class ScipyStepper:
                                     method=self.method, rtol=self.rtol, atol=atol, events=event,
                                     max_step=self.max_step, first_step=min(first, t_end - t),
                                     dense_output=record is not None)
-            except _Stop:
+            except StopIntegration:
                 raise WorkLimitExceeded(
                     f"solve_ivp ({self.method}) needed more than {limit} evaluations for "
                     f"{(t_end - t) / m.period:.3g} drive periods from t = {t:.9g} s ({m.describe(name, t, Y)}): "
@@ -80,7 +80,9 @@ class ScipyStepper:
             if sol.status < 0:
                 yl = sol.y[:, -1]
                 why = (": the equations give a non-finite value there (a force law overflows)"
-                       if m.not_finite(name, sol.t[-1], yl) else f": {sol.message}")
+                       if m.not_finite(name, sol.t[-1], yl) else
+                       f": {sol.message}" + ("" if self.method in ("Radau", "BDF", "LSODA") else
+                                             " (a stiff sample? try solver: {method: Radau})"))
                 raise SimulationError(f"solve_ivp ({self.method}) failed at t = {sol.t[-1]:.9g} s "
                                       f"({m.describe(name, sol.t[-1], yl)}){why}")
             self.nfev += sol.nfev

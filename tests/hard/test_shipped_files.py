@@ -1,0 +1,52 @@
+"""Every shipped preset and example, at its shipped parameters, through the command line a user runs:
+each finishes with exit 0 and a complete output folder, tapping runs steady, sweeps with every point
+steady. (A paper example that does not run as shipped was issue 7's item 2.)"""
+import contextlib
+import io
+import json
+import time
+from pathlib import Path
+
+import pytest
+
+import hard_helpers as hh
+
+REPO = Path(__file__).resolve().parents[2]
+EXAMPLES = sorted((REPO / "examples").glob("*.yaml"))
+PRESETS = sorted(p.stem for p in (REPO / "models").glob("*.yaml"))
+
+
+def simulate(target, out):
+    from springnet.cli import main
+    err = io.StringIO()
+    with contextlib.redirect_stdout(io.StringIO()), contextlib.redirect_stderr(err):
+        rc = main(["simulate", str(target), "--out", str(out), "--workers", "2"])
+    return rc, err.getvalue()
+
+
+def check(label, target, out):
+    t0 = time.perf_counter()
+    rc, err = simulate(target, out)
+    dt = time.perf_counter() - t0
+    assert rc == 0, err
+    assert "Traceback" not in err
+    s = json.loads((out / "summary.json").read_text())
+    for name in s["files"]:
+        assert (out / name).is_file(), name
+    if s["experiment"] == "tapping":
+        assert s["steady_state"], s.get("steady_state_note")
+    if s["experiment"] == "sweep":
+        assert s["all_steady"] and not s.get("failed_points"), [r for r in s["runs"] if not r.get("steady_state")]
+    hh.record(label, "exit 0, complete, steady", s["experiment"], "as shipped", dt, s.get("periods"))
+
+
+@pytest.mark.parametrize("name", PRESETS)
+def test_preset_runs_as_shipped(name, tmp_path, monkeypatch):
+    monkeypatch.setenv("SPRINGNET_MAX_WALL_TIME", "120")
+    check(f"preset {name}", name, tmp_path / "out")
+
+
+@pytest.mark.parametrize("path", EXAMPLES, ids=[p.stem for p in EXAMPLES])
+def test_example_runs_as_shipped(path, tmp_path, monkeypatch):
+    monkeypatch.setenv("SPRINGNET_MAX_WALL_TIME", "120")
+    check(f"example {path.stem}", path, tmp_path / "out")
