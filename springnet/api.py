@@ -16,7 +16,7 @@ from pathlib import Path
 import numpy as np
 
 from .errors import SpringnetError, did_you_mean
-from .io.loader import LineDict, load_yaml_text, shorten
+from .io.loader import LineDict, shorten
 from .io.model import ModelSpec, load_spec, preset_names, presets_dir, spec_from_data, spec_from_text
 from .network.graph import build_network
 from .equations.derive import derive
@@ -87,10 +87,10 @@ class Model:
 
     def relaxation_times(self):
         """Relaxation times (s) of the held network, from the eigenvalues of its linear(ised) state matrix."""
-        from .experiments.dynamic import linear_reaction
+        from .equations.derive import rest_state_matrix
         try:
-            A = linear_reaction(self.phase("held").system)[0]
-        except SpringnetError:
+            A = rest_state_matrix(self.phase("held").system)
+        except (SpringnetError, TypeError, ValueError):
             return []
         if A.size == 0:
             return []

@@ -21,7 +21,7 @@ import numpy as np
 import sympy as sp
 
 from ..equations.derive import derive
-from ..equations.pycodegen import FunctionWriter, compile_source, unpack_lines
+from ..equations.pycodegen import FunctionWriter, compile_source
 from ..network.elements import reduced_modulus
 
 QUADRATURES = ["I", "K", "E_ts", "E_dash", "W_vdw", "virial", "contact_time",

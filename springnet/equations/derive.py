@@ -25,7 +25,7 @@ import numpy as np
 import sympy as sp
 
 from ..errors import SpringnetError
-from ..network.elements import E_SYM, V_SYM
+from ..network.elements import E_SYM
 from ..network.graph import GROUND, Network
 
 PHASES = ("free", "held")
@@ -327,3 +327,16 @@ def _linear_form(sys: PhaseSystem) -> LinearForm | None:
         if rc is not None and rc[1] == 0.0:
             lf.outputs[name] = (rc[0][:n], rc[0][n:])
     return lf
+
+
+def rest_state_matrix(sysm: PhaseSystem) -> np.ndarray:
+    """The state matrix A of ydot = A y + B w: exact for a linear phase, linearised about rest (y = 0,
+    inputs 0) otherwise. Its eigenvalues are the phase's rates (relaxation times, stiffness)."""
+    if sysm.linear is not None:
+        return sysm.linear.A
+    n = len(sysm.y)
+    if not n:
+        return np.zeros((0, 0))
+    rest = {s: 0 for s in list(sysm.y) + list(sysm.inputs)}
+    J = sp.Matrix(sysm.rhs).jacobian(list(sysm.y)).xreplace(rest)
+    return np.array(J.evalf(), dtype=float).reshape(n, n)

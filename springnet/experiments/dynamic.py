@@ -145,27 +145,3 @@ class NodalForm:
         if self.K.size:
             val += self.pk @ (np.linalg.pinv(self.K, rcond=1e-13) @ self.gk)
         return float(val)
-
-
-def linear_reaction(sysm):
-    """(A, B, C, D, linearised): ydot = A y + B [u, ud], R = C y + D [u, ud], at the rest state."""
-    syms = list(sysm.y) + list(sysm.inputs)
-    rest = {s: 0 for s in syms}
-    n = len(sysm.y)
-    lf = sysm.linear
-    linearised = False
-    if lf is not None:
-        A, B = lf.A, lf.B
-    else:
-        J = sp.Matrix(sysm.rhs).jacobian(syms).xreplace(rest) if n else sp.zeros(0, len(syms))
-        M = np.array(J.evalf(), dtype=float).reshape(n, len(syms))
-        A, B = M[:, :n], M[:, n:]
-        linearised = True
-    if lf is not None and "reaction" in lf.outputs:
-        C, D = lf.outputs["reaction"]
-    else:
-        row = sp.Matrix([sysm.outputs["reaction"]]).jacobian(syms).xreplace(rest)
-        r = np.array(row.evalf(), dtype=float).reshape(-1)
-        C, D = r[:n], r[n:]
-        linearised = True
-    return A, B, C, np.asarray(D), linearised

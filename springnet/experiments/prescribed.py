@@ -6,11 +6,11 @@ import time
 import numpy as np
 
 from ..afm.cantilever import Cantilever
-from ..afm.observables import OI, QI, refined_max, sample, window_observables
+from ..afm.observables import window_observables
 from ..afm.scene import QUADRATURES
 from ..errors import SpringnetError
 from ..results import Result
-from .base import Experiment, Field, parse_block, parse_solver, register
+from .base import Experiment, Field, parse_solver, register
 from .tapping import TAPPING_SOLVER, TipRun, parse_tip
 
 

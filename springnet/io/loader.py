@@ -185,7 +185,13 @@ def load_yaml_text(text: str, filename: str = "<string>", what: str = "the file"
     """Parse ``text`` (at most MAX_BYTES characters); ``what`` names it in messages."""
     if len(text) > MAX_BYTES:
         raise SpringnetError(f"{what} is longer than {MAX_BYTES} characters; springnet refuses it", file=filename)
-    loader = _Loader(text)
+    try:
+        loader = _Loader(text)          # the reader refuses control characters (NUL, ESC, ...) here
+    except yaml.reader.ReaderError as err:
+        line = text.count("\n", 0, err.position) + 1
+        what_char = f"#x{err.character:04x}" if isinstance(err.character, int) else repr(err.character)
+        raise SpringnetError(f"invalid YAML: the special character {what_char} is not allowed in YAML text",
+                             file=filename, line=line) from None
     try:
         node = loader.get_single_node()
         if node is None:

@@ -135,7 +135,7 @@ def _module_source(scene, template=TEMPLATE) -> str:
     lines.append(_ACCESSORS)
     for fn, sig, ret in (("rhs", "t, Y, P, ZG, out", True), ("obs", "t, Y, P, ZG, out", True),
                          ("pos", "t, Y, P, ZG, out", True), ("event", "t, Y, P, ZG", True)):
-        body = [f"@njit(cache=True)", f"def {fn}_ph(ph, {sig}):"]
+        body = ["@njit(cache=True)", f"def {fn}_ph(ph, {sig}):"]
         for i, name in enumerate(names):
             kw = "if" if i == 0 else "elif"
             body.append(f"    {kw} ph == {i}:")

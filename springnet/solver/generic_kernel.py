@@ -15,7 +15,6 @@ from __future__ import annotations
 import numpy as np
 import sympy as sp
 
-from ..afm.scene import P_BASE
 
 BASE = 15            # P[0:15]: P_BASE (6) + 3 modes x (k, w, Q)
 H = 15               # header

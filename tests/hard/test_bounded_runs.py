@@ -7,7 +7,6 @@ with the right answer (checked against brute force or a tighter run) or with one
 import math
 import time
 
-import numpy as np
 import pytest
 
 import springnet
@@ -128,8 +127,8 @@ def test_setpoint_search_is_bracketed(given, target):
 def test_missed_setpoint_is_said(monkeypatch):
     """A target the search does not reach (here: too few runs allowed) is reported as missed, with the
     value reached, in summary.json warnings: never a silent 1e-4 short."""
-    from springnet.experiments import tapping
-    monkeypatch.setattr(tapping, "SETPOINT_RUNS", 2)
+    from springnet.afm import setpoint
+    monkeypatch.setattr(setpoint, "SETPOINT_RUNS", 2)
     s, _ = hh.tapping("sls", setpoint=0.5, z_c="95 nm")
     assert s["setpoint_reached"] is False
     assert any("setpoint 0.5 not reached" in w for w in s["warnings"])

@@ -1,0 +1,424 @@
+"""One tip scene run at any z_c: the tapping window loop, its steady-state criterion and orbit analysis.
+
+Steady state is declared when A_1 and E_ts change by less than ``steady.tol`` (relative; E_ts against
+max(|E_ts|, 1e-3 k_1 A_01^2 / Q_1)) between two successive windows of ``steady.window`` periods; the
+observables are those of the final window. Newton shooting (springnet.afm.shooting) finds the orbit
+first; at ``steady.max_periods`` or the run's wall-time bound the run stops and says
+``steady_state: false`` and why.
+"""
+from __future__ import annotations
+
+import math
+import time
+
+import numpy as np
+
+from ..errors import SpringnetError
+from ..solver.auto import AutoStepper
+from ..solver.budget import Budget, WorkLimitExceeded
+from ..solver.events import PhaseMachine
+from ..solver.generic_kernel import QS_THRESHOLD, linear_data, reduce_stiff
+from ..solver.scipy_path import ScipyStepper
+from .cantilever import Cantilever, Tip
+from .observables import OI, window_observables
+from .scene import QUADRATURES
+from .setpoint import z_c_for_setpoint
+from .shooting import shoot
+
+STIFF_THRESHOLD = 1e3     # max |rate| x period above which the implicit method (Radau IIA) is chosen
+HARMONIC_BELOW = 0.9      # steady.start auto: the harmonic guess below this z_c / A_01, the free start above
+START_CHOICES = ("auto", "free", "repulsive", "attractive")
+ORBIT_MAX, ORBIT_TOL = 8, 1e-5   # brute force: orbits of up to 8 drive periods are recognised
+
+
+class TipRun:
+    """One compiled scene + phase machine + stepper; runs tapping at any z_c (and prescribed)."""
+
+    def __init__(self, model, cantilever: Cantilever, tip: Tip, solver: dict, steady: dict,
+                 samples_per_period=400, prescribed=None):
+        self.model = model
+        self.cant = cantilever
+        self.tip = tip
+        self.solver = solver
+        self.steady = steady
+        self.spp = int(samples_per_period)
+        self.prescribed = prescribed          # dict(amplitude, frequency, cycles) or None
+        t0 = time.perf_counter()
+        self.scene = model.scene(0 if prescribed else cantilever.modes, prescribed=bool(prescribed))
+        self.compile_time = time.perf_counter() - t0
+
+    @property
+    def period(self):
+        return 1.0 / (self.prescribed["frequency"] if self.prescribed else self.cant.f0)
+
+    def _machine(self, z_c):
+        amp = self.prescribed["amplitude"] if self.prescribed else 0.0
+        freq = self.prescribed["frequency"] if self.prescribed else None
+        P = self.scene.parameters(self.cant, self.tip, z_c, amplitude=amp, frequency=freq)
+        A = amp if self.prescribed else self.cant.free_amplitude
+        force_scale = max(self.cant.k * A, 1e-30)
+        return PhaseMachine(self.scene, P, self.period, gap_scale=A, force_scale=force_scale,
+                            rtol=float(self.solver.get("rtol", 1e-9)))
+
+    def new_budget(self) -> Budget:
+        """The work bounds of one run (solver.max_steps_per_period, solver.max_wall_time)."""
+        from ..solver.budget import MAX_STEPS_PER_PERIOD
+        return Budget(self.solver.get("max_steps_per_period") or MAX_STEPS_PER_PERIOD, self.solver.get("max_wall_time"))
+
+    def _stepper(self, machine, budget=None):
+        budget = budget if budget is not None else self.new_budget()
+        rtol = float(self.solver.get("rtol", 1e-9))
+        backend = self.solver.get("backend", "auto")
+        scales = self._scales()
+        if "atol" in self.solver:
+            atol = lambda name: float(self.solver["atol"])
+        else:
+            def atol(name):
+                ph = machine.phase(name)
+                return rtol * np.concatenate([scales["modes"], scales["net"] * np.ones(ph.n_net), scales["q"]])
+        requested = self.solver.get("method")
+        max_step = self.solver.get("max_step") or self._default_max_step()
+        if backend == "auto":
+            from ..solver.compiled import available
+            backend = "compiled" if available() and requested in (None, "DOP853", "Radau") else "scipy"
+        if backend not in ("compiled", "scipy"):
+            raise SpringnetError(f"solver.backend '{backend}' is unknown (known: auto, compiled, scipy)")
+        if backend == "compiled":
+            from ..solver.compiled import CompiledStepper
+            qs = self._quasi_static("compiled")
+            stiff = self.stiffness(after_fast_modes=qs) > STIFF_THRESHOLD
+
+            def make(method, steps_per_period=None):
+                st = CompiledStepper(machine, rtol=rtol, atol=atol, max_step=max_step, method=method, fast_modes=qs,
+                                     budget=budget, steps_per_period=steps_per_period)
+                self.compile_time += st.load_time
+                return st
+        else:
+            if self._quasi_static("scipy"):
+                raise SpringnetError("solver.fast_modes: quasi-static needs the compiled backend (numba)")
+            stiff = self.stiffness() > STIFF_THRESHOLD
+
+            def make(method, steps_per_period=None):
+                return ScipyStepper(machine, method=method, rtol=rtol, atol=atol, max_step=max_step, budget=budget)
+        if requested is None and not stiff:
+            return AutoStepper(make)           # DOP853, handed over to Radau IIA where the run turns stiff
+        return make(requested or "Radau")
+
+    def _default_max_step(self) -> float:
+        """T/50. (The compiled integrator also learns a step cap just below the size where a lightly
+        damped high mode makes DOP853 alternate accept/reject: 40 -> ~10 rejections per period.)"""
+        return self.period / 50
+
+    def _quasi_static(self, backend="compiled") -> bool:
+        """solver.fast_modes: "auto" (default), "integrate" or "quasi-static".
+
+        quasi-static: a linear network's modes faster than QS_THRESHOLD/T (3e6/T) follow their input to
+        second order, and entering the free phase they relax at once with their surface move, its van der
+        Waals work and its dissipation accounted for (solver.generic_kernel.reduce_stiff); no arm is
+        dropped, the rest runs on DOP853. integrate: every mode integrated (Radau IIA when stiff).
+        auto: quasi-static on the compiled backend when a linear network has such modes, else integrate."""
+        mode = str(self.solver.get("fast_modes", "auto"))
+        if mode not in ("auto", "integrate", "quasi-static"):
+            raise SpringnetError(f"solver.fast_modes must be 'auto', 'integrate' or 'quasi-static', not '{mode}'")
+        if mode == "auto":
+            return backend == "compiled" and self._reducible()
+        return mode == "quasi-static"
+
+    def _reducible(self) -> bool:
+        """Whether reduce_stiff takes modes out of this sample (a linear network with modes faster than
+        QS_THRESHOLD/T and real, well-separated rates): the one place that decides it, so that the stiffness
+        that picks the integrator is that of what the compiled path really integrates."""
+        if getattr(self, "_reducible_cache", None) is None:
+            data = linear_data(self.model) if self.model.network is not None else None
+            self._reducible_cache = data is not None and reduce_stiff(data, self.period)[1] is not None
+        return self._reducible_cache
+
+    def stiffness(self, after_fast_modes=False) -> float:
+        """Fastest internal rate of the sample times the drive period (max |eigenvalue| x T over the
+        network's free and contact phases, linearised at rest); DOP853 pays for it above ~1e3.
+        ``after_fast_modes``: of the rates the compiled path integrates — a linear network's modes
+        faster than QS_THRESHOLD/T follow their input quasi-statically (solver.generic_kernel.reduce_stiff)."""
+        if after_fast_modes and self._reducible():
+            rates = [r for r in self._rates() if r * self.period <= QS_THRESHOLD]
+            return max(rates, default=0.0) * self.period
+        return max(self._rates(), default=0.0) * self.period
+
+    def _rates(self):
+        if getattr(self, "_rate_list", None) is not None:
+            return self._rate_list
+        rates = []
+        net = self.model.network
+        if net is not None:
+            from ..equations.derive import rest_state_matrix
+            for phase in ("held", "free"):
+                try:
+                    A = rest_state_matrix(self.model.phase(phase).system)
+                    if A.size:
+                        rates += [float(r) for r in np.abs(np.linalg.eigvals(A))]
+                except Exception:  # noqa: BLE001 - a diagnostic; never fails a run
+                    pass
+        self._rate_list = rates
+        return rates
+
+    def _scales(self):
+        T = self.period
+        A = self.prescribed["amplitude"] if self.prescribed else self.cant.free_amplitude
+        n = self.scene.n
+        w = 2 * math.pi / T
+        Es = self.cant.k * A ** 2 / self.cant.Q[0]
+        modes = np.concatenate([np.full(n, A), np.full(n, A * w)])
+        q = np.array([A * T, A * T, Es, Es, Es, Es / self.cant.Q[0] * T * self.cant.Q[0], T, Es, Es, Es]) * 1e-2
+        return {"modes": modes, "net": 1e-2 * A, "q": q}
+
+    def initial(self, machine, z_c=None, guess=None):
+        """Mode 1's free steady state z_1 = A01 sin(w t) (PHYSICS §7); with ``guess`` ("repulsive" or
+        "attractive"), for shooting, a harmonic estimate of the tapping orbit instead: A = z_c and the
+        phase lag of a conservative interaction, sin(phi) = A/A01, below 90 degrees (repulsive) or
+        above (attractive)."""
+        n = self.scene.n
+        z = np.zeros(n)
+        v = np.zeros(n)
+        if n:
+            A01, w = self.cant.free_amplitude, self.cant.omega
+            if guess and z_c is not None and 0 < z_c < A01:
+                A = z_c
+                phi = math.asin(A / A01)
+                if guess == "attractive":
+                    phi = math.pi - phi
+                z[0], v[0] = A * math.cos(phi), A * w * math.sin(phi)   # z_1 = A cos(w t - phi)
+            else:
+                v[0] = A01 * w   # z_1 = A01 sin(w t)
+        return machine.initial(0.0, z, v)
+
+    def _start(self, machine, z_c):
+        """Shooting's first state. steady.start auto: the harmonic estimate on the repulsive branch well
+        below the surface's reach (z_c < HARMONIC_BELOW A01, where the contract's free start, too, ends
+        on that branch: its first swings indent the sample), the free start near grazing, where an
+        attractive and a repulsive orbit may coexist and the free start decides which one the run
+        reaches (as brute force does); free, repulsive, attractive: that start."""
+        start = str(self.steady.get("start", "auto"))
+        if start not in START_CHOICES:
+            raise SpringnetError(f"steady.start must be one of {', '.join(START_CHOICES)}, not '{start}'")
+        A01 = self.cant.free_amplitude
+        if start == "auto":
+            start = "repulsive" if z_c is not None and 0 < z_c < HARMONIC_BELOW * A01 else "free"
+        return self.initial(machine, z_c, None if start == "free" else start)
+
+    # ---------------------------------------------------------------- tapping
+    last_state = None
+
+    def tapping(self, z_c, record_samples=True, start=None, budget=None):
+        t_start = time.perf_counter()
+        budget = budget if budget is not None else self.new_budget()
+        machine = self._machine(z_c)
+        stepper = self._stepper(machine, budget)
+        T = self.period
+        N = int(self.steady["window"])
+        tol = float(self.steady["tol"])
+        floor = 1e-3 * self.cant.k * self.cant.free_amplitude ** 2 / self.cant.Q[0]
+        max_p = int(self.steady["max_periods"])
+        min_p = int(self.steady["min_periods"])
+        use_shooting = self.steady.get("method", "shooting") == "shooting"
+        t = 0.0
+        periods = 0
+        if start is not None and start[1].size == machine.phase(start[0]).size(machine.n):
+            name, Y = start[0], start[1].copy()         # continuation from a nearby orbit
+        elif use_shooting:
+            name, Y = self._start(machine, z_c)
+        else:
+            name, Y = self.initial(machine, z_c)
+        nq = len(QUADRATURES)
+        prev = None
+        obs = None
+        history = []
+        steady = False
+        changes = (float("nan"), float("nan"))
+        converged_once = False
+        samples = None
+        stopped = None
+        orbit = None
+        shooting = {"used": False}
+        if use_shooting:
+            name, t, Y, shooting = shoot(self, machine, stepper, name, t, Y)
+            periods += shooting["periods"]
+            converged_once = shooting["converged"]
+            if shooting.get("unstable_orbit"):
+                name, Y = self.initial(machine, z_c)          # PHYSICS §7: from the free steady state
+        prev_ok_possible = not converged_once      # after shooting, the first window has nothing to compare to
+        if converged_once:
+            N = int(self.steady.get("confirm_window", 5))   # on the orbit: short windows confirm it
+        while True:
+            # the last window is recorded: when it is expected to confirm, or at the period or time bound
+            final = converged_once or periods + N >= max_p or budget.elapsed > 0.8 * budget.wall_time
+            Y[-nq:] = 0.0           # quadratures restart every window: their error control stays relative
+            q0 = Y[-nq:].copy()
+            t_a = t
+            times = self._sample_times(t_a, N) if (final and record_samples) else None
+            try:
+                name, Y, samples = stepper.advance_window(name, t, Y, t + N * T, sample_times=times,
+                                                          track=times is not None)
+            except WorkLimitExceeded as err:
+                if err.kind != "wall_time" or obs is None:
+                    raise
+                stopped = err            # the time bound: report the last whole window
+                budget.hit = err.problem
+                samples = None
+                break
+            t = t_a + N * T
+            periods += N
+            obs = window_observables(Y[-nq:] - q0, N, self.cant)
+            history.append((periods, obs["amplitude"], obs["dissipated_energy"]))
+            if prev is not None:
+                dA = abs(obs["amplitude"] - prev["amplitude"]) / max(abs(obs["amplitude"]), 1e-300)
+                dE = abs(obs["dissipated_energy"] - prev["dissipated_energy"]) / max(abs(obs["dissipated_energy"]), floor)
+                changes = (dA, dE)
+                ok = dA < tol and dE < tol and periods >= min_p
+            else:
+                ok = False
+            prev = obs
+            if final and (ok or periods + N > max_p or budget.elapsed > 0.8 * budget.wall_time):
+                if orbit is None and not shooting.get("converged") and budget.elapsed < 0.8 * budget.wall_time:
+                    # brute force: which orbit is this (or is there none)? a period-p orbit is steady in
+                    # windows of whole orbits only: measure it again in those
+                    orbit = self._orbit_period(machine, stepper, name, t, Y)
+                    name, t, Y = orbit.pop("state")
+                    periods += orbit["periods"]
+                    p = orbit["period"]
+                    if not ok and p is not None and p > 1 and N % p:
+                        N = p * math.ceil(N / p)
+                        max_p = periods + 2 * N
+                        prev = None
+                        continue
+                steady = ok
+                break
+            # converged: one more window, recorded, confirms it and is the measured window
+            if prev_ok_possible:
+                converged_once = ok
+            prev_ok_possible = True
+        summary = dict(obs)
+        summary.update({"z_c": z_c, "steady_state": bool(steady), "periods": periods, "window_periods": N,
+                        "steady_tol": tol, "last_rel_change_amplitude": changes[0],
+                        "last_rel_change_dissipation": changes[1], "events": machine.events,
+                        "max_chatter_run": machine.max_chatter_run,
+                        "steady_method": ("Newton shooting on the period map, confirmed by the window criterion"
+                                          if shooting.get("used") else "brute force (window criterion)"),
+                        "shooting": {k: v for k, v in shooting.items() if k != "used"},
+                        "budget": budget.as_dict()})
+        if orbit is not None:
+            summary["orbit"] = orbit
+        summary["orbit_period"] = (1 if orbit is None else orbit["period"]) if steady else None
+        if orbit is not None and orbit["period"] is None:
+            summary["orbit_note"] = (f"no periodic orbit of up to {ORBIT_MAX} drive periods: irregular tapping "
+                                     f"(contact and release events per period over the last {2 * ORBIT_MAX}: "
+                                     f"{orbit['events_per_period']}); the observables are those of the last window")
+        # the branch (AFM regimes): a phase lag below 90 degrees means a net repulsive interaction
+        summary["regime"] = "repulsive" if obs["phase_deg"] < 90.0 else "attractive"
+        if getattr(stepper, "switch", None):
+            summary["method_switch"] = stepper.switch
+        if not steady:
+            bound = (f"the wall-time budget ({budget.wall_time:g} s, solver.max_wall_time)"
+                     if budget.elapsed > 0.8 * budget.wall_time or stopped is not None else f"{max_p} periods")
+            summary["steady_state_note"] = (
+                f"no steady state within {bound} (relative changes {changes[0]:.3g} in A_1, "
+                f"{changes[1]:.3g} in E_ts per {N}-period window, tolerance {tol:g})"
+                + ("; a sample without recovery keeps yielding" if self._no_recovery() else ""))
+            if budget.hit is None and bound != f"{max_p} periods":
+                budget.hit = summary["steady_state_note"]
+                summary["budget"] = budget.as_dict()
+        ts = {}
+        if record_samples and samples is not None:
+            ts, peaks = self._samples(machine, samples, self._sample_times(t - N * T, N))
+            summary.update(peaks)
+            if self.model.network is not None and ts["t"].size > 1:
+                summary["surface_drift_per_period"] = float(ts["surface"][-1] - ts["surface"][0]) / N
+        if self._no_recovery() and summary.get("contact_fraction", 0.0) > 0:
+            # no static stiffness: every contact yields the sample further, so no orbit with contact repeats
+            summary["steady_state"] = False
+            summary["steady_state_note"] = (
+                "no steady state: the sample has no recovery (zero static stiffness), so every contact yields it "
+                f"further (surface drift {summary.get('surface_drift_per_period', float('nan')):.3g} m per period); "
+                "the tip reaches a free oscillation only once the surface has yielded out of reach")
+        summary["solver_stats"] = {"backend": stepper.name, "kernel": getattr(stepper, "kernel", "scipy solve_ivp"),
+                                   "method": getattr(stepper, "method", None),
+                                   "fast_modes": getattr(stepper, "fast_modes", "every mode integrated"),
+                                   "nfev": stepper.nfev, "steps": stepper.steps,
+                                   "run_time_s": time.perf_counter() - t_start,
+                                   "time_per_period_s": (time.perf_counter() - t_start) / periods}
+        summary["history"] = [list(h) for h in history]
+        self.last_state = (name, Y.copy())
+        return summary, ts
+
+    def z_c_for_setpoint(self, target, **kw):
+        """The z_c at which A_1/A_01 = target (springnet.afm.setpoint); returns (z_c, tapping runs)."""
+        return z_c_for_setpoint(self, target, **kw)
+
+    def _orbit_period(self, machine, stepper, name, t, Y):
+        """The smallest p <= ORBIT_MAX for which the cantilever's state at the drive period repeats every
+        p periods (to ORBIT_TOL of its scale), from 2 ORBIT_MAX plain periods; None if there is none."""
+        T = self.period
+        n2 = 2 * machine.n
+        scale = self._scales()["modes"]
+        xs, events = [], []
+        for _k in range(2 * ORBIT_MAX):
+            ev = machine.events
+            name, Y, _ = stepper.advance_window(name, t, Y, t + T)
+            t += T
+            xs.append(Y[:n2] / scale)
+            events.append(machine.events - ev)
+        xs = np.array(xs)
+        period = None
+        for p in range(1, ORBIT_MAX + 1):
+            if float(np.max(np.abs(xs[p:] - xs[:-p]))) < ORBIT_TOL:
+                period = p
+                break
+        return {"period": period, "events_per_period": events, "periods": 2 * ORBIT_MAX, "tol": ORBIT_TOL,
+                "state": (name, t, Y)}
+
+    def _no_recovery(self):
+        """True when nothing but rate elements joins the probe to ground: at rest every dashpot is
+        force-free, so no element can pull the surface back (Maxwell, Burgers). Elastic elements include
+        nonlinear ones (dmt, custom laws with an e-dependent part)."""
+        net = self.model.network
+        if net is None:
+            return False
+        import networkx as nx
+        g = nx.Graph()
+        g.add_nodes_from(net.nodes + ["ground"])
+        for el in net.elements:
+            if el.f0 != 0:
+                g.add_edge(el.a, el.b)
+        return not nx.has_path(g, net.probe, "ground")
+
+    def _sample_times(self, t_a, N):
+        return t_a + np.arange(int(N * self.spp) + 1) * (self.period / self.spp)
+
+    def _samples(self, machine, samples, times):
+        obs, contact = samples["obs"], samples["contact"]
+        modes, node_names, nodes = samples["modes"], samples["node_names"], samples["nodes"]
+        ts = {"t": times, "tip": obs[OI["tip"]], "surface": obs[OI["surface"]], "force": obs[OI["F_ts"]],
+              "reaction": obs[OI["R_c"]], "gap": obs[OI["gap"]], "contact": contact.astype(float)}
+        for i in range(machine.n):
+            ts[f"z{i + 1}"] = modes[i]
+        for i in range(machine.n):
+            ts[f"v{i + 1}"] = modes[machine.n + i]
+        if nodes is not None:
+            for j, nd in enumerate(node_names):
+                if nd != self.model.network.probe:
+                    ts[f"x_{nd}"] = nodes[j]
+        peaks = {}
+        for key, which in (("max_force", "F_ts"), ("max_reaction", "R_c"), ("max_indentation", "indentation")):
+            vals = obs[OI[which]]
+            if which == "R_c":
+                vals = vals[contact] if contact.any() else np.zeros(1)
+            best = float(np.max(vals)) if vals.size else 0.0
+            refined = samples["peaks"].get(OI[which], np.nan)
+            if np.isfinite(refined):
+                best = max(best, float(refined))
+            peaks[key] = best
+        if not contact.any():
+            peaks["max_reaction"] = 0.0
+        peaks["max_indentation"] = max(peaks["max_indentation"], 0.0)
+        peaks["min_reaction_in_contact"] = float(np.min(obs[OI["R_c"]][contact])) if contact.any() else 0.0
+        return ts, peaks
+
+    # ---------------------------------------------------------------- setpoint targeting
