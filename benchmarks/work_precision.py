@@ -18,7 +18,7 @@ For each tapping scene (default: sls, wiechert, nafion, snls, kelvin_voigt over 
     force balance at every step (linear networks: exactly, through springnet's reduced matrices;
     snls: Newton on the DMT balance), contact detected by the sign of the gap at each step (no
     root finding; in contact the surface follows the tip, release when the network reaction
-    becomes negative), vdW as PHYSICS §5, observables by trapezoid sums over the steps. It is
+    becomes negative), vdW as docs/physics.md §5, observables by trapezoid sums over the steps. It is
     compiled with numba (@njit) like the compiled path, so the comparison is compiled against
     compiled; its drive and quadrature trigonometry comes from a one-period table (dt divides T),
     and a variant evaluating cos/sin at every step (as the peer codes do) is timed alongside;
@@ -39,7 +39,7 @@ For each tapping scene (default: sls, wiechert, nafion, snls, kelvin_voigt over 
       - compiled path faster than peer Verlet while >= 100x more accurate in E_ts;
       - sls 3-mode steady state with default compiled settings (m.tapping(z_c="80 nm"), second
         call) <= 50 ms, E_ts to 1e-6 and A_1 to 1e-8 against
-        /work/shared/reference/tap_public_sls_fig3b.json.
+        tests/reference/tap_public_sls_fig3b.json.
 
 Writes a table per scene, benchmarks/results/work_precision.json and work_precision.png.
 Timings belong here, never in the tests; compare ratios within one run.
@@ -75,7 +75,7 @@ GOAL_VERLET_ACC = 100.0
 GOAL_STEADY_S = 0.050
 GOAL_STEADY_E = 1e-6
 GOAL_STEADY_A = 1e-8
-REFERENCE_JSON = Path("/work/shared/reference/tap_public_sls_fig3b.json")
+REFERENCE_JSON = Path(__file__).resolve().parents[1] / "tests" / "reference" / "tap_public_sls_fig3b.json"
 RESULTS = Path(__file__).resolve().parent / "results"
 
 

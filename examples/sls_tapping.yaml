@@ -1,4 +1,4 @@
-# Tapping over the SLS of Fig. 3b with the default cantilever (the reference scene of shared/reference).
+# Tapping over the SLS of Fig. 3b with the default cantilever (the reference scene of tests/reference/).
 model: sls
 experiment:
   type: tapping

@@ -2,7 +2,7 @@ name: nafion
 description: >-
   Linearised Nafion model (Boyce): a standard linear fluid (lone dashpot c1 in parallel with the
   Maxwell arm k2-c2) in series with spring k1, in parallel with the equilibrium spring k_e
-reference: "López-Guerra & Solares 2014, Fig. 3e,f (topology read from the text, PHYSICS §9)"
+reference: "López-Guerra & Solares 2014, Fig. 3e,f (topology read from the text, docs/physics.md §9)"
 parameters:
   k_e: 20 N/m
   k1: 10 N/m

@@ -33,12 +33,23 @@ def _parse_set(items):
 
 
 def cmd_simulate(args) -> int:
+    from . import progress
+    if args.quiet:
+        progress.set_enabled(False)
+    try:
+        return _simulate(args)
+    finally:
+        progress.set_enabled(None)
+
+
+def _simulate(args) -> int:
     from .api import Model, apply_overrides, spec_digest
-    from .io.model import load_spec
+    from .io.model import check_static_law, load_spec
     from .results import OutputFolder
     spec = load_spec(args.file)
     overrides = _parse_set(args.set)
     spec = apply_overrides(spec, overrides)
+    check_static_law(spec)              # a --set value of a static law's parameter (a network: build_network)
     model = Model(spec)
     sweep = isinstance(spec.experiment, dict) and spec.experiment.get("type") == "sweep"
     outdir = Path(args.out) if args.out else Path(Path(args.file).stem)
@@ -165,9 +176,10 @@ def cmd_presets(args) -> int:
 
 def cmd_show(args) -> int:
     from .api import Model, apply_overrides
-    from .io.model import load_spec
+    from .io.model import check_static_law, load_spec
     from .equations.show import describe
     spec = apply_overrides(load_spec(args.file), _parse_set(args.set))
+    check_static_law(spec)
     print(describe(Model(spec), latex=args.latex, numeric=args.numeric))
     return 0
 
@@ -190,6 +202,9 @@ def build_parser() -> argparse.ArgumentParser:
     s.add_argument("--force", action="store_true",
                    help="use DIR even if it holds another run or files springnet did not write: first remove "
                         "what springnet wrote there (its files and points/), nothing else")
+    s.add_argument("-q", "--quiet", action="store_true",
+                   help="no progress output (compile notice, status line, sweep bar); these are shown only on a "
+                        "terminal anyway, or with SPRINGNET_PROGRESS=1")
     s.set_defaults(func=cmd_simulate)
     pr = sub.add_parser("presets", help="list the shipped models")
     pr.set_defaults(func=cmd_presets)

@@ -1,4 +1,4 @@
-"""Cantilever and tip parameters (PHYSICS §5, §7)."""
+"""Cantilever and tip parameters (docs/physics.md §5, §7)."""
 from __future__ import annotations
 
 import math
@@ -9,9 +9,11 @@ from ..errors import SpringnetError
 DEFAULT_Q = [220.0, 450.0, 750.0]
 DEFAULT_RATIOS = [1.0, 6.27, 17.6]
 MAX_Q = 1e8                  # vacuum cantilevers reach Q ~ 1e5; beyond 1e8 the drive force underflows
+MAX_AMPLITUDE = 1.0          # m: AFM amplitudes are nm to um; beyond ~1e154 m, k A^2 overflows a double
+MAX_RATIO = 1e4              # higher-mode frequency ratios are ~6.27, 17.6; beyond ~1e154, k r^2 overflows
 
 
-def _positive(name: str, value, maximum: float = math.inf) -> float:
+def _positive(name: str, value, maximum: float = math.inf, unit: str = "") -> float:
     """``value`` as a positive finite float (at most ``maximum``), or a SpringnetError naming it."""
     try:
         v = float(value)
@@ -20,7 +22,7 @@ def _positive(name: str, value, maximum: float = math.inf) -> float:
     if not (0 < v < math.inf):
         raise SpringnetError(f"{name} = {v:g} must be positive and finite")
     if v > maximum:
-        raise SpringnetError(f"{name} = {v:g} is above the {maximum:g} springnet accepts")
+        raise SpringnetError(f"{name} = {v:g}{unit} is above the {maximum:g}{unit} springnet accepts")
     return v
 
 
@@ -38,12 +40,13 @@ class Cantilever:
             raise SpringnetError(f"cantilever.Q lists {len(self.Q)} quality factors; 1 to 3 modes are supported")
         if len(self.ratios) < len(self.Q):
             raise SpringnetError(f"cantilever.frequency_ratios lists {len(self.ratios)} ratios for {len(self.Q)} modes")
-        self.ratios = [_positive(f"cantilever.frequency_ratios[{i}]", r) for i, r in enumerate(self.ratios[:len(self.Q)])]
+        self.ratios = [_positive(f"cantilever.frequency_ratios[{i}]", r, MAX_RATIO)
+                       for i, r in enumerate(self.ratios[:len(self.Q)])]
         if self.ratios[0] != 1.0:
             self.ratios = [1.0] + self.ratios[1:]
         self.k = _positive("cantilever.k", self.k)
         self.f0 = _positive("cantilever.f0", self.f0)
-        self.free_amplitude = _positive("cantilever.free_amplitude", self.free_amplitude)
+        self.free_amplitude = _positive("cantilever.free_amplitude", self.free_amplitude, MAX_AMPLITUDE, " m")
 
     @property
     def modes(self) -> int:

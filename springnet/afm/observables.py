@@ -1,4 +1,4 @@
-"""Tapping observables (PHYSICS §8) from quadratures over whole drive periods and from samples."""
+"""Tapping observables (docs/physics.md §8) from quadratures over whole drive periods and from samples."""
 from __future__ import annotations
 
 import math

@@ -1,4 +1,4 @@
-"""Tip experiments over a model: the phases, their equations and generated code (PHYSICS §5-§8).
+"""Tip experiments over a model: the phases, their equations and generated code (docs/physics.md §5-§8).
 
 A *scene* couples the sample (a network, or a static force law) to a tip that
 is either prescribed (``z_tip = z_c + A sin(w t)``) or carried by an n-mode

@@ -177,6 +177,9 @@ def shoot(run, machine, stepper, name, t, Y):
         x, r, fx, Y1 = xn, rn, fn, Yn
         res = norm(r)
         report.setdefault("residuals", []).append(float(res))
+        status = getattr(run, "_status", None)
+        if status is not None:
+            status.update(f"{report['periods']} periods, shooting residual {res:.1e} (target {target:.0e})")
         report.setdefault("steps", []).append(float(lam))
         if res < best[0]:
             best = (res, x, fx, Y1)

@@ -13,6 +13,7 @@ import time
 
 import numpy as np
 
+from .. import progress
 from ..errors import SpringnetError
 from ..solver.auto import AutoStepper
 from ..solver.budget import Budget, WorkLimitExceeded
@@ -171,7 +172,7 @@ class TipRun:
         return {"modes": modes, "net": 1e-2 * A, "q": q}
 
     def initial(self, machine, z_c=None, guess=None):
-        """Mode 1's free steady state z_1 = A01 sin(w t) (PHYSICS §7); with ``guess`` ("repulsive" or
+        """Mode 1's free steady state z_1 = A01 sin(w t) (docs/physics.md §7); with ``guess`` ("repulsive" or
         "attractive"), for shooting, a harmonic estimate of the tapping orbit instead: A = z_c and the
         phase lag of a conservative interaction, sin(phi) = A/A01, below 90 degrees (repulsive) or
         above (attractive)."""
@@ -206,6 +207,7 @@ class TipRun:
 
     # ---------------------------------------------------------------- tapping
     last_state = None
+    show_status = True          # a status line on a terminal (a sweep shows its bar instead)
 
     def tapping(self, z_c, record_samples=True, start=None, budget=None):
         t_start = time.perf_counter()
@@ -221,6 +223,8 @@ class TipRun:
         use_shooting = self.steady.get("method", "shooting") == "shooting"
         t = 0.0
         periods = 0
+        self._status = progress.Status(f"{self.model.name}: tapping at z_c = {z_c * 1e9:.5g} nm") if self.show_status \
+            else None
         if start is not None and start[1].size == machine.phase(start[0]).size(machine.n):
             name, Y = start[0], start[1].copy()         # continuation from a nearby orbit
         elif use_shooting:
@@ -243,7 +247,7 @@ class TipRun:
             periods += shooting["periods"]
             converged_once = shooting["converged"]
             if shooting.get("unstable_orbit"):
-                name, Y = self.initial(machine, z_c)          # PHYSICS §7: from the free steady state
+                name, Y = self.initial(machine, z_c)          # docs/physics.md §7: from the free steady state
         prev_ok_possible = not converged_once      # after shooting, the first window has nothing to compare to
         if converged_once:
             N = int(self.steady.get("confirm_window", 5))   # on the orbit: short windows confirm it
@@ -268,6 +272,9 @@ class TipRun:
             periods += N
             obs = window_observables(Y[-nq:] - q0, N, self.cant)
             history.append((periods, obs["amplitude"], obs["dissipated_energy"]))
+            if self._status is not None and prev is not None:
+                change = abs(obs["amplitude"] - prev["amplitude"]) / max(abs(obs["amplitude"]), 1e-300)
+                self._status.update(f"{periods} periods, change per window {change:.1e} in A_1 (tolerance {tol:g})")
             if prev is not None:
                 dA = abs(obs["amplitude"] - prev["amplitude"]) / max(abs(obs["amplitude"]), 1e-300)
                 dE = abs(obs["dissipated_energy"] - prev["dissipated_energy"]) / max(abs(obs["dissipated_energy"]), floor)
@@ -295,6 +302,8 @@ class TipRun:
             if prev_ok_possible:
                 converged_once = ok
             prev_ok_possible = True
+        if self._status is not None:
+            self._status.close()
         summary = dict(obs)
         summary.update({"z_c": z_c, "steady_state": bool(steady), "periods": periods, "window_periods": N,
                         "steady_tol": tol, "last_rel_change_amplitude": changes[0],

@@ -1,6 +1,6 @@
 """Sympy derivation of the equations of the massless nodes, per phase.
 
-Phases (PHYSICS §3-§6):
+Phases (docs/physics.md §3-§6):
 
 * ``free``: every node but ground moves; an external force ``F`` acts on the probe.
 * ``held``: the probe position ``u`` and velocity ``ud`` are prescribed (relaxation,

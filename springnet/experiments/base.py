@@ -12,6 +12,8 @@ MAX_POINTS = 1_000_000     # samples of a relaxation or creep curve, frequencies
 
 SOLVER_KEYS = {"method": None, "rtol": "", "atol": "", "backend": None, "max_step": "s", "fast_modes": None,
                "max_steps_per_period": "", "max_wall_time": "s", "max_evaluations": ""}
+SOLVER_CHOICES = {"method": ("RK23", "RK45", "DOP853", "Radau", "BDF", "LSODA"),    # scipy's solve_ivp methods
+                  "backend": ("auto", "compiled", "scipy"), "fast_modes": ("auto", "integrate", "quasi-static")}
 
 
 @dataclass
@@ -110,7 +112,10 @@ def parse_solver(raw, file=None, defaults=None) -> dict:
             out[key] = expect_text(value, f"solver.{key}") if unit is None else quantity(value, unit, what=f"solver.{key}")
         except SpringnetError as err:
             raise err.located(file=file, line=line) from None
-        if key in ("rtol", "atol") and not out[key] > 0:
+        if key in SOLVER_CHOICES and out[key] not in SOLVER_CHOICES[key]:
+            raise SpringnetError(f"solver.{key} '{shorten(out[key])}' is unknown" + did_you_mean(out[key], SOLVER_CHOICES[key])
+                                 + f" (known: {', '.join(SOLVER_CHOICES[key])})", file=file, line=line)
+        if unit is not None and not out[key] > 0:
             raise SpringnetError(f"solver.{key} must be positive", file=file, line=line)
     return out
 
@@ -144,4 +149,12 @@ def check_step_times(p: dict, raw, file=None, context=None) -> dict:
                            "(the step must happen within the run)")
     if p["points"] < 2:
         refuse("points", f"points = {p['points']} must be at least 2")
+    if p.get("spacing", "linear") not in ("linear", "log"):
+        refuse("spacing", f"spacing = '{p['spacing']}' must be linear or log")
+    times = p.get("times")
+    if times is not None:
+        if len(times) < 2:
+            refuse("times", "times: give at least two sample times")
+        if min(times) < 0 or max(times) > p["duration"]:
+            refuse("times", f"times must lie in [0, duration = {p['duration']:g} s]")
     return p

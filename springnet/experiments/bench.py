@@ -19,11 +19,23 @@ DEFAULT_SOLVER = {"method": "Radau", "rtol": 1e-10}
 MAX_EVALUATIONS = 20_000_000      # a nonlinear bench run stops (one clear error) beyond this many evaluations
 
 
-def time_grid(duration, t_step, points, times=None):
+LOG_DECADES = 6     # spacing: log covers six decades of time after the step
+
+
+def time_grid(duration, t_step, points, times=None, spacing="linear"):
+    """The sample times of a step response: ``times`` as given (sorted), else ``points`` samples over
+    [0, duration], evenly (``linear``) or, after the step, evenly in log time over LOG_DECADES decades
+    (``log``: the fast part of a response resolved, smooth on a log-time axis), the step instant included."""
     if times is not None:
         t = np.asarray(times, dtype=float)
         return np.sort(t)
-    t = np.linspace(0.0, duration, int(points))
+    n = int(points)
+    if spacing == "log":
+        span = duration - t_step
+        before = np.linspace(0.0, t_step, max(2, n // 10), endpoint=False) if t_step > 0 else np.zeros(0)
+        after = t_step + np.geomspace(span * 10.0 ** -LOG_DECADES, span, n - before.size - 1)
+        return np.union1d(np.concatenate([before, after]), [t_step])
+    t = np.linspace(0.0, duration, n)
     if 0 < t_step < duration:
         t = np.union1d(t, [t_step])
     return t

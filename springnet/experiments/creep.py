@@ -1,4 +1,4 @@
-"""Creep: a constant external force on the probe from t_step on (PHYSICS §4)."""
+"""Creep: a constant external force on the probe from t_step on (docs/physics.md §4)."""
 from __future__ import annotations
 
 from .base import MAX_POINTS, Experiment, Field, check_step_times, register
@@ -14,6 +14,8 @@ class Creep(Experiment):
         "t_step": Field("s", 0.0),
         "duration": Field("s", required=True),
         "points": Field("", 2001, kind="int", maximum=MAX_POINTS),
+        "spacing": Field(None, "linear", kind="str", doc="linear, or log: points log-spaced after t_step"),
+        "times": Field("s", None, kind="list", doc="sample times instead of points and spacing"),
         "solver": Field(None, None, kind="mapping"),
     }
 
@@ -22,7 +24,8 @@ class Creep(Experiment):
 
     def run(self, model, p, times=None):
         phase = model.phase("free")
-        t = time_grid(p["duration"], p["t_step"], p["points"], times)
+        t = time_grid(p["duration"], p["t_step"], p["points"], times if times is not None else p["times"],
+                      p["spacing"])
         F = p["force"]
         scale = abs(F) / max(model.static_stiffness_estimate(), 1e-30)
         Y, W, info = step_run(phase, [0.0], [F], p["t_step"], t, model.solver_options(p),

@@ -1,16 +1,17 @@
-"""Prescribed tip trajectory z_tip = z_c + A sin(2 pi f t) over any model (PHYSICS §4, paper Fig. 1c)."""
+"""Prescribed tip trajectory z_tip = z_c + A sin(2 pi f t) over any model (docs/physics.md §4, paper Fig. 1c)."""
 from __future__ import annotations
 
 import time
 
 import numpy as np
 
-from ..afm.cantilever import Cantilever
+from ..afm.cantilever import MAX_AMPLITUDE, Cantilever
 from ..afm.observables import window_observables
 from ..afm.scene import QUADRATURES
 from ..errors import SpringnetError
 from ..results import Result
-from .base import Experiment, Field, parse_solver, register
+from ..io.loader import line_of
+from .base import MAX_POINTS, Experiment, Field, parse_solver, register
 from .tapping import TAPPING_SOLVER, TipRun, parse_tip
 
 
@@ -34,6 +35,14 @@ class Prescribed(Experiment):
         p["solver"] = parse_solver(p["solver"], file, TAPPING_SOLVER)
         if not p["amplitude"] > 0 or not p["frequency"] > 0 or p["cycles"] < 1:
             raise SpringnetError("amplitude and frequency must be positive and cycles at least 1", file=file,
+                                 context="experiment prescribed")
+        if p["amplitude"] > MAX_AMPLITUDE:
+            raise SpringnetError(f"amplitude = {p['amplitude']:g} m is above the {MAX_AMPLITUDE:g} m springnet accepts",
+                                 file=file, line=line_of(raw, "amplitude"), context="experiment prescribed")
+        if p["samples_per_period"] < 1 or p["cycles"] * p["samples_per_period"] > MAX_POINTS:
+            raise SpringnetError(f"cycles x samples_per_period = {p['cycles']} x {p['samples_per_period']} must lie "
+                                 f"between 1 and the {MAX_POINTS} samples springnet records", file=file,
+                                 line=line_of(raw, "samples_per_period") or line_of(raw, "cycles"),
                                  context="experiment prescribed")
         return p
 

@@ -1,4 +1,4 @@
-"""Stress relaxation: the probe is held at 0 until t_step, then at ``displacement`` (PHYSICS §4)."""
+"""Stress relaxation: the probe is held at 0 until t_step, then at ``displacement`` (docs/physics.md §4)."""
 from __future__ import annotations
 
 from .base import MAX_POINTS, Experiment, Field, check_step_times, register
@@ -14,6 +14,8 @@ class Relaxation(Experiment):
         "t_step": Field("s", 0.0),
         "duration": Field("s", required=True),
         "points": Field("", 2001, kind="int", maximum=MAX_POINTS),
+        "spacing": Field(None, "linear", kind="str", doc="linear, or log: points log-spaced after t_step"),
+        "times": Field("s", None, kind="list", doc="sample times instead of points and spacing"),
         "solver": Field(None, None, kind="mapping"),
     }
 
@@ -22,7 +24,8 @@ class Relaxation(Experiment):
 
     def run(self, model, p, times=None):
         phase = model.phase("held")
-        t = time_grid(p["duration"], p["t_step"], p["points"], times)
+        t = time_grid(p["duration"], p["t_step"], p["points"], times if times is not None else p["times"],
+                      p["spacing"])
         u1 = p["displacement"]
         Y, W, info = step_run(phase, [0.0, 0.0], [u1, 0.0], p["t_step"], t, model.solver_options(p),
                               state_scale=max(abs(u1), 1e-12))

@@ -12,6 +12,7 @@ import copy
 import itertools
 import json
 import os
+import re
 import signal
 import sys
 import threading
@@ -23,7 +24,7 @@ import numpy as np
 
 from ..afm.cantilever import DEFAULT_Q
 from ..errors import SimulationError, SpringnetError, did_you_mean
-from ..io.loader import LineDict
+from ..io.loader import LineDict, kind_of, line_of, shorten
 from ..io.units import quantity
 from ..network.graph import build_network
 from ..results import Result, _jsonable, make_folder, os_cause, write_error
@@ -36,6 +37,7 @@ EXPERIMENT_KEYS = {"setpoint": "", "z_c": "m"}
 # the units of the static sample laws' parameters (tip_force:), as afm/scene.py reads them
 STATIC_UNITS = {"E_sample": "Pa", "E_tip": "Pa", "nu_sample": "", "nu_tip": "", "R": "m", "eta": "Pa*s",
                 "gamma0": "kg/s", "z0": "m"}
+_VARY_NAME = re.compile(r"[A-Za-z_]\w*(\.[A-Za-z_]\w*)?")     # setpoint, f0, cantilever.k, parameters.k_e
 SUMMARY_COLUMNS = ["amplitude", "phase_deg", "setpoint", "dissipated_energy", "dashpot_dissipation", "vdw_work",
                    "cleveland_dissipation", "virial", "virial_estimate", "max_force", "max_reaction",
                    "max_indentation", "contact_fraction", "z_c", "steady_state", "periods"]
@@ -54,16 +56,28 @@ class Sweep(Experiment):
     def parse(self, raw, file=None):
         p = super().parse(raw, file)
         base = p["base"]
+
+        def refuse(problem, where, key=None):
+            line = line_of(where, key) if key is not None else getattr(where, "line", None)
+            raise SpringnetError(problem, file=file, line=line or line_of(raw, "base"), context="experiment sweep")
+
         if not isinstance(base, dict):
-            raise SpringnetError("sweep base: must be a tapping experiment block", file=file)
+            refuse(f"base: must be a tapping experiment block (a mapping), not {kind_of(base)}", raw, "base")
         btype = base.get("type", "tapping")
         if btype != "tapping":
-            raise SpringnetError(f"sweep base: type must be tapping, not '{btype}'", file=file)
+            refuse(f"base: type must be tapping, not {kind_of(btype)}", base, "type")
+        for key in ("cantilever", "tip"):          # the blocks a point's values go into
+            if base.get(key) is not None and not isinstance(base[key], dict):
+                refuse(f"base: {key}: must be a mapping, not {kind_of(base[key])}", base, key)
         base = LineDict({k: v for k, v in base.items() if k != "type"}) if not isinstance(base, LineDict) else base
         p["base_raw"] = base
         vary = p["vary"]
         if not isinstance(vary, dict) or not vary:
-            raise SpringnetError("sweep vary: must map names to lists of values", file=file)
+            refuse("vary: must map names to lists of values", raw, "vary")
+        for key in vary:
+            if not (isinstance(key, str) and _VARY_NAME.fullmatch(key)):
+                refuse(f"vary: '{shorten(key)}' is not a name such as setpoint, z_c, f0, cantilever.k, tip.R or "
+                       "parameters.NAME", vary, key)
         p["vary_raw"] = vary
         return p
 
@@ -386,6 +400,7 @@ def _run_point(spec, exp_raw, given, targets, file, keep_curve, cache, run):
     tp = Tapping().parse(exp_raw, file)
     if run["tr"] is None:
         run["tr"] = TipRun(model, tp["cantilever"], tp["tip"], tp["solver"], tp["steady"], tp["samples_per_period"])
+        run["tr"].show_status = False          # the sweep's bar is the progress
     tr = run["tr"]
     if run["seed"] is not None:
         tr.last_state = (run["seed"][0], np.array(run["seed"][1], dtype=float))
@@ -530,7 +545,10 @@ class _NoBar:
 
 
 def _progress(total, done, progress):
-    show = progress if progress is not None else sys.stderr.isatty()
+    """The sweep's bar on stderr (counting resumed points, rating only those computed now): on a terminal,
+    or when asked (springnet.progress)."""
+    from .. import progress as shown
+    show = progress if progress is not None else shown.enabled()
     if not show:
         return _NoBar()
     from tqdm import tqdm

@@ -1,4 +1,4 @@
-"""Tapping-mode AFM over any model (PHYSICS §5-§8): the experiment block and its parsing.
+"""Tapping-mode AFM over any model (docs/physics.md §5-§8): the experiment block and its parsing.
 
 The run itself is springnet.afm.tiprun (window loop, steady state, orbit analysis), with
 springnet.afm.shooting (Newton on the period map) and springnet.afm.setpoint (the z_c of a setpoint).

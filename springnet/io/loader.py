@@ -28,6 +28,8 @@ def shorten(text, limit: int = SHOWN) -> str:
     if isinstance(text, int) and abs(text).bit_length() > 4 * limit:     # str() of a huge int is slow or refused
         return f"an integer of about {int(abs(text).bit_length() * 0.30103) + 1} digits"
     text = str(text)
+    if not text.isprintable():      # control characters (ESC, NUL, line breaks) are shown escaped, not sent
+        text = "".join(c if c.isprintable() else repr(c)[1:-1] for c in text[:4 * limit])
     return text if len(text) <= limit else text[:limit - 3] + "..."
 
 

@@ -2,6 +2,7 @@
 from __future__ import annotations
 
 import copy
+import os
 from dataclasses import dataclass, field
 from pathlib import Path
 
@@ -14,7 +15,8 @@ STATIC_LAWS = {
     "dmt_garcia": ("E_sample", "E_tip", "nu_sample", "nu_tip", "R", "eta"),
     "dmt_gotsmann": ("E_sample", "E_tip", "nu_sample", "nu_tip", "R", "gamma0", "z0"),
 }
-MAX_ELEMENTS = 2000
+MAX_ELEMENTS = 200         # deriving the equations (sympy) grows faster than the square of the nodes: a chain
+                           # of 200 elements derives in ~20 s, one of 2000 did not in 5 minutes
 MODEL_SUFFIXES = (".yaml", ".yml")
 
 
@@ -73,6 +75,18 @@ def preset_names() -> list[str]:
     return sorted(p.stem for p in presets_dir().glob("*.yaml"))
 
 
+def _probe(path: Path, test: str, text: str) -> bool:
+    """``path.is_file()`` (``is_dir``, ``exists``) where a path the file system refuses (a name too long,
+    a NUL byte) is a one-line SpringnetError, not an OSError or ValueError."""
+    try:
+        return getattr(path, test)()
+    except OSError as err:
+        cause = os.strerror(err.errno) if err.errno else str(err)
+        raise SpringnetError(f"cannot use this path ({cause[:1].lower() + cause[1:]})", file=shorten(text)) from None
+    except ValueError:                    # embedded NUL byte
+        raise SpringnetError("cannot use this path (it holds a NUL character)", file=shorten(repr(text))) from None
+
+
 def resolve_path(name_or_path, base_dir: Path | None = None) -> Path:
     """A preset name (file stem in models/) or a path. A plain name that is a preset is the preset even
     when a folder of that name exists (``springnet simulate sls`` writes ./sls/ and must work again)."""
@@ -84,14 +98,14 @@ def resolve_path(name_or_path, base_dir: Path | None = None) -> Path:
     if base_dir is not None and not p.is_absolute():
         candidates.insert(0, base_dir / p)
     for c in candidates:
-        if c.is_file():
+        if _probe(c, "is_file", text):
             return c
-    if not looks_like_path and preset.is_file():
+    if not looks_like_path and _probe(preset, "is_file", text):
         return preset
     for c in candidates:
-        if c.is_dir():
+        if _probe(c, "is_dir", text):
             raise SpringnetError("is a directory, not a model file", file=text)
-        if c.exists():
+        if _probe(c, "exists", text):
             raise SpringnetError("is not a regular file, not a model file", file=text)
     if looks_like_path:
         raise SpringnetError("no such file", file=text)
@@ -103,7 +117,7 @@ def load_spec(name_or_path, *, base_dir: Path | None = None, _depth: int = 0) ->
     path = resolve_path(name_or_path, base_dir)
     data = load_yaml_file(path)
     given = Path(str(name_or_path))
-    label = str(name_or_path) if (_depth == 0 and given.is_file()) else str(path)
+    label = str(name_or_path) if (_depth == 0 and _probe(given, "is_file", str(name_or_path))) else str(path)
     return spec_from_data(data, label, path.parent, _depth)
 
 
@@ -165,6 +179,7 @@ def spec_from_data(data, file: str, source_dir: Path | None = None, _depth: int 
             if pname not in spec.parameters:
                 raise SpringnetError(f"tip_force {law}: missing parameter '{pname}' in parameters:",
                                      file=file, line=data.line_of("parameters"))
+        check_static_law(spec)
     else:
         _read_elements(spec, data, file)
     if "experiment" in data:
@@ -211,7 +226,40 @@ def _scene(data, file, source_dir, depth):
         base.experiment = data["experiment"]
         base.experiment_file = file
     base.file = file
+    check_static_law(base)
     return base
+
+
+# the units and ranges of the static laws' parameters (afm/scene.py reads them in SI)
+STATIC_UNITS = {"E_sample": "Pa", "E_tip": "Pa", "nu_sample": "", "nu_tip": "", "R": "m", "eta": "Pa*s",
+                "gamma0": "kg/s", "z0": "m"}
+_POSITIVE = ("E_sample", "E_tip", "R", "z0")
+_NONNEGATIVE = ("eta", "gamma0")
+
+
+def check_static_law(spec: ModelSpec) -> None:
+    """A static sample law's parameters: each of its unit and in its range (moduli, radius and decay length
+    positive, damping not negative, Poisson ratios in (-1, 0.5]). Nothing for a network (graph.py checks
+    its elements). Called on loading and after --set overrides."""
+    from .units import quantity
+    if spec.tip_force is None:
+        return
+    for pname in STATIC_LAWS.get(spec.tip_force, ()):
+        if pname not in spec.parameters:
+            continue
+        pfile, pline = spec.parameter_lines.get(pname, (spec.file, None))
+        where = {"file": pfile, "line": pline, "context": f"tip_force {spec.tip_force}"}
+        try:
+            v = quantity(spec.parameters[pname], STATIC_UNITS[pname], what=f"parameter '{pname}'")
+        except SpringnetError as err:
+            raise err.located(**where) from None
+        unit = f" {STATIC_UNITS[pname]}" if STATIC_UNITS[pname] else ""
+        if pname in _POSITIVE and not v > 0:
+            raise SpringnetError(f"parameter '{pname}' = {v:g}{unit} must be positive", **where)
+        if pname in _NONNEGATIVE and v < 0:
+            raise SpringnetError(f"parameter '{pname}' = {v:g}{unit} must not be negative", **where)
+        if pname.startswith("nu_") and not -1 < v < 0.5 + 1e-12:
+            raise SpringnetError(f"parameter '{pname}' = {v:g} must lie in (-1, 0.5]", **where)
 
 
 def _read_parameters(spec, data, file):

@@ -2,7 +2,7 @@
 
 An element joins node ``a`` to node ``b``; extension ``e = x_a - x_b``, rate
 ``v = de/dt``. ``force(e, v, p)`` is the law ``f(e, v)``; the element exerts
-``-f`` on ``a`` and ``+f`` on ``b`` (PHYSICS §2). Rate terms must be linear in
+``-f`` on ``a`` and ``+f`` on ``b`` (docs/physics.md §2). Rate terms must be linear in
 ``v``; the split ``f = f0(e) + f1(e) v`` is done symbolically and checked.
 """
 from __future__ import annotations

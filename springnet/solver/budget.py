@@ -2,8 +2,8 @@
 
 Every integrator call gets a step bound proportional to the time it covers
 (``solver.max_steps_per_period`` attempted steps and phase starts per drive
-period), and a run has a wall-clock budget (``solver.max_wall_time``), checked
-before every call. Both end in a :class:`WorkLimitExceeded` that says which
+period), and a run has a wall-clock budget (``solver.max_wall_time``; kernel compilation is not
+counted), checked before every call. Both end in a :class:`WorkLimitExceeded` that says which
 bound bit, where, and what to change.
 """
 from __future__ import annotations
@@ -45,11 +45,16 @@ class Budget:
         self.steps_per_period = float(steps_per_period)
         self.wall_time = float(wall_time if wall_time is not None else default_wall_time())
         self.start = time.monotonic()
+        self.excluded = 0.0          # s not counted: compiling or loading kernels (a first run on a machine)
         self.hit = None              # a description of the bound that stopped the run, for summary.json
 
     @property
     def elapsed(self) -> float:
-        return time.monotonic() - self.start
+        return time.monotonic() - self.start - self.excluded
+
+    def exclude(self, seconds: float) -> None:
+        """Do not count ``seconds`` (kernel compilation) against the wall-time budget."""
+        self.excluded += max(float(seconds), 0.0)
 
     def max_work(self, duration, period, steps_per_period=None) -> int:
         """Attempted steps and phase starts allowed for an integration over ``duration``."""

@@ -7,6 +7,7 @@ machine code from disk instead of compiling again.
 """
 from __future__ import annotations
 
+import contextlib
 import hashlib
 import importlib.util
 import os
@@ -17,6 +18,7 @@ from pathlib import Path
 
 import numpy as np
 
+from .. import progress
 from ..errors import SimulationError, SpringnetError
 from .budget import Budget, WorkLimitExceeded
 from .compiled_template import TEMPLATE
@@ -218,17 +220,68 @@ def load_module(scene=None, source=None, fresh=False):
     return mod
 
 
-def warm_module(mod, source, warm):
-    """``warm(mod)``: the first calls of a compiled module, which load numba's cache. A cache entry that
-    fails to load (a damaged numba cache file: 'invalid load key', ...) is discarded and rebuilt, said
-    once on stderr."""
+_LOADED = set()
+
+
+def will_compile(mod, function: str) -> bool:
+    """Whether numba has no cached machine code of ``function`` of this module yet (a first run)."""
+    path = getattr(mod, "__springnet_path__", None)
+    if path is None or (path, function) in _LOADED:
+        return False
+    _LOADED.add((path, function))        # loaded (or compiled) in this process from here on
+    return not any((path.parent / "__pycache__").glob(f"{path.stem}.{function}-*.nbi"))
+
+
+LOCK_WAIT = 600.0     # s: how long a process waits for another one compiling the same kernel
+
+
+@contextlib.contextmanager
+def compile_lock(mod):
+    """Hold the cache entry's lock file while numba compiles it, so that concurrent processes (a sweep's
+    workers, parallel test workers, two terminals) compile a kernel once and the others load it. The
+    wait is bounded (LOCK_WAIT); without file locks (no fcntl) or a lock file, nothing is held."""
+    path = getattr(mod, "__springnet_path__", None)
     try:
-        warm(mod)
+        import fcntl
+        handle = open(path.with_suffix(".lock"), "a") if path is not None else None
+    except (ImportError, OSError):
+        handle = None
+    if handle is None:
+        yield
+        return
+    with handle:
+        deadline = time.monotonic() + LOCK_WAIT
+        while True:
+            try:
+                fcntl.flock(handle, fcntl.LOCK_EX | fcntl.LOCK_NB)
+                break
+            except OSError:
+                if time.monotonic() > deadline:     # a stuck holder: compile here instead of waiting on
+                    break
+                time.sleep(0.2)
+        try:
+            yield
+        finally:
+            try:
+                fcntl.flock(handle, fcntl.LOCK_UN)
+            except OSError:
+                pass
+
+
+def warm_module(mod, source, warm):
+    """``warm(mod)``: the first calls of a compiled module, which load numba's cache (under the entry's
+    compile lock). A cache entry that fails to load (a damaged numba cache file: 'invalid load key', ...)
+    is discarded and rebuilt, said once on stderr."""
+    try:
+        with compile_lock(mod):
+            warm(mod)
     except Exception as err:  # noqa: BLE001 - whatever a damaged cache raises; rebuilt below
         path = getattr(mod, "__springnet_path__", None)
         print(f"warning: discarded a damaged kernel cache entry ({path}: {type(err).__name__}); rebuilding it",
               file=sys.stderr)
-        warm(load_module(source=source, fresh=True))
+        fresh = load_module(source=source, fresh=True)
+        with compile_lock(fresh):
+            warm(fresh)
 
 
 class CompiledStepper:
@@ -272,6 +325,11 @@ class CompiledStepper:
         self.mod = load_module(source=self._source)
         if radau:
             self.kernel += ", Radau IIA"
+        if will_compile(self.mod, "advance_radau" if radau else "advance"):
+            what = ("the stiff (Radau IIA) integrator" if radau else "the tapping integrator")
+            what += "" if self.kernel.startswith("generic") else " for this model"
+            progress.say(f"compiling {what} (first run on this machine, ~{20 if not radau else 30} s; cached in "
+                         f"{self.mod.__springnet_path__.parent})")
         self.names = list(scene.phases)
         self.rtol = float(rtol)
         self.maxsize = int(self.mod.maxsize_.py_func(self.P))     # (plain Python: no compiled code yet)
@@ -291,6 +349,7 @@ class CompiledStepper:
         self.stats = np.zeros(8)
         self._warm(scene)
         self.load_time = time.perf_counter() - t0
+        self.budget.exclude(self.load_time)         # a first run's compilation is not the run's work
 
     # -- quasi-static fast modes: the kernel's network states are the slow modal amplitudes
     def _to_kernel(self, ph, Y, atol_vector=False):

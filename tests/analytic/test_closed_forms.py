@@ -3,7 +3,7 @@
 Relaxation F(t) (force of the network on the probe, positive = pushes up),
 creep x(t) of the probe under a constant external force, and the complex
 stiffness K*(w) = K' + i K'' at the probe.  All formulas are written here from
-the force laws of PHYSICS.md sections 2-4; springnet is only used through its
+the force laws of docs/physics.md §2-§4; springnet is only used through its
 public API (load / from_dict / relaxation / creep / dynamic).
 
 Notation: u = probe step displacement (u < 0 pushes into the sample), F = applied

@@ -1,7 +1,7 @@
 """Quantitative statements of the paper (Lopez-Guerra & Solares 2014, bench
 experiments), checked on the shipped presets through the public API.
 
-Preset values (PHYSICS.md section 9): maxwell k 7.5, c 1e-4; kelvin_voigt k 7.5,
+Preset values (docs/physics.md §9): maxwell k 7.5, c 1e-4; kelvin_voigt k 7.5,
 c 1e-6; sls k_e = k = 7.5, c 5e-5; wiechert / nafion k_e 20, k1 10, k2 5,
 c1 1e-5, c2 1e-4.
 """

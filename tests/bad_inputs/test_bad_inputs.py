@@ -1,6 +1,6 @@
 """Deliberately bad input files, each asserting its one-line error message.
 
-Contract (shared/spec/FORMAT.md, "Bad input"): on bad input the CLI prints
+Contract (docs/format.md, "Bad input"): on bad input the CLI prints
 exactly one line to stderr,
 
     error: <path>:<line>: <context>: <problem>
@@ -200,6 +200,18 @@ CASES = [
     case("tapping_tip_nan.yaml", (14,), "tip: {R: .nan",
          ["R = nan is not a number (NaN)"],
          show=False),
+    # A static sample law's parameters are checked like a network's elements.
+    case("static_law_zero_modulus.yaml", (6,), "E_tip: 0 GPa",
+         ["tip_force dmt_gotsmann: parameter 'E_tip' = 0 Pa must be positive"]),
+    case("solver_unknown_method.yaml", (12,), "solver: {method: Euler}",
+         ["solver.method 'Euler' is unknown (known: RK23, RK45, DOP853, Radau, BDF, LSODA)"],
+         show=False),
+    case("prescribed_huge_amplitude.yaml", (12,), "amplitude: 1e200 m",
+         ["experiment prescribed: amplitude = 1e+200 m is above the 1 m springnet accepts"],
+         show=False),
+    case("prescribed_too_many_samples.yaml", (12,), "samples_per_period: 1000000000",
+         ["cycles x samples_per_period = 3 x 1000000000 must lie between 1 and the 1000000 samples"],
+         show=False),
     # A node that one element only joins (a misspelt node name).
     case("dangling_node.yaml", (10,), "between: [n1, grund]",
          ["node 'grund' is joined by one element only", "did you mean 'ground'?"],
@@ -211,6 +223,21 @@ CASES = [
          ["lists and mappings nested more than 32 deep"]),
     case("not_utf8.yaml", (6,), "c: 50",
          ["the file is not UTF-8 text (byte 0xb5 at offset"]),
+    case("control_character.yaml", (6,), "c: 5e-5",
+         ["invalid YAML: the special character #x0000 is not allowed in YAML text"]),
+    case("scene_model_name_too_long.yaml", (2,), "model: aaaa",
+         ["model: 'aaaa", "...': cannot use this path (file name too long)"]),
+    # A user's value is quoted with its control characters escaped (no terminal escape sequence).
+    case("element_type_escape.yaml", (6,), "spr\\e[31ming",
+         ["unknown element type 'spr\\x1b[31ming'"],
+         context="element 2"),
+    # A sweep's base blocks and vary names are checked when the experiment block is read.
+    case("sweep_base_cantilever_scalar.yaml", (8,), "cantilever: 12",
+         ["experiment sweep: base: cantilever: must be a mapping, not 12"],
+         show=False),
+    case("sweep_vary_not_a_name.yaml", (7,), '"f0 xxxx',
+         ["experiment sweep: vary: 'f0 xxx", "...' is not a name such as setpoint"],
+         show=False),
     case("secret_keys.yaml", (2,), "api_token:",
          ["unknown key 'api_token'"]),
     # model: must name a preset or a .yaml/.yml model file; nothing of another file is quoted.
@@ -424,6 +451,7 @@ def assert_one_error(proc, *substrings):
 @pytest.mark.parametrize("file, substrings", [
     ("tapping_huge_q.yaml", ["cantilever.Q[0] = 1e+308 is above the 1e+08 springnet accepts"]),
     ("tapping_zero_ratio.yaml", ["cantilever.frequency_ratios[1] = 0 must be positive and finite"]),
+    ("tapping_huge_amplitude.yaml", ["cantilever.free_amplitude = 1e+293 m is above the 1 m springnet accepts"]),
 ])
 def test_cantilever_rejects(file, substrings, tmp_path):
     """Cantilever values that end in a ZeroDivisionError later. (tapping.parse_cantilever gives these no

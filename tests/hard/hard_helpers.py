@@ -47,3 +47,18 @@ def energy_scale(s):
 def balance(s):
     """|E_ts - E_dash - W_vdw| relative to max(|E_ts|, the energy floor 1e-3 k A^2 / Q)."""
     return abs(s["energy_balance_residual"]) / max(abs(s["dissipated_energy"]), 1e-3 * energy_scale(s))
+
+
+# -- the session report (merged across xdist workers by tests/conftest.py) --
+REPORT_STATE = {"ROWS": "extend"}
+
+
+def terminal_summary(terminalreporter):
+    """The session report (tests/conftest.py calls it, after merging xdist workers' state)."""
+    if not ROWS:
+        return
+    tr = terminalreporter
+    tr.section("hard cases: case | check | measured | bound | seconds | periods")
+    for case, check, measured, bound, seconds, periods in ROWS:
+        m = f"{measured:.3g}" if isinstance(measured, float) else str(measured)
+        tr.write_line(f"{case} | {check} | {m} | {bound} | {seconds:.2f} | {periods if periods is not None else ''}")

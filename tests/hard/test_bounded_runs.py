@@ -138,7 +138,7 @@ def test_missed_setpoint_is_said(monkeypatch):
     ("dmt_gotsmann z_c -80 nm, R 10000 nm", "dmt_gotsmann", {"R": "10000 nm"}, {"z_c": "-80 nm"}),
     ("fig6c base, a0 0.0002 nm", "dmt_gotsmann", None, {"setpoint": 0.5, "cantilever": GOTSMANN_25K,
                                                         "tip": {"a0": "0.0002 nm"},
-                                                        "solver": {"max_wall_time": "30 s"}}),
+                                                        "solver": {"max_wall_time": "8 s"}}),
 ])
 def test_fuzzer_hangs_end(label, model, set_, extra):
     """Two of the three fuzzer mutants that ran past 10 minutes: they end now, with a result (the

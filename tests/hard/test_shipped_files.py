@@ -1,6 +1,7 @@
 """Every shipped preset and example, at its shipped parameters, through the command line a user runs:
 each finishes with exit 0 and a complete output folder, tapping runs steady, sweeps with every point
-steady. (A paper example that does not run as shipped was issue 7's item 2.)"""
+steady. (A paper example that does not run as shipped was issue 7's item 2.) Sweeps other than fig6c
+are marked slow: `python -m pytest -m slow tests/hard` runs them."""
 import contextlib
 import io
 import json
@@ -13,6 +14,14 @@ import hard_helpers as hh
 
 REPO = Path(__file__).resolve().parents[2]
 EXAMPLES = sorted((REPO / "examples").glob("*.yaml"))
+# the default run takes every single-run example and the sweep that failed as shipped on main (fig6c); the
+# other sweeps (10-20 s each) run with -m slow
+DEFAULT_SWEEPS = {"fig6c_dmt_gotsmann_sweep"}
+
+
+def _example(path):
+    slow = path.stem.endswith("sweep") and path.stem not in DEFAULT_SWEEPS
+    return pytest.param(path, id=path.stem, marks=[pytest.mark.slow] if slow else [])
 PRESETS = sorted(p.stem for p in (REPO / "models").glob("*.yaml"))
 
 
@@ -46,7 +55,7 @@ def test_preset_runs_as_shipped(name, tmp_path, monkeypatch):
     check(f"preset {name}", name, tmp_path / "out")
 
 
-@pytest.mark.parametrize("path", EXAMPLES, ids=[p.stem for p in EXAMPLES])
+@pytest.mark.parametrize("path", [_example(p) for p in EXAMPLES])
 def test_example_runs_as_shipped(path, tmp_path, monkeypatch):
     monkeypatch.setenv("SPRINGNET_MAX_WALL_TIME", "120")
     check(f"example {path.stem}", path, tmp_path / "out")

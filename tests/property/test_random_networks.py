@@ -1,7 +1,7 @@
 """Property tests: random linear spring/dashpot networks against an independent oracle.
 
 The oracle below is written from scratch here (numpy/scipy only) and never calls
-springnet internals.  Conventions (PHYSICS.md sections 1-4):
+springnet internals.  Conventions (docs/physics.md §1-§4):
 
 * element between (a, b): extension e = x_a - x_b, spring f = k e, dashpot f = c de/dt;
   the element exerts -f on a and +f on b; node ``ground`` is fixed at 0;

@@ -1,4 +1,4 @@
-"""Shared helpers for the tip-experiment tests (PHYSICS §5-§8).
+"""Shared helpers for the tip-experiment tests (docs/physics.md §5-§8).
 
 Every test builds its experiment through :func:`tapping_experiment` / :func:`prescribed_experiment`,
 so the scenes are written down once and runs can be shared through :func:`run_cached`
@@ -22,7 +22,7 @@ import springnet
 
 BACKEND = os.environ.get("SPRINGNET_TEST_BACKEND") or None
 
-# the paper's default cantilever and tip (PHYSICS §9), with a small Q so that a run reaches steady
+# the paper's default cantilever and tip (docs/physics.md §9), with a small Q so that a run reaches steady
 # state in ~100-200 periods instead of ~1200 (Q1 = 220)
 A01 = 100e-9
 K1 = 4.0
@@ -98,7 +98,7 @@ def rel(a, b):
 
 
 def tip_velocity(ts: dict) -> np.ndarray:
-    """dz_tip/dt = sum of the mode velocities (PHYSICS §7)."""
+    """dz_tip/dt = sum of the mode velocities (docs/physics.md §7)."""
     vs = [ts[k] for k in ts if k[0] == "v" and k[1:].isdigit()]
     return np.sum(vs, axis=0)
 
@@ -107,3 +107,30 @@ def report(line: str):
     """Record a quantity that is reported, not asserted (printed in the terminal summary)."""
     REPORT.append(line)
     print(line)
+
+
+# -- the session report (merged across xdist workers by tests/conftest.py) --
+REPORT_STATE = {"REPORT": "extend", "_TIMES": "max"}
+
+
+def terminal_summary(terminalreporter):
+    """The session report (tests/conftest.py calls it, after merging xdist workers' state)."""
+    tr = terminalreporter
+    if REPORT:
+        tr.section("tapping: recorded quantities (not asserted)")
+        for line in REPORT:
+            tr.write_line(line)
+    if _TIMES:
+        tr.section("tapping: wall time per distinct run (slowest first)")
+        for (model, _s, exp), dt in sorted(_TIMES.items(), key=lambda kv: -kv[1])[:30]:
+            e = json.loads(exp)
+            what = {k: e[k] for k in ("type", "z_c", "samples_per_period") if k in e}
+            if "cantilever" in e:
+                what["Q"] = e["cantilever"].get("Q")
+            if (e.get("tip") or {}).get("hamaker") in (0, "0"):
+                what["hamaker"] = 0
+            if "solver" in e or "steady" in e:
+                what.update({k: e[k] for k in ("solver", "steady") if k in e})
+            if e.get("type") == "sweep":
+                what["vary"] = e.get("vary")
+            tr.write_line(f"{dt:7.2f} s  {model}  {what}")

@@ -1,4 +1,4 @@
-"""Contact and release (PHYSICS §6): the Kelvin-Voigt force jump at impact, prescribed taps on a
+"""Contact and release (docs/physics.md §6): the Kelvin-Voigt force jump at impact, prescribed taps on a
 Maxwell surface (paper Fig. 1c), grazing contact."""
 from __future__ import annotations
 
@@ -104,7 +104,7 @@ KV_TAPPING = {
 @pytest.mark.parametrize("case", list(KV_TAPPING))
 def test_kelvin_voigt_jump_tapping(case):
     """Tapping a KV surface (one mode, Q1 = 30): at each impact in the final window the force jumps by
-    Delta F_ts = R_c(t_imp+) = -c (z'_tip - x'_surface) (PHYSICS §6; F_vdW is continuous at g = 0),
+    Delta F_ts = R_c(t_imp+) = -c (z'_tip - x'_surface) (docs/physics.md §6; F_vdW is continuous at g = 0),
     to 1e-6 relative."""
     cfg = KV_TAPPING[case]
     k, c = 7.5, cfg["c"]
@@ -207,7 +207,7 @@ def test_grazing_scan_brackets_the_contact_threshold(grazing_runs):
 @pytest.mark.parametrize("zc", GRAZING_ZC)
 def test_grazing_finishes_without_negative_reaction(grazing_runs, zc):
     """A tip that barely reaches the surface (and may chatter) must still give a finished run with
-    0 <= contact fraction and a reaction that never pulls (R_c >= 0 in contact, PHYSICS §6)."""
+    0 <= contact fraction and a reaction that never pulls (R_c >= 0 in contact, docs/physics.md §6)."""
     r = grazing_runs[zc]
     s, ts = r.summary, r.timeseries
     if not s["steady_state"]:

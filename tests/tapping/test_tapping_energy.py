@@ -1,4 +1,4 @@
-"""Free cantilever, energy balance (PHYSICS §8) and the mode-1 energy balance per cycle.
+"""Free cantilever, energy balance (docs/physics.md §8) and the mode-1 energy balance per cycle.
 
 Default-run scenes use the paper's cantilever and tip with a small Q (Q1 = 30, or [30, 60, 100]
 for three modes) so that steady state comes after ~100-200 periods.
@@ -46,7 +46,7 @@ def _balance_check(s, tol=1e-6):
 
 @pytest.mark.parametrize("model", BALANCE_MODELS)
 def test_energy_balance_with_attraction(model):
-    """Steady state, attraction on the tip only: E_ts = E_dash + W_vdw to 1e-6 of E_ts (PHYSICS §8).
+    """Steady state, attraction on the tip only: E_ts = E_dash + W_vdw to 1e-6 of E_ts (docs/physics.md §8).
     W_vdw must be a real contribution here (the surface moves under the attraction), not zero."""
     s = run_cached(model, tapping_experiment()).summary
     r = _balance_check(s)

@@ -1,5 +1,5 @@
-"""The reference scenes of /work/shared/reference (computed independently of springnet from
-PHYSICS.md at rtol 1e-12): amplitude and phase within 1e-5 relative, energies within 1e-4."""
+"""The reference scenes of tests/reference/ (computed independently of springnet at rtol 1e-12; see
+tests/reference/README.md): amplitude and phase within 1e-5 relative, energies within 1e-4."""
 from __future__ import annotations
 
 import json
@@ -10,17 +10,7 @@ import pytest
 from tapping_helpers import rel, report, run_cached, with_backend
 import springnet
 
-def _reference_dir():
-    """$SPRINGNET_REFERENCE, else ../shared/reference beside the checkout, else /work/shared/reference."""
-    import os
-    for cand in (os.environ.get("SPRINGNET_REFERENCE"), Path(__file__).resolve().parents[3] / "shared" / "reference",
-                 "/work/shared/reference"):
-        if cand and Path(cand).is_dir():
-            return Path(cand)
-    return Path("/work/shared/reference")
-
-
-REF = _reference_dir()
+REF = Path(__file__).resolve().parents[1] / "reference"
 CASES = ["tap_public_sls_fig3b", "tap_public_snls_z70"]
 # springnet summary name -> reference outputs name
 TIGHT = {"amplitude": "amplitude", "phase_deg": "phase_deg", "setpoint": "setpoint"}
@@ -33,8 +23,6 @@ OTHERS = {"contact_fraction": "contact_fraction", "max_force": "max_force", "max
 
 def _run(case):
     path = REF / f"{case}.yaml"
-    if not path.exists():
-        pytest.skip(f"{path} not available")
     exp = springnet.load(str(path)).spec.experiment
     return run_cached(str(path), with_backend(dict(exp))).summary, json.loads((REF / f"{case}.json").read_text())["outputs"]
 

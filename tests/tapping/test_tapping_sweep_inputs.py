@@ -50,7 +50,7 @@ def test_sweep_lower_setpoint_needs_lower_z_c(sweep):
 
 def test_sweep_setpoint_without_z_c_in_base():
     """A sweep that varies the setpoint reaches it by adjusting z_c, so its base block needs no z_c
-    (FORMAT.md: setpoint instead of z_c)."""
+    (docs/format.md: setpoint instead of z_c)."""
     exp = {"type": "sweep", "base": _tiny_base(z_c=None), "vary": {"setpoint": [0.8]}}
     r = run_cached("sls", with_backend(exp))
     (row,) = r.summary["runs"]

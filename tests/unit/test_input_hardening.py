@@ -12,6 +12,7 @@ import springnet
 from springnet.afm.cantilever import MAX_Q, Cantilever, Tip
 from springnet.cli import _parse_set, main
 from springnet.errors import SpringnetError
+from springnet.io.loader import shorten
 from springnet.experiments.base import experiment_for
 from springnet.io.loader import MAX_BYTES, MAX_DEPTH, MAX_VALUES, load_yaml_text
 from springnet.io.model import MAX_ELEMENTS, load_spec, spec_from_text
@@ -136,9 +137,13 @@ def test_recursive_alias_is_refused():
     assert "refers to a mapping or list that contains it" in error_of(load_yaml_text, "a: &a [1, *a]\n")
 
 
-def test_value_limit_is_exact():
-    load_yaml_text("[" + ", ".join(["1"] * (MAX_VALUES - 1)) + "]")
-    assert f"more than {MAX_VALUES} values" in error_of(load_yaml_text, "[" + ", ".join(["1"] * MAX_VALUES) + "]")
+def test_value_limit_is_exact(monkeypatch):
+    """At the limit exactly (a smaller limit: counting 100 000 values twice takes PyYAML ~20 s)."""
+    from springnet.io import loader
+    monkeypatch.setattr(loader, "MAX_VALUES", 2000)
+    load_yaml_text("[" + ", ".join(["1"] * 1999) + "]")
+    assert "more than 2000 values" in error_of(load_yaml_text, "[" + ", ".join(["1"] * 2000) + "]")
+    assert MAX_VALUES == 100_000
 
 
 def test_aliases_used_sparingly_are_fine():
@@ -182,7 +187,8 @@ def test_model_reference_to_a_non_yaml_file(tmp_path):
     scene = tmp_path / "scene.yaml"
     scene.write_text(f"model: {secret}\n")
     msg = error_of(load_spec, scene)
-    assert msg == f"{scene}:1: model: '{secret}' is not a springnet model file (.yaml or .yml)"
+    assert msg == f"{scene}:1: model: '{shorten(str(secret))}' is not a springnet model file (.yaml or .yml)"
+    assert "wJalrXUtnFEMI" not in msg and "aws_secret" not in msg
 
 
 def test_model_reference_to_a_missing_file(tmp_path):

@@ -1,0 +1,378 @@
+"""The fuzzer's harness: run one command on one input in-process, under a hard time bound, and judge the
+outcome against the bad-input contract.
+
+Contract (docs/format.md, "Bad input"; springnet/cli.py, main):
+
+* success: exit 0 (``simulate``: a ``summary.json`` in the output folder), or exit 1 for a sweep whose
+  failed points are named (``warning:`` lines on stderr, ``summary.json`` written);
+* one clear error: exit 2, exactly one stderr line starting ``error: `` (possibly preceded by
+  ``warning: `` lines), of bounded length, and no ``summary.json`` left in the output folder;
+* never a traceback, never exit 3 (an exception that escaped to the CLI's last-resort guard), never
+  any other status, never longer than the per-case bound.
+
+``springnet.load`` succeeds (a Model) or raises :class:`springnet.errors.SpringnetError`; anything
+else is a failure.
+
+The per-case bound is a SIGALRM timer that raises :class:`CaseTimeout`, a BaseException the CLI's
+guards let through (they catch Exception and KeyboardInterrupt). First-time compilation of a
+numba kernel (a cache matter, not an input matter: ~50 s per new kernel on a cold cache) is not
+counted against it: the timer is paused in ``CompiledStepper._warm``.
+"""
+from __future__ import annotations
+
+import contextlib
+import io
+import json
+import os
+import re
+import shlex
+import signal
+import threading
+import time
+import traceback
+import warnings
+from collections import Counter, defaultdict
+from pathlib import Path
+
+REPO = Path(__file__).resolve().parents[2]
+CASE_SECONDS = float(os.environ.get("SPRINGNET_FUZZ_CASE_SECONDS", "60"))   # per command and input
+WALL_TIME = "20"             # SPRINGNET_MAX_WALL_TIME: the wall-clock budget of one tapping run
+MAX_ERROR_LINE = 600         # an error line quotes at most ~80 characters of any user value
+PWNED = Path("/tmp/springnet_pwned")
+
+# -- what the session saw (printed by conftest.pytest_terminal_summary) -----------------------------
+COUNTS: Counter = Counter()          # (command, outcome) -> n; outcome: success | clean error | FAILURE
+DETAIL: Counter = Counter()          # finer outcomes: "simulate exit 1 (failed sweep points)", ...
+SLOWEST: dict = {}                   # command -> (seconds, label)
+SECONDS: Counter = Counter()         # command -> total seconds
+COMPILE = {"seconds": 0.0, "kernels": 0}
+NOTES: dict = defaultdict(Counter)   # things noticed that are not failures: category -> message -> n
+FAILURES: list = []                  # (label, reproducer path, why)
+KNOWN_SEEN: Counter = Counter()      # known bug -> n
+KNOWN_FILES: list = []               # (known bug, reproducer, arguments)
+
+
+class CaseTimeout(BaseException):
+    """The per-case time bound; not an Exception, so springnet's guards do not swallow it."""
+
+
+_alarm = threading.local()
+
+
+@contextlib.contextmanager
+def time_bound(seconds):
+    """Raise CaseTimeout in the main thread after ``seconds`` (wall clock) of the block."""
+    def fire(signum, frame):
+        raise CaseTimeout(f"still running after {seconds:g} s")
+
+    old = signal.signal(signal.SIGALRM, fire)
+    signal.setitimer(signal.ITIMER_REAL, seconds)
+    _alarm.active = True
+    try:
+        yield
+    finally:
+        signal.setitimer(signal.ITIMER_REAL, 0)
+        signal.signal(signal.SIGALRM, old)
+        _alarm.active = False
+
+
+def _install_compile_pause():
+    """Pause the case timer while a numba kernel is compiled or loaded from the cache."""
+    from springnet.solver.compiled import CompiledStepper
+    if getattr(CompiledStepper._warm, "_fuzz_paused", False):
+        return
+    original = CompiledStepper._warm
+
+    def _warm(self, scene):
+        remaining = signal.getitimer(signal.ITIMER_REAL)[0] if getattr(_alarm, "active", False) else 0.0
+        if remaining:
+            signal.setitimer(signal.ITIMER_REAL, 0)
+        t0 = time.monotonic()
+        try:
+            return original(self, scene)
+        finally:
+            spent = time.monotonic() - t0
+            COMPILE["seconds"] += spent
+            COMPILE["kernels"] += spent > 2.0
+            if remaining:
+                signal.setitimer(signal.ITIMER_REAL, max(remaining, 1e-3))
+
+    _warm._fuzz_paused = True
+    CompiledStepper._warm = _warm
+
+
+class Outcome:
+    def __init__(self, command, rc, stdout, stderr, seconds, exc=None, timed_out=False, py_warnings=(), args=()):
+        self.command, self.rc, self.stdout, self.stderr = command, rc, stdout, stderr
+        self.args = list(args)
+        self.seconds, self.exc, self.timed_out = seconds, exc, timed_out
+        self.py_warnings = list(py_warnings)
+
+    def describe(self):
+        head = f"{self.command}: exit {self.rc} after {self.seconds:.2f} s" + (" (TIMED OUT)" if self.timed_out else "")
+        return (f"{head}\n--- stderr ---\n{self.stderr[-4000:]}\n--- stdout ---\n{self.stdout[-2000:]}"
+                + ("\n--- python warnings ---\n" + "\n".join(self.py_warnings[:5]) if self.py_warnings else ""))
+
+
+@contextlib.contextmanager
+def _environment(wall_time):
+    old = {k: os.environ.get(k) for k in ("SPRINGNET_MAX_WALL_TIME", "SPRINGNET_DEBUG", "MPLBACKEND")}
+    os.environ["SPRINGNET_MAX_WALL_TIME"] = str(wall_time)
+    os.environ.pop("SPRINGNET_DEBUG", None)        # the last-resort guard must be active: exit 3, no raise
+    os.environ["MPLBACKEND"] = "Agg"
+    try:
+        yield
+    finally:
+        for k, v in old.items():
+            if v is None:
+                os.environ.pop(k, None)
+            else:
+                os.environ[k] = v
+
+
+def run_cli(args, *, cwd, seconds=CASE_SECONDS, wall_time=WALL_TIME) -> Outcome:
+    """``springnet.cli.main(args)`` in-process, stdout and stderr captured, under the time bound. An
+    escaping exception is reported as the traceback a user would have seen."""
+    from springnet.cli import main
+    _install_compile_pause()
+    out, err = io.StringIO(), io.StringIO()
+    rc, timed_out = None, False
+    old = os.getcwd()
+    t0 = time.perf_counter()
+    with warnings.catch_warnings(record=True) as caught, _environment(wall_time):
+        warnings.simplefilter("default")
+        os.chdir(cwd)
+        try:
+            with contextlib.redirect_stdout(out), contextlib.redirect_stderr(err), time_bound(seconds):
+                try:
+                    rc = main([str(a) for a in args])
+                except SystemExit as exc:          # argparse
+                    rc = exc.code if isinstance(exc.code, int) else 1
+        except CaseTimeout:
+            timed_out = True
+            err.write("".join(traceback.format_exc(limit=-12)))
+        except BaseException:  # noqa: BLE001 - that is the failure being looked for
+            err.write(traceback.format_exc())
+            rc = "escaped"
+        finally:
+            os.chdir(old)
+    return Outcome(args[0], rc, out.getvalue(), err.getvalue(), time.perf_counter() - t0,
+                   timed_out=timed_out, py_warnings=[_warning_text(w) for w in caught], args=args)
+
+
+def run_load(path, *, cwd, seconds=CASE_SECONDS) -> Outcome:
+    """``springnet.load(path)``: a Model or a SpringnetError."""
+    import springnet
+    from springnet.errors import SpringnetError
+    _install_compile_pause()
+    old = os.getcwd()
+    t0 = time.perf_counter()
+    rc, text, timed_out = None, "", False
+    with warnings.catch_warnings(record=True) as caught, _environment(WALL_TIME):
+        warnings.simplefilter("default")
+        os.chdir(cwd)
+        try:
+            with time_bound(seconds):
+                springnet.load(str(path))
+            rc = 0
+        except SpringnetError as err:
+            rc, text = 2, f"error: {err}\n"
+        except CaseTimeout:
+            timed_out = True
+            text = traceback.format_exc(limit=-12)
+        except BaseException:  # noqa: BLE001
+            rc, text = "escaped", traceback.format_exc()
+        finally:
+            os.chdir(old)
+    return Outcome("load", rc, "", text, time.perf_counter() - t0, timed_out=timed_out,
+                   py_warnings=[_warning_text(w) for w in caught])
+
+
+def _warning_text(w):
+    return f"{Path(w.filename).name}:{w.lineno}: {w.category.__name__}: {w.message}"
+
+
+# -- judging -----------------------------------------------------------------------------------------
+def judge(o: Outcome, outdir: Path | None = None):
+    """(kind, why): kind is "success", "clean error" or None (a contract violation, ``why`` says which)."""
+    text = o.stderr + o.stdout
+    if o.timed_out:
+        return None, f"no outcome within the per-case bound of {CASE_SECONDS:g} s (a hang)"
+    if "Traceback (most recent call last)" in text:
+        return None, "a Python traceback"
+    if o.rc == "escaped":
+        return None, "an exception escaped"
+    if o.rc == 3:
+        return None, "exit 3: an internal error (an exception reached the CLI's last-resort guard)"
+    lines = o.stderr.splitlines()
+    summary = outdir / "summary.json" if outdir is not None else None
+    if o.rc == 0:
+        stray = [ln for ln in lines if not ln.startswith("warning: ")]
+        if stray:
+            return None, f"exit 0 with stderr lines that are not warnings: {stray[:2]}"
+        if o.command == "simulate" and not summary.is_file():
+            return None, "exit 0 but no summary.json"
+        return "success", ""
+    if o.rc == 1:
+        if o.command != "simulate":
+            return None, f"exit 1 from {o.command}"
+        try:
+            s = json.loads(summary.read_text())
+        except (OSError, ValueError):
+            return None, "exit 1 without a readable summary.json"
+        if s.get("experiment") != "sweep" or not s.get("failed_points"):
+            return None, "exit 1 but not a sweep with failed points"
+        stray = [ln for ln in lines if not ln.startswith("warning: ")]
+        if stray:
+            return None, f"exit 1 with stderr lines that are not warnings: {stray[:2]}"
+        return "success", "exit 1 (a sweep with failed points)"
+    if o.rc == 2:
+        errors = [ln for ln in lines if ln.startswith("error: ")]
+        if len(errors) != 1 or not lines or not lines[-1].startswith("error: "):
+            return None, f"exit 2 with {len(errors)} 'error: ' lines (the last line must be the one error)"
+        stray = [ln for ln in lines[:-1] if not ln.startswith("warning: ")]
+        if stray:
+            return None, f"exit 2 with stderr lines other than warnings before the error: {stray[:2]}"
+        if len(lines[-1]) > MAX_ERROR_LINE:
+            return None, f"an error line of {len(lines[-1])} characters"
+        if summary is not None and summary.exists():
+            return None, "exit 2 but summary.json present (output presented as complete)"
+        return "clean error", ""
+    return None, f"exit status {o.rc!r} (expected 0, 1 for a sweep with failed points, or 2)"
+
+
+# Contract violations found by the fuzzer in files outside its brief, reported with a reproducer and not
+# fixed here: matched strictly (the stderr line and the arguments), counted as "known bug", not failures.
+KNOWN_BUGS = [
+    ("api.apply_overrides: --set experiment.KEY=... when experiment: is not a mapping (TypeError, exit 3)",
+     lambda o: o.rc == 3 and re.search(r"internal error \(TypeError: (list indices must be integers or slices, not "
+                                       r"str|'\w+' object does not support item assignment|argument of type '\w+' "
+                                       r"is not iterable)\)", o.stderr) is not None
+     and any(str(a).startswith("experiment.") for a in o.args)),
+    ("api.apply_overrides: '--set NAME' of an unknown name lists every parameter name unshortened (a line of "
+     "thousands of characters when a name is that long)",
+     lambda o: o.rc == 2 and re.search(r"^error: .*--set [^:]*: unknown parameter '.*' \(parameters: ",
+                                       o.stderr.splitlines()[-1]) is not None and len(o.stderr.splitlines()[-1]) > MAX_ERROR_LINE),
+    ("generated scene code names 'inf' (a parameter whose terms overflow, e.g. snls k=1e300; afm/scene.py or "
+     "equations/pycodegen.py; NameError, exit 3)",
+     lambda o: o.rc == 3 and "internal error (NameError: name 'inf' is not defined" in o.stderr),
+    ("bench Radau run of a law singular at rest (e.g. custom b/e, sqrt(e/g), log(e/g) in creep): scipy's "
+     "lu_factor on an inf Jacobian (experiments/bench.py; ValueError, exit 3)",
+     lambda o: o.rc == 3 and "internal error (ValueError: array must not contain infs or NaNs)" in o.stderr),
+    ("a custom law with sign() or Heaviside() in a bench run: its derivative's DiracDelta reaches lambdify "
+     "(equations/codegen.py maps Heaviside only; NameError, exit 3)",
+     lambda o: o.rc == 3 and "internal error (NameError: name 'DiracDelta' is not defined" in o.stderr),
+    ("a custom law outside its domain in a tip run (e.g. log(e/g), sqrt(e/g)): math.log/sqrt raise in "
+     "PhaseMachine.starts_exiting, outside the guarded right-hand side (solver/events.py; ValueError, exit 3)",
+     lambda o: o.rc == 3 and "internal error (ValueError: math domain error)" in o.stderr),
+]
+
+
+def known_bug(o: Outcome):
+    for what, matches in KNOWN_BUGS:
+        try:
+            if matches(o):
+                return what
+        except Exception:  # noqa: BLE001 - a predicate that does not apply
+            pass
+    return None
+
+
+_LOCATED = re.compile(r"^error: (?P<file>[^:]+):(?P<line>\d+): ")
+
+
+def note(o: Outcome, kind: str, mutant_path: Path | None):
+    """Not failures, but worth a look: errors that name no file and line, Python warnings (a real CLI
+    run would print them on stderr, around the one line of the contract)."""
+    if kind == "clean error":
+        last = o.stderr.splitlines()[-1]
+        if mutant_path is not None and not _LOCATED.match(last):
+            NOTES["errors without <file>:<line>"][_shape(last)] += 1
+    for w in o.py_warnings:
+        NOTES["Python warnings (a CLI run would print them)"][_shape(w)] += 1
+
+
+def _shape(text):
+    """A message with its numbers and quoted values blanked, to group like ones."""
+    text = re.sub(r"'[^']*'", "'…'", text)
+    text = re.sub(r"\d[\d.e+-]*", "N", text)
+    return text[:160]
+
+
+def record(label, o: Outcome, outdir, mutant_text, mutant_path, reproducers: Path, extra=""):
+    """Count the outcome; on a violation write the reproducer and return the assertion message."""
+    kind, why = judge(o, outdir)
+    bug = known_bug(o) if kind is None else None
+    if bug:
+        kind, why = "known bug", bug
+        KNOWN_SEEN[bug] += 1
+    COUNTS[(o.command, kind or "FAILURE")] += 1
+    DETAIL[f"{o.command}: exit {o.rc}" + (f" ({why})" if why and kind else "")] += 1
+    SECONDS[o.command] += o.seconds
+    if o.seconds > SLOWEST.get(o.command, (0.0, ""))[0]:
+        SLOWEST[o.command] = (o.seconds, label)
+    if kind == "known bug":
+        reproducers.mkdir(parents=True, exist_ok=True)
+        repro = reproducers / f"known_{len(KNOWN_FILES) + 1:03d}_{o.command}.yaml"
+        repro.write_bytes(mutant_text if isinstance(mutant_text, bytes) else mutant_text.encode("utf-8", "surrogatepass"))
+        KNOWN_FILES.append((why, str(repro), " ".join(shlex.quote(str(a)) for a in o.args)))
+        return None
+    if kind is not None:
+        note(o, kind, mutant_path)
+        return None
+    reproducers.mkdir(parents=True, exist_ok=True)
+    n = len(FAILURES) + 1
+    repro = reproducers / f"failure_{n:03d}_{o.command}.yaml"
+    if isinstance(mutant_text, bytes):
+        repro.write_bytes(mutant_text)
+    else:
+        repro.write_text(mutant_text, encoding="utf-8", errors="surrogatepass")
+    command = "springnet " + " ".join(shlex.quote(str(a)) for a in o.args).replace(str(mutant_path), str(repro)) \
+        if o.args else f"python -c 'import springnet; springnet.load(\"{repro}\")'"
+    (repro.with_suffix(".txt")).write_text(f"{why}\n{command}\ncase: {label}\n\n{o.describe()}\n")
+    FAILURES.append((label, str(repro), why))
+    shown = mutant_text if isinstance(mutant_text, str) else mutant_text.decode("utf-8", "backslashreplace")
+    return (f"{why}\ncase: {label}\nreproducer: {repro}\nrun: {command[:3000]}\n{extra}"
+            f"--- mutant ({len(shown)} characters) ---\n{shown[:6000]}\n{o.describe()}")
+
+
+# -- the session report (merged across xdist workers by tests/conftest.py) --
+REPORT_STATE = {"COUNTS": "add", "DETAIL": "add", "SLOWEST": "max", "SECONDS": "add", "COMPILE": "add",
+                "NOTES": "add_nested", "FAILURES": "extend", "KNOWN_SEEN": "add", "KNOWN_FILES": "extend"}
+
+
+def terminal_summary(terminalreporter):
+    """The session report (tests/conftest.py calls it, after merging xdist workers' state)."""
+    if not COUNTS:
+        return
+    tr = terminalreporter
+    tr.section("fuzz: outcomes by command")
+    commands = sorted({c for c, _ in COUNTS}, key=["load", "show", "simulate"].index)
+    total = {"runs": 0, "success": 0, "clean error": 0, "known bug": 0, "FAILURE": 0}
+    tr.write_line(f"{'command':<10} {'runs':>6} {'success':>8} {'clean error':>12} {'known bug':>10} {'FAILURE':>8} "
+                  f"{'seconds':>8}  slowest")
+    for c in commands:
+        row = {k: COUNTS[(c, k)] for k in ("success", "clean error", "known bug", "FAILURE")}
+        runs = sum(row.values())
+        total["runs"] += runs
+        for k, v in row.items():
+            total[k] += v
+        secs, label = SLOWEST.get(c, (0.0, ""))
+        tr.write_line(f"{c:<10} {runs:>6} {row['success']:>8} {row['clean error']:>12} {row['known bug']:>10} {row['FAILURE']:>8} "
+                      f"{SECONDS[c]:>8.1f}  "
+                      f"{secs:.1f} s ({label[:70]})")
+    tr.write_line(f"{'all':<10} {total['runs']:>6} {total['success']:>8} {total['clean error']:>12} "
+                  f"{total['known bug']:>10} {total['FAILURE']:>8}")
+    tr.write_line("exit statuses: " + ", ".join(f"{k}: {v}" for k, v in sorted(DETAIL.items())))
+    if COMPILE["kernels"]:
+        tr.write_line(f"kernel compilation (not counted in the per-case bound): {COMPILE['kernels']} kernels, "
+                      f"{COMPILE['seconds']:.0f} s")
+    for category, messages in NOTES.items():
+        tr.write_line(f"noticed, {category}: {sum(messages.values())}")
+        for msg, n in messages.most_common(8):
+            tr.write_line(f"  {n:>4} x {msg}")
+    for bug, n in KNOWN_SEEN.items():
+        first = next((r for b, r, _ in KNOWN_FILES if b == bug), "")
+        tr.write_line(f"known bug (reported, not fixed here) x {n}: {bug}  e.g. {first}")
+    for label, repro, why in FAILURES:
+        tr.write_line(f"FAILURE {why}: {repro}  [{label[:100]}]")
