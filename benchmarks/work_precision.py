@@ -434,6 +434,9 @@ class PeerVerlet:
     def _snls_setup(self, model, kernels):
         from springnet.network.elements import reduced_modulus
         net = model.network
+        if net is None:
+            self.why_not = "a static sample law (tip_force): no peer kernel written for it"
+            return
         probe = net.probe
         dmt = [e for e in net.elements if e.type == "dmt"]
         if (len(net.elements) != 3 or len(dmt) != 1 or {dmt[0].a, dmt[0].b} != {probe, "ground"}):

@@ -22,12 +22,17 @@ from .network.graph import build_network
 from .equations.derive import derive
 from .equations.codegen import compile_phase
 from . import experiments  # noqa: F401  (registers the experiment types)
-from .experiments.base import REGISTRY, experiment_for, parse_solver
+from .experiments.base import REGISTRY, SOLVER_KEYS, experiment_for, parse_solver
 from .experiments.bench import DEFAULT_SOLVER
+from .results import Result, _jsonable
 
 
 class Model:
-    """A loaded model: spec, network (built lazily), compiled phases (cached)."""
+    """A loaded model: its spec (the file as read), its network (elements between nodes, values in SI) and
+    compiled phases (cached). The experiment methods (:meth:`relaxation`, :meth:`creep`, :meth:`dynamic`,
+    :meth:`prescribed`, :meth:`tapping`, :meth:`approach`, :meth:`ramp`, :meth:`sweep`, or :meth:`run` with a
+    block) return a :class:`~springnet.Result`; their arguments are the keys of the experiment block, as SI floats or
+    quantity strings (``"80 nm"``), None meaning the block's default."""
 
     def __init__(self, spec: ModelSpec):
         self.spec = spec
@@ -39,14 +44,17 @@ class Model:
     # -- basic properties
     @property
     def name(self):
+        """The model's name (``name:`` of its file)."""
         return self.spec.name
 
     @property
     def network(self):
+        """The :class:`~springnet.network.graph.Network` (None for a static sample law)."""
         return self._network
 
     @property
     def parameters(self) -> dict:
+        """The ``parameters:`` of the file, in SI (a value that is not a quantity as written)."""
         from .io.units import quantity
         out = {}
         for k, v in self.spec.parameters.items():
@@ -62,6 +70,7 @@ class Model:
 
     # -- derivation
     def phase(self, name: str):
+        """The compiled equations of a phase: ``"held"`` (the probe's position given) or ``"free"``."""
         if self.network is None:
             raise SpringnetError(f"model '{self.name}' is a static sample law (tip_force: {self.spec.tip_force}); "
                                  "it has no network for bench experiments", file=self.spec.file)
@@ -78,7 +87,19 @@ class Model:
         return self._phases[key]
 
     def equations(self, phase="held", numeric=False):
+        """The derived (sympy) equations of a phase, symbolic or with the parameter values (``numeric``)."""
         return derive(self.network, phase, numeric=numeric)
+
+    def diagram(self, path: str | Path | None = None):
+        """The schematic of the model (springnet/diagram.py): springs, dashpots, DMT and custom elements
+        with their values and units, between hatched ground and the probe under the tip; a static sample
+        law as the tip over a surface held by the law's elements. Returns the matplotlib ``Figure``; with
+        ``path`` (a ``.png`` or ``.svg`` name) also writes it there, whole or not at all."""
+        from . import diagram
+        fig = diagram.draw(self).figure
+        if path is not None:
+            diagram.save(fig, path)
+        return fig
 
     def static_stiffness_estimate(self) -> float:
         """Sum of all linear spring stiffnesses (a scale for tolerances)."""
@@ -98,12 +119,14 @@ class Model:
         return sorted(float(-1 / e.real) for e in ev if e.real < 0)
 
     def solver_options(self, p):
+        """The solver block of parsed experiment keys ``p``, with the bench experiments' defaults."""
         return parse_solver(p.get("solver"), self.spec.experiment_file, DEFAULT_SOLVER)
 
     # -- experiments
     def run(self, experiment: dict | None = None, *, workers=None, scheduler=None, scheduler_timeout=10.0,
-            store=None, progress=None, **overrides):
-        """Run an experiment block (a dict as in the YAML); default: the file's own.
+            store=None, progress=None, overrides: dict | None = None) -> Result:
+        """Run an experiment block (a dict shaped like the YAML ``experiment:``; default: the file's own),
+        with ``overrides`` (a dict of keys) replacing keys of it. Returns a :class:`~springnet.Result`.
 
         Sweeps also take ``workers`` (local processes), ``scheduler`` (a dask.distributed address or
         Client; ``scheduler_timeout``: seconds to try to reach an address), ``store`` (a folder where each
@@ -126,6 +149,131 @@ class Model:
 
     simulate = run
 
+    def relaxation(self, displacement, duration, t_step=0.0, points=None, spacing=None, times=None,
+                   solver=None) -> Result:
+        """Stress relaxation (docs/physics.md §4): the probe is held at 0 until ``t_step``, then at
+        ``displacement`` (e.g. ``"-5 nm"``), for ``duration``; ``points`` samples (default 2001),
+        ``spacing`` ``"linear"`` or ``"log"`` (log-spaced after the step), or the sample ``times``;
+        ``solver`` e.g. ``{"method": "Radau", "rtol": 1e-10}`` for a nonlinear network.
+
+        The timeseries has t, the holding force, surface, every node's x_<node>, every element's
+        force_<label> (and power_<label> of rate elements); the summary initial_force, final_force,
+        relaxed_fraction and relaxation_times. Values are SI floats or quantity strings."""
+        return self._experiment("relaxation", dict(displacement=displacement, duration=duration, t_step=t_step,
+                                                   points=points, spacing=spacing, times=times, solver=solver))
+
+    def creep(self, force, duration, t_step=0.0, points=None, spacing=None, times=None, solver=None) -> Result:
+        """Creep (docs/physics.md §4): a constant ``force`` on the probe (e.g. ``"-35 nN"``, downward) from
+        ``t_step`` on, for ``duration``; sampling and ``solver`` as for :meth:`relaxation`.
+
+        The timeseries has t, surface (the probe's position), force (the applied one), the nodes and
+        the element forces; the summary instant_displacement and final_displacement."""
+        return self._experiment("creep", dict(force=force, duration=duration, t_step=t_step, points=points,
+                                              spacing=spacing, times=times, solver=solver))
+
+    def dynamic(self, f_min=1.0, f_max=1e8, points=200, amplitude=None, frequencies=None) -> Result:
+        """Complex stiffness K*(f) = K' + i K'' at the probe, exact (docs/physics.md §4): ``points``
+        log-spaced frequencies from ``f_min`` to ``f_max`` (Hz, or strings such as ``"1 MHz"``), or the
+        given ``frequencies``. ``amplitude`` is recorded only (the analysis is linear).
+
+        The spectrum has frequency, storage (K'), loss (K'') and loss_tangent; the summary
+        static_stiffness, peak_loss_tangent and its frequency."""
+        extra = {}
+        if frequencies is not None:
+            extra["frequencies"] = _si_values(frequencies, "Hz", "frequencies")
+        return self._experiment("dynamic", dict(f_min=f_min, f_max=f_max, points=points, amplitude=amplitude),
+                                extra)
+
+    def prescribed(self, z_c, amplitude, frequency, cycles=None, tip=None, solver=None,
+                   samples_per_period=None) -> Result:
+        """A prescribed tip trajectory z_tip = z_c + amplitude sin(2 pi frequency t) over the sample for
+        ``cycles`` periods (default 3; paper Fig. 1c): ``tip`` as in :meth:`tapping`, ``solver`` e.g.
+        ``{"backend": "scipy"}``, ``samples_per_period`` rows per period (default 2000).
+
+        The timeseries has t, tip, surface, force (F_ts), reaction, gap, contact and the nodes; the
+        summary the energies per cycle, max_force, max_indentation and every tap (contact and release)."""
+        return self._experiment("prescribed", dict(z_c=z_c, amplitude=amplitude, frequency=frequency,
+                                                   cycles=cycles, tip=tip, solver=solver,
+                                                   samples_per_period=samples_per_period))
+
+    def tapping(self, z_c=None, setpoint=None, cantilever=None, tip=None, steady=None, solver=None,
+                samples_per_period=None, attraction_on_sample=None) -> Result:
+        """Tapping-mode AFM over the sample (docs/physics.md §5-§8), to its steady state.
+
+        ``z_c``: the cantilever's rest position above the surface (e.g. ``"80 nm"``), or ``setpoint``:
+        the A_1/A_01 to reach (z_c is then found). ``cantilever``: ``{"k": "4 N/m", "f0": "75 kHz",
+        "Q": [220, 450, 750], "free_amplitude": "100 nm"}`` (any of them; 1-3 modes = len(Q));
+        ``tip``: ``{"R": "10 nm", "hamaker": "2e-19 J", "a0": "0.2 nm"}``; ``steady``: ``{"tol": 1e-7,
+        "method": "shooting" | "brute", ...}``; ``solver``: ``{"backend": "compiled" | "scipy", "rtol":
+        1e-9, ...}``; ``samples_per_period``: rows per period of the last window (default 400);
+        ``attraction_on_sample``: only false is supported. None everywhere means the block's default.
+
+        The timeseries (the last window) has t, tip, surface, force (F_ts), reaction, gap, contact, the
+        modes z_i, v_i and the nodes; the summary amplitude, phase_deg, setpoint, dissipated_energy
+        (E_ts), dashpot_dissipation, vdw_work, max_force, steady_state, ... (docs/format.md)."""
+        return self._experiment("tapping", dict(z_c=z_c, setpoint=setpoint, cantilever=cantilever, tip=tip,
+                                                steady=steady, solver=solver, samples_per_period=samples_per_period,
+                                                attraction_on_sample=attraction_on_sample))
+
+    def approach(self, z_c, retract=None, warm_start=None, jump_ratio=None, cantilever=None, tip=None, steady=None,
+                 solver=None, samples_per_period=None) -> Result:
+        """Approach and retract curves (docs/physics.md §11): tapping at every z_c of ``z_c`` (``{"from":
+        "120 nm", "to": "10 nm", "step": "0.5 nm"}``), approaching and, with ``retract`` (default true),
+        retracting; each point starts from the previous point's steady state (``warm_start``, default
+        true; false: every point as a lone tapping run), so both branches of a bistable scene appear. A
+        jump between branches: A_1 changes by more than ``jump_ratio`` (default 2) times the step, or
+        phi_1 by more than 45 deg, checked by brute-force runs. ``cantilever``, ``tip``, ``steady``,
+        ``solver`` as in :meth:`tapping`; ``samples_per_period`` of each point's last window (default 100).
+
+        The table approach.csv (``result.extra_csv["approach.csv"]``) has z_c, direction (0 approach, 1
+        retract), every tapping observable, repulsive (1/0) and each point's time_s; the summary the jumps,
+        bistable_z_c and the cost per point; ``result.states`` each point's final state."""
+        return self._experiment("approach", dict(z_c=z_c, retract=retract, warm_start=warm_start,
+                                                 jump_ratio=jump_ratio, cantilever=cantilever, tip=tip,
+                                                 steady=steady, solver=solver,
+                                                 samples_per_period=samples_per_period))
+
+    def ramp(self, from_, to, velocity=None, dwell=None, back=None, dynamic=None, cantilever=None, tip=None,
+             points=None, solver=None) -> Result:
+        """A force ramp (force spectroscopy, docs/physics.md §12): the cantilever's base moves from ``from_``
+        (the block's ``from``, e.g. ``"30 nm"``) to ``to`` (e.g. ``"-5 nm"``) at ``velocity`` (default
+        ``"1 um/s"``), rests ``dwell`` (default 0 s) and, with ``back`` (default true), returns.
+        ``dynamic``: keep mode 1's mass and damping (default false: a massless tip in equilibrium, which
+        jumps at snap-in and pull-off); ``cantilever``: ``{"k": "4 N/m"}`` (and f0, Q when dynamic);
+        ``tip`` as in :meth:`tapping`; ``points``: rows of the timeseries (default 2001); ``solver``:
+        ``{"rtol": 1e-8, "method": "Radau"}``.
+
+        The timeseries has t, base, tip, surface, gap, force (k_1 times the deflection), reaction,
+        indentation, contact, leg (0 approach, 1 dwell, 2 retract) and the nodes; the summary max_force,
+        adhesion_force, hysteresis_energy (-∮ F dz_b) with its parts (dashpot_dissipation, vdw_work,
+        jump_losses, stored_energy_change) and the snap_in and pull_off points."""
+        return self._experiment("ramp", {"from": from_, "to": to, "velocity": velocity, "dwell": dwell,
+                                         "back": back, "dynamic": dynamic, "cantilever": cantilever, "tip": tip,
+                                         "points": points, "solver": solver})
+
+    def sweep(self, base, vary, curves=None, workers=None, scheduler=None, scheduler_timeout=10.0, store=None,
+              progress=None, _interrupt_after=None) -> Result:
+        """A grid of tapping runs (paper Figs. 6-10): ``base`` is a tapping block (a dict, e.g.
+        ``{"z_c": "80 nm"}``), ``vary`` maps names to value lists (``{"f0": ["50 kHz", "75 kHz"],
+        "setpoint": [0.5, 0.8]}``; also z_c, cantilever.k, cantilever.Q1, tip.R, parameters.NAME, ...);
+        ``curves`` keeps each run's force-distance curve (default true). ``workers``, ``scheduler``,
+        ``scheduler_timeout``, ``store`` and ``progress`` as in :meth:`run`; ``_interrupt_after`` is a
+        test hook (stop after that many points).
+
+        The table sweep.csv has one row per point (its values, then the observables); the summary its
+        runs, failed_points and how the sweep ran."""
+        extra = {"workers": workers, "scheduler": scheduler, "scheduler_timeout": scheduler_timeout, "store": store,
+                 "progress": progress, "_interrupt_after": _interrupt_after}
+        return self._experiment("sweep", dict(base=base, vary=vary, curves=curves),
+                                {k: v for k, v in extra.items() if v is not None})
+
+    def _experiment(self, etype, keys: dict, extra=None) -> Result:
+        """Run experiment ``etype`` with the block ``keys`` (None: the block's default), parsed and
+        checked as a file's block is, and the run's ``extra`` arguments."""
+        exp = REGISTRY[etype]
+        raw = {"type": etype, **{k: _as_input(v) for k, v in keys.items() if v is not None}}
+        return self._run(exp, exp.parse(raw, "<api>"), **(extra or {}))
+
     def _run(self, exp, params, **kw):
         if exp.needs_network and self.network is None:
             raise SpringnetError(f"the {exp.name} experiment needs a network, but model '{self.name}' is the static "
@@ -136,7 +284,7 @@ class Model:
         head = {
             "model": self.name,
             "experiment": exp.name,
-            "parameters": {k: _si(v) for k, v in params.items() if k != "solver"},
+            "parameters": _jsonable(_summary_parameters(params, result.summary)),
             "wall_time_s": wall,
             "states": info.pop("states", None) or self._states_for(exp),
             "solver": info,
@@ -145,7 +293,30 @@ class Model:
             head["model_parameters"] = {k: v for k, v in self.network.parameters.items()}
         head.update(result.summary)
         result.summary = head
+        result.summary_hints.update(self._summary_hints(exp, result.summary_hints))
+        result.summary["units"] = result.summary_units()
         return result
+
+    def parameter_units(self) -> dict:
+        """The SI unit of each model parameter the model uses (``{"k": "N/m", "c": "N*s/m"}``; ``1``:
+        dimensionless; None: nothing fixes it)."""
+        if self.network is not None:
+            from .network.dimensions import parameter_units
+            return parameter_units(self.network, self.spec)
+        from .experiments.sweep import STATIC_UNITS
+        return {k: _unit_of_field(STATIC_UNITS[k]) if k in STATIC_UNITS else None for k in self.spec.parameters}
+
+    def _summary_hints(self, exp, hints) -> dict:
+        """Units of the summary paths io.columns cannot know: the experiment block's keys (from its field
+        tables), the cantilever and tip, the model parameters."""
+        tables = _subtables()
+        out = _field_units(exp.fields, "parameters.", tables)
+        for key in ("cantilever", "tip"):
+            out.update(_field_units(tables[key], f"{key}.", tables))
+        out.update({f"parameters.{k}": u for k, u in hints.items() if k.startswith("vary.")})
+        if self.network is not None:
+            out.update({f"model_parameters.{k}": u for k, u in self.parameter_units().items()})
+        return out
 
     def _states_for(self, exp):
         phase = {"creep": "free"}.get(exp.name, "held")
@@ -153,45 +324,97 @@ class Model:
             return []
         return list(self.phase(phase).state_names)
 
-    def _kw(self, etype, kw):
-        exp = REGISTRY[etype]
-        extra = {k: kw.pop(k) for k in ("times", "frequencies", "workers", "scheduler", "scheduler_timeout", "store",
-                                        "progress", "_interrupt_after") if k in kw}
-        raw = {"type": etype, **{k: v for k, v in kw.items() if v is not None}}   # None: the default
-        params = exp.parse(raw, "<api>")
-        return exp, params, {k: v for k, v in extra.items() if v is not None}
 
-    def relaxation(self, displacement, duration, t_step=0.0, **kw):
-        exp, p, extra = self._kw("relaxation", dict(displacement=displacement, duration=duration, t_step=t_step, **kw))
-        return self._run(exp, p, **extra)
-
-    def creep(self, force, duration, t_step=0.0, **kw):
-        exp, p, extra = self._kw("creep", dict(force=force, duration=duration, t_step=t_step, **kw))
-        return self._run(exp, p, **extra)
-
-    def dynamic(self, f_min=1.0, f_max=1e8, points=200, **kw):
-        exp, p, extra = self._kw("dynamic", dict(f_min=f_min, f_max=f_max, points=points, **kw))
-        return self._run(exp, p, **extra)
-
-    def __getattr__(self, item):
-        # model.tapping(...), model.prescribed(...), model.sweep(...) for every registered experiment
-        if item.startswith("_") or item not in REGISTRY:
-            raise AttributeError(item)
-
-        def runner(**kw):
-            exp, p, extra = self._kw(item, dict(kw))
-            return self._run(exp, p, **extra)
-        return runner
+def _as_input(value):
+    """A Python argument as a block value: arrays and tuples become lists (of SI floats or strings)."""
+    if isinstance(value, (np.ndarray, tuple)):
+        return [_as_input(v) for v in value]
+    if isinstance(value, np.generic):
+        return value.item()
+    return value
 
 
-def _si(v):
-    if isinstance(v, (int, float, str, bool)) or v is None:
-        return v
-    if isinstance(v, (list, tuple)):
-        return [_si(x) for x in v]
-    if isinstance(v, dict):
-        return {k: _si(x) for k, x in v.items()}
-    return str(v)
+def _si_values(values, unit, what):
+    """A list of numbers or quantity strings as an array of SI floats."""
+    from .io.units import quantity
+    if isinstance(values, np.ndarray) and values.dtype.kind in "fiu":
+        return values.astype(float)
+    return np.array([quantity(v, unit, what=f"{what}[{i}]") for i, v in enumerate(np.ravel(values).tolist())])
+
+
+def _subtables() -> dict:
+    """The field tables of the mapping keys of experiment blocks (a sweep's base is a tapping block)."""
+    from .experiments.tapping import CANTILEVER_FIELDS, STEADY_FIELDS, TIP_FIELDS
+    return {"cantilever": CANTILEVER_FIELDS, "tip": TIP_FIELDS, "steady": STEADY_FIELDS,
+            "solver": SOLVER_KEYS, "base": REGISTRY["tapping"].fields}
+
+
+def _subtable(key, f, tables):
+    """The field table of a mapping key: its Field's own ``fields``, else the table of that key."""
+    sub = getattr(f, "fields", None)
+    return sub if sub else (tables.get(key) if getattr(f, "kind", None) == "mapping" else None)
+
+
+def _unit_of_field(f):
+    """The SI unit of a field ('1' for a dimensionless number or count; None: not a number)."""
+    unit = getattr(f, "unit", f)          # a Field, or a bare unit string
+    if unit is None or getattr(f, "kind", "quantity") in ("str", "bool", "mapping", "any"):
+        return None
+    return unit or "1"
+
+
+def _field_units(fields: dict, prefix: str, tables: dict) -> dict:
+    """``{prefix + key: unit}`` for every numeric key of a field table, and of its mapping keys' tables."""
+    out = {}
+    for key, f in fields.items():
+        sub = _subtable(key, f, tables)
+        if sub:
+            out.update(_field_units(sub, f"{prefix}{key}.", tables))
+        elif _unit_of_field(f) is not None:
+            out[prefix + key] = _unit_of_field(f)
+    return out
+
+
+def _si_block(raw, fields: dict, tables: dict):
+    """A block as written, its quantities in SI by its field table (for a sweep's base; a value every
+    point replaces, and that is no quantity, stays as written)."""
+    out = {}
+    for key, value in raw.items():
+        f = fields.get(key)
+        sub = _subtable(key, f, tables) if f is not None else None
+        if sub and isinstance(value, dict):
+            value = _si_block(value, sub, tables)
+        elif f is not None and _unit_of_field(f) is not None and value is not None:
+            value = _si_value(value, _unit_of_field(f), key)
+        out[str(key)] = value
+    return out
+
+
+def _si_value(value, unit, what):
+    from .io.units import quantity
+    unit = "" if unit == "1" else unit
+    try:
+        if isinstance(value, list):
+            return [quantity(v, unit, what=what) for v in value]
+        return quantity(value, unit, what=what)
+    except SpringnetError:
+        return value
+
+
+def _summary_parameters(params: dict, summary: dict) -> dict:
+    """The experiment block as summary.json states it: the parsed keys in SI (the cantilever and tip as
+    mappings; a sweep's base as written, in SI, and its vary as the grid's SI values); no solver block."""
+    tables = _subtables()
+    out = {}
+    for key, value in params.items():
+        if key == "solver" or key.endswith("_raw"):
+            continue
+        if key == "base" and isinstance(value, dict):       # a sweep's base: as written, not yet parsed
+            value = _si_block(value, tables[key], tables)
+        out[key] = value
+    if "vary" in out and isinstance(summary.get("vary"), dict):
+        out["vary"] = summary["vary"]
+    return out
 
 
 def spec_digest(spec: ModelSpec, **extra) -> str:
@@ -242,24 +465,16 @@ def load(name_or_path, set=None) -> Model:  # noqa: A002 - 'set' mirrors --set
 
 
 def loads(text: str, filename: str = "<string>", set=None) -> Model:  # noqa: A002
+    """A model from YAML text (``filename`` names it in messages), with optional parameter overrides."""
     return Model(apply_overrides(spec_from_text(text, filename), set))
 
 
 def from_dict(data: dict, filename: str = "<dict>", set=None) -> Model:  # noqa: A002
+    """A model from a dict shaped like the YAML file, with optional parameter overrides."""
     return Model(apply_overrides(spec_from_data(data, filename, Path.cwd()), set))
 
 
 def presets() -> list[dict]:
     """The shipped presets: name, description, reference, default experiment type."""
-    out = []
-    for name in preset_names():
-        path = presets_dir() / f"{name}.yaml"
-        try:
-            spec = load_spec(path)
-            exp = spec.experiment.get("type") if isinstance(spec.experiment, dict) else None
-            out.append({"name": name, "description": spec.description, "reference": spec.reference,
-                        "experiment": exp, "path": str(path)})
-        except SpringnetError as err:
-            out.append({"name": name, "description": f"(invalid: {err})", "reference": "", "experiment": None,
-                        "path": str(path)})
-    return out
+    from .io.presets import presets as listed     # (springnet presets imports only that module)
+    return listed()

@@ -1,4 +1,4 @@
-"""Command line: ``springnet simulate FILE``, ``springnet presets``, ``springnet show FILE``."""
+"""Command line: ``springnet simulate FILE``, ``springnet presets``, ``springnet show FILE``, ``springnet schema``."""
 from __future__ import annotations
 
 import argparse
@@ -68,13 +68,34 @@ def _simulate(args) -> int:
     s = result.summary
     failed = s.get("failed_points") or []
     folder.close(written, "failed_points" if failed else "complete")
-    print(f"{s['model']}: {s['experiment']} in {s['wall_time_s']:.3g} s")
-    for key in _headline_keys(s):
-        v = s[key]
-        print(f"  {key:<24} {v:.6g}" if isinstance(v, float) else f"  {key:<24} {v}")
+    print(_summary_text(s))
     print(f"wrote {folder.where}{os.sep} ({', '.join(p.name for p in written)})")
     _warn_about(s)
     return 1 if failed else 0
+
+
+# the symbols of docs/physics.md for the headline quantities (the summary.json key is printed beside them)
+SYMBOLS = {"amplitude": "A1", "phase_deg": "phase", "setpoint": "A1/A01", "dissipated_energy": "E_ts",
+           "dashpot_dissipation": "E_dash", "vdw_work": "W_vdw", "max_force": "F_max", "max_indentation": "delta_max"}
+
+
+def _summary_text(s) -> str:
+    """The terminal summary: the headline values with their units (summary.json's ``units``) in readable
+    SI prefixes, 3 significant digits, energies also in eV; e.g. ``E_ts = 2.71 aJ (16.9 eV)``."""
+    from .io.units import ELECTRONVOLT, human
+    units = s.get("units") or {}
+    rows = []
+    for key in _headline_keys(s):
+        value, unit = s[key], units.get(key, "")
+        text = human(value, unit)
+        if unit == "J" and isinstance(value, float):
+            text += f" ({human(value / ELECTRONVOLT, 'eV')})"
+        rows.append((SYMBOLS.get(key, key), text, key if key in SYMBOLS else ""))
+    lines = [f"{s['model']}: {s['experiment']} in {human(s['wall_time_s'], 's')}"]
+    w1 = max((len(r[0]) for r in rows), default=0)
+    w2 = max((len(r[1]) for r in rows), default=0)
+    lines += [f"  {sym:<{w1}} = {text:<{w2}}  {key}".rstrip() for sym, text, key in rows]
+    return "\n".join(lines)
 
 
 def _warn_about(s):
@@ -160,12 +181,14 @@ def _headline_keys(s):
     keys = ["initial_force", "final_force", "instant_displacement", "final_displacement", "static_stiffness",
             "peak_loss_tangent", "peak_loss_tangent_frequency", "amplitude", "phase_deg", "setpoint",
             "dissipated_energy", "dashpot_dissipation", "vdw_work", "max_force", "max_indentation",
-            "contact_fraction", "steady_state", "periods", "constraint_residual"]
+            "contact_fraction", "steady_state", "periods", "constraint_residual",
+            "adhesion_force", "hysteresis_energy", "jump_losses",                     # ramp
+            "points", "jumps_found", "time_per_point_s"]                               # approach
     return [k for k in keys if k in s and s[k] is not None]
 
 
 def cmd_presets(args) -> int:
-    from .api import presets
+    from .io.presets import presets
     rows = presets()
     width = max(len(r["name"]) for r in rows) if rows else 4
     for r in rows:
@@ -178,10 +201,44 @@ def cmd_show(args) -> int:
     from .api import Model, apply_overrides
     from .io.model import check_static_law, load_spec
     from .equations.show import describe
+    if args.diagram:
+        from .diagram import check_path
+        check_path(args.diagram)          # a wrong suffix is refused before anything is derived
     spec = apply_overrides(load_spec(args.file), _parse_set(args.set))
     check_static_law(spec)
-    print(describe(Model(spec), latex=args.latex, numeric=args.numeric))
+    model = Model(spec)
+    if args.diagram:
+        model.diagram(args.diagram)
+    print(describe(model, latex=args.latex, numeric=args.numeric))
+    if args.diagram:
+        print(f"wrote {os.path.abspath(args.diagram)}")
     return 0
+
+
+def cmd_schema(args) -> int:
+    """The JSON Schema of model and scene files on stdout (made from the loader's tables)."""
+    from .io.schema import schema_text
+    sys.stdout.write(schema_text())
+    return 0
+
+
+def cmd_fit(args) -> int:
+    """Fit a model's parameters to measured data (springnet/fitting/cli.py; docs/fitting.md)."""
+    from .fitting.cli import run
+    return run(args)
+
+
+def cmd_figures(args) -> int:
+    """The paper's figures regenerated (springnet/figures): PNG, SVG and CSV into --out."""
+    from . import progress
+    from .figures import generate
+    if args.quiet:
+        progress.set_enabled(False)
+    try:
+        return generate(out=args.out, quick=args.quick, only=args.only, workers=args.workers,
+                        validation=args.validation)
+    finally:
+        progress.set_enabled(None)
 
 
 def build_parser() -> argparse.ArgumentParser:
@@ -209,11 +266,28 @@ def build_parser() -> argparse.ArgumentParser:
     pr = sub.add_parser("presets", help="list the shipped models")
     pr.set_defaults(func=cmd_presets)
     sh = sub.add_parser("show", help="nodes, elements, states and the derived equations")
-    sh.add_argument("file")
-    sh.add_argument("--latex", action="store_true", help="print the equations as LaTeX")
-    sh.add_argument("--numeric", action="store_true", help="with the parameter values substituted")
-    sh.add_argument("--set", action="append", metavar="NAME=VALUE")
+    sh.add_argument("file", help="preset name or path to a YAML file")
+    sh.add_argument("--latex", action="store_true", help="print the formulas as LaTeX")
+    sh.add_argument("--numeric", action="store_true",
+                    help="with the parameter values substituted (in the element laws and the equations)")
+    sh.add_argument("--set", action="append", metavar="NAME=VALUE", help="override a parameter, as for simulate")
+    sh.add_argument("--diagram", metavar="OUT", help="also draw the network's schematic into OUT (.png or .svg)")
     sh.set_defaults(func=cmd_show)
+    sc = sub.add_parser("schema", help="print the JSON Schema of model and scene files (for editors)")
+    sc.set_defaults(func=cmd_schema)
+    from .fitting.cli import add_arguments as fit_arguments
+    ft = sub.add_parser("fit", help="fit a model's parameters to measured data (a fit file; --compare models)")
+    fit_arguments(ft)
+    ft.set_defaults(func=cmd_fit)
+    fg = sub.add_parser("figures", help="regenerate the paper's figures (PNG, SVG and the data as CSV)")
+    fg.add_argument("--out", default="figures", help="output folder (default: ./figures)")
+    fg.add_argument("--quick", action="store_true", help="a coarse grid (every panel, fewer points: for CI)")
+    fg.add_argument("--only", metavar="FIGS", help="some figures only, e.g. fig7 or fig1,fig3,figS1")
+    fg.add_argument("--workers", type=int, default=None, help="local worker processes (default: all cores)")
+    fg.add_argument("--validation", metavar="FILE",
+                    help="also write the paper's statements against the measured values (docs/validation.md)")
+    fg.add_argument("-q", "--quiet", action="store_true", help="no progress output on stderr")
+    fg.set_defaults(func=cmd_figures)
     return p
 
 

@@ -20,6 +20,7 @@ class SpringnetError(Exception):
         super().__init__(self.format())
 
     def format(self) -> str:
+        """The one-line message: ``file:line: context: problem`` (the parts that are known)."""
         parts = []
         loc = ""
         if self.file:

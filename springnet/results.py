@@ -18,9 +18,14 @@ from pathlib import Path
 import numpy as np
 
 from .errors import SpringnetError
+from .io import columns as _columns
 
 
 def _jsonable(obj):
+    """Plain JSON values: mappings, lists, finite floats (NaN and infinities become null), ints, bools,
+    text; an object with ``as_dict()`` (a cantilever, a tip) becomes that mapping."""
+    if hasattr(obj, "as_dict"):
+        return _jsonable(obj.as_dict())
     if isinstance(obj, dict):
         return {str(k): _jsonable(v) for k, v in obj.items()}
     if isinstance(obj, (list, tuple)):
@@ -87,8 +92,8 @@ def atomic_write(path, write):
 
 
 def write_csv(path, columns: dict):
-    """Header row, then one row per sample: numbers as %.17g, text columns (e.g. a sweep's error) quoted
-    as CSV needs."""
+    """Header row (the names of ``columns`` as given: :meth:`Result.headed` adds the units), then one row
+    per sample: numbers as %.17g, text columns (e.g. a sweep's error) quoted as CSV needs."""
     names = list(columns)
     numeric = {}
     for k in names:
@@ -111,6 +116,11 @@ def write_csv(path, columns: dict):
 
 @dataclass
 class Result:
+    """What an experiment gives: tables of samples in SI (``timeseries``: relaxation, creep, prescribed,
+    tapping; ``spectrum``: dynamic; ``extra_csv``: a sweep's ``sweep.csv``), the ``summary`` (the content of
+    summary.json, with its ``units`` map) and the SI unit of every column and summary value (:attr:`units`).
+
+    ``r.timeseries["force"]`` is a numpy array in newtons; ``r.units["force"]`` is ``"N"``."""
     kind: str
     model: str
     timeseries: dict = field(default_factory=dict)
@@ -118,12 +128,73 @@ class Result:
     spectrum: dict | None = None
     extra_csv: dict = field(default_factory=dict)   # file name -> columns
     plotter: object = None                           # callable(result, outdir) -> [paths]
+    column_units: dict = field(default_factory=dict)    # column -> SI unit, where io.columns has no rule
+    summary_hints: dict = field(default_factory=dict)   # summary path -> SI unit, where io.columns has none
+
+    # -- units
+    def tables(self) -> dict:
+        """The result's tables by file name: ``timeseries.csv``, ``spectrum.csv``, ``sweep.csv`` (the
+        non-empty ones), each ``{column: array}`` in SI."""
+        out = {"timeseries.csv": self.timeseries, "spectrum.csv": self.spectrum, **self.extra_csv}
+        return {name: cols for name, cols in out.items() if cols}
+
+    def column_unit(self, name: str) -> str | None:
+        """The SI unit of a column (``'1'``: dimensionless; None: text, or not known)."""
+        return self.column_units[name] if name in self.column_units else _columns.unit_of(name)
+
+    def headed(self, columns: dict) -> dict:
+        """``columns`` with CSV headers as keys: ``name [unit]``, or the plain name if dimensionless."""
+        return {_columns.header(name, self.column_unit(name)): values for name, values in columns.items()}
+
+    def summary_units(self) -> dict:
+        """The ``units`` map of summary.json: dotted path -> SI unit of every numeric summary value."""
+        return _columns.summary_units(self.summary, self.summary_hints)
+
+    @property
+    def units(self) -> dict:
+        """The SI unit of every column of :meth:`tables` (``'force': 'N'``) and of every numeric summary
+        value (``'dissipated_energy': 'J'``, ``'cantilever.k': 'N/m'``; as summary.json's ``units``);
+        ``'1'`` for a dimensionless one."""
+        out = {}
+        for cols in self.tables().values():
+            for name in cols:
+                unit = self.column_unit(name)
+                if unit is not None:
+                    out[name] = unit
+        out.update(self.summary_units())
+        return out
+
+    # -- export
+    def to_dataframe(self, table: str | None = None):
+        """A table as a pandas DataFrame: ``timeseries``, ``spectrum`` or ``sweep`` (default: the first the
+        result has). Columns keep their plain names and SI values; ``df.attrs["units"]`` maps each column
+        to its SI unit. pandas is optional: without it, a SpringnetError says how to install it."""
+        try:
+            import pandas as pd
+        except ImportError:
+            raise SpringnetError("pandas is not installed (pip install pandas)") from None
+        tables = self.tables()
+        if not tables:
+            raise SpringnetError(f"this {self.kind} result has no table")
+        if table is None:
+            name = next(iter(tables))
+        else:
+            name = table if table.endswith(".csv") else f"{table}.csv"
+            if name not in tables:
+                raise SpringnetError(f"this {self.kind} result has no table '{table}' (it has: "
+                                     + ", ".join(n[:-4] for n in tables) + ")")
+        cols = tables[name]
+        df = pd.DataFrame({k: np.asarray(v) for k, v in cols.items()})
+        df.attrs["units"] = {k: self.column_unit(k) for k in cols if self.column_unit(k) is not None}
+        return df
 
     def to_csv(self, path):
-        return write_csv(path, self.timeseries)
+        """Write the timeseries as CSV (headers ``name [unit]``, values in SI) to ``path``."""
+        return write_csv(path, self.headed(self.timeseries))
 
     def to_json(self, path=None):
-        text = json.dumps(_jsonable(self.summary), indent=2)
+        """The summary as JSON text with its ``units`` map (also written to ``path`` if given)."""
+        text = json.dumps(_jsonable(dict(self.summary, units=self.summary_units())), indent=2)
         if path is not None:
             atomic_write(path, lambda fh: fh.write(text + "\n"))
         return text
@@ -141,9 +212,9 @@ class Result:
         if self.timeseries:
             written.append(self.to_csv(outdir / "timeseries.csv"))
         if self.spectrum is not None:
-            written.append(write_csv(outdir / "spectrum.csv", self.spectrum))
+            written.append(write_csv(outdir / "spectrum.csv", self.headed(self.spectrum)))
         for name, cols in self.extra_csv.items():
-            written.append(write_csv(outdir / name, cols))
+            written.append(write_csv(outdir / name, self.headed(cols)))
         if plot:
             written += self.plot(outdir)
         self.summary.setdefault("files", [p.name for p in written] + ["summary.json"])

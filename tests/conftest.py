@@ -18,7 +18,7 @@ from pathlib import Path
 import pytest
 
 HERE = Path(__file__).parent
-SECTIONS = [("tapping", "tapping_helpers"), ("hard", "hard_helpers"), ("fuzz", "fuzz_helpers")]
+SECTIONS = [("tapping", "tapping_helpers"), ("hard", "hard_helpers"), ("fuzz", "fuzz_helpers"), ("fit", "fit_helpers")]
 _DIR: dict = {}
 
 

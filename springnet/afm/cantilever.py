@@ -10,6 +10,7 @@ DEFAULT_Q = [220.0, 450.0, 750.0]
 DEFAULT_RATIOS = [1.0, 6.27, 17.6]
 MAX_Q = 1e8                  # vacuum cantilevers reach Q ~ 1e5; beyond 1e8 the drive force underflows
 MAX_AMPLITUDE = 1.0          # m: AFM amplitudes are nm to um; beyond ~1e154 m, k A^2 overflows a double
+MAX_DRIVE_RATIO = 100.0      # drive_frequency at most this x f0
 MAX_RATIO = 1e4              # higher-mode frequency ratios are ~6.27, 17.6; beyond ~1e154, k r^2 overflows
 
 
@@ -33,6 +34,7 @@ class Cantilever:
     Q: list = field(default_factory=lambda: list(DEFAULT_Q))
     free_amplitude: float = 100e-9  # m
     ratios: list = field(default_factory=lambda: list(DEFAULT_RATIOS))
+    drive_frequency: float | None = None   # Hz, mode 1's drive (None: f0, at resonance)
 
     def __post_init__(self):
         self.Q = [_positive(f"cantilever.Q[{i}]", q, MAX_Q) for i, q in enumerate(self.Q)]
@@ -47,6 +49,9 @@ class Cantilever:
         self.k = _positive("cantilever.k", self.k)
         self.f0 = _positive("cantilever.f0", self.f0)
         self.free_amplitude = _positive("cantilever.free_amplitude", self.free_amplitude, MAX_AMPLITUDE, " m")
+        if self.drive_frequency is not None:
+            self.drive_frequency = _positive("cantilever.drive_frequency", self.drive_frequency,
+                                             MAX_DRIVE_RATIO * self.f0, " Hz")
 
     @property
     def modes(self) -> int:
@@ -63,16 +68,40 @@ class Cantilever:
         return [self.k * r ** 2 for r in self.ratios]
 
     @property
+    def f_drive(self) -> float:
+        """Mode 1's drive frequency (Hz): drive_frequency, or f0."""
+        return self.f0 if self.drive_frequency is None else self.drive_frequency
+
+    @property
+    def omega_drive(self) -> float:
+        return 2 * math.pi * self.f_drive
+
+    @property
     def drive_force(self) -> float:
-        return self.k * self.free_amplitude / self.Q[0]
+        """F_1, so that mode 1's free steady amplitude at the drive frequency is free_amplitude
+        (docs/physics.md §10): A_01 sqrt((k - m w_d^2)^2 + (m w_1 w_d / Q_1)^2), k A_01/Q_1 at resonance."""
+        if self.drive_frequency is None:
+            return self.k * self.free_amplitude / self.Q[0]
+        r = self.f_drive / self.f0
+        return self.k * self.free_amplitude * math.hypot(1.0 - r * r, r / self.Q[0])
+
+    @property
+    def free_phase(self) -> float:
+        """Mode 1's free phase lag behind its drive (rad): atan2(c w_d, k - m w_d^2), pi/2 at resonance."""
+        if self.drive_frequency is None:
+            return math.pi / 2
+        r = self.f_drive / self.f0
+        return math.atan2(r / self.Q[0], 1.0 - r * r)
 
     @property
     def period(self) -> float:
-        return 1.0 / self.f0
+        """The drive period 1/f_drive (1/f0 at resonance)."""
+        return 1.0 / self.f_drive
 
     def as_dict(self):
         return {"k": self.k, "f0": self.f0, "Q": list(self.Q), "modes": self.modes,
-                "free_amplitude": self.free_amplitude, "frequency_ratios": list(self.ratios)}
+                "free_amplitude": self.free_amplitude, "frequency_ratios": list(self.ratios),
+                "drive_frequency": self.f_drive, "drive_force": self.drive_force}
 
 
 @dataclass

@@ -4,7 +4,6 @@ from __future__ import annotations
 import math
 
 import numpy as np
-from scipy import optimize
 
 from .scene import OBSERVABLES, QUADRATURES
 
@@ -14,8 +13,8 @@ OI = {name: i for i, name in enumerate(OBSERVABLES)}
 
 def window_observables(dq, N, cantilever, tip_only=False, prescribed=False):
     """Observables of one window of N periods from the change ``dq`` of the quadratures."""
-    T = 1.0 / cantilever.f0
-    w = 2 * math.pi * cantilever.f0
+    T = 1.0 / cantilever.f_drive            # the drive's (docs/physics.md §10)
+    w = cantilever.omega_drive
     I, K = dq[QI["I"]], dq[QI["K"]]
     A1 = w / (math.pi * N) * math.hypot(I, K)
     phi = math.degrees(math.atan2(K, I))
@@ -32,8 +31,12 @@ def window_observables(dq, N, cantilever, tip_only=False, prescribed=False):
             "amplitude": A1,
             "phase_deg": phi,
             "setpoint": A1 / A01,
-            "cleveland_dissipation": math.pi * k1 * A1 / Q1 * (A01 * math.sin(math.radians(phi)) - A1),
-            "virial_estimate": -(k1 * A1 * A01 / (2 * Q1)) * math.cos(math.radians(phi)),
+            # §10: E_obs = pi A (F sin phi - m w_1 w_d A / Q), V_obs = -(A/2)(F cos phi - (k - m w_d^2) A),
+            # m = k/w_1^2; at resonance the §8 forms
+            "cleveland_dissipation": math.pi * A1 * (cantilever.drive_force * math.sin(math.radians(phi))
+                                                     - k1 * (w / cantilever.omega) * A1 / Q1),
+            "virial_estimate": -(A1 / 2) * (cantilever.drive_force * math.cos(math.radians(phi))
+                                            - k1 * (1 - (w / cantilever.omega) ** 2) * A1),
             "mode1_tip_work": dq[QI["W_ts_mode1"]] / N,
             "mode1_drive_work": dq[QI["W_drive1"]] / N,
             "mode1_damping_loss": dq[QI["W_damp1"]] / N,
@@ -89,6 +92,7 @@ def refined_max(machine, record, times, values, which):
 
         def neg(s):
             return -machine.observe(name, s, dense(s).reshape(-1))[OI[which]]
+        from scipy import optimize      # (imported on use: it is the slowest import of a run's start)
         res = optimize.minimize_scalar(neg, bounds=(a, b), method="bounded",
                                        options={"xatol": 1e-12 * (b - a) + 1e-18})
         if -res.fun > best:
@@ -98,3 +102,93 @@ def refined_max(machine, record, times, values, which):
             if v > best:
                 best, best_t = float(v), edge
     return best, best_t
+
+
+# ---------------------------------------------------------------------------- the resolved period
+DENSE_PER_PERIOD = 8000      # extra samples near the surface: at most T/8000 apart
+NEAR_GAP = 0.05              # "near the surface": in contact, or the gap below 5% of the amplitude
+EXTRA_KIND = {0: "near", 1: "event_end", 2: "event_start"}
+
+
+def extra_samples(machine, record, t_from, spacing, gap):
+    """What the compiled kernels record as extra samples (their layout), from the scipy path's record
+    of dense outputs (t0, t1, phase, OdeSolution): at every phase change from ``t_from`` on one sample
+    in the phase that ends and one in the phase that starts, and near the surface (in contact, or the
+    gap below ``gap`` at either end of a step) at most ``spacing`` apart, at least 2 per step."""
+    ts, obs, modes, nodes, kind, contact = [], [], [], [], [], []
+    n2 = 2 * machine.n
+
+    def add(name, s, Y, k):
+        ph = machine.phase(name)
+        ts.append(s)
+        obs.append(machine.observe(name, s, Y))
+        modes.append(np.asarray(Y[:n2], dtype=float))
+        nodes.append(machine.positions(name, s, Y) if ph.node_names else None)
+        kind.append(k)
+        contact.append(ph.in_contact)
+
+    for j, (t0, t1, name, dense) in enumerate(record):
+        if dense is None or t1 < t_from:
+            continue
+        ph = machine.phase(name)
+        if j > 0 and t0 >= t_from and record[j - 1][3] is not None:
+            add(record[j - 1][2], t0, np.asarray(record[j - 1][3](t0)).reshape(-1), 1)
+            add(name, t0, np.asarray(dense(t0)).reshape(-1), 2)
+        steps = np.asarray(getattr(dense, "ts", [t0, t1]), dtype=float)
+        for a, b in zip(steps[:-1], steps[1:]):
+            if b <= t_from:
+                continue
+            near = ph.in_contact
+            if not near:
+                ga = machine.observe(name, a, np.asarray(dense(a)).reshape(-1))[OI["gap"]]
+                gb = machine.observe(name, b, np.asarray(dense(b)).reshape(-1))[OI["gap"]]
+                near = min(ga, gb) < gap
+            if not near:
+                continue
+            a0 = max(a, t_from)
+            m = max(int((b - a0) / spacing) + 1, 2)
+            last = m - 1 if (b >= t1 and j + 1 < len(record)) else m
+            for q in range(1, last + 1):
+                s = a0 + (b - a0) * q / m
+                add(name, s, np.asarray(dense(s)).reshape(-1), 0)
+    k = len(ts)
+    nn = len(nodes[0]) if k and nodes[0] is not None else 0
+    return {"t": np.array(ts, dtype=float), "obs": np.array(obs, dtype=float).T.reshape(len(OBSERVABLES), k),
+            "modes": np.array(modes, dtype=float).T.reshape(n2, k),
+            "nodes": np.array(nodes, dtype=float).T.reshape(nn, k) if nn else None,
+            "kind": np.array(kind, dtype=np.int64), "contact": np.array(contact, dtype=bool), "lost": 0}
+
+
+def resolved_period(machine, samples, times, t_from, probe=None):
+    """The samples from ``t_from`` on (the regular grid) with the extra ones (events, near the surface)
+    merged in time order: columns t, tip, surface, force, reaction, gap, contact, tip_velocity, F_vdw,
+    indentation, z_i,
+    x_<node> and ``event`` (0: a sample; 1: at a contact or release, in the phase that ends; 2: the same
+    instant in the phase that starts, so a force jump is two rows at one time). Returns (columns, lost):
+    ``lost`` counts extra samples beyond the kernel's buffer (0 normally)."""
+    ex = samples["extra"]
+    times = np.asarray(times, dtype=float)
+    sel = times >= t_from if times.size else np.zeros(0, dtype=bool)
+    parts_t = [times[sel], ex["t"]]
+    order = np.concatenate([np.zeros(int(sel.sum())), np.where(ex["kind"] == 0, 0, ex["kind"])])
+    t = np.concatenate(parts_t)
+    idx = np.lexsort((order, t))
+    obs = np.concatenate([samples["obs"][:, sel] if times.size else np.zeros((len(OBSERVABLES), 0)), ex["obs"]], axis=1)
+    contact = np.concatenate([samples["contact"][sel] if times.size else np.zeros(0, dtype=bool), ex["contact"]])
+    out = {"t": t[idx], "tip": obs[OI["tip"]][idx], "surface": obs[OI["surface"]][idx],
+           "force": obs[OI["F_ts"]][idx], "reaction": obs[OI["R_c"]][idx], "gap": obs[OI["gap"]][idx],
+           "contact": contact[idx].astype(float), "tip_velocity": obs[OI["tip_velocity"]][idx],
+           "F_vdw": obs[OI["F_vdw"]][idx], "indentation": obs[OI["indentation"]][idx],
+           "event": np.concatenate([np.zeros(int(sel.sum())), ex["kind"]])[idx].astype(float)}
+    n = machine.n
+    if n:
+        modes = np.concatenate([samples["modes"][:, sel] if times.size else np.zeros((2 * n, 0)), ex["modes"]], axis=1)
+        for i in range(n):
+            out[f"z{i + 1}"] = modes[i][idx]
+    names = samples.get("node_names") or []
+    if names and samples.get("nodes") is not None and ex["nodes"] is not None:
+        nodes = np.concatenate([samples["nodes"][:, sel], ex["nodes"]], axis=1)
+        for j, nd in enumerate(names):
+            if nd != probe:
+                out[f"x_{nd}"] = nodes[j][idx]
+    return out, int(ex.get("lost", 0))

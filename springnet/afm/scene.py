@@ -260,7 +260,7 @@ class Scene:
             omega = 2 * np.pi * frequency
             P[p_index("F1")] = 0.0
         else:
-            omega = cantilever.omega
+            omega = cantilever.omega_drive          # mode 1's drive (f0, or drive_frequency: §10)
             P[p_index("F1")] = cantilever.drive_force
             for i, (k, w, Q) in enumerate(zip(cantilever.stiffnesses(), cantilever.omegas(), cantilever.Q)):
                 if i < self.n:

@@ -6,6 +6,7 @@ from ..errors import SpringnetError
 
 SETPOINT_RUNS = 40         # tapping runs a setpoint search may take
 Z_SEARCH_LOW, Z_SEARCH_HIGH = -10.0, 2.0   # the z_c searched for a setpoint, in units of A_01
+CONTINUE_WITHIN = 0.1      # a run starts from the previous orbit if its z_c is this close (in A_01)
 
 
 def z_c_for_setpoint(run, target, z_guess=None, xtol=None, z_second=None, warm=False, ftol=1e-7,
@@ -31,6 +32,9 @@ def z_c_for_setpoint(run, target, z_guess=None, xtol=None, z_second=None, warm=F
         zc = float(min(max(zc, z_min), z_max))
         if zc not in cache:
             start = run.last_state if (cache or warm) else None
+            last = getattr(run, "last_z_c", None)
+            if start is not None and last is not None and abs(zc - last) > CONTINUE_WITHIN * A01:
+                start = None        # an orbit that far off is a worse start than the harmonic estimate
             s, ts = run.tapping(zc, record_samples=results is not None, start=start, budget=budget)
             cache[zc] = s
             if results is not None:
@@ -93,5 +97,5 @@ def z_c_for_setpoint(run, target, z_guess=None, xtol=None, z_second=None, warm=F
         s.setdefault("warnings", []).append(
             f"setpoint {target:g} not reached: got {s['setpoint']:.7g} at z_c = {best * 1e9:.6g} nm ({why})")
     if results is not None:
-        run.last_state = results[best][2]
+        run.last_state, run.last_z_c = results[best][2], best
     return best, len(cache)

@@ -18,10 +18,11 @@ from ..errors import SpringnetError
 from ..solver.auto import AutoStepper
 from ..solver.budget import Budget, WorkLimitExceeded
 from ..solver.events import PhaseMachine
+from ..solver.exponential import METHOD as EXACT
 from ..solver.generic_kernel import QS_THRESHOLD, linear_data, reduce_stiff
 from ..solver.scipy_path import ScipyStepper
 from .cantilever import Cantilever, Tip
-from .observables import OI, window_observables
+from .observables import DENSE_PER_PERIOD, NEAR_GAP, OI, resolved_period, window_observables
 from .scene import QUADRATURES
 from .setpoint import z_c_for_setpoint
 from .shooting import shoot
@@ -50,7 +51,7 @@ class TipRun:
 
     @property
     def period(self):
-        return 1.0 / (self.prescribed["frequency"] if self.prescribed else self.cant.f0)
+        return 1.0 / (self.prescribed["frequency"] if self.prescribed else self.cant.f_drive)
 
     def _machine(self, z_c):
         amp = self.prescribed["amplitude"] if self.prescribed else 0.0
@@ -81,7 +82,7 @@ class TipRun:
         max_step = self.solver.get("max_step") or self._default_max_step()
         if backend == "auto":
             from ..solver.compiled import available
-            backend = "compiled" if available() and requested in (None, "DOP853", "Radau") else "scipy"
+            backend = "compiled" if available() and requested in (None, "DOP853", "Radau", EXACT) else "scipy"
         if backend not in ("compiled", "scipy"):
             raise SpringnetError(f"solver.backend '{backend}' is unknown (known: auto, compiled, scipy)")
         if backend == "compiled":
@@ -95,15 +96,30 @@ class TipRun:
                 self.compile_time += st.load_time
                 return st
         else:
+            if requested == EXACT:
+                raise SpringnetError(f"solver.method {EXACT} needs the compiled backend (numba)")
             if self._quasi_static("scipy"):
                 raise SpringnetError("solver.fast_modes: quasi-static needs the compiled backend (numba)")
             stiff = self.stiffness() > STIFF_THRESHOLD
 
             def make(method, steps_per_period=None):
                 return ScipyStepper(machine, method=method, rtol=rtol, atol=atol, max_step=max_step, budget=budget)
+        first = "DOP853"
+        if backend == "compiled" and requested is None and stiff and self._exact_ok(machine, qs):
+            first, stiff = EXACT, False        # a stiff linear network: its linear states propagated exactly
         if requested is None and not stiff:
-            return AutoStepper(make)           # DOP853, handed over to Radau IIA where the run turns stiff
+            return AutoStepper(make, first)    # DOP853, handed over to Radau IIA where the run turns stiff
         return make(requested or "Radau")
+
+    def _exact_ok(self, machine, fast_modes) -> bool:
+        """Whether ExpDOP853 can run this scene: a linear network whose phases have safe exact blocks
+        (solver.exponential); otherwise a stiff sample runs on Radau IIA."""
+        from ..solver.exponential import Unavailable, check
+        try:
+            check(self.model, machine, fast_modes)
+            return True
+        except Unavailable:
+            return False
 
     def _default_max_step(self) -> float:
         """T/50. (The compiled integrator also learns a step cap just below the size where a lightly
@@ -180,7 +196,7 @@ class TipRun:
         z = np.zeros(n)
         v = np.zeros(n)
         if n:
-            A01, w = self.cant.free_amplitude, self.cant.omega
+            A01, w = self.cant.free_amplitude, self.cant.omega_drive
             if guess and z_c is not None and 0 < z_c < A01:
                 A = z_c
                 phi = math.asin(A / A01)
@@ -188,7 +204,9 @@ class TipRun:
                     phi = math.pi - phi
                 z[0], v[0] = A * math.cos(phi), A * w * math.sin(phi)   # z_1 = A cos(w t - phi)
             else:
-                v[0] = A01 * w   # z_1 = A01 sin(w t)
+                # z_1 = A01 cos(w t - phi_0), phi_0 the free lag (90 deg at resonance: A01 sin(w t))
+                phi0 = self.cant.free_phase
+                z[0], v[0] = A01 * math.cos(phi0), A01 * w * math.sin(phi0)
         return machine.initial(0.0, z, v)
 
     def _start(self, machine, z_c):
@@ -203,10 +221,12 @@ class TipRun:
         A01 = self.cant.free_amplitude
         if start == "auto":
             start = "repulsive" if z_c is not None and 0 < z_c < HARMONIC_BELOW * A01 else "free"
+        self.start_kind = start
         return self.initial(machine, z_c, None if start == "free" else start)
 
     # ---------------------------------------------------------------- tapping
     last_state = None
+    last_z_c = None             # the z_c of last_state's run
     show_status = True          # a status line on a terminal (a sweep shows its bar instead)
 
     def tapping(self, z_c, record_samples=True, start=None, budget=None):
@@ -225,8 +245,10 @@ class TipRun:
         periods = 0
         self._status = progress.Status(f"{self.model.name}: tapping at z_c = {z_c * 1e9:.5g} nm") if self.show_status \
             else None
+        self.start_kind = None
         if start is not None and start[1].size == machine.phase(start[0]).size(machine.n):
             name, Y = start[0], start[1].copy()         # continuation from a nearby orbit
+            self.start_kind = "continuation"
         elif use_shooting:
             name, Y = self._start(machine, z_c)
         else:
@@ -242,25 +264,39 @@ class TipRun:
         stopped = None
         orbit = None
         shooting = {"used": False}
-        if use_shooting:
-            name, t, Y, shooting = shoot(self, machine, stepper, name, t, Y)
+        # no elastic path from the probe to ground (Maxwell, Burgers): every contact yields the sample further,
+        # so no orbit with contact exists; the first window with contact says so (no shooting for one)
+        no_orbit = self._no_recovery()
+        if use_shooting and not no_orbit:
+            # from the free start the physical transient leads (no Anderson extrapolation across branches)
+            name, t, Y, shooting = shoot(self, machine, stepper, name, t, Y, accelerate=self.start_kind in ("repulsive", "attractive"))
             periods += shooting["periods"]
             converged_once = shooting["converged"]
             if shooting.get("unstable_orbit"):
-                name, Y = self.initial(machine, z_c)          # docs/physics.md §7: from the free steady state
+                # docs/physics.md §7: from the free steady state; a continuation (approach curves, §11) from
+                # the state it was given, so that it stays on its branch
+                name, Y = (start[0], start[1].copy()) if self.start_kind == "continuation" \
+                    else self.initial(machine, z_c)
+            orbit_obs = shooting.pop("orbit_observables", None)
+            if converged_once and orbit_obs is not None:
+                prev = orbit_obs        # the orbit's own period: the first window is compared with it
         prev_ok_possible = not converged_once      # after shooting, the first window has nothing to compare to
         if converged_once:
             N = int(self.steady.get("confirm_window", 5))   # on the orbit: short windows confirm it
         while True:
             # the last window is recorded: when it is expected to confirm, or at the period or time bound
-            final = converged_once or periods + N >= max_p or budget.elapsed > 0.8 * budget.wall_time
+            final = converged_once or no_orbit or periods + N >= max_p or budget.elapsed > 0.8 * budget.wall_time
             Y[-nq:] = 0.0           # quadratures restart every window: their error control stays relative
             q0 = Y[-nq:].copy()
             t_a = t
             times = self._sample_times(t_a, N) if (final and record_samples) else None
+            # the window's last period is also resolved where it changes: samples at every contact and
+            # release and near the surface (they never change the steps taken)
+            extra = (t_a + (N - 1) * T, T / DENSE_PER_PERIOD, NEAR_GAP * self.cant.free_amplitude) \
+                if times is not None else None
             try:
                 name, Y, samples = stepper.advance_window(name, t, Y, t + N * T, sample_times=times,
-                                                          track=times is not None)
+                                                          track=times is not None, extra=extra)
             except WorkLimitExceeded as err:
                 if err.kind != "wall_time" or obs is None:
                     raise
@@ -283,7 +319,8 @@ class TipRun:
             else:
                 ok = False
             prev = obs
-            if final and (ok or periods + N > max_p or budget.elapsed > 0.8 * budget.wall_time):
+            if final and (ok or periods + N > max_p or budget.elapsed > 0.8 * budget.wall_time
+                          or (no_orbit and obs["contact_fraction"] > 0)):
                 if orbit is None and not shooting.get("converged") and budget.elapsed < 0.8 * budget.wall_time:
                     # brute force: which orbit is this (or is there none)? a period-p orbit is steady in
                     # windows of whole orbits only: measure it again in those
@@ -335,8 +372,10 @@ class TipRun:
                 budget.hit = summary["steady_state_note"]
                 summary["budget"] = budget.as_dict()
         ts = {}
+        self.last_period = None
         if record_samples and samples is not None:
             ts, peaks = self._samples(machine, samples, self._sample_times(t - N * T, N))
+            self._keep_period(z_c, machine, samples, self._sample_times(t - N * T, N), t - T, summary)
             summary.update(peaks)
             if self.model.network is not None and ts["t"].size > 1:
                 summary["surface_drift_per_period"] = float(ts["surface"][-1] - ts["surface"][0]) / N
@@ -353,9 +392,30 @@ class TipRun:
                                    "nfev": stepper.nfev, "steps": stepper.steps,
                                    "run_time_s": time.perf_counter() - t_start,
                                    "time_per_period_s": (time.perf_counter() - t_start) / periods}
-        summary["history"] = [list(h) for h in history]
+        summary["history"] = [{"periods": n, "amplitude": A, "dissipated_energy": E} for n, A, E in history]
         self.last_state = (name, Y.copy())
+        self.last_z_c = z_c
         return summary, ts
+
+    last_period = None          # the resolved last period of the last tapping run (resolved_period)
+    KEEP_PERIODS = 64           # resolved periods kept by z_c (a setpoint search's runs)
+
+    def _keep_period(self, z_c, machine, samples, times, t_from, summary):
+        """The last period of the recorded window, resolved (springnet.afm.observables.resolved_period),
+        as ``self.last_period`` and in ``self.periods[z_c]`` (the last KEEP_PERIODS runs)."""
+        if "extra" not in samples:
+            return
+        probe = self.model.network.probe if self.model.network is not None else None
+        table, lost = resolved_period(machine, samples, times, t_from, probe)
+        if lost:
+            summary.setdefault("warnings", []).append(
+                f"the resolved period misses {lost} of its extra samples (buffer full)")
+        self.last_period = table
+        periods = self.__dict__.setdefault("periods", {})
+        periods.pop(z_c, None)
+        periods[z_c] = table
+        while len(periods) > self.KEEP_PERIODS:
+            periods.pop(next(iter(periods)))
 
     def z_c_for_setpoint(self, target, **kw):
         """The z_c at which A_1/A_01 = target (springnet.afm.setpoint); returns (z_c, tapping runs)."""

@@ -8,7 +8,6 @@ from __future__ import annotations
 
 import numpy as np
 import sympy as sp
-from scipy import optimize
 
 from ..errors import SimulationError
 from .derive import PhaseSystem
@@ -83,6 +82,7 @@ class CompiledPhase:
         return z
 
     def _fallback(self, y, w, z):
+        from scipy import optimize      # (imported on use: it is the slowest import of a run's start)
         if self.nz == 1:
             f = lambda s: float(np.asarray(self._G(*y, s, *w), dtype=float)[0])
             lo, hi = z[0] - 1e-9, z[0] + 1e-9

@@ -1,11 +1,18 @@
-"""Human-readable (or LaTeX) account of a model: nodes, elements, states, equations."""
+"""Human-readable (or LaTeX) account of a model: nodes, elements with their values and laws, states,
+equations. Values are printed with their units (``k = 7.5 N/m``), in aligned columns; every symbol of
+the equations stands for one thing (the reaction on the probe is ``F_R``, never a parameter's name)."""
 from __future__ import annotations
 
 import sympy as sp
 
+from ..network.dimensions import parameter_units
+from ..network.elements import V_SYM
+from ..network.graph import own_symbol
 from .derive import derive
 
 SYMBOLIC_LIMIT = 12   # elements; beyond this the numeric elimination is shown
+REACTION = "F_R"      # the network's reaction on the probe (R_c of docs/physics.md in contact)
+DIGITS = 6            # significant digits of a value
 
 
 def describe(model, latex: bool = False, numeric: bool = False) -> str:
@@ -15,40 +22,117 @@ def describe(model, latex: bool = False, numeric: bool = False) -> str:
         lines.append(f"reference: {spec.reference}")
     if spec.is_static:
         lines.append(f"static sample law: {spec.tip_force}")
-        for k, v in spec.parameters.items():
-            lines.append(f"  {k} = {v}")
+        lines += _columns([[name, f"= {text}"] for name, text in _static_values(spec)])
         return "\n".join(lines)
     net = model.network
+    use_numeric = numeric or len(net.elements) > SYMBOLIC_LIMIT
+    systems = {phase: derive(net, phase, numeric=use_numeric) for phase in ("free", "held")}
+    names = _Names(net, systems.values())
+    units = parameter_units(net, spec)
     lines.append(f"probe: {net.probe}    nodes: {', '.join(net.nodes)} (+ ground)")
     lines.append("elements:")
-    for el in net.elements:
-        vals = ", ".join(f"{k}={v:g}" if el.refs[k] in (None, k) else f"{k}={el.refs[k]}={v:g}"
-                         for k, v in el.values.items())
-        law = el.f0_sym + el.f1_sym * sp.Symbol("v")
-        lines.append(f"  {el.index}. {el.label:<12} {el.type:<13} {el.a}-{el.b}   {vals}   f(e, v) = {_fmt(law, latex)}")
-    use_numeric = numeric or len(net.elements) > SYMBOLIC_LIMIT
-    for phase, what in (("free", "free probe, external force F on it"), ("held", "probe held at u(t), velocity ud")):
-        sysm = derive(net, phase, numeric=use_numeric)
-        lines.append("")
-        lines.append(f"phase {phase} ({what}):")
-        lines.append(f"  states: {', '.join(sysm.state_names) or '(none)'}")
-        elim = ", ".join(sysm.z_names) or "(none)"
-        how = "solved by Newton's method at run time" if sysm.implicit else "eliminated exactly"
-        lines.append(f"  algebraic nodes: {elim}" + (f"  [{how}]" if sysm.z_names else ""))
-        if sysm.floating:
-            for anchor, members in sysm.floating:
-                lines.append(f"  floating dashpot cluster {', '.join(members)}: common position x_{anchor} is algebraic")
-        for name, d in zip(sysm.state_names, sysm.rhs):
-            lines.append(f"  d({name})/dt = {_fmt(d, latex)}")
-        if sysm.implicit:
-            for g in sysm.residual:
-                lines.append(f"  0 = {_fmt(g, latex)}")
-        elif sysm.z_explicit:
-            for zs, ex in sysm.z_explicit.items():
-                lines.append(f"  {zs} = {_fmt(ex, latex)}")
-        lines.append(f"  reaction on the probe: R = {_fmt(sysm.outputs['reaction'], latex)}")
+    lines += _columns([[f"{el.index}.", el.label, el.type, f"{el.a}-{el.b}", _element_values(spec, el, units)]
+                       for el in net.elements])
+    lines.append("laws f(e, v) (e = x_a - x_b, v = de/dt):")
+    lines += _columns([[f"{el.index}.", el.label, f"f = {names.fmt(_law(el, numeric), latex)}"] for el in net.elements])
+    for phase, sysm in systems.items():
+        inputs = [names.fmt(w, False) for w in sysm.inputs]
+        what = f"free probe, external force {inputs[0]} on it" if phase == "free" else \
+            f"probe held at {inputs[0]}(t), velocity {inputs[1]}"
+        lines += ["", f"phase {phase} ({what}; {names.reaction}: the network's reaction on the probe):"]
+        lines += _phase_lines(sysm, names, latex)
     return "\n".join(lines)
 
 
-def _fmt(expr, latex):
-    return sp.latex(expr) if latex else str(expr)
+def _phase_lines(sysm, names, latex) -> list[str]:
+    fmt = names.fmt
+    states = [fmt(y, False) for y in sysm.y]
+    lines = [f"  states: {', '.join(states) or '(none)'}"]
+    elim = ", ".join(fmt(z, False) for z in sysm.z) or "(none)"
+    how = "solved by Newton's method at run time" if sysm.implicit else "eliminated exactly"
+    lines.append(f"  algebraic nodes: {elim}" + (f"  [{how}]" if sysm.z_names else ""))
+    for anchor, members in sysm.floating:
+        lines.append(f"  floating dashpot cluster {', '.join(members)}: common position x_{anchor} is algebraic")
+    rows = [[f"d({name})/dt", f"= {fmt(d, latex)}"] for name, d in zip(states, sysm.rhs)]
+    if sysm.implicit:
+        rows += [["0", f"= {fmt(g, latex)}"] for g in sysm.residual]
+    elif sysm.z_explicit:
+        rows += [[fmt(zs, False), f"= {fmt(ex, latex)}"] for zs, ex in sysm.z_explicit.items()]
+    rows.append([names.reaction, f"= {fmt(sysm.outputs['reaction'], latex)}"])
+    return lines + _columns(rows, sep=" ")
+
+
+def _law(el, numeric):
+    """The element's law f(e, v): in its parameters' symbols, or with their values (``numeric``)."""
+    return el.f0 + el.f1 * V_SYM if numeric else el.f0_sym + el.f1_sym * V_SYM
+
+
+def _element_values(spec, el, units) -> str:
+    """``k = k_e = 7.5 N/m``: each parameter, the symbol of the laws (a parameter's name, or the element's
+    own: k_2), its value with its unit (``units``: those of the model's parameters)."""
+    parts = []
+    for pname, value in el.values.items():
+        ref = el.refs.get(pname)
+        unit = el.kind.parameter_unit(pname)
+        unit = units.get(ref) if unit is None and ref else unit
+        text = _value(value, unit) if unit is not None else _as_written(spec, ref, value)
+        symbol = ref or own_symbol(pname, el.index, spec.parameters)
+        parts.append(f"{pname} = {symbol} = {text}" if symbol != pname else f"{pname} = {text}")
+    return ", ".join(parts)
+
+
+def _static_values(spec):
+    """A static law's parameters with their units (their unit and range were checked on loading)."""
+    from ..io.model import STATIC_UNITS
+    from ..io.units import quantity
+    for name, raw in spec.parameters.items():
+        unit = STATIC_UNITS.get(name)
+        yield name, _value(quantity(raw, unit, what=name), unit) if unit is not None else str(raw)
+
+
+def _value(value, unit) -> str:
+    from ..io.units import human
+    if unit.startswith("kg"):          # a damping in kg/s reads best as written (3e-07 kg/s, not 300 µg/s)
+        return f"{value:.{DIGITS}g} {unit}"
+    return human(value, "" if unit == "1" else unit, digits=DIGITS)
+
+
+def _as_written(spec, ref, value) -> str:
+    return str(spec.parameters[ref]) if ref in spec.parameters else f"{value:g}"
+
+
+def _columns(rows, indent="  ", sep="  ") -> list[str]:
+    """Rows of cells, each column as wide as its widest cell (the last one is not padded)."""
+    widths = [max(len(r[i]) for r in rows) for i in range(len(rows[0]) - 1)] if rows else []
+    return [indent + sep.join([c.ljust(w) for c, w in zip(r, widths)] + [r[-1]]).rstrip() for r in rows]
+
+
+class _Names:
+    """Display names: a symbol of the equations that shares its name with another one (an input or a state
+    named like a parameter) is primed, and the reaction gets a name that no symbol has."""
+
+    def __init__(self, net, systems):
+        params = {s for el in net.elements for f in (el.f0_sym, el.f1_sym) for s in sp.sympify(f).free_symbols}
+        params = {s for s in params if s.name not in ("e", "v")}
+        taken = {s.name for s in params}
+        others = set()
+        for sysm in systems:
+            for expr in list(sysm.rhs) + list(sysm.residual) + list(sysm.outputs.values()) \
+                    + list((sysm.z_explicit or {}).values()):
+                others |= sp.sympify(expr).free_symbols - params
+        self.rename = {}
+        for s in sorted(others, key=lambda s: s.name):
+            if s.name in taken:
+                self.rename[s] = sp.Symbol(_fresh(s.name, taken), **s.assumptions0)
+            taken.add(self.rename.get(s, s).name)
+        self.reaction = _fresh(REACTION, taken)
+
+    def fmt(self, expr, latex: bool) -> str:
+        expr = sp.sympify(expr).xreplace(self.rename)
+        return sp.latex(expr) if latex else str(expr)
+
+
+def _fresh(name, taken) -> str:
+    while name in taken:
+        name += "'"
+    return name

@@ -6,30 +6,52 @@ from dataclasses import dataclass
 from ..errors import SpringnetError, did_you_mean, unknown_key
 from ..io.loader import LineDict, expect_text, kind_of, line_of, shorten
 from ..io.units import quantity
+from ..solver.budget import MAX_STEPS_PER_PERIOD
 
 REGISTRY: dict[str, "Experiment"] = {}
 MAX_POINTS = 1_000_000     # samples of a relaxation or creep curve, frequencies of a spectrum
-
-SOLVER_KEYS = {"method": None, "rtol": "", "atol": "", "backend": None, "max_step": "s", "fast_modes": None,
-               "max_steps_per_period": "", "max_wall_time": "s", "max_evaluations": ""}
-SOLVER_CHOICES = {"method": ("RK23", "RK45", "DOP853", "Radau", "BDF", "LSODA"),    # scipy's solve_ivp methods
-                  "backend": ("auto", "compiled", "scipy"), "fast_modes": ("auto", "integrate", "quasi-static")}
+MAX_EVALUATIONS = 20_000_000      # a nonlinear bench run stops (one clear error) beyond this many evaluations
 
 
 @dataclass
 class Field:
+    """One key of a block: what the parser accepts, and what the docs and the JSON schema say of it."""
     unit: str | None = None        # SI unit, "" dimensionless; None: not a quantity
     default: object = None
     required: bool = False
     kind: str = "quantity"         # quantity | int | str | bool | list | mapping | any
     doc: str = ""
     maximum: float | None = None   # int: the largest value accepted
+    choices: tuple = ()            # str: the values accepted (empty: any text)
+    fields: dict | None = None     # mapping: the keys of the block (its Fields), where it has fixed ones
+
+
+# solver: the keys of every experiment's solver block (a number's default depends on the experiment)
+SOLVER_KEYS = {
+    "method": Field(None, kind="str", choices=("RK23", "RK45", "DOP853", "Radau", "BDF", "LSODA", "ExpDOP853"),
+                    doc="integration method (scipy's solve_ivp names; the compiled backend runs DOP853 and Radau, and "
+                        "for linear networks ExpDOP853: DOP853 with the linear states propagated exactly)"),
+    "rtol": Field("", doc="relative tolerance (bench: 1e-10, tip experiments: 1e-9)"),
+    "atol": Field("", doc="absolute tolerance, in SI units of the states (default: rtol times each state's scale)"),
+    "backend": Field(None, kind="str", choices=("auto", "compiled", "scipy"),
+                     doc="tip experiments: compiled (numba), scipy (solve_ivp) or auto (compiled when available)"),
+    "max_step": Field("s", doc="largest step of a tip experiment's integrator (default: a 50th of the drive period)"),
+    "fast_modes": Field(None, kind="str", choices=("auto", "integrate", "quasi-static"),
+                        doc="tapping: very fast linear modes followed quasi-statically or integrated"),
+    "max_steps_per_period": Field("", doc="work bound: attempted steps per drive period "
+                                          f"(default {MAX_STEPS_PER_PERIOD})"),
+    "max_wall_time": Field("s", doc="work bound: wall time of a run (default 600 s, or $SPRINGNET_MAX_WALL_TIME)"),
+    "max_evaluations": Field("", doc="work bound of a nonlinear bench run: evaluations of the equations "
+                                     f"(default {MAX_EVALUATIONS})"),
+}
+SOLVER_CHOICES = {key: f.choices for key, f in SOLVER_KEYS.items() if f.choices}
 
 
 class Experiment:
     """One experiment type: ``fields`` (schema) and ``run(model, params) -> Result``."""
     name = ""
     fields: dict[str, Field] = {}
+    requires_one_of: tuple[str, ...] = ()     # keys of which at least one must be given
     needs_network = True
 
     def parse(self, raw, file=None) -> dict:
@@ -59,12 +81,20 @@ def parse_value(value, f: Field, what: str):
             raise SpringnetError(f"{what} = {kind_of(value)} must be true or false")
         return value
     if f.kind == "str":
-        return expect_text(value, what)
+        text = expect_text(value, what)
+        if f.choices and text not in f.choices:
+            raise SpringnetError(f"{what} = '{shorten(text)}' must be {_or(f.choices)}" + did_you_mean(text, f.choices))
+        return text
     if f.kind == "list":
         if not isinstance(value, list):
             value = [value]
         return [quantity(v, f.unit, what=f"{what}[{i}]") for i, v in enumerate(value)]
     return value
+
+
+def _or(choices) -> str:
+    """'a or b', 'a, b or c'."""
+    return " or ".join([", ".join(choices[:-1]), choices[-1]] if len(choices) > 1 else list(choices))
 
 
 def parse_block(raw, fields: dict, *, file=None, context=None, allow_type=True) -> dict:
@@ -107,7 +137,7 @@ def parse_solver(raw, file=None, defaults=None) -> dict:
         line = raw.line_of(key) if isinstance(raw, LineDict) else None
         if key not in SOLVER_KEYS:
             raise SpringnetError(unknown_key(shorten(key), SOLVER_KEYS), file=file, line=line, context="solver")
-        unit = SOLVER_KEYS[key]
+        unit = SOLVER_KEYS[key].unit
         try:
             out[key] = expect_text(value, f"solver.{key}") if unit is None else quantity(value, unit, what=f"solver.{key}")
         except SpringnetError as err:
@@ -149,8 +179,6 @@ def check_step_times(p: dict, raw, file=None, context=None) -> dict:
                            "(the step must happen within the run)")
     if p["points"] < 2:
         refuse("points", f"points = {p['points']} must be at least 2")
-    if p.get("spacing", "linear") not in ("linear", "log"):
-        refuse("spacing", f"spacing = '{p['spacing']}' must be linear or log")
     times = p.get("times")
     if times is not None:
         if len(times) < 2:

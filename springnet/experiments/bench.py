@@ -12,11 +12,11 @@ from scipy.integrate import solve_ivp
 
 from ..errors import SimulationError
 from ..solver.budget import Budget
+from .base import MAX_EVALUATIONS
 from ..solver.linear import step_response
 from ..solver.scipy_path import StopIntegration, guarded
 
 DEFAULT_SOLVER = {"method": "Radau", "rtol": 1e-10}
-MAX_EVALUATIONS = 20_000_000      # a nonlinear bench run stops (one clear error) beyond this many evaluations
 
 
 LOG_DECADES = 6     # spacing: log covers six decades of time after the step

@@ -1,22 +1,25 @@
 """Creep: a constant external force on the probe from t_step on (docs/physics.md §4)."""
 from __future__ import annotations
 
-from .base import MAX_POINTS, Experiment, Field, check_step_times, register
+from .base import MAX_POINTS, SOLVER_KEYS, Experiment, Field, check_step_times, register
 from .bench import step_run, step_timeseries, time_grid
 from ..results import Result
 
 
 @register
 class Creep(Experiment):
+    """Creep: a constant force on the probe from t_step on; the surface position x(t)."""
     name = "creep"
     fields = {
         "force": Field("N", required=True, doc="applied force, e.g. -35 nN (downward)"),
-        "t_step": Field("s", 0.0),
-        "duration": Field("s", required=True),
-        "points": Field("", 2001, kind="int", maximum=MAX_POINTS),
-        "spacing": Field(None, "linear", kind="str", doc="linear, or log: points log-spaced after t_step"),
+        "t_step": Field("s", 0.0, doc="time the force is switched on"),
+        "duration": Field("s", required=True, doc="length of the run, from t = 0"),
+        "points": Field("", 2001, kind="int", maximum=MAX_POINTS, doc="number of sample times"),
+        "spacing": Field(None, "linear", kind="str", choices=("linear", "log"),
+                         doc="linear, or log: points log-spaced over six decades after t_step"),
         "times": Field("s", None, kind="list", doc="sample times instead of points and spacing"),
-        "solver": Field(None, None, kind="mapping"),
+        "solver": Field(None, None, kind="mapping", fields=SOLVER_KEYS,
+                        doc="integrator of a nonlinear network (solver keys)"),
     }
 
     def parse(self, raw, file=None):

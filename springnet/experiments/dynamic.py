@@ -21,11 +21,12 @@ from ..network.elements import E_SYM
 
 @register
 class Dynamic(Experiment):
+    """Complex stiffness K*(w) = K' + i K'' at the probe and the loss tangent, from f_min to f_max."""
     name = "dynamic"
     fields = {
-        "f_min": Field("Hz", 1.0),
-        "f_max": Field("Hz", 1e8),
-        "points": Field("", 200, kind="int", maximum=MAX_POINTS),
+        "f_min": Field("Hz", 1.0, doc="lowest frequency of the spectrum"),
+        "f_max": Field("Hz", 1e8, doc="highest frequency of the spectrum"),
+        "points": Field("", 200, kind="int", maximum=MAX_POINTS, doc="frequencies, log-spaced from f_min to f_max"),
         "amplitude": Field("m", None, doc="unused by the linear analysis; kept for documentation"),
     }
 

@@ -6,26 +6,28 @@ import time
 import numpy as np
 
 from ..afm.cantilever import MAX_AMPLITUDE, Cantilever
-from ..afm.observables import window_observables
+from ..afm.observables import DENSE_PER_PERIOD, NEAR_GAP, extra_samples, resolved_period, window_observables
 from ..afm.scene import QUADRATURES
 from ..errors import SpringnetError
 from ..results import Result
 from ..io.loader import line_of
-from .base import MAX_POINTS, Experiment, Field, parse_solver, register
-from .tapping import TAPPING_SOLVER, TipRun, parse_tip
+from .base import MAX_POINTS, SOLVER_KEYS, Experiment, Field, parse_solver, register
+from .tapping import TAPPING_SOLVER, TIP_FIELDS, TipRun, parse_tip
 
 
 @register
 class Prescribed(Experiment):
+    """A prescribed tip trajectory z_tip = z_c + A sin(2 pi f t) over the sample, cycles periods long."""
     name = "prescribed"
     fields = {
         "z_c": Field("m", required=True, doc="centre of the tip trajectory, e.g. 80 nm"),
-        "amplitude": Field("m", required=True, doc="e.g. 100 nm"),
-        "frequency": Field("Hz", required=True, doc="e.g. 25 kHz"),
-        "cycles": Field("", 3, kind="int"),
-        "tip": Field(None, None, kind="mapping"),
-        "solver": Field(None, None, kind="mapping"),
-        "samples_per_period": Field("", 2000, kind="int"),
+        "amplitude": Field("m", required=True, doc="amplitude A of the tip trajectory, e.g. 100 nm"),
+        "frequency": Field("Hz", required=True, doc="frequency f of the tip trajectory, e.g. 25 kHz"),
+        "cycles": Field("", 3, kind="int", doc="drive periods to run"),
+        "tip": Field(None, None, kind="mapping", fields=TIP_FIELDS, doc="tip radius and van der Waals attraction"),
+        "solver": Field(None, None, kind="mapping", fields=SOLVER_KEYS,
+                        doc="integrator (solver keys); backend auto means scipy here"),
+        "samples_per_period": Field("", 2000, kind="int", doc="rows of timeseries.csv per period"),
     }
     needs_network = False
 
@@ -64,12 +66,18 @@ class Prescribed(Experiment):
         nq = len(QUADRATURES)
         q0 = Y[-nq:].copy()
         times = run._sample_times(0.0, N)
+        # every cycle also resolved where it changes: samples at each contact and release, and near the surface
+        extra = (0.0, T / DENSE_PER_PERIOD, NEAR_GAP * p["amplitude"])
         if stepper.name == "scipy":
             record = []
             name, Y = stepper.advance(name, 0.0, Y, N * T, record=record)
             samples = _scipy_samples(stepper, machine, record, times)
+            samples["extra"] = extra_samples(machine, record, *extra)
         else:
-            name, Y, samples = stepper.advance_window(name, 0.0, Y, N * T, sample_times=times, track=True)
+            name, Y, samples = stepper.advance_window(name, 0.0, Y, N * T, sample_times=times, track=True,
+                                                      extra=extra)
+        probe = model.network.probe if model.network is not None else None
+        resolved, _lost = resolved_period(machine, samples, times, 0.0, probe)
         obs = window_observables(Y[-nq:] - q0, N, cant, prescribed=True)
         ts, peaks = run._samples(machine, samples, times)
         if stepper.name != "scipy":
@@ -92,11 +100,13 @@ class Prescribed(Experiment):
                         "solver_stats": {"nfev": stepper.nfev, "steps": stepper.steps,
                                          "run_time_s": time.perf_counter() - t0}})
         info = {"method": (f"solve_ivp {p['solver'].get('method')}" if stepper.name == "scipy"
-                           else "DOP853 (compiled, numba)"), "backend": stepper.name, "rtol": p["solver"].get("rtol"),
+                           else f"{stepper.method} (compiled, numba)"), "backend": stepper.name, "rtol": p["solver"].get("rtol"),
                 "taps_from": "event log" if stepper.name == "scipy" else "samples (samples_per_period)",
                 "states": [f"{s} ({ph.name})" for ph in run.scene.phases.values() for s in ph.state_names],
                 "quadratures": list(QUADRATURES)}
-        return Result("prescribed", model.name, ts, summary), info
+        result = Result("prescribed", model.name, ts, summary)
+        result.period = resolved        # every cycle, resolved at its events and near the surface
+        return result, info
 
 
 def _scipy_samples(stepper, machine, record, times):

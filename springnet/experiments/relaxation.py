@@ -1,22 +1,25 @@
 """Stress relaxation: the probe is held at 0 until t_step, then at ``displacement`` (docs/physics.md §4)."""
 from __future__ import annotations
 
-from .base import MAX_POINTS, Experiment, Field, check_step_times, register
+from .base import MAX_POINTS, SOLVER_KEYS, Experiment, Field, check_step_times, register
 from .bench import step_run, step_timeseries, time_grid
 from ..results import Result
 
 
 @register
 class Relaxation(Experiment):
+    """Stress relaxation: the probe held at 0, stepped to displacement at t_step; the force F(t) to hold it."""
     name = "relaxation"
     fields = {
         "displacement": Field("m", required=True, doc="probe step, e.g. -5 nm"),
-        "t_step": Field("s", 0.0),
-        "duration": Field("s", required=True),
-        "points": Field("", 2001, kind="int", maximum=MAX_POINTS),
-        "spacing": Field(None, "linear", kind="str", doc="linear, or log: points log-spaced after t_step"),
+        "t_step": Field("s", 0.0, doc="time of the step (the probe is at 0 before)"),
+        "duration": Field("s", required=True, doc="length of the run, from t = 0"),
+        "points": Field("", 2001, kind="int", maximum=MAX_POINTS, doc="number of sample times"),
+        "spacing": Field(None, "linear", kind="str", choices=("linear", "log"),
+                         doc="linear, or log: points log-spaced over six decades after t_step"),
         "times": Field("s", None, kind="list", doc="sample times instead of points and spacing"),
-        "solver": Field(None, None, kind="mapping"),
+        "solver": Field(None, None, kind="mapping", fields=SOLVER_KEYS,
+                        doc="integrator of a nonlinear network (solver keys)"),
     }
 
     def parse(self, raw, file=None):

@@ -28,12 +28,13 @@ from ..io.loader import LineDict, kind_of, line_of, shorten
 from ..io.units import quantity
 from ..network.graph import build_network
 from ..results import Result, _jsonable, make_folder, os_cause, write_error
-from .base import Experiment, Field, register
+from .base import REGISTRY, Experiment, Field, register
 from .tapping import Tapping, TipRun
 
-CANTILEVER_KEYS = {"f0": "Hz", "k": "N/m", "free_amplitude": "m", "Q1": ""}
+CANTILEVER_KEYS = {"f0": "Hz", "k": "N/m", "free_amplitude": "m", "Q1": "", "drive_frequency": "Hz"}
 TIP_KEYS = {"R": "m", "hamaker": "J", "a0": "m"}
-EXPERIMENT_KEYS = {"setpoint": "", "z_c": "m"}
+EXPERIMENT_KEYS = {"setpoint": "", "z_c": "m", "velocity": "m/s", "dwell": "s"}    # tapping; ramp
+BASE_TYPES = ("tapping", "ramp")
 # the units of the static sample laws' parameters (tip_force:), as afm/scene.py reads them
 STATIC_UNITS = {"E_sample": "Pa", "E_tip": "Pa", "nu_sample": "", "nu_tip": "", "R": "m", "eta": "Pa*s",
                 "gamma0": "kg/s", "z0": "m"}
@@ -41,15 +42,21 @@ _VARY_NAME = re.compile(r"[A-Za-z_]\w*(\.[A-Za-z_]\w*)?")     # setpoint, f0, ca
 SUMMARY_COLUMNS = ["amplitude", "phase_deg", "setpoint", "dissipated_energy", "dashpot_dissipation", "vdw_work",
                    "cleveland_dissipation", "virial", "virial_estimate", "max_force", "max_reaction",
                    "max_indentation", "contact_fraction", "z_c", "steady_state", "periods"]
+# a sweep of force ramps (base type: ramp): the columns of sweep.csv
+RAMP_COLUMNS = ["max_force", "adhesion_force", "hysteresis_energy", "dashpot_dissipation", "vdw_work", "jump_losses",
+                "cantilever_damping", "stored_energy_change", "energy_balance_residual", "max_indentation",
+                "contact_time_s", "snap_in_base", "pull_off_base", "pull_off_force"]
 
 
 @register
 class Sweep(Experiment):
+    """A grid of tapping runs (or force ramps): the base block with every combination of the vary values."""
     name = "sweep"
     fields = {
-        "base": Field(None, None, kind="mapping", required=True, doc="a tapping experiment block"),
+        "base": Field(None, None, kind="mapping", required=True, fields=Tapping.fields,
+                      doc="a tapping experiment block (type: tapping may be left out), or a ramp block (type: ramp)"),
         "vary": Field(None, None, kind="mapping", required=True, doc="e.g. {f0: [25 kHz, 75 kHz], setpoint: [0.4, 0.8]}"),
-        "curves": Field(None, True, kind="bool", doc="keep each run's force-distance curve for plots"),
+        "curves": Field(None, True, kind="bool", doc="keep each run's force-distance curve (for --plot)"),
     }
     needs_network = False
 
@@ -64,12 +71,14 @@ class Sweep(Experiment):
         if not isinstance(base, dict):
             refuse(f"base: must be a tapping experiment block (a mapping), not {kind_of(base)}", raw, "base")
         btype = base.get("type", "tapping")
-        if btype != "tapping":
-            refuse(f"base: type must be tapping, not {kind_of(btype)}", base, "type")
+        if btype not in BASE_TYPES:
+            refuse(f"base: type must be tapping or ramp, not {kind_of(btype)}", base, "type")
+        p["base_type"] = btype
         for key in ("cantilever", "tip"):          # the blocks a point's values go into
             if base.get(key) is not None and not isinstance(base[key], dict):
                 refuse(f"base: {key}: must be a mapping, not {kind_of(base[key])}", base, key)
-        base = LineDict({k: v for k, v in base.items() if k != "type"}) if not isinstance(base, LineDict) else base
+        base = LineDict({k: v for k, v in base.items() if k != "type" or btype != "tapping"}) \
+            if not isinstance(base, LineDict) else base
         p["base_raw"] = base
         vary = p["vary"]
         if not isinstance(vary, dict) or not vary:
@@ -99,7 +108,8 @@ class Sweep(Experiment):
         base = p["base_raw"]
         for given, label in zip(grid, points):      # bad input is an error before anything runs
             try:
-                Tapping().parse(self._experiment_for(base, given, targets), file)
+                exp = self._experiment_for(base, given, targets)
+                REGISTRY[exp["type"]].parse(exp, file)
             except SpringnetError as err:
                 raise SpringnetError(f"sweep point {label}: {err.problem}", file=err.file, line=err.line,
                                      context=err.context) from None
@@ -139,20 +149,23 @@ class Sweep(Experiment):
             # SIGINT/SIGTERM (cli.main): what is finished is in the store; hand back what a rerun keeps
             if store_dir is not None:       # (the workers are stopped by now)
                 results.update(_stored_points(store_dir, tasks))
-            err.partial = self._result(model, grid, points, axes, results, resumed, t0, mode, complete=False)
+            err.partial = self._result(model, grid, points, axes, results, resumed, t0, mode, complete=False,
+                                       units=_vary_units(model, targets))
             raise
         finally:
             bar.close()
-        res = self._result(model, grid, points, axes, results, resumed, t0, mode)
+        res = self._result(model, grid, points, axes, results, resumed, t0, mode, units=_vary_units(model, targets))
         return res, {"method": f"tapping runs ({mode})", "states": []}
 
-    def _result(self, model, grid, points, axes, results, resumed, t0, mode, complete=True):
+    def _result(self, model, grid, points, axes, results, resumed, t0, mode, complete=True, units=None):
+        """The sweep's Result from the finished points; ``units``: the SI unit of each vary name."""
         done = [i for i in range(len(grid)) if i in results]
         runs = [results[i]["row"] for i in done]
         curves = [dict(results[i]["curve"], given=grid[i]) for i in done if results[i].get("curve")]
         failed = [dict(grid[i], point=points[i], error=results[i]["row"]["error"])
                   for i in done if results[i]["row"].get("failed")]
-        non_steady = sum(1 for r in runs if not r.get("failed") and r.get("steady_state") is not True)
+        non_steady = sum(1 for r in runs if not r.get("failed") and "steady_state" in r   # (a ramp has none)
+                         and r.get("steady_state") is not True)
         columns = []
         for r in runs:
             for c in r:
@@ -166,8 +179,11 @@ class Sweep(Experiment):
                    "all_steady": complete and not failed and non_steady == 0}
         if not complete:
             summary = {"model": model.name, "experiment": self.name, **summary}
+        units = units or {}
         res = Result("sweep", model.name, {}, summary,
-                     extra_csv={"sweep.csv": {c: _column(runs, c) for c in columns}})
+                     extra_csv={"sweep.csv": {c: _column(runs, c) for c in columns}}, column_units=units,
+                     summary_hints={f"{where}.{k}": u for where in ("vary", "runs", "failed_points")
+                                    for k, u in units.items()})
         res.curves = curves
         return res
 
@@ -218,7 +234,8 @@ class Sweep(Experiment):
         return value
 
     def _experiment_for(self, base, given, targets):
-        """The tapping block of one point: ``base`` (a copy, keeping its line numbers) with the point's values."""
+        """The tapping (or ramp) block of one point: ``base`` (a copy, keeping its line numbers) with the point's
+        values."""
         exp = copy.copy(base)
         cant = copy.copy(exp.get("cantilever") or {})
         tip = copy.copy(exp.get("tip") or {})
@@ -236,8 +253,20 @@ class Sweep(Experiment):
                 exp[name] = v       # setpoint: z_c (if any) is then only the first guess
         exp["cantilever"] = cant
         exp["tip"] = tip
-        exp["type"] = "tapping"
+        exp["type"] = base.get("type", "tapping")
         return exp
+
+
+def _vary_units(model, targets):
+    """The SI unit of each vary name ('1': dimensionless; None: a model parameter nothing fixes)."""
+    known = None
+    out = {}
+    for key, (where, name, unit) in targets.items():
+        if unit is None and where == "parameters":
+            known = known if known is not None else model.parameter_units()
+            unit = known.get(name)
+        out[key] = None if unit is None else (unit or "1")
+    return out
 
 
 def _parameter_unit(model, name):
@@ -351,12 +380,12 @@ def store_point(store, i, key, res):
         raise write_error(f, err) from None
 
 
-def _failed_point(given, targets, err):
+def _failed_point(given, targets, err, kind="tapping"):
     """The row of a point whose run failed: its values, NaN observables, failed and the message."""
     row = dict(given)
     if "setpoint" in given:
         row["setpoint_target"] = row.pop("setpoint")
-    row.update({k: float("nan") for k in SUMMARY_COLUMNS + ["setpoint_runs"]})
+    row.update({k: float("nan") for k in (RAMP_COLUMNS if kind == "ramp" else SUMMARY_COLUMNS + ["setpoint_runs"])})
     row.update(failed=True, error=str(err))
     return {"row": row, "failed": True}
 
@@ -374,12 +403,13 @@ def run_chain(payload, chain, cache=None, on_point=None):
             if "setpoint" in given:
                 run["prev"].append((done["row"]["setpoint"], done["row"]["z_c"]))
             run["seed"] = done.get("state")
+            run["seed_z_c"] = done["row"].get("z_c")        # (the setpoint search continues from near z_c only)
             continue
+        exp_raw = sweep._experiment_for(base, given, targets)
         try:
-            res = _run_point(spec, sweep._experiment_for(base, given, targets), given, targets, file,
-                             keep_curve, cache, run)
+            res = _run_point(spec, exp_raw, given, targets, file, keep_curve, cache, run)
         except SpringnetError as err:
-            res = _failed_point(given, targets, err)
+            res = _failed_point(given, targets, err, exp_raw["type"])
         else:
             res["key"] = key
             store_point(store, i, key, res)
@@ -397,6 +427,8 @@ def _run_point(spec, exp_raw, given, targets, file, keep_curve, cache, run):
     if mkey not in cache:
         cache[mkey] = Model(apply_overrides(spec.copy(), params)) if params else Model(spec)
     model = cache[mkey]
+    if exp_raw["type"] == "ramp":
+        return _ramp_point(model, exp_raw, given, file, keep_curve)
     tp = Tapping().parse(exp_raw, file)
     if run["tr"] is None:
         run["tr"] = TipRun(model, tp["cantilever"], tp["tip"], tp["solver"], tp["steady"], tp["samples_per_period"])
@@ -404,6 +436,7 @@ def _run_point(spec, exp_raw, given, targets, file, keep_curve, cache, run):
     tr = run["tr"]
     if run["seed"] is not None:
         tr.last_state = (run["seed"][0], np.array(run["seed"][1], dtype=float))
+        tr.last_z_c = run.pop("seed_z_c", None)
         run["seed"] = None
     extra = {}
     z_c = tp["z_c"]
@@ -434,9 +467,29 @@ def _run_point(spec, exp_raw, given, targets, file, keep_curve, cache, run):
     res = {"row": _jsonable(row), "time_s": summary["solver_stats"]["run_time_s"],
            "state": [tr.last_state[0], tr.last_state[1].tolist()]}
     if keep_curve and ts:
-        T = 1.0 / tp["cantilever"].f0
+        T = tp["cantilever"].period             # the drive's
         last = ts["t"] >= ts["t"][-1] - T
         res["curve"] = {"tip": ts["tip"][last].tolist(), "force": ts["force"][last].tolist()}
+    return res
+
+
+def _ramp_point(model, exp_raw, given, file, keep_curve):
+    """One force ramp of a sweep: its row (RAMP_COLUMNS) and its force against the base (at most 2000 rows)."""
+    exp = REGISTRY["ramp"]
+    result = model._run(exp, exp.parse(exp_raw, file))
+    summary, ts = result.summary, result.timeseries
+    row = dict(given)
+    row.update({k: summary[k] for k in RAMP_COLUMNS if k in summary})
+    snap, pull = summary.get("snap_in") or {}, summary.get("pull_off") or {}
+    row.update({"snap_in_base": snap.get("base"), "pull_off_base": pull.get("base"),
+                "pull_off_force": pull.get("force_before")})
+    if summary.get("warnings"):
+        row["warnings"] = list(summary["warnings"])
+    res = {"row": _jsonable(row), "time_s": summary["solver_stats"]["run_time_s"], "state": None}
+    if keep_curve and ts:
+        every = max(1, ts["t"].size // 2000)
+        res["curve"] = {"base": ts["base"][::every].tolist(), "force": ts["force"][::every].tolist(),
+                        "leg": ts["leg"][::every].tolist()}
     return res
 
 

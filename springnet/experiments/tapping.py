@@ -6,29 +6,48 @@ springnet.afm.shooting (Newton on the period map) and springnet.afm.setpoint (th
 from __future__ import annotations
 
 from ..errors import SpringnetError
+from ..io.loader import line_of
 from ..afm.cantilever import Cantilever, Tip, DEFAULT_Q, DEFAULT_RATIOS
 from ..afm.scene import QUADRATURES
-from ..afm.tiprun import STIFF_THRESHOLD, TipRun  # noqa: F401 - TipRun is what sweep and prescribed run
+from ..afm.tiprun import START_CHOICES, STIFF_THRESHOLD, TipRun  # noqa: F401 - TipRun: what sweep, prescribed run
 from ..results import Result
 from ..solver.generic_kernel import QS_THRESHOLD
-from .base import Experiment, Field, parse_block, parse_solver, register
+from .base import SOLVER_KEYS, Experiment, Field, parse_block, parse_solver, register
 
 CANTILEVER_FIELDS = {
-    "k": Field("N/m", 4.0), "f0": Field("Hz", 75e3), "Q": Field("", None, kind="list"),
-    "free_amplitude": Field("m", 100e-9), "modes": Field("", None, kind="int"),
-    "frequency_ratios": Field("", None, kind="list"),
+    "k": Field("N/m", 4.0, doc="stiffness of mode 1"),
+    "f0": Field("Hz", 75e3, doc="resonance frequency of mode 1 (also the drive frequency, unless drive_frequency)"),
+    "drive_frequency": Field("Hz", None, doc="mode 1's drive frequency (default f0); off resonance the drive force is "
+                                          "the one that gives free_amplitude at this frequency"),
+    "Q": Field("", None, kind="list", doc="quality factors, one per mode, 1 to 3 modes (default "
+               + ", ".join(f"{q:g}" for q in DEFAULT_Q) + ")"),
+    "free_amplitude": Field("m", 100e-9, doc="A_01, mode 1's free amplitude (sets the drive force)"),
+    "modes": Field("", None, kind="int", doc="modes simulated, at most the length of Q (default: all of Q)"),
+    "frequency_ratios": Field("", None, kind="list", doc="f_i/f0 of the modes (default "
+                              + ", ".join(f"{r:g}" for r in DEFAULT_RATIOS) + "; the first is 1)"),
 }
-TIP_FIELDS = {"R": Field("m", 10e-9), "hamaker": Field("J", 2e-19), "a0": Field("m", 0.2e-9)}
-STEADY_FIELDS = {"tol": Field("", 1e-7), "window": Field("", 10, kind="int"),
-                 "max_periods": Field("", 4000, kind="int"), "min_periods": Field("", 0, kind="int"),
-                 "method": Field(None, "shooting", kind="str", doc="shooting or brute"),
-                 "shooting_warmup": Field("", 3, kind="int"), "shooting_iterations": Field("", 40, kind="int"),
-                 "confirm_window": Field("", 5, kind="int", doc="window after a converged shooting"),
-                 "start": Field(None, "auto", kind="str", doc="shooting's first state: auto, free, repulsive or attractive")}
+TIP_FIELDS = {"R": Field("m", 10e-9, doc="tip radius (van der Waals attraction)"),
+              "hamaker": Field("J", 2e-19, doc="Hamaker constant H; 0 switches the attraction off"),
+              "a0": Field("m", 0.2e-9, doc="intermolecular distance of the attraction")}
+STEADY_FIELDS = {"tol": Field("", 1e-7, doc="relative change of A_1 and E_ts between windows that is steady"),
+                 "window": Field("", 10, kind="int", doc="periods per window of the brute-force criterion"),
+                 "max_periods": Field("", 4000, kind="int", doc="cap on the periods of a run"),
+                 "min_periods": Field("", 0, kind="int", doc="periods to run at least"),
+                 "method": Field(None, "shooting", kind="str", choices=("shooting", "brute"),
+                                 doc="shooting (Newton on the period map, then windows) or brute (windows only)"),
+                 "shooting_warmup": Field("", 3, kind="int", doc="plain periods before the first Newton step"),
+                 "shooting_iterations": Field("", 40, kind="int", doc="cap on the Newton iterations"),
+                 "confirm_window": Field("", 5, kind="int", doc="periods per window after a converged shooting"),
+                 "start": Field(None, "auto", kind="str", choices=START_CHOICES,
+                                doc="shooting's first state: auto, free, repulsive or attractive")}
 TAPPING_SOLVER = {"rtol": 1e-9, "backend": "auto"}
 
 
 def parse_cantilever(raw, file=None):
+    if isinstance(raw, dict) and isinstance(raw.get("free_amplitude"), list):
+        raise SpringnetError("free_amplitude: a list (a bimodal drive of modes 1 and 2) is not supported yet; give "
+                             "mode 1's free amplitude alone, e.g. 100 nm", file=file, line=line_of(raw, "free_amplitude"),
+                             context="experiment cantilever")
     c = parse_block(raw, CANTILEVER_FIELDS, file=file, context="experiment cantilever", allow_type=False)
     where = {"file": file, "line": getattr(raw, "line", None), "context": "experiment cantilever"}
     Q = c["Q"] if c["Q"] is not None else list(DEFAULT_Q)
@@ -42,7 +61,8 @@ def parse_cantilever(raw, file=None):
     if len(ratios) == len(DEFAULT_RATIOS) - 1 and ratios[0] != 1.0:
         ratios = [1.0] + ratios
     try:
-        return Cantilever(k=c["k"], f0=c["f0"], Q=Q[:modes], free_amplitude=c["free_amplitude"], ratios=ratios)
+        return Cantilever(k=c["k"], f0=c["f0"], Q=Q[:modes], free_amplitude=c["free_amplitude"], ratios=ratios,
+                          drive_frequency=c["drive_frequency"])
     except SpringnetError as err:
         raise err.located(**where) from None
 
@@ -57,17 +77,22 @@ def parse_tip(raw, file=None):
 
 @register
 class Tapping(Experiment):
+    """Tapping-mode AFM: the driven cantilever over the sample to its steady state, at z_c or a setpoint."""
     name = "tapping"
     fields = {
         "z_c": Field("m", None, doc="cantilever rest position above the surface, e.g. 80 nm"),
         "setpoint": Field("", None, doc="A_1/A_01 to reach by adjusting z_c (instead of z_c)"),
-        "cantilever": Field(None, None, kind="mapping"),
-        "tip": Field(None, None, kind="mapping"),
-        "attraction_on_sample": Field(None, False, kind="bool"),
-        "solver": Field(None, None, kind="mapping"),
-        "steady": Field(None, None, kind="mapping"),
-        "samples_per_period": Field("", 400, kind="int"),
+        "cantilever": Field(None, None, kind="mapping", fields=CANTILEVER_FIELDS,
+                            doc="the cantilever's modes and drive"),
+        "tip": Field(None, None, kind="mapping", fields=TIP_FIELDS, doc="tip radius and van der Waals attraction"),
+        "attraction_on_sample": Field(None, False, kind="bool",
+                                      doc="true is refused: the attraction acts on the tip only"),
+        "solver": Field(None, None, kind="mapping", fields=SOLVER_KEYS, doc="integrator and work bounds"),
+        "steady": Field(None, None, kind="mapping", fields=STEADY_FIELDS,
+                        doc="how the steady state is found and confirmed"),
+        "samples_per_period": Field("", 400, kind="int", doc="rows of timeseries.csv per period of the last window"),
     }
+    requires_one_of = ("z_c", "setpoint")      # at least one of them (a sweep's base: or its vary)
     needs_network = False
 
     def parse(self, raw, file=None):
@@ -79,7 +104,7 @@ class Tapping(Experiment):
         if p["attraction_on_sample"]:
             raise SpringnetError("attraction_on_sample: true is not supported yet (the attraction acts on the tip only)",
                                  file=file, context="experiment tapping")
-        if p["z_c"] is None and p["setpoint"] is None:
+        if all(p[key] is None for key in self.requires_one_of):
             raise SpringnetError("give z_c (e.g. 80 nm) or a setpoint (A_1/A_01)", file=file,
                                  context="experiment tapping")
         return p
@@ -104,11 +129,15 @@ class Tapping(Experiment):
         info = {"method": (f"{method} (compiled, numba)" if backend == "compiled" else f"solve_ivp {method}"),
                 "backend": backend, "stiffness_rate_x_period": run.stiffness(),
                 "stiffness_rule": (f"linear-network modes with |rate| x T > {QS_THRESHOLD:g} quasi-static (fast_modes: "
-                                   f"auto), then Radau IIA when max|rate| x T > {STIFF_THRESHOLD:g} and no method is given"),
+                                   f"auto), then, when max|rate| x T > {STIFF_THRESHOLD:g} and no method is given, ExpDOP853 "
+                                   "(a linear network: its linear states propagated exactly) or Radau IIA"),
                 "fast_modes": summary["solver_stats"]["fast_modes"],
                 "rtol": p["solver"].get("rtol"), "events": "contact/release located by root finding (terminal events)",
                 "states": _states(model, run.scene), "quadratures": list(QUADRATURES)}
-        return Result("tapping", model.name, ts, summary), info
+        result = Result("tapping", model.name, ts, summary)
+        # the last period resolved at its events and near the surface (afm.observables.resolved_period)
+        result.period = getattr(run, "periods", {}).get(z_c, run.last_period)
+        return result, info
 
 
 def _states(model, scene):

@@ -9,8 +9,18 @@ from pathlib import Path
 from ..errors import SpringnetError, did_you_mean
 from .loader import LineDict, LineList, check_keys, expect_text, kind_of, load_yaml_file, load_yaml_text, shorten
 
-TOP_KEYS = ("name", "description", "reference", "probe", "parameters", "elements",
-            "tip_force", "experiment", "model", "notes")
+TOP_KEYS = {     # the keys of a model or scene file, with what the docs and the JSON schema say of each
+    "name": "the model's name (default: the file name without .yaml)",
+    "description": "one line on what the model is",
+    "reference": "where the model comes from (paper, figure)",
+    "probe": "the node the tip touches (default surface); ground is fixed",
+    "parameters": "named values (numbers are SI, strings carry units) that elements and laws refer to",
+    "elements": "the network: springs, dashpots, contact elements and custom laws between nodes",
+    "tip_force": "a static sample law instead of a network",
+    "experiment": "what to run (a block with a type)",
+    "model": "scene file: the preset name or .yaml file of the model, whose parameters this file may override",
+    "notes": "free text, ignored",
+}
 STATIC_LAWS = {
     "dmt_garcia": ("E_sample", "E_tip", "nu_sample", "nu_tip", "R", "eta"),
     "dmt_gotsmann": ("E_sample", "E_tip", "nu_sample", "nu_tip", "R", "gamma0", "z0"),
@@ -164,6 +174,9 @@ def spec_from_data(data, file: str, source_dir: Path | None = None, _depth: int 
     probe = data.get("probe", "surface")
     if not isinstance(probe, str) or not probe:
         raise SpringnetError(f"probe must be a node name, not {kind_of(probe)}", file=file, line=data.line_of("probe"))
+    if probe == "ground":
+        raise SpringnetError("probe: 'ground' is the fixed node and cannot be probed; name the node the tip touches "
+                             "(e.g. probe: surface)", file=file, line=data.line_of("probe"))
     spec.probe = probe
     _read_parameters(spec, data, file)
     if "tip_force" in data:

@@ -84,6 +84,16 @@ def _check_unit_text(unit_text: str, what: str, text: str) -> None:
         raise SpringnetError(f"{what} = '{shorten(text)}' {_INVALID}")
 
 
+# a decimal prefix on the unit asked for ('nm' for m, 'kHz' for Hz, 'mN/m' for N/m): the power of ten,
+# applied as _parse_with_pint applies pint's factor (tests/unit/test_imports.py checks every pair
+# against pint); anything else goes to pint
+_PREFIX_POWERS = {"": 0, "f": -15, "p": -12, "n": -9, "u": -6, "\u00b5": -6, "\u03bc": -6, "m": -3,
+                  "k": 3, "M": 6, "G": 9, "T": 12}
+_PREFIXABLE = ("m", "s", "Hz", "N", "J", "Pa", "N/m", "N*s/m", "Pa*s", "W")
+_PREFIXED = {(prefix + base, base): power for base in _PREFIXABLE for prefix, power in _PREFIX_POWERS.items()}
+_PREFIXED.update({("cm", "m"): -2, ("kg/s", "kg/s"): 0})
+
+
 def _parse_with_pint(text: str, unit: str | None, what: str) -> float:
     """Number times the SI factor of its unit; powers of ten are divided, not multiplied,
     so that '20 us' is exactly 2e-05."""
@@ -92,6 +102,9 @@ def _parse_with_pint(text: str, unit: str | None, what: str) -> float:
     m = _NUMBER.match(text)
     if m and m.group(2):
         number = float(m.group(1))
+        power = _PREFIXED.get((m.group(2), unit))
+        if power is not None:            # '80 nm' as 'm': exactly pint's result, without loading pint
+            return number / 10 ** -power if power < 0 else number * float(10 ** power)
         factor = _unit_factor(_parse(m.group(2), what, text), unit, what, text)
         if 0 < abs(factor) < 1:
             inv = 1.0 / factor
@@ -164,3 +177,78 @@ def check_dimension(value, unit):
         return True
     except SpringnetError:
         return False
+
+
+# ---------------------------------------------------------------------------- SI factors of unit texts
+def si_factor(unit_text: str, unit: str | None, *, what: str = "unit") -> tuple[float, bool]:
+    """How to bring a value in ``unit_text`` (e.g. 'nN', 'ms') to the SI ``unit`` ('N', 's'; '' or '1'
+    dimensionless; None: SI base units): ``(factor, divide)``, meaning value / factor when ``divide``
+    (a power of ten below one, kept exact: 1 nN is exactly 1e-9 N) and value * factor otherwise."""
+    text = (unit_text or "").strip()
+    target = "" if unit in ("1", "") else unit
+    if text in ("", "1") and target == "":
+        return 1.0, False
+    if text == target:
+        return 1.0, False
+    factor = quantity(f"1 {text}", target, what=what)
+    if 0 < abs(factor) < 1:
+        inv = 1.0 / factor
+        if abs(inv - round(inv)) <= 1e-9 * abs(inv):
+            return float(round(inv)), True
+    return factor, False
+
+
+# ---------------------------------------------------------------------------- readable values
+ELECTRONVOLT = 1.602176634e-19      # J
+PREFIXES = {-24: "y", -21: "z", -18: "a", -15: "f", -12: "p", -9: "n", -6: "µ", -3: "m", 0: "",
+            3: "k", 6: "M", 9: "G", 12: "T", 15: "P", 18: "E"}
+UNPREFIXED = ("", "1", "deg", "%")          # dimensionless, or units that take no SI prefix here
+
+
+def prefixed(value: float, unit: str) -> tuple[float, str]:
+    """``(factor, prefixed unit)`` that reads ``value`` best: the SI prefix (a power of 1000) that puts its
+    magnitude in [1, 1000), e.g. (1e-9, 'nm') for 8.1e-08 m; (1.0, unit) for zero, non-finite values and
+    units of :data:`UNPREFIXED`, and beyond the prefixes yocto to exa."""
+    if unit in UNPREFIXED or not math.isfinite(value) or value == 0:
+        return 1.0, unit
+    if unit.startswith("kg"):                    # the prefix goes on the gram: 3e-7 kg/s is 300 µg/s
+        grams = value * 1e3
+        factor, shown = prefixed(grams, unit[1:])
+        beyond = factor == 1.0 and not 1.0 <= abs(float(f"{grams:.2e}")) < 1e3
+        return (1.0, unit) if beyond else (factor / 1e3, shown)
+    magnitude = abs(float(f"{value:.2e}"))       # 999.96 nm reads 1 µm
+    power = 3 * math.floor(math.log10(magnitude) / 3)
+    if power not in PREFIXES:                    # beyond yocto..exa: the plain unit, with an exponent
+        return 1.0, unit
+    return 10.0 ** power, PREFIXES[power] + unit
+
+
+def _significant(value: float, digits: int) -> str:
+    """``value`` to ``digits`` significant digits, no trailing zeros, no exponent for 1e-4 <= |value| < 1e15."""
+    rounded = float(f"{value:.{digits - 1}e}")
+    if rounded == int(rounded) and abs(rounded) < 1e15:
+        return str(int(rounded))
+    return f"{rounded:.{digits}g}"
+
+
+def human(value, unit: str = "", digits: int = 3) -> str:
+    """A value with its unit, readable: ``human(8.13e-8, 'm')`` is '81.3 nm', ``human(2.71e-18, 'J')``
+    '2.71 aJ', ``human(104.2, 'deg')`` '104 deg', ``human(4.0, 'N/m')`` '4 N/m', ``human(0.8143, '1')``
+    '0.814'. ``digits`` significant digits; SI prefixes from yocto to exa (beyond: '1e-30 J'); units of
+    :data:`UNPREFIXED` ('1' and '' are dimensionless: no unit is printed) keep their unit; None is 'none',
+    booleans 'true' and 'false' (as in JSON), text is printed as it is."""
+    suffix = "" if unit in ("", "1") else f" {unit}"
+    if value is None:
+        return "none"
+    if isinstance(value, bool):
+        return "true" if value else "false"
+    if isinstance(value, str) or not isinstance(value, numbers.Real):
+        return str(value)
+    if isinstance(value, numbers.Integral):
+        return f"{int(value)}{suffix}"
+    value = float(value)
+    if not math.isfinite(value):
+        return f"{value}{suffix}"
+    factor, shown = prefixed(value, unit)
+    text = _significant(value / factor, digits)
+    return f"{text} {shown}" if shown not in ("", "1") else text

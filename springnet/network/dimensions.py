@@ -164,11 +164,10 @@ def _unit(unit: str) -> tuple:
     return _vec(unit_dimension(unit))
 
 
-def check_dimensions(net, spec) -> None:
-    """Raise SpringnetError for the first custom element whose law is not a sum of forces."""
+def _solve(net, spec):
+    """The constraints of every custom law, and the dimensions of the parameters they use (stated or
+    inferred): (constraints, dims, origin)."""
     customs = [el for el in net.elements if isinstance(el.kind, Custom)]
-    if not customs:
-        return
     used = {name for el in customs for name in el.kind.used}
     dims, origin = _parameter_dims(net, spec, used)
     constraints = []
@@ -177,6 +176,35 @@ def check_dimensions(net, spec) -> None:
         symbols.update({name: Form(coef={name: 1}) for name in el.kind.used})
         _Law(el, symbols, constraints).terms(el.kind.expr)
     _infer(constraints, dims, origin)
+    return constraints, dims, origin
+
+
+def parameter_units(net, spec) -> dict:
+    """The SI unit of every parameter the network uses: the unit of the element parameter it gives
+    (``k`` of a spring: ``N/m``), else the dimension of its quantity string or the one a custom law
+    implies, in N, m and s (``N/m^3``); ``1`` if dimensionless, None if nothing fixes it."""
+    units = {}
+    for el in net.elements:
+        for pname, ref in el.refs.items():
+            unit = el.kind.parameter_unit(pname)
+            if ref and unit is not None:
+                units.setdefault(ref, unit or "1")
+    open_names = [name for name in net.parameters if name not in units]
+    if open_names:
+        _, dims, _ = _solve(net, spec)
+        for name in open_names:
+            d = dims.get(name)
+            if d is None and dimension(spec.parameters.get(name)) is not None:
+                d = _vec(dimension(spec.parameters.get(name)))
+            units[name] = None if d is None else ("1" if d == ZERO else describe(d))
+    return units
+
+
+def check_dimensions(net, spec) -> None:
+    """Raise SpringnetError for the first custom element whose law is not a sum of forces."""
+    if not any(isinstance(el.kind, Custom) for el in net.elements):
+        return
+    constraints, dims, origin = _solve(net, spec)
     for c in constraints:
         lhs, rhs = c.lhs.given(dims), c.rhs.given(dims)
         if lhs.coef or rhs.coef or lhs.known == rhs.known:

@@ -22,9 +22,11 @@ def register(cls):
 
 
 class ElementType:
-    """Base class. Subclasses set ``name``, ``params`` (name -> SI unit) and ``law``."""
+    """Base class. Subclasses set ``name``, ``params`` (name -> SI unit), ``param_docs`` (name -> a short
+    description, for docs/format.md and the JSON schema) and ``law``."""
     name = ""
     params: dict[str, str] = {}
+    param_docs: dict[str, str] = {}
     positive: tuple[str, ...] = ()       # parameters that must be > 0
     nonnegative: tuple[str, ...] = ()    # parameters that must be >= 0
     primary: str | None = None           # the parameter that names the element in outputs
@@ -49,8 +51,10 @@ def reduced_modulus(p):
 
 @register
 class Spring(ElementType):
+    """Linear spring: f = k e."""
     name = "spring"
     params = {"k": "N/m"}
+    param_docs = {"k": "stiffness (not negative)"}
     nonnegative = ("k",)
     primary = "k"
 
@@ -60,8 +64,10 @@ class Spring(ElementType):
 
 @register
 class Dashpot(ElementType):
+    """Linear dashpot: f = c v."""
     name = "dashpot"
     params = {"c": "N*s/m"}
+    param_docs = {"c": "damping coefficient (positive)"}
     positive = ("c",)
     primary = "c"
 
@@ -74,6 +80,10 @@ class DMT(ElementType):
     """Compression-only Hertz/DMT equilibrium spring: f = -(4/3) E* sqrt(R) delta^(3/2), delta = max(-e, 0)."""
     name = "dmt"
     params = {"E_sample": "Pa", "E_tip": "Pa", "nu_sample": "", "nu_tip": "", "R": "m"}
+    param_docs = {"E_sample": "Young's modulus of the sample (positive)",
+                  "E_tip": "Young's modulus of the tip (positive)",
+                  "nu_sample": "Poisson ratio of the sample, in (-1, 0.5]",
+                  "nu_tip": "Poisson ratio of the tip, in (-1, 0.5]", "R": "tip radius (positive)"}
     positive = ("E_sample", "E_tip", "R")
 
     def law(self, e, v, p):
@@ -86,6 +96,7 @@ class HertzDashpot(ElementType):
     """García's contact dashpot: f = eta sqrt(R delta) de/dt while delta = max(-e, 0) > 0."""
     name = "hertz_dashpot"
     params = {"eta": "Pa*s", "R": "m"}
+    param_docs = {"eta": "viscosity (positive)", "R": "tip radius (positive)"}
     positive = ("eta", "R")
     primary = "eta"
 
@@ -99,6 +110,7 @@ class Custom(ElementType):
     name = "custom"
     params = {}
     extra_keys = ("force",)
+    param_docs = {"force": "the law f(e, v) as an expression in e, v and names from parameters:, linear in v"}
 
     def __init__(self, spec=None, parameter_names=()):
         super().__init__(spec)

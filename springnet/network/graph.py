@@ -162,8 +162,8 @@ def build_network(spec: ModelSpec) -> Network:
         try:
             numeric = kind.law(E_SYM, V_SYM, {k: sp.Float(v) for k, v in values.items()})
             el.f0, el.f1 = split_rate(sp.sympify(numeric))
-            syms = {k: sp.Symbol(refs[k] or f"{k}_{es.index}", real=True, positive=k not in ("nu_sample", "nu_tip") or None)
-                    for k in values}
+            syms = {k: sp.Symbol(refs[k] or own_symbol(k, es.index, spec.parameters), real=True,
+                                 positive=k not in ("nu_sample", "nu_tip") or None) for k in values}
             el.f0_sym, el.f1_sym = split_rate(sp.sympify(kind.law(E_SYM, V_SYM, syms)))
         except SpringnetError as err:
             raise err.located(file=file, line=line, context=ctx) from None
@@ -172,6 +172,16 @@ def build_network(spec: ModelSpec) -> Network:
     validate(net)
     check_dimensions(net, spec)
     return net
+
+
+def own_symbol(pname, index, parameters) -> str:
+    """The symbol of an element's own value (not a parameter's): k_2, or k_el2 where a parameter is k_2."""
+    name = f"{pname}_{index}"
+    if name in parameters:
+        name = f"{pname}_el{index}"
+    while name in parameters:
+        name += "_"
+    return name
 
 
 def validate(net: Network) -> None:

@@ -14,11 +14,12 @@ from .budget import AUTO_DOP853_STEPS_PER_PERIOD, WorkLimitExceeded
 
 
 class AutoStepper:
-    """``make(method, steps_per_period)`` builds a stepper; this one starts with DOP853."""
+    """``make(method, steps_per_period)`` builds a stepper; this one starts with ``first`` (DOP853)."""
 
-    def __init__(self, make):
+    def __init__(self, make, first="DOP853"):
         self._make = make
-        self.current = make("DOP853", AUTO_DOP853_STEPS_PER_PERIOD)
+        self.first = first           # DOP853, or ExpDOP853 (a stiff linear network, solver.exponential)
+        self.current = make(first, AUTO_DOP853_STEPS_PER_PERIOD)
         self.switch = None           # why and where DOP853 handed over to Radau IIA
         self._retired = []
 
@@ -43,15 +44,15 @@ class AutoStepper:
             raise AttributeError(item)
         return getattr(self.current, item)
 
-    def advance_window(self, name, t, Y, t_end, sample_times=None, track=False, trial=False):
+    def advance_window(self, name, t, Y, t_end, sample_times=None, track=False, trial=False, extra=None):
         """As the stepper's; ``trial`` (a shooting iterate): a stiff window raises instead of switching."""
         try:
-            return self.current.advance_window(name, t, Y, t_end, sample_times=sample_times, track=track)
+            return self.current.advance_window(name, t, Y, t_end, sample_times=sample_times, track=track, extra=extra)
         except WorkLimitExceeded as err:
             if err.kind != "steps" or self.switch is not None or trial:
                 raise
             self._retired.append(self.current)
             self.current = self._make("Radau", None)
-            self.switch = (f"DOP853 handed over to Radau IIA at t = {err.t:.6g} s (more than "
+            self.switch = (f"{self.first} handed over to Radau IIA at t = {err.t:.6g} s (more than "
                            f"{AUTO_DOP853_STEPS_PER_PERIOD} steps per drive period: stiff there)")
-            return self.current.advance_window(name, t, Y, t_end, sample_times=sample_times, track=track)
+            return self.current.advance_window(name, t, Y, t_end, sample_times=sample_times, track=track, extra=extra)

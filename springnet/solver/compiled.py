@@ -177,6 +177,13 @@ def generic_source() -> str:
     return "import math\nimport numpy as np\n" + NJIT + SOURCE + "\n" + TEMPLATE
 
 
+def generic_source_exp() -> str:
+    """The generic kernel with DOP853 and the linear states propagated exactly (solver.exponential)."""
+    from .exponential import template
+    from .generic_kernel import SOURCE
+    return "import math\nimport numpy as np\n" + NJIT + SOURCE + "\n" + template()
+
+
 def generic_source_radau() -> str:
     """The generic kernel with the Radau IIA integrator (advance_radau / refine_radau) instead of DOP853."""
     from .generic_kernel import SOURCE
@@ -293,8 +300,10 @@ class CompiledStepper:
                  budget=None, steps_per_period=None):
         if not available():
             raise SpringnetError("solver.backend compiled needs numba (pip install numba)")
-        if method not in ("DOP853", "Radau"):
-            raise SpringnetError(f"the compiled backend integrates with DOP853 or Radau, not '{method}'")
+        from .exponential import METHOD as EXP
+        if method not in ("DOP853", "Radau", EXP):
+            raise SpringnetError(f"the compiled backend integrates with DOP853 or Radau (and {EXP} for linear networks), "
+                                 f"not '{method}'")
         self.method = method
         self.budget = budget if budget is not None else Budget()
         self.steps_per_period = steps_per_period      # a tighter per-call bound than the budget's (auto DOP853)
@@ -312,12 +321,20 @@ class CompiledStepper:
         if self.maps is not None:
             self.fast_modes = (f"quasi-static: {sum(data['eliminated'])} network modes faster than {QS_THRESHOLD:g}/T "
                                "follow their input (to second order), their relaxation at release accounted for")
+        exact = method == EXP
+        if exact and data is None and not model.spec.is_static:
+            raise SpringnetError(f"solver.method {EXP} needs a linear network or a static sample law (the exact "
+                                 "propagator of the linear states)")
         if model.spec.is_static or data is not None:
             self.kernel = "generic (linear network matrices / static law)"
             if self.maps is not None:
                 self.kernel += "; " + self.fast_modes
-            self._source = generic_source_radau() if radau else generic_source()
+            self._source = generic_source_radau() if radau else generic_source_exp() if exact else generic_source()
             self.P = pack(model, machine.P, scene.n, scene.prescribed, data)
+            if exact:
+                from .exponential import pack as pack_exact
+                self.P = pack_exact(self.P, machine.period)      # raises exponential.Unavailable
+                self.kernel += "; linear states propagated exactly, cantilever modes in Lawson form (ExpDOP853)"
         else:
             self.kernel = "generated (nonlinear network)"
             self._source = _module_source(scene, RADAU_TEMPLATE if radau else TEMPLATE)
@@ -340,6 +357,10 @@ class CompiledStepper:
             if self.maps is not None:
                 a = self._to_kernel(i, a, atol_vector=True)
             self.ATOL[i, :a.size] = a
+        if exact:          # the exactly propagated states have no truncation error: outside the error norm
+            from .exponential import exact_components
+            for i, idx in enumerate(exact_components(self.P, scene.n)):
+                self.ATOL[i, idx] = np.inf
         self.max_step = float(max_step or machine.period / 50)
         self.ZG = np.zeros((len(self.names), max(max(ph.nz for ph in scene.phases.values()), 1)))
         self.TOL = np.array([machine.tol["gap"], machine.tol["force"]])
@@ -401,7 +422,9 @@ class CompiledStepper:
     def steps(self):
         return int(self.stats[1])
 
-    def _call(self, ph, t, Y, t_end, times, track, max_work):
+    def _call(self, ph, t, Y, t_end, times, track, max_work, extra=None, capacity=0):
+        """One kernel call. ``extra``: (t_from, spacing, gap) of the extra samples (at events, and near
+        the surface), into a buffer of ``capacity`` columns."""
         m = self.m
         T = times.size
         samp_obs = np.zeros((8, T))
@@ -411,6 +434,9 @@ class CompiledStepper:
         samp_ph = np.zeros(T, dtype=np.int64)
         best = np.full(len(TRACKED), -np.inf)
         best_state = np.zeros((len(TRACKED), 4 + self.maxsize))
+        cap = int(capacity) if extra is not None else 0
+        ev = (np.zeros((9, cap)), np.zeros((2 * m.n, cap)), np.zeros((nn, cap)), np.zeros(cap, dtype=np.int64),
+              np.array([*(extra if extra is not None else (np.inf, 1.0, -np.inf)), 0.0]))
         # the machine's Newton guesses are shared with the Python-side helpers
         for i, name in enumerate(self.names):
             zg = m.zg[name]
@@ -418,10 +444,21 @@ class CompiledStepper:
         out = self._advance(ph, t, Y, t_end, self.P, self.ZG, self.h, self.rtol, self.ATOL, self.max_step,
                                self.TOL, self.NUDGE, self.RATETOL, m.period, times, samp_obs, samp_Y,
                                samp_pos, samp_ph, 0, track, best, best_state, self.stats,
-                               float(CHATTER_LIMIT), INSTANT, int(max_work))
+                               float(CHATTER_LIMIT), INSTANT, int(max_work), *ev)
         for i, name in enumerate(self.names):
             m.zg[name][:] = self.ZG[i, :m.zg[name].size]
+        self._extra = ev
         return out, (samp_obs, samp_Y, samp_pos, samp_ph, best, best_state)
+
+    def _extra_samples(self):
+        """The extra samples of the last call (springnet.afm.observables.extra_samples' layout)."""
+        ev_obs, ev_Y, ev_pos, ev_ph, ctl = self._extra
+        k = min(int(ctl[3]), ev_ph.size)
+        phases = ev_ph[:k] % 8
+        return {"t": ev_obs[8, :k].copy(), "obs": ev_obs[:8, :k].copy(), "modes": ev_Y[:, :k].copy(),
+                "nodes": ev_pos[:, :k].copy() if ev_pos.shape[0] else None, "kind": ev_ph[:k] // 8,
+                "contact": np.array([self.m.phase(self.names[p]).in_contact for p in phases], dtype=bool),
+                "lost": int(ctl[3]) - k}
 
     def _fail(self, status, name, t0, t, Y, max_work):
         """A kernel status other than 0 as a SimulationError that says where and why."""
@@ -448,7 +485,10 @@ class CompiledStepper:
                 kind="steps", t=t, state=(name, Y))
         raise SimulationError(f"the compiled integrator stopped with status {status} at t = {t:.9g} s")
 
-    def advance_window(self, name, t, Y, t_end, sample_times=None, track=False, trial=False):
+    def advance_window(self, name, t, Y, t_end, sample_times=None, track=False, trial=False, extra=None):
+        """Integrate to t_end; ``sample_times``: samples (and with ``track`` the refined peaks);
+        ``extra``: (t_from, spacing, gap): also samples at every contact and release from t_from on
+        and near the surface at most ``spacing`` apart (samples["extra"])."""
         m = self.m
         ph = self.names.index(name)
         buf = np.zeros(self.maxsize)
@@ -458,8 +498,12 @@ class CompiledStepper:
         self.budget.check(t)
         max_work = self.budget.max_work(t_end - t, m.period, self.steps_per_period)
         ev0 = self.stats[3]
+        capacity = 0
+        if extra is not None:
+            span = max(t_end - max(t, extra[0]), 0.0) / m.period
+            capacity = int(span * m.period / extra[1]) + 4 * int(min(max_work, 5000 * (span + 1))) + 256
         (ph, t_out, h, ns, status), (sobs, sY, spos, sph, best, best_state) = self._call(
-            ph, t, buf, t_end, times, bool(track), max_work)
+            ph, t, buf, t_end, times, bool(track), max_work, extra, capacity)
         m.events += int(self.stats[3] - ev0)
         m.max_chatter_run = max(m.max_chatter_run, int(self.stats[5]))
         name = self.names[ph]
@@ -491,4 +535,7 @@ class CompiledStepper:
                     peaks[which] = self._refine(pph, t0, hh, Yb, self.P, self.ZG, which, t0, tcut)
             samples = {"obs": sobs, "contact": contact, "modes": sY, "node_names": node_names,
                        "nodes": spos if len(node_names) else None, "peaks": peaks}
+        if extra is not None:
+            samples = samples or {"node_names": m.phase(self.names[0]).node_names}
+            samples["extra"] = self._extra_samples()
         return name, Y, samples

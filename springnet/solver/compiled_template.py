@@ -147,13 +147,18 @@ def _record(ph, s, Ys, P, ZG, samp_obs, samp_Y, samp_pos, samp_ph, k, n):
 @njit(cache=True)
 def advance(ph, t, Y, t_end, P, ZG, h, rtol, ATOL, max_step, TOL, NUDGE, RATETOL, period,
             samp_t, samp_obs, samp_Y, samp_pos, samp_ph, ns, track, best, best_state, stats,
-            chatter_limit, instant, max_work):
+            chatter_limit, instant, max_work, ev_obs, ev_Y, ev_pos, ev_ph, ev_ctl):
     """Integrate from t to t_end through any number of phase changes.
 
     Returns (ph, t, h, ns, status): status 0 done, 2 chattering, 3 step size underflow, 4 work bound:
     more than ``max_work`` attempted steps and phase starts in this call (the state is where it stopped).
     best[w] / best_state[w]: running maxima of observables TRACKED[w] with the start of their step
     (t0, h, ph in best_state[w, :3], the state after that) for refinement.
+    Extra samples (a buffer of ev_ph.shape[0] columns; none when 0): at every phase change from
+    t = ev_ctl[0] on, one in the phase that ends and one in the phase that starts (the force may jump),
+    and near the surface (in contact, or the gap below ev_ctl[2]) at most ev_ctl[1] apart; ev_obs rows
+    0-7 the observables and row 8 the time, ev_ph phase + 8 x kind (0 near, 1 ending, 2 starting);
+    ev_ctl[3] counts the samples asked for. They never change the steps taken.
     """
     ms = maxsize_(P)
     K = np.zeros((16, ms))
@@ -207,7 +212,11 @@ def advance(ph, t, Y, t_end, P, ZG, h, rtol, ATOL, max_step, TOL, NUDGE, RATETOL
                     stats[5] = stats[4]
                 if stats[4] > chatter_limit:
                     return ph, t, h, ns, 2
+                if ev_ph.shape[0] > 0 and t >= ev_ctl[0]:
+                    _evrec(ph, t, Y, P, ZG[ph], ev_obs, ev_Y, ev_pos, ev_ph, ev_ctl, 1)
                 ph = switch_ph(ph, t, Y, P, ZG)
+                if ev_ph.shape[0] > 0 and t >= ev_ctl[0]:
+                    _evrec(ph, t, Y, P, ZG[ph], ev_obs, ev_Y, ev_pos, ev_ph, ev_ctl, 2)
                 stats[3] += 1.0
                 t_phase = t
                 continue
@@ -263,7 +272,8 @@ def advance(ph, t, Y, t_end, P, ZG, h, rtol, ATOL, max_step, TOL, NUDGE, RATETOL
         crossing = ev_old >= 0.0 and ev_new <= 0.0 and not (ev_old == 0.0 and ev_new == 0.0)
         want_samples = ns < nsamp and samp_t[ns] <= t_new
         have_dense = False
-        if crossing or want_samples or track:
+        want_extra = ev_ph.shape[0] > 0 and t_new > ev_ctl[0]
+        if crossing or want_samples or track or want_extra:
             _dense(ph, t, Y, ynew, hh, P, ZG[ph], K, n, F, work)
             stats[0] += 3.0
             have_dense = True

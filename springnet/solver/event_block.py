@@ -20,6 +20,31 @@ except NameError:
     @njit(cache=True)
     def startband_(ph, P, ZG):
         return 0.0
+
+
+@njit(cache=True)
+def _evrec(ph, s, Ys, P, ZG, ev_obs, ev_Y, ev_pos, ev_ph, ev_ctl, kind):
+    """One extra sample (kind 0: near the surface; 1: at an event, in the phase that ends; 2: at an
+    event, in the phase that starts) into the extra-sample buffer; ev_ctl[3] counts every sample asked
+    for, also those beyond the buffer's capacity (the caller sees the overflow)."""
+    k = int(ev_ctl[3])
+    ev_ctl[3] += 1.0
+    if k >= ev_ph.shape[0]:
+        return
+    o = np.empty(8)
+    obs_ph(ph, s, Ys, P, ZG, o)
+    for i in range(8):
+        ev_obs[i, k] = o[i]
+    ev_obs[8, k] = s
+    for i in range(nmode2_(P)):
+        ev_Y[i, k] = Ys[i]
+    nn = nnodes_(P)
+    if nn > 0:
+        pp = np.empty(nn)
+        pos_ph(ph, s, Ys, P, ZG, pp)
+        for i in range(nn):
+            ev_pos[i, k] = pp[i]
+    ev_ph[k] = ph + 8 * kind
 '''
 
 _BLOCK = Template(r'''        t_cut = t_new
@@ -71,7 +96,29 @@ _BLOCK = Template(r'''        t_cut = t_new
                         best_state[w, 3] = t_cut
                         for i in range(n):
                             best_state[w, 4 + i] = Y[i]
+        if ev_ph.shape[0] > 0 and t_cut > ev_ctl[0] and have_dense:
+            # extra samples near the surface (in contact, or the gap below ev_ctl[2] at either end of
+            # the step), at most ev_ctl[1] apart and at least 2 per step; from t = ev_ctl[0] on
+            e_near = incontact_(ph, P) == 1
+            if not e_near:
+                obs_ph(ph, t, Y, P, ZG[ph], o)
+                e_gap = o[4]
+                $INTERP(t, hh, Y, $DENSE, n, t_cut, ytmp)
+                obs_ph(ph, t_cut, ytmp, P, ZG[ph], o)
+                e_near = min(e_gap, o[4]) < ev_ctl[2]
+            if e_near:
+                e_a = max(t, ev_ctl[0])
+                e_m = int((t_cut - e_a) / ev_ctl[1]) + 1
+                if e_m < 2:
+                    e_m = 2
+                e_last = e_m - 1 if crossing else e_m
+                for e_q in range(1, e_last + 1):
+                    e_s = e_a + (t_cut - e_a) * e_q / e_m
+                    $INTERP(t, hh, Y, $DENSE, n, e_s, ytmp)
+                    _evrec(ph, e_s, ytmp, P, ZG[ph], ev_obs, ev_Y, ev_pos, ev_ph, ev_ctl, 0)
         if crossing:
+            if ev_ph.shape[0] > 0 and t_cut >= ev_ctl[0]:
+                _evrec(ph, t_cut, yev, P, ZG[ph], ev_obs, ev_Y, ev_pos, ev_ph, ev_ctl, 1)
             for i in range(n):
                 Y[i] = yev[i]
             t = t_cut
@@ -84,6 +131,8 @@ _BLOCK = Template(r'''        t_cut = t_new
             else:
                 stats[4] = 0.0
             ph = switch_ph(ph, t, Y, P, ZG)
+            if ev_ph.shape[0] > 0 and t >= ev_ctl[0]:
+                _evrec(ph, t, Y, P, ZG[ph], ev_obs, ev_Y, ev_pos, ev_ph, ev_ctl, 2)
             stats[3] += 1.0
             t_phase = t
             need_start = True

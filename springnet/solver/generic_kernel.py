@@ -18,7 +18,7 @@ import sympy as sp
 
 BASE = 15            # P[0:15]: P_BASE (6) + 3 modes x (k, w, Q)
 H = 15               # header
-DATA = 40
+DATA = 48            # P[26:26+len(ORDER)]: the offsets of the ORDER chunks; the chunks from here on
 _KIND = {"network": 0, "dmt_garcia": 1, "dmt_gotsmann": 2}
 # network modes with |rate| x T above this follow their input quasi-statically (reduce_stiff): the
 # expansion's error falls as (1/(rate T))^2, ~3e-7 of E_ts at this threshold, ~2e-8 at 1e7
@@ -394,7 +394,9 @@ def _linear_data(model, net):
     return data
 
 
-ORDER = ["Af", "cf", "Qf", "Pf", "Ac", "Bc", "rc", "rcu", "Qc", "Pc", "Sf", "Sc", "Jd", "Jq"]
+# X0, X1, XS: the exact blocks of the free and contact phase and their scratch (solver.exponential; empty
+# unless the ExpDOP853 kernel runs)
+ORDER = ["Af", "cf", "Qf", "Pf", "Ac", "Bc", "rc", "rcu", "Qc", "Pc", "Sf", "Sc", "Jd", "Jq", "X0", "X1", "XS"]
 
 
 def pack(model, scene_P, n_modes, prescribed, data=None):
@@ -423,7 +425,8 @@ def pack(model, scene_P, n_modes, prescribed, data=None):
     chunks = []
     off = DATA
     nn = int(data["nn"])
-    jump = {"Jd": np.zeros(nn), "Jq": np.zeros((nn, nn))}      # no quasi-static modes: no jump
+    jump = {"Jd": np.zeros(nn), "Jq": np.zeros((nn, nn)),      # no quasi-static modes: no jump
+            "X0": np.zeros(0), "X1": np.zeros(0), "XS": np.zeros(0)}
     for i, key in enumerate(ORDER):
         arr = np.asarray(data[key] if key in data else jump[key], dtype=float).reshape(-1)
         P[26 + i] = off

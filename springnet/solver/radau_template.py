@@ -379,7 +379,7 @@ def _rinterp(t0, h, y0, Qd, n, s, out):
 @njit(cache=True)
 def advance_radau(ph, t, Y, t_end, P, ZG, h, rtol, ATOL, max_step, TOL, NUDGE, RATETOL, period,
                   samp_t, samp_obs, samp_Y, samp_pos, samp_ph, ns, track, best, best_state, stats,
-                  chatter_limit, instant, max_work):
+                  chatter_limit, instant, max_work, ev_obs, ev_Y, ev_pos, ev_ph, ev_ctl):
     """Like ``advance`` (same arguments, returns (ph, t, h, ns, status)), stepping with Radau IIA."""
     ms = maxsize_(P)
     nph = ZG.shape[0]
@@ -459,7 +459,11 @@ def advance_radau(ph, t, Y, t_end, P, ZG, h, rtol, ATOL, max_step, TOL, NUDGE, R
                     stats[5] = stats[4]
                 if stats[4] > chatter_limit:
                     return ph, t, h, ns, 2
+                if ev_ph.shape[0] > 0 and t >= ev_ctl[0]:
+                    _evrec(ph, t, Y, P, ZG[ph], ev_obs, ev_Y, ev_pos, ev_ph, ev_ctl, 1)
                 ph = switch_ph(ph, t, Y, P, ZG)
+                if ev_ph.shape[0] > 0 and t >= ev_ctl[0]:
+                    _evrec(ph, t, Y, P, ZG[ph], ev_obs, ev_Y, ev_pos, ev_ph, ev_ctl, 2)
                 stats[3] += 1.0
                 t_phase = t
                 continue
@@ -606,7 +610,7 @@ def advance_radau(ph, t, Y, t_end, P, ZG, h, rtol, ATOL, max_step, TOL, NUDGE, R
         ev_new = _rexitf(ph, t_new, ynew, P, ZG[ph]) + offset
         crossing = ev_old >= 0.0 and ev_new <= 0.0 and not (ev_old == 0.0 and ev_new == 0.0)
         want_samples = ns < nsamp and samp_t[ns] <= t_new
-        have_dense = crossing or want_samples or track
+        have_dense = crossing or want_samples or track or (ev_ph.shape[0] > 0 and t_new > ev_ctl[0])
         #@EVENT_BLOCK@
         else:
             for i in range(n):

@@ -101,10 +101,11 @@ class ScipyStepper:
                 t = t_new
         return name, Y
 
-    def advance_window(self, name, t, Y, t_end, sample_times=None, track=False, trial=False):
-        """Like the compiled stepper: integrate a window; optionally sample and find the peaks."""
-        from ..afm.observables import refined_max, sample
-        record = [] if sample_times is not None else None
+    def advance_window(self, name, t, Y, t_end, sample_times=None, track=False, trial=False, extra=None):
+        """Like the compiled stepper: integrate a window; optionally sample and find the peaks; ``extra``
+        (t_from, spacing, gap): samples at the events and near the surface (samples["extra"])."""
+        from ..afm.observables import extra_samples, refined_max, sample
+        record = [] if (sample_times is not None or extra is not None) else None
         name, Y = self.advance(name, t, Y, t_end, record=record)
         samples = None
         if sample_times is not None:
@@ -123,4 +124,7 @@ class ScipyStepper:
                     peaks[which] = refined_max(self.m, record, times, vals, OBSERVABLES[which])[0]
             samples = {"obs": obs, "contact": contact, "modes": modes, "node_names": node_names,
                        "nodes": nodes, "peaks": peaks}
+        if extra is not None:
+            samples = samples or {"node_names": self.m.phase(name).node_names}
+            samples["extra"] = extra_samples(self.m, record, *extra)
         return name, Y, samples

@@ -1,6 +1,6 @@
 """Mutants of the shipped model and scene files, as a hypothesis strategy.
 
-A mutant starts from one preset (``models/*.yaml``) or example (``examples/*.yaml``; a scene's
+A mutant starts from one preset (``models/*.yaml``) or example (``examples/**/*.yaml``; a scene's
 ``model:`` names a preset, which resolves by name from any folder). It gets one to four tree
 mutations on its parsed YAML (keys deleted or misspelt, values of the wrong type, non-finite,
 extreme or of the wrong unit, elements looped, duplicated, dangled or swapped, custom force laws
@@ -39,7 +39,9 @@ class st:
         return ("int", lo, hi)
 
 REPO = Path(__file__).resolve().parents[2]
-SOURCE_FILES = sorted((REPO / "models").glob("*.yaml")) + sorted((REPO / "examples").glob("*.yaml"))
+SOURCE_FILES = sorted((REPO / "models").glob("*.yaml")) + sorted(
+    p for p in (REPO / "examples").rglob("*.yaml") if "fit" not in p.relative_to(REPO / "examples").parts[:-1])
+# (examples/fit/ holds fit files, not model or scene files: tests/fit checks them)
 SOURCES = {p.relative_to(REPO).as_posix(): p.read_text() for p in SOURCE_FILES}
 DOCS = {name: yaml.safe_load(text) for name, text in SOURCES.items()}
 PRESETS = {Path(n).stem: DOCS[n] for n in DOCS if n.startswith("models/")}

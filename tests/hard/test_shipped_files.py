@@ -13,14 +13,15 @@ import pytest
 import hard_helpers as hh
 
 REPO = Path(__file__).resolve().parents[2]
-EXAMPLES = sorted((REPO / "examples").glob("*.yaml"))
+EXAMPLES = sorted(p for p in (REPO / "examples").rglob("*.yaml")   # examples/ and the figure scenes, examples/figures/
+                  if "fit" not in p.relative_to(REPO / "examples").parts[:-1])   # (fit files: tests/fit/test_cli.py)
 # the default run takes every single-run example and the sweep that failed as shipped on main (fig6c); the
-# other sweeps (10-20 s each) run with -m slow
+# other sweeps (a few seconds to a minute each) run with -m slow
 DEFAULT_SWEEPS = {"fig6c_dmt_gotsmann_sweep"}
 
 
 def _example(path):
-    slow = path.stem.endswith("sweep") and path.stem not in DEFAULT_SWEEPS
+    slow = "type: sweep" in path.read_text() and path.stem not in DEFAULT_SWEEPS
     return pytest.param(path, id=path.stem, marks=[pytest.mark.slow] if slow else [])
 PRESETS = sorted(p.stem for p in (REPO / "models").glob("*.yaml"))
 

@@ -102,9 +102,19 @@ def manifest_of(outdir) -> dict:
 
 
 def csv_rows(path):
+    """The rows of a CSV file as dicts of text by column name (the header's ``[unit]`` removed)."""
     import csv
+    from springnet.io.columns import split_header
     with open(path, newline="") as fh:
-        return list(csv.DictReader(fh))
+        rows = list(csv.reader(fh))
+    names = [split_header(h)[0] for h in rows[0]]
+    return [dict(zip(names, r)) for r in rows[1:]]
+
+
+def csv_header(path):
+    """The header row of a CSV file, as written (``name [unit]``)."""
+    with open(path, newline="") as fh:
+        return fh.readline().rstrip("\n").split(",")
 
 
 @pytest.fixture

@@ -61,7 +61,8 @@ def test_sweep_counts_its_non_steady_points(tmp_path, fake_engine):
 def _presets_raising(monkeypatch, exc):
     def presets():
         raise exc
-    monkeypatch.setattr(springnet.api, "presets", presets)
+    import springnet.io.presets           # what `springnet presets` calls (springnet.api.presets delegates to it)
+    monkeypatch.setattr(springnet.io.presets, "presets", presets)
 
 
 def test_internal_error_is_one_line_exit_3(monkeypatch):

@@ -4,7 +4,7 @@ from pathlib import Path
 import pytest
 
 import springnet
-from conftest import csv_rows, one_error_line, run_cli, summary_of, write_scene
+from conftest import csv_header, csv_rows, one_error_line, run_cli, summary_of, write_scene
 
 EXAMPLES = Path(__file__).resolve().parents[2] / "examples"
 
@@ -18,6 +18,8 @@ def test_model_parameter_with_units_is_si_everywhere(tmp_path):
     assert s["vary"]["c"] == [1e-6, 1e-5]
     assert sorted({r["c"] for r in s["runs"]}) == [1e-6, 1e-5]
     assert [float(r["c"]) for r in csv_rows(tmp_path / "out" / "sweep.csv")] == [1e-6, 1e-6, 1e-5, 1e-5]
+    assert csv_header(tmp_path / "out" / "sweep.csv")[0] == "c [N*s/m]"     # the unit of the dashpot's c
+    assert s["units"]["vary.c"] == s["units"]["runs.c"] == "N*s/m"
     by_c = {(r["c"], r["setpoint_target"]): r for r in s["runs"]}
     # the override reached the model: a 10x dashpot changes the phase
     assert abs(by_c[(1e-6, 0.5)]["phase_deg"] - by_c[(1e-5, 0.5)]["phase_deg"]) > 1e-3
@@ -40,6 +42,8 @@ def test_explicit_spellings(tmp_path, fake_engine):
     (row,) = summary_of(tmp_path / "out")["runs"]
     assert row["cantilever.k"] == 3.0 and row["parameters.k"] == 9.0
     assert list(csv_rows(tmp_path / "out" / "sweep.csv")[0])[:3] == ["cantilever.k", "parameters.k", "setpoint_target"]
+    assert csv_header(tmp_path / "out" / "sweep.csv")[:3] == ["cantilever.k [N/m]", "parameters.k [N/m]",
+                                                             "setpoint_target"]
 
 
 @pytest.mark.parametrize("model, name, spellings", [("sls", "k", ("cantilever.k", "parameters.k")),
@@ -76,7 +80,8 @@ def test_invalid_parameter_value_is_an_input_error(tmp_path):
     assert "sweep vary c" in line and "positive" in line, line
 
 
-@pytest.mark.parametrize("path", sorted(EXAMPLES.glob("*sweep*.yaml")), ids=lambda p: p.stem)
+@pytest.mark.parametrize("path", [p for p in sorted(EXAMPLES.glob("*.yaml")) + sorted((EXAMPLES / "figures").glob("*.yaml"))
+                                  if "type: sweep" in p.read_text()], ids=lambda p: p.stem)
 def test_example_sweeps_parse(path):
     """Every name and value of the examples' vary blocks resolves (nothing is run)."""
     from springnet.experiments.sweep import Sweep

@@ -35,11 +35,12 @@ def test_nothing_to_reduce_for_ordinary_arms():
 
 def test_quasi_static_against_integrating_every_mode():
     """tau = 1e-12 s: the default (fast_modes auto -> quasi-static, DOP853) against every mode
-    integrated (Radau IIA): the same contacts and observables, and each balances its energy."""
+    integrated (ExpDOP853: the linear states propagated exactly): the same contacts and observables, and each
+    balances its energy."""
     m = stiff_wiechert(1e-11)
     full = m.tapping(z_c="80 nm", solver={"fast_modes": "integrate"}).summary
     fast = m.tapping(z_c="80 nm").summary
-    assert "Radau" in full["solver"]["method"] and "DOP853" in fast["solver"]["method"]
+    assert full["solver"]["method"].startswith("ExpDOP853") and fast["solver"]["method"].startswith("DOP853")
     assert fast["solver"]["fast_modes"].startswith("quasi-static") and full["solver"]["fast_modes"] == "every mode integrated"
     assert full["steady_state"] and fast["steady_state"]
     # the same contacts: the fast modes' relaxation at release (the surface moves by O(tau v)) is
@@ -64,9 +65,10 @@ def test_stiff_default_against_a_ten_times_tighter_run():
 
 
 def test_auto_integrates_modes_below_the_threshold():
-    """tau = 1e-10 s (rate x T ~ 1e5 < 3e6): every mode integrated, by Radau IIA (stiff)."""
+    """tau = 1e-10 s (rate x T ~ 1e5 < 3e6): every mode integrated, stiff: by ExpDOP853 (the linear states
+    propagated exactly; Radau IIA before)."""
     s = stiff_wiechert(1e-9).tapping(z_c="80 nm").summary
-    assert "Radau" in s["solver"]["method"] and s["solver"]["fast_modes"] == "every mode integrated"
+    assert s["solver"]["method"].startswith("ExpDOP853") and s["solver"]["fast_modes"] == "every mode integrated"
     assert 1e3 < s["solver"]["stiffness_rate_x_period"] < 3e6
 
 

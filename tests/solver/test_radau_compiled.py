@@ -135,7 +135,8 @@ def toy_run(mod, mu, t_end, rtol, atol, nsamp=50):
     out = mod.advance_radau(0, 0.0, Y, t_end, P, np.zeros((1, 1)), 1e-4, rtol, np.full((1, 12), atol), np.inf,
                             np.zeros(2), np.zeros(2), np.zeros(2), 1.0, samp_t, so, np.zeros((2, nsamp)),
                             np.zeros((0, nsamp)), np.zeros(nsamp, dtype=np.int64), 0, True, best, bs, stats,
-                            1e9, 1e-9, 10**9)
+                            1e9, 1e-9, 10**9, np.zeros((9, 0)), np.zeros((2, 0)), np.zeros((0, 0)),
+                            np.zeros(0, dtype=np.int64), np.array([np.inf, 1.0, -np.inf, 0.0]))
     return out, Y, stats, samp_t, so, best, bs
 
 

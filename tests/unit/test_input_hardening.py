@@ -75,7 +75,7 @@ def test_set_value_is_read_as_in_a_file(value):
 def test_set_scientific_notation_on_the_command_line():
     rc, out, err = cli("show", "sls", "--numeric", "--set", "c=1e-4 N*s/m", "--set", "k=1E-4")
     assert rc == 0, err
-    assert "c=0.0001" in out and "k=0.0001" in out
+    assert "c = 100 µN*s/m" in out and "k = 100 µN/m" in out
 
 
 def test_set_alias_bomb_is_refused_in_one_short_line():
@@ -285,7 +285,9 @@ def test_presets_load(name):
     springnet.load(name)
 
 
-@pytest.mark.parametrize("path", sorted((REPO / "examples").glob("*.yaml")), ids=lambda p: p.name)
+@pytest.mark.parametrize("path", sorted(p for p in (REPO / "examples").rglob("*.yaml")      # examples/fit/: fit
+                                       if "fit" not in p.relative_to(REPO / "examples").parts[:-1]),  # files (tests/fit)
+                         ids=lambda p: p.name)
 def test_examples_load(path):
     spec = load_spec(path)
     if not spec.is_static:

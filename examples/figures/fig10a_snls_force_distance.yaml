@@ -1,0 +1,14 @@
+model: snls
+description: >-
+  Fig. 10a: force-distance curves of the standard nonlinear solid of Fig. 5 at 25, 75, 125 and 175
+  kHz at z_c = 80 nm (cantilever of Fig. 6: A01 = 100 nm, k = 4 N/m).
+reference: "López-Guerra & Solares 2014, Fig. 10a"
+experiment:
+  type: sweep
+  base:
+    type: tapping
+    z_c: 80 nm
+    cantilever: {k: 4 N/m, f0: 75 kHz, Q: [220, 450, 750], free_amplitude: 100 nm}
+    tip: {R: 10 nm, hamaker: 2e-19 J, a0: 0.2 nm}
+  vary:
+    f0: [25 kHz, 75 kHz, 125 kHz, 175 kHz]

@@ -1,0 +1,14 @@
+model: dmt_gotsmann
+description: >-
+  Fig. 4b: tapping over the DMT-Gotsmann sample (the DMT values of Fig. 4a, gamma0 = 3e-7 kg/s, z0 =
+  0.75 nm); conservative, dissipative and total force against tip position (inset: against time).
+  Cantilever as the caption: f0 = 50 kHz, A01 = 50 nm, k = 10 N/m. The caption's z_c = 80 nm is
+  inconsistent with A01 = 50 nm (the tip would never come closer than 30 nm to the surface, and the
+  curves show contact): z_c = 40 nm (0.8 A01, the ratio of the other tapping figures, 80 nm / 100
+  nm) is chosen.
+reference: "López-Guerra & Solares 2014, Fig. 4b"
+experiment:
+  type: tapping
+  z_c: 40 nm
+  cantilever: {k: 10 N/m, f0: 50 kHz, Q: [220, 450, 750], free_amplitude: 50 nm}
+  tip: {R: 10 nm, hamaker: 2e-19 J, a0: 0.2 nm}

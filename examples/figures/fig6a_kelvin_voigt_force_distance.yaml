@@ -1,0 +1,15 @@
+model: kelvin_voigt
+description: >-
+  Fig. 6a: force-distance curves of the Linear Kelvin-Voigt (k = 7.5 N/m, c = 1e-6 N s/m) at four
+  cantilever frequencies, z_c = 80 nm, A01 = 100 nm, k = 4 N/m. The caption names no frequencies;
+  those of the text of Fig. 8 (25 to 175 kHz) are used for every dissipation figure.
+reference: "López-Guerra & Solares 2014, Fig. 6a"
+experiment:
+  type: sweep
+  base:
+    type: tapping
+    z_c: 80 nm
+    cantilever: {k: 4 N/m, f0: 75 kHz, Q: [220, 450, 750], free_amplitude: 100 nm}
+    tip: {R: 10 nm, hamaker: 2e-19 J, a0: 0.2 nm}
+  vary:
+    f0: [25 kHz, 75 kHz, 125 kHz, 175 kHz]

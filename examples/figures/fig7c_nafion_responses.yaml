@@ -1,0 +1,16 @@
+model: nafion
+description: >-
+  Fig. 7c: surface and dashpot positions of the Nafion model with c1 = c2 = 1e-5 N s/m (k_e = 20, k1
+  = 10, k2 = 5 N/m) over one period (time in periods) at two frequencies, 25 and 175 kHz (the
+  caption says only 'two cases'), at z_c = 80 nm (cantilever of Fig. 6: A01 = 100 nm, k = 4 N/m).
+reference: "López-Guerra & Solares 2014, Fig. 7c"
+parameters: {k_e: 20 N/m, k1: 10 N/m, k2: 5 N/m, c1: 1e-5 N*s/m, c2: 1e-5 N*s/m}
+experiment:
+  type: sweep
+  base:
+    type: tapping
+    z_c: 80 nm
+    cantilever: {k: 4 N/m, f0: 75 kHz, Q: [220, 450, 750], free_amplitude: 100 nm}
+    tip: {R: 10 nm, hamaker: 2e-19 J, a0: 0.2 nm}
+  vary:
+    f0: [25 kHz, 175 kHz]

@@ -1,0 +1,20 @@
+model: sls
+description: >-
+  Fig. 9c: dissipation of the SLS that approximates the Wiechert model of Fig. 9a (k_e = 17.5, k =
+  7.5 N/m, c = 0.5e-5 N s/m) against setpoint, one curve per frequency; the inset is its slope near
+  the maxima. The caption gives no grid: setpoints 0.1 to 0.9, in steps of 0.05 from 0.4 to 0.6
+  where the maxima lie (for the slope inset), of 0.1 outside at the four frequencies of the
+  force-distance panel. (The caption calls these panels 9c and the frequency panels 9d; the text
+  reads the Wiechert-SLS difference off 9d.)
+reference: "López-Guerra & Solares 2014, Fig. 9c"
+parameters: {k_e: 17.5 N/m, k: 7.5 N/m, c: 0.5e-5 N*s/m}
+experiment:
+  type: sweep
+  base:
+    type: tapping
+    z_c: 80 nm
+    cantilever: {k: 4 N/m, f0: 75 kHz, Q: [220, 450, 750], free_amplitude: 100 nm}
+    tip: {R: 10 nm, hamaker: 2e-19 J, a0: 0.2 nm}
+  vary:
+    f0: [25 kHz, 75 kHz, 125 kHz, 175 kHz]
+    setpoint: [0.1, 0.2, 0.3, 0.4, 0.45, 0.5, 0.55, 0.6, 0.7, 0.8, 0.9]

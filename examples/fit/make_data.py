@@ -1,0 +1,75 @@
+"""Writes the example data sets of examples/fit/ (run from anywhere: python examples/fit/make_data.py).
+
+relaxation.csv, creep.csv: a standard linear solid (k_e = 7.5 N/m, k = 7.5 N/m, c = 5e-5 N*s/m; the
+    paper's Fig. 3 values) from its closed forms, not from springnet: the holding force after a -5 nm step,
+    F(t) = 5 nm (k_e + k exp(-t k / c)), and the position under -35 nN, x(t) = F/k_e (1 - k/(k_e + k)
+    exp(-t/tau)), tau = c (k_e + k)/(k_e k); both with Gaussian noise of 0.5 % of the curve's rms
+    (numpy default_rng, seeds 1 and 2).
+afm.csv: dissipated energy and phase vs setpoint of a Kelvin-Voigt sample (k = 7.5 N/m, c = 1e-6 N*s/m)
+    under a one-mode cantilever (4 N/m, 75 kHz, Q 220, A01 100 nm). A tapping run has no closed form: these
+    are springnet's own tapping runs at tight tolerances (solver.rtol 1e-11, steady.tol 1e-10), with 0.5 %
+    noise on each value (seed 3) and the matching sigma columns.
+"""
+from __future__ import annotations
+
+from pathlib import Path
+
+import numpy as np
+
+HERE = Path(__file__).resolve().parent
+EV = 1.602176634e-19
+
+
+def write(path, columns, comment):
+    names = list(columns)
+    with open(path, "w") as fh:
+        for line in comment.strip().splitlines():
+            fh.write(f"# {line}\n")
+        fh.write(",".join(names) + "\n")
+        for row in zip(*(columns[n] for n in names)):
+            fh.write(",".join(f"{v:.10g}" for v in row) + "\n")
+
+
+def sls():
+    k_e, k, c = 7.5, 7.5, 5e-5
+    t = np.linspace(0.0, 200e-6, 201)
+    force = 5e-9 * (k_e + k * np.exp(-t * k / c))
+    force = force + 0.005 * np.sqrt(np.mean(force ** 2)) * np.random.default_rng(1).standard_normal(t.size)
+    write(HERE / "relaxation.csv", {"t [us]": t * 1e6, "force [nN]": force * 1e9},
+          "SLS k_e = 7.5 N/m, k = 7.5 N/m, c = 5e-5 N*s/m; relaxation after a -5 nm step at t = 0\n"
+          "closed form F = 5 nm (k_e + k exp(-t k/c)) + 0.5 % rms Gaussian noise (seed 1); make_data.py")
+    tau = c * (k_e + k) / (k_e * k)
+    t = np.linspace(0.0, 100e-6, 201)
+    x = -35e-9 / k_e * (1 - k / (k_e + k) * np.exp(-t / tau))
+    x = x + 0.005 * np.sqrt(np.mean(x ** 2)) * np.random.default_rng(2).standard_normal(t.size)
+    write(HERE / "creep.csv", {"t [us]": t * 1e6, "surface [nm]": x * 1e9},
+          "SLS k_e = 7.5 N/m, k = 7.5 N/m, c = 5e-5 N*s/m; creep under -35 nN from t = 0\n"
+          "closed form x = F/k_e (1 - k/(k_e + k) exp(-t/tau)), tau = c (k_e + k)/(k_e k), + 0.5 % rms noise "
+          "(seed 2); make_data.py")
+
+
+def afm():
+    import springnet
+    setpoints = [0.5, 0.6, 0.7, 0.8]
+    model = springnet.load("kelvin_voigt", set={"k": 7.5, "c": 1e-6})
+    base = {"type": "tapping", "cantilever": {"k": "4 N/m", "f0": "75 kHz", "Q": [220], "free_amplitude": "100 nm"},
+            "solver": {"rtol": 1e-11}, "steady": {"tol": 1e-10}}
+    s = model.run({"type": "sweep", "base": base, "vary": {"setpoint": setpoints}}, workers=1)
+    rows = sorted(s.summary["runs"], key=lambda r: r["setpoint_target"])
+    rng = np.random.default_rng(3)
+    E = np.array([r["dissipated_energy"] for r in rows]) / EV
+    P = np.array([r["phase_deg"] for r in rows])
+    write(HERE / "afm.csv", {"setpoint": [r["setpoint_target"] for r in rows],
+                             "dissipated_energy [eV]": E * (1 + 0.005 * rng.standard_normal(E.size)),
+                             "sigma_dissipated_energy [eV]": 0.005 * E,
+                             "phase_deg [deg]": P * (1 + 0.005 * rng.standard_normal(P.size)),
+                             "sigma_phase_deg [deg]": 0.005 * P},
+          "Kelvin-Voigt k = 7.5 N/m, c = 1e-6 N*s/m tapped by a 4 N/m, 75 kHz, Q 220 cantilever, A01 = 100 nm\n"
+          "springnet tapping runs (rtol 1e-11, steady.tol 1e-10; no closed form exists) + 0.5 % noise per value "
+          "(seed 3); make_data.py")
+
+
+if __name__ == "__main__":
+    sls()
+    afm()
+    print(f"wrote {HERE / 'relaxation.csv'}, {HERE / 'creep.csv'}, {HERE / 'afm.csv'}")

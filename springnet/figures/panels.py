@@ -1,0 +1,1268 @@
+"""The registry of the paper's figures (López-Guerra & Solares 2014, Figs. 1-10 and S1-S3).
+
+Each figure says which scenes of examples/figures/ it runs (``jobs``: the full grid, or a coarse one for
+``--quick``), what it reads off the results (``derive``: curves and measured numbers), which tables it
+writes beside the image (``tables``: SI units, the unit in each column's name), how it is drawn
+(``draw``) and which of the paper's statements it checks (``checks``: each with springnet's measured
+value and a verdict, the rows of docs/validation.md).
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from . import analysis as an
+from . import draw as dr
+from .jobs import Job, scene_vary
+
+EV = an.EV
+kHz = 1e3
+MINIMA_APART = 1e-11        # two force minima: contact and release more than 0.01 nm apart
+
+
+@dataclass
+class Check:
+    figure: str
+    panel: str
+    statement: str          # what the paper says
+    measured: str           # springnet's number(s)
+    agrees: bool
+    why: str = ""           # how it was judged, or why springnet differs
+    key: str = ""           # a stable name (tests refer to it)
+
+
+@dataclass
+class Figure:
+    id: str
+    title: str
+    jobs: object            # quick -> {slot: [Job, ...]}
+    derive: object          # (jobs, results) -> data
+    draw: object            # data -> matplotlib figure
+    tables: object          # data -> {csv name: columns}
+    checks: object          # data -> [Check]
+    panels: str = ""
+    evidence: object = None  # quick -> {slot: [Job]}: reruns with another physics choice (validation only)
+    explain: object = None   # (jobs, results) -> {check key: text}: what those reruns show
+
+
+FIGURES: dict[str, Figure] = {}
+
+
+def register(fid, title, panels=""):
+    def deco(cls):
+        FIGURES[fid] = Figure(fid, title, cls.jobs, cls.derive, cls.draw, cls.tables, cls.checks, panels,
+                              getattr(cls, "evidence", None), getattr(cls, "explain", None))
+        return cls
+    return deco
+
+
+# ---------------------------------------------------------------------------- job helpers
+def bench(scene):
+    return [Job("bench", scene)]
+
+
+def taps(scene, quick=False, quick_values=None, name=None):
+    """One tapping job per value of a sweep scene's single vary axis (quick: ``quick_values``)."""
+    vary = scene_vary(scene)
+    name = name or next(iter(vary))
+    values = quick_values if (quick and quick_values is not None) else vary[name]
+    return [Job("tap", scene, ((name, float(v)),)) for v in values]
+
+
+def chains(scene, quick=False, quick_f=None, quick_sp=None, reuse=(), variant=(), f0=None, setpoints=None):
+    """One setpoint chain per frequency of a sweep scene (quick: the coarse grid given; ``f0``,
+    ``setpoints``: another grid). ``reuse``: chains of another scene of the same sample; a frequency they
+    run at every setpoint wanted is taken from them. ``variant``: another physics choice."""
+    vary = scene_vary(scene)
+    f0 = f0 if f0 is not None else quick_f if (quick and quick_f is not None) else vary["f0"]
+    sp = setpoints if setpoints is not None else quick_sp if (quick and quick_sp is not None) else vary["setpoint"]
+    sp = tuple(float(s) for s in sp)
+    have = {dict(j.given)["f0"]: j for j in reuse if set(sp) <= set(j.setpoints) and j.variant == tuple(variant)}
+    return [have.get(float(f)) or Job("chain", scene, (("f0", float(f)),), sp, tuple(variant)) for f in f0]
+
+
+HAMAKER0 = (("tip.hamaker", 0.0),)
+ONE_MODE = (("cantilever.Q", (220.0,)),)
+
+
+def _peaks_text(g):
+    return ", ".join(f"{f / kHz:g} kHz: " + ("edge" if p is None else f"{p:.3f}")
+                     for f, p in zip(g["f0"], [an.argmax_setpoint(g["setpoint"], g["E"][i]) for i in range(len(g["f0"]))]))
+
+
+def _fpeaks(g):
+    """Per setpoint: the frequency of the largest value (kHz)."""
+    return [float(g["f0"][int(np.nanargmax(g["E"][:, k]))]) / kHz if np.isfinite(g["E"][:, k]).any() else None
+            for k in range(len(g["setpoint"]))]
+
+
+def grid_setpoints(scene, quick=False, quick_sp=None):
+    return quick_sp if (quick and quick_sp is not None) else scene_vary(scene)["setpoint"]
+
+
+def one(scene):
+    return [Job("tap", scene)]
+
+
+def ok_failed(R, jobs):
+    bad = [R[j]["error"] for j in jobs if "error" in R[j]]
+    return bad
+
+
+def _fmt(x, unit="", digits=3):
+    if x is None or (isinstance(x, float) and not np.isfinite(x)):
+        return "n/a"
+    return f"{x:.{digits}g}{(' ' + unit) if unit else ''}"
+
+
+def _mono(E, increasing=True):
+    """Per row: whether E grows (falls) strictly along the row (NaNs dropped)."""
+    out = []
+    for row in E:
+        r = row[np.isfinite(row)]
+        d = np.diff(r)
+        out.append(bool(r.size > 1 and (np.all(d > 0) if increasing else np.all(d < 0))))
+    return out
+
+
+def _period_cols(P, with_nodes=True):
+    cols = {"t [s]": P["t"], "tip [m]": P["tip"], "surface [m]": P["surface"], "force [N]": P["force"],
+            "reaction [N]": P["reaction"], "gap [m]": P["gap"], "contact": P["contact"],
+            "tip_velocity [m/s]": P["tip_velocity"], "event": P["event"]}
+    if with_nodes:
+        for k, v in P.items():
+            if k.startswith("x_"):
+                cols[f"{k} [m]"] = v
+    return cols
+
+
+def _grid_cols(g):
+    F, S = np.meshgrid(g["f0"], g["setpoint"], indexing="ij")
+    return {"f0 [Hz]": F.ravel(), "setpoint_target": S.ravel(), "setpoint": g["A"].ravel(),
+            "dissipated_energy [J]": g["E"].ravel()}
+
+
+def _t_rel(P, T):
+    """Time of a resolved period in periods, 0 at the deepest tip position."""
+    t = np.asarray(P["t"])
+    i = int(np.argmin(P["tip"]))
+    return (t - t[i]) / T
+
+
+# ============================================================================ Fig. 1
+@register("fig1", "Linear Maxwell: stress relaxation and prescribed taps", "b, b inset, c, c inset")
+class Fig1:
+    def jobs(quick):
+        return {"relax": bench("fig1b_maxwell_relaxation"), "log": bench("fig1b_inset_maxwell_relaxation_log"),
+                "taps": bench("fig1c_maxwell_prescribed")}
+
+    def derive(J, R):
+        relax, log, taps = (R[J[k][0]] for k in ("relax", "log", "taps"))
+        p = relax["parameters"]
+        tau = p["c"] / p["k"]
+        ts = relax["timeseries"]
+        P = taps["period"]
+        ev = an.events(P)
+        contacts, releases = ev["contact"], ev["release"]
+        return {"relax": ts, "log": log["timeseries"], "tau": tau, "period": P,
+                "initial": relax["summary"]["initial_force"], "final": relax["summary"]["final_force"],
+                "inflections": an.log_inflections(log["timeseries"]["t"], log["timeseries"]["force"]),
+                "contact_tips": [c["tip"] for c in contacts], "release_tips": [r["tip"] for r in releases],
+                "contact_surface": [c["surface"] for c in contacts], "final_surface": taps["summary"]["final_surface"],
+                "taps_t": [(c["t"], r["t"]) for c, r in zip(contacts, releases)]}
+
+    def tables(d):
+        return {"fig1b_relaxation.csv": {"t [s]": d["relax"]["t"], "force [N]": d["relax"]["force"]},
+                "fig1b_inset_relaxation_log.csv": {"t [s]": d["log"]["t"], "force [N]": d["log"]["force"]},
+                "fig1c_prescribed_taps.csv": _period_cols(d["period"])}
+
+    def draw(d):
+        fig, (a, b) = dr.new(2, width=3.4)
+        ts = d["relax"]
+        a.plot(ts["t"] * 1e6, ts["force"] * 1e9, color="k")
+        a.set(xlabel="time $t$ (µs)", ylabel="holding force $F$ (nN)")
+        ia = dr.inset(a)
+        lg = d["log"]
+        m = lg["t"] > 0
+        ia.semilogx(lg["t"][m] * 1e6, lg["force"][m] * 1e9, color="k")
+        ia.axvline(d["tau"] * 1e6, color="0.5", ls=":", lw=0.8)
+        ia.text(d["tau"] * 1e6, 0.9 * lg["force"][m].max() * 1e9, " c/k", fontsize=6.5, color="0.4")
+        ia.set(xlabel="$t$ (µs), step at 0", ylabel="$F$ (nN)")
+        dr.label_panel(a, "b")
+        P = d["period"]
+        bounds = [0.0] + [0.5 * (d["taps_t"][i][1] + d["taps_t"][i + 1][0]) for i in range(len(d["taps_t"]) - 1)] + [np.inf]
+        styles = ["-", "--", ":"]
+        t = np.asarray(P["t"])
+        for k in range(len(bounds) - 1):
+            sel = (t >= bounds[k]) & (t < bounds[k + 1])
+            sub = {key: np.asarray(v)[sel] for key, v in P.items()}
+            if not sel.any():
+                continue
+            dr.fd(b, {**sub, "tip_velocity": sub["tip_velocity"]}, lw=1.0)
+            for line in b.lines[-2:]:
+                line.set_linestyle(styles[k % 3])
+            b.plot([], [], color="0.3", ls=styles[k % 3], label=f"tap {k + 1}")
+        dr.fd_zoom(b, [P], pad=0.15)
+        dr.fd_legend(b, loc="center right")
+        ib = dr.inset(b, (0.56, 0.55, 0.41, 0.4))
+        ib.plot(t * 1e6, np.asarray(P["tip"]) * 1e9, color="0.4", lw=0.8, label="tip")
+        ib.plot(t * 1e6, np.asarray(P["surface"]) * 1e9, color="k", lw=1.0, label="surface")
+        ib.set_ylim(-25, 12)
+        ib.set(xlabel="$t$ (µs)", ylabel="position (nm)")
+        ib.legend(fontsize=6, loc="lower right")
+        dr.label_panel(b, "c")
+        dr.tight(fig)
+        return fig
+
+    def checks(d):
+        out = []
+        ratio = d["final"] / d["initial"]
+        out.append(Check("fig1", "b", "Linear Maxwell: the stress over the element drops to zero",
+                         f"F(200 µs)/F(20 µs) = {ratio:.2e}", abs(ratio) < 1e-3, "agrees when below 1e-3",
+                         key="maxwell_relaxes_to_zero"))
+        inf = d["inflections"]
+        t1 = inf[0][0] if inf else float("nan")
+        out.append(Check("fig1", "b inset", "a single relaxation time c_d/k, one inflection point on the log-time axis",
+                         f"{len(inf)} inflection point(s), at {_fmt(t1 * 1e6, 'µs')}; c/k = {_fmt(d['tau'] * 1e6, 'µs')}",
+                         len(inf) == 1 and abs(t1 / d["tau"] - 1) < 0.1,
+                         "agrees when there is one, within 10% of c/k", key="maxwell_one_inflection"))
+        cs = d["contact_surface"]
+        dec = len(cs) >= 3 and all(b < a for a, b in zip(cs, cs[1:])) and d["final_surface"] < 0
+        out.append(Check("fig1", "c inset", "the surface yields further at each consecutive tap and recovers only "
+                         "partially, never returning to its original position",
+                         "surface at each contact: " + ", ".join(_fmt(x * 1e9, "nm") for x in cs)
+                         + f"; after the last tap {_fmt(d['final_surface'] * 1e9, 'nm')}", dec,
+                         "agrees when it falls from tap to tap and stays below 0", key="maxwell_yields_each_tap"))
+        ct, rt = d["contact_tips"], d["release_tips"]
+        gaps = [abs(ct[k + 1] - rt[k]) for k in range(min(len(ct) - 1, len(rt)))]
+        shifts = [ct[k] - ct[k + 1] for k in range(len(ct) - 1)]
+        okshift = bool(gaps) and max(gaps) < 0.05 * min(shifts) and min(shifts) > 0
+        out.append(Check("fig1", "c", "each loop is shifted to the left: the retract point of a tap is the approach "
+                         "point of the next", f"shift per tap {', '.join(_fmt(s * 1e9, 'nm') for s in shifts)}; "
+                         f"|next contact - last release| at most {_fmt(max(gaps) * 1e9 if gaps else None, 'nm')}",
+                         okshift, "agrees when the mismatch is below 5% of the shift (the free Maxwell surface does "
+                         "not move: its spring carries no force once released)", key="maxwell_loops_shift_left"))
+        sep = [c - r for c, r in zip(ct, rt)]
+        out.append(Check("fig1", "c", "force-distance curves with two minima: the tip meets and leaves the sample at "
+                         "different heights", "contact minus release height per tap: "
+                         + ", ".join(_fmt(s * 1e9, "nm") for s in sep), bool(sep) and min(sep) > 0.5e-9,
+                         "agrees when above 0.5 nm", key="maxwell_two_minima"))
+        return out
+
+
+# ============================================================================ Fig. 2 and S1
+@register("fig2", "Linear Kelvin-Voigt: creep and the impact jump", "b, b inset, c, c inset")
+class Fig2:
+    def jobs(quick):
+        return {"creep": bench("fig2b_kelvin_voigt_creep"), "inset": bench("fig2b_inset_kelvin_voigt_creep"),
+                "tap": one("fig2c_kelvin_voigt_tapping")}
+
+    def derive(J, R):
+        creep, inset, tap = (R[J[k][0]] for k in ("creep", "inset", "tap"))
+        p = creep["parameters"]
+        P = tap["period"]
+        ev = an.events(P)
+        c = ev["contact"][0]
+        rel = ev["release"][-1]
+        return {"creep": creep["timeseries"], "inset": inset["timeseries"], "tau": p["c"] / p["k"], "c": p["c"],
+                "inflections": an.log_inflections(creep["timeseries"]["t"], creep["timeseries"]["surface"]),
+                "period": P, "T": 1 / tap["f0"], "jump": c["force_after"] - c["force_before"],
+                "cv": p["c"] * abs(c["tip_velocity"]), "contact_gap": c["gap"], "contact_surface": c["surface"],
+                "release_surface": rel["surface"], "max_indentation": -float(np.min(P["surface"])),
+                "summary": tap["summary"]}
+
+    def tables(d):
+        return {"fig2b_creep_log.csv": {"t [s]": d["creep"]["t"], "surface [m]": d["creep"]["surface"]},
+                "fig2b_inset_creep.csv": {"t [s]": d["inset"]["t"], "surface [m]": d["inset"]["surface"]},
+                "fig2c_tapping_period.csv": _period_cols(d["period"])}
+
+    def draw(d):
+        fig, (a, b) = dr.new(2, width=3.4)
+        cr = d["creep"]
+        m = cr["t"] > 0
+        a.semilogx(cr["t"][m] * 1e6, cr["surface"][m] * 1e9, color="k")
+        a.axvline(d["tau"] * 1e6, color="0.5", ls=":", lw=0.8)
+        a.text(d["tau"] * 1e6, 0.3 * cr["surface"].min() * 1e9, " c/k", fontsize=7, color="0.4")
+        a.set(xlabel="time after the load $t$ (µs, log)", ylabel="surface position $x_s$ (nm)")
+        ia = dr.inset(a, (0.14, 0.24, 0.38, 0.3))
+        ins = d["inset"]
+        ia.plot(ins["t"] * 1e6, ins["surface"] * 1e9, color="k")
+        ia.set(xlabel="$t$ (µs), load at 20 µs", ylabel="$x_s$ (nm)")
+        dr.label_panel(a, "b")
+        P = d["period"]
+        dr.fd(b, P)
+        dr.fd_zoom(b, [P], pad=0.4)
+        dr.fd_legend(b, loc="lower right")
+        ib = dr.inset(b, (0.56, 0.55, 0.34, 0.42))
+        tt = _t_rel(P, d["T"])
+        c = np.asarray(P["contact"]) > 0.5
+        span = float(np.ptp(tt[c])) if c.any() else 0.05
+        w = np.abs(tt) < 1.5 * span
+        ib.plot(tt[w], np.asarray(P["tip"])[w] * 1e9, color="0.45", lw=0.8, label="tip")
+        ib.plot(tt[w], np.asarray(P["surface"])[w] * 1e9, color="k", lw=1.0, label="surface")
+        ib.set_ylim(1.3 * float(np.min(P["surface"])) * 1e9, -0.8 * float(np.min(P["surface"])) * 1e9)
+        ib.set(xlabel="$t/T$ (0: deepest)", ylabel="position (nm)")
+        ib2 = ib.twinx()
+        ib2.patch.set_visible(False)              # (the twin of an inset is a figure-level axes: see-through)
+        ib2.plot(tt[w], np.asarray(P["force"])[w] * 1e9, color=dr.RETRACT, lw=0.8)
+        ib2.tick_params(labelsize=6.5, colors=dr.RETRACT)
+        ib2.set_ylabel("$F_{ts}$ (nN)", fontsize=7, color=dr.RETRACT)
+        ib.legend(fontsize=5.5, loc="upper left")
+        dr.label_panel(b, "c")
+        dr.tight(fig)
+        return fig
+
+    def checks(d):
+        inf = d["inflections"]
+        t1 = inf[0][0] if inf else float("nan")
+        out = [Check("fig2", "b", "Kelvin-Voigt creep has a single retardation time: one inflection point of strain "
+                     "against log time", f"{len(inf)} inflection point(s), at {_fmt(t1 * 1e6, 'µs')}; "
+                     f"c/k = {_fmt(d['tau'] * 1e6, 'µs')}", len(inf) == 1 and abs(t1 / d["tau"] - 1) < 0.1,
+                     "agrees when there is one, within 10% of c/k", key="kv_one_inflection")]
+        rel = abs(d["jump"] - d["cv"]) / d["cv"]
+        out.append(Check("fig2", "c", "a sudden step in the force upon impact, of magnitude c_d × v (the tip's "
+                         "velocity when it hits the sample)", f"jump {_fmt(d['jump'] * 1e9, 'nN')}, c·|dz_tip/dt| = "
+                         f"{_fmt(d['cv'] * 1e9, 'nN')} (relative difference {rel:.1e})", rel < 1e-6,
+                         "agrees when within 1e-6 (the jump is two samples at the contact instant)", key="kv_impact_jump"))
+        out.append(Check("fig2", "c inset", "the discontinuous increment of the force occurs at the moment when the "
+                         "probe encounters the surface", f"gap at the jump {_fmt(d['contact_gap'] * 1e9, 'nm', 2)}",
+                         abs(d["contact_gap"]) < 1e-6 * d["max_indentation"] + 1e-15,
+                         "agrees when the gap is 0 to the event tolerance", key="kv_jump_at_contact"))
+        frac = d["contact_surface"] / d["max_indentation"]
+        out.append(Check("fig2", "c inset", "the surface creeps back up to its original unperturbed position "
+                         "(recovery, unlike Maxwell)", f"surface at the next contact {_fmt(d['contact_surface'] * 1e9, 'nm')} "
+                         f"= {frac:.1e} of the indentation {_fmt(d['max_indentation'] * 1e9, 'nm')}", abs(frac) < 0.01,
+                         "agrees when below 1% of the indentation", key="kv_recovers"))
+        fr = d["release_surface"] / -d["max_indentation"]
+        out.append(Check("fig2", "c inset", "during retract the surface first seems elastic and creeps only once "
+                         "contact is lost (it would creep faster than the tip moves, but may not overtake it)",
+                         f"surface at release {_fmt(d['release_surface'] * 1e9, 'nm')} = {fr:.2f} of the deepest",
+                         fr < 0.5, "agrees when the surface follows the tip in contact for more than half of its "
+                         "recovery (and creeps the rest on its own)", key="kv_follows_tip_up"))
+        return out
+
+
+@register("figS1", "Kelvin-Voigt surface response against the dashpot constant", "S1")
+class FigS1:
+    def jobs(quick):
+        return {"taps": taps("figS1_kelvin_voigt_damping", quick, [1e-6, 3e-5])}
+
+    def derive(J, R):
+        rows = []
+        for j in J["taps"]:
+            r = R[j]
+            P = r["period"]
+            ev = an.events(P)
+            rel = ev["release"][-1]
+            i_turn = int(np.argmin(P["tip"]))
+            rows.append({"c": dict(j.given)["c"], "period": P, "T": 1 / r["f0"],
+                         "release_fraction": rel["surface"] / float(np.min(P["surface"])),
+                         "release_delay": (rel["t"] - float(P["t"][i_turn])) * r["f0"],
+                         "contact_fraction": r["summary"]["contact_fraction"]})
+        return {"rows": rows}
+
+    def tables(d):
+        out = {}
+        for r in d["rows"]:
+            out[f"figS1_kelvin_voigt_c{r['c']:g}.csv"] = _period_cols(r["period"])
+        return out
+
+    def draw(d):
+        fig, axes = dr.new(len(d["rows"]), width=2.6)
+        smin = min(float(np.min(r["period"]["surface"])) for r in d["rows"]) * 1e9
+        for ax, r in zip(axes, d["rows"]):
+            P = r["period"]
+            tt = _t_rel(P, r["T"])
+            tip, surf = np.asarray(P["tip"]) * 1e9, np.asarray(P["surface"]) * 1e9
+            top = -1.5 * smin
+            near = tip < top
+            span = float(np.max(np.abs(tt[near]))) if near.any() else 0.25
+            w = np.abs(tt) < 1.6 * span       # the surface's nanometres, not the tip's 100 nm swing
+            ax.plot(tt[w], tip[w], color="0.5", lw=0.9, label="tip")
+            ax.plot(tt[w], surf[w], color="k", label="surface")
+            c = np.asarray(P["contact"])[w] > 0.5
+            ax.fill_between(tt[w], 1.3 * smin, top, where=c, color="0.92", lw=0, label="in contact")
+            ax.set_ylim(1.3 * smin, top)
+            ax.set(xlabel="time $t/T$ (0: deepest tip position)", ylabel="position (nm)",
+                   title=f"$c$ = {r['c']:g} N s/m")
+            ax.legend(loc="upper center", fontsize=6)
+        dr.tight(fig)
+        return fig
+
+    def checks(d):
+        lo, hi = d["rows"][0], d["rows"][-1]
+        return [Check("figS1", "S1", "for higher c_d (a less yielding dashpot) the creep can be seen from the "
+                      "beginning of the tip retraction: the surface leaves the tip soon after the turning point",
+                      f"c = {lo['c']:g}: released {lo['release_delay']:.3f} T after the turning point, at "
+                      f"{lo['release_fraction']:.2f} of the deepest surface position; c = {hi['c']:g}: "
+                      f"{hi['release_delay']:.3f} T, at {hi['release_fraction']:.2f}",
+                      hi["release_fraction"] > 0.8 and lo["release_fraction"] < 0.5 and hi["release_delay"] < lo["release_delay"],
+                      "agrees when the stiff dashpot releases earlier, near the deepest point (above 80% of it), and "
+                      "the paper's follows the tip for more than half of its recovery",
+                      key="kv_stiff_dashpot_releases_early")]
+
+
+# ============================================================================ Fig. 3, S2
+@register("fig3", "Stress relaxation of the SLS, Wiechert and Nafion models", "b, d, f and insets")
+class Fig3:
+    MODELS = (("b", "sls"), ("d", "wiechert"), ("f", "nafion"))
+
+    def jobs(quick):
+        out = {}
+        for p, m in Fig3.MODELS:
+            out[m] = bench(f"fig3{p}_{m}_relaxation")
+            out[m + "_log"] = bench(f"fig3{p}_inset_{m}_relaxation_log")
+        return out
+
+    def derive(J, R):
+        d = {}
+        for p, m in Fig3.MODELS:
+            r, lg = R[J[m][0]], R[J[m + "_log"][0]]
+            d[m] = {"ts": r["timeseries"], "log": lg["timeseries"], "initial": r["summary"]["initial_force"],
+                    "final": r["summary"]["final_force"], "times": r["summary"].get("relaxation_times", []),
+                    "inflections": an.log_inflections(lg["timeseries"]["t"], lg["timeseries"]["force"]),
+                    "parameters": r["parameters"]}
+        ts = d["nafion"]["ts"]
+        after = ts["t"] > 20e-6 * (1 + 1e-9)
+        dF = np.gradient(ts["force"][after], ts["t"][after])
+        dA = np.gradient(ts["x_A"][after], ts["t"][after])
+        good = np.abs(dA) > 1e-3 * np.max(np.abs(dA))
+        d["nafion_ratio"] = dF[good] / dA[good]
+        k2 = ts["force_k2"]
+        d["k2_force"] = k2
+        return d
+
+    def tables(d):
+        out = {}
+        for p, m in Fig3.MODELS:
+            ts, lg = d[m]["ts"], d[m]["log"]
+            cols = {"t [s]": ts["t"], "force [N]": ts["force"]}
+            for k, v in ts.items():
+                if k.startswith("force_") or k.startswith("x_"):
+                    cols[f"{k} [{'N' if k.startswith('force_') else 'm'}]"] = v
+            out[f"fig3{p}_{m}_relaxation.csv"] = cols
+            out[f"fig3{p}_inset_{m}_relaxation_log.csv"] = {"t [s]": lg["t"], "force [N]": lg["force"]}
+        return out
+
+    def draw(d):
+        fig, axes = dr.new(3, width=2.9)
+        for ax, (p, m) in zip(axes, Fig3.MODELS):
+            ts = d[m]["ts"]
+            ax.plot(ts["t"] * 1e6, ts["force"] * 1e9, color="k", label="total")
+            if m == "nafion":
+                ax.plot(ts["t"] * 1e6, np.abs(ts["force_k2"]) * 1e9, color="0.5", ls="--", lw=1.0,
+                        label="|force| of the Maxwell arm $k_2$–$c_2$")
+                ax.legend(loc="center right", bbox_to_anchor=(1.0, 0.35))
+            ax.set(xlabel="time $t$ (µs)", ylabel="holding force $F$ (nN)", title=m.upper() if m == "sls" else m.title())
+            ia = dr.inset(ax, (0.45, 0.5, 0.5, 0.4) if m != "nafion" else (0.45, 0.6, 0.5, 0.34))
+            lg = d[m]["log"]
+            w = lg["t"] > 0
+            ia.semilogx(lg["t"][w] * 1e6, lg["force"][w] * 1e9, color="k")
+            for tau in d[m]["times"]:
+                ia.axvline(tau * 1e6, color="0.6", ls=":", lw=0.8)
+            ia.set(xlabel="$t$ (µs), step at 0", ylabel="$F$ (nN)")
+            dr.label_panel(ax, p)
+        dr.tight(fig)
+        return fig
+
+    def checks(d):
+        s = d["sls"]
+        out = [Check("fig3", "b", "SLS: a restoring force of 75 nN is obtained immediately when the surface is "
+                     "displaced by 5 nm", f"{_fmt(s['initial'] * 1e9, 'nN', 6)}", abs(s["initial"] - 75e-9) < 1e-13,
+                     "agrees within 1e-4 nN", key="sls_75nN"),
+               Check("fig3", "b", "SLS: the stress does not relax to zero; 37.5 nN remain, stored in k_inf",
+                     f"{_fmt(s['final'] * 1e9, 'nN', 6)} at 200 µs", abs(s["final"] - 37.5e-9) < 1e-12,
+                     "agrees within 1e-3 nN", key="sls_37_5nN"),
+               Check("fig3", "b inset", "SLS: one relaxation time (it does not reproduce multiple relaxation times)",
+                     f"{len(s['inflections'])} inflection point(s)", len(s["inflections"]) == 1,
+                     "agrees when there is one", key="sls_one_inflection")]
+        for m, p in (("wiechert", "d"), ("nafion", "f")):
+            inf = d[m]["inflections"]
+            out.append(Check("fig3", f"{p} inset", f"{m.title()}: two relaxation times, two inflection points in the "
+                             "force-log time curve", f"{len(inf)} inflection points, at "
+                             + ", ".join(_fmt(t * 1e6, "µs") for t, _ in inf) + "; relaxation times "
+                             + ", ".join(_fmt(t * 1e6, "µs") for t in d[m]["times"]), len(inf) == 2,
+                             "agrees when there are two", key=f"{m}_two_inflections"))
+        n = d["nafion"]
+        k1 = n["parameters"]["k1"]
+        ratio = d["nafion_ratio"]
+        spread = float(np.max(np.abs(ratio / k1 - 1))) if ratio.size else float("nan")
+        out.append(Check("fig3", "f", "Nafion: the rate at which the force drops is proportional to the rate of motion "
+                         "of dashpot c1", f"dF/dt ÷ dx_A/dt = k1 to {spread:.1e} (k1 = {k1:g} N/m) over the run",
+                         spread < 1e-3, "agrees when the ratio is constant to 1e-3 (x_A: the node of c1)",
+                         key="nafion_rate_follows_c1"))
+        k2 = d["k2_force"]
+        t = n["ts"]["t"]
+        after = t >= 20e-6
+        i = int(np.argmax(np.abs(k2)))
+        rises = t[i] > 20e-6 * (1 + 1e-6) and abs(k2[-1]) < 0.5 * abs(k2[i]) and abs(k2[after][0]) < 0.5 * abs(k2[i])
+        out.append(Check("fig3", "f", "Nafion: the Linear Maxwell arm initially experiences an increase in force, after "
+                         "which the force starts to drop", f"force in k2: {_fmt(abs(k2[after][0]) * 1e9, 'nN')} at the "
+                         f"step, {_fmt(abs(k2[i]) * 1e9, 'nN')} at {_fmt((t[i] - 20e-6) * 1e6, 'µs')} after it, "
+                         f"{_fmt(abs(k2[-1]) * 1e9, 'nN')} at 200 µs", bool(rises),
+                         "agrees when its peak comes after the step and it then falls below half", key="nafion_arm_rises_then_falls"))
+        ke = n["parameters"]["k_e"]
+        out.append(Check("fig3", "f", "Nafion: the force does not fall to zero but to the force stored in the "
+                         "equilibrium spring k_e", f"{_fmt(n['final'] * 1e9, 'nN', 5)} at 200 µs; k_e × 5 nm = "
+                         f"{_fmt(ke * 5e-9 * 1e9, 'nN', 5)}", abs(n["final"] / (ke * 5e-9) - 1) < 0.01,
+                         "agrees within 1% (still relaxing slowly at 200 µs)", key="nafion_keeps_ke_force"))
+        return out
+
+
+@register("figS2", "Creep: immediate elastic response of the SLS, none for Kelvin-Voigt", "S2")
+class FigS2:
+    def jobs(quick):
+        return {"sls": bench("figS2_sls_creep"), "kv": bench("fig2b_inset_kelvin_voigt_creep")}
+
+    def derive(J, R):
+        s, k = R[J["sls"][0]], R[J["kv"][0]]
+        p = s["parameters"]
+        return {"sls": s["timeseries"], "kv": k["timeseries"], "sls_instant": s["summary"]["instant_displacement"],
+                "kv_instant": k["summary"]["instant_displacement"], "sls_final": s["summary"]["final_displacement"],
+                "expected_instant": -35e-9 / (p["k_e"] + p["k"]), "expected_final": -35e-9 / p["k_e"]}
+
+    def tables(d):
+        return {"figS2_sls_creep.csv": {"t [s]": d["sls"]["t"], "surface [m]": d["sls"]["surface"]},
+                "figS2_kelvin_voigt_creep.csv": {"t [s]": d["kv"]["t"], "surface [m]": d["kv"]["surface"]}}
+
+    def draw(d):
+        fig, (a, b) = dr.new(2, width=3.2)
+        a.plot(d["sls"]["t"] * 1e6, d["sls"]["surface"] * 1e9, color="k")
+        a.set(xlabel="time $t$ (µs)", ylabel="surface position $x_s$ (nm)", title="SLS, −35 nN from 20 µs")
+        for key, lab, c in (("sls", "SLS", "k"), ("kv", "Kelvin–Voigt", dr.RETRACT)):
+            ts = d[key]
+            w = (ts["t"] >= 19.9e-6) & (ts["t"] <= 21e-6)
+            b.plot((ts["t"][w] - 20e-6) * 1e6, ts["surface"][w] * 1e9, color=c, label=lab)
+        b.set(xlabel="time after the load (µs)", ylabel="$x_s$ (nm)", title="the first microsecond")
+        b.legend()
+        dr.label_panel(a, "a")
+        dr.label_panel(b, "b")
+        dr.tight(fig)
+        return fig
+
+    def checks(d):
+        return [Check("figS2", "S2", "SLS creep: an immediate response of the surface (the elastic part) right when "
+                      "the force is applied, before noticeable creep", f"{_fmt(d['sls_instant'] * 1e9, 'nm', 4)} at once "
+                      f"(F/(k_e + k) = {_fmt(d['expected_instant'] * 1e9, 'nm', 4)}), then "
+                      f"{_fmt(d['sls_final'] * 1e9, 'nm', 4)} (F/k_e = {_fmt(d['expected_final'] * 1e9, 'nm', 4)})",
+                      abs(d["sls_instant"] / d["expected_instant"] - 1) < 1e-6,
+                      "agrees within 1e-6", key="sls_immediate_creep_response"),
+                Check("figS2", "S2", "Kelvin-Voigt creep shows no immediate elastic response", f"{_fmt(d['kv_instant'] * 1e9, 'nm')} "
+                      "at the instant of the load", abs(d["kv_instant"]) < 1e-15, "agrees when 0", key="kv_no_immediate_response")]
+
+
+@register("figS3", "Force-distance curves of the Wiechert and SLS models", "S3")
+class FigS3:
+    def jobs(quick):
+        return {"wiechert": one("figS3_wiechert_tapping"), "sls": one("figS3_sls_tapping")}
+
+    def derive(J, R):
+        d = {}
+        for k in ("wiechert", "sls"):
+            r = R[J[k][0]]
+            P = r["period"]
+            d[k] = {"period": P, "minima": an.fd_minima(P), "jump": an.largest_jump(P),
+                    "max_force": r["summary"]["max_force"], "E": r["summary"]["dissipated_energy"]}
+        return d
+
+    def tables(d):
+        return {f"figS3_{k}_period.csv": _period_cols(d[k]["period"]) for k in ("wiechert", "sls")}
+
+    def draw(d):
+        fig, (a,) = dr.new(1, width=3.6)
+        for k, c in (("wiechert", dr.APPROACH), ("sls", "0.3")):
+            dr.fd(a, d[k]["period"], color=c, label=k.title() if k != "sls" else "SLS")
+        dr.fd_zoom(a, [d["wiechert"]["period"], d["sls"]["period"]], pad=0.3)
+        a.legend(loc="upper right")
+        # the two minima of each curve lie a fraction of a nanometre apart: a zoom on them
+        ia = dr.inset(a, (0.45, 0.35, 0.38, 0.38))
+        lo = min(d[k]["minima"]["release_tip"] for k in ("wiechert", "sls"))
+        hi = max(d[k]["minima"]["contact_tip"] for k in ("wiechert", "sls"))
+        fmin = min(d[k]["minima"]["min_force"] for k in ("wiechert", "sls"))
+        for k, c in (("wiechert", dr.APPROACH), ("sls", "0.3")):
+            dr.fd(ia, d[k]["period"], color=c, lw=0.9)
+        pad = max(hi - lo, 1e-11) * 1e9
+        ia.set_xlim(lo * 1e9 - pad, hi * 1e9 + pad)
+        ia.set_ylim(fmin * 1e9 - 0.3, fmin * 1e9 + 2.5)
+        ia.set_xlabel("$z_{tip}$ (nm)")
+        ia.set_ylabel("$F_{ts}$ (nN)")
+        dr.tight(fig)
+        return fig
+
+    def checks(d):
+        w, s = d["wiechert"], d["sls"]
+        two = all(x["minima"]["separation"] > MINIMA_APART and x["E"] > 0 for x in (w, s))
+        rel = max(w["jump"] / w["max_force"], s["jump"] / s["max_force"])
+        return [Check("figS3", "S3", "the Wiechert force-distance curve looks like the SLS one: two minima and a "
+                      "dissipation loop", f"minima {_fmt(w['minima']['separation'] * 1e9, 'nm')} (Wiechert) and "
+                      f"{_fmt(s['minima']['separation'] * 1e9, 'nm')} (SLS) apart; loops {_fmt(w['E'] / EV, 'eV')} "
+                      f"and {_fmt(s['E'] / EV, 'eV')}", two, "agrees when both have two minima (more than 0.01 nm "
+                      "apart) and dissipate; at this cantilever the minima lie less than 0.1 nm apart, seen only in a "
+                      "zoom (the inset)", key="wiechert_like_sls"),
+                Check("figS3", "S3", "both curves are smooth, with no discontinuity artifacts as for Kelvin-Voigt",
+                      f"largest force jump at a contact or release: {rel:.1e} of the peak force", rel < 1e-6,
+                      "agrees below 1e-6 of the peak", key="wiechert_sls_no_jump")]
+
+
+# ============================================================================ Fig. 4, 5
+def _static_split(r):
+    """Conservative (DMT + van der Waals) and dissipative parts of a static law's force over its period."""
+    P = r["period"]
+    p = r["parameters"]
+    from ..network.elements import reduced_modulus
+    Es = reduced_modulus(p)
+    delta = np.asarray(P["indentation"])
+    cons = np.asarray(P["F_vdw"]) + 4.0 / 3.0 * Es * np.sqrt(p["R"]) * np.clip(delta, 0, None) ** 1.5
+    diss = np.asarray(P["force"]) - cons
+    return cons, diss
+
+
+@register("fig4", "DMT-García and DMT-Gotsmann: conservative, dissipative and total force", "a, b and insets")
+class Fig4:
+    def jobs(quick):
+        return {"garcia": one("fig4a_dmt_garcia_tapping"), "gotsmann": one("fig4b_dmt_gotsmann_tapping")}
+
+    def derive(J, R):
+        d = {}
+        for k in ("garcia", "gotsmann"):
+            r = R[J[k][0]]
+            P = r["period"]
+            cons, diss = _static_split(r)
+            t, keep = an.unique_time(P)
+            tip = np.asarray(P["tip"])[keep]
+            i = int(np.argmin(tip))
+            t_star = t[i]
+            f = np.asarray(P["force"])[keep]
+            big = np.abs(f) > 0.05 * np.max(np.abs(f))
+            half = 1.2 * float(np.max(np.abs(t[big] - t_star))) if big.any() else 0.1 / r["f0"]
+            S = {name: an.symmetry(t, v[keep], t_star, half) for name, v in (("cons", cons), ("diss", diss),
+                                                                            ("total", np.asarray(P["force"])))}
+            vz = np.asarray(P["tip_velocity"])
+            dz = np.diff(np.asarray(P["tip"]))
+            wd = -0.5 * (diss[1:] + diss[:-1]) * dz
+            out_contact = (np.asarray(P["contact"])[1:] < 0.5) & (np.asarray(P["contact"])[:-1] < 0.5)
+            d[k] = {"period": P, "cons": cons, "diss": diss, "S": S, "T": 1 / r["f0"], "t_star": t_star, "half": half,
+                    "minima": an.fd_minima(P), "diss_out_of_contact": float(np.sum(wd[out_contact]) / np.sum(wd)),
+                    "summary": r["summary"], "vz": vz}
+        return d
+
+    def tables(d):
+        out = {}
+        for p, k in (("a", "garcia"), ("b", "gotsmann")):
+            cols = _period_cols(d[k]["period"], with_nodes=False)
+            cols["conservative [N]"] = d[k]["cons"]
+            cols["dissipative [N]"] = d[k]["diss"]
+            out[f"fig4{p}_dmt_{k}_forces.csv"] = cols
+        return out
+
+    def draw(d):
+        fig, axes = dr.new(2, width=3.4)
+        for ax, (p, k) in zip(axes, (("a", "garcia"), ("b", "gotsmann"))):
+            x = d[k]
+            P = x["period"]
+            z = np.asarray(P["tip"]) * 1e9
+            down = np.asarray(P["tip_velocity"]) < 0
+            for vals, name, col in ((x["cons"], "conservative", "0.45"), (x["diss"], "dissipative", "#2ca02c"),
+                                    (np.asarray(P["force"]), "total", "k")):
+                for sel, ls in ((down, "-"), (~down, "--")):
+                    v = np.where(sel, vals, np.nan)
+                    ax.plot(z, v * 1e9, color=col, ls=ls, lw=1.1, label=name if ls == "-" else None)
+            dr.fd_zoom(ax, [P], pad=0.6)
+            ax.set(xlabel="tip position $z_{tip}$ (nm)", ylabel="force (nN)",
+                   title="DMT-García" if k == "garcia" else "DMT-Gotsmann")
+            ax.plot([], [], color="0.3", ls="-", label="approach")
+            ax.plot([], [], color="0.3", ls="--", label="retract")
+            ax.legend(loc="lower right", fontsize=6, ncol=2)
+            dr.make_room(ax, top=0.0, bottom=0.25)
+            ia = dr.inset(ax, (0.55, 0.55, 0.42, 0.42))
+            t = (np.asarray(P["t"]) - x["t_star"]) / x["T"]
+            w = np.abs(t) < 1.5 * x["half"] / x["T"]
+            for vals, col in ((x["cons"], "0.45"), (x["diss"], "#2ca02c"), (np.asarray(P["force"]), "k")):
+                ia.plot(t[w], vals[w] * 1e9, color=col, lw=0.9)
+            ia.axvline(0, color="0.7", lw=0.6)
+            ia.set(xlabel="$t/T$ (0: deepest)", ylabel="nN")
+            dr.label_panel(ax, p)
+        dr.tight(fig)
+        return fig
+
+    def checks(d):
+        out = []
+        for k, p in (("garcia", "a"), ("gotsmann", "b")):
+            S = d[k]["S"]
+            ok = S["cons"][0] < 0.05 and S["diss"][1] < 0.05 and S["total"][0] > 0.1 and S["total"][1] > 0.1
+            name = "DMT-García" if k == "garcia" else "DMT-Gotsmann"
+            out.append(Check("fig4", f"{p} inset", f"{name}: the conservative part is symmetric, the dissipative part "
+                             "antisymmetric and the total force lacks symmetry (about the turning point)",
+                             f"asymmetry of the conservative part {S['cons'][0]:.3f}; symmetry of the dissipative part "
+                             f"{S['diss'][1]:.3f}; total: {S['total'][0]:.2f} and {S['total'][1]:.2f}", ok,
+                             "agrees when the first two are below 0.05 and both of the total above 0.1 (RMS measures "
+                             "over the interaction; 0 is perfect)", key=f"{k}_symmetry"))
+        sep = [abs(d[k]["minima"]["separation"]) for k in ("garcia", "gotsmann")]
+        out.append(Check("fig4", "a, b", "the static models always find the sample at the same fixed point: the "
+                         "force-distance curves have one minimum", f"contact and release heights differ by "
+                         f"{_fmt(sep[0] * 1e9, 'nm', 2)} (García) and {_fmt(sep[1] * 1e9, 'nm', 2)} (Gotsmann)",
+                         max(sep) < 1e-12, "agrees when they coincide (to 1e-3 nm)", key="static_one_minimum"))
+        g, s = d["garcia"]["diss_out_of_contact"], d["gotsmann"]["diss_out_of_contact"]
+        out.append(Check("fig4", "b", "DMT-Gotsmann dissipates also in the attractive, non-contact part of the "
+                         "interaction; DMT-García only in contact", f"share of the dissipated energy out of contact: "
+                         f"{g:.3f} (García), {s:.3f} (Gotsmann)", g < 1e-6 and s > 0.01,
+                         "agrees when García's share is 0 and Gotsmann's above 1%", key="gotsmann_noncontact_dissipation"))
+        return out
+
+
+@register("fig5", "Standard nonlinear solid: force-distance curve", "b and inset")
+class Fig5:
+    def jobs(quick):
+        return {"tap": one("fig5_snls_tapping")}
+
+    def derive(J, R):
+        r = R[J["tap"][0]]
+        return {"period": r["period"], "T": 1 / r["f0"], "minima": an.fd_minima(r["period"]), "summary": r["summary"]}
+
+    def tables(d):
+        return {"fig5_snls_period.csv": _period_cols(d["period"])}
+
+    def draw(d):
+        fig, (a,) = dr.new(1, width=3.8, height=2.9)
+        P = d["period"]
+        dr.fd(a, P)
+        dr.fd_zoom(a, [P], pad=0.6)
+        dr.fd_legend(a, loc="lower right")
+        ia = dr.inset(a, (0.56, 0.5, 0.41, 0.45))
+        tt = _t_rel(P, d["T"])
+        ia.plot(tt, np.asarray(P["surface"]) * 1e9, color="k", label="surface")
+        ia.plot(tt, np.asarray(P["x_n1"]) * 1e9, color="#2ca02c", label="dashpot (n1)")
+        ia.set(xlabel="$t/T$ (0: deepest)", ylabel="position (nm)")
+        ia.legend(fontsize=5.5, loc="lower right")
+        dr.label_panel(a, "b")
+        dr.tight(fig)
+        return fig
+
+    def checks(d):
+        m = d["minima"]
+        return [Check("fig5", "b", "SNLS: a nonlinear contact region and two force minima, as in the spring-dashpot "
+                      "models", f"contact at {_fmt(m['contact_tip'] * 1e9, 'nm')}, release at "
+                      f"{_fmt(m['release_tip'] * 1e9, 'nm')}", m["separation"] > MINIMA_APART,
+                      "agrees when the minima lie more than 0.01 nm apart", key="snls_two_minima")]
+
+
+# ============================================================================ Figs. 6-10
+QUICK_FD = [25e3, 175e3]
+QUICK_FREQ_SP = [0.3, 0.7]
+
+
+def QUICK_FLAG(J):
+    """Whether the jobs ``J`` are the quick grid (the registry marks it)."""
+    return bool(J.get("_quick"))
+
+
+def _fd_draw(ax, runs, title=None):
+    cols = dr.colors(len(runs))
+    for c, r in zip(cols, runs):
+        dr.fd(ax, r["period"], color=c, label=f"{r['f0'] / kHz:g} kHz", lw=1.0)
+    dr.fd_zoom(ax, [r["period"] for r in runs], pad=0.9)
+    ax.plot([], [], color="0.3", ls="--", label="retract")
+    ax.legend(loc="lower right", fontsize=6, ncol=2 if len(runs) > 2 else 1)
+    if title:
+        ax.set_title(title)
+
+
+def _freq_inset(ax, g, bounds=(0.56, 0.5, 0.41, 0.45), log=False):
+    ia = dr.inset(ax, bounds)
+    cols = dr.colors(len(g["setpoint"]), "plasma")
+    for k, sp in enumerate(g["setpoint"]):
+        ia.plot(g["f0"] / kHz, g["E"][:, k] / EV, "o-", ms=2, lw=0.9, color=cols[k])
+        ok = np.isfinite(g["E"][:, k])
+        if ok.any():       # each curve labelled at its right end with its setpoint
+            i = int(np.nonzero(ok)[0][-1])
+            ia.annotate(f"{sp:g}", (g["f0"][i] / kHz, g["E"][i, k] / EV), xytext=(2, 0), textcoords="offset points",
+                        fontsize=5.5, color=cols[k], va="center")
+    ia.set(xlabel="$f_0$ (kHz)", ylabel="$E_{ts}$ (eV)")
+    ia.set_title("per setpoint $A_1/A_{01}$", fontsize=6, pad=2)
+    ia.set_xlim(right=g["f0"][-1] / kHz * 1.18)
+    return ia
+
+
+def _setpoint_panel(ax, g):
+    cols = dr.colors(len(g["f0"]))
+    for i, f in enumerate(g["f0"]):
+        x = np.where(np.isfinite(g["A"][i]), g["A"][i], g["setpoint"])
+        ax.plot(x, g["E"][i] / EV, "o-", ms=2.5, color=cols[i], label=f"{f / kHz:g} kHz")
+    ax.set(xlabel="setpoint $A_1/A_{01}$", ylabel="$E_{ts}$ (eV per cycle)")
+    dr.make_room(ax, top=0.5)
+    ax.legend(loc="upper right", fontsize=6)
+    ia = dr.inset(ax, (0.12, 0.6, 0.45, 0.33))
+    lo, hi = np.inf, -np.inf
+    for i, f in enumerate(g["f0"]):
+        s = an.slope(g["setpoint"], g["E"][i]) / EV
+        ia.plot(g["setpoint"], s, "o-", ms=2, lw=0.8, color=cols[i])
+        peak = an.argmax_setpoint(g["setpoint"], g["E"][i])
+        if peak is not None:
+            lo, hi = min(lo, peak), max(hi, peak)
+    ia.axhline(0, color="0.6", lw=0.6)
+    if np.isfinite(lo):
+        ia.set_xlim(max(lo - 0.2, g["setpoint"][0]), min(hi + 0.2, g["setpoint"][-1]))
+        inside = (g["setpoint"] >= lo - 0.2) & (g["setpoint"] <= hi + 0.2)
+        vals = np.array([an.slope(g["setpoint"], g["E"][i])[inside] / EV for i in range(len(g["f0"]))])
+        if vals.size and np.isfinite(vals).any():
+            m = np.nanmax(np.abs(vals))
+            ia.set_ylim(-1.1 * m, 1.1 * m)
+    ia.set_ylabel("slope (eV)")
+    ia.set_title("$dE_{ts}/d(A_1/A_{01})$", fontsize=6.5, pad=2)
+    return ia
+
+
+def _responses(ax, runs, nodes, title=None):
+    styles = ["-", "--"]
+    for r, ls in zip(runs, styles):
+        P = r["period"]
+        tt = _t_rel(P, 1 / r["f0"])
+        ax.plot(tt, np.asarray(P["surface"]) * 1e9, color="k", ls=ls, label=f"surface, {r['f0'] / kHz:g} kHz")
+        for nd, c in zip(nodes, ("#2ca02c", "#9467bd")):
+            ax.plot(tt, np.asarray(P[f"x_{nd}"]) * 1e9, color=c, ls=ls, label=f"dashpot node {nd}, {r['f0'] / kHz:g} kHz")
+    ax.set(xlabel="time $t/T$ (0: deepest tip position)", ylabel="position (nm)")
+    ax.legend(fontsize=6, loc="lower right")
+    if title:
+        ax.set_title(title)
+
+
+def _fd_rows(J, R, slot):
+    return [dict(R[j], f0=dict(j.given)["f0"]) for j in J[slot]]
+
+
+@register("fig6", "Kelvin-Voigt, DMT-García, DMT-Gotsmann: force-distance curves and dissipation vs frequency",
+          "a, b, c and insets")
+class Fig6:
+    MODELS = (("a", "kelvin_voigt", "Kelvin–Voigt"), ("b", "dmt_garcia", "DMT-García"), ("c", "dmt_gotsmann", "DMT-Gotsmann"))
+
+    def jobs(quick):
+        out = {}
+        for p, m, _ in Fig6.MODELS:
+            out[m + "_fd"] = taps(f"fig6{p}_{m}_force_distance", quick, QUICK_FD)
+            out[m] = chains(f"fig6{p}_{m}_sweep", quick, [25e3, 100e3, 175e3], [0.3, 0.7])
+        return out
+
+    def derive(J, R):
+        return {m: {"fd": _fd_rows(J, R, m + "_fd"), "grid": an.grid_of(J[m], R)} for _, m, _ in Fig6.MODELS}
+
+    def tables(d):
+        out = {}
+        for p, m, _ in Fig6.MODELS:
+            out[f"fig6{p}_inset_{m}_dissipation_vs_frequency.csv"] = _grid_cols(d[m]["grid"])
+            for r in d[m]["fd"]:
+                out[f"fig6{p}_{m}_force_distance_{r['f0'] / kHz:g}kHz.csv"] = _period_cols(r["period"], False)
+        return out
+
+    def draw(d):
+        fig, axes = dr.new(3, width=3.1, height=2.9)
+        for ax, (p, m, name) in zip(axes, Fig6.MODELS):
+            _fd_draw(ax, d[m]["fd"], name)
+            _freq_inset(ax, d[m]["grid"], (0.6, 0.58, 0.37, 0.39))
+            dr.label_panel(ax, p)
+        dr.tight(fig)
+        return fig
+
+    def checks(d):
+        out = []
+        for p, m, name in Fig6.MODELS:
+            g = d[m]["grid"]
+            mono = _mono(g["E"].T, True)
+            out.append(Check("fig6", f"{p} inset", f"{name}: regardless of the setpoint, dissipation grows monotonically "
+                             "over the entire range of frequencies studied",
+                             f"{sum(mono)} of {len(mono)} setpoints grow at every step from {g['f0'][0] / kHz:g} to "
+                             f"{g['f0'][-1] / kHz:g} kHz; E_ts " + "; ".join(
+                                 f"{sp:g}: {_fmt(g['E'][0, k] / EV, '', 3)} → {_fmt(g['E'][-1, k] / EV, 'eV', 3)}"
+                                 for k, sp in enumerate(g["setpoint"])), all(mono),
+                             "agrees when every setpoint grows at every frequency step", key=f"{m}_grows_with_frequency"))
+        return out
+
+
+class _Dissipation:
+    """Figs. 7, 8 and 10: force-distance curves (a) with dissipation against frequency (inset), dissipation
+    against setpoint (b) with its slope (inset), surface and dashpot responses at two frequencies (c)."""
+    fig = ""
+    model = ""
+    name = ""
+    nodes = ()
+
+    @classmethod
+    def scenes(cls):
+        f, m = cls.fig, cls.model
+        return (f"fig{f}a_{m}_force_distance", f"fig{f}a_inset_{m}_frequency_sweep", f"fig{f}b_{m}_sweep",
+                f"fig{f}c_{m}_responses")
+
+    @classmethod
+    def make_jobs(cls, quick):
+        a, ai, b, c = cls.scenes()
+        sp = chains(b, quick, cls.quick_f, cls.quick_sp)
+        return {"fd": taps(a, quick, QUICK_FD), "freq": chains(ai, quick, [10e3, 75e3, 200e3], QUICK_FREQ_SP, reuse=sp),
+                "sp": sp, "resp": taps(c, quick, QUICK_FD)}
+
+    quick_f = [25e3, 175e3]
+    quick_sp = [0.3, 0.4, 0.5, 0.6, 0.7]
+
+    @classmethod
+    def make_derive(cls, J, R):
+        g = an.grid_of(J["sp"], R)
+        peaks = [an.argmax_setpoint(g["setpoint"], g["E"][i]) for i in range(len(g["f0"]))]
+        fd = _fd_rows(J, R, "fd")
+        freq = an.grid_of(J["freq"], R, setpoints=grid_setpoints(cls.scenes()[1], QUICK_FLAG(J), QUICK_FREQ_SP))
+        return {"fd": fd, "freq": freq, "sp": g, "peaks": peaks, "resp": _fd_rows(J, R, "resp"),
+                "fd_minima": [an.fd_minima(r["period"]) for r in fd]}
+
+    @classmethod
+    def make_tables(cls, d):
+        f, m = cls.fig, cls.model
+        out = {f"fig{f}a_inset_{m}_dissipation_vs_frequency.csv": _grid_cols(d["freq"]),
+               f"fig{f}b_{m}_dissipation_vs_setpoint.csv": _grid_cols(d["sp"])}
+        g = d["sp"]
+        sl = np.array([an.slope(g["setpoint"], g["E"][i]) for i in range(len(g["f0"]))])
+        out[f"fig{f}b_inset_{m}_slope.csv"] = {"f0 [Hz]": np.repeat(g["f0"], len(g["setpoint"])),
+                                              "setpoint_target": np.tile(g["setpoint"], len(g["f0"])),
+                                              "dE_dsetpoint [J]": sl.ravel()}
+        for r in d["fd"]:
+            out[f"fig{f}a_{m}_force_distance_{r['f0'] / kHz:g}kHz.csv"] = _period_cols(r["period"])
+        for r in d["resp"]:
+            out[f"fig{f}c_{m}_responses_{r['f0'] / kHz:g}kHz.csv"] = _period_cols(r["period"])
+        return out
+
+    @classmethod
+    def make_draw(cls, d):
+        fig, (a, b, c) = dr.new(3, width=3.2, height=2.9)
+        _fd_draw(a, d["fd"])
+        _freq_inset(a, d["freq"], (0.6, 0.58, 0.37, 0.39))
+        _setpoint_panel(b, d["sp"])
+        _responses(c, d["resp"], cls.nodes)
+        for ax, p in zip((a, b, c), "abc"):
+            dr.label_panel(ax, p)
+        fig.suptitle(cls.name, fontsize=9)
+        dr.tight(fig)
+        return fig
+
+    @classmethod
+    def peak_text(cls, d):
+        return ", ".join(f"{f / kHz:g} kHz: " + ("edge" if p is None else f"{p:.3f}") for f, p in zip(d["sp"]["f0"], d["peaks"]))
+
+    @classmethod
+    def shifts_left(cls, d):
+        p = d["peaks"]
+        return all(x is not None for x in p) and all(b < a for a, b in zip(p, p[1:]))
+
+    @classmethod
+    def interior_peaks(cls, g):
+        """Per setpoint: the frequency of the largest dissipation, and whether it lies inside the range."""
+        out = []
+        for k in range(len(g["setpoint"])):
+            col = g["E"][:, k]
+            if not np.isfinite(col).any():
+                out.append((None, False))
+                continue
+            i = int(np.nanargmax(col))
+            out.append((float(g["f0"][i]), 0 < i < len(col) - 1))
+        return out
+
+
+@register("fig7", "Nafion, c1 = c2: dissipation falls with frequency", "a, b, c and insets")
+class Fig7(_Dissipation):
+    fig, model, name, nodes = "7", "nafion", "Nafion, $c_1 = c_2 = 10^{-5}$ N s/m", ("A", "B")
+
+    def jobs(quick):
+        return Fig7.make_jobs(quick)
+
+    def derive(J, R):
+        return Fig7.make_derive(J, R)
+
+    def tables(d):
+        return Fig7.make_tables(d)
+
+    def draw(d):
+        return Fig7.make_draw(d)
+
+    def evidence(quick):
+        f = [25e3, 175e3]
+        return {"ev_h0": chains("fig7b_nafion_sweep", quick, f, Fig7.quick_sp, variant=HAMAKER0, f0=f)}
+
+    def explain(J, R):
+        base = an.grid_of(J["sp"], R)
+        variants = {"the dashpots' dissipation E_dash instead of E_ts": an.grid_of(J["sp"], R, key="dashpot_dissipation"),
+                    "the Cleveland estimate from amplitude and phase": an.grid_of(J["sp"], R, key="cleveland_dissipation"),
+                    "a rerun without the attraction (tip.hamaker 0)": an.grid_of(J["ev_h0"], R)}
+
+        def peaks(g):
+            return [an.argmax_setpoint(g["setpoint"], g["E"][i]) for i in range(len(g["f0"]))]
+
+        def inside(g):
+            p = peaks(g)
+            return all(x is not None and 0.4 <= x <= 0.5 for x in p)
+
+        def left(g):
+            p = peaks(g)
+            return all(x is not None for x in p) and all(b < a for a, b in zip(p, p[1:]))
+        parts = [f"{name}: {_peaks_text(g)}" for name, g in variants.items()]
+        good = [name for name, g in variants.items() if inside(g)]
+        lefts = sum(left(g) for g in variants.values())
+        pb = [x for x in peaks(base) if x is not None]
+        text = ("Maxima with other choices: " + "; ".join(parts) + ". "
+                + (f"They lie in [0.4, 0.5] with {', '.join(good)}. " if good else
+                   "None of them brings every maximum into [0.4, 0.5] (E_ts: from "
+                   f"{min(pb):.2f} to {max(pb):.2f}): the positions are the sample's, not a matter of how "
+                   "dissipation is measured, and the attraction moves them only part of the way. ")
+                + f"The maxima move left with frequency in {lefts} of {len(variants)} variants, as the paper says.")
+        return {"nafion7_peak_range": text}
+
+    def checks(d):
+        gf, g = d["freq"], d["sp"]
+        fall = _mono(gf["E"].T, False)
+        out = [Check("fig7", "a inset", "dissipation decreases when the frequency increases, for every setpoint "
+                     f"(range studied {gf['f0'][0] / kHz:g}-{gf['f0'][-1] / kHz:g} kHz)",
+                     f"{sum(fall)} of {len(fall)} setpoints fall at every step; " + "; ".join(
+                         f"{sp:g}: {_fmt(gf['E'][0, k] / EV, '', 3)} → {_fmt(gf['E'][-1, k] / EV, 'eV', 3)}"
+                         for k, sp in enumerate(gf["setpoint"])), all(fall),
+                     "agrees when every setpoint falls at every frequency step", key="nafion7_falls_with_frequency")]
+        order = np.all(np.diff(g["E"], axis=0) < 0, axis=0)
+        out.append(Check("fig7", "b", "no overlap of the dissipation vs setpoint curves: dissipation is higher at lower "
+                         "frequency at every setpoint", f"{int(order.sum())} of {order.size} setpoints ordered by frequency",
+                         bool(order.all()), "agrees when every setpoint is ordered", key="nafion7_no_overlap"))
+        p = [x for x in d["peaks"] if x is not None]
+        inside = bool(p) and len(p) == len(d["peaks"]) and all(0.4 <= x <= 0.5 for x in p)
+        out.append(Check("fig7", "b inset", "the maxima of the dissipation vs setpoint curves lie within 0.4 to 0.5 of "
+                         "A1/A01", "maximum (zero of the slope) at " + Fig7.peak_text(d), inside,
+                         "agrees when every maximum lies in [0.4, 0.5]", key="nafion7_peak_range"))
+        out.append(Check("fig7", "b inset", "the maxima shift slightly to the left as the frequency increases",
+                         "maximum at " + Fig7.peak_text(d), Fig7.shifts_left(d),
+                         "agrees when they fall from one frequency to the next", key="nafion7_peak_shifts_left"))
+        return out
+
+
+@register("fig8", "Nafion, c2 ≫ c1: a dissipation maximum in frequency", "a, b, c and insets")
+class Fig8(_Dissipation):
+    fig, model, name, nodes = "8", "nafion", "Nafion, $c_1 = 0.5\\times10^{-5}$, $c_2 = 10^{-3}$ N s/m", ("A", "B")
+    quick_f = [25e3, 75e3, 175e3]
+
+    def jobs(quick):
+        return Fig8.make_jobs(quick)
+
+    def derive(J, R):
+        return Fig8.make_derive(J, R)
+
+    def tables(d):
+        return Fig8.make_tables(d)
+
+    def draw(d):
+        return Fig8.make_draw(d)
+
+    EV_F = [25e3, 50e3, 75e3, 100e3, 125e3, 175e3]
+    EV_SP = [0.2, 0.4, 0.6, 0.8]
+
+    def evidence(quick):
+        f = [25e3, 75e3, 175e3] if quick else Fig8.EV_F
+        sp = [0.4] if quick else Fig8.EV_SP
+        sc = "fig8a_inset_nafion_frequency_sweep"
+        return {"ev_h0": chains(sc, variant=HAMAKER0, f0=f, setpoints=sp),
+                "ev_1mode": chains(sc, variant=ONE_MODE, f0=f, setpoints=sp),
+                "ev_swap": chains(sc, variant=(("c1", 100e-5), ("c2", 0.5e-5)), f0=f, setpoints=sp)}
+
+    def explain(J, R):
+        sp = sorted(J["ev_h0"][0].setpoints)
+        variants = {"E_dash instead of E_ts": an.grid_of(J["freq"], R, key="dashpot_dissipation", setpoints=sp),
+                    "the Cleveland estimate": an.grid_of(J["freq"], R, key="cleveland_dissipation", setpoints=sp),
+                    "without the attraction (tip.hamaker 0)": an.grid_of(J["ev_h0"], R),
+                    "one cantilever mode (Q = 220)": an.grid_of(J["ev_1mode"], R)}
+        swap = an.grid_of(J["ev_swap"], R)
+
+        def show(grid):
+            return ", ".join(f"{s:g}: {_fmt(f, 'kHz')}" for s, f in zip(grid["setpoint"], _fpeaks(grid)))
+
+        def near75(grid):
+            return all(f is not None and 50 < f <= 100 for f in _fpeaks(grid))
+        moved = [name for name, g in variants.items() if near75(g)]
+        inner = [f for f, k in zip(_fpeaks(swap), range(len(swap["setpoint"])))
+                 if f is not None and swap["f0"][0] / kHz < f < swap["f0"][-1] / kHz]
+        from .jobs import load
+        p = load("fig8b_nafion_sweep").parameters
+        tau = p["c1"] / (p["k1"] + p["k2"])
+        at75 = [R[j] for j in J["fd"] if dict(j.given)["f0"] == 75e3]
+        contact = at75[0]["summary"]["contact_fraction"] / 75e3 if at75 else None
+        g = an.grid_of(J["sp"], R)
+        f = list(g["f0"])
+        text = ("Frequency of the largest dissipation per setpoint with other choices: "
+                + "; ".join(f"{name}: {show(gr)}" for name, gr in variants.items()) + ". "
+                + (f"{', '.join(moved)} move it to 75 kHz. " if moved else
+                   "None moves it to 75 kHz: it is set by the sample. ")
+                + "The other reading of the Nafion drawing, the stiff dashpot as the lone one (c1 = 100e-5, "
+                f"c2 = 0.5e-5 N s/m), gives {show(swap)}: "
+                + ("a maximum inside the range. " if inner else "no maximum inside the range. ")
+                + f"With the arm k2-c2 nearly rigid, the sample relaxes through the lone dashpot c1 in c1/(k1 + k2) = "
+                f"{tau * 1e6:.2g} us" + (f"; the tip stays in contact {contact * 1e6:.2g} us per tap at 75 kHz (z_c = 80 nm)"
+                                          if contact else "") + ".")
+        if 25e3 in f and 75e3 in f:
+            up = g["E"][f.index(75e3)] > g["E"][f.index(25e3)]
+            lo = [s for s, u in zip(g["setpoint"], up) if u]
+            hi = [s for s, u in zip(g["setpoint"], up) if not u]
+            text += (" On the paper's four frequencies (25, 75, 125, 175 kHz) E_ts grows from 25 to 75 kHz at setpoints "
+                     + (", ".join(f"{x:g}" for x in lo) or "none") + " and falls at "
+                     + (", ".join(f"{x:g}" for x in hi) or "none") + ".")
+        return {"nafion8_peak_near_75kHz": text, "nafion8_up_25_75": text}
+
+    def checks(d):
+        gf, g = d["freq"], d["sp"]
+        ip = Fig8.interior_peaks(gf)
+        out = [Check("fig8", "a inset", "for every setpoint, dissipation increases with frequency until a maximum, then "
+                     "decreases", "frequency of the largest E_ts per setpoint: " + ", ".join(
+                         f"{sp:g}: {_fmt(f / kHz if f else None, 'kHz')}" for sp, (f, _) in zip(gf["setpoint"], ip)),
+                     all(i for _, i in ip), f"agrees when every maximum lies inside {gf['f0'][0] / kHz:g}-"
+                     f"{gf['f0'][-1] / kHz:g} kHz", key="nafion8_peak_in_frequency")]
+        near = [f for f, i in ip if f is not None]
+        out.append(Check("fig8", "b", "the maximum lies near 75 kHz (from 25 to 75 kHz dissipation increases, from 75 to "
+                         "175 kHz it decreases)", "maxima at " + ", ".join(_fmt(f / kHz, "kHz") for f in near),
+                         bool(near) and all(50e3 <= f <= 100e3 for f in near),
+                         "agrees when every maximum lies within 50-100 kHz (the grid's neighbours of 75 kHz)",
+                         key="nafion8_peak_near_75kHz"))
+        f = list(g["f0"])
+        if 25e3 in f and 75e3 in f and 175e3 in f:
+            i25, i75, i175 = f.index(25e3), f.index(75e3), f.index(175e3)
+            up = g["E"][i75] > g["E"][i25]
+            down = g["E"][i175] < g["E"][i75]
+            sp = g["setpoint"]
+            exc_up = [f"{s:g}" for s, u in zip(sp, up) if not u]
+            exc_down = [f"{s:g}" for s, u in zip(sp, down) if not u]
+            out.append(Check("fig8", "b", "from 25 to 75 kHz dissipation increases almost for all setpoints (except high "
+                             "setpoints)", f"increases at {int(up.sum())} of {up.size} setpoints"
+                             + (f"; not at {', '.join(exc_up)}" if exc_up else ""), up.mean() >= 0.7 and all(float(s) > 0.5 for s in exc_up),
+                             "agrees when it increases at 70% of the setpoints or more and the exceptions are above 0.5",
+                             key="nafion8_up_25_75"))
+            out.append(Check("fig8", "b", "from 75 to 175 kHz it decreases almost for all setpoints (except setpoints "
+                             "below 0.15)", f"decreases at {int(down.sum())} of {down.size} setpoints"
+                             + (f"; not at {', '.join(exc_down)}" if exc_down else ""), down.mean() >= 0.7 and all(float(s) < 0.15 for s in exc_down),
+                             "agrees when it decreases at 70% of the setpoints or more and the exceptions are below 0.15",
+                             key="nafion8_down_75_175"))
+        out.append(Check("fig8", "b inset", "the maximum of the dissipation vs setpoint curve shifts to the left as the "
+                         "frequency increases", "maximum at " + Fig8.peak_text(d), Fig8.shifts_left(d),
+                         "agrees when it falls from one frequency to the next", key="nafion8_peak_shifts_left"))
+        return out
+
+
+@register("fig9", "Wiechert and SLS: dissipation against setpoint and frequency", "a, b, c, d and insets")
+class Fig9:
+    def jobs(quick):
+        w = chains("fig9a_wiechert_sweep", quick, [25e3, 175e3], [0.3, 0.5, 0.7])
+        s = chains("fig9c_sls_sweep", quick, [25e3, 175e3], [0.3, 0.5, 0.7])
+        return {"w_sp": w, "w_f": chains("fig9b_wiechert_frequency_sweep", quick, [25e3, 100e3, 175e3], QUICK_FREQ_SP, reuse=w),
+                "s_sp": s, "s_f": chains("fig9d_sls_frequency_sweep", quick, [25e3, 100e3, 175e3], QUICK_FREQ_SP, reuse=s)}
+
+    def derive(J, R):
+        q = QUICK_FLAG(J)
+        out = {k: an.grid_of(J[k], R) for k in ("w_sp", "s_sp")}
+        out["w_f"] = an.grid_of(J["w_f"], R, setpoints=grid_setpoints("fig9b_wiechert_frequency_sweep", q, QUICK_FREQ_SP))
+        out["s_f"] = an.grid_of(J["s_f"], R, setpoints=grid_setpoints("fig9d_sls_frequency_sweep", q, QUICK_FREQ_SP))
+        return out
+
+    def tables(d):
+        return {"fig9a_wiechert_dissipation_vs_setpoint.csv": _grid_cols(d["w_sp"]),
+                "fig9b_wiechert_dissipation_vs_frequency.csv": _grid_cols(d["w_f"]),
+                "fig9c_sls_dissipation_vs_setpoint.csv": _grid_cols(d["s_sp"]),
+                "fig9d_sls_dissipation_vs_frequency.csv": _grid_cols(d["s_f"])}
+
+    def draw(d):
+        fig, axes = dr.new(4, width=2.9, height=2.8)
+        for ax, key, p, name in ((axes[0], "w_sp", "a", "Wiechert"), (axes[2], "s_sp", "c", "SLS")):
+            _setpoint_panel(ax, d[key])
+            ax.set_title(name)
+            dr.label_panel(ax, p)
+        for ax, key, p, name in ((axes[1], "w_f", "b", "Wiechert"), (axes[3], "s_f", "d", "SLS")):
+            g = d[key]
+            cols = dr.colors(len(g["setpoint"]), "plasma")
+            for k, sp in enumerate(g["setpoint"]):
+                ax.plot(g["f0"] / kHz, g["E"][:, k] / EV, "o-", ms=2.5, color=cols[k], label=f"$A_1/A_{{01}}$ = {sp:g}")
+            ax.set(xlabel="cantilever frequency $f_0$ (kHz)", ylabel="$E_{ts}$ (eV per cycle)", title=name)
+            dr.make_room(ax, top=0.3)
+            ax.legend(fontsize=6, ncol=2, loc="upper center")
+            dr.label_panel(ax, p)
+        dr.tight(fig)
+        return fig
+
+    def checks(d):
+        out = []
+        rel = []
+        higher = []
+        for a, b in (("w_sp", "s_sp"), ("w_f", "s_f")):
+            W, S = d[a]["E"], d[b]["E"]
+            m = np.isfinite(W) & np.isfinite(S)
+            rel.append(np.abs(W[m] - S[m]) / np.abs(S[m]))
+            higher.append(W[m] > S[m])
+        rel = np.concatenate(rel)
+        higher = np.concatenate(higher)
+        out.append(Check("fig9", "a-d", "Wiechert and SLS show very similar trends and a close quantitative agreement",
+                         f"relative difference of E_ts over the {rel.size} common points: median {np.median(rel):.3f}, "
+                         f"largest {rel.max():.3f}", float(rel.max()) < 0.15,
+                         "agrees when below 15% everywhere", key="wiechert_close_to_sls"))
+        out.append(Check("fig9", "b, d", "the dissipation is slightly higher for the Wiechert model (the modest relaxation "
+                         "through c2)", f"Wiechert higher at {int(higher.sum())} of {higher.size} points",
+                         bool(higher.mean() >= 0.9), "agrees when higher at 90% of the points or more",
+                         key="wiechert_slightly_higher"))
+        return out
+
+
+@register("fig10", "Standard nonlinear solid: dissipation against frequency and setpoint", "a, b, c and insets")
+class Fig10(_Dissipation):
+    fig, model, name, nodes = "10", "snls", "Standard nonlinear solid", ("n1",)
+
+    def jobs(quick):
+        return Fig10.make_jobs(quick)
+
+    def derive(J, R):
+        return Fig10.make_derive(J, R)
+
+    def tables(d):
+        return Fig10.make_tables(d)
+
+    def draw(d):
+        return Fig10.make_draw(d)
+
+    def checks(d):
+        fd = sorted(d["fd"], key=lambda r: r["f0"])
+        loops = [an.loop_energy(r["period"]) for r in fd]
+        tips = [float(np.min(r["period"]["tip"])) for r in fd]
+        mins = {r["f0"]: an.fd_minima(r["period"]) for r in fd}
+        rel = [mins[r["f0"]]["release_tip"] for r in fd]
+        out = [Check("fig10", "a", "at low frequencies the dissipation loop is larger", "loop area per frequency: " +
+                     ", ".join(f"{r['f0'] / kHz:g} kHz: {_fmt(e / EV, 'eV')}" for r, e in zip(fd, loops)),
+                     all(b < a for a, b in zip(loops, loops[1:])), "agrees when it falls from one frequency to the next",
+                     key="snls_loop_larger_at_low_f"),
+               Check("fig10", "a", "at low frequencies the tip reaches lower positions (a greater indentation)",
+                     "lowest tip position: " + ", ".join(f"{r['f0'] / kHz:g} kHz: {_fmt(z * 1e9, 'nm')}" for r, z in zip(fd, tips)),
+                     all(b > a for a, b in zip(tips, tips[1:])), "agrees when it rises from one frequency to the next",
+                     key="snls_deeper_at_low_f"),
+               Check("fig10", "a", "the minimum where the tip leaves the sample (the left-most one) is also lower",
+                     "release height: " + ", ".join(f"{r['f0'] / kHz:g} kHz: {_fmt(z * 1e9, 'nm')}" for r, z in zip(fd, rel)),
+                     all(b > a for a, b in zip(rel, rel[1:])), "agrees when it rises from one frequency to the next",
+                     key="snls_release_lower_at_low_f")]
+        ip = Fig10.interior_peaks(d["freq"])
+        gf = d["freq"]
+        out.append(Check("fig10", "a inset", "the two extremes of frequency show low dissipation (as the SLS; amorphous "
+                         "polymers are highly elastic at both extremes)", "frequency of the largest E_ts per setpoint: " +
+                         ", ".join(f"{sp:g}: {_fmt(f / kHz if f else None, 'kHz')}" for sp, (f, _) in zip(gf["setpoint"], ip)),
+                         all(i for _, i in ip), f"agrees when every maximum lies inside {gf['f0'][0] / kHz:g}-"
+                         f"{gf['f0'][-1] / kHz:g} kHz", key="snls_low_at_extremes"))
+        out.append(Check("fig10", "b inset", "the maxima (vs setpoint) shift to the left for larger frequencies",
+                         "maximum at " + Fig10.peak_text(d), Fig10.shifts_left(d),
+                         "agrees when they fall from one frequency to the next", key="snls_peak_shifts_left"))
+        resp = sorted(d["resp"], key=lambda r: r["f0"])
+        travel = [float(np.ptp(r["period"]["x_n1"])) for r in resp]
+        out.append(Check("fig10", "c", "at 25 kHz the dashpot responds significantly, at 175 kHz much less",
+                         "dashpot travel over a period: " + ", ".join(f"{r['f0'] / kHz:g} kHz: {_fmt(x * 1e9, 'nm')}"
+                                                                      for r, x in zip(resp, travel)),
+                         travel[0] > 2 * travel[-1], "agrees when the lowest frequency's is more than twice the highest's",
+                         key="snls_dashpot_moves_more_at_low_f"))
+        ed = [r["summary"]["dashpot_dissipation"] for r in resp]
+        out.append(Check("fig10", "c", "so the surface relaxes more, and dissipates more, at 25 kHz",
+                         "dashpot dissipation per cycle: " + ", ".join(f"{r['f0'] / kHz:g} kHz: {_fmt(e / EV, 'eV')}"
+                                                                        for r, e in zip(resp, ed)),
+                         ed[0] > ed[-1], "agrees when the lowest frequency's is the larger", key="snls_more_dissipation_at_low_f"))
+        return out
+
+
+ORDER = ["fig1", "fig2", "figS1", "fig3", "figS2", "figS3", "fig4", "fig5", "fig6", "fig7", "fig8", "fig9", "fig10"]
+assert sorted(ORDER) == sorted(FIGURES)
+FIGURES = {k: FIGURES[k] for k in ORDER}

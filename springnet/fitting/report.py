@@ -1,0 +1,199 @@
+"""What a fit says: the terminal summary, fit.json's layout, fitted_model.yaml and the --compare table."""
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import yaml
+
+from ..io.units import human, prefixed
+from ..results import _jsonable
+
+STATUS_WORDS = {"determined": "", "correlated": "correlated", "undetermined": "NOT DETERMINED",
+                "at_bound": "AT A BOUND"}
+
+
+def with_error(value, se, unit, digits=4):
+    """'7.4998 ± 0.0012 N/m': the value to the precision of its error (two significant digits of it)."""
+    unit = unit or ""
+    factor, shown = prefixed(value, unit)
+    suffix = f" {shown}" if shown not in ("", "1") else ""
+    v = value / factor
+    if se is None or not math.isfinite(se) or se <= 0:
+        return f"{human(value, unit, digits)}"
+    e = se / factor
+    decimals = 1 - int(math.floor(math.log10(e)))
+    if abs(v) >= 1e6 or (v != 0 and abs(v) < 1e-4) or decimals > 8:
+        return f"{v:.{max(digits, min(12, decimals + 2))}g} ± {e:.2g}{suffix}"
+    return f"{v:.{decimals}f} ± {e:.{decimals}f}{suffix}"
+
+
+def parameter_lines(summary, indent="  "):
+    params = summary["parameters"]
+    width = max([len(n) for n in params] + [9])
+    lines = [f"{indent}{'parameter':<{width}}  value ± standard error          relative   95 % interval"]
+    for name, p in params.items():
+        unit = p["unit"] or ""
+        if p["status"] in ("undetermined", "at_bound"):
+            why = "; ".join(p["flags"])
+            lines.append(f"{indent}{name:<{width}}  {STATUS_WORDS[p['status']]} by the data: {why} "
+                         f"(the optimizer stopped at {human(p['value'], unit, 4)})")
+            continue
+        rse = p["relative_standard_error"]
+        iv = p["interval_95"]
+        interval = f"[{human(iv[0], unit, 4)}, {human(iv[1], unit, 4)}]" if iv else "-"
+        text = f"{indent}{name:<{width}}  {with_error(p['value'], p['standard_error'], unit):<30}  " \
+               f"{(f'{100 * rse:.2g} %' if rse is not None else '-'):>8}   {interval}"
+        if p["status"] == "correlated":
+            text += "   " + "; ".join(p["flags"])
+        lines.append(text)
+    return lines
+
+
+def terminal_summary(summary) -> str:
+    """The lines `springnet fit` prints."""
+    s = summary
+    st = s["statistics"]
+    files = len(s["data"])
+    verdict = "converged" if s["converged"] else "DID NOT CONVERGE"
+    out = [f"{s['model']}: fit of {st['free_parameters']} parameter{'s' * (st['free_parameters'] != 1)} to "
+           f"{files} data file{'s' * (files != 1)} ({st['residuals']} residuals): {verdict} — {s['reason']}"]
+    out += parameter_lines(s)
+    und = [n for n, p in s["parameters"].items() if not p["identifiable"]]
+    if und:
+        many = len(und) > 1
+        out.append(f"  the data do not determine {', '.join(und)}: do not use {'these values' if many else 'this value'} "
+                   f"(fix {'them' if many else 'it'} in parameters:, or add data that {'see them' if many else 'sees it'})")
+    for d in s["data"]:
+        rms = ", ".join(f"{o} {human(v, d['units'][o], 3)}" for o, v in d["residual_rms"].items())
+        out.append(f"  {d['file']} ({d['experiment']}, {d['points']} points): rms residual {rms}")
+    crit = []
+    for key in ("residual_variance", "aic", "bic"):
+        v = st[key]
+        crit.append(f"{ {'residual_variance': 'residual variance', 'aic': 'AIC', 'bic': 'BIC'}[key]} "
+                    + (f"{v:.6g}" if isinstance(v, (int, float)) and v is not None and math.isfinite(v) else "-"))
+    out.append("  " + ", ".join(crit))
+    ev = s["evaluations"]
+    starts = s["starts"]
+    line = (f"  {ev['residuals']} evaluations, {ev['jacobians']} Jacobians ({s['jacobian']})"
+            + (f", {ev['model_runs']} model runs" if ev["model_runs"] else "")
+            + f", {s['wall_time_s']:.3g} s")
+    if len(starts) > 1:
+        conv = sum(1 for r in starts if r["converged"])
+        line += f"; {len(starts)} starts ({conv} converged), best: start {s['best_start']}"
+    out.append(line)
+    return "\n".join(out)
+
+
+def compare_table(rows) -> str:
+    head = f"{'rank':<5} {'model':<22} {'free':>4} {'SSR':>11} {'AIC':>12} {'ΔAIC':>9} {'weight':>7}  converged  determined"
+    out = [head]
+    for r in rows:
+        aic = f"{r['aic']:.2f}" if r["aic"] is not None else "-"
+        daic = f"{r['delta_aic']:.2f}" if r["delta_aic"] is not None else "-"
+        w = f"{r['akaike_weight']:.3f}" if r["akaike_weight"] is not None else "-"
+        det = "yes" if r["identifiable"] else "no: " + ", ".join(r["undetermined"])
+        out.append(f"{r['rank']:<5} {r['model'][:22]:<22} {r['free_parameters']:>4} {r['ssr']:>11.4g} {aic:>12} "
+                   f"{daic:>9} {w:>7}  {'yes' if r['converged'] else 'no':<9}  {det}")
+    return "\n".join(out)
+
+
+# ---------------------------------------------------------------------------- fitted_model.yaml
+def _quantity(value, unit):
+    if unit:
+        return f"{float(value)!r} {unit}"
+    return float(value)
+
+
+def _plain(obj):
+    if isinstance(obj, dict):
+        return {str(k): _plain(v) for k, v in obj.items()}
+    if isinstance(obj, (list, tuple)):
+        return [_plain(v) for v in obj]
+    if isinstance(obj, (np.floating, np.integer)):
+        return obj.item()
+    return obj
+
+
+def _flow(obj) -> str:
+    """``obj`` in YAML flow style on one line (a scalar, a list or a mapping)."""
+    text = yaml.safe_dump([_plain(obj)], default_flow_style=True, width=10 ** 9, sort_keys=False,
+                          allow_unicode=True).strip()
+    return text[1:-1]
+
+
+def experiment_block(entry, max_times=10000):
+    """The experiment of ``entry`` as a block `springnet simulate` runs on the data's grid, or None."""
+    raw = {k: v for k, v in _plain(dict(entry.raw_experiment)).items()}
+    if entry.kind in ("relaxation", "creep"):
+        raw.setdefault("duration", float(np.max(entry.grid)))
+        t = np.sort(entry.grid)
+        if t.size <= max_times:
+            raw["times"] = [float(v) for v in t]
+        else:
+            raw["points"] = int(t.size)
+        return raw
+    if entry.kind == "dynamic":
+        f = np.sort(entry.grid)
+        raw.update(f_min=float(f[0]), f_max=float(f[-1]), points=int(f.size))
+        return raw
+    names = list(entry.vary_columns)
+    if len(names) == 1:
+        vary = {names[0]: [float(p[names[0]]) for p in entry.points]}
+    else:
+        uniq = {k: sorted({p[k] for p in entry.points}) for k in names}
+        grid = 1
+        for v in uniq.values():
+            grid *= len(v)
+        if grid != len(entry.points) or len({tuple(p[k] for k in names) for p in entry.points}) != grid:
+            return None
+        vary = {k: [float(v) for v in uniq[k]] for k in names}
+    base = {k: v for k, v in _plain(dict(entry.base)).items() if k != "type"}
+    return {"type": "sweep", "base": dict(type="tapping", **base), "vary": vary}
+
+
+def fitted_model_yaml(result) -> str:
+    """A model file with the fitted values, which `springnet simulate` runs as it is."""
+    spec = result.spec.model
+    fit = result.spec
+    units = {f.name: f.unit for f in fit.free}
+    params = {}
+    for name, raw in spec.parameters.items():
+        if name in result.values:
+            params[name] = _quantity(result.values[name], units[name])
+        else:
+            params[name] = _plain(raw)
+    files = ", ".join(e.label for e in fit.data)
+    lines = [f"# springnet fit {fit.name}: model {spec.name} fitted to {files}",
+             "# fitted values (standard errors in fit.json):"]
+    for name, p in result.summary["parameters"].items():
+        state = "" if p["identifiable"] else f"  <- {STATUS_WORDS[p['status']].lower()} by the data"
+        lines.append(f"#   {name} = {with_error(p['value'], p['standard_error'], p['unit'])}{state}")
+    doc = {"name": f"{spec.name}_fit", "description": f"{spec.name} with parameters fitted by springnet fit to {files}"}
+    if spec.reference:
+        doc["reference"] = spec.reference
+    body = [yaml.safe_dump(doc, sort_keys=False, allow_unicode=True, width=10 ** 9).strip()]
+    if spec.probe != "surface":
+        body.append(f"probe: {_flow(spec.probe)}")
+    body.append("parameters:")
+    for name, v in params.items():
+        body.append(f"  {name}: {_flow(v)}")
+    if spec.is_static:
+        body.append(f"tip_force: {spec.tip_force}")
+    else:
+        body.append("elements:")
+        for es in spec.elements:
+            body.append(f"  - {_flow(dict(es.raw))}")
+    exp = None
+    for entry in fit.data:
+        exp = experiment_block(entry)
+        if exp is not None:
+            body.append(f"experiment: {_flow(exp)}")
+            break
+    if exp is None:
+        lines.append("# (no experiment: the data's rows do not form a sweep grid)")
+    return "\n".join(lines + body) + "\n"
+
+
+def json_ready(summary):
+    return _jsonable(summary)

@@ -1,0 +1,670 @@
+"""The fit file (docs/fitting.md): a model, the parameters to fit with their bounds, and the data.
+
+```yaml
+model: sls                       # a preset or a path; parameters: may fix values, as in a scene file
+parameters: {k_e: 7.5 N/m}
+fit:
+  free: {k: [0.1 N/m, 100 N/m], c: [1e-7 N*s/m, 1e-2 N*s/m]}    # bounds (positive: fitted in log)
+  start: {k: 5 N/m}              # optional; default: the geometric mean of the bounds
+  starts: 8                      # optional: several starts (the first from start:, then a Latin hypercube)
+  data:
+    - {file: relax.csv, experiment: {type: relaxation, displacement: -5 nm, t_step: 0 s}}
+    - {file: creep.csv, experiment: {type: creep, force: -35 nN}, weight: 1}
+```
+
+Everything is checked before anything runs, with the file and line of the offending key
+(springnet.io.loader keeps them); the data files are read here too (springnet.fitting.data).
+"""
+from __future__ import annotations
+
+import copy
+import math
+import os
+from dataclasses import dataclass, field
+from pathlib import Path
+
+import numpy as np
+
+from ..errors import SpringnetError, did_you_mean, unknown_key
+from ..io.loader import LineDict, LineList, check_keys, expect_text, kind_of, line_of, load_yaml_file, shorten
+from ..io.model import ModelSpec, check_static_law, spec_from_data, STATIC_UNITS
+from ..io.units import human, quantity
+from .data import DataTable, read_csv, table_from_columns
+
+TOP_KEYS = {
+    "model": "the model to fit: a preset name or a model file (.yaml)",
+    "parameters": "values of the model's parameters that differ from its file (the fixed ones, and others' defaults)",
+    "fit": "what to fit: free parameters with bounds, the data, and how",
+    "name": "a name for the fit (default: the fit file's name)",
+    "description": "one line on what is fitted",
+    "notes": "free text, ignored",
+}
+FIT_KEYS = {
+    "free": "the parameters to fit, each with its bounds [lower, upper]",
+    "start": "first values of free parameters (default: the geometric mean of the bounds)",
+    "data": "the data files, each with the experiment that produced it",
+    "starts": "optimizer starts (default 1): the first from start:, the others a Latin hypercube in the bounds",
+    "seed": "seed of the Latin-hypercube starts (default 0)",
+    "max_evaluations": "work bound: residual evaluations per start (default 1000)",
+    "max_wall_time": "work bound: wall time of the whole fit (default 600 s)",
+    "jacobian": "auto (analytic for linear networks, finite differences otherwise), analytic or finite_differences",
+    "fd_step": "finite-difference step, relative (in log of the parameter); default 1e-6, sweeps 1e-4",
+    "tolerance": "relative tolerance of the optimizer (ftol, xtol, gtol); default 1e-10, sweeps 1e-6",
+}
+DATA_KEYS = {
+    "file": "the CSV file (relative to the fit file)",
+    "experiment": "the experiment that produced the data (relaxation, creep, dynamic or sweep)",
+    "weight": "relative weight of the file's residuals (default 1)",
+    "columns": "the observables to fit (default: every observable column of the file)",
+}
+API_DATA_KEYS = dict(DATA_KEYS, table="the data as columns, {'t [us]': [...], 'force [nN]': [...]} (Python only)")
+
+FIT_EXPERIMENTS = ("relaxation", "creep", "dynamic", "sweep")
+GRID = {"relaxation": ("t", "s"), "creep": ("t", "s"), "dynamic": ("frequency", "Hz")}
+OBSERVABLES = {
+    "relaxation": {"force": "N"},
+    "creep": {"surface": "m"},
+    "dynamic": {"storage": "N/m", "loss": "N/m"},
+    "sweep": {"amplitude": "m", "phase_deg": "deg", "dissipated_energy": "J", "virial": "J", "max_force": "N",
+              "max_indentation": "m"},
+}
+FROM_DATA = {"relaxation": ("times", "points", "spacing"), "creep": ("times", "points", "spacing"),
+             "dynamic": ("f_min", "f_max", "points")}
+VARY_NAMES = ("setpoint", "z_c", "f0", "k", "free_amplitude", "Q1", "R", "hamaker", "a0")
+MAX_STARTS = 64
+MAX_EVALUATIONS_LIMIT = 100_000
+DEFAULTS = {"starts": 1, "seed": 0, "max_evaluations": 1000, "max_wall_time": 600.0, "jacobian": "auto",
+            "fd_step": None, "tolerance": None}
+
+
+@dataclass
+class FreeParameter:
+    name: str
+    lower: float
+    upper: float
+    start: float
+    unit: str | None               # SI unit ('' dimensionless, None: unknown)
+    log: bool                      # fitted in log space (a positive lower bound)
+    line: int | None = None
+
+    def to_x(self, value):
+        return math.log(value) if self.log else value / self.scale
+
+    def from_x(self, x):
+        return math.exp(x) if self.log else x * self.scale
+
+    @property
+    def scale(self) -> float:
+        return max(abs(self.lower), abs(self.upper)) or 1.0
+
+    def dvalue_dx(self, value):
+        return value if self.log else self.scale
+
+    def show(self, value, digits=4):
+        return human(value, self.unit or "", digits)
+
+
+@dataclass
+class DataEntry:
+    index: int                     # 1-based
+    label: str                     # the file as shown (or <table N>)
+    kind: str                      # relaxation | creep | dynamic | sweep
+    params: dict                   # the experiment's parsed block (SI)
+    raw_experiment: dict           # as written (for fitted_model.yaml)
+    table: DataTable
+    observables: list              # the columns fitted
+    units: dict                    # observable -> SI unit
+    shown_units: dict              # column -> unit text in the header
+    y: dict                        # observable -> data (SI)
+    sigma: dict                    # observable -> sigma (SI) or None
+    weight: float = 1.0
+    grid: np.ndarray | None = None            # t or frequency (SI), bench and dynamic
+    grid_name: str | None = None
+    points: list | None = None                # sweep: the vary values of every row
+    vary_columns: dict | None = None          # sweep: vary name -> column
+    targets: dict | None = None               # sweep: vary name -> (where, name, unit)
+    base: dict | None = None                  # sweep: the tapping base block
+    ignored: list = field(default_factory=list)
+    line: int | None = None
+
+    @property
+    def n(self) -> int:
+        return self.table.rows
+
+    @property
+    def residual_count(self) -> int:
+        return self.n * len(self.observables)
+
+
+@dataclass
+class FitSpec:
+    name: str
+    file: str
+    model: ModelSpec
+    model_ref: str
+    free: list
+    data: list
+    starts: int = 1
+    seed: int = 0
+    max_evaluations: int = 1000
+    max_wall_time: float = 600.0
+    jacobian: str = "auto"
+    fd_step: float | None = None
+    tolerance: float | None = None
+    description: str = ""
+    source_text: str = ""
+
+    @property
+    def free_names(self):
+        return [f.name for f in self.free]
+
+
+# ---------------------------------------------------------------------------- reading
+def load_fit_file(path) -> FitSpec:
+    path = Path(path)
+    data = load_yaml_file(path)
+    from ..io.loader import read_text
+    spec = parse_fit(data, str(path), path.parent)
+    spec.source_text = read_text(path)
+    return spec
+
+
+def parse_fit(data, file: str, base_dir: Path | None, *, model=None, api=False) -> FitSpec:
+    """A FitSpec from the mapping of a fit file (``api``: a dict from Python; ``model``: a ModelSpec
+    that replaces the ``model:`` key)."""
+    if not isinstance(data, LineDict):
+        data = _to_linedict(data)
+    base_dir = Path(base_dir) if base_dir is not None else Path.cwd()
+    required = ("fit",) if model is not None else ("model", "fit")
+    check_keys(data, TOP_KEYS, file=file, required=required)
+    spec, ref = _model(data, file, base_dir, model)
+    fit = data["fit"]
+    if not isinstance(fit, dict):
+        raise SpringnetError(f"fit: must be a mapping with free: and data:, not {kind_of(fit)}", file=file,
+                             line=data.line_of("fit"))
+    if not isinstance(fit, LineDict):
+        fit = _to_linedict(fit)
+        fit.line = data.line_of("fit")
+    check_keys(fit, FIT_KEYS, file=file, context="fit", required=("free", "data"))
+    free = _free(fit, spec, file)
+    _starts(fit, free, file)
+    opts = _options(fit, file)
+    entries = _data(fit, spec, free, file, base_dir, api)
+    name = data.get("name") or Path(file).stem
+    description = data.get("description") or ""
+    for key, value in (("name", name), ("description", description)):
+        expect_text(value, f"{key}:", file=file, line=data.line_of(key))
+    return FitSpec(name=str(name), file=file, model=spec, model_ref=ref, free=free, data=entries,
+                   description=str(description), **opts)
+
+
+def _to_linedict(obj):
+    if isinstance(obj, LineDict):
+        return obj
+    if isinstance(obj, dict):
+        return LineDict({k: _to_linedict(v) for k, v in obj.items()})
+    if isinstance(obj, (list, tuple)):
+        return LineList(_to_linedict(v) for v in obj)
+    return obj
+
+
+def _model(data, file, base_dir, model):
+    """The model spec (a scene over the named model, with the fit file's parameters: applied)."""
+    if model is not None:
+        spec = model.copy()
+        params = data.get("parameters") or {}
+        if not isinstance(params, dict):
+            raise SpringnetError("parameters: must be a mapping of names to values", file=file,
+                                 line=data.line_of("parameters"))
+        for key, value in params.items():
+            line = line_of(params, key)
+            if key not in spec.parameters:
+                raise SpringnetError(f"parameter '{shorten(key)}' is not a parameter of model '{spec.name}'"
+                                     + did_you_mean(key, spec.parameters), file=file, line=line)
+            spec.parameters[key] = value
+            spec.parameter_lines[key] = (file, line)
+        ref = spec.name
+    else:
+        if not isinstance(data["model"], str) or not data["model"]:
+            raise SpringnetError(f"model: must be a preset name or a path, not {kind_of(data['model'])}", file=file,
+                                 line=data.line_of("model"))
+        scene = LineDict({k: data[k] for k in ("model", "parameters") if k in data})
+        scene.line = data.line
+        scene.key_lines = {k: data.line_of(k) for k in scene}
+        spec = spec_from_data(scene, file, base_dir)
+        ref = str(data["model"])
+    spec.experiment = None
+    spec.experiment_file = None
+    _build(spec)
+    return spec, ref
+
+
+_NETWORKS: dict = {}
+
+
+def _build(spec):
+    """The network (or the static law) with the spec's values, checked; SpringnetError otherwise. Built
+    networks are kept (by the digest of the model and its values): a fit checks its model at its bounds,
+    and a script that fits many data sets to one model builds each network once. The fit only reads them."""
+    from ..api import spec_digest
+    from ..network.graph import build_network
+    if spec.is_static:
+        check_static_law(spec)
+        return None
+    key = spec_digest(spec, file=spec.file)
+    if key not in _NETWORKS:
+        net = build_network(spec)
+        if len(_NETWORKS) >= 64:
+            _NETWORKS.pop(next(iter(_NETWORKS)))
+        _NETWORKS[key] = net
+    return _NETWORKS[key]
+
+
+def parameter_unit(spec, name, net=None):
+    """The SI unit of a model parameter: that of the element parameters that use it ('' dimensionless),
+    None when no element gives one (a custom law's name, or an unused parameter)."""
+    if spec.is_static:
+        return STATIC_UNITS.get(name)
+    net = net if net is not None else _build(spec)
+    units = {el.kind.params.get(p) for el in net.elements for p, ref in el.refs.items() if ref == name}
+    units.discard(None)
+    return units.pop() if len(units) == 1 else None
+
+
+def _free(fit, spec, file):
+    free_raw = fit["free"]
+    fline = fit.line_of("free")
+    if not isinstance(free_raw, dict) or not free_raw:
+        raise SpringnetError("fit.free: must map parameter names to bounds, e.g. {k: [0.1 N/m, 100 N/m]}",
+                             file=file, line=fline)
+    net = _build(spec)
+    out = []
+    for name, bounds in free_raw.items():
+        line = line_of(free_raw, name) or fline
+        where = {"file": file, "line": line, "context": f"fit.free {shorten(name)}"}
+        if name not in spec.parameters:
+            raise SpringnetError(f"'{shorten(name)}' is not a parameter of model '{spec.name}'"
+                                 + did_you_mean(name, spec.parameters)
+                                 + f" (its parameters: {', '.join(spec.parameters) or 'none'})", **where)
+        unit = parameter_unit(spec, name, net)
+        if not isinstance(bounds, list) or len(bounds) != 2:
+            raise SpringnetError(f"bounds must be a list [lower, upper] such as [0.1 {unit or 'N/m'}, "
+                                 f"100 {unit or 'N/m'}], not {kind_of(bounds)}", **where)
+        try:
+            lo, hi = (quantity(b, unit, what=w) for b, w in zip(bounds, ("the lower bound", "the upper bound")))
+        except SpringnetError as err:
+            raise err.located(**where) from None
+        if not lo < hi:
+            raise SpringnetError(f"the lower bound {human(lo, unit or '')} must be below the upper bound "
+                                 f"{human(hi, unit or '')}", **where)
+        log = lo > 0
+        start = math.sqrt(lo * hi) if log else 0.5 * (lo + hi)
+        out.append(FreeParameter(name=name, lower=lo, upper=hi, start=start, unit=unit, log=log, line=line))
+    _check_bounds(spec, out, file)
+    return out
+
+
+def _check_bounds(spec, free, file):
+    """Every bound must be a value the model accepts (a dashpot's c > 0, a spring's k >= 0, ...): the model
+    is built with all lower bounds, then all upper ones, and only on a refusal parameter by parameter."""
+    for which in ("lower", "upper"):
+        trial = spec.copy()
+        for f in free:
+            trial.parameters[f.name] = getattr(f, which)
+        try:
+            _build(trial)
+            continue
+        except SpringnetError:
+            pass
+        for f in free:
+            trial = spec.copy()
+            value = getattr(f, which)
+            trial.parameters[f.name] = value
+            try:
+                _build(trial)
+            except SpringnetError as err:
+                raise SpringnetError(f"the {which} bound {human(value, f.unit or '')} is not a valid value: "
+                                     f"{err.problem}", file=file, line=f.line,
+                                     context=f"fit.free {shorten(f.name)}") from None
+        trial = spec.copy()
+        for f in free:
+            trial.parameters[f.name] = getattr(f, which)
+        try:
+            _build(trial)
+        except SpringnetError as err:
+            raise SpringnetError(f"the model is not valid with every free parameter at its {which} bound: "
+                                 f"{err.problem}", file=file, line=free[0].line, context="fit.free") from None
+
+
+def _starts(fit, free, file):
+    raw = fit.get("start")
+    if raw is None:
+        return
+    if not isinstance(raw, dict):
+        raise SpringnetError(f"fit.start: must map free parameters to values, not {kind_of(raw)}", file=file,
+                             line=fit.line_of("start"))
+    byname = {f.name: f for f in free}
+    for name, value in raw.items():
+        line = line_of(raw, name) or fit.line_of("start")
+        if name not in byname:
+            raise SpringnetError(f"'{shorten(name)}' is not a free parameter" + did_you_mean(name, byname)
+                                 + f" (free: {', '.join(byname)})", file=file, line=line, context="fit.start")
+        f = byname[name]
+        try:
+            v = quantity(value, f.unit, what=f"start {name}")
+        except SpringnetError as err:
+            raise err.located(file=file, line=line, context="fit.start") from None
+        if not f.lower <= v <= f.upper:
+            raise SpringnetError(f"{name} = {f.show(v)} lies outside its bounds [{f.show(f.lower)}, {f.show(f.upper)}]",
+                                 file=file, line=line, context="fit.start")
+        f.start = v
+
+
+def _options(fit, file):
+    out = dict(DEFAULTS)
+
+    def number(key, unit="", integer=False, low=None, high=None, low_open=False):
+        line = fit.line_of(key)
+        try:
+            v = quantity(fit[key], unit, what=f"fit.{key}")
+        except SpringnetError as err:
+            raise err.located(file=file, line=line) from None
+        if integer and v != int(v):
+            raise SpringnetError(f"fit.{key} = {kind_of(fit[key])} must be a whole number", file=file, line=line)
+        if low is not None and (v <= low if low_open else v < low) or high is not None and v > high:
+            rng = f"{'above' if low_open else 'at least'} {low:g}" + (f" and at most {high:g}" if high is not None else "")
+            raise SpringnetError(f"fit.{key} = {kind_of(fit[key])} must be {rng}", file=file, line=line)
+        return int(v) if integer else v
+
+    if "starts" in fit:
+        out["starts"] = number("starts", integer=True, low=1, high=MAX_STARTS)
+    if "seed" in fit:
+        out["seed"] = number("seed", integer=True, low=0, high=2 ** 32 - 1)
+    if "max_evaluations" in fit:
+        out["max_evaluations"] = number("max_evaluations", integer=True, low=1, high=MAX_EVALUATIONS_LIMIT)
+    if "max_wall_time" in fit:
+        out["max_wall_time"] = number("max_wall_time", unit="s", low=0, low_open=True)
+    if "fd_step" in fit:
+        out["fd_step"] = number("fd_step", low=0, low_open=True, high=0.1)
+    if "tolerance" in fit:
+        out["tolerance"] = number("tolerance", low=0, low_open=True, high=1e-2)
+    if "jacobian" in fit:
+        choices = ("auto", "analytic", "finite_differences")
+        text = expect_text(fit["jacobian"], "fit.jacobian", file=file, line=fit.line_of("jacobian"))
+        if text not in choices:
+            raise SpringnetError(f"fit.jacobian = '{shorten(text)}' must be auto, analytic or finite_differences"
+                                 + did_you_mean(text, choices), file=file, line=fit.line_of("jacobian"))
+        out["jacobian"] = text
+    return out
+
+
+def _data(fit, spec, free, file, base_dir, api):
+    items = fit["data"]
+    dline = fit.line_of("data")
+    if not isinstance(items, list) or not items:
+        raise SpringnetError("fit.data: must be a non-empty list of {file: ..., experiment: {...}}", file=file,
+                             line=dline)
+    entries = []
+    for i, item in enumerate(items):
+        line = (items.line_of(i) if isinstance(items, LineList) else None) or dline
+        ctx = f"fit.data[{i + 1}]"
+        if not isinstance(item, dict):
+            raise SpringnetError(f"must be a mapping such as {{file: relax.csv, experiment: {{type: relaxation, "
+                                 f"displacement: -5 nm}}}}, not {kind_of(item)}", file=file, line=line, context=ctx)
+        allowed = API_DATA_KEYS if api else DATA_KEYS
+        for key in item:
+            if key not in allowed:
+                raise SpringnetError(unknown_key(shorten(key), allowed), file=file,
+                                     line=line_of(item, key) or line, context=ctx)
+        entries.append(_entry(i + 1, item, spec, free, file, base_dir, line, ctx, api))
+    return entries
+
+
+def _entry(index, item, spec, free, file, base_dir, line, ctx, api):
+    def at(key):
+        return line_of(item, key) or line
+
+    if "file" in item and "table" in item:
+        raise SpringnetError("give file: or table:, not both", file=file, line=line, context=ctx)
+    if "table" in item:
+        table = table_from_columns(item["table"], f"<table {index}>")
+    elif "file" in item:
+        text = expect_text(item["file"], "file:", file=file, line=at("file"), context=ctx)
+        given = Path(text)
+        path = given if given.is_absolute() else base_dir / given
+        if given.is_absolute() or file.startswith("<"):
+            shown = text                                   # as written (a fit from Python: relative to base_dir)
+        else:
+            shown = os.path.normpath(str(Path(file).parent / given))   # as a path from where the fit file was named
+        table = read_csv(path, shown)
+    else:
+        raise SpringnetError("missing key 'file' (the CSV file of the data)" + (" or 'table'" if api else ""),
+                             file=file, line=line, context=ctx)
+    raw = item.get("experiment")
+    if raw is None:
+        raise SpringnetError("missing key 'experiment' (the experiment that produced the data, e.g. "
+                             "{type: relaxation, displacement: -5 nm})", file=file, line=line, context=ctx)
+    if not isinstance(raw, dict):
+        raise SpringnetError(f"experiment: must be a mapping with a type, not {kind_of(raw)}", file=file,
+                             line=at("experiment"), context=ctx)
+    eline = getattr(raw, "line", None) or at("experiment")
+    kind = raw.get("type")
+    if kind is None:
+        raise SpringnetError(f"experiment: missing key 'type' ({', '.join(FIT_EXPERIMENTS)})", file=file,
+                             line=eline, context=ctx)
+    kind = expect_text(kind, "experiment type", file=file, line=line_of(raw, "type") or eline, context=ctx)
+    if kind not in FIT_EXPERIMENTS:
+        hint = " (a tapping run is a sweep with one row)" if kind in ("tapping", "prescribed") else ""
+        raise SpringnetError(f"a fit's experiment type must be {', '.join(FIT_EXPERIMENTS[:-1])} or sweep, not "
+                             f"'{shorten(kind)}'" + did_you_mean(kind, FIT_EXPERIMENTS) + hint,
+                             file=file, line=line_of(raw, "type") or eline, context=ctx)
+    ectx = f"{ctx} experiment {kind}"
+    for key in FROM_DATA.get(kind, ()):
+        if key in raw:
+            grid = GRID[kind][0]
+            raise SpringnetError(f"{key}: the data file's {grid} column gives the model's grid; leave {key} out",
+                                 file=file, line=line_of(raw, key) or eline, context=ectx)
+    weight = 1.0
+    if "weight" in item:
+        try:
+            weight = quantity(item["weight"], "", what="weight")
+        except SpringnetError as err:
+            raise err.located(file=file, line=at("weight"), context=ctx) from None
+        if not weight > 0:
+            raise SpringnetError(f"weight = {weight:g} must be positive", file=file, line=at("weight"), context=ctx)
+    entry = DataEntry(index=index, label=table.file, kind=kind, params={}, raw_experiment=raw, table=table,
+                      observables=[], units={}, shown_units=dict(table.units), y={}, sigma={}, weight=weight,
+                      line=line)
+    where = {"file": file, "line": eline, "context": ectx}
+    if kind == "sweep":
+        _sweep_entry(entry, raw, spec, free, file, where)
+    else:
+        _bench_entry(entry, raw, spec, file, where)
+    _observables(entry, item, file, at("columns"), ctx)
+    return entry
+
+
+def _need(table, name, kind):
+    if not table.has(name):
+        grid, _ = GRID.get(kind, (name, None))
+        wants = {"relaxation": "t and force", "creep": "t and surface", "dynamic": "frequency and storage and/or loss"}
+        raise SpringnetError(f"no column '{name}' (a {kind} data file has the columns {wants.get(kind, grid)}; "
+                             f"its header names {', '.join(table.names)})", file=table.file, line=table.header_line)
+
+
+def _bench_entry(entry, raw, spec, file, where):
+    from ..experiments.base import REGISTRY
+    kind = entry.kind
+    table = entry.table
+    gname, gunit = GRID[kind]
+    _need(table, gname, kind)
+    grid = table.column(gname, gunit)
+    entry.grid, entry.grid_name = grid, gname
+    block = copy.copy(raw) if isinstance(raw, LineDict) else _to_linedict(dict(raw))
+    if kind in ("relaxation", "creep"):
+        if np.min(grid) < 0:
+            i = int(np.argmin(grid))
+            raise SpringnetError(f"t = {grid[i]:g} s is negative (t = 0 is the start of the run; the step is at t_step)",
+                                 file=table.file, line=table.lines[i])
+        if "duration" not in block:
+            block["duration"] = float(np.max(grid))
+        if spec.is_static:
+            raise SpringnetError(f"model '{spec.name}' is a static sample law: it has no network for a {kind} "
+                                 "experiment (fit it to sweep data)", **where)
+        params = REGISTRY[kind].parse(block, file)
+        if params["duration"] < np.max(grid):
+            raise SpringnetError(f"duration = {params['duration']:g} s is shorter than the data (last t = "
+                                 f"{np.max(grid):g} s)", file=file, line=line_of(raw, "duration") or where["line"],
+                                 context=where["context"])
+    else:
+        if np.min(grid) <= 0:
+            i = int(np.argmin(grid))
+            raise SpringnetError(f"frequency = {grid[i]:g} Hz must be positive", file=table.file, line=table.lines[i])
+        if spec.is_static:
+            raise SpringnetError(f"model '{spec.name}' is a static sample law: it has no complex stiffness", **where)
+        params = REGISTRY[kind].parse(block, file)
+    entry.params = params
+    entry.ignored = [n for n in table.names if n != gname]
+
+
+def _sweep_entry(entry, raw, spec, free, file, where):
+    from ..api import Model
+    from ..experiments.sweep import Sweep
+    from ..experiments.tapping import Tapping
+    table = entry.table
+    for key in raw:
+        if key not in ("type", "base", "vary"):
+            raise SpringnetError(unknown_key(shorten(key), ("type", "base", "vary"))
+                                 + " (a fit's sweep: base: the tapping block, vary: the data's vary columns)",
+                                 file=file, line=line_of(raw, key) or where["line"], context=where["context"])
+    if "base" not in raw:
+        raise SpringnetError("missing key 'base' (the tapping block every row of the data was run with)", **where)
+    observables = OBSERVABLES["sweep"]
+    columns = {}                                          # vary name -> column
+    if "vary" in raw:
+        vary = raw["vary"]
+        vline = line_of(raw, "vary") or where["line"]
+        if isinstance(vary, str):
+            vary = [vary]
+        if not isinstance(vary, list) or not vary:
+            raise SpringnetError("vary: must list the data's vary columns, e.g. [setpoint]", file=file, line=vline,
+                                 context=where["context"])
+        for col in vary:
+            col = expect_text(col, "vary", file=file, line=vline, context=where["context"])
+            if not table.has(col):
+                raise SpringnetError(f"vary: the data file has no column '{shorten(col)}' (its columns: "
+                                     f"{', '.join(table.names)})", file=file, line=vline, context=where["context"])
+            columns["setpoint" if col == "setpoint_target" else col] = col
+    else:
+        if table.has("setpoint_target"):                  # a sweep.csv springnet wrote: z_c was the outcome
+            columns["setpoint"] = "setpoint_target"
+        for col in table.names:
+            if col in observables or col.startswith("sigma") or col == "setpoint_target":
+                continue
+            if table.has("setpoint_target") and col in ("setpoint", "z_c"):
+                continue
+            if col in VARY_NAMES or col.startswith(("cantilever.", "tip.", "parameters.")):
+                columns[col] = col
+        if not columns:
+            raise SpringnetError(f"no vary column in the data file (setpoint, z_c, f0, cantilever.k, tip.R, "
+                                 f"parameters.NAME, ...; its columns: {', '.join(table.names)}); or say which with "
+                                 "vary: [...]", file=table.file, line=table.header_line)
+    model = Model(spec)
+    sweep = Sweep()
+    vline = line_of(raw, "vary") or where["line"]
+    block = LineDict({"type": "sweep", "base": raw["base"], "vary": LineDict({k: [0.0] for k in columns})})
+    block.line = where["line"]
+    block.key_lines = {"type": line_of(raw, "type"), "base": line_of(raw, "base"), "vary": vline}
+    p = sweep.parse(block, file)
+    base = p["base_raw"]
+    targets = {}
+    for key in columns:
+        try:
+            targets[key] = sweep._target(model, key, file, vline)
+        except SpringnetError as err:
+            raise SpringnetError(f"the data column '{columns[key]}': {err.problem}", file=table.file,
+                                 line=table.header_line) from None
+        where_t, name, _ = targets[key]
+        if where_t == "parameters" and name in {f.name for f in free}:
+            raise SpringnetError(f"the data column '{columns[key]}' varies the free parameter {name}; a parameter is "
+                                 "either fitted or given per row", file=table.file, line=table.header_line)
+    values = {}
+    for key, col in columns.items():
+        unit = targets[key][2]
+        values[key] = table.column(col, unit)
+    points = []
+    for r in range(table.rows):
+        given = {}
+        for key in columns:
+            v = float(values[key][r])
+            try:
+                given[key] = sweep._value(model, targets[key], key, v, table.file, table.lines[r])
+            except SpringnetError as err:
+                raise err.located(file=table.file, line=table.lines[r]) from None
+        try:
+            Tapping().parse(sweep._experiment_for(base, given, targets), file)
+        except SpringnetError as err:
+            row = ", ".join(f"{k} = {v:g}" for k, v in given.items())
+            raise SpringnetError(f"data row {row}: {err.problem}", file=err.file or file,
+                                 line=table.lines[r] or err.line, context=err.context) from None
+        points.append(given)
+    entry.points = points
+    entry.vary_columns = columns
+    entry.targets = targets
+    entry.base = base
+    entry.params = {"base": base, "vary": list(columns)}
+    entry.ignored = [n for n in table.names if n not in columns.values()]
+
+
+def _observables(entry, item, file, line, ctx):
+    table = entry.table
+    available = OBSERVABLES[entry.kind]
+    present = [n for n in table.names if n in available]
+    if "columns" in item:
+        cols = item["columns"]
+        if isinstance(cols, str):
+            cols = [cols]
+        if not isinstance(cols, list) or not cols:
+            raise SpringnetError("columns: must list observables to fit, e.g. [storage]", file=file, line=line,
+                                 context=ctx)
+        chosen = []
+        for c in cols:
+            c = expect_text(c, "columns", file=file, line=line, context=ctx)
+            if c not in available:
+                raise SpringnetError(f"columns: '{shorten(c)}' is not an observable of a {entry.kind} experiment "
+                                     f"({', '.join(available)})" + did_you_mean(c, available), file=file, line=line,
+                                     context=ctx)
+            if not table.has(c):
+                raise SpringnetError(f"columns: the data file has no column '{shorten(c)}'", file=file, line=line,
+                                     context=ctx)
+            if c not in chosen:
+                chosen.append(c)
+    else:
+        chosen = present
+    if not chosen:
+        raise SpringnetError(f"none of the observables of a {entry.kind} experiment ({', '.join(available)}) is a "
+                             f"column of the file (its columns: {', '.join(table.names)})", file=table.file,
+                             line=table.header_line)
+    plain_sigma = table.has("sigma")
+    if plain_sigma and len(chosen) > 1:
+        raise SpringnetError(f"a sigma column is ambiguous with {len(chosen)} observables ({', '.join(chosen)}); "
+                             f"name them sigma_{chosen[0]}, ...", file=table.file, line=table.header_line)
+    for c in chosen:
+        unit = available[c]
+        y = table.column(c, unit)
+        entry.y[c] = y
+        entry.units[c] = unit
+        sname = f"sigma_{c}" if table.has(f"sigma_{c}") else ("sigma" if plain_sigma else None)
+        if sname is not None:
+            s = table.column(sname, unit)
+            if not np.all(s > 0):
+                i = int(np.argmin(s > 0))
+                raise SpringnetError(f"{sname} = {s[i]:g} must be positive", file=table.file, line=table.lines[i])
+            entry.sigma[c] = s
+        else:
+            entry.sigma[c] = None
+            if not np.any(y != 0):
+                raise SpringnetError(f"column '{c}' is zero throughout: it has no scale to weigh its residuals by; "
+                                     f"give a sigma_{c} column", file=table.file, line=table.header_line)
+    entry.observables = chosen
+    entry.ignored = [n for n in entry.ignored if n not in chosen and not n.startswith("sigma")]

@@ -1,0 +1,92 @@
+"""The resolved period of a tapping or prescribed run (``result.period``, springnet.afm.observables.
+resolved_period): samples at every contact and release (one row in the phase that ends, one in the
+phase that starts, at the same instant, where the gap is 0), and dense samples near the surface, so
+that the Kelvin-Voigt impact jump and the adhesion neck are drawn as they are. The extra samples
+never change the steps taken: the observables are those of a run without them."""
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from tapping_helpers import A01, BACKEND, run_cached, tapping_experiment, prescribed_experiment
+
+DENSE_IN_CONTACT = 200          # at least this many samples in contact in the stored period
+
+
+def _events(P):
+    ev = P["event"]
+    ends = np.nonzero(ev == 1)[0]
+    return [(i, i + 1) for i in ends if i + 1 < ev.size and ev[i + 1] == 2]
+
+
+@pytest.mark.parametrize("model, c", [("kelvin_voigt", 1e-6), ("sls", None)])
+def test_period_has_dense_contact_and_event_samples(model, c):
+    r = run_cached(model, tapping_experiment(), set={"c": c} if c else None)
+    P = r.period
+    T = 1 / 75e3
+    t = P["t"]
+    assert np.all(np.diff(t) >= 0)
+    assert t[-1] - t[0] == pytest.approx(T, rel=1e-6)          # one drive period, the last of the window
+    contact = P["contact"] > 0.5
+    assert contact.sum() >= DENSE_IN_CONTACT, contact.sum()
+    pairs = _events(P)
+    kinds = [(bool(contact[i]), bool(contact[j])) for i, j in pairs]
+    assert (False, True) in kinds and (True, False) in kinds       # a contact and a release
+    for i, j in pairs:
+        assert t[i] == t[j]                                        # one instant, two phases
+        assert abs(P["gap"][i]) < 1e-6 * A01 and abs(P["gap"][j]) < 1e-6 * A01
+        assert P["tip"][i] == pytest.approx(P["tip"][j], abs=1e-15)
+    # the uniform grid of the last period is all in there, and the timeseries is untouched
+    ts = r.timeseries
+    last = ts["t"] >= t[0] - 1e-18
+    assert np.isin(ts["t"][last], t).all()
+    assert len(ts["t"]) == r.summary["window_periods"] * 400 + 1
+
+
+def test_kelvin_voigt_impact_jump_is_two_samples_at_contact():
+    """The force jumps by -c dz_tip/dt at impact (docs/physics.md §6): the stored period holds the force
+    just before (attraction only) and just after (plus the dashpot's reaction) at the contact instant."""
+    c = 1e-6
+    r = run_cached("kelvin_voigt", tapping_experiment(), set={"c": c})
+    P = r.period
+    contact = P["contact"] > 0.5
+    (i, j), = [(i, j) for i, j in _events(P) if not contact[i] and contact[j]]
+    jump = P["force"][j] - P["force"][i]
+    assert jump == pytest.approx(c * abs(P["tip_velocity"][i]), rel=1e-8)
+    # near the surface the samples are dense: the adhesion neck after release (its width is a0 = 0.2 nm)
+    # is resolved by samples a quarter of a0 apart or closer (the 400-per-period grid: ~2 a0 apart)
+    (k, _), = [(i, j) for i, j in _events(P) if contact[i] and not contact[j]]
+    after = slice(k + 2, k + 40)
+    assert np.max(np.diff(P["tip"][after])) < 0.25 * 0.2e-9
+
+
+def test_extra_samples_do_not_change_the_observables():
+    """A run that records samples and extra samples and one that records nothing take the same steps
+    (samples are interpolated on the dense output, never stepped to): the same observables, bit for bit."""
+    from springnet.experiments.tapping import Tapping, TipRun
+    from tapping_helpers import load_model
+    model = load_model("sls")
+    p = Tapping().parse(tapping_experiment())
+    out = []
+    for record in (True, False):
+        run = TipRun(model, p["cantilever"], p["tip"], p["solver"], p["steady"], p["samples_per_period"])
+        summary, ts = run.tapping(p["z_c"], record_samples=record)
+        out.append((summary, ts, run.last_period))
+    (a, ts_a, per_a), (b, ts_b, per_b) = out
+    assert per_a is not None and per_b is None and ts_a and not ts_b
+    for key in ("amplitude", "phase_deg", "dissipated_energy", "dashpot_dissipation", "vdw_work", "periods"):
+        assert a[key] == b[key], key
+
+
+@pytest.mark.skipif(BACKEND == "compiled", reason="the prescribed default is the scipy path")
+def test_prescribed_taps_resolved_on_the_scipy_path():
+    """The prescribed experiment (solve_ivp by default) stores every cycle resolved the same way."""
+    r = run_cached("maxwell", prescribed_experiment(cycles=2))
+    P = r.period
+    contact = P["contact"] > 0.5
+    pairs = _events(P)
+    assert sum(1 for i, j in pairs if not contact[i] and contact[j]) == 2
+    assert sum(1 for i, j in pairs if contact[i] and not contact[j]) == 2
+    assert contact.sum() >= 2 * DENSE_IN_CONTACT
+    for i, j in pairs:
+        assert abs(P["gap"][i]) < 1e-6 * 100e-9
