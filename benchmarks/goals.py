@@ -18,7 +18,8 @@ more with ``@goal`` from benchmarks/_goals.py and are imported when present):
   workers, current against the baseline shooting and continuation.
 * ``sweep_dask`` (item 7): a 1000-point sweep (z_c) on a local dask cluster of 1 and of 2 workers.
 * ``solve_ivp`` (item 5): per preset scene, the compiled path's time per period against solve_ivp
-  DOP853 at E_ts error 1e-6 (benchmarks/work_precision.py, --quick unless ``--full``).
+  DOP853 at E_ts error 1e-6 (benchmarks/work_precision.py with DOP853 alone at rtol 1e-4..1e-10;
+  every solve_ivp method with ``--full``).
 
 Prints a table per goal and the summary, writes benchmarks/results/goals.json. Timings belong here,
 never in the tests; on a shared machine compare the ratios within one run (CPU times are given too).
@@ -318,7 +319,7 @@ def goal_dask(ctx):
 def goal_solve_ivp(ctx):
     path = RESULTS / "goals_work_precision.json"
     cmd = [sys.executable, str(HERE / "work_precision.py"), "--scenes", ",".join(PRESETS), "--json", str(path),
-           "--no-cold-compile"] + ([] if ctx.args.full else ["--quick"])
+           "--no-cold-compile"] + ([] if ctx.args.full else ["--scipy-methods", "DOP853", "--repeat", "3"])
     ctx.log("  " + " ".join(Path(c).name if os.sep in c else c for c in cmd))
     proc = subprocess.run(cmd, capture_output=True, text=True, timeout=7200, cwd=REPO)
     if proc.returncode != 0 or not path.exists():
@@ -338,7 +339,7 @@ def goal_solve_ivp(ctx):
                    met=bool(known) and len(known) == len(ratios) and min(known) >= 100,
                    headers=["scene", "compiled s/period", "DOP853 s/period", "ratio (wall)", "ratio (CPU)", "note"],
                    rows=rows, data={"ratios": ratios, "work_precision_json": str(path.relative_to(REPO))},
-                   notes=["benchmarks/work_precision.py " + ("(full)" if ctx.args.full else "--quick")
+                   notes=["benchmarks/work_precision.py " + ("(full)" if ctx.args.full else "--scipy-methods DOP853")
                           + ": same orbit, same periods, log-log interpolation on each method's Pareto front"])
 
 
@@ -367,7 +368,7 @@ def parse_args(argv=None):
     ap.add_argument("--only", default=None, help="comma-separated goal names (default: all; --list shows them)")
     ap.add_argument("--list", action="store_true", help="list the goals and exit")
     ap.add_argument("--quick", action="store_true", help="skip the slow goals (sweeps, work-precision), 1 repeat")
-    ap.add_argument("--full", action="store_true", help="work_precision.py without --quick")
+    ap.add_argument("--full", action="store_true", help="work_precision.py with every solve_ivp method")
     ap.add_argument("--repeat", type=int, default=3, help="repeats of the cheap measurements (median; default 3)")
     ap.add_argument("--dask-points", type=int, default=1000, help="points of the dask sweep (default 1000)")
     ap.add_argument("--json", default=str(RESULTS / "goals.json"), help="output JSON (default %(default)s)")

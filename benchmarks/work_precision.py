@@ -102,6 +102,9 @@ def parse_args(argv=None):
                     help="skip measuring the compiled kernels' first compile (a subprocess with an empty "
                          "SPRINGNET_CACHE; default on, off with --quick)")
     ap.add_argument("--blas-threads", type=int, default=1, help="pin BLAS threads before numpy loads (default 1; 0: leave)")
+    ap.add_argument("--scipy-methods", default=None,
+                    help="comma-separated solve_ivp methods, each at rtol 1e-4..1e-10 (default: RK45, DOP853, LSODA, "
+                         "Radau; quick: a few DOP853 and RK45 tolerances)")
     a = ap.parse_args(argv)
     a.cold_compile = not (a.no_cold_compile or a.quick)
     a.periods = a.periods or (10 if a.quick else 20)
@@ -680,6 +683,8 @@ def run_scene(springnet, kernels, name, args, log):
             out["skipped"].append({"method": key[0], "rtol": key[1], "why": failed[key]})
     # solve_ivp
     plan = QUICK_SCIPY if args.quick else {m: SCIPY_RTOLS for m in SCIPY_METHODS}
+    if args.scipy_methods:
+        plan = {m: SCIPY_RTOLS for m in args.scipy_methods.split(",")}
     for meth, rtols in plan.items():
         too_slow = None
         for rt in rtols:

@@ -263,7 +263,7 @@ def shoot(run, machine, stepper, name, t, Y, accelerate=True):
         # stability of the orbit found: Newton converges to unstable fixed points as well (and so does
         # Anderson). The Jacobian (finite differences, or Broyden-updated after them) decides clear
         # cases; near 1 a fresh one at the orbit with larger increments does
-        mult = float(np.max(np.abs(np.linalg.eigvals(M + np.eye(m)))))
+        mult = float(np.max(np.abs(np.linalg.eigvals(M + np.eye(m) if M is not None else J_fd))))
         if mult > 1.0 - 1e-2:
             J = jacobian(best[1], best[2], rel=1e-5)
             if J is not None:

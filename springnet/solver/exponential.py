@@ -310,8 +310,9 @@ def _xcs(P, b, S, ot, k, t):
 @njit(cache=True, inline='always')
 def _xcap(ph, P, n, hh, min_step, max_step):
     '''The template's step cap after a step that grew a little into a rejection (a lightly damped mode at
-    DOP853's stability limit). Here the modes are propagated exactly (or in Lawson form): no stability limit,
-    no cap (it would hold the steps at the size of the transient that starts a phase).'''
+    DOP853's stability limit). Here the modes are propagated exactly, or in Lawson form: no cap (it would
+    hold the steps at the size of a transient, e.g. the one that starts a phase, or of the attraction's
+    steep part near the surface, for hundreds of steps).'''
     b, lo, m, ne, nl = _xblk(ph, P)
     if lo == 0 and m > 0 and m >= 2 * int(P[16]):
         return max_step

@@ -46,7 +46,7 @@ def test_exact_blocks_are_the_kernels_equations(prescribed):
     forms = exponential._linear_forms(st.P)
     rng = np.random.default_rng(7)
     w = st.P[0]
-    for ph, (lo, M, u0, uc, us) in enumerate(forms):
+    for ph, (lo, m, subs) in enumerate(forms):
         n = int(st.mod.size_(ph, st.P))
         for t in (0.0, 0.3 * T75, 2.71 * T75):
             Y = np.zeros(st.maxsize)
@@ -54,19 +54,25 @@ def test_exact_blocks_are_the_kernels_equations(prescribed):
             Y[machine.n:2 * machine.n] *= 1e6            # velocities ~ 0.1 m/s
             out = np.zeros(st.maxsize)
             st.mod.rhs_ph(ph, t, Y, st.P, st.ZG[ph], out)
-            m = M.shape[0]
-            want = M @ Y[lo:lo + m] + u0 + uc * np.cos(w * t) + us * np.sin(w * t)
-            np.testing.assert_allclose(out[lo:lo + m], want, rtol=1e-11, atol=1e-11 * np.max(np.abs(want)))
-    # the exact block is outside the error norm
-    for ph, (lo, m) in enumerate(exponential.exact_ranges(st.P)):
-        assert np.all(np.isinf(st.ATOL[ph, lo:lo + m])) and np.all(np.isfinite(st.ATOL[ph, :lo]))
+            obs = np.zeros(8)
+            st.mod.obs_ph(ph, t, Y, st.P, st.ZG[ph], obs)
+            for idx, M, u0, uc, us, b in subs:
+                x = Y[lo + idx]
+                want = M @ x + u0 + uc * np.cos(w * t) + us * np.sin(w * t)
+                if b is not None:                        # the modes: F_ts enters along b (Lawson)
+                    want = want + b * obs[0]
+                np.testing.assert_allclose(out[lo + idx], want, rtol=1e-11, atol=1e-11 * np.max(np.abs(want)))
+    # the exactly propagated states are outside the error norm, the Lawson modes are not
+    for ph, idx in enumerate(exponential.exact_components(st.P, machine.n)):
+        assert np.all(np.isinf(st.ATOL[ph, idx]))
+        assert np.all(np.isfinite(np.delete(st.ATOL[ph], idx)))
 
 
 def test_defective_matrix_is_refused():
     """A Jordan block has no eigenvector basis: no exact block (the caller runs Radau IIA instead)."""
     M = np.array([[-1e5, 1e5], [0.0, -1e5]])
     with pytest.raises(exponential.Unavailable, match="eigenvectors|propagator"):
-        exponential._block(0, M, np.zeros(2), np.zeros(2), np.zeros(2), 2 * np.pi / T75, T75)
+        exponential._modal(M, np.zeros(2), np.zeros(2), np.zeros(2), 2 * np.pi / T75, T75)
 
 
 @pytest.mark.parametrize("tau", [1e-9, 1e-10])
@@ -101,20 +107,22 @@ def test_prescribed_tip_over_a_stiff_arm():
         assert rel(a[k], b[k]) < 1e-6, (k, a[k], b[k])
 
 
-def test_agrees_with_dop853_on_a_non_stiff_scene():
-    m = springnet.load("sls")
-    a = m.tapping(z_c="80 nm").summary
+@pytest.mark.parametrize("name", ["sls", "dmt_garcia", "dmt_gotsmann"])
+def test_agrees_with_dop853_on_non_stiff_scenes(name):
+    """A linear network and the static laws (their cantilever modes in Lawson form, the contact force through
+    DOP853): the same steady orbit as DOP853 at a 100x tighter tolerance."""
+    m = springnet.load(name)
+    a = m.tapping(z_c="80 nm", solver={"rtol": 1e-11}, steady={"tol": 1e-9}).summary
     b = m.tapping(z_c="80 nm", solver={"method": "ExpDOP853"}).summary
     assert a["solver"]["method"].startswith("DOP853") and b["solver"]["method"].startswith("ExpDOP853")
     assert rel(b["amplitude"], a["amplitude"]) < 1e-8
     assert rel(b["dissipated_energy"], a["dissipated_energy"]) < 1e-6
+    assert abs(b["energy_balance_residual"]) < 1e-6 * abs(b["dissipated_energy"])
 
 
 def test_refusals():
     with pytest.raises(SpringnetError, match="linear network"):
         springnet.load("snls").tapping(z_c="80 nm", solver={"method": "ExpDOP853"})
-    with pytest.raises(SpringnetError, match="linear network"):
-        springnet.load("dmt_garcia").tapping(z_c="80 nm", solver={"method": "ExpDOP853"})
     with pytest.raises(SpringnetError, match="compiled backend"):
         springnet.load("sls").tapping(z_c="80 nm", solver={"method": "ExpDOP853", "backend": "scipy"})
     snls = tip_run(springnet.load("snls"))

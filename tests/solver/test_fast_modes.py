@@ -45,7 +45,8 @@ def test_quasi_static_against_integrating_every_mode():
     assert full["steady_state"] and fast["steady_state"]
     # the same contacts: the fast modes' relaxation at release (the surface moves by O(tau v)) is
     # not taken for a new contact
-    assert fast["events"] == full["events"] and fast["max_chatter_run"] == 0
+    # (per period: the two runs may take different numbers of periods to their steady state)
+    assert fast["events"] / fast["periods"] == full["events"] / full["periods"] and fast["max_chatter_run"] == 0
     assert abs(fast["amplitude"] / full["amplitude"] - 1) < 1e-8
     assert abs(fast["phase_deg"] - full["phase_deg"]) < 1e-6
     for k in ("dissipated_energy", "dashpot_dissipation", "vdw_work"):
