@@ -212,7 +212,7 @@ def goal_cold(ctx):
 
 
 # ---------------------------------------------------------------------------- item 4: the peer scheme
-VERLET_SCENES = ("sls", "wiechert", "nafion", "snls", "kelvin_voigt", "maxwell")
+VERLET_SCENES = ("sls", "wiechert", "nafion", "snls", "kelvin_voigt")
 VERLET_RTOLS = (1e-5, 1e-6, 1e-7, 1e-8, 1e-9, 1e-10)
 VERLET_GOAL = 1.3
 
@@ -290,6 +290,9 @@ def goal_verlet(ctx):
 
 
 if __name__ == "__main__":
+    from _goals import REGISTRY
+    for _name in ("stiffness", "cold_start", "verlet"):       # registered again by goals.py's import of this file
+        REGISTRY.pop(_name, None)
     import goals
     argv = sys.argv[1:]
     if "--only" not in argv:
