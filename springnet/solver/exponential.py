@@ -29,7 +29,7 @@ import numpy as np
 METHOD = "ExpDOP853"
 COND_MAX = 1e6            # eigenvector condition number (balanced) above which a block is refused
 PROPAGATOR_TOL = 1e-11
-NSLOT = 8                 # cached step sizes per phase (the exponentials at the DOP853 nodes)    # |exp(M h) from the eigenvectors - expm(M h)| / scale at h = T/50 and T/2000
+NSLOT = 32                # cached step sizes per phase (the exponentials at the DOP853 nodes)    # |exp(M h) from the eigenvectors - expm(M h)| / scale at h = T/50 and T/2000
 _SCRATCH_AT = 26 + 16     # P index of the scratch offset (generic_kernel.ORDER: ..., X0, X1, XS)
 
 
