@@ -1,6 +1,7 @@
 """Issue 11 items 1, 2 and 4 (registered into benchmarks/goals.py; also runnable on its own):
 
     python benchmarks/goals_kernels.py [--only stiffness,cold_start,verlet] [--repeat N] [--json PATH]
+        (default JSON: benchmarks/results/goals_kernels.json)
     python benchmarks/goals.py --only stiffness,cold_start,verlet
 
 * ``stiffness`` (item 1): the Wiechert sample of tests/hard (k_e 5 N/m; a fast arm k 10 N/m of time tau;
@@ -186,29 +187,44 @@ def goal_cold(ctx):
         tmp = Path(tmp)
         (tmp / "cubic.yaml").write_text(CUBIC)
         (tmp / "new_linear.yaml").write_text(NEW_LINEAR)
+        # the install-time step: the shared kernels compiled once into a cache of their own
+        shared = tmp / "cache-shared"
+        env = dict(os.environ, SPRINGNET_CACHE=str(shared))
+        r0 = resource.getrusage(resource.RUSAGE_CHILDREN)
+        t0 = time.perf_counter()
+        subprocess.run([sys.executable, "-m", "springnet.solver.warmup"], env=env, capture_output=True, timeout=3600)
+        r1 = resource.getrusage(resource.RUSAGE_CHILDREN)
+        setup = {"wall_s": time.perf_counter() - t0,
+                 "cpu_s": (r1.ru_utime - r0.ru_utime) + (r1.ru_stime - r0.ru_stime)}
+        ctx.log(f"  python -m springnet.solver.warmup: {setup['wall_s']:.0f} s wall, {setup['cpu_s']:.0f} s CPU")
         for label, scene, extra, target in COLD_CASES:
             cache = tmp / f"cache-{len(data)}"
             cold = _simulate([scene, *extra], cache, tmp / f"out-{len(data)}", tmp)
             warm = _simulate([scene, *extra], cache, tmp / f"out-{len(data)}", tmp)
+            after = _simulate([scene, *extra], shared, tmp / f"out-shared-{len(data)}", tmp)
             ok = cold["rc"] == 0 and cold["cpu_s"] <= target
             met &= ok
-            data.append({"case": label, "target_s": target, "cold": cold, "cached": warm})
+            data.append({"case": label, "target_s": target, "cold": cold, "cached": warm, "after_warmup": after})
             rows.append([label, (cold["method"] or "-").split(" ")[0], f"{cold['wall_s']:.1f}", f"{cold['cpu_s']:.1f}",
-                         f"{cold['compile_time_s'] or 0:.1f}", f"{warm['wall_s']:.1f}", f"{warm['cpu_s']:.1f}",
+                         f"{cold['compile_time_s'] or 0:.1f}", f"{after['cpu_s']:.1f}", f"{warm['cpu_s']:.1f}",
                          f"<= {target:g}", "yes" if ok else "no"])
-            ctx.log(f"  {label}: cold {cold['wall_s']:.1f} s wall, {cold['cpu_s']:.1f} s CPU; cached {warm['wall_s']:.1f} s"
+            ctx.log(f"  {label}: cold {cold['wall_s']:.1f} s wall, {cold['cpu_s']:.1f} s CPU; after warmup "
+                    f"{after['cpu_s']:.1f} s CPU; cached {warm['cpu_s']:.1f} s CPU"
                     + ("" if cold["rc"] == 0 else f" (exit {cold['rc']}: {cold['stderr']})"))
     worst = max(data, key=lambda d: d["cold"]["cpu_s"] / d["target_s"])
     return Outcome(
         figure=", ".join(f"{d['case'].split(' (')[0]} {d['cold']['cpu_s']:.0f} s" for d in data) + " CPU (cold)",
         target="<= 8 s (linear networks, static laws), <= 12 s (custom law, nonlinear network) of process time",
-        baseline="cached: " + ", ".join(f"{d['cached']['cpu_s']:.1f} s" for d in data),
+        baseline="after warmup: " + ", ".join(f"{d['after_warmup']['cpu_s']:.1f} s" for d in data)
+                 + "; cached: " + ", ".join(f"{d['cached']['cpu_s']:.1f} s" for d in data),
         met=met,
-        headers=["case", "method", "cold wall s", "cold CPU s", "compile s (wall)", "cached wall s", "cached CPU s",
-                 "target s", "met"],
-        rows=rows, data={"cases": data, "worst": worst["case"]},
-        notes=["springnet simulate in a subprocess with a fresh SPRINGNET_CACHE, then the same command again "
-               "(kernels cached); process CPU time includes the kernels' compilation (numba)"])
+        headers=["case", "method", "cold wall s", "cold CPU s", "compile s (wall)", "after warmup CPU s",
+                 "cached CPU s", "target s", "met (cold)"],
+        rows=rows, data={"cases": data, "worst": worst["case"], "warmup": setup},
+        notes=["springnet simulate in a subprocess with a fresh SPRINGNET_CACHE (cold), then the same command "
+               "again (cached); 'after warmup': the model's first run in a cache where only "
+               f"python -m springnet.solver.warmup ran ({setup['wall_s']:.0f} s wall, {setup['cpu_s']:.0f} s CPU, "
+               "once per machine); process CPU time includes the kernels' compilation (numba)"])
 
 
 # ---------------------------------------------------------------------------- item 4: the peer scheme
@@ -223,7 +239,7 @@ def goal_verlet(ctx):
     import work_precision as W
     kernels = W.build_verlet()
     rows, data, met = [], [], True
-    rounds = max(3, ctx.repeat)
+    rounds = max(5, ctx.repeat)
     N = 20
     for name in VERLET_SCENES:
         sc = W.Scene(springnet, name, None)
@@ -299,4 +315,6 @@ if __name__ == "__main__":
     argv = sys.argv[1:]
     if "--only" not in argv:
         argv = ["--only", "stiffness,cold_start,verlet"] + argv
+    if "--json" not in argv:                                  # goals.json is the whole harness's
+        argv += ["--json", str(HERE / "results" / "goals_kernels.json")]
     sys.exit(goals.main(argv))

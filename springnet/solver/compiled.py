@@ -173,8 +173,11 @@ def _module_source(scene, template=TEMPLATE) -> str:
 
 
 def generic_source() -> str:
+    """The generic kernel with both integrators, DOP853 (advance / refine) and Radau IIA (advance_radau /
+    refine_radau), in one module: numba compiles each integrator when first used, and the scene functions
+    once for both (an automatic DOP853 that hands a run over to Radau IIA compiles only the Radau part)."""
     from .generic_kernel import SOURCE
-    return "import math\nimport numpy as np\n" + NJIT + SOURCE + "\n" + TEMPLATE
+    return "import math\nimport numpy as np\n" + NJIT + SOURCE + "\n" + TEMPLATE + "\n" + RADAU_TEMPLATE
 
 
 def generic_source_exp() -> str:
@@ -185,9 +188,8 @@ def generic_source_exp() -> str:
 
 
 def generic_source_radau() -> str:
-    """The generic kernel with the Radau IIA integrator (advance_radau / refine_radau) instead of DOP853."""
-    from .generic_kernel import SOURCE
-    return "import math\nimport numpy as np\n" + NJIT + SOURCE + "\n" + RADAU_TEMPLATE
+    """The generic kernel's module, for Radau IIA (advance_radau / refine_radau): the same as DOP853's."""
+    return generic_source()
 
 
 def load_module(scene=None, source=None, fresh=False):
@@ -337,7 +339,7 @@ class CompiledStepper:
                 self.kernel += "; linear states propagated exactly, cantilever modes in Lawson form (ExpDOP853)"
         else:
             self.kernel = "generated (nonlinear network)"
-            self._source = _module_source(scene, RADAU_TEMPLATE if radau else TEMPLATE)
+            self._source = _module_source(scene, TEMPLATE + "\n" + RADAU_TEMPLATE)   # both integrators, as above
             self.P = np.asarray(machine.P, dtype=float)
         self.mod = load_module(source=self._source)
         if radau:
@@ -412,6 +414,10 @@ class CompiledStepper:
             self._advance = mod.advance_radau if self.method == "Radau" else mod.advance
             self._refine = mod.refine_radau if self.method == "Radau" else mod.refine
             self._call(0, 0.0, np.zeros(self.maxsize), 0.0, np.zeros(0), False, 1)
+            # the peak refinement runs at the first recorded window: compiled (or loaded) here too
+            Y0 = np.zeros(self.maxsize)
+            Y0[:self.m.n] = 0.0
+            self._refine(0, 0.0, 1e-3 * self.m.period, Y0, self.P.copy(), self.ZG.copy(), 0, 0.0, 1e-3 * self.m.period)
         warm_module(self.mod, self._source, warm)
 
     @property

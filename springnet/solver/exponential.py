@@ -28,9 +28,8 @@ import numpy as np
 
 METHOD = "ExpDOP853"
 COND_MAX = 1e6            # eigenvector condition number (balanced) above which a block is refused
-PROPAGATOR_TOL = 1e-11
-NSLOT = 32                # cached step sizes per phase (the exponentials at the DOP853 nodes)    # |exp(M h) from the eigenvectors - expm(M h)| / scale at h = T/50 and T/2000
-_SCRATCH_AT = 26 + 16     # P index of the scratch offset (generic_kernel.ORDER: ..., X0, X1, XS)
+PROPAGATOR_TOL = 1e-11    # |exp(M h) from the eigenvectors - expm(M h)| / scale at h = T/50 and T/2000
+NSLOT = 32                # cached step sizes per phase (the exponentials at the 16 DOP853 nodes)
 
 
 class Unavailable(Exception):
@@ -245,7 +244,7 @@ def _xat(ph, P, t0, s, out):
             _xadd(P, b, m, NE, oc, ox, lo, g * np.cos(li), g * np.sin(li), e, out)
 
 
-@njit(cache=True, inline='always')
+@njit(cache=True)
 def _xxi(P, b, m, nl, NE, ox, of, oi, row, ncol, h):
     '''xi_e = h beta_e sum_j row[j] exp(-lambda_e c_j h) F_j for the Lawson entries (row: a Butcher row).'''
     for e in range(nl):
@@ -264,7 +263,7 @@ def _xxi(P, b, m, nl, NE, ox, of, oi, row, ncol, h):
         P[ox + NE + e] = h * (br * si + bi * sr)
 
 
-@njit(cache=True, inline='always')
+@njit(cache=True)
 def _xrhs(ph, t, c, s, Y, P, out):
     '''The quadratures' rates into out (the modes and the network are in the block: no rates needed for
     them); returns F_ts. c, s: cos/sin of the drive at t.'''

@@ -226,8 +226,15 @@ def rhs_ph(ph, t, Y, P, ZG, out):
 
 
 @njit(cache=True)
+def _core_obs(ph, t, Y, P, out):
+    """_core compiled once for the observables and the event function (off the stage loop, so not inlined:
+    one copy of it to compile instead of two)."""
+    return _core(ph, t, Y, P, out, 0, False, np.cos(P[0] * t), np.sin(P[0] * t))
+
+
+@njit(cache=True)
 def obs_ph(ph, t, Y, P, ZG, out):
-    Fts, Rc, xs, zt, gap, fv, ind, vt, pd, rate = _core(ph, t, Y, P, out, 0, False, np.cos(P[0] * t), np.sin(P[0] * t))
+    Fts, Rc, xs, zt, gap, fv, ind, vt, pd, rate = _core_obs(ph, t, Y, P, out)
     out[0] = Fts
     out[1] = Rc
     out[2] = xs
@@ -241,7 +248,7 @@ def obs_ph(ph, t, Y, P, ZG, out):
 
 @njit(cache=True)
 def event_ph(ph, t, Y, P, ZG):
-    Fts, Rc, xs, zt, gap, fv, ind, vt, pd, rate = _core(ph, t, Y, P, Y, 0, False, np.cos(P[0] * t), np.sin(P[0] * t))
+    Fts, Rc, xs, zt, gap, fv, ind, vt, pd, rate = _core_obs(ph, t, Y, P, Y)
     if int(P[15]) == 0 and ph == 1:
         return Rc
     return gap

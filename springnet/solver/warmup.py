@@ -1,0 +1,54 @@
+"""Compile the shared tapping kernels once per machine, ahead of the first run:
+
+    python -m springnet.solver.warmup          # after pip install; ~1-3 min of CPU, on every core
+
+The generic kernel serves every linear network and both static laws (DOP853 and Radau IIA in one module),
+the ExpDOP853 kernel the stiff linear networks (solver.exponential); both are compiled into the kernel
+cache ($SPRINGNET_CACHE, default ~/.cache/springnet), the two modules in parallel processes. A model's
+first tapping run then only loads them (its sympy derivation remains); a nonlinear network or a custom
+law still compiles its own kernel on its first run. Safe to run while other springnet processes run: the
+cache's compile lock makes every kernel compile once.
+"""
+from __future__ import annotations
+
+import os
+import subprocess
+import sys
+import time
+
+# each group is one kernel module (one compile lock): the groups run in parallel processes
+GROUPS = {"generic": ("DOP853", "Radau"), "exp": ("ExpDOP853",)}
+
+
+def warm(group: str) -> float:
+    """Compile (or load) the kernels of ``group`` in this process; returns the seconds it took."""
+    import springnet
+    from ..experiments.base import parse_block
+    from ..experiments.tapping import STEADY_FIELDS, TipRun, parse_cantilever, parse_tip
+    from .compiled import CompiledStepper
+    t0 = time.perf_counter()
+    run = TipRun(springnet.load("sls"), parse_cantilever({}), parse_tip({}), {"backend": "compiled"},
+                 parse_block({}, STEADY_FIELDS, allow_type=False))
+    machine = run._machine(80e-9)
+    for method in GROUPS[group]:
+        CompiledStepper(machine, method=method, atol=1e-12)
+    return time.perf_counter() - t0
+
+
+def main(argv=None) -> int:
+    argv = list(sys.argv[1:] if argv is None else argv)
+    if argv[:1] == ["--group"]:
+        print(f"{argv[1]}: {warm(argv[1]):.1f} s", flush=True)
+        return 0
+    t0 = time.perf_counter()
+    procs = [subprocess.Popen([sys.executable, "-m", "springnet.solver.warmup", "--group", g]) for g in GROUPS]
+    rc = 0
+    for p in procs:
+        rc = max(rc, p.wait())
+    print(f"springnet kernels ready in {time.perf_counter() - t0:.0f} s (cache: "
+          f"{os.environ.get('SPRINGNET_CACHE') or '~/.cache/springnet'})")
+    return rc
+
+
+if __name__ == "__main__":
+    sys.exit(main())
