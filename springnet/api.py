@@ -78,12 +78,12 @@ class Model:
             self._phases[name] = compile_phase(derive(self.network, name))
         return self._phases[name]
 
-    def scene(self, n_modes: int, prescribed: bool = False):
-        """The compiled tip scene (cached per number of modes)."""
+    def scene(self, n_modes: int, prescribed: bool = False, bimodal: bool = False):
+        """The compiled tip scene (cached per number of modes; ``bimodal``: mode 2 driven too)."""
         from .afm.scene import Scene
-        key = ("scene", n_modes, prescribed)
+        key = ("scene", n_modes, prescribed, bool(bimodal))
         if key not in self._phases:
-            self._phases[key] = Scene(self, n_modes, prescribed=prescribed)
+            self._phases[key] = Scene(self, n_modes, prescribed=prescribed, bimodal=bimodal)
         return self._phases[key]
 
     def equations(self, phase="held", numeric=False):

@@ -35,6 +35,7 @@ class Cantilever:
     free_amplitude: float = 100e-9  # m
     ratios: list = field(default_factory=lambda: list(DEFAULT_RATIOS))
     drive_frequency: float | None = None   # Hz, mode 1's drive (None: f0, at resonance)
+    free_amplitude_2: float | None = None  # m, A_02: mode 2 driven at its resonance too (a bimodal drive)
 
     def __post_init__(self):
         self.Q = [_positive(f"cantilever.Q[{i}]", q, MAX_Q) for i, q in enumerate(self.Q)]
@@ -52,6 +53,19 @@ class Cantilever:
         if self.drive_frequency is not None:
             self.drive_frequency = _positive("cantilever.drive_frequency", self.drive_frequency,
                                              MAX_DRIVE_RATIO * self.f0, " Hz")
+        if self.free_amplitude_2 is not None:
+            if len(self.Q) < 2:
+                raise SpringnetError("a bimodal drive (free_amplitude_2, or free_amplitude: [A_01, A_02]) needs "
+                                     f"mode 2: cantilever.Q lists {len(self.Q)} quality factor (give 2 or 3, "
+                                     "e.g. Q: [220, 450])")
+            try:
+                a2 = float(self.free_amplitude_2)
+            except (TypeError, ValueError, OverflowError):
+                raise SpringnetError("cantilever.free_amplitude_2 must be a length (m)") from None
+            if not (0 <= a2 <= MAX_AMPLITUDE):
+                raise SpringnetError(f"cantilever.free_amplitude_2 = {a2:g} m must be between 0 and "
+                                     f"{MAX_AMPLITUDE:g} m (0: mode 2's drive off)")
+            self.free_amplitude_2 = a2
 
     @property
     def modes(self) -> int:
@@ -94,6 +108,23 @@ class Cantilever:
         return math.atan2(r / self.Q[0], 1.0 - r * r)
 
     @property
+    def bimodal(self) -> bool:
+        """Whether mode 2 is driven too (docs/physics.md §10): free_amplitude_2 given."""
+        return self.free_amplitude_2 is not None
+
+    @property
+    def omega_drive_2(self) -> float:
+        """Mode 2's drive (rad/s): its resonance w_2 (a bimodal drive)."""
+        return self.omega * self.ratios[1] if len(self.ratios) > 1 else float("nan")
+
+    @property
+    def drive_force_2(self) -> float:
+        """F_2 = k_2 A_02 / Q_2: mode 2's free steady amplitude at its resonance is free_amplitude_2."""
+        if not self.bimodal:
+            return 0.0
+        return self.k * self.ratios[1] ** 2 * self.free_amplitude_2 / self.Q[1]
+
+    @property
     def period(self) -> float:
         """The drive period 1/f_drive (1/f0 at resonance)."""
         return 1.0 / self.f_drive
@@ -101,7 +132,9 @@ class Cantilever:
     def as_dict(self):
         return {"k": self.k, "f0": self.f0, "Q": list(self.Q), "modes": self.modes,
                 "free_amplitude": self.free_amplitude, "frequency_ratios": list(self.ratios),
-                "drive_frequency": self.f_drive, "drive_force": self.drive_force}
+                "drive_frequency": self.f_drive, "drive_force": self.drive_force,
+                **({"free_amplitude_2": self.free_amplitude_2, "drive_frequency_2": self.omega_drive_2 / (2 * math.pi),
+                    "drive_force_2": self.drive_force_2} if self.bimodal else {})}
 
 
 @dataclass

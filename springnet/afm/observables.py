@@ -5,14 +5,16 @@ import math
 
 import numpy as np
 
-from .scene import OBSERVABLES, QUADRATURES
+from .scene import OBSERVABLES, QUADRATURES, QUADRATURES_2
 
-QI = {name: i for i, name in enumerate(QUADRATURES)}
+QI = {name: i for i, name in enumerate(QUADRATURES + QUADRATURES_2)}
 OI = {name: i for i, name in enumerate(OBSERVABLES)}
 
 
-def window_observables(dq, N, cantilever, tip_only=False, prescribed=False):
-    """Observables of one window of N periods from the change ``dq`` of the quadratures."""
+def window_observables(dq, N, cantilever, tip_only=False, prescribed=False, mode2_periods=None):
+    """Observables of one window of N periods from the change ``dq`` of the quadratures; with a bimodal
+    drive (``dq`` holding scene.QUADRATURES_2 too) mode 2's, its window holding ``mode2_periods`` periods
+    of its drive (docs/physics.md §10)."""
     T = 1.0 / cantilever.f_drive            # the drive's (docs/physics.md §10)
     w = cantilever.omega_drive
     I, K = dq[QI["I"]], dq[QI["K"]]
@@ -42,7 +44,31 @@ def window_observables(dq, N, cantilever, tip_only=False, prescribed=False):
             "mode1_damping_loss": dq[QI["W_damp1"]] / N,
         })
         out["cleveland_minus_mode1_work"] = out["cleveland_dissipation"] - out["mode1_tip_work"]
+        if len(dq) > len(QUADRATURES):
+            out.update(_mode2(dq, N, cantilever, mode2_periods))
     out["energy_balance_residual"] = out["dissipated_energy"] - out["dashpot_dissipation"] - out["vdw_work"]
+    return out
+
+
+def _mode2(dq, N, cant, N2):
+    """Mode 2's observables of a bimodal window (docs/physics.md §10): A_2, phi_2 by projection on its own
+    drive over the N2 periods of that drive in the window; the §10 estimates E_obs,2 and V_obs,2 (at
+    resonance, m_2 w_2 w_d2 = k_2); the tip's, the drive's and the damping's work on mode 2 per mode-1 period."""
+    T = 1.0 / cant.f_drive
+    w2 = cant.omega_drive_2
+    N2 = N * w2 / cant.omega_drive if N2 is None else N2
+    I2, K2 = dq[QI["I2"]], dq[QI["K2"]]
+    A2 = w2 / (math.pi * N2) * math.hypot(I2, K2)
+    phi2 = math.degrees(math.atan2(K2, I2))
+    k2, Q2, F2 = cant.k * cant.ratios[1] ** 2, cant.Q[1], cant.drive_force_2
+    out = {"amplitude_2": A2, "phase_2_deg": phi2,
+           "setpoint_2": A2 / cant.free_amplitude_2 if cant.free_amplitude_2 else None,
+           "virial_2": dq[QI["virial2"]] / (N * T),
+           "cleveland_dissipation_2": math.pi * A2 * (F2 * math.sin(math.radians(phi2)) - k2 * A2 / Q2),
+           "virial_estimate_2": -(A2 / 2) * F2 * math.cos(math.radians(phi2)),
+           "mode2_tip_work": dq[QI["W_ts_mode2"]] / N,
+           "mode2_drive_work": dq[QI["W_drive2"]] / N,
+           "mode2_damping_loss": dq[QI["W_damp2"]] / N}
     return out
 
 

@@ -26,6 +26,8 @@ from ..network.elements import reduced_modulus
 
 QUADRATURES = ["I", "K", "E_ts", "E_dash", "W_vdw", "virial", "contact_time",
                "W_ts_mode1", "W_drive1", "W_damp1"]
+# a bimodal drive (docs/physics.md §10) adds mode 2's projections on its own drive and its energy terms
+QUADRATURES_2 = ["I2", "K2", "virial2", "W_ts_mode2", "W_drive2", "W_damp2"]
 OBSERVABLES = ["F_ts", "R_c", "surface", "tip", "gap", "F_vdw", "indentation", "tip_velocity"]
 P_BASE = ["omega", "F1", "z_c", "HR6", "a0", "A_p"]
 
@@ -50,22 +52,26 @@ class ScenePhase:
     in_contact: bool
     z_nodes: list = field(default_factory=list)
     fns: dict = field(default_factory=dict)
+    nq: int = len(QUADRATURES)     # quadratures at the end of the state (more with a bimodal drive)
 
     def size(self, n_modes):
-        return 2 * n_modes + self.n_net + len(QUADRATURES)
+        return 2 * n_modes + self.n_net + self.nq
 
 
 class Scene:
     """Symbolic phases of a tip experiment and their generated code."""
 
-    def __init__(self, model, n_modes: int, prescribed: bool = False):
+    def __init__(self, model, n_modes: int, prescribed: bool = False, bimodal: bool = False):
         self.model = model
         self.n = 0 if prescribed else n_modes
         self.prescribed = prescribed
+        # mode 2 driven too, F_2 cos(w_d2 t), w_d2 = P[-2], F_2 = P[-1] (the last two entries of P, always there)
+        self.bimodal = bool(bimodal) and self.n >= 2
+        self.quadratures = QUADRATURES + (QUADRATURES_2 if self.bimodal else [])
         self.static = model.spec.is_static
         t = sp.Symbol("t", real=True)
         self.t = t
-        P = [sp.Symbol(f"P_{i}", real=True) for i in range(len(P_BASE) + 3 * max(self.n, 1))]
+        P = [sp.Symbol(f"P_{i}", real=True) for i in range(len(P_BASE) + 3 * max(self.n, 1) + 2)]
         self.P = P
         n = self.n
         zs = [sp.Symbol(f"zm{i + 1}", real=True) for i in range(n)]
@@ -85,7 +91,14 @@ class Scene:
             self._static_phases()
         else:
             self._network_phases()
+        for ph in self.phases.values():
+            ph.nq = len(self.quadratures)
         self._generate()
+
+    @property
+    def i_omega2(self) -> int:
+        """P's index of mode 2's drive frequency w_d2 (rad/s); F_2 follows it."""
+        return len(self.P) - 2
 
     # ------------------------------------------------------------------ phases
     def _network_phases(self):
@@ -172,10 +185,11 @@ class Scene:
         t = self.t
         omega, F1 = self.P[0], self.P[1]
         n = self.n
+        omega2, F2 = self.P[-2], self.P[-1]
         mode_rhs = []
         for i in range(n):
             k, w, Q = (self.P[p_index(x, i)] for x in ("k", "w", "Q"))
-            drive = F1 * sp.cos(omega * t) if i == 0 else 0
+            drive = F1 * sp.cos(omega * t) if i == 0 else F2 * sp.cos(omega2 * t) if (i == 1 and self.bimodal) else 0
             mode_rhs.append(w ** 2 * (drive + F_ts) / k - w ** 2 * self.zs[i] - (w / Q) * self.vs[i])
         if n:
             z1, v1 = self.zs[0], self.vs[0]
@@ -190,7 +204,13 @@ class Scene:
             vir = F_ts * zrel
         quad = modes_q + [-F_ts * self.v_tip, p_dash, w_vdw_rate, vir,
                           sp.Integer(1 if phase.in_contact else 0)] + m1q
-        state = list(self.zs) + list(self.vs) + list(ynet) + [sp.Symbol(f"q{i}", real=True) for i in range(len(QUADRATURES))]
+        if self.bimodal:
+            z2, v2 = self.zs[1], self.vs[1]
+            k2, w2, Q2 = (self.P[p_index(x, 1)] for x in ("k", "w", "Q"))
+            quad += [z2 * sp.cos(omega2 * t), z2 * sp.sin(omega2 * t), F_ts * z2, -F_ts * v2,
+                     F2 * sp.cos(omega2 * t) * v2, (k2 / (w2 * Q2)) * v2 ** 2]
+        state = list(self.zs) + list(self.vs) + list(ynet) + [sp.Symbol(f"q{i}", real=True)
+                                                              for i in range(len(self.quadratures))]
         rhs = list(self.vs) + mode_rhs + list(rhs_net) + quad
         obs = [F_ts, R_c, x_s, self.z_tip, gap, F_vdw, indentation, self.v_tip]
         self.phases[name] = phase
@@ -265,6 +285,8 @@ class Scene:
             for i, (k, w, Q) in enumerate(zip(cantilever.stiffnesses(), cantilever.omegas(), cantilever.Q)):
                 if i < self.n:
                     P[p_index("k", i)], P[p_index("w", i)], P[p_index("Q", i)] = k, w, Q
+            if self.bimodal and cantilever.bimodal:
+                P[self.i_omega2], P[self.i_omega2 + 1] = cantilever.omega_drive_2, cantilever.drive_force_2
         P[p_index("omega")] = omega
         P[p_index("z_c")] = z_c
         P[p_index("HR6")] = tip.HR6

@@ -23,7 +23,6 @@ from ..solver.generic_kernel import QS_THRESHOLD, linear_data, reduce_stiff
 from ..solver.scipy_path import ScipyStepper
 from .cantilever import Cantilever, Tip
 from .observables import DENSE_PER_PERIOD, NEAR_GAP, OI, resolved_period, window_observables
-from .scene import QUADRATURES
 from .setpoint import z_c_for_setpoint
 from .shooting import shoot
 
@@ -31,6 +30,25 @@ STIFF_THRESHOLD = 1e3     # max |rate| x period above which the implicit method 
 HARMONIC_BELOW = 0.9      # steady.start auto: the harmonic guess below this z_c / A_01, the free start above
 START_CHOICES = ("auto", "free", "repulsive", "attractive")
 ORBIT_MAX, ORBIT_TOL = 8, 1e-5   # brute force: orbits of up to 8 drive periods are recognised
+QP_MAX_WINDOW = 1000      # bimodal drive: the window holds whole periods of both drives if some N <= this does
+QP_EXACT = 1e-9           # ... to this fraction of a mode-2 period per mode-2 period (N r an integer to 1e-9 N r)
+QP_MIN_WINDOW = 100       # ... else (an irrational ratio) at least this many mode-1 periods, the leakage stated
+
+
+def quasi_periodic_window(ratio: float, at_least: int = 1) -> dict:
+    """The averaging window of a two-frequency drive (docs/physics.md §10): the smallest N >= at_least of
+    mode-1 drive periods holding a whole number of mode-2 drive periods (ratio = f_d2 / f_d1; 6.27: N = 100,
+    627 mode-2 periods), the drive state then repeating every window; when no N <= QP_MAX_WINDOW does, N =
+    max(at_least, QP_MIN_WINDOW) and ``leakage`` the fraction of a mode-2 period left over, per mode-2 period
+    in the window (the projections' relative error is of that order)."""
+    for N in range(max(1, at_least), QP_MAX_WINDOW + 1):
+        x = N * ratio
+        if abs(x - round(x)) <= QP_EXACT * x and round(x) >= 1:
+            return {"window_periods": N, "mode2_window_periods": float(round(x)), "leakage": 0.0,
+                    "frequency_ratio": ratio}
+    N = max(at_least, QP_MIN_WINDOW)
+    x = N * ratio
+    return {"window_periods": N, "mode2_window_periods": x, "leakage": abs(x - round(x)) / x, "frequency_ratio": ratio}
 
 
 class TipRun:
@@ -46,7 +64,9 @@ class TipRun:
         self.spp = int(samples_per_period)
         self.prescribed = prescribed          # dict(amplitude, frequency, cycles) or None
         t0 = time.perf_counter()
-        self.scene = model.scene(0 if prescribed else cantilever.modes, prescribed=bool(prescribed))
+        self.bimodal = bool(cantilever.bimodal) and not prescribed
+        self.scene = model.scene(0 if prescribed else cantilever.modes, prescribed=bool(prescribed),
+                                 bimodal=self.bimodal)
         self.compile_time = time.perf_counter() - t0
 
     @property
@@ -115,6 +135,8 @@ class TipRun:
         """Whether ExpDOP853 can run this scene: a linear network whose phases have safe exact blocks
         (solver.exponential); otherwise a stiff sample runs on Radau IIA."""
         from ..solver.exponential import Unavailable, check
+        if self.bimodal:
+            return False                       # its Lawson modes carry mode 1's drive only
         try:
             check(self.model, machine, fast_modes)
             return True
@@ -184,7 +206,10 @@ class TipRun:
         w = 2 * math.pi / T
         Es = self.cant.k * A ** 2 / self.cant.Q[0]
         modes = np.concatenate([np.full(n, A), np.full(n, A * w)])
-        q = np.array([A * T, A * T, Es, Es, Es, Es / self.cant.Q[0] * T * self.cant.Q[0], T, Es, Es, Es]) * 1e-2
+        q = [A * T, A * T, Es, Es, Es, Es * T, T, Es, Es, Es]
+        if self.bimodal:
+            q += [A * T, A * T, Es * T, Es, Es, Es]           # scene.QUADRATURES_2
+        q = np.array(q) * 1e-2
         return {"modes": modes, "net": 1e-2 * A, "q": q}
 
     def initial(self, machine, z_c=None, guess=None):
@@ -207,6 +232,9 @@ class TipRun:
                 # z_1 = A01 cos(w t - phi_0), phi_0 the free lag (90 deg at resonance: A01 sin(w t))
                 phi0 = self.cant.free_phase
                 z[0], v[0] = A01 * math.cos(phi0), A01 * w * math.sin(phi0)
+            if self.bimodal:
+                # mode 2's free steady state at its resonance: z_2 = A02 sin(w_2 t) (docs/physics.md §10)
+                z[1], v[1] = 0.0, self.cant.free_amplitude_2 * self.cant.omega_drive_2
         return machine.initial(0.0, z, v)
 
     def _start(self, machine, z_c):
@@ -240,7 +268,16 @@ class TipRun:
         floor = 1e-3 * self.cant.k * self.cant.free_amplitude ** 2 / self.cant.Q[0]
         max_p = int(self.steady["max_periods"])
         min_p = int(self.steady["min_periods"])
-        use_shooting = self.steady.get("method", "shooting") == "shooting"
+        # a two-frequency drive is quasi-periodic: no period map to shoot on; windows of whole periods of both
+        # drives decide the steady state (docs/physics.md §10)
+        use_shooting = self.steady.get("method", "shooting") == "shooting" and not self.bimodal
+        qp = None
+        if self.bimodal:
+            qp = quasi_periodic_window(self.cant.omega_drive_2 / self.cant.omega_drive)
+            N = qp["window_periods"] * max(1, math.ceil(N / qp["window_periods"]))
+            qp["window_periods"] = N
+            qp["mode2_window_periods"] = N * qp["frequency_ratio"] if qp["leakage"] else float(round(N * qp["frequency_ratio"]))
+            max_p = max(max_p, N)
         t = 0.0
         periods = 0
         self._status = progress.Status(f"{self.model.name}: tapping at z_c = {z_c * 1e9:.5g} nm") if self.show_status \
@@ -253,7 +290,7 @@ class TipRun:
             name, Y = self._start(machine, z_c)
         else:
             name, Y = self.initial(machine, z_c)
-        nq = len(QUADRATURES)
+        nq = len(self.scene.quadratures)
         prev = None
         obs = None
         history = []
@@ -306,7 +343,7 @@ class TipRun:
                 break
             t = t_a + N * T
             periods += N
-            obs = window_observables(Y[-nq:] - q0, N, self.cant)
+            obs = window_observables(Y[-nq:] - q0, N, self.cant, mode2_periods=qp and qp["mode2_window_periods"])
             history.append((periods, obs["amplitude"], obs["dissipated_energy"]))
             if self._status is not None and prev is not None:
                 change = abs(obs["amplitude"] - prev["amplitude"]) / max(abs(obs["amplitude"]), 1e-300)
@@ -316,12 +353,18 @@ class TipRun:
                 dE = abs(obs["dissipated_energy"] - prev["dissipated_energy"]) / max(abs(obs["dissipated_energy"]), floor)
                 changes = (dA, dE)
                 ok = dA < tol and dE < tol and periods >= min_p
+                if qp is not None:          # mode 2's amplitude too (against 1e-3 A_01: A_02 may be 0)
+                    dA2 = abs(obs["amplitude_2"] - prev["amplitude_2"]) / max(abs(obs["amplitude_2"]),
+                                                                               1e-3 * self.cant.free_amplitude)
+                    qp["last_rel_change_amplitude_2"] = dA2
+                    ok = ok and dA2 < tol
             else:
                 ok = False
             prev = obs
             if final and (ok or periods + N > max_p or budget.elapsed > 0.8 * budget.wall_time
                           or (no_orbit and obs["contact_fraction"] > 0)):
-                if orbit is None and not shooting.get("converged") and budget.elapsed < 0.8 * budget.wall_time:
+                if orbit is None and not shooting.get("converged") and budget.elapsed < 0.8 * budget.wall_time \
+                        and not self.bimodal:
                     # brute force: which orbit is this (or is there none)? a period-p orbit is steady in
                     # windows of whole orbits only: measure it again in those
                     orbit = self._orbit_period(machine, stepper, name, t, Y)
@@ -347,12 +390,22 @@ class TipRun:
                         "last_rel_change_dissipation": changes[1], "events": machine.events,
                         "max_chatter_run": machine.max_chatter_run,
                         "steady_method": ("Newton shooting on the period map, confirmed by the window criterion"
-                                          if shooting.get("used") else "brute force (window criterion)"),
+                                          if shooting.get("used") else
+                                          "brute force (window criterion; a bimodal drive is quasi-periodic: no "
+                                          "shooting)" if self.bimodal else "brute force (window criterion)"),
                         "shooting": {k: v for k, v in shooting.items() if k != "used"},
                         "budget": budget.as_dict()})
         if orbit is not None:
             summary["orbit"] = orbit
         summary["orbit_period"] = (1 if orbit is None else orbit["period"]) if steady else None
+        if qp is not None:
+            summary["orbit_period"] = None
+            summary["quasi_periodic"] = dict(
+                qp, criterion=(f"relative change of A_1, A_2 and E_ts below {tol:g} between successive windows of "
+                               f"{N} mode-1 drive periods ({qp['mode2_window_periods']:.6g} mode-2 drive periods)"),
+                window=("whole periods of both drives" if not qp["leakage"] else
+                        f"no whole number of mode-2 periods within {QP_MAX_WINDOW} mode-1 periods: leakage "
+                        f"{qp['leakage']:.2g} of a mode-2 period per mode-2 period"))
         if orbit is not None and orbit["period"] is None:
             summary["orbit_note"] = (f"no periodic orbit of up to {ORBIT_MAX} drive periods: irregular tapping "
                                      f"(contact and release events per period over the last {2 * ORBIT_MAX}: "

@@ -87,7 +87,9 @@ class ApproachCurve(Experiment):
             status.close()
         table = {"z_c": np.array([r["z_c"] for r in rows]),
                  "direction": np.array([0.0 if r["direction"] == "approach" else 1.0 for r in rows])}
-        for c in COLUMNS:
+        from .sweep import BIMODAL_COLUMNS
+        bimodal = [c for c in BIMODAL_COLUMNS if rows and c in rows[0]["summary"]]    # a bimodal drive's
+        for c in COLUMNS + bimodal:
             table[c] = np.array([_num(r["summary"].get(c)) for r in rows])
         table["repulsive"] = np.array([1.0 if r["summary"]["regime"] == "repulsive" else 0.0 for r in rows])
         table["time_s"] = np.array([r["time_s"] for r in rows])

@@ -31,7 +31,8 @@ from ..results import Result, _jsonable, make_folder, os_cause, write_error
 from .base import REGISTRY, Experiment, Field, register
 from .tapping import Tapping, TipRun
 
-CANTILEVER_KEYS = {"f0": "Hz", "k": "N/m", "free_amplitude": "m", "Q1": "", "drive_frequency": "Hz"}
+CANTILEVER_KEYS = {"f0": "Hz", "k": "N/m", "free_amplitude": "m", "Q1": "", "drive_frequency": "Hz",
+                   "free_amplitude_2": "m"}
 TIP_KEYS = {"R": "m", "hamaker": "J", "a0": "m"}
 EXPERIMENT_KEYS = {"setpoint": "", "z_c": "m", "velocity": "m/s", "dwell": "s"}    # tapping; ramp
 BASE_TYPES = ("tapping", "ramp")
@@ -42,6 +43,8 @@ _VARY_NAME = re.compile(r"[A-Za-z_]\w*(\.[A-Za-z_]\w*)?")     # setpoint, f0, ca
 SUMMARY_COLUMNS = ["amplitude", "phase_deg", "setpoint", "dissipated_energy", "dashpot_dissipation", "vdw_work",
                    "cleveland_dissipation", "virial", "virial_estimate", "max_force", "max_reaction",
                    "max_indentation", "contact_fraction", "z_c", "steady_state", "periods"]
+# a bimodal drive's (in sweep.csv when the runs have them)
+BIMODAL_COLUMNS = ["amplitude_2", "phase_2_deg", "setpoint_2", "virial_2", "cleveland_dissipation_2", "mode2_tip_work"]
 # a sweep of force ramps (base type: ramp): the columns of sweep.csv
 RAMP_COLUMNS = ["max_force", "adhesion_force", "hysteresis_energy", "dashpot_dissipation", "vdw_work", "jump_losses",
                 "cantilever_damping", "stored_energy_change", "energy_balance_residual", "max_indentation",
@@ -245,6 +248,11 @@ class Sweep(Experiment):
                 Q = list(cant.get("Q") or DEFAULT_Q)
                 Q[0] = v
                 cant["Q"] = Q
+            elif where == "cantilever" and name in ("free_amplitude", "free_amplitude_2") \
+                    and isinstance(cant.get("free_amplitude"), list):
+                pair = list(cant["free_amplitude"])       # a bimodal [A_01, A_02]: the entry varied
+                pair[0 if name == "free_amplitude" else 1] = v
+                cant["free_amplitude"] = pair
             elif where == "cantilever":
                 cant[name] = v
             elif where == "tip":
@@ -460,7 +468,7 @@ def _run_point(spec, exp_raw, given, targets, file, keep_curve, cache, run):
     row = {k: v for k, v in given.items()}
     if "setpoint" in given:
         row["setpoint_target"] = row.pop("setpoint")
-    row.update({k: summary[k] for k in SUMMARY_COLUMNS if k in summary})
+    row.update({k: summary[k] for k in SUMMARY_COLUMNS + BIMODAL_COLUMNS if k in summary})
     row.update(extra)
     if summary.get("warnings"):
         row["warnings"] = list(summary["warnings"])

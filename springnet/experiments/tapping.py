@@ -5,10 +5,11 @@ springnet.afm.shooting (Newton on the period map) and springnet.afm.setpoint (th
 """
 from __future__ import annotations
 
+import copy
+
 from ..errors import SpringnetError
 from ..io.loader import line_of
 from ..afm.cantilever import Cantilever, Tip, DEFAULT_Q, DEFAULT_RATIOS
-from ..afm.scene import QUADRATURES
 from ..afm.tiprun import START_CHOICES, STIFF_THRESHOLD, TipRun  # noqa: F401 - TipRun: what sweep, prescribed run
 from ..results import Result
 from ..solver.generic_kernel import QS_THRESHOLD
@@ -21,7 +22,11 @@ CANTILEVER_FIELDS = {
                                           "the one that gives free_amplitude at this frequency"),
     "Q": Field("", None, kind="list", doc="quality factors, one per mode, 1 to 3 modes (default "
                + ", ".join(f"{q:g}" for q in DEFAULT_Q) + ")"),
-    "free_amplitude": Field("m", 100e-9, doc="A_01, mode 1's free amplitude (sets the drive force)"),
+    "free_amplitude": Field("m", 100e-9, doc="A_01, mode 1's free amplitude (sets the drive force); a list "
+                            "[A_01, A_02] is a bimodal drive (the same as free_amplitude_2: A_02)"),
+    "free_amplitude_2": Field("m", None, doc="A_02: mode 2 driven too, at its resonance f0 x frequency_ratios[1], "
+                              "with the force k_2 A_02 / Q_2 (a bimodal drive; 0 switches its drive off but keeps "
+                              "the bimodal observables)"),
     "modes": Field("", None, kind="int", doc="modes simulated, at most the length of Q (default: all of Q)"),
     "frequency_ratios": Field("", None, kind="list", doc="f_i/f0 of the modes (default "
                               + ", ".join(f"{r:g}" for r in DEFAULT_RATIOS) + "; the first is 1)"),
@@ -43,11 +48,24 @@ STEADY_FIELDS = {"tol": Field("", 1e-7, doc="relative change of A_1 and E_ts bet
 TAPPING_SOLVER = {"rtol": 1e-9, "backend": "auto"}
 
 
+def _bimodal_list(raw, file=None):
+    """``free_amplitude: [A_01, A_02]`` (a bimodal drive) as free_amplitude and free_amplitude_2."""
+    fa = raw.get("free_amplitude")
+    line = line_of(raw, "free_amplitude")
+    if len(fa) != 2:
+        raise SpringnetError(f"free_amplitude lists {len(fa)} amplitudes: give one (mode 1) or two (a bimodal drive "
+                             "of modes 1 and 2, e.g. [100 nm, 2 nm])", file=file, line=line, context="experiment cantilever")
+    if raw.get("free_amplitude_2") is not None:
+        raise SpringnetError("free_amplitude lists two amplitudes and free_amplitude_2 is given too: give A_02 once",
+                             file=file, line=line, context="experiment cantilever")
+    out = copy.copy(raw)          # keeps the line numbers (LineDict)
+    out["free_amplitude"], out["free_amplitude_2"] = fa[0], fa[1]
+    return out
+
+
 def parse_cantilever(raw, file=None):
     if isinstance(raw, dict) and isinstance(raw.get("free_amplitude"), list):
-        raise SpringnetError("free_amplitude: a list (a bimodal drive of modes 1 and 2) is not supported yet; give "
-                             "mode 1's free amplitude alone, e.g. 100 nm", file=file, line=line_of(raw, "free_amplitude"),
-                             context="experiment cantilever")
+        raw = _bimodal_list(raw, file)
     c = parse_block(raw, CANTILEVER_FIELDS, file=file, context="experiment cantilever", allow_type=False)
     where = {"file": file, "line": getattr(raw, "line", None), "context": "experiment cantilever"}
     Q = c["Q"] if c["Q"] is not None else list(DEFAULT_Q)
@@ -62,7 +80,7 @@ def parse_cantilever(raw, file=None):
         ratios = [1.0] + ratios
     try:
         return Cantilever(k=c["k"], f0=c["f0"], Q=Q[:modes], free_amplitude=c["free_amplitude"], ratios=ratios,
-                          drive_frequency=c["drive_frequency"])
+                          drive_frequency=c["drive_frequency"], free_amplitude_2=c["free_amplitude_2"])
     except SpringnetError as err:
         raise err.located(**where) from None
 
@@ -133,7 +151,7 @@ class Tapping(Experiment):
                                    "(a linear network: its linear states propagated exactly) or Radau IIA"),
                 "fast_modes": summary["solver_stats"]["fast_modes"],
                 "rtol": p["solver"].get("rtol"), "events": "contact/release located by root finding (terminal events)",
-                "states": _states(model, run.scene), "quadratures": list(QUADRATURES)}
+                "states": _states(model, run.scene), "quadratures": list(run.scene.quadratures)}
         result = Result("tapping", model.name, ts, summary)
         # the last period resolved at its events and near the surface (afm.observables.resolved_period)
         result.period = getattr(run, "periods", {}).get(z_c, run.last_period)

@@ -68,6 +68,12 @@ UNITS = {
     "amplitude_after": "m", "phase_deg_before": "deg", "phase_deg_after": "deg", "check_amplitude": "m",
     "periods_per_point": "1", "continued_periods_per_point": "1", "max_periods": "1", "bistable_z_c": "m",
     "jumps_found": "1", "back_amplitude": "m",
+    # the second drive of a bimodal tapping run (docs/physics.md §10)
+    "amplitude_2": "m", "phase_2_deg": "deg", "setpoint_2": "1", "virial_2": "J", "virial_estimate_2": "J",
+    "cleveland_dissipation_2": "J", "mode2_tip_work": "J", "mode2_drive_work": "J", "mode2_damping_loss": "J",
+    "free_amplitude_2": "m", "drive_frequency_2": "Hz",
+    "drive_force_2": "N", "mode2_window_periods": "1", "leakage": "1", "frequency_ratio": "1",
+    "last_rel_change_amplitude_2": "1",
     # sweeps
     "points": "1", "points_total": "1", "points_done": "1", "resumed_points": "1", "computed_points": "1",
     "non_steady_points": "1",

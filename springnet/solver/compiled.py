@@ -172,24 +172,41 @@ def _module_source(scene, template=TEMPLATE) -> str:
     return "\n".join(lines)
 
 
-def generic_source() -> str:
+def integrators(nq=None) -> str:
+    """DOP853 and Radau IIA for states whose last ``nq`` entries are quadratures (out of the error
+    control): 10, or 16 with a bimodal drive (afm.scene.QUADRATURES, QUADRATURES_2)."""
+    from ..afm.scene import QUADRATURES
+    src = TEMPLATE + "\n" + RADAU_TEMPLATE
+    if nq is None or nq == len(QUADRATURES):
+        return src
+    old = (f"\n_NQ = {len(QUADRATURES)}\n", f"\n_RNQ = {len(QUADRATURES)} ")
+    assert all(src.count(o) == 1 for o in old), "the integrator templates' quadrature counts moved"
+    return src.replace(old[0], f"\n_NQ = {nq}\n").replace(old[1], f"\n_RNQ = {nq} ")
+
+
+def generic_source(bimodal=False) -> str:
     """The generic kernel with both integrators, DOP853 (advance / refine) and Radau IIA (advance_radau /
     refine_radau), in one module: numba compiles each integrator when first used, and the scene functions
-    once for both (an automatic DOP853 that hands a run over to Radau IIA compiles only the Radau part)."""
-    from .generic_kernel import SOURCE
-    return "import math\nimport numpy as np\n" + NJIT + SOURCE + "\n" + TEMPLATE + "\n" + RADAU_TEMPLATE
+    once for both (an automatic DOP853 that hands a run over to Radau IIA compiles only the Radau part).
+    ``bimodal``: mode 2 driven too (another module, compiled on the first bimodal run)."""
+    from .generic_kernel import SOURCE, header
+    src = "import math\nimport numpy as np\n" + NJIT + header(bimodal) + SOURCE + "\n"
+    if not bimodal:
+        return src + integrators()
+    from ..afm.scene import QUADRATURES, QUADRATURES_2
+    return src + integrators(len(QUADRATURES) + len(QUADRATURES_2))
 
 
 def generic_source_exp() -> str:
     """The generic kernel with DOP853 and the linear states propagated exactly (solver.exponential)."""
     from .exponential import template
-    from .generic_kernel import SOURCE
-    return "import math\nimport numpy as np\n" + NJIT + SOURCE + "\n" + template()
+    from .generic_kernel import SOURCE, header
+    return "import math\nimport numpy as np\n" + NJIT + header(False) + SOURCE + "\n" + template()
 
 
-def generic_source_radau() -> str:
+def generic_source_radau(bimodal=False) -> str:
     """The generic kernel's module, for Radau IIA (advance_radau / refine_radau): the same as DOP853's."""
-    return generic_source()
+    return generic_source(bimodal)
 
 
 def load_module(scene=None, source=None, fresh=False):
@@ -331,7 +348,11 @@ class CompiledStepper:
             self.kernel = "generic (linear network matrices / static law)"
             if self.maps is not None:
                 self.kernel += "; " + self.fast_modes
-            self._source = generic_source_radau() if radau else generic_source_exp() if exact else generic_source()
+            bimodal = getattr(scene, "bimodal", False)
+            if exact and bimodal:
+                raise SpringnetError(f"solver.method {EXP} does not drive mode 2: a bimodal drive runs on DOP853 or Radau")
+            self._source = generic_source_radau(bimodal) if radau else generic_source_exp() if exact \
+                else generic_source(bimodal)
             self.P = pack(model, machine.P, scene.n, scene.prescribed, data)
             if exact:
                 from .exponential import pack as pack_exact
@@ -339,7 +360,7 @@ class CompiledStepper:
                 self.kernel += "; linear states propagated exactly, cantilever modes in Lawson form (ExpDOP853)"
         else:
             self.kernel = "generated (nonlinear network)"
-            self._source = _module_source(scene, TEMPLATE + "\n" + RADAU_TEMPLATE)   # both integrators, as above
+            self._source = _module_source(scene, integrators(len(scene.quadratures)))   # both integrators, as above
             self.P = np.asarray(machine.P, dtype=float)
         self.mod = load_module(source=self._source)
         if radau:

@@ -127,7 +127,7 @@ class PhaseMachine:
 
     def scene_quadratures(self):
         from ..afm.scene import QUADRATURES
-        return QUADRATURES
+        return getattr(self.scene, "quadratures", QUADRATURES)
 
     def observe(self, name, t, Y):
         ph = self.phase(name)

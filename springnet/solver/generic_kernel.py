@@ -19,10 +19,19 @@ import sympy as sp
 BASE = 15            # P[0:15]: P_BASE (6) + 3 modes x (k, w, Q)
 H = 15               # header
 DATA = 48            # P[26:26+len(ORDER)]: the offsets of the ORDER chunks; the chunks from here on
+I_OMEGA2, I_F2 = 43, 44   # a bimodal drive: mode 2's drive frequency and force (the scene's last two P entries)
 _KIND = {"network": 0, "dmt_garcia": 1, "dmt_gotsmann": 2}
 # network modes with |rate| x T above this follow their input quasi-statically (reduce_stiff): the
 # expansion's error falls as (1/(rate T))^2, ~3e-7 of E_ts at this threshold, ~2e-8 at 1e7
 QS_THRESHOLD = 3e6
+
+def header(bimodal=False):
+    """The module constants SOURCE reads: the number of quadratures and whether mode 2 is driven too (a
+    bimodal drive: another module, so that the single-drive kernel carries none of it)."""
+    from ..afm.scene import QUADRATURES, QUADRATURES_2
+    nq = len(QUADRATURES) + (len(QUADRATURES_2) if bimodal else 0)
+    return f"_GNQ = {nq}\n_BIMODAL = {bool(bimodal)}\n"
+
 
 SOURCE = r'''
 
@@ -36,13 +45,13 @@ def _nm(P):
 def size_(ph, P):
     nm = int(P[16])
     if ph == 0:
-        return 2 * nm + int(P[18]) + 10
-    return 2 * nm + int(P[19]) + 10
+        return 2 * nm + int(P[18]) + _GNQ
+    return 2 * nm + int(P[19]) + _GNQ
 
 
 @njit(cache=True, inline='always')
 def maxsize_(P):
-    return 2 * int(P[16]) + max(int(P[18]), int(P[19])) + 10
+    return 2 * int(P[16]) + max(int(P[18]), int(P[19])) + _GNQ
 
 
 @njit(cache=True, inline='always')
@@ -185,12 +194,19 @@ def rhs_fast(ph, t, Y, P, ZG, out):
     w = P[0]
     c = np.cos(w * t)
     s = np.sin(w * t)
+    c2 = 0.0
+    s2 = 0.0
+    if _BIMODAL:                      # a compile-time constant: the single-drive kernel has no mode-2 drive
+        c2 = np.cos(P[43] * t)
+        s2 = np.sin(P[43] * t)
     Fts, Rc, xs, zt, gap, fv, ind, vt, pd, rate = _core(ph, t, Y, P, out, 2 * nm, True, c, s)
     for i in range(nm):
         k = P[6 + 3 * i]
         wi = P[7 + 3 * i]
         Q = P[8 + 3 * i]
         drive = P[1] * c if i == 0 else 0.0
+        if _BIMODAL and i == 1:
+            drive = P[44] * c2
         out[i] = Y[nm + i]
         out[nm + i] = wi * wi * (drive + Fts) / k - wi * wi * Y[i] - (wi / Q) * Y[nm + i]
     o = 2 * nm
@@ -217,6 +233,17 @@ def rhs_fast(ph, t, Y, P, ZG, out):
         out[q + 7] = 0.0
         out[q + 8] = 0.0
         out[q + 9] = 0.0
+    if _BIMODAL:
+        # mode 2 against its own drive (scene.QUADRATURES_2): I2, K2, virial2, W_ts_mode2, W_drive2, W_damp2
+        z2 = Y[1]
+        v2 = Y[nm + 1]
+        k2, w2, Q2 = P[9], P[10], P[11]
+        out[q + 10] = z2 * c2
+        out[q + 11] = z2 * s2
+        out[q + 12] = Fts * z2
+        out[q + 13] = -Fts * v2
+        out[q + 14] = P[44] * c2 * v2
+        out[q + 15] = (k2 / (w2 * Q2)) * v2 * v2
     return out
 
 
@@ -305,14 +332,14 @@ def switch_ph(ph, t, Y, P, ZG):
     pos_ph(ph, t, Y, P, ZG[ph], pos)
     nold = nf if ph == 0 else nc
     nnew = nc if ph == 0 else nf
-    q = Y[o + nold:o + nold + 10].copy()
+    q = Y[o + nold:o + nold + _GNQ].copy()
     S = _off(P, 11) if ph == 0 else _off(P, 10)
     for i in range(nnew):
         acc = 0.0
         for a in range(nn):
             acc += P[S + i * nn + a] * pos[a]
         Y[o + i] = acc
-    for i in range(10):
+    for i in range(_GNQ):
         Y[o + nnew + i] = q[i]
     if ph == 1:
         # quasi-static fast modes (else Jd, Jq are zero): entering the free phase they relax at once,
@@ -410,7 +437,10 @@ def pack(model, scene_P, n_modes, prescribed, data=None):
     """Extend the scene's P with the generic kernel's header and data."""
     P = np.zeros(DATA)
     base = np.asarray(scene_P, dtype=float)
-    P[:min(base.size, BASE)] = base[:BASE]
+    m = 6 + 3 * max(int(n_modes), 1)          # the scene's P_BASE and modes (then w_d2, F_2)
+    P[:min(m, BASE)] = base[:min(m, BASE)]
+    if base.size >= m + 2:
+        P[I_OMEGA2], P[I_F2] = base[m], base[m + 1]
     P[16] = 0 if prescribed else n_modes
     P[17] = 1 if prescribed else 0
     spec = model.spec

@@ -1,5 +1,5 @@
 """Mode 1 driven off resonance (docs/physics.md §10): the driven damped oscillator's closed forms, the
-free amplitude honoured, the energy balance of mode 1, setpoint targeting, sweeps; bimodal refused."""
+free amplitude honoured, the energy balance of mode 1, setpoint targeting, sweeps (the bimodal drive: test_bimodal.py)."""
 import math
 
 import pytest
@@ -85,7 +85,6 @@ def test_drive_frequency_sweep(sls):
 
 
 @pytest.mark.parametrize("cant, message", [
-    ({"free_amplitude": ["100 nm", "2 nm"]}, "bimodal drive"),
     ({"drive_frequency": "0 Hz"}, "drive_frequency"),
     ({"drive_frequency": "1 GHz"}, "drive_frequency"),
     ({"drive_frequency": "5 nm"}, "wrong unit"),
