@@ -76,7 +76,8 @@ def _simulate(args) -> int:
 
 # the symbols of docs/physics.md for the headline quantities (the summary.json key is printed beside them)
 SYMBOLS = {"amplitude": "A1", "phase_deg": "phase", "setpoint": "A1/A01", "dissipated_energy": "E_ts",
-           "dashpot_dissipation": "E_dash", "vdw_work": "W_vdw", "max_force": "F_max", "max_indentation": "delta_max"}
+           "dashpot_dissipation": "E_dash", "vdw_work": "W_vdw", "max_force": "F_max", "max_indentation": "delta_max",
+           "amplitude_2": "A2", "phase_2_deg": "phase_2", "mode2_tip_work": "E_ts,2"}
 
 
 def _summary_text(s) -> str:
@@ -180,6 +181,7 @@ def _close_quietly(folder, written, status):
 def _headline_keys(s):
     keys = ["initial_force", "final_force", "instant_displacement", "final_displacement", "static_stiffness",
             "peak_loss_tangent", "peak_loss_tangent_frequency", "amplitude", "phase_deg", "setpoint",
+            "amplitude_2", "phase_2_deg", "mode2_tip_work",                            # bimodal
             "dissipated_energy", "dashpot_dissipation", "vdw_work", "max_force", "max_indentation",
             "contact_fraction", "steady_state", "periods", "constraint_residual",
             "adhesion_force", "hysteresis_energy", "jump_losses",                     # ramp
@@ -347,6 +349,12 @@ def main(argv=None) -> int:
     finally:
         for sig, handler in previous.items():
             signal.signal(sig, handler if handler is not None else signal.SIG_DFL)
+        if argv is None:
+            # the command (``springnet ...``, ``python -m springnet``) ends the process: the objects it made
+            # (sympy's, numba's: a large heap) are left to the exit rather than traversed by the collector
+            # once more at the interpreter's shutdown, which would cost ~0.4 s after a tapping run
+            import gc
+            gc.freeze()
 
 
 if __name__ == "__main__":  # pragma: no cover

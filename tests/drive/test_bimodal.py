@@ -129,9 +129,10 @@ def test_command_line_and_sweep(tmp_path):
     scene.write_text("model: sls\nexperiment:\n  type: tapping\n  z_c: 80 nm\n"
                      "  cantilever: {Q: [220, 450], free_amplitude: [100 nm, 2 nm]}\n")
     out = tmp_path / "out"
-    p = subprocess.run([sys.executable, "-m", "springnet", "simulate", str(scene), "--out", str(out), "-q"],
+    p = subprocess.run([sys.executable, "-m", "springnet", "simulate", str(scene), "--out", str(out)],
                        capture_output=True, text=True, timeout=600)
     assert p.returncode == 0, p.stderr
+    assert "A2 " in p.stdout and "amplitude_2" in p.stdout and "phase_2_deg" in p.stdout
     s = json.loads((out / "summary.json").read_text())
     assert s["amplitude_2"] > 0 and s["units"]["amplitude_2"] == "m" and s["units"]["phase_2_deg"] == "deg"
     assert s["units"]["mode2_tip_work"] == "J" and s["quasi_periodic"]["mode2_window_periods"] == 627
