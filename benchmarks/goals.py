@@ -78,7 +78,7 @@ def baseline_shoot():
         mod = types.ModuleType("springnet.afm._shooting_baseline")
         mod.__package__ = "springnet.afm"
         exec(compile(src.stdout, f"<springnet/afm/shooting.py at {BASELINE_COMMIT}>", "exec"), mod.__dict__)
-        _BASELINE["shoot"] = lambda run, machine, stepper, name, t, Y, accelerate=True: \
+        _BASELINE["shoot"] = lambda run, machine, stepper, name, t, Y, accelerate=True, prior=None: \
             mod.shoot(run, machine, stepper, name, t, Y)
     return _BASELINE["shoot"]
 
@@ -89,13 +89,13 @@ def method(which):
     and the worker processes it forks."""
     import springnet.afm.setpoint as setpoint
     import springnet.afm.tiprun as tiprun
-    saved = tiprun.shoot, setpoint.CONTINUE_WITHIN
+    saved = tiprun.shoot, setpoint.CONTINUE_WITHIN, setpoint.PREDICT
     if which == "baseline":
-        tiprun.shoot, setpoint.CONTINUE_WITHIN = baseline_shoot(), math.inf
+        tiprun.shoot, setpoint.CONTINUE_WITHIN, setpoint.PREDICT = baseline_shoot(), math.inf, False
     try:
         yield
     finally:
-        tiprun.shoot, setpoint.CONTINUE_WITHIN = saved
+        tiprun.shoot, setpoint.CONTINUE_WITHIN, setpoint.PREDICT = saved
 
 
 # ---------------------------------------------------------------------------- item 6: shooting
@@ -185,7 +185,9 @@ EAGER = ("import springnet.api, springnet.results, springnet.io.columns, springn
 def _cli(argv, eager=False, cpu=None):
     """Wall seconds of one ``springnet ARGV`` process (optionally after the former eager imports); its
     CPU seconds (user + system) are appended to ``cpu``."""
-    code = (EAGER if eager else "") + f"import sys\nfrom springnet.cli import main\nsys.exit(main({list(argv)!r}))\n"
+    # as the console script runs it: main() reads sys.argv (springnet = "springnet.cli:main")
+    code = (EAGER if eager else "") + (f"import sys\nfrom springnet.cli import main\nsys.argv = ['springnet'] + {list(argv)!r}\n"
+                                       "sys.exit(main())\n")
     r0 = resource.getrusage(resource.RUSAGE_CHILDREN)
     t0 = time.perf_counter()
     proc = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=600, cwd=REPO)

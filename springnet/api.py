@@ -21,7 +21,7 @@ from .io.model import ModelSpec, load_spec, preset_names, presets_dir, spec_from
 from .network.graph import build_network
 from .equations.derive import derive
 from .equations.codegen import compile_phase
-from . import experiments  # noqa: F401  (registers the experiment types)
+from . import experiments  # noqa: F401  (the experiment types' registry: each module imported on use)
 from .experiments.base import REGISTRY, SOLVER_KEYS, experiment_for, parse_solver
 from .experiments.bench import DEFAULT_SOLVER
 from .results import Result, _jsonable
@@ -79,11 +79,12 @@ class Model:
         return self._phases[name]
 
     def scene(self, n_modes: int, prescribed: bool = False, bimodal: bool = False):
-        """The compiled tip scene (cached per number of modes; ``bimodal``: mode 2 driven too)."""
-        from .afm.scene import Scene
+        """The compiled tip scene (cached per number of modes; ``bimodal``: mode 2 driven too), from the
+        disk cache of derived scenes when it holds it (springnet/cache.py)."""
+        from .cache import scene
         key = ("scene", n_modes, prescribed, bool(bimodal))
         if key not in self._phases:
-            self._phases[key] = Scene(self, n_modes, prescribed=prescribed, bimodal=bimodal)
+            self._phases[key] = scene(self, n_modes, prescribed=prescribed, bimodal=bimodal)
         return self._phases[key]
 
     def equations(self, phase="held", numeric=False):
@@ -421,10 +422,18 @@ def spec_digest(spec: ModelSpec, **extra) -> str:
     """A digest of what a run's results depend on: the model (name, probe, parameters, elements, static
     law), the springnet version and ``extra`` (e.g. the experiment block and the --set overrides)."""
     from . import __version__
-    from .experiments.sweep import _plain
     data = {"springnet": __version__, "model": spec.name, "probe": spec.probe, "parameters": spec.parameters,
             "elements": [(e.type, e.a, e.b, e.raw) for e in spec.elements], "tip_force": spec.tip_force, **extra}
     return hashlib.sha256(json.dumps(_plain(data), sort_keys=True, default=str).encode()).hexdigest()
+
+
+def _plain(obj):
+    """Mappings (LineDict too) as dicts with string keys, tuples as lists (as experiments.sweep._plain)."""
+    if isinstance(obj, dict):
+        return {str(k): _plain(v) for k, v in obj.items()}
+    if isinstance(obj, (list, tuple)):
+        return [_plain(v) for v in obj]
+    return obj
 
 
 # -- loading ---------------------------------------------------------------

@@ -243,6 +243,12 @@ def cmd_figures(args) -> int:
         progress.set_enabled(None)
 
 
+def cmd_warmup(args) -> int:
+    """Compile the shared tapping kernels into the kernel cache once (springnet/solver/warmup.py)."""
+    from .solver.warmup import main as warm
+    return warm(["--bimodal"] if args.bimodal else [])
+
+
 def build_parser() -> argparse.ArgumentParser:
     p = argparse.ArgumentParser(prog="springnet", description="Spring-dashpot networks probed like an AFM.")
     p.add_argument("--version", action="version", version="springnet " + __import__("springnet").__version__)
@@ -290,6 +296,10 @@ def build_parser() -> argparse.ArgumentParser:
                     help="also write the paper's statements against the measured values (docs/validation.md)")
     fg.add_argument("-q", "--quiet", action="store_true", help="no progress output on stderr")
     fg.set_defaults(func=cmd_figures)
+    wu = sub.add_parser("warmup", help="compile the shared tapping kernels once per machine (minutes of CPU; "
+                                       "later a new model's first tapping run only loads them)")
+    wu.add_argument("--bimodal", action="store_true", help="also the kernel of a bimodal drive")
+    wu.set_defaults(func=cmd_warmup)
     return p
 
 

@@ -30,8 +30,6 @@ from dataclasses import dataclass
 
 import numpy as np
 import sympy as sp
-from scipy import integrate as _integrate
-from scipy.integrate import solve_ivp
 
 from ..errors import SimulationError, SpringnetError
 from ..network.elements import E_SYM, reduced_modulus
@@ -231,6 +229,7 @@ def _element_energy(el):
     def energy(e):
         if e == 0:
             return 0.0
+        from scipy import integrate as _integrate      # (on use: scipy.integrate is a slow import)
         val, _ = _integrate.quad(lambda s: float(fn(s)), 0.0, e, epsabs=0.0, epsrel=1e-12, limit=200)
         return val
     return energy
@@ -502,6 +501,7 @@ class QSStaticContact(Phase):
         edge = [i for i in range(nsteps) if i < EDGE_STEPS or i >= nsteps - EDGE_STEPS]
         inner = np.array([i for i in range(nsteps) if i not in edge], dtype=int)
         total = 0.0
+        from scipy import integrate as _integrate
         with warnings.catch_warnings():
             warnings.simplefilter("ignore", _integrate.IntegrationWarning)   # the kink where w reaches 0
             for i in edge:
@@ -771,6 +771,7 @@ class RampRun:
                 rhs = guarded(fun, counter, limit, budget)
                 try:
                     with np.errstate(over="ignore", invalid="ignore", divide="ignore"):
+                        from scipy.integrate import solve_ivp
                         sol = solve_ivp(rhs, (t, leg.t1), Y0, method=method, rtol=rtol, atol=self._atol(ph),
                                         events=event, dense_output=True, max_step=max_step)
                 except StopIntegration:

@@ -294,6 +294,70 @@ class Scene:
         P[p_index("A_p")] = amplitude
         return P
 
+    # ------------------------------------------------------------------ disk cache (springnet/cache.py)
+    def to_cache(self):
+        """Every instance attribute as plain data, but the model, the compiled namespace (rebuilt from
+        ``source``) and the sympy-valued ones (only the derivation reads them; P as its symbols' names);
+        None when an attribute is neither plain nor sympy (then the scene is not cached)."""
+        from ..cache import is_plain
+
+        def symbolic(v):
+            if isinstance(v, (list, tuple)):
+                return all(symbolic(x) for x in v)
+            if isinstance(v, dict):
+                return all(symbolic(x) for x in v.values())
+            return isinstance(v, sp.Basic)
+
+        attrs, dropped = {}, []
+        for k, v in vars(self).items():
+            if k in ("model", "namespace"):
+                continue
+            if k == "phases":
+                v = {name: {f: x for f, x in vars(ph).items() if f != "fns"} for name, ph in v.items()}
+            elif k == "P":
+                v = [str(s) for s in v]
+            if is_plain(v):
+                attrs[k] = v
+            elif k == "_exprs" or symbolic(v):
+                dropped.append(k)
+            else:
+                return None
+        return {"attrs": attrs, "dropped": dropped}
+
+    @classmethod
+    def from_cache(cls, model, data, args):
+        """The scene of :meth:`to_cache`'s ``data`` over ``model`` (its code compiled again from the
+        source); ``args`` its constructor's (n_modes, prescribed, bimodal), to derive the dropped
+        symbolic attributes should something read them."""
+        self = cls.__new__(cls)
+        attrs = dict(data["attrs"])
+        phases = attrs.pop("phases")
+        vars(self).update(attrs)
+        self.model = model
+        self.phases = {}
+        for name, fields in phases.items():
+            ph = object.__new__(ScenePhase)
+            vars(ph).update(fields)
+            self.phases[name] = ph
+        ns = compile_source(self.source, f"<springnet scene {model.name}>")
+        for name, ph in self.phases.items():
+            ph.fns = {k: ns[f"{k}_{name}"] for k in ("rhs", "obs", "pos", "event")}
+        self.namespace = ns
+        self._symbolic = (list(data["dropped"]), dict(args))
+        return self
+
+    def __getattr__(self, name):
+        # a scene from the disk cache derives its symbolic attributes again on first use
+        symbolic = self.__dict__.get("_symbolic")
+        if symbolic is None or name not in symbolic[0] + ["P"]:
+            raise AttributeError(f"'{type(self).__name__}' object has no attribute '{name}'")
+        args = symbolic[1]
+        fresh = Scene(self.model, args["n_modes"], prescribed=args["prescribed"], bimodal=args["bimodal"])
+        for k in symbolic[0] + ["P"]:
+            self.__dict__[k] = fresh.__dict__[k]
+        del self.__dict__["_symbolic"]
+        return self.__dict__[name]
+
 
 def _surface_rate(sysm):
     """d(x_probe)/dt in the free phase, as an expression in the states (and z if implicit)."""

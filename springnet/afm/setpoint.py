@@ -7,6 +7,7 @@ from ..errors import SpringnetError
 SETPOINT_RUNS = 40         # tapping runs a setpoint search may take
 Z_SEARCH_LOW, Z_SEARCH_HIGH = -10.0, 2.0   # the z_c searched for a setpoint, in units of A_01
 CONTINUE_WITHIN = 0.1      # a run starts from the previous orbit if its z_c is this close (in A_01)
+PREDICT = True             # ... its modes scaled to the predicted A_1 (a predictor step)
 
 
 def z_c_for_setpoint(run, target, z_guess=None, xtol=None, z_second=None, warm=False, ftol=1e-7,
@@ -35,6 +36,8 @@ def z_c_for_setpoint(run, target, z_guess=None, xtol=None, z_second=None, warm=F
             last = getattr(run, "last_z_c", None)
             if start is not None and last is not None and abs(zc - last) > CONTINUE_WITHIN * A01:
                 start = None        # an orbit that far off is a worse start than the harmonic estimate
+            if start is not None and last is not None and PREDICT:
+                start = _predicted(run, start, zc, last, cache)
             s, ts = run.tapping(zc, record_samples=results is not None, start=start, budget=budget)
             cache[zc] = s
             if results is not None:
@@ -98,4 +101,28 @@ def z_c_for_setpoint(run, target, z_guess=None, xtol=None, z_second=None, warm=F
             f"setpoint {target:g} not reached: got {s['setpoint']:.7g} at z_c = {best * 1e9:.6g} nm ({why})")
     if results is not None:
         run.last_state, run.last_z_c = results[best][2], best
+        run.last_amplitude = s["amplitude"]
     return best, len(cache)
+
+
+def _predicted(run, start, zc, last, cache):
+    """The previous orbit's state as the start at zc, its modes scaled to the predicted A_1 (a predictor
+    step, as in approach curves): A_prev + slope (zc - last), the slope the secant of the two runs nearest
+    to zc, else 1 (A_1 follows z_c on either branch near the surface); no scaling beyond a factor 1.5."""
+    A_prev = getattr(run, "last_amplitude", None)
+    if not A_prev or A_prev <= 0 or zc == last:
+        return start
+    slope = 1.0
+    near = sorted(cache, key=lambda z: abs(z - zc))[:2]
+    if len(near) == 2 and near[0] != near[1]:
+        s = (cache[near[0]]["amplitude"] - cache[near[1]]["amplitude"]) / (near[0] - near[1])
+        if 0 < s < 3:
+            slope = s
+    factor = (A_prev + slope * (zc - last)) / A_prev
+    if not (1 / 1.5 < factor < 1.5):
+        return start
+    name, Y = start
+    Y = Y.copy()
+    n2 = 2 * run.scene.n
+    Y[:n2] *= factor
+    return name, Y

@@ -41,7 +41,7 @@ ANDERSON_REACH = 15.0      # an Anderson step moves at most this x the best resi
 NEWTON_FRESH = 2           # far from the orbit, the Jacobian is formed afresh after the first Newton step
 
 
-def shoot(run, machine, stepper, name, t, Y, accelerate=True):
+def shoot(run, machine, stepper, name, t, Y, accelerate=True, prior=None):
     """The steady orbit by shooting on the period map x -> Phi(x) (x: mode and network states at t = k T).
 
     Anderson acceleration first, then Newton's method from one finite-difference Jacobian (module
@@ -49,6 +49,10 @@ def shoot(run, machine, stepper, name, t, Y, accelerate=True):
     its bounds, or a changed phase at the section) counts as a worse point. Returns the state one period
     after the best state found, at t + T, and a report (with ``orbit_observables``, the observables of
     that period, when converged: the confirmation window is compared with them).
+
+    ``prior``: (phase at the section, J) of a nearby orbit (a continuation's previous point): Newton starts
+    from it, Broyden-updated, instead of a fresh finite-difference Jacobian (m periods); a step it does not
+    improve forms a fresh one as before. The report's ``jacobian`` is the one at the end, for the next point.
     """
     T = run.period
     n2 = 2 * machine.n
@@ -141,7 +145,14 @@ def shoot(run, machine, stepper, name, t, Y, accelerate=True):
 
     M = J_fd = None
     last_rate = 1.0
+    if prior is not None and prior[0] == name and np.shape(prior[1]) == (m, m) and np.all(np.isfinite(prior[1])):
+        J_fd = np.array(prior[1], dtype=float)
+        M = J_fd - np.eye(m)
+        last_rate = 0.0                       # trusted for the first step: a poor one forms a fresh Jacobian
+        far = False                           # (a continuation starts next to its orbit)
+        report["jacobian_reused"] = True
     picard = int(run.steady.get("shooting_picard", 10))
+    slowest = {}
 
     def goal():
         # the distance to the orbit is the residual over 1 - |mu| (mu: the slowest multiplier, from the
@@ -149,7 +160,9 @@ def shoot(run, machine, stepper, name, t, Y, accelerate=True):
         # the map's own accuracy (~ rtol)
         need = target
         if J_fd is not None:
-            slow = 1.0 - float(np.max(np.abs(np.linalg.eigvals(J_fd))))
+            if slowest.get("J") is not J_fd:
+                slowest["J"], slowest["mu"] = J_fd, float(np.max(np.abs(np.linalg.eigvals(J_fd))))
+            slow = 1.0 - slowest["mu"]
             need = target * min(1.0, max(slow, 1e-3) / SLOW_REF)
         return max(need, floor)
 
@@ -277,6 +290,9 @@ def shoot(run, machine, stepper, name, t, Y, accelerate=True):
     if report["converged"]:
         # the observables of the period from the best state: the confirmation window is compared with them
         report["orbit_observables"] = window_observables(best[3][m:] - q, 1, run.cant)
+        J_end = M + np.eye(m) if M is not None else J_fd
+        if J_end is not None and not report.get("unstable_orbit"):
+            report["jacobian"] = (name, J_end)
     # continue from the image of the best point: the state one period after it, at t + T
     return name, t + T, best[3].copy(), report
 

@@ -30,6 +30,7 @@ STIFF_THRESHOLD = 1e3     # max |rate| x period above which the implicit method 
 HARMONIC_BELOW = 0.9      # steady.start auto: the harmonic guess below this z_c / A_01, the free start above
 START_CHOICES = ("auto", "free", "repulsive", "attractive")
 ORBIT_MAX, ORBIT_TOL = 8, 1e-5   # brute force: orbits of up to 8 drive periods are recognised
+JACOBIAN_WITHIN = 0.1     # a continuation reuses the previous orbit's Jacobian within this z_c distance (x A_01)
 QP_MAX_WINDOW = 1000      # bimodal drive: the window holds whole periods of both drives if some N <= this does
 QP_EXACT = 1e-9           # ... to this fraction of a mode-2 period per mode-2 period (N r an integer to 1e-9 N r)
 QP_MIN_WINDOW = 100       # ... else (an irrational ratio) at least this many mode-1 periods, the leakage stated
@@ -253,6 +254,8 @@ class TipRun:
         return self.initial(machine, z_c, None if start == "free" else start)
 
     # ---------------------------------------------------------------- tapping
+    REUSE_JACOBIAN = True       # a continuation's shooting starts from the previous orbit's Jacobian
+    last_jacobian = None        # (z_c, phase at the section, J) of the last converged shooting
     last_state = None
     last_z_c = None             # the z_c of last_state's run
     show_status = True          # a status line on a terminal (a sweep shows its bar instead)
@@ -306,7 +309,15 @@ class TipRun:
         no_orbit = self._no_recovery()
         if use_shooting and not no_orbit:
             # from the free start the physical transient leads (no Anderson extrapolation across branches)
-            name, t, Y, shooting = shoot(self, machine, stepper, name, t, Y, accelerate=self.start_kind in ("repulsive", "attractive"))
+            reuse = None
+            last_j = getattr(self, "last_jacobian", None)
+            if self.start_kind == "continuation" and last_j is not None and self.REUSE_JACOBIAN \
+                    and abs(z_c - last_j[0]) <= JACOBIAN_WITHIN * self.cant.free_amplitude:
+                reuse = last_j[1:]            # a nearby orbit's Jacobian (springnet.afm.shooting)
+            name, t, Y, shooting = shoot(self, machine, stepper, name, t, Y,
+                                         accelerate=self.start_kind in ("repulsive", "attractive"), prior=reuse)
+            J_end = shooting.pop("jacobian", None)
+            self.last_jacobian = (z_c, *J_end) if J_end is not None else None
             periods += shooting["periods"]
             converged_once = shooting["converged"]
             if shooting.get("unstable_orbit"):
@@ -448,6 +459,7 @@ class TipRun:
         summary["history"] = [{"periods": n, "amplitude": A, "dissipated_energy": E} for n, A, E in history]
         self.last_state = (name, Y.copy())
         self.last_z_c = z_c
+        self.last_amplitude = summary.get("amplitude")
         return summary, ts
 
     last_period = None          # the resolved last period of the last tapping run (resolved_period)
@@ -503,13 +515,14 @@ class TipRun:
         net = self.model.network
         if net is None:
             return False
-        import networkx as nx
-        g = nx.Graph()
-        g.add_nodes_from(net.nodes + ["ground"])
+        from ..network.graph import Graph
+        g = Graph()
+        for n in net.nodes + ["ground"]:
+            g.add_node(n)
         for el in net.elements:
             if el.f0 != 0:
                 g.add_edge(el.a, el.b)
-        return not nx.has_path(g, net.probe, "ground")
+        return "ground" not in g.component(net.probe)
 
     def _sample_times(self, t_a, N):
         return t_a + np.arange(int(N * self.spp) + 1) * (self.period / self.spp)

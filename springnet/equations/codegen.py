@@ -6,6 +6,8 @@ solved by Newton's method on every evaluation, to round-off.
 """
 from __future__ import annotations
 
+import functools
+
 import numpy as np
 import sympy as sp
 
@@ -34,24 +36,43 @@ class CompiledPhase:
         self._args = args
         self.output_names = list(system.outputs)
         self.node_names = list(system.positions)
+        # the numeric functions (sympy.lambdify, the costly part) are made on first use: a run that
+        # reads only the phase's system (the compiled tapping path: linear_data) makes none of them
         if self.linear is not None and self.n:
             A, B = self.linear.A, self.linear.B
             self._rhs = lambda y, w: A @ y + B @ w
         else:
-            f = _lambdify(args, list(system.rhs) or [0])
-            self._rhs_raw = f
             self._rhs = self._rhs_eval
-        self._out = _lambdify(args, [system.outputs[k] for k in self.output_names])
-        self._pos = _lambdify(args, [system.positions[k] for k in self.node_names])
         if self.implicit:
-            G = sp.Matrix(system.residual)
-            J = G.jacobian(system.z)
-            self._G = _lambdify(args, list(G))
-            self._J = _lambdify(args, J.tolist())
             self._z_last = np.zeros(self.nz)
             self.max_residual = 0.0
             # a force scale for the Newton tolerance
             self._zscale = 1e-12
+
+    @functools.cached_property
+    def _rhs_raw(self):
+        return _lambdify(self._args, list(self.system.rhs) or [0])
+
+    @functools.cached_property
+    def _out(self):
+        return _lambdify(self._args, [self.system.outputs[k] for k in self.output_names])
+
+    @functools.cached_property
+    def _pos(self):
+        return _lambdify(self._args, [self.system.positions[k] for k in self.node_names])
+
+    @functools.cached_property
+    def _residual(self):
+        G = sp.Matrix(self.system.residual)
+        return G, G.jacobian(self.system.z)
+
+    @functools.cached_property
+    def _G(self):
+        return _lambdify(self._args, list(self._residual[0]))
+
+    @functools.cached_property
+    def _J(self):
+        return _lambdify(self._args, self._residual[1].tolist())
 
     # -- algebraic unknowns
     def solve_z(self, y, w, z0=None):

@@ -20,13 +20,12 @@ from __future__ import annotations
 
 from dataclasses import dataclass, field
 
-import networkx as nx
 import numpy as np
 import sympy as sp
 
 from ..errors import SpringnetError
 from ..network.elements import E_SYM
-from ..network.graph import GROUND, Network
+from ..network.graph import GROUND, Graph, Network
 
 PHASES = ("free", "held")
 
@@ -103,8 +102,9 @@ def derive(net: Network, phase: str = "held", numeric: bool = True) -> PhaseSyst
         laws.append((el, f0, f1))
 
     # -- rate graph and node classification
-    rg = nx.Graph()
-    rg.add_nodes_from(nodes + [GROUND])
+    rg = Graph()
+    for n in nodes + [GROUND]:
+        rg.add_node(n)
     for el, f0, f1 in laws:
         if f1 != 0:
             rg.add_edge(el.a, el.b)
@@ -115,7 +115,7 @@ def derive(net: Network, phase: str = "held", numeric: bool = True) -> PhaseSyst
     for n in dynamic:
         if n in seen:
             continue
-        comp = nx.node_connected_component(rg, n)
+        comp = rg.component(n)
         seen |= comp
         members = [m for m in dynamic if m in comp]
         if comp & fixed:

@@ -1,3 +1,3 @@
-"""Experiment types (one module each), registered by name."""
-from . import relaxation, creep, dynamic, tapping, prescribed, sweep, ramp, approach  # noqa: F401
+"""Experiment types (one module each), registered by name: ``base.REGISTRY`` imports a type's module
+when it first hands that type out (base._Registry.MODULES names them)."""
 from .base import REGISTRY  # noqa: F401

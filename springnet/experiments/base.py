@@ -1,6 +1,7 @@
 """Experiment registry and strict, unit-checked parsing of experiment blocks."""
 from __future__ import annotations
 
+from collections.abc import Mapping
 from dataclasses import dataclass
 
 from ..errors import SpringnetError, did_you_mean, unknown_key
@@ -8,7 +9,42 @@ from ..io.loader import LineDict, expect_text, kind_of, line_of, shorten
 from ..io.units import quantity
 from ..solver.budget import MAX_STEPS_PER_PERIOD
 
-REGISTRY: dict[str, "Experiment"] = {}
+
+class _Registry(Mapping):
+    """Experiment type -> its Experiment. Every type's module is imported when the registry first hands
+    that type out (a run imports its own experiment's module only: the others pull scipy, sympy, the
+    sweep's process pools); names, ``in`` and iteration need no import, and iterate in MODULES order."""
+
+    # the module of springnet.experiments that registers each type
+    MODULES = {"relaxation": "relaxation", "creep": "creep", "dynamic": "dynamic", "tapping": "tapping",
+               "prescribed": "prescribed", "sweep": "sweep", "ramp": "ramp", "approach": "approach"}
+
+    def __init__(self):
+        self._items = {}
+
+    def __setitem__(self, name, experiment):
+        self._items[name] = experiment
+
+    def __getitem__(self, name):
+        if name not in self._items and name in self.MODULES:
+            import importlib
+            importlib.import_module(f"{__package__}.{self.MODULES[name]}")
+        return self._items[name]
+
+    def _names(self):
+        return list(self.MODULES) + [n for n in self._items if n not in self.MODULES]
+
+    def __iter__(self):
+        return iter(self._names())
+
+    def __len__(self):
+        return len(self._names())
+
+    def __contains__(self, name):
+        return name in self.MODULES or name in self._items
+
+
+REGISTRY: Mapping[str, "Experiment"] = _Registry()
 MAX_POINTS = 1_000_000     # samples of a relaxation or creep curve, frequencies of a spectrum
 MAX_EVALUATIONS = 20_000_000      # a nonlinear bench run stops (one clear error) beyond this many evaluations
 

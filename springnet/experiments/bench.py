@@ -8,7 +8,6 @@ from __future__ import annotations
 import time
 
 import numpy as np
-from scipy.integrate import solve_ivp
 
 from ..errors import SimulationError
 from ..solver.budget import Budget
@@ -69,6 +68,7 @@ def step_run(phase, w_before, w_after, t_step, t, solver, state_scale):
     method = solver.get("method", "Radau")
     rtol = float(solver.get("rtol", 1e-10))
     atol = float(solver.get("atol", rtol * state_scale))
+    from scipy.integrate import solve_ivp      # (on use: scipy.integrate is a slow import)
     wa = np.asarray(w_after, dtype=float)
     t0 = time.perf_counter()
     budget = Budget(wall_time=solver.get("max_wall_time"))
@@ -101,6 +101,7 @@ def _jump(phase, y0, u0, u1):
 
     if np.allclose(dydu(u0, y0), 0) and np.allclose(dydu(u1, y0), 0):
         return y0
+    from scipy.integrate import solve_ivp
     sol = solve_ivp(dydu, (u0, u1), y0, method="DOP853", rtol=1e-12, atol=1e-15 * max(abs(u1 - u0), 1e-30))
     return sol.y[:, -1]
 

@@ -1,4 +1,4 @@
-"""The network: a validated graph of nodes and typed elements (networkx).
+"""The network: a validated graph of nodes and typed elements.
 
 Validation refuses a probe that no element touches, nodes without a path to
 ground, parts not joined to the probe, a node other than ground and the
@@ -9,7 +9,6 @@ from __future__ import annotations
 
 from dataclasses import dataclass, field
 
-import networkx as nx
 import sympy as sp
 
 from ..errors import SpringnetError, did_you_mean, unknown_key
@@ -61,7 +60,7 @@ class Network:
     elements: list
     file: str | None = None
     parameters: dict = field(default_factory=dict)   # name -> SI float (those that were resolved)
-    graph: nx.MultiGraph = None
+    graph: "Graph" = None      # the nodes and the elements joining them (validate)
 
     @property
     def nodes(self) -> list[str]:
@@ -184,23 +183,83 @@ def own_symbol(pname, index, parameters) -> str:
     return name
 
 
+class Graph:
+    """An undirected multigraph of nodes joined by elements (no networkx: this is all validation needs,
+    and networkx is a slow import). ``nodes`` in order of appearance; ``edges`` (a, b, element)."""
+
+    def __init__(self):
+        self._adj = {}            # node -> neighbours, in order of appearance
+        self._degree = {}
+        self.edges = []
+
+    def add_node(self, n):
+        if n not in self._adj:
+            self._adj[n] = []
+            self._degree[n] = 0
+
+    def add_edge(self, a, b, element=None):
+        self.add_node(a)
+        self.add_node(b)
+        self._adj[a].append(b)
+        if a != b:
+            self._adj[b].append(a)
+        self._degree[a] += 1
+        self._degree[b] += 1      # a self-loop counts twice, as in networkx
+        self.edges.append((a, b, element))
+
+    def __contains__(self, n):
+        return n in self._adj
+
+    def __iter__(self):
+        return iter(self._adj)
+
+    @property
+    def nodes(self) -> list:
+        return list(self._adj)
+
+    def degree(self, n) -> int:
+        return self._degree[n]
+
+    def neighbors(self, n) -> list:
+        return list(dict.fromkeys(self._adj[n]))
+
+    def component(self, n) -> set:
+        """The nodes connected to ``n`` (``n`` included)."""
+        seen, todo = {n}, [n]
+        while todo:
+            for m in self._adj[todo.pop()]:
+                if m not in seen:
+                    seen.add(m)
+                    todo.append(m)
+        return seen
+
+    def components(self):
+        """The connected components (sets), in order of their first node's appearance."""
+        seen = set()
+        for n in self._adj:
+            if n not in seen:
+                comp = self.component(n)
+                seen |= comp
+                yield comp
+
+
 def validate(net: Network) -> None:
-    g = nx.MultiGraph()
+    g = Graph()
     for el in net.elements:
-        g.add_edge(el.a, el.b, key=el.index, element=el)
+        g.add_edge(el.a, el.b, element=el)
     net.graph = g
     file = net.file
     if net.probe not in g:
         raise SpringnetError(f"the probe node '{shorten(net.probe)}' appears in no element (set probe: to the node the tip touches)",
                              file=net.elements[0].file if net.elements else file,
                              line=net.elements[0].line if net.elements else None)
-    comp_probe = nx.node_connected_component(g, net.probe)
+    comp_probe = g.component(net.probe)
     if GROUND not in comp_probe:
         nodes = sorted(comp_probe, key=lambda n: (n != net.probe, n))
         el = next(e for e in net.elements if e.a in comp_probe or e.b in comp_probe)
         raise SpringnetError(f"nodes {shorten(', '.join(nodes))} have no path to ground (join them to 'ground' through springs or dashpots)",
                              file=el.file, line=el.line)
-    for comp in nx.connected_components(g):
+    for comp in g.components():
         if net.probe in comp:
             continue
         el = next(e for e in net.elements if e.a in comp)
@@ -209,7 +268,7 @@ def validate(net: Network) -> None:
     _check_dangling(net, g)
 
 
-def _check_dangling(net: Network, g: nx.MultiGraph) -> None:
+def _check_dangling(net: Network, g: Graph) -> None:
     """A node other than ground and the probe that one element only joins carries no force: a typo."""
     for node in net.nodes:
         if node != net.probe and g.degree(node) == 1:

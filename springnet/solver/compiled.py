@@ -477,6 +477,12 @@ class CompiledStepper:
         self._extra = ev
         return out, (samp_obs, samp_Y, samp_pos, samp_ph, best, best_state)
 
+    def _in_contact(self):
+        """Whether each kernel phase (by index) is a contact phase: samples' phase indices -> contact flags."""
+        if getattr(self, "_contact_flags", None) is None:
+            self._contact_flags = np.array([self.m.phase(nm).in_contact for nm in self.names], dtype=bool)
+        return self._contact_flags
+
     def _extra_samples(self):
         """The extra samples of the last call (springnet.afm.observables.extra_samples' layout)."""
         ev_obs, ev_Y, ev_pos, ev_ph, ctl = self._extra
@@ -484,7 +490,7 @@ class CompiledStepper:
         phases = ev_ph[:k] % 8
         return {"t": ev_obs[8, :k].copy(), "obs": ev_obs[:8, :k].copy(), "modes": ev_Y[:, :k].copy(),
                 "nodes": ev_pos[:, :k].copy() if ev_pos.shape[0] else None, "kind": ev_ph[:k] // 8,
-                "contact": np.array([self.m.phase(self.names[p]).in_contact for p in phases], dtype=bool),
+                "contact": self._in_contact()[phases],
                 "lost": int(ctl[3]) - k}
 
     def _fail(self, status, name, t0, t, Y, max_work):
@@ -545,7 +551,7 @@ class CompiledStepper:
             Y = buf[:size].copy()
         samples = None
         if times.size:
-            contact = np.array([m.phase(self.names[p]).in_contact for p in sph], dtype=bool)
+            contact = self._in_contact()[sph]
             node_names = m.phase(self.names[0]).node_names
             peaks = {}
             if track:

@@ -15,13 +15,7 @@ try:                 # a module may define an inlinable right-hand side for the 
     rhs_fast
 except NameError:
     rhs_fast = rhs_ph
-from scipy.integrate._ivp import dop853_coefficients as _dc
-_A = _dc.A.copy()
-_B = _dc.B.copy()
-_C = _dc.C.copy()
-_E3 = _dc.E3.copy()
-_E5 = _dc.E5.copy()
-_D = _dc.D.copy()
+@DOP853@
 _NS = 12
 _SAFETY = 0.9
 _MIN_FACTOR = 0.2
@@ -365,6 +359,11 @@ def refine(ph, t0, hh, Y0, P, ZG, which, ta, tb):
 '''
 
 from .event_block import splice as _splice  # noqa: E402
+from .coefficients import block as _block  # noqa: E402
+
+# scipy's DOP853 coefficients as literals (solver/coefficients.py): a kernel module imports no scipy
+TEMPLATE = TEMPLATE.replace("@DOP853@\n", _block("_", ["DOP853_A", "DOP853_B", "DOP853_C", "DOP853_E3", "DOP853_E5",
+                                                        "DOP853_D"]))
 
 from ..afm.scene import QUADRATURES as _Q  # noqa: E402
 

@@ -13,7 +13,6 @@ the scipy path runs, so comparing the two paths cross-checks both.
 from __future__ import annotations
 
 import numpy as np
-import sympy as sp
 
 
 BASE = 15            # P[0:15]: P_BASE (6) + 3 modes x (k, w, Q)
@@ -375,6 +374,7 @@ def linear_data(model):
 
 
 def _linear_data(model, net):
+    import sympy as sp
     from ..equations.derive import linear_coefficients
     free = model.phase("free").system
     held = model.phase("held").system

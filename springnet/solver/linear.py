@@ -2,7 +2,6 @@
 from __future__ import annotations
 
 import numpy as np
-from scipy import linalg
 
 
 def step_response(A, b, y0, tau):
@@ -55,6 +54,7 @@ def _by_expm(A, b, y0, tau):
     # batch the exponentials in chunks to bound memory
     for start in range(0, tau.size, 512):
         t = tau[start:start + 512]
+        from scipy import linalg
         E = linalg.expm(M[None, :, :] * t[:, None, None])
         out[:, start:start + 512] = (E[:, :n, :n] @ y0 + E[:, :n, n]).T
     return out

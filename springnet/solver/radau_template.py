@@ -51,16 +51,8 @@ both may be appended to a scene module.
 """
 
 RADAU_TEMPLATE = r'''
-from scipy.integrate._ivp import radau as _rd
 _RNQ = 10                                 # quadratures at the end of every phase's state
-_RC = _rd.C.copy()
-_RE = _rd.E.copy()
-_RT = _rd.T.copy()
-_RTI = _rd.TI.copy()
-_RPD = _rd.P.copy()                       # dense output: Q = Z^T P
-_RMU_REAL = float(_rd.MU_REAL)
-_RMU_CR = float(_rd.MU_COMPLEX.real)
-_RMU_CI = float(_rd.MU_COMPLEX.imag)
+@RADAU@
 _RS6 = 6.0 ** 0.5
 # Radau IIA (order 5) Butcher matrix, for the explicit quadrature stages
 _RA = np.array([[(88.0 - 7.0 * _RS6) / 360.0, (296.0 - 169.0 * _RS6) / 1800.0, (-2.0 + 3.0 * _RS6) / 225.0],
@@ -754,6 +746,14 @@ def refine_radau(ph, t0, hh, Y0, P, ZG, which, ta, tb):
 '''
 
 from .event_block import splice as _splice  # noqa: E402
+from . import coefficients as _co  # noqa: E402
+
+# scipy's Radau IIA constants as literals (solver/coefficients.py; _RPD: dense output, Q = Z^T P): a kernel
+# module imports no scipy
+RADAU_TEMPLATE = RADAU_TEMPLATE.replace("@RADAU@\n", _co.block("_R", ["RADAU_C", "RADAU_E", "RADAU_T", "RADAU_TI"])
+                                        + f"_RPD = np.array({_co.RADAU_P!r}, dtype=np.float64)\n"
+                                        + f"_RMU_REAL = {_co.RADAU_MU_REAL!r}\n_RMU_CR = {_co.RADAU_MU_COMPLEX[0]!r}\n"
+                                        + f"_RMU_CI = {_co.RADAU_MU_COMPLEX[1]!r}\n")
 
 RADAU_TEMPLATE = _splice(RADAU_TEMPLATE, interp="_rinterp", dense="Qd", exitf="_rexitf", eps="_REPS",
                          record="_rrecord", ntrack="_R_NTRACK", tracked="_R_TRACKED")

@@ -2,7 +2,6 @@
 from __future__ import annotations
 
 import numpy as np
-from scipy.integrate import solve_ivp
 
 from ..errors import SimulationError
 from .budget import Budget, WorkLimitExceeded
@@ -48,6 +47,7 @@ class ScipyStepper:
 
     def advance(self, name, t, Y, t_end, record=None):
         """Integrate from t to t_end; returns (phase, Y). ``record`` collects (t0, t1, phase, dense)."""
+        from scipy.integrate import solve_ivp      # (on use: scipy.integrate is a slow import)
         m = self.m
         first = 1e-7 * m.period
         self.budget.check(t)

@@ -1,6 +1,6 @@
 """Compile the shared tapping kernels once per machine, ahead of the first run:
 
-    python -m springnet.solver.warmup          # after pip install; ~1-3 min of CPU, on every core
+    springnet warmup [--bimodal]               # after pip install (also: python -m springnet.solver.warmup)
 
 The generic kernel serves every linear network and both static laws (DOP853 and Radau IIA in one module),
 the ExpDOP853 kernel the stiff linear networks (solver.exponential); both are compiled into the kernel
@@ -17,7 +17,8 @@ import sys
 import time
 
 # each group is one kernel module (one compile lock): the groups run in parallel processes
-GROUPS = {"generic": ("DOP853", "Radau"), "exp": ("ExpDOP853",)}
+GROUPS = {"generic": ("DOP853", "Radau"), "exp": ("ExpDOP853",), "bimodal": ("DOP853",)}
+DEFAULT_GROUPS = ("generic", "exp")          # bimodal (a second drive on mode 2) with --bimodal
 
 
 def warm(group: str) -> float:
@@ -27,7 +28,8 @@ def warm(group: str) -> float:
     from ..experiments.tapping import STEADY_FIELDS, TipRun, parse_cantilever, parse_tip
     from .compiled import CompiledStepper
     t0 = time.perf_counter()
-    run = TipRun(springnet.load("sls"), parse_cantilever({}), parse_tip({}), {"backend": "compiled"},
+    cantilever = parse_cantilever({"free_amplitude_2": 2e-9} if group == "bimodal" else {})
+    run = TipRun(springnet.load("sls"), cantilever, parse_tip({}), {"backend": "compiled"},
                  parse_block({}, STEADY_FIELDS, allow_type=False))
     machine = run._machine(80e-9)
     for method in GROUPS[group]:
@@ -38,16 +40,24 @@ def warm(group: str) -> float:
 def main(argv=None) -> int:
     argv = list(sys.argv[1:] if argv is None else argv)
     if argv[:1] == ["--group"]:
-        print(f"{argv[1]}: {warm(argv[1]):.1f} s", flush=True)
+        print(f"  {argv[1]} kernels: {warm(argv[1]):.0f} s", flush=True)
         return 0
+    groups = list(DEFAULT_GROUPS) + (["bimodal"] if "--bimodal" in argv else [])
+    where = os.environ.get("SPRINGNET_CACHE") or "~/.cache/springnet"
+    print(f"compiling the shared tapping kernels ({', '.join(groups)}) into {where}; a few minutes of CPU, "
+          "once per machine ...", flush=True)
     t0 = time.perf_counter()
-    procs = [subprocess.Popen([sys.executable, "-m", "springnet.solver.warmup", "--group", g]) for g in GROUPS]
+    procs = [subprocess.Popen([sys.executable, "-m", "springnet.solver.warmup", "--group", g]) for g in groups]
     rc = 0
     for p in procs:
         rc = max(rc, p.wait())
-    print(f"springnet kernels ready in {time.perf_counter() - t0:.0f} s (cache: "
-          f"{os.environ.get('SPRINGNET_CACHE') or '~/.cache/springnet'})")
-    return rc
+    if rc:
+        print(f"error: compiling the kernels failed (exit {rc}); springnet still runs and compiles them on first use",
+              file=sys.stderr)
+        return 2
+    print(f"springnet kernels ready in {time.perf_counter() - t0:.0f} s: a new linear network's or static law's "
+          "first tapping run now only loads them")
+    return 0
 
 
 if __name__ == "__main__":

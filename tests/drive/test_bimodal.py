@@ -156,3 +156,22 @@ def test_approach_curve_with_a_bimodal_drive(sls):
     table = r.extra_csv["approach.csv"]
     assert len(table["amplitude_2"]) == 2 and all(0 < a < 1.5 * A02 for a in table["amplitude_2"])
     assert r.summary["all_steady"]
+
+
+@pytest.mark.slow
+def test_stiff_network_bimodal_on_radau_equals_solve_ivp():
+    """A stiff linear network (an arm of 1 ns) with a bimodal drive: ExpDOP853 carries mode 1's drive only,
+    so the run goes to the compiled Radau IIA (its bimodal module); against solve_ivp Radau, one window."""
+    m = springnet.from_dict({"name": "w9", "elements": [
+        {"type": "spring", "between": ["surface", "ground"], "k": 5.0},
+        {"type": "spring", "between": ["surface", "n1"], "k": 10.0},
+        {"type": "dashpot", "between": ["n1", "ground"], "c": 1e-8},
+        {"type": "spring", "between": ["surface", "n2"], "k": 5.0},
+        {"type": "dashpot", "between": ["n2", "ground"], "c": 1e-4}]})
+    kw = dict(z_c="75 nm", cantilever={"Q": [220, 450], "free_amplitude_2": "2 nm"}, steady={"max_periods": 100})
+    a = m.tapping(solver={"fast_modes": "integrate"}, **kw).summary
+    b = m.tapping(solver={"fast_modes": "integrate", "backend": "scipy", "method": "Radau"}, **kw).summary
+    assert a["solver_stats"]["method"] == "Radau" and a["solver_stats"]["backend"] == "compiled"
+    for key in ("amplitude", "amplitude_2", "dissipated_energy"):
+        assert a[key] == pytest.approx(b[key], rel=1e-7), key
+    assert a["phase_2_deg"] == pytest.approx(b["phase_2_deg"], abs=1e-5)

@@ -5,18 +5,32 @@ exactly pint's value. (Timings live in benchmarks/goals.py.)"""
 import json
 import subprocess
 import sys
+from pathlib import Path
 
 import pytest
 
+REPO = Path(__file__).resolve().parents[2]
 HEAVY = ("sympy", "pint", "matplotlib", "dask", "distributed", "scipy", "numba", "networkx")
 
 
-def _modules_after(code: str) -> set:
+def _modules_after(code: str, heavy=HEAVY, timeout=120) -> set:
     """The heavy modules in sys.modules after ``code``, in a fresh interpreter."""
-    probe = code + f"\nimport json, sys\nprint(json.dumps([m for m in {HEAVY!r} if m in sys.modules]))"
-    out = subprocess.run([sys.executable, "-c", probe], capture_output=True, text=True, timeout=120)
+    probe = code + f"\nimport json, sys\nprint(json.dumps([m for m in {tuple(heavy)!r} if m in sys.modules]))"
+    out = subprocess.run([sys.executable, "-c", probe], capture_output=True, text=True, timeout=timeout)
     assert out.returncode == 0, out.stderr
     return set(json.loads(out.stdout.strip().splitlines()[-1]))
+
+
+def _simulate(target, out) -> str:
+    """Code that runs ``springnet simulate TARGET --out OUT --force -q`` in the interpreter (exit status 0),
+    counting the tip scenes derived (Scene._generate: sympy's code generation) in ``derived``."""
+    return ("import contextlib, io, springnet.cli as c\n"
+            "import springnet.afm.scene as S\n"
+            "derived = []\n"
+            "_gen = S.Scene._generate\n"
+            "S.Scene._generate = lambda self: (derived.append(1), _gen(self))[1]\n"
+            "with contextlib.redirect_stdout(io.StringIO()):\n"
+            f"    assert c.main(['simulate', {str(target)!r}, '--out', {str(out)!r}, '--force', '-q']) == 0\n")
 
 
 def test_import_springnet_and_its_cli_loads_no_heavy_module():
@@ -40,6 +54,54 @@ def test_the_api_still_comes_on_first_use():
     loaded = _modules_after("import springnet\nm = springnet.load('sls')\nassert springnet.fit.__module__ == 'springnet.fitting.api'")
     assert "sympy" in loaded                                # the network's element laws need it
     assert not loaded & {"pint", "matplotlib", "dask"}      # '7.5 N/m' needs no pint, nothing is plotted
+
+
+def test_a_cached_relaxation_loads_no_networkx_scipy_numba_pint_matplotlib_or_dask(tmp_path):
+    code = _simulate("sls", tmp_path / "o")
+    _modules_after(code)                                    # its caches filled
+    loaded = _modules_after(code)
+    assert not loaded & {"networkx", "scipy", "numba", "pint", "matplotlib", "dask", "distributed"}, loaded
+    # the other experiment types' modules are not imported (base.REGISTRY imports on use)
+    others = ("springnet.experiments.sweep", "springnet.experiments.ramp", "springnet.afm.ramp",
+              "springnet.experiments.approach", "springnet.experiments.dynamic", "concurrent.futures.process")
+    assert _modules_after(code, others) == set()
+
+
+def test_a_cached_tapping_run_derives_no_scene_and_loads_no_scipy_integrate(tmp_path):
+    """The kernels carry the integrators' coefficients as literals (solver/coefficients.py) and the tip
+    scene comes from the disk cache of derived scenes (springnet/cache.py): no sympy code generation."""
+    scene = REPO / "examples" / "sls_tapping.yaml"
+    code = _simulate(scene, tmp_path / "o")
+    _modules_after(code, timeout=900)                       # kernel and scene cached (compiled if need be)
+    heavy = ("scipy.integrate", "scipy.optimize", "pint", "matplotlib", "dask", "distributed", "pandas")
+    assert _modules_after(code, heavy, timeout=300) == set()
+    probe = code + "print(len(derived))\n"
+    out = subprocess.run([sys.executable, "-c", probe], capture_output=True, text=True, timeout=300)
+    assert out.returncode == 0, out.stderr
+    assert out.stdout.strip().splitlines()[-1] == "0"       # no Scene derived: it came from the disk cache
+
+
+def test_the_kernels_coefficients_are_scipys_bit_for_bit():
+    import numpy as np
+    from scipy.integrate._ivp import dop853_coefficients as dc, radau as rd
+    from springnet.solver import coefficients as co
+    for name in ("A", "B", "C", "E3", "E5", "D"):
+        ours = np.array(getattr(co, f"DOP853_{name}"), dtype=np.float64)
+        assert ours.shape == getattr(dc, name).shape and np.array_equal(ours, getattr(dc, name)), name
+    for name in ("C", "E", "T", "TI", "P"):
+        ours = np.array(getattr(co, f"RADAU_{name}"), dtype=np.float64)
+        assert ours.shape == getattr(rd, name).shape and np.array_equal(ours, getattr(rd, name)), name
+    assert co.RADAU_MU_REAL == float(rd.MU_REAL)
+    assert co.RADAU_MU_COMPLEX == (float(rd.MU_COMPLEX.real), float(rd.MU_COMPLEX.imag))
+    # and the kernel modules' source carries them, not an import of scipy
+    from springnet.solver.compiled import integrators
+    src = integrators()
+    import re
+    assert not re.search(r"^\s*(import|from)\s+scipy", src, re.M)
+    ns = {"np": np}
+    exec("\n".join(line for line in src.splitlines() if line.startswith(("_A = ", "_D = ", "_RT = ", "_RMU_CI = "))), ns)
+    assert np.array_equal(ns["_A"], dc.A) and np.array_equal(ns["_D"], dc.D) and np.array_equal(ns["_RT"], rd.T)
+    assert ns["_RMU_CI"] == float(rd.MU_COMPLEX.imag)
 
 
 def test_the_names_of_the_api_are_the_objects():

@@ -1,0 +1,177 @@
+"""A disk cache of derived, generated results: what sympy derives and generates for a model is stored
+as plain data under $SPRINGNET_CACHE (next to the compiled kernels, in ``derived/``), so that a run of a
+model seen before skips the derivation and the code generation.
+
+An entry's key hashes its kind, the model's canonical content (name, probe, parameters, elements, static
+law) and the arguments of what was derived, with the springnet version, a hash of springnet's own source
+files and of sympy's release: an entry is never trusted across a code change. Entries hold plain data
+only (strings, numbers, booleans, None, numpy arrays, lists, tuples, dicts; generated Python source is
+recompiled on load), are written atomically (a temporary file renamed) and read by an unpickler that
+refuses anything else; an entry that cannot be read or does not match is removed and rebuilt.
+``SPRINGNET_DERIVED_CACHE=0`` turns the cache off.
+"""
+from __future__ import annotations
+
+import hashlib
+import io
+import json
+import os
+import pickle
+import sys
+from pathlib import Path
+
+from .errors import SpringnetError
+
+FORMAT = 1
+_SOURCE_HASH = []
+
+
+def enabled() -> bool:
+    return os.environ.get("SPRINGNET_DERIVED_CACHE", "1").strip().lower() not in ("0", "false", "no", "off")
+
+
+def source_hash() -> str:
+    """A hash of springnet's version and source files and of sympy's release (computed once a process)."""
+    if not _SOURCE_HASH:
+        from . import __version__
+        root = Path(__file__).resolve().parent
+        h = hashlib.sha256(f"springnet {__version__} format {FORMAT} python {sys.version_info[:2]}\n".encode())
+        for path in sorted(root.rglob("*.py")):
+            h.update(str(path.relative_to(root)).encode() + b"\0" + path.read_bytes() + b"\0")
+        try:
+            import importlib.util
+            spec = importlib.util.find_spec("sympy")        # (not imported: its release file is read)
+            if spec is not None and spec.origin:
+                h.update(Path(spec.origin).with_name("release.py").read_bytes())
+        except (ImportError, OSError, ValueError):
+            h.update(b"sympy ?")
+        _SOURCE_HASH.append(h.hexdigest())
+    return _SOURCE_HASH[0]
+
+
+def model_content(spec) -> dict:
+    """What a model's derived equations depend on: its name, probe, parameters, elements and static law
+    (not where its lines are)."""
+    return {"name": spec.name, "probe": spec.probe, "parameters": spec.parameters,
+            "elements": [(e.index, e.type, e.a, e.b, e.name, e.raw) for e in spec.elements],
+            "tip_force": spec.tip_force}
+
+
+def key(kind: str, spec, **args) -> str:
+    data = {"kind": kind, "source": source_hash(), "model": model_content(spec), "args": args}
+    text = json.dumps(data, sort_keys=True, default=repr)
+    return hashlib.sha256(text.encode()).hexdigest()[:32]
+
+
+def _folder() -> Path:
+    from .solver.compiled import cache_dir
+    return cache_dir() / "derived"
+
+
+def _path(kind: str, k: str) -> Path:
+    return _folder() / f"{kind}_{k}.pkl"
+
+
+def is_plain(value) -> bool:
+    """Strings, numbers, booleans, None, numpy arrays of numbers, and lists, tuples and dicts of them."""
+    if value is None or isinstance(value, (str, bool, int, float, complex)):
+        return True
+    if isinstance(value, (list, tuple)):
+        return all(is_plain(v) for v in value)
+    if isinstance(value, dict):
+        return all(isinstance(k, (str, int, tuple)) and is_plain(v) for k, v in value.items())
+    try:
+        import numpy as np
+    except ImportError:         # pragma: no cover
+        return False
+    if isinstance(value, np.ndarray):
+        return value.dtype.kind in "biufc"
+    return isinstance(value, (np.integer, np.floating, np.bool_))
+
+
+# what the unpickler may build: numpy arrays and scalars, nothing else
+_ALLOWED = {("numpy.core.multiarray", "_reconstruct"), ("numpy._core.multiarray", "_reconstruct"),
+            ("numpy.core.multiarray", "scalar"), ("numpy._core.multiarray", "scalar"),
+            ("numpy.core.numeric", "_frombuffer"), ("numpy._core.numeric", "_frombuffer"),
+            ("numpy", "ndarray"), ("numpy", "dtype"), ("builtins", "complex")}
+
+
+class _PlainUnpickler(pickle.Unpickler):
+    def find_class(self, module, name):
+        if (module, name) in _ALLOWED:
+            return super().find_class(module, name)
+        raise pickle.UnpicklingError(f"{module}.{name} is not plain data")
+
+
+def load(kind: str, k: str):
+    """The payload stored under ``k``, or None (absent, unreadable, damaged: a damaged entry is removed)."""
+    if not enabled():
+        return None
+    try:
+        path = _path(kind, k)
+        raw = path.read_bytes()
+    except (OSError, SpringnetError):
+        return None
+    try:
+        entry = _PlainUnpickler(io.BytesIO(raw)).load()
+        if not (isinstance(entry, dict) and entry.get("key") == k and entry.get("kind") == kind
+                and entry.get("format") == FORMAT):
+            raise ValueError("not this entry")
+        return entry["payload"]
+    except Exception:           # noqa: BLE001 - whatever is wrong with the file, it is rebuilt
+        try:
+            path.unlink()
+        except OSError:
+            pass
+        return None
+
+
+def store(kind: str, k: str, payload) -> bool:
+    """Write ``payload`` (plain data) under ``k``, atomically; False when it is not plain or cannot be
+    written (the cache is an optimisation: a run never fails for it)."""
+    if not enabled() or not is_plain(payload):
+        return False
+    try:
+        folder = _folder()
+        folder.mkdir(parents=True, exist_ok=True)
+        path = _path(kind, k)
+        tmp = path.with_name(f".{path.name}.{os.getpid()}.tmp")
+        data = pickle.dumps({"format": FORMAT, "kind": kind, "key": k, "payload": payload},
+                            protocol=pickle.HIGHEST_PROTOCOL)
+        tmp.write_bytes(data)
+        os.replace(tmp, path)
+        return True
+    except (OSError, SpringnetError, pickle.PicklingError):
+        try:
+            tmp.unlink()
+        except (OSError, NameError):
+            pass
+        return False
+
+
+def scene(model, n_modes: int, prescribed: bool = False, bimodal: bool = False):
+    """``Scene(model, n_modes, prescribed, bimodal)``, from the disk cache when it holds it (then no
+    derivation and no code generation run), else derived and stored."""
+    from .afm.scene import Scene
+    args = {"n_modes": int(n_modes), "prescribed": bool(prescribed), "bimodal": bool(bimodal)}
+    to_cache = getattr(Scene, "to_cache", None)
+    if not enabled() or to_cache is None:
+        return Scene(model, n_modes, prescribed=prescribed, bimodal=bimodal)
+    k = key("scene", model.spec, **args)
+    data = load("scene", k)
+    if data is not None:
+        try:
+            return Scene.from_cache(model, data, args)
+        except Exception:       # noqa: BLE001 - an entry that does not fit this code: rebuilt
+            try:
+                _path("scene", k).unlink()
+            except OSError:
+                pass
+    sc = Scene(model, n_modes, prescribed=prescribed, bimodal=bimodal)
+    try:
+        data = sc.to_cache()
+    except Exception:           # noqa: BLE001 - the cache never fails a run: this scene is not kept
+        data = None
+    if data is not None:
+        store("scene", k, data)
+    return sc
