@@ -307,13 +307,23 @@ def goal_dask(ctx):
             r = m.run(exp, scheduler=client, store=None, progress=False)
             res[workers] = {"wall_s": time.perf_counter() - t0, "points": len(r.summary["runs"]),
                             "steady": sum(1 for x in r.summary["runs"] if x.get("steady_state"))}
+    # the same sweep sequentially in this process (no dask, no worker processes): the plain cost of the points
+    m = springnet.load("sls")
+    t0 = time.perf_counter()
+    r = m.run(exp, workers=1, store=None, progress=False)
+    res["in-process"] = {"wall_s": time.perf_counter() - t0, "points": len(r.summary["runs"]),
+                         "steady": sum(1 for x in r.summary["runs"] if x.get("steady_state"))}
     ratio = res[1]["wall_s"] / res[2]["wall_s"]
-    rows = [[f"{w} worker{'s' if w > 1 else ''}", f"{v['wall_s']:.1f}", f"{v['points'] / v['wall_s']:.1f}",
+    seq = res["in-process"]["wall_s"] / res[2]["wall_s"]
+    names = {1: "dask, 1 worker", 2: "dask, 2 workers", "in-process": "sequential, in-process"}
+    rows = [[names[w], f"{v['wall_s']:.1f}", f"{v['points'] / v['wall_s']:.1f}",
              f"{v['steady']}/{v['points']}"] for w, v in res.items()]
-    return Outcome(figure=f"{ratio:.2f}x", target=">= 1.8x over 1 worker", baseline=f"1 worker {res[1]['wall_s']:.1f} s",
+    return Outcome(figure=f"{ratio:.2f}x ({seq:.2f}x over the sequential in-process run)",
+                   target=">= 1.8x over 1 worker",
+                   baseline=f"1 worker {res[1]['wall_s']:.1f} s, in-process {res['in-process']['wall_s']:.1f} s",
                    met=ratio >= 1.8, headers=["cluster", "wall s", "points/s", "steady"], rows=rows,
                    data={"points": n, "results": res, "ratio": ratio},
-                   notes=[f"{n} points (z_c 20..85 nm, sls, one task each); load average {C.load_average()}"])
+                   notes=[f"{n} points (z_c 20..85 nm, sls, in tasks of up to 25 points (sweep.CHUNK_POINTS); the sequential in-process run is the other baseline); load average {C.load_average()}"])
 
 
 # ---------------------------------------------------------------------------- item 5: solve_ivp

@@ -11,6 +11,7 @@ from __future__ import annotations
 import copy
 import itertools
 import json
+import math
 import os
 import re
 import signal
@@ -525,13 +526,33 @@ def _watch_parent(parent):
     os._exit(1)
 
 
+CHUNK_POINTS = 25          # points per worker task at most, where the chains allow (less scheduling per point)
+
+
+def _chunks(chains, workers):
+    """The chains grouped into worker tasks: at least 4 tasks per worker (for balance), and tasks of at most
+    CHUNK_POINTS points where that gives more; a chain is never split (its points continue each other)."""
+    total = sum(len(c) for c in chains)
+    n = max(1, min(len(chains), max(4 * max(int(workers or 1), 1), math.ceil(total / CHUNK_POINTS))))
+    size = math.ceil(len(chains) / n)
+    return [chains[k:k + size] for k in range(0, len(chains), size)]
+
+
+def run_chains(payload, chains):
+    """run_chain over several chains in one task (top level: it pickles)."""
+    out = []
+    for chain in chains:
+        out.extend(run_chain(payload, chain))
+    return out
+
+
 def _run_processes(workers, payload, chains, finished):
     import multiprocessing as mp
     from concurrent.futures.process import BrokenProcessPool
     ctx = mp.get_context("fork" if sys.platform.startswith("linux") else "spawn")
     ex = ProcessPoolExecutor(max_workers=workers, mp_context=ctx, initializer=_worker_init, initargs=(os.getpid(),))
     try:
-        futs = [ex.submit(run_chain, payload, chain) for chain in chains]
+        futs = [ex.submit(run_chains, payload, group) for group in _chunks(chains, workers)]
         for fut in as_completed(futs):
             for i, key, res in fut.result():
                 finished(i, key, res)
@@ -585,7 +606,11 @@ def _run_dask(scheduler, timeout, payload, chains, finished):
     client = connect(scheduler, timeout) if own else scheduler
     futs = []
     try:
-        futs = [client.submit(run_chain, payload, chain, pure=False) for chain in chains]
+        try:
+            workers = sum(client.nthreads().values()) or 1
+        except Exception:  # noqa: BLE001 - a scheduler that cannot say: as many tasks as chains allow
+            workers = len(chains)
+        futs = [client.submit(run_chains, payload, group, pure=False) for group in _chunks(chains, workers)]
         for fut in das_completed(futs):
             for i, key, res in fut.result():
                 finished(i, key, res)

@@ -34,10 +34,3 @@ def figure_data(tmp_path_factory, request):
         return data
 
     return get
-
-
-def check_of(fid, data, key):
-    """The validation row ``key`` of figure ``fid`` (its measured text is what docs/validation.md shows)."""
-    found = [c for c in figures.checks(fid, data) if c.key == key]
-    assert len(found) == 1, key
-    return found[0]

@@ -6,7 +6,7 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from conftest import check_of
+from figure_helpers import check_of
 
 
 # ----------------------------------------------------------------------------- Fig. 1: Maxwell

@@ -10,7 +10,7 @@ import pytest
 from springnet.figures import analysis as an
 from springnet.figures.jobs import Job, run_job
 
-from conftest import check_of
+from figure_helpers import check_of
 
 EV = an.EV
 

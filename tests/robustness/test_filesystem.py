@@ -8,7 +8,7 @@ from pathlib import Path
 import pytest
 
 import springnet.results
-from conftest import manifest_of, one_error_line, run_cli, write_scene
+from robust_helpers import manifest_of, one_error_line, run_cli, write_scene
 
 
 def _fail_open(monkeypatch, err, when):

@@ -4,7 +4,7 @@ import time
 import pytest
 
 import springnet.api
-from conftest import one_error_line, run_cli, write_scene, write_tapping
+from robust_helpers import one_error_line, run_cli, write_scene, write_tapping
 
 
 def test_unreachable_scheduler(tmp_path):

@@ -9,7 +9,7 @@ from pathlib import Path
 
 import pytest
 
-from conftest import csv_rows, manifest_of, run_cli, springnet_process, summary_of, write_scene, write_tapping
+from robust_helpers import csv_rows, manifest_of, run_cli, springnet_process, summary_of, write_scene, write_tapping
 
 pytestmark = pytest.mark.skipif(not sys.platform.startswith("linux"), reason="signals and /proc: Linux")
 

@@ -4,7 +4,7 @@ from pathlib import Path
 import pytest
 
 import springnet
-from conftest import csv_header, csv_rows, one_error_line, run_cli, summary_of, write_scene
+from robust_helpers import csv_header, csv_rows, one_error_line, run_cli, summary_of, write_scene
 
 EXAMPLES = Path(__file__).resolve().parents[2] / "examples"
 
