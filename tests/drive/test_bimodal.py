@@ -92,11 +92,14 @@ def test_energy_balance_per_mode(name, z_c):
 
 def test_compiled_equals_solve_ivp(sls):
     """The hand-written bimodal kernel against the sympy-generated scene on solve_ivp: the same first
-    window from the same free start."""
-    kw = dict(z_c="80 nm", cantilever=TWO, steady={"max_periods": 100})
+    window from the same free start (mode 2 at 6.25 f0: a window of 4 periods holds 25 of mode 2, so
+    the 10-period default window becomes 12)."""
+    cant = dict(TWO, frequency_ratios=[1, 6.25])
+    kw = dict(z_c="80 nm", cantilever=cant, steady={"max_periods": 12})
     a = sls.tapping(solver={"backend": "compiled"}, **kw).summary
     b = sls.tapping(solver={"backend": "scipy"}, **kw).summary
-    assert a["solver_stats"]["backend"] != b["solver_stats"]["backend"] and a["periods"] == b["periods"] == 100
+    assert a["solver_stats"]["backend"] != b["solver_stats"]["backend"] and a["periods"] == b["periods"] == 12
+    assert a["quasi_periodic"]["mode2_window_periods"] == 75 and a["quasi_periodic"]["leakage"] == 0
     for key in ("amplitude", "amplitude_2", "dissipated_energy", "mode2_tip_work", "mode2_drive_work"):
         assert a[key] == pytest.approx(b[key], rel=1e-5), key
     assert a["phase_2_deg"] == pytest.approx(b["phase_2_deg"], abs=1e-3)
