@@ -17,6 +17,7 @@ import numpy as np
 
 from .errors import SpringnetError, did_you_mean
 from .io.loader import LineDict, shorten
+from .io.loader import plain as _plain
 from .io.model import ModelSpec, load_spec, preset_names, presets_dir, spec_from_data, spec_from_text
 from .network.graph import build_network
 from .equations.derive import derive
@@ -425,15 +426,6 @@ def spec_digest(spec: ModelSpec, **extra) -> str:
     data = {"springnet": __version__, "model": spec.name, "probe": spec.probe, "parameters": spec.parameters,
             "elements": [(e.type, e.a, e.b, e.raw) for e in spec.elements], "tip_force": spec.tip_force, **extra}
     return hashlib.sha256(json.dumps(_plain(data), sort_keys=True, default=str).encode()).hexdigest()
-
-
-def _plain(obj):
-    """Mappings (LineDict too) as dicts with string keys, tuples as lists (as experiments.sweep._plain)."""
-    if isinstance(obj, dict):
-        return {str(k): _plain(v) for k, v in obj.items()}
-    if isinstance(obj, (list, tuple)):
-        return [_plain(v) for v in obj]
-    return obj
 
 
 # -- loading ---------------------------------------------------------------

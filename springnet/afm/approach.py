@@ -61,16 +61,6 @@ class Approach:
             self.brute.show_status = False
         return self.brute
 
-    def _predicted(self, state, A_prev, A_pred):
-        """The previous orbit's state with its modes scaled to the predicted amplitude (the sample's
-        states as they were)."""
-        name, Y = state
-        Y = Y.copy()
-        n2 = 2 * self.run.scene.n
-        if A_prev > 0 and A_pred > 0 and np.isfinite(A_pred):
-            Y[:n2] *= A_pred / A_prev
-        return name, Y
-
     def curve(self, zs, retract=True, on_point=None):
         """Rows (one per point: direction, z_c, the tapping summary, time), the final state of each point,
         and the jumps found. ``zs``: the approach's z_c values."""
@@ -93,7 +83,7 @@ class Approach:
                     slope = (a1 - a0) / (z1 - z0) if z1 != z0 else 0.0
                     if abs(slope) <= self.jump_ratio:          # not across a jump
                         A_pred = a1 + slope * (z - z1)
-                start = self._predicted(state, A_prev, A_pred) if A_prev else state
+                start = self.run.predicted(state, A_prev, A_pred) if A_prev else state
             t0 = time.perf_counter()
             summary, _ = self.run.tapping(z, record_samples=True, start=start)
             new_state = self.run.last_state

@@ -118,11 +118,7 @@ def _predicted(run, start, zc, last, cache):
         s = (cache[near[0]]["amplitude"] - cache[near[1]]["amplitude"]) / (near[0] - near[1])
         if 0 < s < 3:
             slope = s
-    factor = (A_prev + slope * (zc - last)) / A_prev
-    if not (1 / 1.5 < factor < 1.5):
+    A_pred = A_prev + slope * (zc - last)
+    if not (1 / 1.5 < A_pred / A_prev < 1.5):
         return start
-    name, Y = start
-    Y = Y.copy()
-    n2 = 2 * run.scene.n
-    Y[:n2] *= factor
-    return name, Y
+    return run.predicted(start, A_prev, A_pred)

@@ -238,6 +238,15 @@ class TipRun:
                 z[1], v[1] = 0.0, self.cant.free_amplitude_2 * self.cant.omega_drive_2
         return machine.initial(0.0, z, v)
 
+    def predicted(self, state, A_prev, A_pred):
+        """A continuation's start: the previous orbit's state with its modes scaled to the predicted amplitude
+        A_pred (the sample's states as they were); unchanged unless both amplitudes are positive."""
+        name, Y = state
+        Y = Y.copy()
+        if A_prev > 0 and A_pred > 0 and np.isfinite(A_pred):
+            Y[:2 * self.scene.n] *= A_pred / A_prev
+        return name, Y
+
     def _start(self, machine, z_c):
         """Shooting's first state. steady.start auto: the harmonic estimate on the repulsive branch well
         below the surface's reach (z_c < HARMONIC_BELOW A01, where the contract's free start, too, ends
@@ -276,10 +285,8 @@ class TipRun:
         use_shooting = self.steady.get("method", "shooting") == "shooting" and not self.bimodal
         qp = None
         if self.bimodal:
-            qp = quasi_periodic_window(self.cant.omega_drive_2 / self.cant.omega_drive)
-            N = qp["window_periods"] * max(1, math.ceil(N / qp["window_periods"]))
-            qp["window_periods"] = N
-            qp["mode2_window_periods"] = N * qp["frequency_ratio"] if qp["leakage"] else float(round(N * qp["frequency_ratio"]))
+            qp = quasi_periodic_window(self.cant.omega_drive_2 / self.cant.omega_drive, at_least=N)
+            N = qp["window_periods"]
             max_p = max(max_p, N)
         t = 0.0
         periods = 0

@@ -26,6 +26,7 @@ import numpy as np
 from ..afm.cantilever import DEFAULT_Q
 from ..errors import SimulationError, SpringnetError, did_you_mean
 from ..io.loader import LineDict, kind_of, line_of, shorten
+from ..io.loader import plain as _plain
 from ..io.units import quantity
 from ..network.graph import build_network
 from ..results import Result, _jsonable, make_folder, os_cause, write_error
@@ -288,14 +289,6 @@ def _parameter_unit(model, name):
 
 
 # ---------------------------------------------------------------------------- one point
-def _plain(obj):
-    if isinstance(obj, dict):
-        return {str(k): _plain(v) for k, v in obj.items()}
-    if isinstance(obj, (list, tuple)):
-        return [_plain(v) for v in obj]
-    return obj
-
-
 def _num(v):
     if v is None:
         return np.nan

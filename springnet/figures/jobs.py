@@ -19,6 +19,7 @@ from pathlib import Path
 import numpy as np
 
 from ..errors import SimulationError, SpringnetError
+from ..io.loader import plain as _plain
 
 SCENE_PACKAGE = "springnet.figure_scenes"
 TAP_KEYS = ("amplitude", "phase_deg", "setpoint", "dissipated_energy", "dashpot_dissipation", "vdw_work",
@@ -109,14 +110,6 @@ def scene_experiment(stem: str) -> dict:
     return _plain(exp)
 
 
-def _plain(obj):
-    if isinstance(obj, dict):
-        return {str(k): _plain(v) for k, v in obj.items()}
-    if isinstance(obj, (list, tuple)):
-        return [_plain(v) for v in obj]
-    return obj
-
-
 def scene_vary(stem: str) -> dict:
     """A sweep scene's vary block in SI (f0 in Hz, setpoints, model parameters)."""
     from ..io.units import quantity
@@ -194,14 +187,14 @@ def _tap(job):
 def _chain(job):
     """A setpoint chain through the sweep machinery (springnet.experiments.sweep.run_chain: decreasing
     setpoints, each from its neighbour's z_c and orbit), on this process's model of the scene."""
-    from ..experiments.sweep import _plain as plain, run_chain
+    from ..experiments.sweep import run_chain
     block, params = tapping_block(job.scene, job.given + job.variant)
     model = load(job.scene, params)
     spec = model.spec
     base = {k: v for k, v in block.items() if k != "type"}
     targets = {"setpoint": ("experiment", "setpoint", "")}
     # the sweep's model cache, seeded with the model derived here (run_chain would derive its own)
-    cache = {(spec.name, json.dumps(plain(spec.parameters), sort_keys=True, default=str), ()): model}
+    cache = {(spec.name, json.dumps(_plain(spec.parameters), sort_keys=True, default=str), ()): model}
     chain = [(i, {"setpoint": sp}, "", f"setpoint = {sp:g}", None)
              for i, sp in enumerate(sorted(job.setpoints, reverse=True))]
     out = run_chain((spec, base, str(scene_path(job.scene)), False, None, targets), chain, cache)

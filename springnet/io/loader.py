@@ -260,6 +260,16 @@ def check_keys(mapping, allowed, *, file=None, context=None, required=()):
             raise SpringnetError(f"missing key '{key}'", file=file, line=line, context=context)
 
 
+def plain(obj):
+    """Mappings (LineDict too) as dicts with string keys, tuples as lists, all the way down: a form json.dumps
+    keys and caches can rely on (sweep point keys, the derived-scene and figure caches)."""
+    if isinstance(obj, dict):
+        return {str(k): plain(v) for k, v in obj.items()}
+    if isinstance(obj, (list, tuple)):
+        return [plain(v) for v in obj]
+    return obj
+
+
 def line_of(container, key):
     if isinstance(container, (LineDict, LineList)):
         return container.line_of(key)

@@ -272,28 +272,7 @@ def _xrhs(ph, t, c, s, Y, P, out):
     if int(P[15]) != 0:
         nnet = 0
     Fts, Rc, xs, zt, gap, fv, ind, vt, pd, rate = _core(ph, t, Y, P, out, 2 * nm, False, c, s)
-    q = 2 * nm + nnet
-    if nm > 0:
-        z1 = Y[0]
-        v1 = Y[nm]
-    else:
-        z1 = zt - P[2]
-        v1 = 0.0
-    out[q + 0] = z1 * c
-    out[q + 1] = z1 * s
-    out[q + 2] = -Fts * vt
-    out[q + 3] = pd
-    out[q + 4] = -fv * rate
-    out[q + 5] = Fts * z1
-    out[q + 6] = 1.0 if ph == 1 else 0.0
-    if nm > 0:
-        out[q + 7] = -Fts * v1
-        out[q + 8] = P[1] * c * v1
-        out[q + 9] = (P[6] / (P[7] * P[8])) * v1 * v1
-    else:
-        out[q + 7] = 0.0
-        out[q + 8] = 0.0
-        out[q + 9] = 0.0
+    _quadratures(ph, Y, P, out, 2 * nm + nnet, nm, c, s, 0.0, 0.0, Fts, zt, vt, pd, fv, rate)   # generic_kernel
     return Fts
 
 

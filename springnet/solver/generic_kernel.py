@@ -185,6 +185,44 @@ def _core(ph, t, Y, P, dy, odd, write, c, s):
 
 
 @njit(cache=True, inline='always')
+def _quadratures(ph, Y, P, out, q, nm, c, s, c2, s2, Fts, zt, vt, pd, fv, rate):
+    """The quadratures' rates (afm.scene.QUADRATURES, with a bimodal drive QUADRATURES_2 too) into out[q:];
+    c, s: cos/sin of mode 1's drive, c2, s2: of mode 2's (bimodal). Shared by DOP853's rhs_fast and
+    ExpDOP853's _xrhs."""
+    if nm > 0:
+        z1 = Y[0]
+        v1 = Y[nm]
+    else:
+        z1 = zt - P[2]
+        v1 = 0.0
+    out[q + 0] = z1 * c
+    out[q + 1] = z1 * s
+    out[q + 2] = -Fts * vt
+    out[q + 3] = pd
+    out[q + 4] = -fv * rate
+    out[q + 5] = Fts * z1
+    out[q + 6] = 1.0 if ph == 1 else 0.0
+    if nm > 0:
+        out[q + 7] = -Fts * v1
+        out[q + 8] = P[1] * c * v1
+        out[q + 9] = (P[6] / (P[7] * P[8])) * v1 * v1
+    else:
+        out[q + 7] = 0.0
+        out[q + 8] = 0.0
+        out[q + 9] = 0.0
+    if _BIMODAL:
+        # mode 2 against its own drive (scene.QUADRATURES_2): I2, K2, virial2, W_ts_mode2, W_drive2, W_damp2
+        z2 = Y[1]
+        v2 = Y[nm + 1]
+        out[q + 10] = z2 * c2
+        out[q + 11] = z2 * s2
+        out[q + 12] = Fts * z2
+        out[q + 13] = -Fts * v2
+        out[q + 14] = P[44] * c2 * v2
+        out[q + 15] = (P[9] / (P[10] * P[11])) * v2 * v2
+
+
+@njit(cache=True, inline='always')
 def rhs_fast(ph, t, Y, P, ZG, out):
     nm = int(P[16])
     nnet = int(P[18]) if ph == 0 else int(P[19])
@@ -208,41 +246,7 @@ def rhs_fast(ph, t, Y, P, ZG, out):
             drive = P[44] * c2
         out[i] = Y[nm + i]
         out[nm + i] = wi * wi * (drive + Fts) / k - wi * wi * Y[i] - (wi / Q) * Y[nm + i]
-    o = 2 * nm
-    q = o + nnet
-    if nm > 0:
-        z1 = Y[0]
-        v1 = Y[nm]
-    else:
-        z1 = zt - P[2]
-        v1 = 0.0
-    out[q + 0] = z1 * c
-    out[q + 1] = z1 * s
-    out[q + 2] = -Fts * vt
-    out[q + 3] = pd
-    out[q + 4] = -fv * rate
-    out[q + 5] = Fts * z1
-    out[q + 6] = 1.0 if ph == 1 else 0.0
-    if nm > 0:
-        k1, w1, Q1 = P[6], P[7], P[8]
-        out[q + 7] = -Fts * v1
-        out[q + 8] = P[1] * c * v1
-        out[q + 9] = (k1 / (w1 * Q1)) * v1 * v1
-    else:
-        out[q + 7] = 0.0
-        out[q + 8] = 0.0
-        out[q + 9] = 0.0
-    if _BIMODAL:
-        # mode 2 against its own drive (scene.QUADRATURES_2): I2, K2, virial2, W_ts_mode2, W_drive2, W_damp2
-        z2 = Y[1]
-        v2 = Y[nm + 1]
-        k2, w2, Q2 = P[9], P[10], P[11]
-        out[q + 10] = z2 * c2
-        out[q + 11] = z2 * s2
-        out[q + 12] = Fts * z2
-        out[q + 13] = -Fts * v2
-        out[q + 14] = P[44] * c2 * v2
-        out[q + 15] = (k2 / (w2 * Q2)) * v2 * v2
+    _quadratures(ph, Y, P, out, 2 * nm + nnet, nm, c, s, c2, s2, Fts, zt, vt, pd, fv, rate)
     return out
 
 
