@@ -27,7 +27,8 @@ _SOURCE_HASH = []
 
 
 def enabled() -> bool:
-    return os.environ.get("SPRINGNET_DERIVED_CACHE", "1").strip().lower() not in ("0", "false", "no", "off")
+    from .environment import get
+    return get("SPRINGNET_DERIVED_CACHE")
 
 
 def source_hash() -> str:

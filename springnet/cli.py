@@ -8,6 +8,7 @@ import sys
 import threading
 from pathlib import Path
 
+from . import parallel
 from .errors import SpringnetError
 
 
@@ -55,7 +56,7 @@ def _simulate(args) -> int:
     outdir = Path(args.out) if args.out else Path(Path(args.file).stem)
     folder = OutputFolder(outdir, spec_digest(spec, experiment=spec.experiment, set=overrides),
                           store="points" if sweep else None).open(force=args.force)
-    workers = args.workers if args.workers is not None else (os.cpu_count() or 1)
+    workers = parallel.workers(args.workers)
     try:
         result = model.run(workers=workers, scheduler=args.scheduler, scheduler_timeout=args.scheduler_timeout,
                            store=outdir / "points" if sweep else None)
@@ -80,23 +81,73 @@ SYMBOLS = {"amplitude": "A1", "phase_deg": "phase", "setpoint": "A1/A01", "dissi
            "amplitude_2": "A2", "phase_2_deg": "phase_2", "mode2_tip_work": "E_ts,2"}
 
 
+DIGITS = 4          # significant digits of the terminal summary (more where two values would print alike)
+# a balance: its total and every term of it; the terms are printed under the total, so that the printed
+# terms add up to the printed total (the residual, the integration's error, is one of them)
+BALANCES = {"dissipated_energy": ("dashpot_dissipation", "vdw_work", "energy_balance_residual"),
+            "hysteresis_energy": ("dashpot_dissipation", "vdw_work", "cantilever_damping", "jump_losses",
+                                  "stored_energy_change", "energy_balance_residual")}
+
+
 def _summary_text(s) -> str:
     """The terminal summary: the headline values with their units (summary.json's ``units``) in readable
-    SI prefixes, 3 significant digits, energies also in eV; e.g. ``E_ts = 2.71 aJ (16.9 eV)``."""
+    SI prefixes, 4 significant digits (more where two different values would print alike), energies also
+    in eV; e.g. ``E_ts = 2.712 aJ (16.93 eV)``; the terms of a balance under its total."""
     from .io.units import ELECTRONVOLT, human
     units = s.get("units") or {}
+    keys, indent = _ordered(_headline_keys(s))
+    digits = _distinct_digits([(s[k], units.get(k, "")) for k in keys])
     rows = []
-    for key in _headline_keys(s):
+    for key, d in zip(keys, digits):
         value, unit = s[key], units.get(key, "")
-        text = human(value, unit)
-        if unit == "J" and isinstance(value, float):
-            text += f" ({human(value / ELECTRONVOLT, 'eV')})"
-        rows.append((SYMBOLS.get(key, key), text, key if key in SYMBOLS else ""))
+        text = human(value, unit, d)
+        if unit == "J" and isinstance(value, float) and value != 0:
+            text += f" ({human(value / ELECTRONVOLT, 'eV', d)})"
+        note = key if key in SYMBOLS else ""
+        if key in BALANCES:
+            note = f"{note}, the sum of:" if note else "the sum of:"
+        rows.append(("  " * indent[key] + SYMBOLS.get(key, key), text, note))
     lines = [f"{s['model']}: {s['experiment']} in {human(s['wall_time_s'], 's')}"]
     w1 = max((len(r[0]) for r in rows), default=0)
     w2 = max((len(r[1]) for r in rows), default=0)
     lines += [f"  {sym:<{w1}} = {text:<{w2}}  {key}".rstrip() for sym, text, key in rows]
     return "\n".join(lines)
+
+
+def _ordered(keys):
+    """``keys`` with the terms of each balance right after its total; the indent of each (1: a term)."""
+    terms = {t for total in keys if total in BALANCES for t in BALANCES[total]}
+    out, indent = [], {}
+    for k in keys:
+        if k in terms:
+            continue
+        out.append(k)
+        indent[k] = 0
+        for t in BALANCES.get(k, ()):
+            if t in keys:
+                out.append(t)
+                indent[t] = 1
+    return out, indent
+
+
+def _distinct_digits(values) -> list:
+    """Significant digits for each (value, unit): DIGITS, or more for values that differ but would print
+    alike at that many (10.500 nN and 10.473 nN at 3 digits), up to 17 (every double distinct)."""
+    from .io.units import human
+    digits = [DIGITS] * len(values)
+    for _ in range(17 - DIGITS):
+        texts = [human(v, u, d) for (v, u), d in zip(values, digits)]
+        alike = {i for i, (vi, ui) in enumerate(values) for j, (vj, uj) in enumerate(values)
+                 if i != j and ui == uj and texts[i] == texts[j] and _number(vi) and _number(vj) and vi != vj}
+        if not alike:
+            break
+        for i in alike:
+            digits[i] += 1
+    return digits
+
+
+def _number(v) -> bool:
+    return isinstance(v, float) and v == v
 
 
 def _warn_about(s):
@@ -184,7 +235,8 @@ def _headline_keys(s):
             "amplitude_2", "phase_2_deg", "mode2_tip_work",                            # bimodal
             "dissipated_energy", "dashpot_dissipation", "vdw_work", "max_force", "max_indentation",
             "contact_fraction", "steady_state", "periods", "constraint_residual",
-            "adhesion_force", "hysteresis_energy", "jump_losses",                     # ramp
+            "adhesion_force", "hysteresis_energy", "cantilever_damping", "jump_losses",  # ramp
+            "stored_energy_change", "energy_balance_residual",
             "points", "jumps_found", "time_per_point_s"]                               # approach
     return [k for k in keys if k in s and s[k] is not None]
 
@@ -237,7 +289,7 @@ def cmd_figures(args) -> int:
     if args.quiet:
         progress.set_enabled(False)
     try:
-        return generate(out=args.out, quick=args.quick, only=args.only, workers=args.workers,
+        return generate(out=args.out, quick=args.quick, only=args.only, workers=parallel.workers(args.workers),
                         validation=args.validation)
     finally:
         progress.set_enabled(None)
@@ -259,7 +311,8 @@ def build_parser() -> argparse.ArgumentParser:
     s.add_argument("--set", action="append", metavar="NAME=VALUE",
                    help="override a parameter (k=10) or experiment key (experiment.z_c=60nm); repeatable")
     s.add_argument("--plot", action="store_true", help="also write PNG figures")
-    s.add_argument("--workers", type=int, default=None, help="sweeps: local worker processes (default: all cores)")
+    s.add_argument("--workers", default=None, metavar="N",
+                   help="sweeps: local worker processes, at least 1 (default and at most: all cores)")
     s.add_argument("--scheduler", default=None, metavar="ADDRESS",
                    help="sweeps: run on a dask.distributed scheduler, e.g. tcp://127.0.0.1:8786")
     s.add_argument("--scheduler-timeout", type=float, default=10.0, metavar="SECONDS",
@@ -291,7 +344,8 @@ def build_parser() -> argparse.ArgumentParser:
     fg.add_argument("--out", default="figures", help="output folder (default: ./figures)")
     fg.add_argument("--quick", action="store_true", help="a coarse grid (every panel, fewer points: for CI)")
     fg.add_argument("--only", metavar="FIGS", help="some figures only, e.g. fig7 or fig1,fig3,figS1")
-    fg.add_argument("--workers", type=int, default=None, help="local worker processes (default: all cores)")
+    fg.add_argument("--workers", default=None, metavar="N",
+                    help="local worker processes, at least 1 (default and at most: all cores)")
     fg.add_argument("--validation", metavar="FILE",
                     help="also write the paper's statements against the measured values (docs/validation.md)")
     fg.add_argument("-q", "--quiet", action="store_true", help="no progress output on stderr")
@@ -314,6 +368,15 @@ def _on_signal(signum, frame):
     raise _Interrupted(signal.Signals(signum).name)
 
 
+def _debug() -> bool:
+    """SPRINGNET_DEBUG=1: the traceback of an internal error (an invalid value was refused at the start)."""
+    from .environment import get
+    try:
+        return bool(get("SPRINGNET_DEBUG"))
+    except SpringnetError:
+        return False
+
+
 def main(argv=None) -> int:
     """Exit status: 0 success, 1 finished with failed sweep points, 2 error (bad input, file system, ...),
     3 internal error, 130 SIGINT, 143 SIGTERM."""
@@ -323,6 +386,9 @@ def main(argv=None) -> int:
     # non-interactive shell); the previous handlers come back on return
     previous = {sig: signal.signal(sig, _on_signal) for sig in _SIGNALS} if _in_main_thread() else {}
     try:
+        from .environment import check_all
+        for note in check_all():             # every SPRINGNET_* variable, before anything runs
+            warn(note)
         return args.func(args)
     except SpringnetError as err:
         print(f"error: {err}", file=sys.stderr)
@@ -350,7 +416,7 @@ def main(argv=None) -> int:
               file=sys.stderr)
         return 2
     except Exception as err:         # noqa: BLE001 - the last resort: one line, never a traceback
-        if os.environ.get("SPRINGNET_DEBUG", "") not in ("", "0"):
+        if _debug():
             raise
         text = " ".join(str(err).split())[:200]
         print(f"error: internal error ({type(err).__name__}: {text}); please report it with the input file "

@@ -1,6 +1,7 @@
 """What a waiting user sees on stderr: a first-run compile notice, a tapping run's periods and residual,
 a sweep's bar. Shown when stderr is a terminal (never in a pipe or a log file), or when asked
-(``SPRINGNET_PROGRESS=1``); ``springnet --quiet`` (or ``SPRINGNET_PROGRESS=0``) silences all of it.
+(``SPRINGNET_PROGRESS=1``); ``springnet --quiet`` (or ``SPRINGNET_PROGRESS=0``) silences all of it
+(springnet.environment reads the variable).
 """
 from __future__ import annotations
 
@@ -20,11 +21,10 @@ def set_enabled(flag):
 def enabled() -> bool:
     if _FORCED is not None:
         return _FORCED
-    env = os.environ.get("SPRINGNET_PROGRESS", "").strip().lower()
-    if env in ("1", "true", "yes", "on"):
-        return True
-    if env in ("0", "false", "no", "off"):
-        return False
+    from .environment import get
+    env = get("SPRINGNET_PROGRESS")         # 1/0 (true/false, yes/no, on/off); another value is refused
+    if env is not None:
+        return env
     try:
         return sys.stderr.isatty()
     except (AttributeError, ValueError):

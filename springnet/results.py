@@ -168,11 +168,10 @@ class Result:
     def to_dataframe(self, table: str | None = None):
         """A table as a pandas DataFrame: ``timeseries``, ``spectrum`` or ``sweep`` (default: the first the
         result has). Columns keep their plain names and SI values; ``df.attrs["units"]`` maps each column
-        to its SI unit. pandas is optional: without it, a SpringnetError says how to install it."""
-        try:
-            import pandas as pd
-        except ImportError:
-            raise SpringnetError("pandas is not installed (pip install pandas)") from None
+        to its SI unit. pandas is optional: without it, a SpringnetError says how to install it
+        (``pip install "springnet[dataframe]"``)."""
+        from .optional import require
+        pd = require("pandas", "Result.to_dataframe")
         tables = self.tables()
         if not tables:
             raise SpringnetError(f"this {self.kind} result has no table")

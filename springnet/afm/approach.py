@@ -20,6 +20,7 @@ import time
 
 import numpy as np
 
+from ..solver.budget import WorkLimitExceeded
 from .tiprun import TipRun
 
 MAX_POINTS = 20_000          # z_c points of one approach (both directions)
@@ -61,64 +62,82 @@ class Approach:
             self.brute.show_status = False
         return self.brute
 
-    def curve(self, zs, retract=True, on_point=None):
+    def curve(self, zs, retract=True, on_point=None, budget=None):
         """Rows (one per point: direction, z_c, the tapping summary, time), the final state of each point,
-        and the jumps found. ``zs``: the approach's z_c values."""
+        and the jumps found. ``zs``: the approach's z_c values. ``budget``: the whole approach's (each point
+        runs on a part of it, its jump checks included); once it is spent the curve ends where it is
+        (``stopped``: the points done, of ``total``; ``budget.hit`` says so)."""
         sequence = [("approach", z) for z in zs]
         if retract:
             sequence += [("retract", z) for z in list(reversed(zs))[1:]]
+        self.total, self.stopped = len(sequence), None
         rows, states, jumps = [], [], []
         state = None
         history = []             # (z_c, A_1) of the current direction, for the predictor
         direction = None
         for k, (d, z) in enumerate(sequence):
+            if budget is not None and budget.exhausted():
+                self.stopped = k
+                break
             if d != direction:
                 direction, history = d, history[-1:]     # the retract starts where the approach ended
-            start = None
-            if self.warm and state is not None:
-                A_prev = history[-1][1] if history else None
-                A_pred = A_prev
-                if len(history) >= 2:
-                    (z0, a0), (z1, a1) = history[-2], history[-1]
-                    slope = (a1 - a0) / (z1 - z0) if z1 != z0 else 0.0
-                    if abs(slope) <= self.jump_ratio:          # not across a jump
-                        A_pred = a1 + slope * (z - z1)
-                start = self.run.predicted(state, A_prev, A_pred) if A_prev else state
-            t0 = time.perf_counter()
-            summary, _ = self.run.tapping(z, record_samples=True, start=start)
-            new_state = self.run.last_state
-            cost = time.perf_counter() - t0
-            if history and self.warm:
-                z1, a1 = history[-1]
-                prev = rows[-1]["summary"]
-                if self._distance(summary, prev) > JUMP_MIN and (
-                        abs(summary["amplitude"] - a1) > self.jump_ratio * abs(z - z1)
-                        or abs(summary["phase_deg"] - prev["phase_deg"]) > JUMP_PHASE
-                        or summary["regime"] != prev["regime"]):
-                    jump = self._jump(d, z1, z, rows[-1], summary, state, new_state)
-                    cost += jump.get("check_time_s", 0.0)
-                    if "replacement" in jump:
-                        summary, new_state = jump.pop("replacement")
-                    if jump["confirmed"]:
-                        jumps.append(jump)
-                    else:
-                        self.rejected.append(jump)
-            row = {"direction": d, "z_c": z, "summary": summary, "time_s": cost,
-                   "periods": summary["periods"]}
-            rows.append(row)
+            try:
+                summary, new_state, cost = self._point(d, z, state, history, rows, jumps,
+                                                       budget.part() if budget is not None else None)
+            except WorkLimitExceeded:
+                if budget is None or not budget.exhausted():
+                    raise
+                self.stopped = k             # the whole approach's budget ran out during this point
+                break
+            rows.append({"direction": d, "z_c": z, "summary": summary, "time_s": cost, "periods": summary["periods"]})
             states.append((new_state[0], new_state[1].copy()))
             state = new_state
             history.append((z, summary["amplitude"]))
             if on_point is not None:
                 on_point(k, len(sequence))
+        if self.stopped is not None:
+            budget.hit = (f"{budget.describe()} was reached after {self.stopped} of {self.total} points; raise "
+                          "solver.max_wall_time (or $SPRINGNET_MAX_WALL_TIME), or make the grid coarser")
         return rows, states, jumps
+
+    def _point(self, d, z, state, history, rows, jumps, budget):
+        """One point of the curve from the previous one's ``state``: (its tapping summary, its final state,
+        its wall time with the jump checks); a jump candidate is checked and kept in ``jumps`` or
+        ``rejected``."""
+        start = None
+        if self.warm and state is not None:
+            A_prev = history[-1][1] if history else None
+            A_pred = A_prev
+            if len(history) >= 2:
+                (z0, a0), (z1, a1) = history[-2], history[-1]
+                slope = (a1 - a0) / (z1 - z0) if z1 != z0 else 0.0
+                if abs(slope) <= self.jump_ratio:          # not across a jump
+                    A_pred = a1 + slope * (z - z1)
+            start = self.run.predicted(state, A_prev, A_pred) if A_prev else state
+        t0 = time.perf_counter()
+        summary, _ = self.run.tapping(z, record_samples=True, start=start, budget=budget)
+        new_state = self.run.last_state
+        cost = time.perf_counter() - t0
+        if history and self.warm:
+            z1, a1 = history[-1]
+            prev = rows[-1]["summary"]
+            if self._distance(summary, prev) > JUMP_MIN and (
+                    abs(summary["amplitude"] - a1) > self.jump_ratio * abs(z - z1)
+                    or abs(summary["phase_deg"] - prev["phase_deg"]) > JUMP_PHASE
+                    or summary["regime"] != prev["regime"]):
+                jump = self._jump(d, z1, z, rows[-1], summary, state, new_state, budget)
+                cost += jump.get("check_time_s", 0.0)
+                if "replacement" in jump:
+                    summary, new_state = jump.pop("replacement")
+                (jumps if jump["confirmed"] else self.rejected).append(jump)
+        return summary, new_state, cost
 
     def _distance(self, s, t):
         """How far apart two orbits are: |dA_1|/A_01 + |dphi_1|/180 deg."""
         return (abs(s["amplitude"] - t["amplitude"]) / self.run.cant.free_amplitude
                 + abs(s["phase_deg"] - t["phase_deg"]) / 180.0)
 
-    def _jump(self, direction, z_before, z_after, before, summary, state, new_state):
+    def _jump(self, direction, z_before, z_after, before, summary, state, new_state, budget=None):
         """A jump candidate, checked by two brute-force runs: from the previous orbit at the new z_c (does
         the old branch go on there? then the continuation's run left it on its own, and this run replaces
         it) and from the new orbit at the previous z_c (is the old branch found again? then the two are one
@@ -133,7 +152,7 @@ class Approach:
             return out
         t0 = time.perf_counter()
         brute = self._brute()
-        ahead, _ = brute.tapping(z_after, record_samples=True, start=state)
+        ahead, _ = brute.tapping(z_after, record_samples=True, start=state, budget=budget)
         ahead_state = brute.last_state
         out["check"] = ("brute-force runs from the previous orbit at the new z_c and from the new orbit at the "
                         "previous z_c")
@@ -142,7 +161,7 @@ class Approach:
             out.update(confirmed=False, outcome="the old branch goes on: the brute-force run replaces the point",
                        replacement=(ahead, ahead_state))
         else:
-            back, _ = brute.tapping(z_before, record_samples=False, start=new_state)
+            back, _ = brute.tapping(z_before, record_samples=False, start=new_state, budget=budget)
             out["back_amplitude"] = back["amplitude"]
             if self._distance(back, old) <= 0.1 * self._distance(summary, old):
                 out.update(confirmed=False, outcome="the old orbit is found again from the new one: one branch")

@@ -11,6 +11,7 @@ from ..afm.tiprun import TipRun
 from ..errors import SpringnetError
 from ..io.loader import line_of
 from ..results import Result
+from ..solver.budget import whole_budget
 from .base import SOLVER_KEYS, Experiment, Field, parse_block, parse_solver, register
 from .tapping import (CANTILEVER_FIELDS, STEADY_FIELDS, TAPPING_SOLVER, TIP_FIELDS, parse_cantilever, parse_tip)
 
@@ -82,9 +83,12 @@ class ApproachCurve(Experiment):
         def on_point(k, total):
             if status is not None:
                 status.update(f"point {k + 1} of {total}")
-        rows, states, jumps = cont.curve(zs, retract=p["retract"], on_point=on_point)
-        if status is not None:
-            status.close()
+        budget = whole_budget(p["solver"], 2 * len(zs) - 1 if p["retract"] else len(zs), "approach")
+        try:
+            rows, states, jumps = cont.curve(zs, retract=p["retract"], on_point=on_point, budget=budget)
+        finally:
+            if status is not None:
+                status.close()
         table = {"z_c": np.array([r["z_c"] for r in rows]),
                  "direction": np.array([0.0 if r["direction"] == "approach" else 1.0 for r in rows])}
         from .sweep import BIMODAL_COLUMNS
@@ -104,11 +108,15 @@ class ApproachCurve(Experiment):
                    "steady_window": {"criterion": "A_1 and E_ts change by less than steady.tol between windows",
                                      "tol": p["steady"]["tol"]},
                    "compile_time_s": run.compile_time, "cantilever": p["cantilever"].as_dict(),
-                   "tip": p["tip"].as_dict()}
+                   "tip": p["tip"].as_dict(), "points_total": cont.total, "complete": cont.stopped is None,
+                   "budget": budget.as_dict()}
         warn = [f"{r['direction']} z_c = {r['z_c'] * 1e9:.6g} nm: {r['summary'].get('steady_state_note')}"
                 for r in rows if not r["summary"]["steady_state"]]
+        warn = warn[:20] + ([f"... and {len(warn) - 20} more"] if len(warn) > 20 else [])
+        if budget.hit:
+            warn.insert(0, budget.hit)
         if warn:
-            summary["warnings"] = warn[:20] + ([f"... and {len(warn) - 20} more"] if len(warn) > 20 else [])
+            summary["warnings"] = warn
         result = Result("approach", model.name, {}, summary, extra_csv={"approach.csv": table})
         result.states = states          # each point's final state (phase, Y): a branch point to start from
         result.runs = [r["summary"] for r in rows]

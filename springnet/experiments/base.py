@@ -76,7 +76,10 @@ SOLVER_KEYS = {
                         doc="tapping: very fast linear modes followed quasi-statically or integrated"),
     "max_steps_per_period": Field("", doc="work bound: attempted steps per drive period "
                                           f"(default {MAX_STEPS_PER_PERIOD})"),
-    "max_wall_time": Field("s", doc="work bound: wall time of a run (default 600 s, or $SPRINGNET_MAX_WALL_TIME)"),
+    "max_wall_time": Field("s", doc="work bound: wall time of a run, of a sweep or an approach as a whole (default "
+                                    "$SPRINGNET_MAX_WALL_TIME, else 600 s; a sweep or approach: its points' budgets)"),
+    "max_point_wall_time": Field("s", doc="work bound: wall time of one point of a sweep or an approach (default 600 "
+                                          "s; never more than what is left of max_wall_time)"),
     "max_evaluations": Field("", doc="work bound of a nonlinear bench run: evaluations of the equations "
                                      f"(default {MAX_EVALUATIONS})"),
 }

@@ -14,11 +14,8 @@ import json
 import math
 import os
 import re
-import signal
 import sys
-import threading
 import time
-from concurrent.futures import ProcessPoolExecutor, as_completed
 from pathlib import Path
 
 import numpy as np
@@ -30,6 +27,7 @@ from ..io.loader import plain as _plain
 from ..io.units import quantity
 from ..network.graph import build_network
 from ..results import Result, _jsonable, make_folder, os_cause, write_error
+from ..solver.budget import Budget, whole_budget
 from .base import REGISTRY, Experiment, Field, register
 from .tapping import Tapping, TipRun
 
@@ -114,11 +112,14 @@ class Sweep(Experiment):
         for given, label in zip(grid, points):      # bad input is an error before anything runs
             try:
                 exp = self._experiment_for(base, given, targets)
-                REGISTRY[exp["type"]].parse(exp, file)
+                parsed = REGISTRY[exp["type"]].parse(exp, file)
             except SpringnetError as err:
                 raise SpringnetError(f"sweep point {label}: {err.problem}", file=err.file, line=err.line,
                                      context=err.context) from None
+        from ..parallel import workers as checked
+        workers = checked(workers, option="workers", default=1)     # (the command line has checked --workers)
         t0 = time.perf_counter()
+        budget = whole_budget(parsed["solver"], len(grid), "sweep")
         tasks = [(i, given, _point_key(model.spec, _plain(base), given, axes)) for i, given in enumerate(grid)]
         store_dir = Path(store) if store else None
         results = {}
@@ -142,29 +143,35 @@ class Sweep(Experiment):
         try:
             if scheduler:
                 mode = f"dask.distributed ({scheduler if isinstance(scheduler, str) else 'client'})"
-                _run_dask(scheduler, scheduler_timeout, payload, chains, finished)
-            elif (workers or 1) > 1 and len(chains) > 1:
-                mode = f"{workers} local processes"
-                _run_processes(workers, payload, chains, finished)
+                _run_dask(scheduler, scheduler_timeout, payload, chains, finished, budget)
+            elif workers > 1 and len(chains) > 1:
+                mode = f"{min(workers, len(_chunks(chains, workers)))} local processes"
+                _run_processes(workers, payload, chains, finished, budget)
             else:
                 cache = {}
                 for chain in chains:
-                    run_chain(payload, chain, cache, on_point=finished)
+                    run_chain(payload, chain, cache, on_point=finished, budget=budget)
         except KeyboardInterrupt as err:
             # SIGINT/SIGTERM (cli.main): what is finished is in the store; hand back what a rerun keeps
             if store_dir is not None:       # (the workers are stopped by now)
                 results.update(_stored_points(store_dir, tasks))
             err.partial = self._result(model, grid, points, axes, results, resumed, t0, mode, complete=False,
-                                       units=_vary_units(model, targets))
+                                       units=_vary_units(model, targets), budget=budget)
             raise
         finally:
             bar.close()
-        res = self._result(model, grid, points, axes, results, resumed, t0, mode, units=_vary_units(model, targets))
+        res = self._result(model, grid, points, axes, results, resumed, t0, mode, units=_vary_units(model, targets),
+                           budget=budget)
         return res, {"method": f"tapping runs ({mode})", "states": []}
 
-    def _result(self, model, grid, points, axes, results, resumed, t0, mode, complete=True, units=None):
-        """The sweep's Result from the finished points; ``units``: the SI unit of each vary name."""
+    def _result(self, model, grid, points, axes, results, resumed, t0, mode, complete=True, units=None, budget=None):
+        """The sweep's Result from the finished points; ``units``: the SI unit of each vary name; ``budget``: the
+        sweep's whole budget (its ``hit`` set here when points were not run for it)."""
         done = [i for i in range(len(grid)) if i in results]
+        not_run = sum(1 for i in done if results[i].get("not_run"))
+        if budget is not None and not_run:
+            budget.hit = (f"{budget.describe()} was reached: {not_run} of {len(grid)} points not run (failed_points; "
+                          "the same command again runs them)")
         runs = [results[i]["row"] for i in done]
         curves = [dict(results[i]["curve"], given=grid[i]) for i in done if results[i].get("curve")]
         failed = [dict(grid[i], point=points[i], error=results[i]["row"]["error"])
@@ -182,6 +189,10 @@ class Sweep(Experiment):
                    "sweep_time_s": time.perf_counter() - t0, "parallel": mode,
                    "failed_points": failed, "non_steady_points": non_steady,
                    "all_steady": complete and not failed and non_steady == 0}
+        if budget is not None:
+            summary["budget"] = budget.as_dict()
+            if budget.hit:
+                summary["warnings"] = [budget.hit]
         if not complete:
             summary = {"model": model.name, "experiment": self.name, **summary}
         units = units or {}
@@ -392,9 +403,11 @@ def _failed_point(given, targets, err, kind="tapping"):
     return {"row": row, "failed": True}
 
 
-def run_chain(payload, chain, cache=None, on_point=None):
+def run_chain(payload, chain, cache=None, on_point=None, budget=None):
     """Run the points of one chain in order; store each as soon as it is done. Top level: it pickles.
-    A point whose run fails (SpringnetError) is returned marked failed, not stored, and the chain goes on."""
+    A point whose run fails (SpringnetError) is returned marked failed, not stored, and the chain goes on.
+    ``budget``: the sweep's whole budget (each point runs on a part of it; once it is spent, the points left
+    are returned failed, not run), or None (each point its own run's budget)."""
     spec, base, file, keep_curve, store, targets = payload
     cache = _WORKER_CACHE if cache is None else cache
     sweep = Sweep()
@@ -408,10 +421,20 @@ def run_chain(payload, chain, cache=None, on_point=None):
             run["seed_z_c"] = done["row"].get("z_c")        # (the setpoint search continues from near z_c only)
             continue
         exp_raw = sweep._experiment_for(base, given, targets)
+        if budget is not None and budget.exhausted():
+            res = _failed_point(given, targets, f"not run: {budget.describe()} was reached", exp_raw["type"])
+            res["not_run"] = True
+            out.append((i, key, res))
+            if on_point is not None:
+                on_point(i, key, res)
+            continue
         try:
-            res = _run_point(spec, exp_raw, given, targets, file, keep_curve, cache, run)
+            res = _run_point(spec, exp_raw, given, targets, file, keep_curve, cache, run,
+                             budget=budget.part() if budget is not None else None)
         except SpringnetError as err:
             res = _failed_point(given, targets, err, exp_raw["type"])
+            if budget is not None and budget.exhausted():
+                res["not_run"] = True        # stopped by the sweep's budget: run again by the same command
         else:
             res["key"] = key
             store_point(store, i, key, res)
@@ -421,7 +444,9 @@ def run_chain(payload, chain, cache=None, on_point=None):
     return out
 
 
-def _run_point(spec, exp_raw, given, targets, file, keep_curve, cache, run):
+def _run_point(spec, exp_raw, given, targets, file, keep_curve, cache, run, budget=None):
+    """One point's row (and state, curve); ``budget``: its part of the sweep's whole budget, or None (the
+    run's own)."""
     from ..api import Model, apply_overrides
     params = {targets[k][1]: v for k, v in given.items() if targets[k][0] == "parameters"}
     mkey = (spec.name, json.dumps(_plain(spec.parameters), sort_keys=True, default=str),
@@ -430,7 +455,7 @@ def _run_point(spec, exp_raw, given, targets, file, keep_curve, cache, run):
         cache[mkey] = Model(apply_overrides(spec.copy(), params)) if params else Model(spec)
     model = cache[mkey]
     if exp_raw["type"] == "ramp":
-        return _ramp_point(model, exp_raw, given, file, keep_curve)
+        return _ramp_point(model, exp_raw, given, file, keep_curve, budget)
     tp = Tapping().parse(exp_raw, file)
     if run["tr"] is None:
         run["tr"] = TipRun(model, tp["cantilever"], tp["tip"], tp["solver"], tp["steady"], tp["samples_per_period"])
@@ -453,12 +478,12 @@ def _run_point(spec, exp_raw, given, targets, file, keep_curve, cache, run):
         found = {}
         z_c, evals = tr.z_c_for_setpoint(target, z_guess=guess if guess is not None else z_c,
                                          z_second=None if guess is None else guess + 1e-3 * tr.cant.free_amplitude,
-                                         warm=bool(prev), results=found)
+                                         warm=bool(prev), results=found, budget=budget)
         extra = {"setpoint_runs": evals}
         summary, ts, _ = found[z_c]
         prev.append((summary["setpoint"], z_c))
     else:
-        summary, ts = tr.tapping(z_c, record_samples=True)
+        summary, ts = tr.tapping(z_c, record_samples=True, budget=budget)
     row = {k: v for k, v in given.items()}
     if "setpoint" in given:
         row["setpoint_target"] = row.pop("setpoint")
@@ -475,10 +500,13 @@ def _run_point(spec, exp_raw, given, targets, file, keep_curve, cache, run):
     return res
 
 
-def _ramp_point(model, exp_raw, given, file, keep_curve):
+def _ramp_point(model, exp_raw, given, file, keep_curve, budget=None):
     """One force ramp of a sweep: its row (RAMP_COLUMNS) and its force against the base (at most 2000 rows)."""
     exp = REGISTRY["ramp"]
-    result = model._run(exp, exp.parse(exp_raw, file))
+    p = exp.parse(exp_raw, file)
+    if budget is not None:                  # the point's part of the sweep's budget
+        p["solver"] = dict(p["solver"], max_wall_time=max(budget.wall_time, 1e-3))
+    result = model._run(exp, p)
     summary, ts = result.summary, result.timeseries
     row = dict(given)
     row.update({k: summary[k] for k in RAMP_COLUMNS if k in summary})
@@ -496,29 +524,6 @@ def _ramp_point(model, exp_raw, given, file, keep_curve):
 
 
 # ---------------------------------------------------------------------------- workers
-def _worker_init(parent):
-    """A pool worker: SIGINT is the parent's business (it stops the pool), and the worker dies with its
-    parent, also when that is SIGKILLed (Linux: PR_SET_PDEATHSIG; elsewhere a watchdog thread)."""
-    os.environ.setdefault("MPLBACKEND", "Agg")
-    signal.signal(signal.SIGINT, signal.SIG_IGN)
-    signal.signal(signal.SIGTERM, signal.SIG_DFL)
-    if sys.platform.startswith("linux"):
-        try:
-            import ctypes
-            ctypes.CDLL(None, use_errno=True).prctl(1, signal.SIGKILL)     # 1 = PR_SET_PDEATHSIG
-        except (OSError, AttributeError):
-            pass
-    if os.getppid() != parent:          # the parent died before we could ask
-        os._exit(1)
-    threading.Thread(target=_watch_parent, args=(parent,), daemon=True, name="springnet-parent-watch").start()
-
-
-def _watch_parent(parent):
-    while os.getppid() == parent:
-        time.sleep(0.5)
-    os._exit(1)
-
-
 CHUNK_POINTS = 25          # points per worker task at most, where the chains allow (less scheduling per point)
 
 
@@ -531,59 +536,55 @@ def _chunks(chains, workers):
     return [chains[k:k + size] for k in range(0, len(chains), size)]
 
 
-def run_chains(payload, chains):
-    """run_chain over several chains in one task (top level: it pickles)."""
+def run_chains(payload, chains, deadline=None):
+    """run_chain over several chains in one task (top level: it pickles). ``deadline``: the sweep's whole
+    budget (_deadline), or None."""
+    budget = None
+    if deadline is not None:
+        end, total, point, source = deadline
+        budget = Budget(wall_time=total, what="sweep")
+        budget.start -= total - (end - time.time())          # what is left of the sweep's budget
+        budget.point_wall_time, budget.source = point, source
     out = []
     for chain in chains:
-        out.extend(run_chain(payload, chain))
+        out.extend(run_chain(payload, chain, budget=budget))
     return out
 
 
-def _run_processes(workers, payload, chains, finished):
-    import multiprocessing as mp
-    from concurrent.futures.process import BrokenProcessPool
-    ctx = mp.get_context("fork" if sys.platform.startswith("linux") else "spawn")
-    ex = ProcessPoolExecutor(max_workers=workers, mp_context=ctx, initializer=_worker_init, initargs=(os.getpid(),))
-    try:
-        futs = [ex.submit(run_chains, payload, group) for group in _chunks(chains, workers)]
+def _deadline(budget):
+    """The sweep's budget as run_chains takes it (its end on the wall clock: the workers' processes, or
+    machines, share no monotonic clock with this one)."""
+    return None if budget is None else (time.time() + budget.remaining, budget.wall_time, budget.point_wall_time,
+                                        budget.source)
+
+
+def _run_processes(workers, payload, chains, finished, budget=None):
+    from concurrent.futures import as_completed
+    from ..parallel import Pool
+    groups = _chunks(chains, workers)
+    with Pool(min(workers, len(groups)), "sweep",
+              note="the points finished are kept in the store: the same command again runs the rest") as pool:
+        futs = [pool.submit(run_chains, payload, group, _deadline(budget)) for group in groups]
         for fut in as_completed(futs):
             for i, key, res in fut.result():
                 finished(i, key, res)
-    except BrokenProcessPool:
-        _stop_pool(ex)
-        raise SimulationError("a sweep worker process died (killed, or out of memory?); the points finished "
-                              "are kept in the store") from None
-    except BaseException:
-        _stop_pool(ex)          # at once: no waiting for the chains that are running
-        raise
-    ex.shutdown()
 
 
-def _stop_pool(ex):
-    procs = list((getattr(ex, "_processes", None) or {}).values())
-    for proc in procs:
-        try:
-            proc.kill()
-        except (OSError, ValueError):
-            pass
-    ex.shutdown(wait=False, cancel_futures=True)
-    for proc in procs:
-        proc.join(1.0)
+def _distributed():
+    from ..optional import require
+    return require("distributed", "--scheduler")
 
 
 def connect(scheduler, timeout=10.0):
     """A dask.distributed Client for ``scheduler`` (an address), or a one-line SpringnetError."""
-    try:
-        from distributed import Client
-        from distributed.comm.addressing import get_address_host_port
-    except ImportError:
-        raise SpringnetError("--scheduler needs dask.distributed (pip install 'springnet[distributed]')") from None
+    distributed = _distributed()
+    from distributed.comm.addressing import get_address_host_port
     try:
         get_address_host_port(scheduler)
     except ValueError as err:
         raise SpringnetError(f"--scheduler {scheduler}: {err}") from None
     try:
-        return Client(scheduler, timeout=timeout)
+        return distributed.Client(scheduler, timeout=timeout)
     except (OSError, TimeoutError) as err:
         cause = err
         while cause.__cause__ is not None or cause.__context__ is not None:
@@ -593,8 +594,8 @@ def connect(scheduler, timeout=10.0):
                              f"{text})") from None
 
 
-def _run_dask(scheduler, timeout, payload, chains, finished):
-    from distributed import as_completed as das_completed
+def _run_dask(scheduler, timeout, payload, chains, finished, budget=None):
+    das_completed = _distributed().as_completed
     own = isinstance(scheduler, str)
     client = connect(scheduler, timeout) if own else scheduler
     futs = []
@@ -603,7 +604,8 @@ def _run_dask(scheduler, timeout, payload, chains, finished):
             workers = sum(client.nthreads().values()) or 1
         except Exception:  # noqa: BLE001 - a scheduler that cannot say: as many tasks as chains allow
             workers = len(chains)
-        futs = [client.submit(run_chains, payload, group, pure=False) for group in _chunks(chains, workers)]
+        futs = [client.submit(run_chains, payload, group, _deadline(budget), pure=False)
+                for group in _chunks(chains, workers)]
         for fut in das_completed(futs):
             for i, key, res in fut.result():
                 finished(i, key, res)

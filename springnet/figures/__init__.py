@@ -14,6 +14,7 @@ import sys
 import time
 from pathlib import Path
 
+from .. import parallel
 from ..errors import SpringnetError, did_you_mean
 from .jobs import Job, run_job, run_jobs, run_tasks, tapping_block, warm  # noqa: F401
 from .panels import FIGURES, Check  # noqa: F401
@@ -149,9 +150,7 @@ def generate(out="figures", quick=False, only=None, workers=None, validation=Non
     from ..results import make_folder
     ids = select(only)
     outdir = make_folder(Path(out))
-    workers = workers if workers is not None else (os.cpu_count() or 1)
-    if workers < 1:
-        raise SpringnetError(f"--workers must be at least 1, not {workers}")
+    workers = parallel.workers(workers)
     t0 = time.perf_counter()
     status = progress.Status("figures")
     written, failed, all_checks = {}, {}, {}

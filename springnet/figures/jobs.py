@@ -11,8 +11,6 @@ from __future__ import annotations
 
 import copy
 import json
-import os
-import sys
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -217,32 +215,21 @@ def run_tasks(tasks, workers: int, on_done) -> None:
     runs are done); they run on the same pool. The workers die with this process; Ctrl-C / SIGTERM
     (raised here as KeyboardInterrupt by the command line) stops them at once."""
     queue = list(tasks)
-    if workers <= 1:
+    if min(workers, len(queue)) <= 1:
         while queue:
             key, fn, args = queue.pop(0)
             queue += on_done(key, fn(*args)) or []
         return
-    import multiprocessing as mp
-    from concurrent.futures import FIRST_COMPLETED, ProcessPoolExecutor, wait
-    from concurrent.futures.process import BrokenProcessPool
-    from ..experiments.sweep import _stop_pool, _worker_init
-    ctx = mp.get_context("fork" if sys.platform.startswith("linux") else "spawn")
-    ex = ProcessPoolExecutor(max_workers=workers, mp_context=ctx, initializer=_worker_init, initargs=(os.getpid(),))
-    try:
-        running = {ex.submit(fn, *args): key for key, fn, args in queue}
+    from concurrent.futures import FIRST_COMPLETED, wait
+    from ..parallel import Pool
+    with Pool(min(workers, len(queue)), "figure") as pool:
+        running = {pool.submit(fn, *args): key for key, fn, args in queue}
         while running:
             done, _ = wait(running, return_when=FIRST_COMPLETED)
             for fut in done:
                 key = running.pop(fut)
                 for k, fn, args in on_done(key, fut.result()) or []:
-                    running[ex.submit(fn, *args)] = k
-    except BrokenProcessPool:
-        _stop_pool(ex)
-        raise SimulationError("a figure worker process died (killed, or out of memory?)") from None
-    except BaseException:
-        _stop_pool(ex)
-        raise
-    ex.shutdown()
+                    running[pool.submit(fn, *args)] = k
 
 
 def warm(jobs) -> None:

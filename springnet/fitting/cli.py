@@ -5,13 +5,14 @@ import hashlib
 import os
 from pathlib import Path
 
+from .. import parallel
 from ..errors import SpringnetError
 
 
 def add_arguments(f):
     f.add_argument("file", help="a fit file (YAML): model, fit: {free, data, ...} (docs/fitting.md)")
     f.add_argument("--out", help="output folder (default: FILE's name with _fit, in the current folder)")
-    f.add_argument("--workers", type=int, default=None,
+    f.add_argument("--workers", default=None, metavar="N",
                    help="processes for the finite differences of AFM (sweep) data (default: all cores)")
     f.add_argument("--plot", action="store_true", help="also write PNG figures: data vs fit and residuals")
     f.add_argument("--compare", default=None, metavar="MODELS",
@@ -58,9 +59,7 @@ def _run(args) -> int:
             raise SpringnetError("--compare: give model names, e.g. --compare maxwell,kelvin_voigt,sls,wiechert")
         if len(candidates) > 20:
             raise SpringnetError(f"--compare: {len(candidates)} models; springnet compares at most 20 at once")
-    if args.workers is not None and args.workers < 1:
-        raise SpringnetError(f"--workers {args.workers}: give at least 1")
-    workers = args.workers if args.workers is not None else (os.cpu_count() or 1)
+    workers = parallel.workers(args.workers)
     outdir = Path(args.out) if args.out else Path(Path(args.file).stem + "_fit")     # not simulate's folder
     folder = OutputFolder(outdir, _digest(spec, args.compare)).open(force=args.force)
     try:

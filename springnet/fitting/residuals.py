@@ -17,11 +17,7 @@ weighs by its number of points, whatever its unit).
 """
 from __future__ import annotations
 
-import multiprocessing as mp
-import os
-import sys
 import time
-from concurrent.futures import ProcessPoolExecutor
 
 import numpy as np
 
@@ -244,9 +240,7 @@ class SweepEngine(Engine):
 _STATE: dict = {}
 
 
-def _worker_init(parent, spec, entries):
-    from ..experiments.sweep import _worker_init as sweep_init
-    sweep_init(parent)
+def _worker_init(spec, entries):
     _STATE["spec"] = spec
     _STATE["entries"] = entries
 
@@ -285,7 +279,8 @@ class Problem:
         self.spec = fitspec
         self.free = fitspec.free
         self.entries = fitspec.data
-        self.workers = max(1, int(workers or 1))
+        from ..parallel import workers as checked
+        self.workers = checked(workers, option="workers", default=1)
         self.deadline = deadline
         self.status = status
         self.engines = self._engines(jacobian)
@@ -401,14 +396,15 @@ class Problem:
             self._pool = self._start_pool()
         guesses = {i: self.z_guess.get(i) for _, _, i, _ in jobs}
         if use_pool:
-            futs = [self._pool.submit(_task, kind, i, vals[k], rows, guesses[i]) for kind, k, i, rows in jobs]
-            results = []
             try:
-                for f in futs:
-                    results.append(f.result())
-            except BaseException:
-                self.close()
-                raise
+                futs = [self._pool.submit(_task, kind, i, vals[k], rows, guesses[i]) for kind, k, i, rows in jobs]
+                results = [f.result() for f in futs]
+            except BaseException as err:
+                pool, self._pool = self._pool, None
+                out = pool.stopped_by(err)               # stopped at once; a worker that died: a SimulationError
+                if out is err:
+                    raise
+                raise out from None
         else:
             if _STATE.get("entries") is not self.entries:
                 _STATE.clear()
@@ -436,14 +432,12 @@ class Problem:
             out[k][i] = pred
 
     def _start_pool(self):
-        ctx = mp.get_context("fork" if sys.platform.startswith("linux") else "spawn")
-        return ProcessPoolExecutor(max_workers=self.workers, mp_context=ctx, initializer=_worker_init,
-                                   initargs=(os.getpid(), self.spec.model, self.entries))
+        from ..parallel import Pool
+        return Pool(self.workers, "fit", init=_worker_init, args=(self.spec.model, self.entries))
 
     def close(self):
         if self._pool is not None:
-            from ..experiments.sweep import _stop_pool
-            _stop_pool(self._pool)
+            self._pool.stop()
             self._pool = None
 
     # -- residuals and Jacobian

@@ -7,7 +7,8 @@ the ExpDOP853 kernel the stiff linear networks (solver.exponential); both are co
 cache ($SPRINGNET_CACHE, default ~/.cache/springnet), the two modules in parallel processes. A model's
 first tapping run then only loads them (its sympy derivation remains); a nonlinear network or a custom
 law still compiles its own kernel on its first run. Safe to run while other springnet processes run: the
-cache's compile lock makes every kernel compile once.
+cache's compile lock makes every kernel compile once. The compiling processes die with this one (SIGINT,
+SIGTERM: exit 130, 143, as every command).
 """
 from __future__ import annotations
 
@@ -38,19 +39,34 @@ def warm(group: str) -> float:
 
 
 def main(argv=None) -> int:
+    """``springnet warmup [--bimodal]``: the groups compiled in parallel child processes, which die with this
+    one (SIGINT and SIGTERM stop them: the command line turns the signal into exit 130 or 143)."""
     argv = list(sys.argv[1:] if argv is None else argv)
-    if argv[:1] == ["--group"]:
+    if argv[:1] == ["--group"]:                 # a child: --group NAME PARENT_PID
+        from ..parallel import worker_init
+        worker_init(int(argv[2]))               # dies with the parent; Ctrl-C is the parent's to handle
         print(f"  {argv[1]} kernels: {warm(argv[1]):.0f} s", flush=True)
         return 0
+    from ..environment import get
     groups = list(DEFAULT_GROUPS) + (["bimodal"] if "--bimodal" in argv else [])
-    where = os.environ.get("SPRINGNET_CACHE") or "~/.cache/springnet"
+    where = get("SPRINGNET_CACHE") or "~/.cache/springnet"
     print(f"compiling the shared tapping kernels ({', '.join(groups)}) into {where}; a few minutes of CPU, "
           "once per machine ...", flush=True)
     t0 = time.perf_counter()
-    procs = [subprocess.Popen([sys.executable, "-m", "springnet.solver.warmup", "--group", g]) for g in groups]
-    rc = 0
-    for p in procs:
-        rc = max(rc, p.wait())
+    procs = []
+    try:
+        for g in groups:
+            # a session of their own: a Ctrl-C at the terminal reaches this process only, which stops them
+            procs.append(subprocess.Popen([sys.executable, "-m", "springnet.solver.warmup", "--group", g,
+                                           str(os.getpid())], start_new_session=True))
+        rc = 0
+        for p in procs:
+            rc = max(rc, p.wait())
+    finally:
+        for p in procs:                         # stopped (a signal, an error): the children go too
+            if p.poll() is None:
+                p.kill()
+                p.wait()
     if rc:
         print(f"error: compiling the kernels failed (exit {rc}); springnet still runs and compiles them on first use",
               file=sys.stderr)
@@ -61,4 +77,7 @@ def main(argv=None) -> int:
 
 
 if __name__ == "__main__":
-    sys.exit(main())
+    if sys.argv[1:2] == ["--group"]:
+        sys.exit(main())
+    from ..cli import main as cli                # the command's signal handling and exit statuses
+    sys.exit(cli(["warmup"] + sys.argv[1:]))

@@ -97,7 +97,8 @@ def test_result_units_and_dataframe():
 def test_dataframe_without_pandas(monkeypatch):
     r = springnet.load("sls").dynamic(points=3)
     monkeypatch.setitem(sys.modules, "pandas", None)          # import pandas now raises ImportError
-    with pytest.raises(SpringnetError, match=r"pandas is not installed \(pip install pandas\)"):
+    with pytest.raises(SpringnetError, match=r"Result.to_dataframe needs pandas, which is not installed .*: "
+                                             r"pip install \"springnet\[dataframe\]\"$"):
         r.to_dataframe()
 
 

@@ -231,13 +231,16 @@ def test_terminal_values_carry_the_summary_units(runs, kind):
     for line in lines[1:]:
         if line.startswith("wrote "):
             break
-        m = re.fullmatch(r"  (\S+) += (.+?)(?:  +(\w+))?", line)
+        # a term of a balance is indented under its total, which says "the sum of:"
+        m = re.fullmatch(r"  (?:  )?(\S+) += (.+?)(?:  +(\w+)(?:, the sum of:)?|  +the sum of:)?", line)
         assert m, line
         key = m.group(3) or m.group(1)
         value = m.group(2)
         unit = s["units"].get(key)
         if unit in ("J",):
-            assert re.fullmatch(r"-?[\d.]+ \w?J \(-?[\d.]+(e[-+]\d+)? \w?eV\)", value), line
+            number = r"-?[\d.]+(e[-+]\d+)?"
+            assert (re.fullmatch(rf"{number} \w?J \({number} \w?eV\)", value)
+                    or s[key] == 0 and value == "0 J"), line
         if unit not in (None, "1") and isinstance(s[key], float):
             assert value.split(" (")[0].split(" ")[-1] in _prefixed_forms(unit), (line, unit)
             checked += 1
@@ -248,8 +251,9 @@ def test_terminal_example(runs):
     s, _, stdout = runs["tapping"]
     E = s["dissipated_energy"]
     line = next(ln for ln in stdout.splitlines() if ln.strip().startswith("E_ts"))
-    assert f"= {human(E, 'J')} ({human(E / 1.602176634e-19, 'eV')})" in line and line.endswith("dissipated_energy")
-    assert any(ln.strip().startswith("A1 ") and human(s["amplitude"], "m") in ln for ln in stdout.splitlines())
+    assert f"= {human(E, 'J', 4)} ({human(E / 1.602176634e-19, 'eV', 4)})" in line
+    assert line.endswith("dissipated_energy, the sum of:")
+    assert any(ln.strip().startswith("A1 ") and human(s["amplitude"], "m", 4) in ln for ln in stdout.splitlines())
 
 
 # ---------------------------------------------------------------------------- plots
