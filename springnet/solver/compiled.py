@@ -79,7 +79,8 @@ _FALLBACK = {}
 def cache_dir() -> Path:
     """The kernel cache ($SPRINGNET_CACHE, default ~/.cache/springnet); a temporary folder (said once on
     stderr) when that one cannot be written, so that a read-only home still runs (compiling each time)."""
-    d = os.environ.get("SPRINGNET_CACHE")
+    from ..environment import get
+    d = get("SPRINGNET_CACHE")
     path = Path(d) if d else Path.home() / ".cache" / "springnet"
     try:
         path.mkdir(parents=True, exist_ok=True)

@@ -116,3 +116,44 @@ def test_bad_approach_blocks_are_one_clear_error(z, extra, message):
     with pytest.raises(SpringnetError) as err:
         springnet.load("sls").run({"type": "approach", "z_c": z, **extra})
     assert message in str(err.value) and "\n" not in str(err.value)
+
+
+def test_the_wall_time_budget_covers_the_whole_approach(tmp_path, monkeypatch):
+    """Issue 18.8: SPRINGNET_MAX_WALL_TIME bounds the whole approach (today's main ran a 4001-point approach
+    for 37 s with a 5 s budget, exit 0, no budget key): the curve ends where the budget runs out, says so in
+    summary.json (budget.hit, complete false) and in a warning line; each point has its own budget beside."""
+    from springnet.cli import main
+    scene = tmp_path / "approach.yaml"
+    scene.write_text("model: sls\nexperiment:\n  type: approach\n  z_c: {from: 120 nm, to: 20 nm, step: 0.05 nm}\n"
+                     "  cantilever: {Q: [220]}\n")
+    monkeypatch.setenv("SPRINGNET_MAX_WALL_TIME", "2")
+    import contextlib
+    import io
+    import json
+    import time
+    err = io.StringIO()
+    t0 = time.perf_counter()
+    with contextlib.redirect_stdout(io.StringIO()), contextlib.redirect_stderr(err):
+        rc = main(["simulate", str(scene), "--out", str(tmp_path / "out"), "-q"])
+    took = time.perf_counter() - t0
+    assert rc == 0, err.getvalue()
+    s = json.loads((tmp_path / "out" / "summary.json").read_text())
+    assert s["points_total"] == 4001 and 0 < s["points"] < 4001 and s["complete"] is False
+    b = s["budget"]
+    assert b["max_wall_time_s"] == 2 and b["max_point_wall_time_s"] == 600
+    assert b["hit"].startswith(f"the approach's wall-time budget of 2 s ($SPRINGNET_MAX_WALL_TIME) was reached "
+                               f"after {s['points']} of 4001 points")
+    assert s["warnings"][0] == b["hit"] and f"warning: {b['hit']}" in err.getvalue().splitlines()
+    assert took < 2 + s["compile_time_s"] + 10, took          # the budget, compilation and the outputs
+    rows = (tmp_path / "out" / "approach.csv").read_text().splitlines()
+    assert len(rows) == 1 + s["points"]
+
+
+def test_an_approach_within_its_budget_states_it(tmp_path):
+    m = springnet.load("sls")
+    r = m.approach({"from": "60 nm", "to": "50 nm", "step": "5 nm"}, cantilever={"Q": [100]},
+                   solver={"max_wall_time": "1 h", "max_point_wall_time": "30 s"})
+    s = r.summary
+    assert s["complete"] is True and s["points"] == s["points_total"] == 5
+    assert s["budget"]["max_wall_time_s"] == 3600 and s["budget"]["max_point_wall_time_s"] == 30
+    assert s["budget"]["hit"] is None and "warnings" not in s
