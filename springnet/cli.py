@@ -45,6 +45,8 @@ def cmd_simulate(args) -> int:
 
 def _simulate(args) -> int:
     from .api import Model, apply_overrides, spec_digest
+    from .environment import seconds
+    from .io.loader import shorten
     from .io.model import check_static_law, load_spec
     from .results import OutputFolder
     spec = load_spec(args.file)
@@ -56,9 +58,12 @@ def _simulate(args) -> int:
     outdir = Path(args.out) if args.out else Path(Path(args.file).stem)
     folder = OutputFolder(outdir, spec_digest(spec, experiment=spec.experiment, set=overrides),
                           store="points" if sweep else None).open(force=args.force)
+    if args.scheduler is not None and not args.scheduler.strip():
+        raise SpringnetError("--scheduler '': give the address of a dask scheduler, e.g. tcp://127.0.0.1:8786")
     workers = parallel.workers(args.workers)
+    timeout = seconds(args.scheduler_timeout, f"--scheduler-timeout {shorten(args.scheduler_timeout)}")
     try:
-        result = model.run(workers=workers, scheduler=args.scheduler, scheduler_timeout=args.scheduler_timeout,
+        result = model.run(workers=workers, scheduler=args.scheduler, scheduler_timeout=timeout,
                            store=outdir / "points" if sweep else None)
         written = result.save(outdir, plot=args.plot)
     except KeyboardInterrupt as err:
@@ -301,8 +306,16 @@ def cmd_warmup(args) -> int:
     return warm(["--bimodal"] if args.bimodal else [])
 
 
+class _Parser(argparse.ArgumentParser):
+    """argparse, its refusals in one line (``error: springnet simulate: argument --workers: expected one
+    argument (see springnet simulate --help)``, exit 2) instead of the usage and the error."""
+
+    def error(self, message):
+        self.exit(2, f"error: {self.prog}: {' '.join(str(message).split())} (see {self.prog} --help)\n")
+
+
 def build_parser() -> argparse.ArgumentParser:
-    p = argparse.ArgumentParser(prog="springnet", description="Spring-dashpot networks probed like an AFM.")
+    p = _Parser(prog="springnet", description="Spring-dashpot networks probed like an AFM.")
     p.add_argument("--version", action="version", version="springnet " + __import__("springnet").__version__)
     sub = p.add_subparsers(dest="command", required=True)
     s = sub.add_parser("simulate", help="run the experiment of a model or scene file (or preset name)")
@@ -315,8 +328,8 @@ def build_parser() -> argparse.ArgumentParser:
                    help="sweeps: local worker processes, at least 1 (default and at most: all cores)")
     s.add_argument("--scheduler", default=None, metavar="ADDRESS",
                    help="sweeps: run on a dask.distributed scheduler, e.g. tcp://127.0.0.1:8786")
-    s.add_argument("--scheduler-timeout", type=float, default=10.0, metavar="SECONDS",
-                   help="sweeps: how long to try to reach the scheduler (default: 10 s)")
+    s.add_argument("--scheduler-timeout", default="10", metavar="SECONDS",
+                   help="sweeps: how long to try to reach the scheduler (default: 10 s; also e.g. 2min)")
     s.add_argument("--force", action="store_true",
                    help="use DIR even if it holds another run or files springnet did not write: first remove "
                         "what springnet wrote there (its files and points/), nothing else")

@@ -36,46 +36,50 @@ VARIABLES = {
 }
 
 
-def _refuse(name, raw, problem):
-    from .io.loader import shorten
-    return SpringnetError(f"{name}='{shorten(raw)}' {problem}")
-
-
 def get(name: str):
     """The value of variable ``name`` (a key of VARIABLES): its default when unset or empty; a
     SpringnetError naming the variable when its value is not one the table accepts."""
+    from .io.loader import shorten
     var = VARIABLES[name]
     raw = os.environ.get(name)
     if raw is None or not raw.strip():
         return var.default
-    text = raw.strip()
+    text, label = raw.strip(), f"{name}='{shorten(raw)}'"
     if var.kind == "flag":
         if text.lower() in TRUE:
             return True
         if text.lower() in FALSE:
             return False
-        raise _refuse(name, raw, "is not a switch: give 1 or 0 (also true/false, yes/no, on/off)")
+        raise SpringnetError(f"{label} is not a switch: give 1 or 0 (also true/false, yes/no, on/off)")
     if var.kind == "seconds":
-        return _seconds(name, raw, text)
+        return seconds(text, label)
     return text          # a path: whether it can be used is for its user to say
 
 
-def _seconds(name, raw, text) -> float:
-    """A positive, finite time: seconds (``600``, ``1.5e3``) or a time with its unit (``90 s``, ``10 min``,
-    ``2 h``)."""
+SECONDS = "give a positive, finite time: seconds (600) or with a unit (90 s, 10 min, 2 h)"
+
+
+def seconds(raw, label: str) -> float:
+    """A positive, finite time (an environment variable's, an option's): seconds (``600``, ``1.5e3``) or a
+    time with its unit (``90 s``, ``5s``, ``10 min``, ``2 h``); else a SpringnetError starting with ``label``
+    (e.g. ``SPRINGNET_MAX_WALL_TIME='abc'``)."""
     from .io.units import quantity
-    expected = "give a positive, finite time: seconds (600) or with a unit (90 s, 10 min, 2 h)"
-    if "_" in text:                  # float() would read 1_0 as 10
-        raise _refuse(name, raw, f"is not a time: {expected}")
-    try:
-        value = quantity(text, "s", what=name)
-    except SpringnetError as err:
-        problem = err.problem
-        why = ("is not finite" if "not finite" in problem else "is beyond double precision" if "too large" in problem
-               else "is not a number (NaN)" if "NaN" in problem else "is not a time")
-        raise _refuse(name, raw, f"{why}: {expected}") from None
-    if value <= 0:
-        raise _refuse(name, raw, f"is not positive: {expected}")
+    text = str(raw).strip()
+    why = None
+    if "_" in text or not text:           # float() would read 1_0 as 10
+        why = "is not a time"
+    else:
+        try:
+            value = quantity(text, "s", what=label)
+        except SpringnetError as err:
+            problem = err.problem
+            why = ("is not finite" if "not finite" in problem else "is beyond double precision" if "too large" in problem
+                   else "is not a number (NaN)" if "NaN" in problem else "is not a time")
+        else:
+            if not value > 0:
+                why = "is not positive"
+    if why is not None:
+        raise SpringnetError(f"{label} {why}: {SECONDS}")
     return value
 
 

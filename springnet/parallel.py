@@ -34,19 +34,19 @@ def workers(value, option="--workers", default=None) -> int:
     n = cores()
     if value is None:
         value = default if default is not None else n
-    text = str(value).strip() if isinstance(value, str) else value
-    if isinstance(text, str) and text.lstrip("+").isdecimal():
-        text = int(text)
-    if isinstance(text, bool) or not isinstance(text, numbers.Integral) or text < 1:
-        from .io.loader import shorten
+    from .io.loader import shorten
+    count = value
+    if isinstance(value, str):
+        digits = value.strip().lstrip("+")
+        count = (int(digits) if len(digits) <= 18 else n + 1) if digits.isdecimal() else None   # (huge: > n)
+    if isinstance(count, bool) or not isinstance(count, numbers.Integral) or count < 1:
         raise SpringnetError(f"{option} {shorten(value)}: give a whole number of worker processes, at least 1 "
                              f"(this machine has {n} core{'s' if n != 1 else ''}; more run as {n})")
-    if text > n:
-        from .io.loader import shorten
-        print(f"warning: {option} {shorten(text)}: this machine has {n} core{'s' if n != 1 else ''}; running {n} "
-              f"worker process{'es' if n != 1 else ''}", file=sys.stderr)
+    if count > n:
+        print(f"warning: {option} {shorten(str(value).strip())}: this machine has {n} core{'s' if n != 1 else ''}; "
+              f"running {n} worker process{'es' if n != 1 else ''}", file=sys.stderr)
         return n
-    return int(text)
+    return int(count)
 
 
 # ---------------------------------------------------------------------------- a worker's start

@@ -8,7 +8,7 @@ import numpy as np
 
 from ..afm.approach import MAX_POINTS, Approach, z_grid
 from ..afm.tiprun import TipRun
-from ..errors import SpringnetError
+from ..errors import SimulationError, SpringnetError
 from ..io.loader import line_of
 from ..results import Result
 from ..solver.budget import whole_budget
@@ -89,6 +89,8 @@ class ApproachCurve(Experiment):
         finally:
             if status is not None:
                 status.close()
+        if not rows:                    # the budget was spent before the first point
+            raise SimulationError(budget.hit)
         table = {"z_c": np.array([r["z_c"] for r in rows]),
                  "direction": np.array([0.0 if r["direction"] == "approach" else 1.0 for r in rows])}
         from .sweep import BIMODAL_COLUMNS

@@ -582,15 +582,17 @@ def connect(scheduler, timeout=10.0):
     try:
         get_address_host_port(scheduler)
     except ValueError as err:
-        raise SpringnetError(f"--scheduler {scheduler}: {err}") from None
+        raise SpringnetError(f"--scheduler {shorten(scheduler)}: {shorten(err, 200)}") from None
     try:
         return distributed.Client(scheduler, timeout=timeout)
+    except (ValueError, TypeError) as err:           # an address dask cannot use (tls:// without a context, ...)
+        raise SpringnetError(f"--scheduler {shorten(scheduler)}: {shorten(' '.join(str(err).split()), 200)}") from None
     except (OSError, TimeoutError) as err:
         cause = err
         while cause.__cause__ is not None or cause.__context__ is not None:
             cause = cause.__cause__ or cause.__context__
         text = os_cause(cause) if isinstance(cause, OSError) and cause.errno else str(cause)
-        raise SpringnetError(f"could not reach the dask scheduler at {scheduler} (tried for {timeout:g} s: "
+        raise SpringnetError(f"could not reach the dask scheduler at {shorten(scheduler)} (tried for {timeout:g} s: "
                              f"{text})") from None
 
 

@@ -33,7 +33,8 @@ def select(only) -> list[str]:
         name = name[3:] if name.startswith("fig") else name
         name = "fig" + (name.upper() if name.startswith("s") else name.lstrip("0"))
         if name not in FIGURES:
-            raise SpringnetError(f"--only: no figure '{item}'" + did_you_mean(name, FIGURES)
+            from ..io.loader import shorten
+            raise SpringnetError(f"--only: no figure '{shorten(item)}'" + did_you_mean(name[:100], FIGURES)
                                  + f" (figures: {', '.join(FIGURES)})")
         if name not in out:
             out.append(name)
