@@ -328,7 +328,7 @@ def build_parser() -> argparse.ArgumentParser:
                    help="sweeps: local worker processes, at least 1 (default and at most: all cores)")
     s.add_argument("--scheduler", default=None, metavar="ADDRESS",
                    help="sweeps: run on a dask.distributed scheduler, e.g. tcp://127.0.0.1:8786")
-    s.add_argument("--scheduler-timeout", default="10", metavar="SECONDS",
+    s.add_argument("--scheduler-timeout", default=10.0, metavar="SECONDS",
                    help="sweeps: how long to try to reach the scheduler (default: 10 s; also e.g. 2min)")
     s.add_argument("--force", action="store_true",
                    help="use DIR even if it holds another run or files springnet did not write: first remove "

@@ -100,26 +100,25 @@ def test_only_values(case, value, no_figures):
     check(o, names=("--only", "figure"))
 
 
-@pytest.mark.parametrize("address", SCHEDULERS, ids=short)
-def test_scheduler_addresses(case, address):
+def _scheduler(case, address, timeout):
+    """A sweep on ``address``: nothing listens there, so one clear error whatever the options."""
     pytest.importorskip("distributed")
     scene = case / "s.yaml"
     scene.write_text(RAMP_SWEEP)
     out = case / "out"
-    o = fh.run_cli(["simulate", scene, "--out", out, "--scheduler", address, "--scheduler-timeout", "1"], cwd=case,
-                   seconds=30)
-    assert check(o, out, names=("scheduler",)) == "clean error", o.describe()     # nothing listens there
+    o = fh.run_cli(["simulate", scene, "--out", out, "--scheduler", address, "--scheduler-timeout", timeout],
+                   cwd=case, seconds=30)
+    assert check(o, out, names=("--scheduler-timeout", "scheduler")) == "clean error", o.describe()
+
+
+@pytest.mark.parametrize("address", SCHEDULERS, ids=short)
+def test_scheduler_addresses(case, address):
+    _scheduler(case, address, "1")
 
 
 @pytest.mark.parametrize("value", SCHEDULER_TIMEOUTS, ids=short)
 def test_scheduler_timeouts(case, value):
-    pytest.importorskip("distributed")
-    scene = case / "s.yaml"
-    scene.write_text(RAMP_SWEEP)
-    out = case / "out"
-    o = fh.run_cli(["simulate", scene, "--out", out, "--scheduler", "tcp://127.0.0.1:1", "--scheduler-timeout", value],
-                   cwd=case, seconds=30)
-    assert check(o, out, names=("--scheduler-timeout", "scheduler")) == "clean error", o.describe()
+    _scheduler(case, "tcp://127.0.0.1:1", value)
 
 
 @pytest.mark.parametrize("value", WALL_TIMES, ids=short)

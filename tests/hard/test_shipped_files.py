@@ -58,5 +58,6 @@ def test_preset_runs_as_shipped(name, tmp_path, monkeypatch):
 
 @pytest.mark.parametrize("path", [_example(p) for p in EXAMPLES])
 def test_example_runs_as_shipped(path, tmp_path, monkeypatch):
-    monkeypatch.setenv("SPRINGNET_MAX_WALL_TIME", "120")
+    # a run's bound; a sweep's covers the whole sweep (its points: 600 s each at most)
+    monkeypatch.setenv("SPRINGNET_MAX_WALL_TIME", "1 h" if "type: sweep" in path.read_text() else "120")
     check(f"example {path.stem}", path, tmp_path / "out")
