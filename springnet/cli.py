@@ -49,6 +49,10 @@ def _simulate(args) -> int:
     from .io.loader import shorten
     from .io.model import check_static_law, load_spec
     from .results import OutputFolder
+    if args.scheduler is not None and not args.scheduler.strip():    # the options, before anything is read
+        raise SpringnetError("--scheduler '': give the address of a dask scheduler, e.g. tcp://127.0.0.1:8786")
+    workers = parallel.workers(args.workers)
+    timeout = seconds(args.scheduler_timeout, f"--scheduler-timeout {shorten(args.scheduler_timeout)}")
     spec = load_spec(args.file)
     overrides = _parse_set(args.set)
     spec = apply_overrides(spec, overrides)
@@ -58,10 +62,6 @@ def _simulate(args) -> int:
     outdir = Path(args.out) if args.out else Path(Path(args.file).stem)
     folder = OutputFolder(outdir, spec_digest(spec, experiment=spec.experiment, set=overrides),
                           store="points" if sweep else None).open(force=args.force)
-    if args.scheduler is not None and not args.scheduler.strip():
-        raise SpringnetError("--scheduler '': give the address of a dask scheduler, e.g. tcp://127.0.0.1:8786")
-    workers = parallel.workers(args.workers)
-    timeout = seconds(args.scheduler_timeout, f"--scheduler-timeout {shorten(args.scheduler_timeout)}")
     try:
         result = model.run(workers=workers, scheduler=args.scheduler, scheduler_timeout=timeout,
                            store=outdir / "points" if sweep else None)

@@ -44,7 +44,7 @@ def test_workers_out_of_range_is_refused_in_one_line(tmp_path, command, value, f
     lines = proc.stderr.splitlines()
     assert len(lines) == 1 and lines[0].startswith(f"error: --workers {value}: "), proc
     assert "at least 1" in lines[0] and f"this machine has {cores()} core" in lines[0], lines[0]
-    assert not (tmp_path / "o1" / "summary.json").exists() and not (tmp_path / "o3" / "fit.json").exists()
+    assert not any((tmp_path / o).exists() for o in ("o1", "o2", "o3"))        # refused before the folder
 
 
 def test_the_python_api_checks_workers_too(fake_engine):
