@@ -460,6 +460,8 @@ def _run_point(spec, exp_raw, given, targets, file, keep_curve, cache, run, budg
     if run["tr"] is None:
         run["tr"] = TipRun(model, tp["cantilever"], tp["tip"], tp["solver"], tp["steady"], tp["samples_per_period"])
         run["tr"].show_status = False          # the sweep's bar is the progress
+        if budget is not None:
+            budget.exclude(run["tr"].compile_time)      # deriving the scene is not the sweep's work
     tr = run["tr"]
     if run["seed"] is not None:
         tr.last_state = (run["seed"][0], np.array(run["seed"][1], dtype=float))
