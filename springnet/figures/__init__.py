@@ -14,6 +14,7 @@ import sys
 import time
 from pathlib import Path
 
+from .. import parallel
 from ..errors import SpringnetError, did_you_mean
 from .jobs import Job, run_job, run_jobs, run_tasks, tapping_block, warm  # noqa: F401
 from .panels import FIGURES, Check  # noqa: F401
@@ -32,7 +33,8 @@ def select(only) -> list[str]:
         name = name[3:] if name.startswith("fig") else name
         name = "fig" + (name.upper() if name.startswith("s") else name.lstrip("0"))
         if name not in FIGURES:
-            raise SpringnetError(f"--only: no figure '{item}'" + did_you_mean(name, FIGURES)
+            from ..io.loader import shorten
+            raise SpringnetError(f"--only: no figure '{shorten(item)}'" + did_you_mean(name[:100], FIGURES)
                                  + f" (figures: {', '.join(FIGURES)})")
         if name not in out:
             out.append(name)
@@ -149,9 +151,7 @@ def generate(out="figures", quick=False, only=None, workers=None, validation=Non
     from ..results import make_folder
     ids = select(only)
     outdir = make_folder(Path(out))
-    workers = workers if workers is not None else (os.cpu_count() or 1)
-    if workers < 1:
-        raise SpringnetError(f"--workers must be at least 1, not {workers}")
+    workers = parallel.workers(workers)
     t0 = time.perf_counter()
     status = progress.Status("figures")
     written, failed, all_checks = {}, {}, {}
