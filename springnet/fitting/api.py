@@ -14,9 +14,11 @@ from ..errors import SpringnetError
 from ..io.loader import LineDict, LineList
 from ..results import atomic_write, make_folder
 from . import report
-from .residuals import Problem
+from .residuals import Problem, rms as rms_of
 from .solve import optimise, statistics
-from .spec import FitSpec, parse_fit, parameter_unit
+from .spec import FitSpec, parse_fit, parameter_units
+
+SIGMA_SANE = (1e-4, 1e4)      # a reduced chi-square outside this: the sigma columns are not the data's scatter
 
 
 class FitResult:
@@ -111,9 +113,10 @@ def run_fit(spec: FitSpec, workers=1, show_progress=None) -> FitResult:
         rms, wssr = {}, 0.0
         for o in e.observables:
             d = pred[o] - e.y[o]
-            rms[o] = float(np.sqrt(np.mean(d ** 2)))
+            rms[o] = rms_of(d)
             wssr += float(np.sum(r[row:row + e.n] ** 2))
             row += e.n
+        wssr = problem.ssr(wssr)
         data.append({"file": e.label, "experiment": e.kind, "points": e.n, "observables": list(e.observables),
                      "units": dict(e.units), "weight": e.weight,
                      "sigma": {o: ("column " + (f"sigma_{o}" if e.table.has(f"sigma_{o}") else "sigma"))
@@ -131,10 +134,11 @@ def run_fit(spec: FitSpec, workers=1, show_progress=None) -> FitResult:
     for k, rr in enumerate(runs):
         v0 = problem.values(rr["x0"])
         v1 = problem.values(rr["x"])
-        starts.append({"start": rr["start"], "start_values": v0, "values": v1, "ssr": 2 * rr["cost"],
+        starts.append({"start": rr["start"], "start_values": v0, "values": v1, "ssr": problem.ssr(2 * rr["cost"]),
                        "converged": rr["converged"], "reason": rr["message"], "evaluations": rr["evaluations"],
                        "jacobians": rr["jacobians"], "wall_time_s": rr["wall_time_s"]})
-    warnings = []
+    warnings = [w for e in spec.data for w in e.warnings]
+    warnings += _sigma_warnings(spec, problem, st, r)
     spread = _start_spread(spec, runs, best, params)
     for name, ratio in spread.items():
         warnings.append(f"starts that reach the best sum of squares disagree on {name} (max/min {ratio:.3g})")
@@ -147,6 +151,7 @@ def run_fit(spec: FitSpec, workers=1, show_progress=None) -> FitResult:
         "model_ref": spec.model_ref, "converged": converged, "reason": runs[best]["message"],
         "identifiable": not undetermined, "undetermined": undetermined,
         "parameters": params,
+        "determined_combinations": st.pop("determined_combinations"),
         "fixed_parameters": {k: v for k, v in _fixed(spec).items()},
         "correlation": st.pop("correlation"),
         "statistics": st,
@@ -166,6 +171,28 @@ def run_fit(spec: FitSpec, workers=1, show_progress=None) -> FitResult:
     return FitResult(spec, summary, values, preds, J, r)
 
 
+def _sigma_warnings(spec, problem, st, r):
+    """With sigma columns the residual variance is the reduced chi-square, near 1 when the sigmas are the
+    data's scatter: far from it, they are not (a plain `sigma` header is SI: nN values read as N)."""
+    with_sigma = [e.label for e in spec.data if any(e.sigma[o] is not None for o in e.observables)]
+    ssr_n = float(np.sum(r ** 2))
+    dof = st["degrees_of_freedom"]
+    if not with_sigma or not ssr_n > 0 or not dof > 0:
+        return []
+    log10_v = (problem.log_ssr(ssr_n) - math.log(dof)) / math.log(10)      # exact beyond double precision
+    if math.log10(SIGMA_SANE[0]) <= log10_v <= math.log10(SIGMA_SANE[1]):
+        return []
+    return [f"the residual variance (reduced chi-square) is {_power_of_ten(log10_v)} with the sigma columns of "
+            f"{', '.join(with_sigma)}: the sigmas are about {_power_of_ten(-log10_v / 2)} times the scatter of the "
+            "data about the fit (is each sigma in the unit of its header? a header without [unit] is SI)"]
+
+
+def _power_of_ten(log10_value) -> str:
+    """'3.3e-15' for a number given by its decimal logarithm (also beyond double precision)."""
+    exponent = math.floor(log10_value)
+    return f"{10 ** (log10_value - exponent):.2g}e{exponent:+d}"
+
+
 def _tol(spec, problem):
     from .solve import _tolerance
     return _tolerance(spec, problem)
@@ -183,14 +210,17 @@ def _fixed(spec):
 
 
 def _start_spread(spec, runs, best, params):
-    """Free parameters on which the starts that reach the best sum of squares disagree by more than
-    three standard errors (several minima, or a valley the data do not close)."""
+    """Determined free parameters on which the starts that reach the best sum of squares disagree by more
+    than three standard errors (several minima, or a valley the data do not close). Interchangeable arms are
+    in one order already (fitting.symmetry); an undetermined parameter is reported as such instead."""
     if len(runs) < 2:
         return {}
     cbest = runs[best]["cost"]
     near = [r for r in runs if r["cost"] <= cbest * (1 + 1e-6) + 1e-300 and r["converged"]]
     out = {}
     for j, f in enumerate(spec.free):
+        if not params[f.name]["identifiable"]:
+            continue
         xs = np.array([r["x"][j] for r in near])
         if xs.size < 2:
             continue
@@ -265,6 +295,8 @@ class CompareResult:
         outdir = make_folder(outdir)
         written = []
         for row in self.rows:
+            if row["failed"]:
+                continue
             sub = outdir / row["folder"]
             self.results[row["model"]].save(sub, plot=plot)
             written.append(sub)
@@ -290,6 +322,7 @@ def candidate_raw(raw, spec: FitSpec, candidate: str):
     free = LineDict()
     fit = data["fit"]
     free.line = fit.line_of("free") if isinstance(fit, LineDict) else None
+    units = parameter_units(cspec)
     if cspec.is_static:
         used = list(cspec.parameters)
     else:
@@ -300,7 +333,7 @@ def candidate_raw(raw, spec: FitSpec, candidate: str):
             f = by_name[name]
             free[name] = LineList([f.lower, f.upper])
         else:
-            unit = parameter_unit(cspec, name)
+            unit = units.get(name)
             if unit in by_unit and unit is not None:
                 free[name] = LineList(list(by_unit[unit]))
         free.key_lines[name] = free.line
@@ -319,15 +352,26 @@ def candidate_raw(raw, spec: FitSpec, candidate: str):
 
 
 def compare(raw, spec: FitSpec, candidates, workers=1, show_progress=None) -> CompareResult:
-    """Fit every candidate model to the fit file's data; rank by AIC."""
-    results, rows = {}, []
-    folders = set()
+    """Fit every candidate model to the fit file's data; rank by AIC. Every candidate's fit file is checked
+    first (a bad one is bad input); a candidate whose fit then fails is ranked last as failed, with its
+    error, and the others are kept."""
+    specs = []
     for cand in candidates:
         data = candidate_raw(raw, spec, cand)
-        cspec = parse_fit(data, spec.file, Path(spec.file).parent)
-        res = run_fit(cspec, workers=workers, show_progress=show_progress)
+        specs.append((cand, parse_fit(data, spec.file, Path(spec.file).parent)))
+    results, rows = {}, []
+    folders = set()
+    for cand, cspec in specs:
         name = cspec.model.name
-        key = name if name not in results else f"{name}_{len(results) + 1}"
+        key = name if name not in results and all(r["model"] != name for r in rows) else f"{name}_{len(rows) + 1}"
+        try:
+            res = run_fit(cspec, workers=workers, show_progress=show_progress)
+        except SpringnetError as err:
+            rows.append({"model": key, "candidate": cand, "folder": None, "free_parameters": len(cspec.free),
+                         "failed": True, "error": str(err), "ssr": None, "aic": None, "aicc": None, "bic": None,
+                         "converged": False, "identifiable": False, "undetermined": [], "values": None,
+                         "wall_time_s": None, "evaluations": None})
+            continue
         results[key] = res
         folder = Path(cand).stem if Path(cand).stem else key
         while folder in folders:
@@ -335,12 +379,15 @@ def compare(raw, spec: FitSpec, candidates, workers=1, show_progress=None) -> Co
         folders.add(folder)
         st = res.summary["statistics"]
         rows.append({"model": key, "candidate": cand, "folder": folder, "free_parameters": st["free_parameters"],
-                     "ssr": st["ssr"], "aic": st["aic"], "aicc": st["aicc"], "bic": st["bic"],
+                     "failed": False, "ssr": st["ssr"], "aic": st["aic"], "aicc": st["aicc"], "bic": st["bic"],
                      "converged": res.converged, "identifiable": res.identifiable,
                      "undetermined": res.summary["undetermined"],
                      "values": res.values, "wall_time_s": res.summary["wall_time_s"],
                      "evaluations": res.summary["evaluations"]["residuals"]})
-    rows.sort(key=lambda r: (r["aic"] if r["aic"] is not None else -math.inf))
+    if not results:
+        raise SpringnetError("--compare: every candidate's fit failed: "
+                             + "; ".join(f"{r['model']}: {r['error']}" for r in rows))
+    rows.sort(key=lambda r: (r["failed"], r["aic"] if r["aic"] is not None else math.inf))
     finite = [r["aic"] for r in rows if r["aic"] is not None]
     best = min(finite) if finite else None
     weights = [math.exp(-0.5 * (r["aic"] - best)) if r["aic"] is not None and best is not None else 0.0 for r in rows]
@@ -348,5 +395,5 @@ def compare(raw, spec: FitSpec, candidates, workers=1, show_progress=None) -> Co
     for i, (r, w) in enumerate(zip(rows, weights)):
         r["rank"] = i + 1
         r["delta_aic"] = (r["aic"] - best) if r["aic"] is not None and best is not None else None
-        r["akaike_weight"] = w / total if best is not None else None
+        r["akaike_weight"] = w / total if best is not None and r["aic"] is not None else None
     return CompareResult(rows, results, spec)

@@ -10,7 +10,8 @@ from ..errors import SpringnetError
 
 def add_arguments(f):
     f.add_argument("file", help="a fit file (YAML): model, fit: {free, data, ...} (docs/fitting.md)")
-    f.add_argument("--out", help="output folder (default: FILE's name with _fit, in the current folder)")
+    f.add_argument("--out", help="output folder (default: FILE's name with _fit, or with _compare for --compare, in "
+                                 "the current folder)")
     f.add_argument("--workers", type=int, default=None,
                    help="processes for the finite differences of AFM (sweep) data (default: all cores)")
     f.add_argument("--plot", action="store_true", help="also write PNG figures: data vs fit and residuals")
@@ -31,7 +32,7 @@ def _digest(spec, compare):
         h.update(e.label.encode())
         for name in e.table.names:
             h.update(name.encode() + b"[" + e.table.units[name].encode() + b"]")
-            h.update(",".join(text for _, text in e.table.raw[name]).encode())
+            h.update(",".join(e.table.cells[name]).encode())
     return h.hexdigest()
 
 
@@ -61,7 +62,8 @@ def _run(args) -> int:
     if args.workers is not None and args.workers < 1:
         raise SpringnetError(f"--workers {args.workers}: give at least 1")
     workers = args.workers if args.workers is not None else (os.cpu_count() or 1)
-    outdir = Path(args.out) if args.out else Path(Path(args.file).stem + "_fit")     # not simulate's folder
+    # not simulate's folder, and a comparison not the plain fit's
+    outdir = Path(args.out) if args.out else Path(Path(args.file).stem + ("_compare" if candidates else "_fit"))
     folder = OutputFolder(outdir, _digest(spec, args.compare)).open(force=args.force)
     try:
         if candidates:
@@ -82,13 +84,16 @@ def _run(args) -> int:
         print(f"{len(candidates)} models fitted to {', '.join(e.label for e in spec.data)}, ranked by AIC:")
         print(result.text())
         for row in result.rows:
-            res = result.results[row["model"]]
-            for w in res.summary["warnings"]:
+            if row["failed"]:
+                _warn(f"{row['model']}: the fit failed: {row['error']}")
+                continue
+            for w in result.results[row["model"]].summary["warnings"]:
                 _warn(f"{row['model']}: {w}")
-        print(f"wrote {where} (compare.json, " + ", ".join(f"{r['folder']}{os.sep}" for r in result.rows) + ")")
+        print(f"wrote {where} (compare.json, "
+              + ", ".join(f"{r['folder']}{os.sep}" for r in result.rows if not r["failed"]) + ")")
         ok = all(r["converged"] for r in result.rows)
         if not ok:
-            _warn("some fits did not converge (compare.json: converged)")
+            _warn("some fits failed or did not converge (compare.json: converged, error)")
         return 0 if ok else 1
     print(result.text())
     for w in result.summary["warnings"]:

@@ -14,7 +14,9 @@ STATUS_WORDS = {"determined": "", "correlated": "correlated", "undetermined": "N
 
 
 def with_error(value, se, unit, digits=4):
-    """'7.4998 ± 0.0012 N/m': the value to the precision of its error (two significant digits of it)."""
+    """'7.4998 ± 0.0012 N/m': the value to the precision of its error (two significant digits of it); an
+    error of 100 or more (in the prefixed unit) rounds both to tens, hundreds, ...: '12340 ± 230 N/m'; an
+    error above the value itself, or values beyond the fixed-point range: '5 ± 1.2e+06 N/m'."""
     unit = unit or ""
     factor, shown = prefixed(value, unit)
     suffix = f" {shown}" if shown not in ("", "1") else ""
@@ -23,8 +25,11 @@ def with_error(value, se, unit, digits=4):
         return f"{human(value, unit, digits)}"
     e = se / factor
     decimals = 1 - int(math.floor(math.log10(e)))
-    if abs(v) >= 1e6 or (v != 0 and abs(v) < 1e-4) or decimals > 8:
+    if abs(v) >= 1e6 or (v != 0 and abs(v) < 1e-4) or decimals > 8 or e > abs(v):
         return f"{v:.{max(digits, min(12, decimals + 2))}g} ± {e:.2g}{suffix}"
+    if decimals < 0:
+        q = 10.0 ** -decimals
+        return f"{round(v / q) * q:.0f} ± {round(e / q) * q:.0f}{suffix}"
     return f"{v:.{decimals}f} ± {e:.{decimals}f}{suffix}"
 
 
@@ -89,6 +94,9 @@ def compare_table(rows) -> str:
     head = f"{'rank':<5} {'model':<22} {'free':>4} {'SSR':>11} {'AIC':>12} {'ΔAIC':>9} {'weight':>7}  converged  determined"
     out = [head]
     for r in rows:
+        if r["failed"]:
+            out.append(f"{r['rank']:<5} {r['model'][:22]:<22} {r['free_parameters']:>4} FAILED: {r['error']}")
+            continue
         aic = f"{r['aic']:.2f}" if r["aic"] is not None else "-"
         daic = f"{r['delta_aic']:.2f}" if r["delta_aic"] is not None else "-"
         w = f"{r['akaike_weight']:.3f}" if r["akaike_weight"] is not None else "-"

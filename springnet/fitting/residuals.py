@@ -13,10 +13,15 @@ Three engines, chosen per data file:
 
 The residual of observable o of file i at row n is ``sqrt(w_i) (model - data) / s``, with s the row's
 sigma (a ``sigma_o`` column) or, without one, the root mean square of the column (so that every file
-weighs by its number of points, whatever its unit).
+weighs by its number of points, whatever its unit). The optimizer sees these residuals divided by one
+number, their rms at the first start (:meth:`Problem.set_norm`): its path, its stopping tests (gtol is
+absolute) and the estimate do not depend on the residuals' overall scale (a weight of 1e-12 or 1e308, sigmas
+of 1e-300 or sigmas in the wrong unit), and no sum of squares overflows. What is reported is in the
+residuals' own scale (:meth:`Problem.ssr`).
 """
 from __future__ import annotations
 
+import math
 import multiprocessing as mp
 import os
 import sys
@@ -29,6 +34,16 @@ from ..errors import SpringnetError
 from .linear import LinearNetwork, linear_coefficients
 
 SETPOINT_MISS = 1e-3        # a sweep row whose setpoint was missed by more than this (relative) failed
+RESIDUAL_CAP = 1e150        # a normalised residual beyond this is a very bad point: capped (its square stays finite)
+
+
+def rms(a) -> float:
+    """The root mean square of ``a`` without overflow or underflow (scaled by its largest magnitude)."""
+    a = np.asarray(a, dtype=float)
+    top = float(np.max(np.abs(a))) if a.size else 0.0
+    if not top > 0 or not math.isfinite(top):
+        return top
+    return top * math.sqrt(float(np.mean((a / top) ** 2)))
 
 
 class OutOfTime(Exception):
@@ -290,15 +305,8 @@ class Problem:
         self.status = status
         self.engines = self._engines(jacobian)
         self.fd_step = fitspec.fd_step
-        self.scales = []
-        for e in self.entries:
-            s = {}
-            for o in e.observables:
-                if e.sigma[o] is not None:
-                    s[o] = e.sigma[o] / np.sqrt(e.weight)
-                else:
-                    s[o] = np.full(e.n, np.sqrt(np.mean(e.y[o] ** 2)) / np.sqrt(e.weight))
-            self.scales.append(s)
+        self.scales = self._scales()
+        self.norm = 1.0                   # the optimizer's residuals are the weighted ones / norm (set_norm)
         self.n_residuals = sum(e.residual_count for e in self.entries)
         self.evaluations = 0              # residual vectors computed
         self.jacobians = 0                # Jacobians computed
@@ -310,6 +318,55 @@ class Problem:
         self._last_jacobian = None
         self.z_guess = {}                 # sweep entry -> {row: z_c found at the last base evaluation}
         self._pool = None
+
+    # -- the scale of the residuals
+    def _scales(self):
+        """Per file and observable, the s of ``(model - data) / s`` (sigma or the column's rms, over the square
+        root of the weight), all divided by the largest of them (``self.top``): the quotients stay finite for
+        sigmas anywhere in double precision."""
+        scales = []
+        for e in self.entries:
+            s = {}
+            for o in e.observables:
+                base = e.sigma[o] if e.sigma[o] is not None else np.full(e.n, rms(e.y[o]))
+                s[o] = base * (1.0 / math.sqrt(e.weight))
+            scales.append(s)
+        tops = [float(np.max(v)) for s in scales for v in s.values()]
+        self.top = max(tops) if tops else 1.0
+        if not math.isfinite(self.top):
+            e = next(e for e, s in zip(self.entries, scales) if not all(np.all(np.isfinite(v)) for v in s.values()))
+            raise SpringnetError(f"weight = {e.weight:g} times the sigmas of {e.label} is beyond double precision",
+                                 file=self.spec.file, line=e.line)
+        return [{o: v / self.top for o, v in s.items()} for s in scales]
+
+    def set_norm(self, x0, r0):
+        """Divide every residual from now on by the rms of ``r0`` (the weighted residuals at the first start)."""
+        g = rms(r0)
+        self.norm = g if g > 0 and math.isfinite(g) else 1.0
+        r = self._normalised(r0)
+        self.best = (0.5 * float(r @ r), np.array(x0, dtype=float))
+
+    def ssr(self, normalised_ssr: float) -> float:
+        """A sum of squares of the optimizer's residuals in the scale of ``sqrt(w) (model - data) / s``
+        (inf when that is beyond double precision)."""
+        if not normalised_ssr > 0:
+            return float(normalised_ssr)
+        log = math.log(normalised_ssr) + 2 * (math.log(self.norm) - math.log(self.top))
+        return math.exp(log) if log < 709.7 else math.inf
+
+    def log_ssr(self, normalised_ssr: float) -> float:
+        """ln of :meth:`ssr` (exact where ssr itself would overflow)."""
+        return math.log(normalised_ssr) + 2 * (math.log(self.norm) - math.log(self.top))
+
+    @property
+    def residual_factor(self) -> float:
+        """The optimizer's residuals times this are ``sqrt(w) (model - data) / s`` (inf beyond double precision)."""
+        log = math.log(self.norm) - math.log(self.top)
+        return math.exp(log) if log < 709.7 else math.inf
+
+    def _normalised(self, r):
+        with np.errstate(over="ignore", under="ignore", invalid="ignore"):
+            return np.clip(r / self.norm, -RESIDUAL_CAP, RESIDUAL_CAP)
 
     # -- engines
     def _engines(self, jacobian):
@@ -448,10 +505,12 @@ class Problem:
 
     # -- residuals and Jacobian
     def _residual(self, preds):
+        """The weighted residuals (model - data) / s, s in the scale of ``self.top`` (not yet normalised)."""
         parts = []
-        for e, s, pred in zip(self.entries, self.scales, preds):
-            for o in e.observables:
-                parts.append((pred[o] - e.y[o]) / s[o])
+        with np.errstate(over="ignore", invalid="ignore"):
+            for e, s, pred in zip(self.entries, self.scales, preds):
+                for o in e.observables:
+                    parts.append((pred[o] - e.y[o]) / s[o])
         return np.concatenate(parts)
 
     def _evaluate(self, x, sensitivities=False):
@@ -469,28 +528,31 @@ class Problem:
         entry = (preds, r, jacs if jac_ok else None)
         self._cache[key] = entry
         if np.all(np.isfinite(r)):
-            cost = 0.5 * float(r @ r)
+            rn = self._normalised(r)
+            cost = 0.5 * float(rn @ rn)
             if self.best is None or cost < self.best[0]:
                 self.best = (cost, np.array(x, dtype=float))
         if self.status is not None:
-            best = f"{2 * self.best[0]:.4g}" if self.best else "-"
+            best = f"{self.ssr(2 * self.best[0]):.4g}" if self.best else "-"
             self.status.update(f"{self.evaluations} evaluations, best sum of squares {best}")
         return entry
 
     def residuals(self, x):
+        """The optimizer's residuals at ``x``: the weighted ones divided by ``norm``."""
         preds, r, _ = self._evaluate(x)
+        r = self._normalised(r)
         if not np.all(np.isfinite(r)):
             bad = ~np.isfinite(r)
             big = 1e3 * max(1.0, float(np.max(np.abs(r[~bad]))) if np.any(~bad) else 1.0)
-            r = np.where(bad, big, r)       # a point the model cannot run is a very bad point, never taken
+            r = np.where(bad, min(big, RESIDUAL_CAP), r)   # a point the model cannot run: very bad, never taken
         return r
 
     def predictions(self, x):
         return self._evaluate(x)[0]
 
     def jacobian(self, x):
-        """dr/dx: analytic where the engine has sensitivities, forward differences otherwise (backward
-        at an upper bound); the perturbed vectors run together (in parallel with workers)."""
+        """dr/dx of :meth:`residuals`: analytic where the engine has sensitivities, forward differences
+        otherwise (backward at an upper bound); the perturbed vectors run together (in parallel with workers)."""
         x = np.asarray(x, dtype=float)
         key = x.tobytes()
         if self._last_jacobian is not None and self._last_jacobian[0] == key:
@@ -516,15 +578,18 @@ class Problem:
             self.fd_evaluations += p
             fd = {"steps": steps, "preds": outs}
         row = 0
-        for i, (e, g, s) in enumerate(zip(self.entries, self.engines, self.scales)):
-            for o in e.observables:
-                n = e.n
-                if g.analytic and jacs is not None and jacs[i] is not None:
-                    J[row:row + n] = (jacs[i][o] * dxdv[:, None]).T / s[o][:, None]
-                else:
-                    for j in range(p):
-                        d = (fd["preds"][j][i][o] - preds[i][o]) / fd["steps"][j]
-                        J[row:row + n, j] = np.where(np.isfinite(d), d, 0.0) / s[o]
-                row += n
+        with np.errstate(over="ignore", under="ignore", invalid="ignore"):
+            for i, (e, g, s) in enumerate(zip(self.entries, self.engines, self.scales)):
+                for o in e.observables:
+                    n = e.n
+                    if g.analytic and jacs is not None and jacs[i] is not None:
+                        J[row:row + n] = (jacs[i][o] * dxdv[:, None]).T / s[o][:, None]
+                    else:
+                        for j in range(p):
+                            d = (fd["preds"][j][i][o] - preds[i][o]) / fd["steps"][j]
+                            J[row:row + n, j] = np.where(np.isfinite(d), d, 0.0) / s[o]
+                    row += n
+            J = np.nan_to_num(J / self.norm, nan=0.0, posinf=RESIDUAL_CAP, neginf=-RESIDUAL_CAP)
+        J = np.clip(J, -RESIDUAL_CAP, RESIDUAL_CAP)
         self._last_jacobian = (key, J)
         return J.copy()

@@ -22,6 +22,7 @@ import numpy as np
 
 from ..errors import SpringnetError
 from .residuals import OutOfTime, Problem
+from .symmetry import canonical, interchangeable
 
 RSE_UNDETERMINED = 1.0       # a relative standard error above this: the data do not determine the parameter
 CORRELATION_LIMIT = 0.99     # |correlation| above this is reported
@@ -64,6 +65,7 @@ def optimise(spec, problem: Problem):
     from scipy import optimize
     lo, hi = problem.bounds()
     tol = _tolerance(spec, problem)
+    classes = interchangeable(spec)
     runs = []
     for k, x0 in enumerate(start_points(spec, problem)):
         t0 = time.perf_counter()
@@ -78,21 +80,21 @@ def optimise(spec, problem: Problem):
                                      "before the model was evaluated once; raise fit.max_wall_time",
                                      file=spec.file) from None
             if not np.all(np.isfinite(r0)):
-                why = "; ".join(problem.notes[:3]) or "the model gives non-finite values"
-                raise SpringnetError(f"the model cannot be evaluated at the start values "
-                                     f"({_values_text(spec, problem.values(x0))}): {why}", file=spec.file)
+                _unusable_start(spec, problem, x0)
+            problem.set_norm(x0, r0)
         try:
             with warnings.catch_warnings():
                 warnings.simplefilter("ignore")
                 res = optimize.least_squares(problem.residuals, np.clip(x0, lo, hi), jac=problem.jacobian,
                                              bounds=(lo, hi), method="trf", ftol=tol, xtol=tol, gtol=tol,
                                              max_nfev=spec.max_evaluations, x_scale=1.0)
-            r = problem.residuals(res.x)
-            record.update(x=np.array(res.x), cost=0.5 * float(r @ r), status=int(res.status),
+            x, perm = canonical(classes, spec.free, res.x)
+            r = problem.residuals(x)
+            record.update(x=np.array(x), cost=0.5 * float(r @ r), status=int(res.status),
                           message=STATUS_TEXT.get(int(res.status), res.message), converged=res.status > 0,
-                          active=[int(a) for a in res.active_mask])
+                          active=[int(res.active_mask[i]) for i in perm])
         except OutOfTime:
-            best = problem.best[1] if problem.best is not None else x0
+            best = canonical(classes, spec.free, problem.best[1] if problem.best is not None else x0)[0]
             r = problem.residuals(best)
             record.update(x=np.array(best), cost=0.5 * float(r @ r), status=-2,
                           message=f"the wall-time bound (max_wall_time = {spec.max_wall_time:g} s) was reached; "
@@ -116,29 +118,57 @@ def _values_text(spec, values):
     return ", ".join(f"{f.name} = {f.show(values[f.name])}" for f in spec.free)
 
 
+def _unusable_start(spec, problem, x0):
+    """SpringnetError: the residuals at the first start are not finite (the model's values, or a sigma so
+    small next to the others that the quotient overflows)."""
+    preds = problem.predictions(x0)
+    if all(np.all(np.isfinite(pred[o])) for e, pred in zip(spec.data, preds) for o in e.observables):
+        with np.errstate(over="ignore", invalid="ignore"):
+            e = next(e for e, pred, s in zip(spec.data, preds, problem.scales)
+                     if not all(np.all(np.isfinite((pred[o] - e.y[o]) / s[o])) for o in e.observables))
+        raise SpringnetError(f"the sigmas (or weight) of {e.label} are so small next to the other files' that their "
+                             "residuals overflow double precision; give sigmas in the unit of the column's header",
+                             file=spec.file, line=e.line)
+    why = "; ".join(problem.notes[:3]) or "the model gives non-finite values"
+    raise SpringnetError(f"the model cannot be evaluated at the start values "
+                         f"({_values_text(spec, problem.values(x0))}): {why}", file=spec.file)
+
+
+def _exp(x: float) -> float:
+    return math.exp(x) if x < 709.7 else math.inf
+
+
 def statistics(spec, problem: Problem, x, active):
-    """Standard errors, correlations, identifiability and information criteria at ``x``."""
+    """Standard errors, correlations, identifiability and information criteria at ``x``. They are computed
+    from the optimizer's (normalised) residuals and Jacobian, whose scale cancels in the covariance; sums of
+    squares, the residual variance and the singular values are reported in the weighted residuals' scale."""
     from scipy.special import stdtrit
     r = problem.residuals(x)
     J = problem.jacobian(x)
     N, p = J.shape
-    ssr = float(r @ r)
+    with np.errstate(over="ignore"):
+        ssr_n = float(r @ r)
     dof = N - p
-    s2 = ssr / dof if dof > 0 else math.nan
+    s2 = ssr_n / dof if dof > 0 else math.nan
     U, S, Vt = np.linalg.svd(J, full_matrices=False) if p else (None, np.zeros(0), np.zeros((0, 0)))
     smax = float(S[0]) if S.size else 0.0
     tiny = max(N, p) * np.finfo(float).eps * smax
     null = S <= tiny if smax > 0 else np.ones(S.size, dtype=bool)
-    floor = max(tiny, 1e-300)
-    inv2 = 1.0 / np.maximum(S, floor) ** 2
-    cov = s2 * (Vt.T * inv2) @ Vt if p else np.zeros((0, 0))
+    with np.errstate(divide="ignore", over="ignore"):
+        inv2 = np.where(null, 0.0, 1.0 / np.where(null, 1.0, S) ** 2)     # the pseudo-inverse: null directions apart
+    with np.errstate(over="ignore", invalid="ignore"):
+        cov = s2 * (Vt.T * inv2) @ Vt if p else np.zeros((0, 0))
+    cov = np.where(np.isfinite(cov), cov, math.inf)
     singular = np.zeros(p, dtype=bool)
     for k in np.nonzero(null)[0]:
         singular |= np.abs(Vt[k]) > 1e-6
     se_x = np.sqrt(np.maximum(np.diag(cov), 0.0))
-    with np.errstate(divide="ignore", invalid="ignore"):
+    se_x = np.where(singular, math.inf, se_x)
+    with np.errstate(divide="ignore", invalid="ignore", over="ignore"):
         corr = cov / np.outer(se_x, se_x)
     corr = np.clip(np.where(np.isfinite(corr), corr, np.nan), -1.0, 1.0)
+    corr[singular, :] = np.nan                  # a parameter along a null direction has no correlation either
+    corr[:, singular] = np.nan
     np.fill_diagonal(corr, 1.0)
     lo, hi = problem.bounds()
     vals = problem.values(x)
@@ -146,8 +176,8 @@ def statistics(spec, problem: Problem, x, active):
     params = {}
     for j, f in enumerate(spec.free):
         v = vals[f.name]
-        se_v = f.dvalue_dx(v) * se_x[j]
-        rse = se_x[j] if f.log else (se_v / abs(v) if v != 0 else math.inf)
+        se_v = f.dvalue_dx(v) * float(se_x[j])
+        rse = float(se_x[j]) if f.log else (abs(se_v / v) if v != 0 else math.inf)
         width = BOUND_TOLERANCE * (hi[j] - lo[j])
         at = "lower" if x[j] - lo[j] <= width or active[j] < 0 else ("upper" if hi[j] - x[j] <= width or active[j] > 0 else None)
         flags = []
@@ -170,12 +200,13 @@ def statistics(spec, problem: Problem, x, active):
             status = "correlated"
         else:
             status = "determined"
-        if f.log and math.isfinite(se_x[j]) and not singular[j]:
-            interval = [v * math.exp(-tq * se_x[j]), v * math.exp(tq * se_x[j])]
+        interval = None
+        if f.log and math.isfinite(se_x[j]):
+            interval = [v * _exp(-tq * se_x[j]), v * _exp(tq * se_x[j])]
         elif math.isfinite(se_v):
             interval = [v - tq * se_v, v + tq * se_v]
-        else:
-            interval = None
+        if interval is not None and not all(math.isfinite(b) for b in interval):
+            interval = None                 # beyond double precision: no interval to state
         params[f.name] = {
             "value": v, "unit": f.unit, "standard_error": se_v if math.isfinite(se_v) else None,
             "relative_standard_error": rse if math.isfinite(rse) else None,
@@ -183,18 +214,73 @@ def statistics(spec, problem: Problem, x, active):
             "flags": flags, "bounds": [f.lower, f.upper], "start": f.start, "log_scale": f.log,
         }
     k = p + 1
-    if ssr > 0 and N > 0:
-        aic = N * math.log(ssr / N) + 2 * k
-        bic = N * math.log(ssr / N) + k * math.log(N)
+    ssr = problem.ssr(ssr_n)
+    if ssr_n > 0 and N > 0:
+        log_mean = problem.log_ssr(ssr_n) - math.log(N)
+        aic = N * log_mean + 2 * k
+        bic = N * log_mean + k * math.log(N)
         aicc = aic + (2 * k * (k + 1) / (N - k - 1) if N - k - 1 > 0 else math.nan)
     else:
         aic = bic = aicc = None
+    factor = problem.residual_factor
+    with np.errstate(over="ignore"):
+        singular_values = (S * factor).tolist()
     return {
         "parameters": params,
+        "determined_combinations": determined_combinations(spec, params, vals, cov, Vt[null], corr),
         "correlation": {"names": [f.name for f in spec.free], "matrix": corr.tolist()},
         "residuals": N, "free_parameters": p, "degrees_of_freedom": dof, "ssr": ssr,
-        "residual_variance": s2, "rms_residual": math.sqrt(ssr / N) if N else None,
+        "residual_variance": ssr / dof if dof > 0 else math.nan, "rms_residual": math.sqrt(ssr / N) if N else None,
         "aic": aic, "aicc": aicc if aicc is None or math.isfinite(aicc) else None, "bic": bic,
-        "singular_values": S.tolist(), "condition_number": (float(S[0] / S[-1]) if S.size and S[-1] > 0 else None),
+        "singular_values": singular_values,
+        "condition_number": (float(S[0] / S[-1]) if S.size and S[-1] > 0 else None),
         "jacobian": J, "residual_vector": r,
     }
+
+
+def determined_combinations(spec, params, vals, cov, null_vectors, corr) -> list:
+    """What the data do determine among the parameters they do not: per group of undetermined parameters
+    (tied by a null direction of J or a correlation beyond CORRELATION_LIMIT) and per unit, the sum of the
+    group's parameters of that unit when its standard error is finite and at most RSE_UNDETERMINED of it —
+    ``k1 + k2 + k3 = 7.50 ± 0.02 N/m`` for three identical arms fitted to one relaxation time (how the sum
+    splits is what is not determined). Its variance is ``wᵀ cov w`` in the fit coordinates, ``w`` the
+    derivative of the sum, which must have no component along a null direction."""
+    names = [f.name for f in spec.free]
+    und = [j for j, n in enumerate(names) if params[n]["status"] == "undetermined"]
+    if len(und) < 2:
+        return []
+    parent = {j: j for j in und}
+
+    def find(j):
+        while parent[j] != j:
+            j = parent[j]
+        return j
+
+    for a in und:
+        for b in und:
+            tied = abs(corr[a, b]) > CORRELATION_LIMIT if np.isfinite(corr[a, b]) else False
+            tied = tied or any(abs(n[a]) > 1e-6 and abs(n[b]) > 1e-6 for n in null_vectors)
+            if a < b and tied:
+                parent[find(a)] = find(b)
+    groups = {}
+    for j in und:
+        groups.setdefault((find(j), spec.free[j].unit), []).append(j)
+    out = []
+    for (_, unit), members in groups.items():
+        if len(members) < 2:
+            continue
+        w = np.zeros(len(names))
+        for j in members:
+            w[j] = spec.free[j].dvalue_dx(vals[names[j]])     # d(sum)/dx_j
+        norm = float(np.linalg.norm(w))
+        if not norm > 0 or any(abs(float(n @ w)) > 1e-6 * norm for n in null_vectors):
+            continue
+        m = np.array(members)
+        with np.errstate(over="ignore", invalid="ignore"):
+            var = float(w[m] @ cov[np.ix_(m, m)] @ w[m])
+        total = sum(vals[names[j]] for j in members)
+        if not (math.isfinite(var) and var >= 0 and total != 0 and math.sqrt(var) <= RSE_UNDETERMINED * abs(total)):
+            continue
+        out.append({"parameters": [names[j] for j in members], "value": total, "unit": unit,
+                    "standard_error": math.sqrt(var)})
+    return out

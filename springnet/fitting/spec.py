@@ -13,7 +13,8 @@ fit:
 ```
 
 Everything is checked before anything runs, with the file and line of the offending key
-(springnet.io.loader keeps them); the data files are read here too (springnet.fitting.data).
+(springnet.io.loader keeps them); the data files are read here too (springnet.io.columns, springnet's one
+CSV reader).
 """
 from __future__ import annotations
 
@@ -29,7 +30,7 @@ from ..errors import SpringnetError, did_you_mean, unknown_key
 from ..io.loader import LineDict, LineList, check_keys, expect_text, kind_of, line_of, load_yaml_file, shorten
 from ..io.model import ModelSpec, check_static_law, spec_from_data, STATIC_UNITS
 from ..io.units import human, quantity
-from .data import DataTable, read_csv, table_from_columns
+from ..io.columns import DataTable, read_table, table_from_columns
 
 TOP_KEYS = {
     "model": "the model to fit: a preset name or a model file (.yaml)",
@@ -70,7 +71,8 @@ OBSERVABLES = {
 }
 FROM_DATA = {"relaxation": ("times", "points", "spacing"), "creep": ("times", "points", "spacing"),
              "dynamic": ("f_min", "f_max", "points")}
-VARY_NAMES = ("setpoint", "z_c", "f0", "k", "free_amplitude", "Q1", "R", "hamaker", "a0")
+TEXT_COLUMNS = ("error",)         # the text columns springnet writes (sweep.csv)
+MIN_TOLERANCE = 1e-15            # scipy's least_squares refuses tolerances below machine epsilon
 MAX_STARTS = 64
 MAX_EVALUATIONS_LIMIT = 100_000
 DEFAULTS = {"starts": 1, "seed": 0, "max_evaluations": 1000, "max_wall_time": 600.0, "jacobian": "auto",
@@ -125,6 +127,7 @@ class DataEntry:
     targets: dict | None = None               # sweep: vary name -> (where, name, unit)
     base: dict | None = None                  # sweep: the tapping base block
     ignored: list = field(default_factory=list)
+    warnings: list = field(default_factory=list)   # columns that look meant but are not used, ...
     line: int | None = None
 
     @property
@@ -161,7 +164,10 @@ class FitSpec:
 
 # ---------------------------------------------------------------------------- reading
 def load_fit_file(path) -> FitSpec:
+    from ..io.columns import read_regular_file
+    from ..io.loader import MAX_BYTES
     path = Path(path)
+    read_regular_file(path, str(path), MAX_BYTES, "fit file")      # a FIFO or a device: refused, not read
     data = load_yaml_file(path)
     from ..io.loader import read_text
     spec = parse_fit(data, str(path), path.parent)
@@ -260,15 +266,15 @@ def _build(spec):
     return _NETWORKS[key]
 
 
-def parameter_unit(spec, name, net=None):
-    """The SI unit of a model parameter: that of the element parameters that use it ('' dimensionless),
-    None when no element gives one (a custom law's name, or an unused parameter)."""
+def parameter_units(spec, net=None) -> dict:
+    """The SI unit of every model parameter ('' dimensionless): that of the element parameters that use it,
+    or of its quantity string, or the one a custom law implies (k3 in ``k3*e**3``: N/m^3; the dimension
+    check's, springnet.network.dimensions); None when nothing fixes it."""
     if spec.is_static:
-        return STATIC_UNITS.get(name)
+        return {name: STATIC_UNITS.get(name) for name in spec.parameters}
+    from ..network import dimensions
     net = net if net is not None else _build(spec)
-    units = {el.kind.params.get(p) for el in net.elements for p, ref in el.refs.items() if ref == name}
-    units.discard(None)
-    return units.pop() if len(units) == 1 else None
+    return {name: ("" if unit == "1" else unit) for name, unit in dimensions.parameter_units(net, spec).items()}
 
 
 def _free(fit, spec, file):
@@ -277,7 +283,7 @@ def _free(fit, spec, file):
     if not isinstance(free_raw, dict) or not free_raw:
         raise SpringnetError("fit.free: must map parameter names to bounds, e.g. {k: [0.1 N/m, 100 N/m]}",
                              file=file, line=fline)
-    net = _build(spec)
+    units = parameter_units(spec, _build(spec))
     out = []
     for name, bounds in free_raw.items():
         line = line_of(free_raw, name) or fline
@@ -286,7 +292,7 @@ def _free(fit, spec, file):
             raise SpringnetError(f"'{shorten(name)}' is not a parameter of model '{spec.name}'"
                                  + did_you_mean(name, spec.parameters)
                                  + f" (its parameters: {', '.join(spec.parameters) or 'none'})", **where)
-        unit = parameter_unit(spec, name, net)
+        unit = units.get(name)
         if not isinstance(bounds, list) or len(bounds) != 2:
             raise SpringnetError(f"bounds must be a list [lower, upper] such as [0.1 {unit or 'N/m'}, "
                                  f"100 {unit or 'N/m'}], not {kind_of(bounds)}", **where)
@@ -387,7 +393,7 @@ def _options(fit, file):
     if "fd_step" in fit:
         out["fd_step"] = number("fd_step", low=0, low_open=True, high=0.1)
     if "tolerance" in fit:
-        out["tolerance"] = number("tolerance", low=0, low_open=True, high=1e-2)
+        out["tolerance"] = number("tolerance", low=MIN_TOLERANCE, high=1e-2)
     if "jacobian" in fit:
         choices = ("auto", "analytic", "finite_differences")
         text = expect_text(fit["jacobian"], "fit.jacobian", file=file, line=fit.line_of("jacobian"))
@@ -436,7 +442,7 @@ def _entry(index, item, spec, free, file, base_dir, line, ctx, api):
             shown = text                                   # as written (a fit from Python: relative to base_dir)
         else:
             shown = os.path.normpath(str(Path(file).parent / given))   # as a path from where the fit file was named
-        table = read_csv(path, shown)
+        table = read_table(path, shown)
     else:
         raise SpringnetError("missing key 'file' (the CSV file of the data)" + (" or 'table'" if api else ""),
                              file=file, line=line, context=ctx)
@@ -480,7 +486,7 @@ def _entry(index, item, spec, free, file, base_dir, line, ctx, api):
         _sweep_entry(entry, raw, spec, free, file, where)
     else:
         _bench_entry(entry, raw, spec, file, where)
-    _observables(entry, item, file, at("columns"), ctx)
+    _observables(entry, item, spec, file, at("columns"), ctx)
     return entry
 
 
@@ -506,8 +512,17 @@ def _bench_entry(entry, raw, spec, file, where):
             i = int(np.argmin(grid))
             raise SpringnetError(f"t = {grid[i]:g} s is negative (t = 0 is the start of the run; the step is at t_step)",
                                  file=table.file, line=table.lines[i])
-        if "duration" not in block:
-            block["duration"] = float(np.max(grid))
+        if "duration" not in block:                      # the run lasts as long as the data
+            last = int(np.argmax(grid))
+            block["duration"] = float(grid[last])
+            try:
+                t_step = quantity(raw.get("t_step", REGISTRY[kind].fields["t_step"].default), "s", what="t_step")
+            except SpringnetError:
+                t_step = None                                # the experiment's parser says what is wrong
+            if t_step is not None and not grid[last] > t_step:
+                raise SpringnetError(f"the data end at t = {grid[last]:g} s, not after the step at t_step = "
+                                     f"{t_step:g} s: a {kind} fit needs data after the step (the run's duration is "
+                                     "the data's last time)", file=table.file, line=table.lines[last])
         if spec.is_static:
             raise SpringnetError(f"model '{spec.name}' is a static sample law: it has no network for a {kind} "
                                  "experiment (fit it to sweep data)", **where)
@@ -525,6 +540,22 @@ def _bench_entry(entry, raw, spec, file, where):
         params = REGISTRY[kind].parse(block, file)
     entry.params = params
     entry.ignored = [n for n in table.names if n != gname]
+
+
+def vary_names(spec) -> list:
+    """The names a data column of a sweep may have to give a condition per row: every vary name of a sweep
+    of tapping runs (springnet.experiments.sweep's tables: setpoint, z_c, the cantilever's and the tip's
+    keys, plain and as cantilever.KEY, tip.KEY) and the model's parameters (NAME, parameters.NAME)."""
+    from ..experiments.sweep import CANTILEVER_KEYS, EXPERIMENT_KEYS, TIP_KEYS
+    from ..experiments.tapping import Tapping
+    names = [k for k in EXPERIMENT_KEYS if k in Tapping.fields]
+    for prefix, table in (("cantilever.", CANTILEVER_KEYS), ("tip.", TIP_KEYS), ("parameters.", spec.parameters)):
+        names += [k for k in table if k not in names] + [prefix + k for k in table]
+    return names
+
+
+def is_vary_name(col, spec) -> bool:
+    return col in vary_names(spec)
 
 
 def _sweep_entry(entry, raw, spec, free, file, where):
@@ -563,12 +594,17 @@ def _sweep_entry(entry, raw, spec, free, file, where):
                 continue
             if table.has("setpoint_target") and col in ("setpoint", "z_c"):
                 continue
-            if col in VARY_NAMES or col.startswith(("cantilever.", "tip.", "parameters.")):
+            if is_vary_name(col, spec):
                 columns[col] = col
         if not columns:
-            raise SpringnetError(f"no vary column in the data file (setpoint, z_c, f0, cantilever.k, tip.R, "
-                                 f"parameters.NAME, ...; its columns: {', '.join(table.names)}); or say which with "
-                                 "vary: [...]", file=table.file, line=table.header_line)
+            raise SpringnetError(f"no vary column in the data file ({', '.join(vary_names(spec)[:8])}, cantilever.KEY, "
+                                 f"tip.KEY, parameters.NAME, ...; its columns: {', '.join(table.names)}); or say which "
+                                 "with vary: [...]", file=table.file, line=table.header_line)
+    outcomes = ("setpoint", "z_c") if table.has("setpoint_target") else ()
+    for col in table.names:
+        if col not in columns.values() and col not in outcomes and is_vary_name(col, spec):
+            entry.warnings.append(f"{table.file}: column '{col}' names a condition (a sweep's vary name) but vary: "
+                                  f"leaves it out: every row runs at the base block's {col}")
     model = Model(spec)
     sweep = Sweep()
     vline = line_of(raw, "vary") or where["line"]
@@ -616,7 +652,7 @@ def _sweep_entry(entry, raw, spec, free, file, where):
     entry.ignored = [n for n in table.names if n not in columns.values()]
 
 
-def _observables(entry, item, file, line, ctx):
+def _observables(entry, item, spec, file, line, ctx):
     table = entry.table
     available = OBSERVABLES[entry.kind]
     present = [n for n in table.names if n in available]
@@ -668,3 +704,22 @@ def _observables(entry, item, file, line, ctx):
                                      f"give a sigma_{c} column", file=table.file, line=table.header_line)
     entry.observables = chosen
     entry.ignored = [n for n in entry.ignored if n not in chosen and not n.startswith("sigma")]
+    _unused_columns(entry, spec)
+
+
+def _unused_columns(entry, spec):
+    """A warning for each column that is neither used nor one springnet writes (io.columns knows the unit of
+    every output column; a sweep's ``error`` is text): it looks like a condition or an observable meant."""
+    from ..io.columns import unit_of
+    available = OBSERVABLES[entry.kind]
+    used = set(entry.observables) | set((entry.vary_columns or {}).values()) | {entry.grid_name}
+    vary = vary_names(spec) if entry.kind == "sweep" else []
+    meant = list(available) + [f"sigma_{o}" for o in available] + vary
+    for n in entry.table.names:
+        if n in used or n in vary or n == "sigma" or n.startswith("sigma_") and n[len("sigma_"):] in available:
+            continue                              # a vary name that vary: leaves out: said in _sweep_entry
+        if not n.startswith("sigma") and (unit_of(n) is not None or n in TEXT_COLUMNS):
+            continue                              # an output of springnet's (sweep.csv, timeseries.csv)
+        entry.warnings.append(f"{entry.table.file}: column '{shorten(n)}' is not used: it is neither an observable of "
+                              f"a {entry.kind} experiment ({', '.join(available)}) nor a sigma of one"
+                              + (" nor a vary name" if vary else "") + did_you_mean(n, meant))

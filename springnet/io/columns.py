@@ -16,10 +16,12 @@ summary.json has a ``units`` map: dotted paths from the summary's root (``dissip
 from __future__ import annotations
 
 import csv
-import math
+import io
 import numbers
 import os
 import re
+import stat
+from dataclasses import dataclass, field
 
 import numpy as np
 
@@ -90,7 +92,7 @@ RULES = [
     (re.compile(r"(.+_)?periods"), "1"),    # counts of drive periods: periods, picard_periods, ...
 ]
 
-_HEADER = re.compile(r"^\s*(.*?)\s*\[([^\[\]]*)\]\s*$")
+_HEADER_CELL = re.compile(r"^\s*([^\[\]]*?)\s*(?:\[\s*([^\[\]]*?)\s*\])?\s*$")
 
 
 def unit_of(name: str) -> str | None:
@@ -116,8 +118,8 @@ def header(name: str, unit: str | None) -> str:
 
 def split_header(text: str) -> tuple[str, str | None]:
     """``'force [nN]'`` -> ``('force', 'nN')``; a header without brackets -> ``(text, None)``."""
-    m = _HEADER.match(text)
-    return (m.group(1), m.group(2).strip()) if m else (text.strip(), None)
+    m = _HEADER_CELL.match(text)
+    return (m.group(1), m.group(2)) if m and m.group(1) else (text.strip(), None)
 
 
 # ---------------------------------------------------------------------------- summary.json
@@ -150,47 +152,226 @@ def summary_units(summary: dict, known: dict | None = None) -> dict:
 
 
 # ---------------------------------------------------------------------------- reading CSV files
+# The one reader of CSV files with ``name [unit]`` headers: springnet's own outputs (read_csv) and measured
+# data (springnet fit, which reads a column only when it uses it, in the unit it needs).
+MAX_DATA_BYTES = 256_000_000     # a CSV file: at most 256 MB of text (a 1e6-sample relaxation of 8 columns: ~190 MB)
+MAX_ROWS = 2_000_000             # and at most this many rows (twice the samples an experiment records)
+# a number as a CSV cell: ASCII decimal digits (Python's float() also takes '7_5' and other scripts' digits)
+_NUMBER_TEXT = r"[-+]?(?:(?:\d+\.?\d*|\.\d+)(?:[eE][-+]?\d+)?|nan|inf|infinity)"
+_NUMBER_CELL = re.compile(_NUMBER_TEXT, re.ASCII | re.IGNORECASE)
+
+
+@dataclass
+class DataTable:
+    """The columns of one CSV file as written: ``cells[name]`` the text of every row, ``units[name]`` the unit
+    in the header ('' when none: SI), ``lines`` the file line of every row (None for columns from Python)."""
+    file: str                                      # as shown in messages
+    names: list = field(default_factory=list)
+    units: dict = field(default_factory=dict)
+    cells: dict = field(default_factory=dict)
+    lines: list = field(default_factory=list)
+    header_line: int | None = 1
+    _cache: dict = field(default_factory=dict, repr=False)
+
+    @property
+    def rows(self) -> int:
+        return len(self.lines)
+
+    def has(self, name) -> bool:
+        return name in self.cells
+
+    def numbers(self, name) -> np.ndarray | None:
+        """Column ``name`` as written (no unit conversion): empty cells NaN; None if a cell is not a number
+        (decimal ASCII digits: Python's float() would also read '7_5' as 75, and other scripts' digits)."""
+        key = ("numbers", name)
+        if key not in self._cache:
+            cells = self.cells[name]
+            joined = "\n".join(cells)
+            values = None
+            if "_" not in joined and joined.isascii():
+                try:
+                    values = np.array([c or "nan" for c in cells], dtype=float)
+                except ValueError:
+                    pass
+            self._cache[key] = values
+        return self._cache[key]
+
+    def column(self, name: str, si_unit: str | None, *, missing: bool = False) -> np.ndarray:
+        """Column ``name`` in SI ``si_unit`` ('' dimensionless, None: SI base units of whatever it is). Every
+        cell must be a finite number (``missing``: empty cells are NaN); SpringnetError with the line otherwise."""
+        key = (name, si_unit, missing)
+        if key in self._cache:
+            return self._cache[key]
+        what = f"column '{shorten(name)}'"
+        cells = self.cells[name]
+        values = self.numbers(name)
+        if values is None:
+            i = next(i for i, c in enumerate(cells) if c and not _NUMBER_CELL.fullmatch(c))
+            raise SpringnetError(f"{what}: '{shorten(cells[i])}' is not a number", file=self.file, line=self.lines[i])
+        if not missing and not np.all(np.isfinite(values)):
+            i = int(np.argmin(np.isfinite(values)))
+            problem = f"'{shorten(cells[i])}' is not a finite number" if cells[i] else "an empty cell (every row needs a number)"
+            raise SpringnetError(f"{what}: {problem}", file=self.file, line=self.lines[i])
+        unit_text = self.units.get(name, "")
+        out = values
+        if unit_text:
+            try:
+                factor, divide = si_factor(unit_text, si_unit, what=f"the unit [{shorten(unit_text)}] of {what}")
+            except SpringnetError as err:
+                raise SpringnetError(err.problem, file=self.file, line=self.header_line) from None
+            with np.errstate(over="ignore", under="ignore", invalid="ignore"):
+                out = values / factor if divide else values * factor
+            beyond = np.isinf(out) & np.isfinite(values)
+            if np.any(beyond):
+                i = int(np.argmax(beyond))
+                raise SpringnetError(f"{what}: {shorten(cells[i])} [{shorten(unit_text)}] is beyond double precision "
+                                     "in SI", file=self.file, line=self.lines[i])
+        self._cache[key] = out
+        return out
+
+    def as_si(self) -> dict:
+        """``{name: array}``: each number column in its SI unit (:func:`unit_of`; SI base units for a name
+        springnet does not know; a header without brackets is SI), empty cells NaN; other columns as text."""
+        out = {}
+        for name in self.names:
+            if self.numbers(name) is None:
+                out[name] = np.array(self.cells[name], dtype=str)
+            else:
+                out[name] = self.column(name, unit_of(name) if self.units[name] else None, missing=True)
+        return out
+
+
+def _parse_header(cells, file, line):
+    names, units = [], {}
+    for cell in cells:
+        m = _HEADER_CELL.match(cell)
+        if not m or not m.group(1):
+            raise SpringnetError(f"header cell '{shorten(cell)}' is not a column name such as t or 't [ms]'",
+                                 file=file, line=line)
+        name, unit = m.group(1), (m.group(2) or "")
+        if name in units:
+            raise SpringnetError(f"column '{shorten(name)}' appears twice in the header", file=file, line=line)
+        names.append(name)
+        units[name] = unit
+    return names, units
+
+
+def parse_csv_text(text: str, file: str) -> DataTable:
+    """A table from CSV text (``file`` names it in messages). Lines that start with ``#`` are comments (a data
+    set's provenance), blank lines are skipped; the first other line is the header."""
+    table = DataTable(file=file)
+    reader = csv.reader(io.StringIO(text))
+    header, rows, lines = None, [], table.lines
+    try:
+        for cells in reader:
+            first = cells[0].lstrip() if cells else ""
+            if first.startswith("#") or not first and all(not c.strip() for c in cells):
+                continue
+            if header is None:
+                header = [c.strip() for c in cells]
+                table.names, table.units = _parse_header(header, file, reader.line_num)
+                table.header_line = reader.line_num
+                continue
+            if len(cells) != len(header):
+                raise SpringnetError(f"this row has {len(cells)} values but the header names {len(header)} columns",
+                                     file=file, line=reader.line_num)
+            if len(lines) >= MAX_ROWS:
+                raise SpringnetError(f"more than {MAX_ROWS} rows; springnet refuses it", file=file, line=reader.line_num)
+            lines.append(reader.line_num)
+            rows.append(cells)
+    except csv.Error as err:
+        raise SpringnetError(f"not a readable CSV file ({shorten(err, 80)})", file=file,
+                             line=reader.line_num or None) from None
+    if header is None:
+        raise SpringnetError("the data file is empty (no header line such as 't [s],force [N]')", file=file)
+    if not rows:
+        raise SpringnetError("the data file has a header but no rows", file=file, line=table.header_line)
+    table.cells = {name: [c.strip() for c in column] for name, column in zip(table.names, zip(*rows))}
+    return table
+
+
+def read_regular_file(path, shown: str, limit: int, what: str = "file") -> bytes:
+    """The bytes of a regular file (at most ``limit``), refusing a FIFO, a device or a socket before reading
+    it (reading one would block or never end): opened without blocking, then checked."""
+    path = os.fspath(path)
+    try:
+        fd = os.open(path, os.O_RDONLY | getattr(os, "O_NONBLOCK", 0) | getattr(os, "O_NOCTTY", 0))
+    except FileNotFoundError:
+        raise SpringnetError(f"no such {what}", file=shown) from None
+    except IsADirectoryError:
+        raise SpringnetError(f"is a directory, not a {what}", file=shown) from None
+    except OSError as err:
+        raise SpringnetError(f"cannot read the {what}: {os.strerror(err.errno) if err.errno else err}",
+                             file=shown) from None
+    except ValueError:                       # a NUL byte in the path
+        raise SpringnetError("cannot use this path (it holds a NUL character)", file=shorten(repr(shown))) from None
+    try:
+        mode = os.fstat(fd).st_mode
+        if stat.S_ISDIR(mode):
+            raise SpringnetError(f"is a directory, not a {what}", file=shown)
+        if not stat.S_ISREG(mode):
+            raise SpringnetError(f"is not a regular file (a FIFO, a device or a socket), not a {what}", file=shown)
+        os.set_blocking(fd, True)
+        with os.fdopen(fd, "rb", closefd=False) as fh:
+            raw = fh.read(limit + 1)
+    except OSError as err:
+        raise SpringnetError(f"cannot read the {what}: {os.strerror(err.errno) if err.errno else err}",
+                             file=shown) from None
+    finally:
+        os.close(fd)
+    if len(raw) > limit:
+        raise SpringnetError(f"the {what} is larger than {limit // 1_000_000} MB; springnet refuses it", file=shown)
+    return raw
+
+
+def read_table(path, shown: str | None = None) -> DataTable:
+    """A CSV file (at most MAX_DATA_BYTES bytes of UTF-8) as a :class:`DataTable`; ``shown`` names it in
+    messages (default: the path)."""
+    shown = shown or os.fspath(path)
+    raw = read_regular_file(path, shown, MAX_DATA_BYTES, "data file")
+    try:
+        text = raw.decode("utf-8-sig")
+    except UnicodeDecodeError as err:
+        raise SpringnetError(f"the data file is not UTF-8 text (byte 0x{raw[err.start]:02x} at offset {err.start})",
+                             file=shown, line=raw.count(b"\n", 0, err.start) + 1) from None
+    if "\x00" in text:
+        raise SpringnetError("the data file holds NUL characters (not a text file?)", file=shown)
+    return parse_csv_text(text, shown)
+
+
 def read_csv(path) -> dict:
     """A CSV file with ``name [unit]`` headers (springnet's, or measured data) as ``{name: array}`` in SI.
 
     The ``[unit]`` is removed from each name and the column converted from it to the name's SI unit
     (``t [ms]`` -> seconds, ``force [nN]`` -> newtons, ``phase_deg [deg]`` stays in degrees); a column of
     a name springnet does not know goes to SI base units; a header without brackets is taken as SI.
-    Empty cells are NaN; a column with any other text is returned as an array of strings, unconverted."""
-    path = os.fspath(path)
-    try:
-        with open(path, newline="", encoding="utf-8-sig") as fh:
-            rows = list(csv.reader(fh))
-    except OSError as err:
-        raise SpringnetError(f"cannot read {os.path.abspath(path)}: {os.strerror(err.errno) if err.errno else err}") from None
-    except (UnicodeDecodeError, csv.Error) as err:
-        raise SpringnetError(f"{path} is not a readable CSV file ({shorten(err, 80)})") from None
-    if not rows or not any(cell.strip() for cell in rows[0]):
-        raise SpringnetError(f"{path} has no header row")
-    names = [split_header(h) for h in rows[0]]
-    seen = set()
-    for name, _ in names:
-        if name in seen:
-            raise SpringnetError(f"{path}: column '{shorten(name)}' appears twice")
-        seen.add(name)
-    body = [r for r in rows[1:] if any(cell.strip() for cell in r)]
-    for n, r in enumerate(body, start=2):
-        if len(r) != len(names):
-            raise SpringnetError(f"{path}: a row has {len(r)} cells but the header {len(names)} columns "
-                                 f"(row {n} of the data)")
-    return {name: _column(path, name, unit, [r[j] for r in body]) for j, (name, unit) in enumerate(names)}
+    Lines that start with ``#`` are comments, blank lines are skipped (the reader of `springnet fit`).
+    Empty cells are NaN; a column with any cell that is not a number is returned as an array of strings,
+    unconverted."""
+    return read_table(path).as_si()
 
 
-def _column(path, name, unit, cells):
-    try:
-        values = np.array([float(c) if c.strip() else math.nan for c in cells], dtype=float)
-    except ValueError:
-        return np.array(cells, dtype=str)
-    if unit is None:
-        return values
-    target = unit_of(name)
-    try:
-        factor, divide = si_factor(unit, target, what=f"column '{name} [{unit}]'")
-    except SpringnetError as err:
-        raise SpringnetError(f"{path}: {err}") from None
-    return values / factor if divide else values * factor
+def table_from_columns(columns: dict, name: str = "<data>") -> DataTable:
+    """A table from Python: ``{"t [us]": array, "force [nN]": array, ...}``."""
+    if not isinstance(columns, dict) or not columns:
+        raise SpringnetError("a data table must be a mapping of column names to sequences of numbers", file=name)
+    table = DataTable(file=name, header_line=None)
+    table.names, table.units = _parse_header([str(k) for k in columns], name, None)
+    lengths = set()
+    for values, cname in zip(columns.values(), table.names):
+        try:
+            arr = np.asarray(values, dtype=float).ravel()
+        except (TypeError, ValueError):
+            raise SpringnetError(f"column '{shorten(cname)}' is not a sequence of numbers", file=name) from None
+        lengths.add(arr.size)
+        table.cells[cname] = [repr(float(v)) for v in arr]
+    if len(lengths) != 1:
+        raise SpringnetError(f"the columns have different lengths ({', '.join(str(n) for n in sorted(lengths))})",
+                             file=name)
+    n = lengths.pop()
+    if n == 0:
+        raise SpringnetError("the data table has no rows", file=name)
+    if n > MAX_ROWS:
+        raise SpringnetError(f"more than {MAX_ROWS} rows; springnet refuses it", file=name)
+    table.lines = [None] * n
+    return table

@@ -44,9 +44,9 @@ PROVENANCE = ("Kelvin-Voigt k = 7.5 N/m, c = 1e-6 N*s/m; cantilever 4 N/m, 75 kH
 @pytest.mark.slow
 def test_stored_afm_data_is_what_springnet_computes(tmp_path):
     """DATA was written by afm_rows (write_csv(DATA, afm_rows(), PROVENANCE)); it still agrees."""
-    from springnet.fitting.data import read_csv
+    from springnet.io.columns import read_table
     fresh = afm_rows()
-    stored = read_csv(DATA)
+    stored = read_table(DATA)
     assert np.array_equal(stored.column("setpoint", ""), fresh["setpoint"])
     assert np.allclose(stored.column("dissipated_energy", "J"), np.array(fresh["dissipated_energy [eV]"]) * EV,
                        rtol=1e-6, atol=0)

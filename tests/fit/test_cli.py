@@ -12,7 +12,7 @@ import numpy as np
 import pytest
 
 from springnet.cli import main
-from springnet.fitting.data import read_csv
+from springnet.io.columns import read_csv
 from fit_helpers import sls_relaxation
 
 EXAMPLE = Path(__file__).resolve().parents[2] / "examples" / "fit"
@@ -52,8 +52,8 @@ def test_fit_example_writes_its_outputs_and_fitted_model_runs(example, tmp_path,
     sim = tmp_path / "sim"
     assert main(["simulate", str(out / "fitted_model.yaml"), "--out", str(sim), "-q"]) == 0
     table = read_csv(sim / "timeseries.csv")
-    t, force = table.column("t", "s"), table.column("force", "N")
-    data_t = read_csv(example.parent / "relaxation.csv").column("t", "s")
+    t, force = table["t"], table["force"]
+    data_t = read_csv(example.parent / "relaxation.csv")["t"]          # the one reader: comments skipped
     assert np.array_equal(t, data_t)
     fitted = [fit["parameters"][n]["value"] for n in ("k_e", "k", "c")]
     assert np.allclose(force, sls_relaxation(t, *fitted), rtol=1e-9, atol=0)

@@ -6,6 +6,7 @@ import io
 import json
 import math
 import re
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -87,11 +88,13 @@ def test_read_csv_converts_measured_units(tmp_path):
 
 
 @pytest.mark.parametrize("text, message", [
-    ("force [m]\n1\n", r"bad\.csv: column 'force \[m\]'.*wrong unit"),
-    ("t [parsec^^2]\n1\n", r"bad\.csv: column 't \[parsec\^\^2\]'"),
-    ("t [s],force [N]\n1,2\n3\n", r"bad\.csv: a row has 1 cells but the header 2 columns"),
-    ("t [s],t [ms]\n1,2\n", r"column 't' appears twice"),
-    ("", r"bad\.csv has no header row"),
+    ("force [m]\n1\n", r"bad\.csv:1: the unit \[m\] of column 'force'.*wrong unit"),
+    ("t [parsec^^2]\n1\n", r"bad\.csv:1: the unit \[parsec\^\^2\] of column 't'"),
+    ("t [s],force [N]\n1,2\n3\n", r"bad\.csv:3: this row has 1 values but the header names 2 columns"),
+    ("t [s],t [ms]\n1,2\n", r"bad\.csv:1: column 't' appears twice"),
+    ("", r"bad\.csv: the data file is empty"),
+    ("# only a comment\n\n", r"bad\.csv: the data file is empty"),
+    ("t [s],force [N]\n", r"bad\.csv:1: the data file has a header but no rows"),
 ])
 def test_read_csv_refuses_in_one_line(tmp_path, text, message):
     f = tmp_path / "bad.csv"
@@ -101,8 +104,60 @@ def test_read_csv_refuses_in_one_line(tmp_path, text, message):
 
 
 def test_read_csv_of_a_missing_file(tmp_path):
-    with pytest.raises(SpringnetError, match="cannot read .*nothere.csv: No such file"):
+    with pytest.raises(SpringnetError, match="nothere.csv: no such data file"):
         read_csv(tmp_path / "nothere.csv")
+
+
+def test_read_csv_reads_the_projects_own_data_comments_and_blank_lines_skipped(tmp_path):
+    """Issue 17.1: springnet.read_csv is the reader of `springnet fit` (one reader): '#' lines are comments and
+    blank lines are skipped, as docs/fitting.md says; the example data of examples/fit/ read as they are."""
+    f = tmp_path / "c.csv"
+    f.write_text("# a comment\nt [ms],force [nN]\n0,1\n\n# another\n1,2\n")
+    d = springnet.read_csv(f)
+    np.testing.assert_array_equal(d["t"], [0.0, 1e-3])
+    np.testing.assert_array_equal(d["force"], [1e-9, 2e-9])
+    examples = Path(__file__).resolve().parents[2] / "examples" / "fit"
+    relax = springnet.read_csv(examples / "relaxation.csv")
+    assert list(relax) == ["t", "force"] and relax["t"].size == 201 and relax["t"][1] == 1e-6
+    afm = springnet.read_csv(examples / "afm.csv")
+    assert afm["setpoint"][0] == 0.5 and afm["dissipated_energy"][0] == pytest.approx(150.8430233 * 1.602176634e-19)
+
+
+@pytest.mark.parametrize("cell", ["7_5", "1_000.5", "\u0661\u0662"])
+def test_a_cell_python_float_would_misread_is_text(tmp_path, cell):
+    """Issue 18.17: Python's float() reads '7_5' as 75 (and Arabic-Indic digits as digits); the reader does not:
+    read_csv keeps such a column as text, and a fit refuses the cell with its line."""
+    from springnet.io.columns import read_table
+    f = tmp_path / "u.csv"
+    f.write_text(f"t [s],force [N]\n0,1\n1,{cell}\n", encoding="utf-8")
+    assert read_csv(f)["force"].dtype.kind == "U"
+    with pytest.raises(SpringnetError, match=r"u\.csv:3: column 'force': '.*' is not a number"):
+        read_table(f).column("force", "N")
+
+
+def test_a_fifo_is_refused_at_once(tmp_path):
+    """Issue 18.7: a FIFO (or a device) as a data file is refused before it is read (reading one blocks)."""
+    import os
+    import threading
+    fifo = tmp_path / "data.csv"
+    os.mkfifo(fifo)
+    result = {}
+
+    def read():
+        try:
+            read_csv(fifo)
+        except SpringnetError as err:
+            result["error"] = str(err)
+
+    reader = threading.Thread(target=read, daemon=True)
+    reader.start()
+    reader.join(10)
+    if reader.is_alive():                      # unblock the reader (a writer opens the FIFO and closes it)
+        with open(fifo, "w"):
+            pass
+        reader.join(5)
+        pytest.fail("reading a FIFO blocked")
+    assert "is not a regular file" in result["error"] and "data.csv" in result["error"]
 
 
 def test_timeseries_and_spectrum_round_trip(tmp_path):
