@@ -60,6 +60,7 @@ class Field:
     maximum: float | None = None   # int: the largest value accepted
     choices: tuple = ()            # str: the values accepted (empty: any text)
     fields: dict | None = None     # mapping: the keys of the block (its Fields), where it has fixed ones
+    as_list: int = 0               # quantity: also accepted as a list of this many (free_amplitude: [A_01, A_02])
 
 
 # solver: the keys of every experiment's solver block (a number's default depends on the experiment)

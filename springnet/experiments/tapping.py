@@ -22,7 +22,7 @@ CANTILEVER_FIELDS = {
                                           "the one that gives free_amplitude at this frequency"),
     "Q": Field("", None, kind="list", doc="quality factors, one per mode, 1 to 3 modes (default "
                + ", ".join(f"{q:g}" for q in DEFAULT_Q) + ")"),
-    "free_amplitude": Field("m", 100e-9, doc="A_01, mode 1's free amplitude (sets the drive force); a list "
+    "free_amplitude": Field("m", 100e-9, as_list=2, doc="A_01, mode 1's free amplitude (sets the drive force); a list "
                             "[A_01, A_02] is a bimodal drive (the same as free_amplitude_2: A_02)"),
     "free_amplitude_2": Field("m", None, doc="A_02: mode 2 driven too, at its resonance f0 x frequency_ratios[1], "
                               "with the force k_2 A_02 / Q_2 (a bimodal drive; 0 switches its drive off but keeps "
@@ -52,7 +52,7 @@ def _bimodal_list(raw, file=None):
     """``free_amplitude: [A_01, A_02]`` (a bimodal drive) as free_amplitude and free_amplitude_2."""
     fa = raw.get("free_amplitude")
     line = line_of(raw, "free_amplitude")
-    if len(fa) != 2:
+    if len(fa) != CANTILEVER_FIELDS["free_amplitude"].as_list:
         raise SpringnetError(f"free_amplitude lists {len(fa)} amplitudes: give one (mode 1) or two (a bimodal drive "
                              "of modes 1 and 2, e.g. [100 nm, 2 nm])", file=file, line=line, context="experiment cantilever")
     if raw.get("free_amplitude_2") is not None:

@@ -33,6 +33,11 @@ def with_error(value, se, unit, digits=4):
     return f"{v:.{decimals}f} ± {e:.{decimals}f}{suffix}"
 
 
+def combination_text(c) -> str:
+    """'k1 + k2 + k3 = 7.500 ± 0.002 N/m'."""
+    return f"{' + '.join(c['parameters'])} = {with_error(c['value'], c['standard_error'], c['unit'])}"
+
+
 def parameter_lines(summary, indent="  "):
     params = summary["parameters"]
     width = max([len(n) for n in params] + [9])
@@ -69,6 +74,11 @@ def terminal_summary(summary) -> str:
         many = len(und) > 1
         out.append(f"  the data do not determine {', '.join(und)}: do not use {'these values' if many else 'this value'} "
                    f"(fix {'them' if many else 'it'} in parameters:, or add data that {'see them' if many else 'sees it'})")
+    combos = s.get("determined_combinations") or []
+    if combos:
+        texts = [combination_text(c) for c in combos]
+        out.append(f"  the data do determine {' and '.join(texts)}: how {'each sum splits' if len(texts) > 1 else 'it splits'} "
+                   "among its terms is what they do not")
     for d in s["data"]:
         rms = ", ".join(f"{o} {human(v, d['units'][o], 3)}" for o, v in d["residual_rms"].items())
         out.append(f"  {d['file']} ({d['experiment']}, {d['points']} points): rms residual {rms}")
@@ -130,21 +140,28 @@ def _flow(obj) -> str:
     return text[1:-1]
 
 
-def experiment_block(entry, max_times=10000):
-    """The experiment of ``entry`` as a block `springnet simulate` runs on the data's grid, or None."""
+def experiment_block(entry):
+    """The experiment of ``entry`` as a block `springnet simulate` runs on the data's grid (the data's own times
+    or frequencies), and a note when the grid is too long to list (None otherwise); or (None, None)."""
     raw = {k: v for k, v in _plain(dict(entry.raw_experiment)).items()}
     if entry.kind in ("relaxation", "creep"):
         raw.setdefault("duration", float(np.max(entry.grid)))
-        t = np.sort(entry.grid)
-        if t.size <= max_times:
-            raw["times"] = [float(v) for v in t]
-        else:
-            raw["points"] = int(t.size)
-        return raw
+        listed = _listed(entry.grid)
+        if listed is not None:
+            raw["times"] = listed
+            return raw, None
+        raw["points"] = int(entry.grid.size)
+        return raw, f"the data's {entry.grid.size} times are too many to list in a model file: {entry.grid.size} " \
+                    "evenly spaced times instead"
     if entry.kind == "dynamic":
+        listed = _listed(entry.grid)
+        if listed is not None:
+            raw["frequencies"] = listed
+            return raw, None
         f = np.sort(entry.grid)
         raw.update(f_min=float(f[0]), f_max=float(f[-1]), points=int(f.size))
-        return raw
+        return raw, f"the data's {f.size} frequencies are too many to list in a model file: {f.size} log-spaced " \
+                    "frequencies over the same span instead"
     names = list(entry.vary_columns)
     if len(names) == 1:
         vary = {names[0]: [float(p[names[0]]) for p in entry.points]}
@@ -154,10 +171,18 @@ def experiment_block(entry, max_times=10000):
         for v in uniq.values():
             grid *= len(v)
         if grid != len(entry.points) or len({tuple(p[k] for k in names) for p in entry.points}) != grid:
-            return None
+            return None, None
         vary = {k: [float(v) for v in uniq[k]] for k in names}
     base = {k: v for k, v in _plain(dict(entry.base)).items() if k != "type"}
-    return {"type": "sweep", "base": dict(type="tapping", **base), "vary": vary}
+    return {"type": "sweep", "base": dict(type="tapping", **base), "vary": vary}, None
+
+
+def _listed(grid):
+    """The data's grid, sorted, every value exact (Python's shortest repr), or None when the list would take
+    more than half of what a model file may hold (springnet.io.loader.MAX_BYTES)."""
+    from ..io.loader import MAX_BYTES
+    values = [float(v) for v in np.sort(grid)]
+    return values if sum(len(repr(v)) + 2 for v in values) <= MAX_BYTES // 2 else None
 
 
 def fitted_model_yaml(result) -> str:
@@ -177,6 +202,8 @@ def fitted_model_yaml(result) -> str:
     for name, p in result.summary["parameters"].items():
         state = "" if p["identifiable"] else f"  <- {STATUS_WORDS[p['status']].lower()} by the data"
         lines.append(f"#   {name} = {with_error(p['value'], p['standard_error'], p['unit'])}{state}")
+    for c in result.summary.get("determined_combinations") or []:
+        lines.append(f"#   determined: {combination_text(c)}")
     doc = {"name": f"{spec.name}_fit", "description": f"{spec.name} with parameters fitted by springnet fit to {files}"}
     if spec.reference:
         doc["reference"] = spec.reference
@@ -194,8 +221,10 @@ def fitted_model_yaml(result) -> str:
             body.append(f"  - {_flow(dict(es.raw))}")
     exp = None
     for entry in fit.data:
-        exp = experiment_block(entry)
+        exp, note = experiment_block(entry)
         if exp is not None:
+            if note:
+                lines.append(f"# experiment: {entry.label}'s; {note}")
             body.append(f"experiment: {_flow(exp)}")
             break
     if exp is None:

@@ -227,7 +227,7 @@ def statistics(spec, problem: Problem, x, active):
         singular_values = (S * factor).tolist()
     return {
         "parameters": params,
-        "determined_combinations": determined_combinations(spec, params, vals, cov, Vt[null], corr),
+        "determined_combinations": determined_combinations(spec, params, vals, S, Vt, s2, corr),
         "correlation": {"names": [f.name for f in spec.free], "matrix": corr.tolist()},
         "residuals": N, "free_parameters": p, "degrees_of_freedom": dof, "ssr": ssr,
         "residual_variance": ssr / dof if dof > 0 else math.nan, "rms_residual": math.sqrt(ssr / N) if N else None,
@@ -238,17 +238,21 @@ def statistics(spec, problem: Problem, x, active):
     }
 
 
-def determined_combinations(spec, params, vals, cov, null_vectors, corr) -> list:
+def determined_combinations(spec, params, vals, S, Vt, s2, corr) -> list:
     """What the data do determine among the parameters they do not: per group of undetermined parameters
-    (tied by a null direction of J or a correlation beyond CORRELATION_LIMIT) and per unit, the sum of the
-    group's parameters of that unit when its standard error is finite and at most RSE_UNDETERMINED of it —
+    (tied by a weak direction of J or a correlation beyond CORRELATION_LIMIT) and per unit, the sum of the
+    group's parameters of that unit when its standard error is at most RSE_UNDETERMINED of it —
     ``k1 + k2 + k3 = 7.50 ± 0.02 N/m`` for three identical arms fitted to one relaxation time (how the sum
-    splits is what is not determined). Its variance is ``wᵀ cov w`` in the fit coordinates, ``w`` the
-    derivative of the sum, which must have no component along a null direction."""
+    splits is what is not determined). A weak direction of J (singular vector v_k) is one whose own error in
+    the fit coordinates, ``s / S_k``, exceeds RSE_UNDETERMINED (null ones included); the sum's derivative w
+    (fit coordinates) must have no component along one (the arms' values may differ in their last digits),
+    and its variance is ``s² Σ_k (w·v_k)² / S_k²`` over the others."""
     names = [f.name for f in spec.free]
     und = [j for j, n in enumerate(names) if params[n]["status"] == "undetermined"]
-    if len(und) < 2:
+    if len(und) < 2 or not s2 > 0:
         return []
+    with np.errstate(divide="ignore"):
+        weak = ~(np.sqrt(s2) / S <= RSE_UNDETERMINED)
     parent = {j: j for j in und}
 
     def find(j):
@@ -259,7 +263,7 @@ def determined_combinations(spec, params, vals, cov, null_vectors, corr) -> list
     for a in und:
         for b in und:
             tied = abs(corr[a, b]) > CORRELATION_LIMIT if np.isfinite(corr[a, b]) else False
-            tied = tied or any(abs(n[a]) > 1e-6 and abs(n[b]) > 1e-6 for n in null_vectors)
+            tied = tied or any(abs(n[a]) > 1e-6 and abs(n[b]) > 1e-6 for n in Vt[weak])
             if a < b and tied:
                 parent[find(a)] = find(b)
     groups = {}
@@ -272,14 +276,13 @@ def determined_combinations(spec, params, vals, cov, null_vectors, corr) -> list
         w = np.zeros(len(names))
         for j in members:
             w[j] = spec.free[j].dvalue_dx(vals[names[j]])     # d(sum)/dx_j
+        along = Vt @ w
         norm = float(np.linalg.norm(w))
-        if not norm > 0 or any(abs(float(n @ w)) > 1e-6 * norm for n in null_vectors):
+        if not norm > 0 or np.any(np.abs(along[weak]) > 1e-6 * norm):
             continue
-        m = np.array(members)
-        with np.errstate(over="ignore", invalid="ignore"):
-            var = float(w[m] @ cov[np.ix_(m, m)] @ w[m])
+        var = float(s2 * np.sum((along[~weak] / S[~weak]) ** 2))
         total = sum(vals[names[j]] for j in members)
-        if not (math.isfinite(var) and var >= 0 and total != 0 and math.sqrt(var) <= RSE_UNDETERMINED * abs(total)):
+        if not (math.isfinite(var) and total != 0 and math.sqrt(var) <= RSE_UNDETERMINED * abs(total)):
             continue
         out.append({"parameters": [names[j] for j in members], "value": total, "unit": unit,
                     "standard_error": math.sqrt(var)})

@@ -31,6 +31,7 @@ from ..io.loader import LineDict, LineList, check_keys, expect_text, kind_of, li
 from ..io.model import ModelSpec, check_static_law, spec_from_data, STATIC_UNITS
 from ..io.units import human, quantity
 from ..io.columns import DataTable, read_table, table_from_columns
+from ..experiments.base import Field
 
 TOP_KEYS = {
     "model": "the model to fit: a preset name or a model file (.yaml)",
@@ -40,17 +41,30 @@ TOP_KEYS = {
     "description": "one line on what is fitted",
     "notes": "free text, ignored",
 }
+MIN_TOLERANCE = 1e-15            # scipy's least_squares refuses tolerances below machine epsilon
+MAX_STARTS = 64
+MAX_EVALUATIONS_LIMIT = 100_000
+# how the fit runs: fit:'s other keys (the parser below and the JSON schema, springnet/io/schema.py, read them)
+OPTIONS = {
+    "starts": Field("", 1, kind="int", maximum=MAX_STARTS, doc="optimizer starts (1 to 64): the first from start:, "
+                    "the others a Latin hypercube in the bounds"),
+    "seed": Field("", 0, kind="int", maximum=2 ** 32 - 1, doc="seed of the Latin-hypercube starts"),
+    "max_evaluations": Field("", 1000, kind="int", maximum=MAX_EVALUATIONS_LIMIT,
+                             doc="work bound: residual evaluations per start"),
+    "max_wall_time": Field("s", 600.0, doc="work bound: wall time of the whole fit"),
+    "jacobian": Field(None, "auto", kind="str", choices=("auto", "analytic", "finite_differences"),
+                      doc="auto (analytic for linear networks, finite differences otherwise), analytic or "
+                          "finite_differences"),
+    "fd_step": Field("", None, doc="finite-difference step, relative (in log of the parameter); default 1e-6, "
+                                   "sweeps 1e-4"),
+    "tolerance": Field("", None, doc=f"tolerance of the optimizer (ftol, xtol, gtol; at least {MIN_TOLERANCE:g}); "
+                                     "default 1e-10, sweeps 1e-6"),
+}
 FIT_KEYS = {
     "free": "the parameters to fit, each with its bounds [lower, upper]",
     "start": "first values of free parameters (default: the geometric mean of the bounds)",
     "data": "the data files, each with the experiment that produced it",
-    "starts": "optimizer starts (default 1): the first from start:, the others a Latin hypercube in the bounds",
-    "seed": "seed of the Latin-hypercube starts (default 0)",
-    "max_evaluations": "work bound: residual evaluations per start (default 1000)",
-    "max_wall_time": "work bound: wall time of the whole fit (default 600 s)",
-    "jacobian": "auto (analytic for linear networks, finite differences otherwise), analytic or finite_differences",
-    "fd_step": "finite-difference step, relative (in log of the parameter); default 1e-6, sweeps 1e-4",
-    "tolerance": "relative tolerance of the optimizer (ftol, xtol, gtol); default 1e-10, sweeps 1e-6",
+    **{key: f.doc for key, f in OPTIONS.items()},
 }
 DATA_KEYS = {
     "file": "the CSV file (relative to the fit file)",
@@ -70,13 +84,10 @@ OBSERVABLES = {
               "max_indentation": "m"},
 }
 FROM_DATA = {"relaxation": ("times", "points", "spacing"), "creep": ("times", "points", "spacing"),
-             "dynamic": ("f_min", "f_max", "points")}
+             "dynamic": ("f_min", "f_max", "points", "frequencies")}
+SWEEP_KEYS = {"type": "sweep", "base": "the tapping block every row of the data was run with",
+              "vary": "the data's vary columns (default: those named like a vary name)"}
 TEXT_COLUMNS = ("error",)         # the text columns springnet writes (sweep.csv)
-MIN_TOLERANCE = 1e-15            # scipy's least_squares refuses tolerances below machine epsilon
-MAX_STARTS = 64
-MAX_EVALUATIONS_LIMIT = 100_000
-DEFAULTS = {"starts": 1, "seed": 0, "max_evaluations": 1000, "max_wall_time": 600.0, "jacobian": "auto",
-            "fd_step": None, "tolerance": None}
 
 
 @dataclass
@@ -367,7 +378,7 @@ def _starts(fit, free, file):
 
 
 def _options(fit, file):
-    out = dict(DEFAULTS)
+    out = {key: f.default for key, f in OPTIONS.items()}
 
     def number(key, unit="", integer=False, low=None, high=None, low_open=False):
         line = fit.line_of(key)
@@ -382,12 +393,9 @@ def _options(fit, file):
             raise SpringnetError(f"fit.{key} = {kind_of(fit[key])} must be {rng}", file=file, line=line)
         return int(v) if integer else v
 
-    if "starts" in fit:
-        out["starts"] = number("starts", integer=True, low=1, high=MAX_STARTS)
-    if "seed" in fit:
-        out["seed"] = number("seed", integer=True, low=0, high=2 ** 32 - 1)
-    if "max_evaluations" in fit:
-        out["max_evaluations"] = number("max_evaluations", integer=True, low=1, high=MAX_EVALUATIONS_LIMIT)
+    for key, low in (("starts", 1), ("seed", 0), ("max_evaluations", 1)):
+        if key in fit:
+            out[key] = number(key, integer=True, low=low, high=OPTIONS[key].maximum)
     if "max_wall_time" in fit:
         out["max_wall_time"] = number("max_wall_time", unit="s", low=0, low_open=True)
     if "fd_step" in fit:
@@ -395,7 +403,7 @@ def _options(fit, file):
     if "tolerance" in fit:
         out["tolerance"] = number("tolerance", low=MIN_TOLERANCE, high=1e-2)
     if "jacobian" in fit:
-        choices = ("auto", "analytic", "finite_differences")
+        choices = OPTIONS["jacobian"].choices
         text = expect_text(fit["jacobian"], "fit.jacobian", file=file, line=fit.line_of("jacobian"))
         if text not in choices:
             raise SpringnetError(f"fit.jacobian = '{shorten(text)}' must be auto, analytic or finite_differences"
@@ -564,8 +572,8 @@ def _sweep_entry(entry, raw, spec, free, file, where):
     from ..experiments.tapping import Tapping
     table = entry.table
     for key in raw:
-        if key not in ("type", "base", "vary"):
-            raise SpringnetError(unknown_key(shorten(key), ("type", "base", "vary"))
+        if key not in SWEEP_KEYS:
+            raise SpringnetError(unknown_key(shorten(key), SWEEP_KEYS)
                                  + " (a fit's sweep: base: the tapping block, vary: the data's vary columns)",
                                  file=file, line=line_of(raw, key) or where["line"], context=where["context"])
     if "base" not in raw:

@@ -1,4 +1,4 @@
-"""The JSON Schema (draft-07) of model and scene files, made from the tables the loader checks input with.
+"""The JSON Schema (draft-07) of model, scene and fit files, made from the tables the loaders check input with.
 
 Nothing here lists a key: the top-level keys are ``io.model.TOP_KEYS``, the element types and their
 parameters ``network.elements.REGISTRY``, the static laws ``io.model.STATIC_LAWS``, the experiment blocks
@@ -6,6 +6,10 @@ the ``fields`` of ``experiments.base.REGISTRY`` (sub-blocks through ``Field.fiel
 steady, solver, a sweep's base), and a sweep's vary names the tables of ``experiments.sweep``. A schema
 checks structure only (keys, types, required keys, names of types and methods); dimensions, ranges and
 the network's graph are the loader's (docs/format.md, "JSON Schema").
+
+A file with a ``fit:`` key is a fit file (docs/fitting.md): its keys are those of
+``fitting.spec`` (``TOP_KEYS``, ``FIT_KEYS`` with the ``OPTIONS`` fields, ``DATA_KEYS``, the fit
+experiments with the keys that are not the data's, ``SWEEP_KEYS``); the rest is a model or a scene.
 
 ``springnet schema`` prints it; ``springnet/schema/springnet.schema.json`` is the same text, shipped.
 """
@@ -24,17 +28,23 @@ def schema() -> dict:
     """The schema as a dict (draft-07, which editors such as VS Code's YAML extension read)."""
     from ..experiments.base import REGISTRY as EXPERIMENTS
     from ..network.elements import REGISTRY as ELEMENTS
+    from ..fitting import spec as fit
     definitions = {f"element_{name}": _element(cls) for name, cls in sorted(ELEMENTS.items())}
     definitions.update({f"experiment_{name}": _experiment(exp) for name, exp in sorted(EXPERIMENTS.items())})
+    definitions.update({f"fit_experiment_{name}": _fit_experiment(name, EXPERIMENTS) for name in fit.FIT_EXPERIMENTS})
+    properties = _top_level(ELEMENTS, EXPERIMENTS)
+    properties["fit"] = _described(_fit_block(), fit.TOP_KEYS["fit"])
     return {
         "$schema": DRAFT,
-        "title": "springnet model or scene file",
+        "title": "springnet model, scene or fit file",
         "description": "A model (elements: or tip_force:) or a scene (model: and overrides), with an experiment: "
-                       "block. Numbers are SI; strings carry units ('80 nm'). See docs/format.md.",
+                       "block; or a fit file (model: and fit:, docs/fitting.md). Numbers are SI; strings carry units "
+                       "('80 nm'). See docs/format.md.",
         "type": "object",
-        "properties": _top_level(ELEMENTS, EXPERIMENTS),
+        "properties": properties,
         "additionalProperties": False,
-        "allOf": [_model_or_scene()] + _static_law_parameters(),
+        "allOf": [{"if": {"required": ["fit"]}, "then": _fit_file(), "else": _model_or_scene()}]
+        + _static_law_parameters(),
         "definitions": definitions,
     }
 
@@ -84,6 +94,54 @@ def _static_law_parameters() -> list:
     return [{"if": {"properties": {"tip_force": {"const": law}}, "required": ["tip_force"]},
              "then": {"required": ["parameters"], "properties": {"parameters": {"required": list(names)}}}}
             for law, names in STATIC_LAWS.items()]
+
+
+# ---------------------------------------------------------------------------- fit files
+def _fit_file() -> dict:
+    """A fit file: model: and fit:, the fit file's top-level keys only."""
+    from ..fitting.spec import TOP_KEYS
+    return {"required": ["model", "fit"], "propertyNames": {"enum": list(TOP_KEYS)}}
+
+
+def _fit_block() -> dict:
+    from ..fitting.spec import DATA_KEYS, FIT_EXPERIMENTS, FIT_KEYS, OPTIONS
+    bounds = {"type": "array", "minItems": 2, "maxItems": 2, "items": QUANTITY}
+    data = {"type": "object", "required": ["file", "experiment"], "additionalProperties": False, "properties": {
+        "file": _described({"type": "string", "minLength": 1}, DATA_KEYS["file"]),
+        "experiment": _described({"type": "object", "required": ["type"],
+                                  "properties": {"type": {"enum": list(FIT_EXPERIMENTS)}},
+                                  "oneOf": [{"$ref": f"#/definitions/fit_experiment_{name}"} for name in FIT_EXPERIMENTS]},
+                                 DATA_KEYS["experiment"]),
+        "weight": _described(QUANTITY, DATA_KEYS["weight"]),
+        "columns": _described(_names(), DATA_KEYS["columns"])}}
+    props = {"free": _described({"type": "object", "minProperties": 1, "additionalProperties": bounds}, FIT_KEYS["free"]),
+             "start": _described({"type": "object", "additionalProperties": QUANTITY}, FIT_KEYS["start"]),
+             "data": _described({"type": "array", "minItems": 1, "items": data}, FIT_KEYS["data"])}
+    props.update({key: _field(key, f) for key, f in OPTIONS.items()})
+    return {"type": "object", "required": ["free", "data"], "additionalProperties": False, "properties": props}
+
+
+def _fit_experiment(name, experiments) -> dict:
+    """A fit's experiment: the experiment's block without the keys the data give (duration defaults to the
+    data's last time), or a fit's sweep (base: a tapping block, vary: the data's vary columns)."""
+    from ..fitting.spec import FROM_DATA, SWEEP_KEYS
+    if name == "sweep":
+        from ..experiments.tapping import Tapping
+        props = {"type": {"const": "sweep"}, "base": _described(_block(Tapping.fields, "tapping", type_optional=True),
+                                                                  SWEEP_KEYS["base"]),
+                 "vary": _described(_names(), SWEEP_KEYS["vary"])}
+        return {"type": "object", "required": ["type", "base"], "additionalProperties": False, "properties": props}
+    exp = experiments[name]
+    fields = {key: f for key, f in exp.fields.items() if key not in FROM_DATA.get(name, ())}
+    out = _block(fields, type_const=name)
+    out["required"] = [key for key in out["required"] if key != "duration"]
+    out["description"] = _first_line(type(exp).__doc__)
+    return out
+
+
+def _names() -> dict:
+    """One name or a list of names."""
+    return {"anyOf": [{"type": "string", "minLength": 1}, {"type": "array", "minItems": 1, "items": {"type": "string"}}]}
 
 
 # ---------------------------------------------------------------------------- elements
@@ -159,6 +217,9 @@ def _field(key, f) -> dict:
 
 
 def _kind(f) -> dict:
+    if f.kind == "quantity" and f.as_list:
+        return {"anyOf": [dict(QUANTITY), {"type": "array", "minItems": f.as_list, "maxItems": f.as_list,
+                                          "items": QUANTITY}]}
     if f.kind == "quantity":
         return dict(QUANTITY)
     if f.kind == "int":

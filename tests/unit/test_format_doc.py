@@ -155,7 +155,10 @@ def _schema_keys():
     d = s["definitions"]
     tap = d["experiment_tapping"]["properties"]
     vary = d["experiment_sweep"]["properties"]["vary"]["properties"]
-    out = [("top level", s["properties"], TOP_KEYS), ("tip_force", s["properties"]["tip_force"]["enum"], STATIC_LAWS),
+    from springnet.fitting import spec as fit
+    out = [("top level", s["properties"], {**TOP_KEYS, **fit.TOP_KEYS}),
+           ("fit", s["properties"]["fit"]["properties"], fit.FIT_KEYS),
+           ("tip_force", s["properties"]["tip_force"]["enum"], STATIC_LAWS),
            ("element types", s["properties"]["elements"]["items"]["properties"]["type"]["enum"], ELEMENTS),
            ("experiment types", s["properties"]["experiment"]["properties"]["type"]["enum"], EXPERIMENTS),
            ("solver", tap["solver"]["anyOf"][0]["properties"], SOLVER_KEYS),

@@ -1,6 +1,6 @@
 """The JSON schema (springnet/io/schema.py): valid draft-07, shipped as generated, accepting every preset and
-example, rejecting the structural bad inputs of tests/bad_inputs and the structural mistakes the loader
-refuses too."""
+example (fit files included), rejecting the structural bad inputs of tests/bad_inputs and the structural
+mistakes the loader refuses too."""
 import contextlib
 import importlib.util
 import io
@@ -18,9 +18,8 @@ from springnet.io.schema import schema, schema_text, shipped_path
 REPO = Path(__file__).resolve().parents[2]
 BAD = REPO / "tests" / "bad_inputs"
 VALIDATOR = jsonschema.Draft7Validator(schema())
-# model and scene files (examples/fit/ holds fit files, another format: docs/fitting.md)
-FILES = sorted((REPO / "models").glob("*.yaml")) + sorted(
-    p for p in (REPO / "examples").rglob("*.yaml") if "fit" not in p.relative_to(REPO / "examples").parts[:-1])
+# every YAML file of models/ and examples/: model and scene files, and fit files (examples/fit/, docs/fitting.md)
+FILES = sorted((REPO / "models").glob("*.yaml")) + sorted((REPO / "examples").rglob("*.yaml"))
 
 # bad inputs whose error is structural: the schema rejects each (and why)
 REJECTED = {
@@ -114,6 +113,7 @@ def test_every_preset_and_example_is_valid(path):
 
 def test_there_are_presets_and_examples():
     assert len([f for f in FILES if "models" in f.parts]) >= 10 and len(FILES) >= 30
+    assert {"sls.yaml", "kv_afm.yaml"} <= {f.name for f in FILES if "fit" in f.parts}     # the fit files too
 
 
 def test_every_bad_input_case_is_classified():
@@ -153,6 +153,9 @@ MODEL = "parameters: {k: 7.5 N/m}\nelements:\n  - {type: spring, between: [surfa
     "model: scenes/other.yml\n",
     "tip_force: dmt_gotsmann\nparameters: {E_sample: 3 GPa, E_tip: 150 GPa, nu_sample: 0.3, nu_tip: 0.3, R: 10 nm,"
     " gamma0: 3e-7 kg/s, z0: 0.75 nm}",
+    # issue 17.2: the documented bimodal drive, free_amplitude as [A_01, A_02]
+    "model: sls\nexperiment: {type: tapping, z_c: 80 nm, cantilever: {Q: [220, 450, 750], free_amplitude: [100 nm, 2 nm]}}",
+    MODEL + "experiment: {type: dynamic, frequencies: [1 kHz, 12 kHz, 23 kHz]}",
 ])
 def test_valid_structures_are_accepted(text):
     assert [e.message for e in errors(load_yaml_text(text))] == []
@@ -182,3 +185,40 @@ def test_structural_mistakes_are_rejected_by_the_schema_and_the_loader(text, why
     with pytest.raises(SpringnetError):         # the loader refuses it too: the schema is not stricter
         model = springnet.loads(text)
         model.run() if model.spec.experiment is not None else None
+
+
+FIT = ("model: sls\nfit:\n  free: {k: [0.1 N/m, 100 N/m], c: [1e-7 N*s/m, 1e-2 N*s/m]}\n  starts: 4\n"
+       "  tolerance: 1e-8\n  data:\n    - {file: r.csv, experiment: {type: relaxation, displacement: -5 nm}}\n")
+
+
+@pytest.mark.parametrize("text", [
+    FIT,
+    FIT.replace("model: sls", "model: models/x.yaml\nparameters: {k_e: 7.5 N/m}\nname: x"),
+    FIT + "    - {file: c.csv, weight: 2, experiment: {type: creep, force: -35 nN, t_step: 0 s}}\n"
+          "    - {file: s.csv, columns: [storage], experiment: {type: dynamic}}\n"
+          "    - {file: a.csv, experiment: {type: sweep, base: {type: tapping, cantilever: {k: 4 N/m}}, vary: [setpoint]}}\n",
+])
+def test_fit_files_are_accepted(text):
+    """Issue 17.2: a fit file is told apart by its fit: key and checked against the fit file's tables."""
+    assert [e.message for e in errors(load_yaml_text(text))] == []
+
+
+@pytest.mark.parametrize("text, why", [
+    (FIT.replace("  starts: 4", "  startz: 4"), "unknown fit key"),
+    (FIT.replace("model: sls\n", ""), "no model"),
+    (FIT + "elements:\n  - {type: spring, between: [surface, ground], k: 1}\n", "a fit file defines no network"),
+    (FIT + "experiment: {type: dynamic}\n", "a fit file has no experiment: (its data have theirs)"),
+    (FIT.replace("displacement: -5 nm}", "displacement: -5 nm, times: [0, 1 us]}"), "times are the data's"),
+    (FIT.replace("type: relaxation", "type: tapping"), "tapping is not a fit experiment"),
+    (FIT.replace("[0.1 N/m, 100 N/m]", "7.5 N/m"), "bounds are a pair"),
+    (FIT.replace("{file: r.csv, ", "{file: r.csv, wieght: 2, "), "unknown data key"),
+    (FIT.replace("  starts: 4", "  jacobian: numerical"), "no such jacobian"),
+])
+def test_fit_file_mistakes_are_rejected_by_the_schema_and_the_loader(tmp_path, text, why):
+    from springnet.fitting.spec import load_fit_file
+    (tmp_path / "r.csv").write_text("t [us],force [nN]\n0,75\n1,70\n2,66\n")
+    assert errors(load_yaml_text(text)), why
+    path = tmp_path / "f.yaml"
+    path.write_text(text)
+    with pytest.raises(SpringnetError):
+        load_fit_file(path)
