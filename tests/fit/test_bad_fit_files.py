@@ -44,6 +44,8 @@ CASES = [
          "'c' is not a free parameter"),
     case("starts too many", fit_file(extra="  starts: 1000\n"), 4, "fit.starts", "at most 64"),
     case("starts not whole", fit_file(extra="  starts: 2.5\n"), 4, "fit.starts", "whole number"),
+    case("tolerance below machine precision", fit_file(extra="  tolerance: 1e-20\n"), 4, "fit.tolerance",
+         "at least 1e-15"),
     case("jacobian unknown", fit_file(extra="  jacobian: numerical\n"), 4, "fit.jacobian",
          "auto, analytic or finite_differences"),
     case("analytic for a nonlinear model", "model: snls\nfit:\n  free: {k: [1 N/m, 10 N/m]}\n"
@@ -98,6 +100,9 @@ DATA_CASES = [
     pytest.param("time,force\n0,75\n1,70\n", 1, ("no column 't'",), id="no time column"),
     pytest.param("t [us],force [nN],sigma\n0,75,0.1\n1,70,0\n", 3, ("sigma = 0 must be positive",), id="sigma zero"),
     pytest.param("t [us],force [nN]\n0,inf\n1,70\n", 2, ("'inf' is not a finite number",), id="infinite value"),
+    pytest.param("t [us],force [nN]\n0,75\n1,7_5\n", 3, ("column 'force'", "'7_5' is not a number"),
+                 id="underscore in a number"),
+    pytest.param("t [us],force [nN]\n0,75\n1,\n", 3, ("column 'force'", "an empty cell"), id="empty cell"),
     pytest.param("# only a comment\n", None, ("the data file is empty",), id="empty"),
     pytest.param("t [us],force [nN]\n", 1, ("a header but no rows",), id="no rows"),
     pytest.param("t [us],force [nN]\n0,0\n1,0\n", 1, ("column 'force' is zero throughout", "sigma_force"),

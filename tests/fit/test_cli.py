@@ -88,6 +88,17 @@ def test_compare_ranks_the_candidates_by_aic(example, tmp_path, capsys):
         assert line.split()[1] in ranking
 
 
+def test_compare_has_its_own_default_folder(example, tmp_path, monkeypatch, capsys):
+    """Issue 17.10: `springnet fit FILE` writes FILE_fit/; `springnet fit --compare ... FILE` wrote there too and
+    was refused ("holds the results of another run"); it writes FILE_compare/."""
+    monkeypatch.chdir(example.parent)
+    assert main(["fit", "sls.yaml", "-q"]) == 0
+    assert main(["fit", "--compare", "maxwell,sls", "sls.yaml", "-q"]) == 0, capsys.readouterr().err
+    assert (example.parent / "sls_fit" / "fit.json").is_file()
+    assert (example.parent / "sls_compare" / "compare.json").is_file()
+    assert main(["fit", "sls.yaml", "-q"]) == 0                # each folder is its own run's again
+
+
 def test_the_command_line_entry_point(example, tmp_path):
     """`python -m springnet fit` in a fresh process: exit 0, the summary on stdout, nothing on stderr, the
     outputs in FILE's name with _fit (not the folder `springnet simulate sls` writes)."""

@@ -2,6 +2,8 @@
 confident number: two identical Maxwell arms, a dashpot that a relaxation does not see, a bound hit."""
 from __future__ import annotations
 
+import math
+
 import numpy as np
 import pytest
 
@@ -78,3 +80,47 @@ def test_several_starts_are_all_reported_and_the_best_kept():
                                         "experiment": RELAX}],
                           free={"k_e": K, "k": K, "c": C}, starts=8, seed=3)
     assert [s["start_values"] for s in again.summary["starts"]] == [s["start_values"] for s in starts]
+
+
+def test_three_identical_arms_report_what_is_determined():
+    """Issue 17 (docs): three identical arms fitted to SLS data: each arm is not seen, but the sums are (they
+    are the SLS's k and c): the report names them with their errors, as a 3-parameter SLS fit gives them."""
+    F = noisy(sls_relaxation(T, 7.5, 7.5, 5e-5), 0.005, 1)
+    data = [{"table": {"t [us]": T * 1e6, "force [nN]": F * 1e9}, "experiment": RELAX}]
+    free = {"k_e": K, **{f"{p}{i}": (K if p == "k" else C) for i in (1, 2, 3) for p in ("k", "c")}}
+    res = record("generalized maxwell, three identical arms", springnet.fit("generalized_maxwell", data=data,
+                                                                            free=free))
+    sls = springnet.fit("sls", data=data, free={"k_e": K, "k": K, "c": C})
+    combos = {tuple(c["parameters"]): c for c in res.summary["determined_combinations"]}
+    assert set(combos) == {("k1", "k2", "k3"), ("c1", "c2", "c3")}, combos
+    for names, name in ((("k1", "k2", "k3"), "k"), (("c1", "c2", "c3"), "c")):
+        c = combos[names]
+        assert c["unit"] == sls.summary["parameters"][name]["unit"]
+        assert c["value"] == pytest.approx(sls.values[name], rel=1e-6)
+        dof = res.summary["statistics"]["degrees_of_freedom"] / sls.summary["statistics"]["degrees_of_freedom"]
+        # the same error as the SLS's (its residual variance has 4 fewer degrees of freedom)
+        assert c["standard_error"] == pytest.approx(sls.standard_errors[name] / math.sqrt(dof), rel=0.02)
+    text = res.text()
+    assert "the data do determine k1 + k2 + k3 = 7.5" in text and "N/m and c1 + c2 + c3 = 50." in text, text
+    assert "how each sum splits among its terms is what they do not" in text
+    assert "#   determined: k1 + k2 + k3 = " in res.model_yaml()
+
+
+def test_interchangeable_arms_are_reported_in_one_order():
+    """Issue 18 (messages): a Wiechert of two distinct arms fitted from 12 starts: starts that swapped the
+    arms' labels reach the same optimum; the arms are put in one order (arm 1 the faster), so the starts agree,
+    no 'starts disagree' warning, and arm 1 is the 1 us arm."""
+    F = noisy(wiechert_relaxation(T, 20.0, 10.0, 1e-5, 5.0, 1e-4), 0.005, 5)
+    res = record("wiechert, two arms, 12 starts", springnet.fit(
+        "wiechert", data=[{"table": {"t [s]": T, "force [N]": F}, "experiment": RELAX}],
+        free={"k_e": ["1 N/m", "100 N/m"], "k1": ["1 N/m", "100 N/m"], "c1": C, "k2": ["1 N/m", "100 N/m"], "c2": C},
+        starts=12))
+    assert res.identifiable and res.summary["warnings"] == [], res.summary["warnings"]
+    assert res.values["k1"] == pytest.approx(10.0, rel=0.05) and res.values["k2"] == pytest.approx(5.0, rel=0.05)
+    best = res.summary["starts"][res.summary["best_start"] - 1]["ssr"]
+    at_best = [s for s in res.summary["starts"] if s["converged"] and s["ssr"] <= best * (1 + 1e-6)]
+    assert len(at_best) >= 4
+    for s in at_best:
+        tau = [s["values"][f"c{i}"] / s["values"][f"k{i}"] for i in (1, 2)]
+        assert tau[0] < tau[1], s["values"]
+        assert s["values"]["k1"] == pytest.approx(res.values["k1"], rel=1e-4)
