@@ -218,7 +218,7 @@ def cmd_show(args) -> int:
 
 
 def cmd_schema(args) -> int:
-    """The JSON Schema of model and scene files on stdout (made from the loader's tables)."""
+    """The JSON Schema of model, scene and fit files on stdout (made from the loaders' tables)."""
     from .io.schema import schema_text
     sys.stdout.write(schema_text())
     return 0
@@ -281,7 +281,7 @@ def build_parser() -> argparse.ArgumentParser:
     sh.add_argument("--set", action="append", metavar="NAME=VALUE", help="override a parameter, as for simulate")
     sh.add_argument("--diagram", metavar="OUT", help="also draw the network's schematic into OUT (.png or .svg)")
     sh.set_defaults(func=cmd_show)
-    sc = sub.add_parser("schema", help="print the JSON Schema of model and scene files (for editors)")
+    sc = sub.add_parser("schema", help="print the JSON Schema of model, scene and fit files (for editors)")
     sc.set_defaults(func=cmd_schema)
     from .fitting.cli import add_arguments as fit_arguments
     ft = sub.add_parser("fit", help="fit a model's parameters to measured data (a fit file; --compare models)")
