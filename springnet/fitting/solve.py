@@ -223,7 +223,7 @@ def statistics(spec, problem: Problem, x, active):
     else:
         aic = bic = aicc = None
     factor = problem.residual_factor
-    with np.errstate(over="ignore"):
+    with np.errstate(over="ignore", invalid="ignore"):
         singular_values = (S * factor).tolist()
     return {
         "parameters": params,

@@ -563,7 +563,8 @@ def vary_names(spec) -> list:
 
 
 def is_vary_name(col, spec) -> bool:
-    return col in vary_names(spec)
+    """A vary name, or one spelt as one (``cantilever.kk``: the sweep's own message says what is wrong)."""
+    return col in vary_names(spec) or col.startswith(("cantilever.", "tip.", "parameters."))
 
 
 def _sweep_entry(entry, raw, spec, free, file, where):
@@ -608,7 +609,8 @@ def _sweep_entry(entry, raw, spec, free, file, where):
             raise SpringnetError(f"no vary column in the data file ({', '.join(vary_names(spec)[:8])}, cantilever.KEY, "
                                  f"tip.KEY, parameters.NAME, ...; its columns: {', '.join(table.names)}); or say which "
                                  "with vary: [...]", file=table.file, line=table.header_line)
-    outcomes = ("setpoint", "z_c") if table.has("setpoint_target") else ()
+    # what a setpoint run finds is an outcome, not a condition (a sweep.csv's setpoint and z_c columns)
+    outcomes = ("setpoint", "z_c") if table.has("setpoint_target") else ("z_c",) if "setpoint" in columns else ()
     for col in table.names:
         if col not in columns.values() and col not in outcomes and is_vary_name(col, spec):
             entry.warnings.append(f"{table.file}: column '{col}' names a condition (a sweep's vary name) but vary: "
@@ -721,13 +723,14 @@ def _unused_columns(entry, spec):
     from ..io.columns import unit_of
     available = OBSERVABLES[entry.kind]
     used = set(entry.observables) | set((entry.vary_columns or {}).values()) | {entry.grid_name}
-    vary = vary_names(spec) if entry.kind == "sweep" else []
-    meant = list(available) + [f"sigma_{o}" for o in available] + vary
+    sweep = entry.kind == "sweep"
+    meant = list(available) + [f"sigma_{o}" for o in available] + (vary_names(spec) if sweep else [])
     for n in entry.table.names:
-        if n in used or n in vary or n == "sigma" or n.startswith("sigma_") and n[len("sigma_"):] in available:
+        if n in used or sweep and is_vary_name(n, spec) or n == "sigma" or \
+                n.startswith("sigma_") and n[len("sigma_"):] in available:
             continue                              # a vary name that vary: leaves out: said in _sweep_entry
         if not n.startswith("sigma") and (unit_of(n) is not None or n in TEXT_COLUMNS):
             continue                              # an output of springnet's (sweep.csv, timeseries.csv)
         entry.warnings.append(f"{entry.table.file}: column '{shorten(n)}' is not used: it is neither an observable of "
                               f"a {entry.kind} experiment ({', '.join(available)}) nor a sigma of one"
-                              + (" nor a vary name" if vary else "") + did_you_mean(n, meant))
+                              + (" nor a vary name" if sweep else "") + did_you_mean(n, meant))
