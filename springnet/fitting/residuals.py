@@ -329,7 +329,8 @@ class Problem:
             s = {}
             for o in e.observables:
                 base = e.sigma[o] if e.sigma[o] is not None else np.full(e.n, rms(e.y[o]))
-                s[o] = base * (1.0 / math.sqrt(e.weight))
+                with np.errstate(over="ignore"):
+                    s[o] = base * (1.0 / math.sqrt(e.weight))
             scales.append(s)
         tops = [float(np.max(v)) for s in scales for v in s.values()]
         self.top = max(tops) if tops else 1.0
