@@ -13,7 +13,8 @@ fit:
 ```
 
 Everything is checked before anything runs, with the file and line of the offending key
-(springnet.io.loader keeps them); the data files are read here too (springnet.fitting.data).
+(springnet.io.loader keeps them); the data files are read here too (springnet.io.columns, springnet's one
+CSV reader).
 """
 from __future__ import annotations
 
@@ -29,7 +30,8 @@ from ..errors import SpringnetError, did_you_mean, unknown_key
 from ..io.loader import LineDict, LineList, check_keys, expect_text, kind_of, line_of, load_yaml_file, shorten
 from ..io.model import ModelSpec, check_static_law, spec_from_data, STATIC_UNITS
 from ..io.units import human, quantity
-from .data import DataTable, read_csv, table_from_columns
+from ..io.columns import DataTable, read_table, table_from_columns
+from ..experiments.base import Field
 
 TOP_KEYS = {
     "model": "the model to fit: a preset name or a model file (.yaml)",
@@ -39,17 +41,30 @@ TOP_KEYS = {
     "description": "one line on what is fitted",
     "notes": "free text, ignored",
 }
+MIN_TOLERANCE = 1e-15            # scipy's least_squares refuses tolerances below machine epsilon
+MAX_STARTS = 64
+MAX_EVALUATIONS_LIMIT = 100_000
+# how the fit runs: fit:'s other keys (the parser below and the JSON schema, springnet/io/schema.py, read them)
+OPTIONS = {
+    "starts": Field("", 1, kind="int", maximum=MAX_STARTS, doc="optimizer starts (1 to 64): the first from start:, "
+                    "the others a Latin hypercube in the bounds"),
+    "seed": Field("", 0, kind="int", maximum=2 ** 32 - 1, doc="seed of the Latin-hypercube starts"),
+    "max_evaluations": Field("", 1000, kind="int", maximum=MAX_EVALUATIONS_LIMIT,
+                             doc="work bound: residual evaluations per start"),
+    "max_wall_time": Field("s", 600.0, doc="work bound: wall time of the whole fit"),
+    "jacobian": Field(None, "auto", kind="str", choices=("auto", "analytic", "finite_differences"),
+                      doc="auto (analytic for linear networks, finite differences otherwise), analytic or "
+                          "finite_differences"),
+    "fd_step": Field("", None, doc="finite-difference step, relative (in log of the parameter); default 1e-6, "
+                                   "sweeps 1e-4"),
+    "tolerance": Field("", None, doc=f"tolerance of the optimizer (ftol, xtol, gtol; at least {MIN_TOLERANCE:g}); "
+                                     "default 1e-10, sweeps 1e-6"),
+}
 FIT_KEYS = {
     "free": "the parameters to fit, each with its bounds [lower, upper]",
     "start": "first values of free parameters (default: the geometric mean of the bounds)",
     "data": "the data files, each with the experiment that produced it",
-    "starts": "optimizer starts (default 1): the first from start:, the others a Latin hypercube in the bounds",
-    "seed": "seed of the Latin-hypercube starts (default 0)",
-    "max_evaluations": "work bound: residual evaluations per start (default 1000)",
-    "max_wall_time": "work bound: wall time of the whole fit (default 600 s)",
-    "jacobian": "auto (analytic for linear networks, finite differences otherwise), analytic or finite_differences",
-    "fd_step": "finite-difference step, relative (in log of the parameter); default 1e-6, sweeps 1e-4",
-    "tolerance": "relative tolerance of the optimizer (ftol, xtol, gtol); default 1e-10, sweeps 1e-6",
+    **{key: f.doc for key, f in OPTIONS.items()},
 }
 DATA_KEYS = {
     "file": "the CSV file (relative to the fit file)",
@@ -69,12 +84,10 @@ OBSERVABLES = {
               "max_indentation": "m"},
 }
 FROM_DATA = {"relaxation": ("times", "points", "spacing"), "creep": ("times", "points", "spacing"),
-             "dynamic": ("f_min", "f_max", "points")}
-VARY_NAMES = ("setpoint", "z_c", "f0", "k", "free_amplitude", "Q1", "R", "hamaker", "a0")
-MAX_STARTS = 64
-MAX_EVALUATIONS_LIMIT = 100_000
-DEFAULTS = {"starts": 1, "seed": 0, "max_evaluations": 1000, "max_wall_time": 600.0, "jacobian": "auto",
-            "fd_step": None, "tolerance": None}
+             "dynamic": ("f_min", "f_max", "points", "frequencies")}
+SWEEP_KEYS = {"type": "sweep", "base": "the tapping block every row of the data was run with",
+              "vary": "the data's vary columns (default: those named like a vary name)"}
+TEXT_COLUMNS = ("error",)         # the text columns springnet writes (sweep.csv)
 
 
 @dataclass
@@ -125,6 +138,7 @@ class DataEntry:
     targets: dict | None = None               # sweep: vary name -> (where, name, unit)
     base: dict | None = None                  # sweep: the tapping base block
     ignored: list = field(default_factory=list)
+    warnings: list = field(default_factory=list)   # columns that look meant but are not used, ...
     line: int | None = None
 
     @property
@@ -161,7 +175,10 @@ class FitSpec:
 
 # ---------------------------------------------------------------------------- reading
 def load_fit_file(path) -> FitSpec:
+    from ..io.columns import read_regular_file
+    from ..io.loader import MAX_BYTES
     path = Path(path)
+    read_regular_file(path, str(path), MAX_BYTES, "fit file")      # a FIFO or a device: refused, not read
     data = load_yaml_file(path)
     from ..io.loader import read_text
     spec = parse_fit(data, str(path), path.parent)
@@ -260,15 +277,15 @@ def _build(spec):
     return _NETWORKS[key]
 
 
-def parameter_unit(spec, name, net=None):
-    """The SI unit of a model parameter: that of the element parameters that use it ('' dimensionless),
-    None when no element gives one (a custom law's name, or an unused parameter)."""
+def parameter_units(spec, net=None) -> dict:
+    """The SI unit of every model parameter ('' dimensionless): that of the element parameters that use it,
+    or of its quantity string, or the one a custom law implies (k3 in ``k3*e**3``: N/m^3; the dimension
+    check's, springnet.network.dimensions); None when nothing fixes it."""
     if spec.is_static:
-        return STATIC_UNITS.get(name)
+        return {name: STATIC_UNITS.get(name) for name in spec.parameters}
+    from ..network import dimensions
     net = net if net is not None else _build(spec)
-    units = {el.kind.params.get(p) for el in net.elements for p, ref in el.refs.items() if ref == name}
-    units.discard(None)
-    return units.pop() if len(units) == 1 else None
+    return {name: ("" if unit == "1" else unit) for name, unit in dimensions.parameter_units(net, spec).items()}
 
 
 def _free(fit, spec, file):
@@ -277,7 +294,7 @@ def _free(fit, spec, file):
     if not isinstance(free_raw, dict) or not free_raw:
         raise SpringnetError("fit.free: must map parameter names to bounds, e.g. {k: [0.1 N/m, 100 N/m]}",
                              file=file, line=fline)
-    net = _build(spec)
+    units = parameter_units(spec, _build(spec))
     out = []
     for name, bounds in free_raw.items():
         line = line_of(free_raw, name) or fline
@@ -286,7 +303,7 @@ def _free(fit, spec, file):
             raise SpringnetError(f"'{shorten(name)}' is not a parameter of model '{spec.name}'"
                                  + did_you_mean(name, spec.parameters)
                                  + f" (its parameters: {', '.join(spec.parameters) or 'none'})", **where)
-        unit = parameter_unit(spec, name, net)
+        unit = units.get(name)
         if not isinstance(bounds, list) or len(bounds) != 2:
             raise SpringnetError(f"bounds must be a list [lower, upper] such as [0.1 {unit or 'N/m'}, "
                                  f"100 {unit or 'N/m'}], not {kind_of(bounds)}", **where)
@@ -361,7 +378,7 @@ def _starts(fit, free, file):
 
 
 def _options(fit, file):
-    out = dict(DEFAULTS)
+    out = {key: f.default for key, f in OPTIONS.items()}
 
     def number(key, unit="", integer=False, low=None, high=None, low_open=False):
         line = fit.line_of(key)
@@ -376,20 +393,17 @@ def _options(fit, file):
             raise SpringnetError(f"fit.{key} = {kind_of(fit[key])} must be {rng}", file=file, line=line)
         return int(v) if integer else v
 
-    if "starts" in fit:
-        out["starts"] = number("starts", integer=True, low=1, high=MAX_STARTS)
-    if "seed" in fit:
-        out["seed"] = number("seed", integer=True, low=0, high=2 ** 32 - 1)
-    if "max_evaluations" in fit:
-        out["max_evaluations"] = number("max_evaluations", integer=True, low=1, high=MAX_EVALUATIONS_LIMIT)
+    for key, low in (("starts", 1), ("seed", 0), ("max_evaluations", 1)):
+        if key in fit:
+            out[key] = number(key, integer=True, low=low, high=OPTIONS[key].maximum)
     if "max_wall_time" in fit:
         out["max_wall_time"] = number("max_wall_time", unit="s", low=0, low_open=True)
     if "fd_step" in fit:
         out["fd_step"] = number("fd_step", low=0, low_open=True, high=0.1)
     if "tolerance" in fit:
-        out["tolerance"] = number("tolerance", low=0, low_open=True, high=1e-2)
+        out["tolerance"] = number("tolerance", low=MIN_TOLERANCE, high=1e-2)
     if "jacobian" in fit:
-        choices = ("auto", "analytic", "finite_differences")
+        choices = OPTIONS["jacobian"].choices
         text = expect_text(fit["jacobian"], "fit.jacobian", file=file, line=fit.line_of("jacobian"))
         if text not in choices:
             raise SpringnetError(f"fit.jacobian = '{shorten(text)}' must be auto, analytic or finite_differences"
@@ -436,7 +450,7 @@ def _entry(index, item, spec, free, file, base_dir, line, ctx, api):
             shown = text                                   # as written (a fit from Python: relative to base_dir)
         else:
             shown = os.path.normpath(str(Path(file).parent / given))   # as a path from where the fit file was named
-        table = read_csv(path, shown)
+        table = read_table(path, shown)
     else:
         raise SpringnetError("missing key 'file' (the CSV file of the data)" + (" or 'table'" if api else ""),
                              file=file, line=line, context=ctx)
@@ -480,7 +494,7 @@ def _entry(index, item, spec, free, file, base_dir, line, ctx, api):
         _sweep_entry(entry, raw, spec, free, file, where)
     else:
         _bench_entry(entry, raw, spec, file, where)
-    _observables(entry, item, file, at("columns"), ctx)
+    _observables(entry, item, spec, file, at("columns"), ctx)
     return entry
 
 
@@ -506,8 +520,17 @@ def _bench_entry(entry, raw, spec, file, where):
             i = int(np.argmin(grid))
             raise SpringnetError(f"t = {grid[i]:g} s is negative (t = 0 is the start of the run; the step is at t_step)",
                                  file=table.file, line=table.lines[i])
-        if "duration" not in block:
-            block["duration"] = float(np.max(grid))
+        if "duration" not in block:                      # the run lasts as long as the data
+            last = int(np.argmax(grid))
+            block["duration"] = float(grid[last])
+            try:
+                t_step = quantity(raw.get("t_step", REGISTRY[kind].fields["t_step"].default), "s", what="t_step")
+            except SpringnetError:
+                t_step = None                                # the experiment's parser says what is wrong
+            if t_step is not None and not grid[last] > t_step:
+                raise SpringnetError(f"the data end at t = {grid[last]:g} s, not after the step at t_step = "
+                                     f"{t_step:g} s: a {kind} fit needs data after the step (the run's duration is "
+                                     "the data's last time)", file=table.file, line=table.lines[last])
         if spec.is_static:
             raise SpringnetError(f"model '{spec.name}' is a static sample law: it has no network for a {kind} "
                                  "experiment (fit it to sweep data)", **where)
@@ -527,14 +550,31 @@ def _bench_entry(entry, raw, spec, file, where):
     entry.ignored = [n for n in table.names if n != gname]
 
 
+def vary_names(spec) -> list:
+    """The names a data column of a sweep may have to give a condition per row: every vary name of a sweep
+    of tapping runs (springnet.experiments.sweep's tables: setpoint, z_c, the cantilever's and the tip's
+    keys, plain and as cantilever.KEY, tip.KEY) and the model's parameters (NAME, parameters.NAME)."""
+    from ..experiments.sweep import CANTILEVER_KEYS, EXPERIMENT_KEYS, TIP_KEYS
+    from ..experiments.tapping import Tapping
+    names = [k for k in EXPERIMENT_KEYS if k in Tapping.fields]
+    for prefix, table in (("cantilever.", CANTILEVER_KEYS), ("tip.", TIP_KEYS), ("parameters.", spec.parameters)):
+        names += [k for k in table if k not in names] + [prefix + k for k in table]
+    return names
+
+
+def is_vary_name(col, spec) -> bool:
+    """A vary name, or one spelt as one (``cantilever.kk``: the sweep's own message says what is wrong)."""
+    return col in vary_names(spec) or col.startswith(("cantilever.", "tip.", "parameters."))
+
+
 def _sweep_entry(entry, raw, spec, free, file, where):
     from ..api import Model
     from ..experiments.sweep import Sweep
     from ..experiments.tapping import Tapping
     table = entry.table
     for key in raw:
-        if key not in ("type", "base", "vary"):
-            raise SpringnetError(unknown_key(shorten(key), ("type", "base", "vary"))
+        if key not in SWEEP_KEYS:
+            raise SpringnetError(unknown_key(shorten(key), SWEEP_KEYS)
                                  + " (a fit's sweep: base: the tapping block, vary: the data's vary columns)",
                                  file=file, line=line_of(raw, key) or where["line"], context=where["context"])
     if "base" not in raw:
@@ -563,12 +603,18 @@ def _sweep_entry(entry, raw, spec, free, file, where):
                 continue
             if table.has("setpoint_target") and col in ("setpoint", "z_c"):
                 continue
-            if col in VARY_NAMES or col.startswith(("cantilever.", "tip.", "parameters.")):
+            if is_vary_name(col, spec):
                 columns[col] = col
         if not columns:
-            raise SpringnetError(f"no vary column in the data file (setpoint, z_c, f0, cantilever.k, tip.R, "
-                                 f"parameters.NAME, ...; its columns: {', '.join(table.names)}); or say which with "
-                                 "vary: [...]", file=table.file, line=table.header_line)
+            raise SpringnetError(f"no vary column in the data file ({', '.join(vary_names(spec)[:8])}, cantilever.KEY, "
+                                 f"tip.KEY, parameters.NAME, ...; its columns: {', '.join(table.names)}); or say which "
+                                 "with vary: [...]", file=table.file, line=table.header_line)
+    # what a setpoint run finds is an outcome, not a condition (a sweep.csv's setpoint and z_c columns)
+    outcomes = ("setpoint", "z_c") if table.has("setpoint_target") else ("z_c",) if "setpoint" in columns else ()
+    for col in table.names:
+        if col not in columns.values() and col not in outcomes and is_vary_name(col, spec):
+            entry.warnings.append(f"{table.file}: column '{col}' names a condition (a sweep's vary name) but vary: "
+                                  f"leaves it out: every row runs at the base block's {col}")
     model = Model(spec)
     sweep = Sweep()
     vline = line_of(raw, "vary") or where["line"]
@@ -616,7 +662,7 @@ def _sweep_entry(entry, raw, spec, free, file, where):
     entry.ignored = [n for n in table.names if n not in columns.values()]
 
 
-def _observables(entry, item, file, line, ctx):
+def _observables(entry, item, spec, file, line, ctx):
     table = entry.table
     available = OBSERVABLES[entry.kind]
     present = [n for n in table.names if n in available]
@@ -668,3 +714,23 @@ def _observables(entry, item, file, line, ctx):
                                      f"give a sigma_{c} column", file=table.file, line=table.header_line)
     entry.observables = chosen
     entry.ignored = [n for n in entry.ignored if n not in chosen and not n.startswith("sigma")]
+    _unused_columns(entry, spec)
+
+
+def _unused_columns(entry, spec):
+    """A warning for each column that is neither used nor one springnet writes (io.columns knows the unit of
+    every output column; a sweep's ``error`` is text): it looks like a condition or an observable meant."""
+    from ..io.columns import unit_of
+    available = OBSERVABLES[entry.kind]
+    used = set(entry.observables) | set((entry.vary_columns or {}).values()) | {entry.grid_name}
+    sweep = entry.kind == "sweep"
+    meant = list(available) + [f"sigma_{o}" for o in available] + (vary_names(spec) if sweep else [])
+    for n in entry.table.names:
+        if n in used or sweep and is_vary_name(n, spec) or n == "sigma" or \
+                n.startswith("sigma_") and n[len("sigma_"):] in available:
+            continue                              # a vary name that vary: leaves out: said in _sweep_entry
+        if not n.startswith("sigma") and (unit_of(n) is not None or n in TEXT_COLUMNS):
+            continue                              # an output of springnet's (sweep.csv, timeseries.csv)
+        entry.warnings.append(f"{entry.table.file}: column '{shorten(n)}' is not used: it is neither an observable of "
+                              f"a {entry.kind} experiment ({', '.join(available)}) nor a sigma of one"
+                              + (" nor a vary name" if sweep else "") + did_you_mean(n, meant))

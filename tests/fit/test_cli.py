@@ -12,7 +12,7 @@ import numpy as np
 import pytest
 
 from springnet.cli import main
-from springnet.fitting.data import read_csv
+from springnet.io.columns import read_csv
 from fit_helpers import sls_relaxation
 
 EXAMPLE = Path(__file__).resolve().parents[2] / "examples" / "fit"
@@ -52,8 +52,8 @@ def test_fit_example_writes_its_outputs_and_fitted_model_runs(example, tmp_path,
     sim = tmp_path / "sim"
     assert main(["simulate", str(out / "fitted_model.yaml"), "--out", str(sim), "-q"]) == 0
     table = read_csv(sim / "timeseries.csv")
-    t, force = table.column("t", "s"), table.column("force", "N")
-    data_t = read_csv(example.parent / "relaxation.csv").column("t", "s")
+    t, force = table["t"], table["force"]
+    data_t = read_csv(example.parent / "relaxation.csv")["t"]          # the one reader: comments skipped
     assert np.array_equal(t, data_t)
     fitted = [fit["parameters"][n]["value"] for n in ("k_e", "k", "c")]
     assert np.allclose(force, sls_relaxation(t, *fitted), rtol=1e-9, atol=0)
@@ -86,6 +86,17 @@ def test_compare_ranks_the_candidates_by_aic(example, tmp_path, capsys):
         assert (out / r["folder"] / "fit.json").is_file() and (out / r["folder"] / "fitted_model.yaml").is_file()
     for line in table.splitlines()[2:6]:
         assert line.split()[1] in ranking
+
+
+def test_compare_has_its_own_default_folder(example, tmp_path, monkeypatch, capsys):
+    """Issue 17.10: `springnet fit FILE` writes FILE_fit/; `springnet fit --compare ... FILE` wrote there too and
+    was refused ("holds the results of another run"); it writes FILE_compare/."""
+    monkeypatch.chdir(example.parent)
+    assert main(["fit", "sls.yaml", "-q"]) == 0
+    assert main(["fit", "--compare", "maxwell,sls", "sls.yaml", "-q"]) == 0, capsys.readouterr().err
+    assert (example.parent / "sls_fit" / "fit.json").is_file()
+    assert (example.parent / "sls_compare" / "compare.json").is_file()
+    assert main(["fit", "sls.yaml", "-q"]) == 0                # each folder is its own run's again
 
 
 def test_the_command_line_entry_point(example, tmp_path):
