@@ -7,8 +7,9 @@ law) and the arguments of what was derived, with the springnet version, a hash o
 files and of sympy's release: an entry is never trusted across a code change. Entries hold plain data
 only (strings, numbers, booleans, None, numpy arrays, lists, tuples, dicts; generated Python source is
 recompiled on load), are written atomically (a temporary file renamed) and read by an unpickler that
-refuses anything else; an entry that cannot be read or does not match is removed and rebuilt.
-``SPRINGNET_DERIVED_CACHE=0`` turns the cache off.
+refuses anything else; an entry that cannot be read or does not match is removed and rebuilt (said once
+on stderr). When the kernel cache cannot be used, nothing is kept. ``SPRINGNET_DERIVED_CACHE=0`` turns the
+cache off.
 """
 from __future__ import annotations
 
@@ -63,13 +64,22 @@ def key(kind: str, spec, **args) -> str:
     return hashlib.sha256(text.encode()).hexdigest()[:32]
 
 
-def _folder() -> Path:
-    from .solver.compiled import cache_dir
-    return cache_dir() / "derived"
+def _folder() -> Path | None:
+    """``derived/`` in the kernel cache; None when the kernel cache cannot be used (then nothing is kept:
+    a temporary folder would not outlive the run)."""
+    from .solver.compiled import usable_cache
+    root = usable_cache()
+    return root / "derived" if root is not None else None
 
 
-def _path(kind: str, k: str) -> Path:
-    return _folder() / f"{kind}_{k}.pkl"
+def _path(kind: str, k: str) -> Path | None:
+    folder = _folder()
+    return folder / f"{kind}_{k}.pkl" if folder is not None else None
+
+
+def _damaged(path, why):
+    from .solver.compiled import damaged
+    damaged(path, why)
 
 
 def is_plain(value) -> bool:
@@ -107,10 +117,15 @@ def load(kind: str, k: str):
     """The payload stored under ``k``, or None (absent, unreadable, damaged: a damaged entry is removed)."""
     if not enabled():
         return None
+    path = _path(kind, k)
+    if path is None:
+        return None
     try:
-        path = _path(kind, k)
         raw = path.read_bytes()
-    except (OSError, SpringnetError):
+    except FileNotFoundError:
+        return None
+    except OSError as err:      # a folder in its place, say: discarded (rebuilt by store)
+        _damaged(path, type(err).__name__)
         return None
     try:
         entry = _PlainUnpickler(io.BytesIO(raw)).load()
@@ -118,11 +133,8 @@ def load(kind: str, k: str):
                 and entry.get("format") == FORMAT):
             raise ValueError("not this entry")
         return entry["payload"]
-    except Exception:           # noqa: BLE001 - whatever is wrong with the file, it is rebuilt
-        try:
-            path.unlink()
-        except OSError:
-            pass
+    except Exception as err:    # noqa: BLE001 - whatever is wrong with the file, it is rebuilt
+        _damaged(path, type(err).__name__)
         return None
 
 
@@ -131,8 +143,12 @@ def store(kind: str, k: str, payload) -> bool:
     written (the cache is an optimisation: a run never fails for it)."""
     if not enabled() or not is_plain(payload):
         return False
+    folder = _folder()
+    if folder is None:
+        return False
     try:
-        folder = _folder()
+        if os.path.lexists(folder) and not folder.is_dir():
+            _damaged(folder, "not a folder")
         folder.mkdir(parents=True, exist_ok=True)
         path = _path(kind, k)
         tmp = path.with_name(f".{path.name}.{os.getpid()}.tmp")
@@ -162,11 +178,8 @@ def scene(model, n_modes: int, prescribed: bool = False, bimodal: bool = False):
     if data is not None:
         try:
             return Scene.from_cache(model, data, args)
-        except Exception:       # noqa: BLE001 - an entry that does not fit this code: rebuilt
-            try:
-                _path("scene", k).unlink()
-            except OSError:
-                pass
+        except Exception as err:    # noqa: BLE001 - an entry that does not fit this code: rebuilt
+            _damaged(_path("scene", k), type(err).__name__)
     sc = Scene(model, n_modes, prescribed=prescribed, bimodal=bimodal)
     try:
         data = sc.to_cache()

@@ -53,8 +53,12 @@ def _simulate(args) -> int:
     model = Model(spec)
     sweep = isinstance(spec.experiment, dict) and spec.experiment.get("type") == "sweep"
     outdir = Path(args.out) if args.out else Path(Path(args.file).stem)
+    store = {}
+    if sweep:           # (the sweep module only for a sweep)
+        from .experiments.sweep import POINT_FILES
+        store = {"store": "points", "store_files": POINT_FILES}
     folder = OutputFolder(outdir, spec_digest(spec, experiment=spec.experiment, set=overrides),
-                          store="points" if sweep else None).open(force=args.force)
+                          **store).open(force=args.force)
     workers = args.workers if args.workers is not None else (os.cpu_count() or 1)
     try:
         result = model.run(workers=workers, scheduler=args.scheduler, scheduler_timeout=args.scheduler_timeout,

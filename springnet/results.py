@@ -6,12 +6,15 @@ fault is a one-line SpringnetError naming the path and the cause.
 """
 from __future__ import annotations
 
+import contextlib
 import csv
 import json
 import math
 import os
 import re
 import shutil
+import signal
+import sys
 from dataclasses import dataclass, field
 from pathlib import Path
 
@@ -74,12 +77,22 @@ def _discard(path):
         pass
 
 
-def atomic_write(path, write):
-    """``write(file)`` into a temporary file beside ``path``, then rename it to ``path``."""
+def temporary_name(path) -> Path:
+    """The temporary name beside ``path`` that a file is written under before its rename (an output
+    folder's manifest ignores such names: they are removed when a run starts)."""
     path = Path(path)
-    tmp = path.with_name(f".{path.name}.{os.getpid()}.tmp")
+    return path.with_name(f".{path.name}.{os.getpid()}.tmp")
+
+
+def atomic_write(path, write, binary=False):
+    """``write(file)`` into a temporary file beside ``path`` (opened as text, or ``binary``: e.g. a figure's
+    ``savefig``), then rename it to ``path``. The output folder being written records ``path`` in its
+    manifest first (:func:`claim`)."""
+    path = Path(path)
+    claim(path)
+    tmp = temporary_name(path)
     try:
-        with open(tmp, "w", newline="") as fh:
+        with (open(tmp, "wb") if binary else open(tmp, "w", newline="")) as fh:
             write(fh)
         os.replace(tmp, path)
     except OSError as err:
@@ -89,6 +102,71 @@ def atomic_write(path, write):
         _discard(tmp)
         raise
     return path
+
+
+@contextlib.contextmanager
+def signals_held():
+    """SIGINT and SIGTERM held back (delivered when the block ends): for a few renames that belong together."""
+    held = {signal.SIGINT, signal.SIGTERM}
+    try:
+        old = signal.pthread_sigmask(signal.SIG_BLOCK, held)
+    except (AttributeError, OSError, ValueError):       # no POSIX signal masks here
+        old = None
+    try:
+        yield
+    finally:
+        if old is not None:
+            signal.pthread_sigmask(signal.SIG_SETMASK, old)
+
+
+class Staging:
+    """Files that belong together (a figure's PNG, SVG and tables), all or none: written into a temporary
+    folder inside ``outdir`` (:attr:`folder`), then moved into ``outdir`` by :meth:`publish`, each claimed
+    in the output folder's manifest first and the renames with SIGINT and SIGTERM held back, so that a
+    stopped run leaves every one of them or none. :meth:`discard` (the end of a ``with`` block) removes the
+    temporary folder whatever happened; the folder's name holds this process's id (another process may
+    fill it: a pool worker drawing a figure, published here).
+
+    >>> with Staging(outdir, "fig9") as stage:
+    ...     paths = stage.publish([write_csv(stage.folder / "a.csv", cols), ...])"""
+
+    def __init__(self, outdir, label: str = "files"):
+        self.outdir = Path(outdir)
+        self.folder = self.outdir / f".{label}.{os.getpid()}.tmp"
+
+    def open(self) -> "Staging":
+        _discard(self.folder)
+        try:
+            self.folder.mkdir()
+        except OSError as err:
+            raise write_error(self.folder, err) from None
+        return self
+
+    def publish(self, paths) -> list:
+        """Move ``paths`` (files in :attr:`folder`) into ``outdir``; returns their new paths, in order."""
+        names = [Path(p).name for p in paths]
+        for n in names:
+            claim(self.outdir / n)
+        with signals_held():
+            for n in names:
+                try:
+                    os.replace(self.folder / n, self.outdir / n)
+                except OSError as err:
+                    raise write_error(self.outdir / n, err) from None
+        return [self.outdir / n for n in names]
+
+    def discard(self):
+        _discard(self.folder)
+
+    def __enter__(self) -> "Staging":
+        return self.open()
+
+    def __exit__(self, kind, err, tb):
+        self.discard()
+        if isinstance(err, OSError):        # a plotter's own write into the folder
+            name = Path(err.filename).name if err.filename else None
+            raise write_error(self.outdir / name if name else self.outdir, err) from None
+        return False
 
 
 def write_csv(path, columns: dict):
@@ -229,18 +307,8 @@ class Result:
         fn = self.plotter or plots.PLOTTERS.get(self.kind)
         if not fn:
             return []
-        tmp = outdir / f".plots.{os.getpid()}.tmp"
-        out = []
-        try:
-            tmp.mkdir(exist_ok=True)
-            for p in fn(self, tmp):
-                os.replace(p, outdir / Path(p).name)
-                out.append(outdir / Path(p).name)
-        except OSError as err:
-            raise write_error(outdir / Path(err.filename or "").name if err.filename else outdir, err) from None
-        finally:
-            _discard(tmp)
-        return out
+        with Staging(outdir, "plots") as stage:
+            return stage.publish(fn(self, stage.folder))
 
     def __repr__(self):
         keys = ", ".join(f"{k}={v:.6g}" if isinstance(v, float) else f"{k}={v}"
@@ -250,7 +318,16 @@ class Result:
 
 # ---------------------------------------------------------------------------- output folders
 MANIFEST = ".springnet-run.json"
-_TEMPORARY = re.compile(r"^\..+\.\d+\.tmp$")       # atomic_write's and plot()'s temporaries
+_TEMPORARY = re.compile(r"^\..+\.\d+\.tmp$")       # atomic_write's and Staging's temporaries
+_ACTIVE = []                                        # the output folders being written (OutputFolder.open)
+
+
+def claim(path) -> None:
+    """Before springnet writes ``path``: the output folder being written that holds it (if any) lists it in
+    its manifest first, so that whatever stops the run (a full disk, a signal) leaves no file there that
+    the manifest does not name."""
+    for folder in _ACTIVE:
+        folder.claim(path)
 
 
 class OutputFolder:
@@ -258,21 +335,26 @@ class OutputFolder:
 
         {"springnet": "0.1.0", "inputs": "<digest of model, parameters, --set, experiment, version>",
          "status": "running" | "complete" | "failed_points" | "interrupted" | "failed",
-         "files": ["timeseries.csv", "summary.json", ...],   # what springnet wrote there
-         "store": "points" | null}                              # a sweep's per-point store (a folder)
+         "files": ["timeseries.csv", "maxwell/fit.json", "summary.json", ...],  # what springnet wrote there
+         "store": "points" | null}                               # a sweep's per-point store (a folder)
 
-    ``open`` refuses a folder that holds another run (other inputs) or files springnet did not write,
-    unless ``force``, which first removes what springnet wrote there (its files and store) and nothing
-    else; the same inputs again are welcome (a sweep resumes from its store). ``close`` records what the
-    run wrote and removes the files of its own previous run that this one did not write."""
+    While a run writes (between ``open`` and ``close``) every file is listed in the manifest before it is
+    written (:func:`claim`), so a run stopped at any point (a full disk, a signal) leaves only files the
+    manifest names. ``open`` refuses a folder that holds another run (other inputs) or files springnet did
+    not write, unless ``force``, which first removes the files the manifest lists and the store's own
+    files (``store_files``, a glob) — files only: a folder is removed only when that leaves it empty, so a
+    user's file inside a subfolder springnet wrote stays; the same inputs again are welcome, whatever the
+    manifest's status (a sweep resumes from its store). ``close`` records what the run wrote and removes
+    the files of its own previous run that this one did not write."""
 
-    def __init__(self, path, inputs: str, store: str | None = None):
+    def __init__(self, path, inputs: str, store: str | None = None, store_files: str = "*"):
         self.path = Path(path)
         self.inputs = inputs
         self.store = store
+        self.store_files = store_files
         self.created = False
         self.previous = []          # files of the previous run of these inputs, still there
-        self.before = set()
+        self.claimed = []           # files this run listed before writing them, in order
 
     @property
     def where(self) -> str:
@@ -282,7 +364,7 @@ class OutputFolder:
         self.created = not self.path.exists()
         make_folder(self.path)
         old = self._manifest()
-        ours = set(old["files"]) | ({old["store"]} if old["store"] else set()) if old else set()
+        ours = {n.split("/")[0] for n in old["files"]} | ({old["store"]} if old["store"] else set()) if old else set()
         entries = self._entries()
         foreign = sorted(n for n in entries if n != MANIFEST and n not in ours and not _TEMPORARY.match(n))
         problem = None
@@ -292,45 +374,96 @@ class OutputFolder:
         elif foreign:
             problem = "holds files springnet did not write (" + ", ".join(foreign[:3]) + (", ..." if len(foreign) > 3 else "") + ")"
         if problem and not force:
+            self._forget()
             raise SpringnetError(f"output folder {self.where} {problem}; give another --out, or --force to remove "
                                  "what springnet wrote there and run again")
         for n in entries:
             if _TEMPORARY.match(n):
                 _discard(self.path / n)
         if force and old:
-            for n in sorted(ours):
+            for n in old["files"]:
                 self._remove(n)
+            if old["store"]:
+                for f in sorted((self.path / old["store"]).glob(self.store_files)):
+                    self._remove(f"{old['store']}/{f.name}")
+                self._prune(old["store"])
             old = None
-        self.previous = [n for n in old["files"] if (self.path / n).exists()] if old else []
-        self.before = set(self._entries())
-        self._write("running", self.previous)
+        self.previous = [n for n in old["files"] if os.path.lexists(self.path / n)] if old else []
+        self.claimed = []
+        try:
+            self._write("running", self.previous)
+        except SpringnetError:
+            self._forget()
+            raise
+        _ACTIVE.append(self)
         return self
+
+    def claim(self, path):
+        """List ``path`` (if it is in this folder, outside the store) in the manifest before it is written."""
+        name = self._name(path)
+        if name is None or name in self.claimed:
+            return
+        self.claimed.append(name)
+        self._write("running", list(dict.fromkeys(self.previous + self.claimed)))
 
     def close(self, written, status: str):
         """``written``: the paths this run wrote (None: it failed or was stopped before writing its results;
         whatever it did write is then listed all the same)."""
-        new = sorted(set(self._entries()) - self.before - {MANIFEST, self.store})
+        if self in _ACTIVE:
+            _ACTIVE.remove(self)
         if written is None:
-            files = sorted(set(self.previous) | set(new))
+            files = self._listed(self.previous + self.claimed)
         else:
-            files = [Path(p).name for p in written]
+            extra = [n for n in map(self._name, written) if n and not (self.path / n).is_dir()]
+            files = self._listed(self.claimed + extra)
             for n in self.previous:
                 if n not in files:
                     self._remove(n)         # stale: of this run's previous run, not written this time
         store = self.path / self.store if self.store else None
         if status in ("failed", "interrupted") and self.created and not files and \
                 (store is None or not store.exists() or not any(store.iterdir())):
-            for n in (MANIFEST, self.store):    # nothing kept: leave no folder behind
-                if n:
-                    self._remove(n)
+            if self.store:
+                self._prune(self.store)
+            self._forget()                  # nothing kept: leave no folder behind
+            return
+        try:
+            self._write(status, files)
+        except SpringnetError as err:
+            if written is None or any(n not in self.claimed for n in files):
+                raise
+            # every file is written and already listed: only the status could not be recorded
+            print(f"warning: {err}; the results are complete (the manifest still says 'running': a rerun of "
+                  "the same command takes the folder over)", file=sys.stderr)
+
+    # -- helpers
+    def _name(self, path):
+        """``path`` as a manifest entry ('maxwell/fit.json'), or None: outside this folder, the manifest,
+        inside the store or a temporary (a Staging folder's files are claimed when they are moved)."""
+        try:
+            rel = Path(os.path.abspath(path)).relative_to(os.path.abspath(self.path))
+        except ValueError:
+            return None
+        parts = rel.parts
+        if not parts or parts[0] in (MANIFEST, self.store) or any(_TEMPORARY.match(q) for q in parts):
+            return None
+        name = "/".join(parts)
+        return name if _plain_name(name) else None
+
+    def _listed(self, names):
+        """``names`` that exist, each once, in order."""
+        return [n for n in dict.fromkeys(names) if os.path.lexists(self.path / n)]
+
+    def _forget(self):
+        """Remove the manifest, and the folder if this run made it and it is empty."""
+        if self in _ACTIVE:
+            _ACTIVE.remove(self)
+        if self.created:
+            _discard(self.path / MANIFEST)
             try:
                 self.path.rmdir()
             except OSError:
                 pass
-            return
-        self._write(status, files)
 
-    # -- helpers
     def _entries(self):
         try:
             return os.listdir(self.path)
@@ -344,9 +477,10 @@ class OutputFolder:
             return None
         if not (isinstance(data, dict) and isinstance(data.get("inputs"), str) and isinstance(data.get("files"), list)):
             return None
-        # only plain names inside the folder: --force never reaches outside it
+        # only relative names inside the folder: --force never reaches outside it
         files = [n for n in data["files"] if isinstance(n, str) and _plain_name(n)]
-        store = data.get("store") if isinstance(data.get("store"), str) and _plain_name(data["store"]) else None
+        store = data.get("store") if isinstance(data.get("store"), str) and _plain_name(data["store"]) \
+            and "/" not in data["store"] else None
         return {"inputs": data["inputs"], "files": files, "store": store}
 
     def _write(self, status, files):
@@ -356,15 +490,32 @@ class OutputFolder:
         atomic_write(self.path / MANIFEST, lambda fh: fh.write(json.dumps(manifest, indent=2) + "\n"))
 
     def _remove(self, name):
+        """Remove the file ``name`` (a folder only if it is empty: never a user's file inside it), then its
+        parent folders inside this one that this leaves empty."""
         path = self.path / name
         try:
             if path.is_dir() and not path.is_symlink():
-                shutil.rmtree(path)
+                path.rmdir()
             else:
                 path.unlink(missing_ok=True)
         except OSError as err:
-            raise SpringnetError(f"cannot remove {os.path.abspath(path)}: {os_cause(err)}") from None
+            if not path.is_dir():
+                raise SpringnetError(f"cannot remove {os.path.abspath(path)}: {os_cause(err)}") from None
+        if "/" in name:
+            self._prune(name.rsplit("/", 1)[0])
+
+    def _prune(self, folder):
+        """Remove ``folder`` (relative) and its parents inside this folder while they are empty."""
+        parts = folder.split("/")
+        while parts:
+            try:
+                (self.path / "/".join(parts)).rmdir()
+            except OSError:
+                return
+            parts.pop()
 
 
 def _plain_name(name: str) -> bool:
-    return name not in ("", ".", "..") and "/" not in name and "\\" not in name and name != MANIFEST
+    """A relative path inside the folder: no absolute path, no '.' or '..' part, not the manifest."""
+    parts = name.split("/")
+    return all(q not in ("", ".", "..") and "\\" not in q for q in parts) and parts[0] != MANIFEST

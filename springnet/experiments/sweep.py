@@ -317,6 +317,9 @@ def _point_key(spec, base, given, axes):
     return spec_digest(spec, base=base, given=given, vary=axes)[:12]
 
 
+POINT_FILES = "point-*"       # the store's files (points and their temporaries): what --force removes there
+
+
 def _point_file(store, i, key):
     return Path(store) / f"point-{i:05d}-{key}.json"
 
@@ -324,7 +327,7 @@ def _point_file(store, i, key):
 def _stored_points(store, tasks):
     """The valid stored points of ``tasks`` (index -> point); anything else is recomputed. Removes the
     temporaries of points that were being written when a run was stopped."""
-    for f in Path(store).glob("point-*.tmp"):
+    for f in Path(store).glob(POINT_FILES + ".tmp"):
         f.unlink(missing_ok=True)
     out = {}
     for i, given, key in tasks:

@@ -21,13 +21,15 @@ from .panels import FIGURES, Check  # noqa: F401
 
 def select(only) -> list[str]:
     """Figure ids from ``--only`` (comma-separated: fig7, 7, fig07, figS1, S1), in the registry's order as
-    given; all of them when None."""
-    if not only:
+    given; all of them when None. An ``--only`` that names no figure ('', ',') is refused."""
+    if only is None:
         return list(FIGURES)
     out = []
-    for item in str(only).replace(" ", ",").split(","):
-        if not item:
-            continue
+    items = [item for item in str(only).replace(" ", ",").split(",") if item]
+    if not items:
+        raise SpringnetError(f"--only {str(only)!r} names no figure: give one or more of {', '.join(FIGURES)} "
+                             "(comma-separated), or leave --only out for all of them")
+    for item in items:
         name = item.strip().lower()
         name = name[3:] if name.startswith("fig") else name
         name = "fig" + (name.upper() if name.startswith("s") else name.lstrip("0"))
@@ -91,11 +93,15 @@ def compute(ids, quick=False, workers=1, on_figure=None, status=None, outdir=Non
     results, done, pending = {}, {}, set(ids)
     total = len(canon)
 
+    stages = {}             # figure id -> its Staging: drawn on the pool, published here (all files or none)
+
     def finished(key, res):
         kind, what = key
         if kind == "draw":
+            paths = stages[what].publish(res)
+            stages.pop(what).discard()
             if on_figure is not None:
-                on_figure(what, res)
+                on_figure(what, paths)
             return []
         results[canon_key[what]] = res
         if status is not None:
@@ -114,7 +120,9 @@ def compute(ids, quick=False, workers=1, on_figure=None, status=None, outdir=Non
                 data["_evidence"] = FIGURES[fid].explain(per[fid], R)
             done[fid] = data
             if outdir is not None and not bad:
-                more.append((("draw", fid), write_figure, (fid, data, outdir)))
+                from ..results import Staging
+                stages[fid] = Staging(outdir, fid).open()
+                more.append((("draw", fid), draw_figure, (fid, data, stages[fid].folder)))
             elif on_figure is not None:
                 on_figure(fid, data)
         return more
@@ -122,7 +130,11 @@ def compute(ids, quick=False, workers=1, on_figure=None, status=None, outdir=Non
     ordered = sorted(canon.values(), key=lambda j: -j.cost())
     if workers > 1 and len(ordered) > 1:
         warm(ordered)
-    run_tasks([(("job", j), run_job, (j,)) for j in ordered], workers, finished)
+    try:
+        run_tasks([(("job", j), run_job, (j,)) for j in ordered], workers, finished)
+    finally:
+        for stage in stages.values():       # stopped, or failed, while drawn: none of its files
+            stage.discard()
     return {fid: done[fid] for fid in ids if fid in done}
 
 
@@ -130,17 +142,47 @@ def checks(fid, data) -> list:
     return FIGURES[fid].checks(data)
 
 
-def write_figure(fid, data, outdir: Path) -> list[Path]:
-    """PNG, SVG and the CSV tables of one figure into ``outdir``."""
+def draw_figure(fid, data, folder: Path) -> list[Path]:
+    """PNG, SVG and the CSV tables of one figure into ``folder``: compute()'s staging folder of the figure
+    (results.Staging), whose files are moved into the output folder together once all are drawn."""
     from ..results import write_csv
     from .draw import STYLE, plt, save
-    paths = []
-    for name, cols in FIGURES[fid].tables(data).items():
-        paths.append(write_csv(outdir / name, cols))
+    paths = [write_csv(folder / name, cols) for name, cols in FIGURES[fid].tables(data).items()]
     with plt().rc_context(STYLE):
         fig = FIGURES[fid].draw(data)
-        paths += save(fig, outdir, fid)
+        paths += save(fig, folder, fid)
     return paths
+
+
+def is_output(name: str, ids) -> bool:
+    """Whether a file name is one the figures ``ids`` write: ``<id>.png``, ``<id>.svg`` or a table
+    ``<id>....csv`` (each table's name starts with its figure's id: fig3b_sls_relaxation.csv)."""
+    return any(name in (f"{fid}.png", f"{fid}.svg")
+               or (name.endswith(".csv") and name.startswith(fid) and not name[len(fid):][:1].isdigit())
+               for fid in ids)
+
+
+def _check_validation_path(validation, outdir: Path, ids):
+    """Refuse a --validation FILE that the run itself writes (a figure's file) or that is a folder."""
+    path = Path(validation)
+    if path.is_dir():
+        raise SpringnetError(f"--validation {validation}: a folder; give a file name (e.g. docs/validation.md)")
+    if path.resolve().parent == outdir.resolve() and is_output(path.name, ids):
+        raise SpringnetError(f"--validation {validation}: that file is one of this run's figure files in --out "
+                             f"{outdir}; give another name (e.g. {outdir / 'validation.md'})")
+
+
+def command_line(out, quick, ids, only, validation) -> str:
+    """The ``springnet figures`` command that ran, with what decides its files (--out, --quick, --only)."""
+    import shlex
+    words = ["springnet", "figures", "--validation", str(validation)]
+    if quick:
+        words.append("--quick")
+    if only is not None:
+        words += ["--only", ",".join(ids)]
+    if Path(out) != Path("figures"):
+        words += ["--out", str(out)]
+    return " ".join(shlex.quote(w) for w in words)
 
 
 def generate(out="figures", quick=False, only=None, workers=None, validation=None, echo=print) -> int:
@@ -148,6 +190,8 @@ def generate(out="figures", quick=False, only=None, workers=None, validation=Non
     from .. import progress
     from ..results import make_folder
     ids = select(only)
+    if validation:
+        _check_validation_path(validation, Path(out), ids)
     outdir = make_folder(Path(out))
     workers = workers if workers is not None else (os.cpu_count() or 1)
     if workers < 1:
@@ -187,7 +231,7 @@ def generate(out="figures", quick=False, only=None, workers=None, validation=Non
         from .validation import write_validation
         notes = {k: v for d in data.values() if isinstance(d, dict) for k, v in d.get("_evidence", {}).items()}
         path = write_validation(validation, ids, all_checks, quick=quick, elapsed=elapsed, workers=workers,
-                                evidence=notes)
+                                evidence=notes, command=command_line(out, quick, ids, only, validation))
         echo(f"wrote {os.path.abspath(path)}")
     echo(f"wrote {os.path.abspath(outdir)}{os.sep} ({n_files} files)")
     for fid, why in failed.items():

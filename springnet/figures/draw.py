@@ -117,18 +117,10 @@ def fd_zoom(ax, periods, pad=0.25):
 
 def save(fig, outdir, name):
     """PNG (130 dpi) and SVG, each written under a temporary name and renamed (whole or absent)."""
-    import os
-    from ..results import write_error
+    from ..results import atomic_write
     paths = []
     for ext, kw in (("png", {"dpi": 130}), ("svg", {})):
-        path = outdir / f"{name}.{ext}"
-        tmp = outdir / f".{name}.{os.getpid()}.{ext}.tmp"
-        try:
-            fig.savefig(tmp, format=ext, **kw)
-            os.replace(tmp, path)
-        except OSError as err:
-            tmp.unlink(missing_ok=True)
-            raise write_error(path, err) from None
-        paths.append(path)
+        paths.append(atomic_write(outdir / f"{name}.{ext}", lambda fh: fig.savefig(fh, format=ext, **kw),
+                                  binary=True))
     plt().close(fig)
     return paths

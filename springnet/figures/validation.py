@@ -12,7 +12,7 @@ López-Guerra & Solares, *Beilstein J. Nanotechnol.* 2014, 5, 2149–2163, state
 Each row below is one such statement, the number springnet measures on the regenerated figure, and the
 verdict with the rule it was judged by. This page is written by the run itself:
 
-    springnet figures --validation docs/validation.md{quick_flag}
+    {command}
 
 ({mode}; {n_agree} of {n} statements agree.) The figures are in the output folder of that command
 (`figures/` by default: `figN.png`, `figN.svg` and the data of every panel as CSV); the scenes are in
@@ -25,11 +25,15 @@ def _cell(text: str) -> str:
     return " ".join(str(text).replace("|", "\\|").split())
 
 
-def render(ids, checks, quick=False, elapsed=None, workers=None, evidence=None) -> str:
+def render(ids, checks, quick=False, elapsed=None, workers=None, evidence=None, command=None) -> str:
+    """The page; ``command``: the command that ran (default: the full one, into docs/validation.md)."""
     n = sum(len(checks.get(f, [])) for f in ids)
     agree = sum(c.agrees for f in ids for c in checks.get(f, []))
     mode = "coarse grid (`--quick`)" if quick else "full grid"
-    text = HEAD.format(quick_flag=" --quick" if quick else "", mode=mode, n_agree=agree, n=n)
+    if command is None:
+        from . import command_line
+        command = command_line("figures", quick, ids, None, "docs/validation.md")
+    text = HEAD.format(command=command, mode=mode, n_agree=agree, n=n)
     text += "\n| figure | panel | the paper says | springnet measures | verdict | judged by |\n|---|---|---|---|---|---|\n"
     for fid in ids:
         for c in checks.get(fid, []):
@@ -52,12 +56,13 @@ def render(ids, checks, quick=False, elapsed=None, workers=None, evidence=None) 
     return text
 
 
-def write_validation(path, ids, checks, quick=False, elapsed=None, workers=None, evidence=None) -> Path:
+def write_validation(path, ids, checks, quick=False, elapsed=None, workers=None, evidence=None,
+                     command=None) -> Path:
     from ..results import atomic_write
     path = Path(path)
     from ..results import make_folder
     make_folder(path.parent if str(path.parent) else Path("."))
-    text = render(ids, checks, quick=quick, elapsed=elapsed, workers=workers, evidence=evidence)
+    text = render(ids, checks, quick=quick, elapsed=elapsed, workers=workers, evidence=evidence, command=command)
     atomic_write(path, lambda fh: fh.write(text))
     return path
 

@@ -1,14 +1,13 @@
 """``springnet fit --plot``: data and fit, and the residuals, per data file (matplotlib, Agg)."""
 from __future__ import annotations
 
-import os
 import re
 from pathlib import Path
 
 import numpy as np
 
 from ..io.units import prefixed
-from ..results import write_error
+from ..results import atomic_write
 
 AXIS = {"t": "time", "frequency": "frequency", "force": "force", "surface": "surface position",
         "storage": "storage stiffness K'", "loss": "loss stiffness K''", "amplitude": "amplitude A1",
@@ -74,13 +73,8 @@ def plot_fit(result, outdir) -> list:
         fig.tight_layout()
         stem = re.sub(r"[^A-Za-z0-9_.-]+", "_", Path(entry.label).stem)[:40] or "data"
         path = outdir / f"fit_{entry.index}_{stem}.png"
-        tmp = outdir / f".{path.name}.{os.getpid()}.tmp"        # whole or not at all
-        try:
-            fig.savefig(tmp, dpi=110, format="png")
-            os.replace(tmp, path)
-        except OSError as err:
-            tmp.unlink(missing_ok=True)
-            raise write_error(path, err) from None
+        try:                                                   # whole or not at all
+            atomic_write(path, lambda fh: fig.savefig(fh, dpi=110, format="png"), binary=True)
         finally:
             plt.close(fig)
         paths.append(path)

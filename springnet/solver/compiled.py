@@ -73,37 +73,157 @@ def njit(*args, **kw):
 """
 
 
+# The first-run compile cost of each kernel kind: (kind, method) -> seconds of wall time, measured by
+# benchmarks/compile_cost.py (each in a fresh process with an empty kernel cache, on 2 cores). The compile
+# notice is computed from it; README.md and docs/format.md quote it (tests/solver/test_kernel_cache.py checks).
+COMPILE_SECONDS = {
+    ("generic", "DOP853"): 20,
+    ("generic", "Radau"): 44,
+    ("exp", "ExpDOP853"): 34,
+    ("bimodal", "DOP853"): 23,
+    ("bimodal", "Radau"): 54,
+    ("generated", "DOP853"): 23,
+    ("generated", "Radau"): 45,
+}
+
+
+
+def compile_seconds(kind: str, method: str) -> int:
+    """The measured first-run compile time of a kernel (COMPILE_SECONDS), in whole seconds."""
+    return round(COMPILE_SECONDS[(kind, method)])
+
+
 _FALLBACK = {}
+_DAMAGE_SAID = []
 
 
-def cache_dir() -> Path:
-    """The kernel cache ($SPRINGNET_CACHE, default ~/.cache/springnet); a temporary folder (said once on
-    stderr) when that one cannot be written, so that a read-only home still runs (compiling each time)."""
-    d = os.environ.get("SPRINGNET_CACHE")
-    path = Path(d) if d else Path.home() / ".cache" / "springnet"
+def configured_cache() -> Path:
+    """The kernel cache folder asked for: $SPRINGNET_CACHE, default ~/.cache/springnet."""
+    d = os.environ.get("SPRINGNET_CACHE", "").strip()
+    return Path(d).expanduser() if d else Path.home() / ".cache" / "springnet"
+
+
+def cache_problem(path: Path) -> str | None:
+    """Why the folder ``path`` cannot hold the kernel cache ('/dev/null is a device, not a folder',
+    'permission denied', ...), or None when it can (it is made if missing, and written to)."""
     try:
         path.mkdir(parents=True, exist_ok=True)
         probe = path / f".write-test-{os.getpid()}"
         probe.write_text("")
         probe.unlink()
+        return None
+    except (OSError, ValueError) as err:
+        for part in (path, *path.parents):          # the first part of the path that is not a folder
+            if os.path.lexists(part):
+                if part.is_dir():
+                    break
+                what = "a file" if part.is_file() else "a broken link" if part.is_symlink() else "a device"
+                return f"{part} is {what}, not a folder"
+        from ..results import os_cause
+        return os_cause(err) if isinstance(err, OSError) else str(err)
+
+
+def usable_cache() -> Path | None:
+    """The configured kernel cache if it can be used, else None (nothing is kept between runs)."""
+    path = configured_cache()
+    return None if cache_problem(path) else path
+
+
+def require_cache() -> Path:
+    """The configured kernel cache, or a SpringnetError saying what is wrong with it (``springnet warmup``:
+    compiling into a folder that is not kept would be of no use to a later run)."""
+    path = configured_cache()
+    problem = cache_problem(path)
+    if problem:
+        raise SpringnetError(f"the kernel cache {path} cannot be used ({problem}): warmup compiles the kernels "
+                             "into it for later runs; set SPRINGNET_CACHE to a writable folder")
+    return path
+
+
+def cache_dir() -> Path:
+    """The folder kernels are compiled into: the kernel cache ($SPRINGNET_CACHE, default
+    ~/.cache/springnet), or, when that one cannot be used (said once on stderr, with why), a temporary
+    folder made at the first compilation of the process and removed when it exits (a read-only home
+    still runs, compiling each time)."""
+    path = configured_cache()
+    problem = cache_problem(path)
+    if problem is None:
         return path
-    except OSError as err:
-        if str(path) not in _FALLBACK:
-            import tempfile
-            _FALLBACK[str(path)] = Path(tempfile.mkdtemp(prefix="springnet-cache-"))
-            print(f"warning: the kernel cache {path} cannot be written ({err.strerror or err}); compiling into "
-                  f"{_FALLBACK[str(path)]} for this run (set SPRINGNET_CACHE to a writable folder to keep the kernels)",
-                  file=sys.stderr)
-        return _FALLBACK[str(path)]
+    if str(path) not in _FALLBACK:
+        import tempfile
+        folder = Path(tempfile.mkdtemp(prefix="springnet-cache-"))
+        _FALLBACK[str(path)] = folder
+        _remove_at_exit(folder)
+        print(f"warning: the kernel cache {path} cannot be used ({problem}); compiling into a temporary folder "
+              "for this run, removed at exit (set SPRINGNET_CACHE to a writable folder to keep the kernels)",
+              file=sys.stderr)
+    return _FALLBACK[str(path)]
+
+
+def _remove_at_exit(folder: Path) -> None:
+    """Remove ``folder`` when this process exits (also a pool worker: multiprocessing runs its finalizers,
+    not atexit); a forked child never removes its parent's."""
+    import atexit
+    import shutil
+    owner = os.getpid()
+
+    def remove():
+        if os.getpid() == owner:
+            shutil.rmtree(folder, ignore_errors=True)
+    atexit.register(remove)
+    try:
+        from multiprocessing import util
+        util.Finalize(None, remove, exitpriority=0)
+    except ImportError:      # pragma: no cover
+        pass
+
+
+def damaged(path, why: str) -> None:
+    """Discard a damaged cache file or folder ``path`` (it is rebuilt by its user); said once a process on
+    stderr (the first one found: truncated files are usually many)."""
+    discard(path)
+    if not _DAMAGE_SAID:
+        _DAMAGE_SAID.append(path)
+        print(f"warning: discarded a damaged kernel cache entry ({path}: {why}); rebuilding it", file=sys.stderr)
+
+
+def discard(path) -> None:
+    """Remove a file, link or folder of the cache (whatever is there: a damaged entry may be any of them)."""
+    import shutil
+    path = Path(path)
+    try:
+        if path.is_dir() and not path.is_symlink():
+            shutil.rmtree(path, ignore_errors=True)
+        else:
+            path.unlink(missing_ok=True)
+    except OSError:
+        pass
+
+
+def numba_folders(path: Path) -> list:
+    """Where numba keeps its cache files of the module ``path``: ``__pycache__`` beside it, or with
+    NUMBA_CACHE_DIR set a folder there (numba's own rule for naming it)."""
+    import numba
+    from numba.core.caching import UserProvidedCacheLocator
+    out = [path.parent / "__pycache__"]
+    if numba.config.CACHE_DIR:
+        out.insert(0, Path(numba.config.CACHE_DIR) / UserProvidedCacheLocator.get_suitable_cache_subpath(str(path)))
+    return out
+
+
+def numba_files(path: Path) -> list:
+    """numba's cache files of the module ``path`` (index .nbi, object code .nbc, their temporaries)."""
+    files = []
+    for folder in numba_folders(path):
+        if folder.is_dir():
+            files += sorted(folder.glob(path.stem + ".*"))
+    return files
 
 
 def purge(path: Path) -> None:
-    """Remove a cached kernel module and numba's cache files of it."""
-    for f in [path] + list((path.parent / "__pycache__").glob(path.stem + ".*")):
-        try:
-            f.unlink()
-        except OSError:
-            pass
+    """Remove a cached kernel module and numba's cache files of it (whatever they are: files or folders)."""
+    for f in [path, *numba_files(path)]:
+        discard(f)
 
 
 def available() -> bool:
@@ -223,13 +343,17 @@ def load_module(scene=None, source=None, fresh=False):
     path = cache_dir() / f"scene_{key}.py"
     if fresh:
         purge(path)
+    for folder in numba_folders(path):          # numba's cache folder must be a folder
+        if os.path.lexists(folder) and not folder.is_dir():
+            damaged(folder, "not a folder")
     try:
         intact = path.read_text() == source
     except (OSError, UnicodeDecodeError):
         intact = False
     if not intact:
-        if path.exists():
-            purge(path)                 # a damaged entry: its numba cache goes with it
+        if os.path.lexists(path):       # a damaged entry (or a folder in its place): its numba cache goes too
+            damaged(path, "not the module's source")
+            purge(path)
         tmp = path.with_suffix(f".{os.getpid()}.tmp")
         try:
             tmp.write_text(source)
@@ -255,7 +379,7 @@ def will_compile(mod, function: str) -> bool:
     if path is None or (path, function) in _LOADED:
         return False
     _LOADED.add((path, function))        # loaded (or compiled) in this process from here on
-    return not any((path.parent / "__pycache__").glob(f"{path.stem}.{function}-*.nbi"))
+    return not any(f.name.startswith(f"{path.stem}.{function}-") and f.suffix == ".nbi" for f in numba_files(path))
 
 
 LOCK_WAIT = 600.0     # s: how long a process waits for another one compiling the same kernel
@@ -269,8 +393,8 @@ def compile_lock(mod):
     path = getattr(mod, "__springnet_path__", None)
     try:
         import fcntl
-        handle = open(path.with_suffix(".lock"), "a") if path is not None else None
-    except (ImportError, OSError):
+        handle = _lock_file(path.with_suffix(".lock")) if path is not None else None
+    except ImportError:
         handle = None
     if handle is None:
         yield
@@ -294,6 +418,21 @@ def compile_lock(mod):
                 pass
 
 
+def _lock_file(lock: Path):
+    """The lock file open for appending (its content is never read); something else in its place (a
+    folder, say) is discarded and the file made again; None if that fails too."""
+    for attempt in (0, 1):
+        try:
+            if os.path.lexists(lock) and not lock.is_file():
+                raise IsADirectoryError(f"{lock} is not a file")
+            return open(lock, "a")
+        except OSError as err:
+            if attempt or not os.path.lexists(lock):
+                return None
+            damaged(lock, type(err).__name__)
+    return None
+
+
 def warm_module(mod, source, warm):
     """``warm(mod)``: the first calls of a compiled module, which load numba's cache (under the entry's
     compile lock). A cache entry that fails to load (a damaged numba cache file: 'invalid load key', ...)
@@ -303,8 +442,7 @@ def warm_module(mod, source, warm):
             warm(mod)
     except Exception as err:  # noqa: BLE001 - whatever a damaged cache raises; rebuilt below
         path = getattr(mod, "__springnet_path__", None)
-        print(f"warning: discarded a damaged kernel cache entry ({path}: {type(err).__name__}); rebuilding it",
-              file=sys.stderr)
+        damaged(path, type(err).__name__)       # (purged with numba's files by load_module(fresh=True))
         fresh = load_module(source=source, fresh=True)
         with compile_lock(fresh):
             warm(fresh)
@@ -345,10 +483,11 @@ class CompiledStepper:
             raise SpringnetError(f"solver.method {EXP} needs a linear network or a static sample law (the exact "
                                  "propagator of the linear states)")
         if model.spec.is_static or data is not None:
+            bimodal = getattr(scene, "bimodal", False)
+            self.kernel_kind = "exp" if exact else "bimodal" if bimodal else "generic"      # (COMPILE_SECONDS)
             self.kernel = "generic (linear network matrices / static law)"
             if self.maps is not None:
                 self.kernel += "; " + self.fast_modes
-            bimodal = getattr(scene, "bimodal", False)
             if exact and bimodal:
                 raise SpringnetError(f"solver.method {EXP} does not drive mode 2: a bimodal drive runs on DOP853 or Radau")
             self._source = generic_source_radau(bimodal) if radau else generic_source_exp() if exact \
@@ -359,6 +498,7 @@ class CompiledStepper:
                 self.P = pack_exact(self.P, machine.period)      # raises exponential.Unavailable
                 self.kernel += "; linear states propagated exactly, cantilever modes in Lawson form (ExpDOP853)"
         else:
+            self.kernel_kind = "generated"
             self.kernel = "generated (nonlinear network)"
             self._source = _module_source(scene, integrators(len(scene.quadratures)))   # both integrators, as above
             self.P = np.asarray(machine.P, dtype=float)
@@ -368,8 +508,8 @@ class CompiledStepper:
         if will_compile(self.mod, "advance_radau" if radau else "advance"):
             what = ("the stiff (Radau IIA) integrator" if radau else "the tapping integrator")
             what += "" if self.kernel.startswith("generic") else " for this model"
-            progress.say(f"compiling {what} (first run on this machine, ~{20 if not radau else 30} s; cached in "
-                         f"{self.mod.__springnet_path__.parent})")
+            progress.say(f"compiling {what} (first run on this machine, ~{compile_seconds(self.kernel_kind, method)} s; "
+                         f"cached in {self.mod.__springnet_path__.parent})")
         self.names = list(scene.phases)
         self.rtol = float(rtol)
         self.maxsize = int(self.mod.maxsize_.py_func(self.P))     # (plain Python: no compiled code yet)
@@ -429,11 +569,14 @@ class CompiledStepper:
         return np.array([P[p_index("z_c")] + modes[:n].sum(), modes[n:2 * n].sum()])
 
     def _warm(self, scene):
-        """Trigger compilation (or the cache load) now, so run times exclude it."""
+        """Trigger compilation (or the cache load) now, so run times exclude it: every compiled function
+        the run calls from Python (the integrator, its peak refinement, nnodes_, size_) is called here
+        once, so that a damaged cache entry of any of them is found (and rebuilt: warm_module) here."""
         def warm(mod):
             self.mod = mod
             self._advance = mod.advance_radau if self.method == "Radau" else mod.advance
             self._refine = mod.refine_radau if self.method == "Radau" else mod.refine
+            mod.size_(0, self.P)
             self._call(0, 0.0, np.zeros(self.maxsize), 0.0, np.zeros(0), False, 1)
             # the peak refinement runs at the first recorded window: compiled (or loaded) here too
             Y0 = np.zeros(self.maxsize)

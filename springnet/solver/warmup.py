@@ -11,7 +11,6 @@ cache's compile lock makes every kernel compile once.
 """
 from __future__ import annotations
 
-import os
 import subprocess
 import sys
 import time
@@ -21,19 +20,25 @@ GROUPS = {"generic": ("DOP853", "Radau"), "exp": ("ExpDOP853",), "bimodal": ("DO
 DEFAULT_GROUPS = ("generic", "exp")          # bimodal (a second drive on mode 2) with --bimodal
 
 
-def warm(group: str) -> float:
-    """Compile (or load) the kernels of ``group`` in this process; returns the seconds it took."""
+def machine(bimodal: bool = False, model: str = "sls"):
+    """The phase machine of a tapping run of ``model`` at z_c = 80 nm (the default cantilever; mode 2
+    driven too with ``bimodal``): what a kernel is compiled for."""
     import springnet
     from ..experiments.base import parse_block
     from ..experiments.tapping import STEADY_FIELDS, TipRun, parse_cantilever, parse_tip
+    cantilever = parse_cantilever({"free_amplitude_2": 2e-9} if bimodal else {})
+    run = TipRun(springnet.load(model), cantilever, parse_tip({}), {"backend": "compiled"},
+                 parse_block({}, STEADY_FIELDS, allow_type=False))
+    return run._machine(80e-9)
+
+
+def warm(group: str) -> float:
+    """Compile (or load) the kernels of ``group`` in this process; returns the seconds it took."""
     from .compiled import CompiledStepper
     t0 = time.perf_counter()
-    cantilever = parse_cantilever({"free_amplitude_2": 2e-9} if group == "bimodal" else {})
-    run = TipRun(springnet.load("sls"), cantilever, parse_tip({}), {"backend": "compiled"},
-                 parse_block({}, STEADY_FIELDS, allow_type=False))
-    machine = run._machine(80e-9)
+    m = machine(bimodal=group == "bimodal")
     for method in GROUPS[group]:
-        CompiledStepper(machine, method=method, atol=1e-12)
+        CompiledStepper(m, method=method, atol=1e-12)
     return time.perf_counter() - t0
 
 
@@ -43,7 +48,13 @@ def main(argv=None) -> int:
         print(f"  {argv[1]} kernels: {warm(argv[1]):.0f} s", flush=True)
         return 0
     groups = list(DEFAULT_GROUPS) + (["bimodal"] if "--bimodal" in argv else [])
-    where = os.environ.get("SPRINGNET_CACHE") or "~/.cache/springnet"
+    from ..errors import SpringnetError
+    from .compiled import require_cache
+    try:
+        where = require_cache()         # a cache that is not kept: nothing to warm up
+    except SpringnetError as err:
+        print(f"error: {err}", file=sys.stderr)
+        return 2
     print(f"compiling the shared tapping kernels ({', '.join(groups)}) into {where}; a few minutes of CPU, "
           "once per machine ...", flush=True)
     t0 = time.perf_counter()

@@ -6,8 +6,11 @@ import contextlib
 import csv
 import io
 
+import pytest
+
+from springnet import figures
 from springnet.cli import main
-from springnet.figures import FIGURES, panels, select
+from springnet.figures import FIGURES, is_output, panels, select
 from springnet.figures.jobs import scene_path, scenes_dir
 
 
@@ -36,6 +39,54 @@ def test_quick_fig3_writes_png_svg_csv_and_validation(tmp_path):
     text = val.read_text()
     assert "| 3 | b | SLS: a restoring force of 75 nN" in text and "agrees" in text
     assert "figures: 1 of 1 figures (quick grid)" in stdout
+    # the page names the command that ran (issue 17: not the full command)
+    assert f"    springnet figures --validation {val} --quick --only fig3 --out {out}\n" in text
+    # every file the run wrote is one is_output() names (the rule --validation is refused by)
+    assert sorted(p.name for p in out.iterdir()) and all(is_output(p.name, ["fig3"]) for p in out.iterdir())
+
+
+@pytest.mark.parametrize("only", ["", ",", " , "])
+def test_only_that_names_no_figure_is_refused(only, tmp_path):
+    rc, out, err = cli("figures", "--only", only, "--out", str(tmp_path / "x"))
+    assert rc == 2 and err.count("\n") == 1 and err.startswith("error: --only"), err
+    assert "names no figure" in err and "fig1, fig2" in err and "figS3" in err
+    assert not (tmp_path / "x").exists()
+
+
+@pytest.mark.parametrize("name, only", [("fig1.png", None), ("fig3.svg", "fig3"),
+                                        ("fig3b_sls_relaxation.csv", "3"), ("figS1.png", "S1")])
+def test_validation_path_that_is_one_of_the_runs_files_is_refused(name, only, tmp_path):
+    out = tmp_path / "fv"
+    args = ["figures", "--validation", str(out / name), "--out", str(out)] + (["--only", only] if only else [])
+    rc, stdout, err = cli(*args)
+    assert rc == 2 and err.count("\n") == 1, err
+    assert f"--validation {out / name}" in err and "one of this run's figure files" in err, err
+    assert not out.exists()
+
+
+def test_validation_path_beside_the_figures_is_welcome():
+    assert not is_output("validation.md", list(FIGURES)) and not is_output("fig10.png", ["fig1"])
+    assert is_output("fig10_x.csv", ["fig10"]) and not is_output("fig10_x.csv", ["fig1"])
+
+
+@pytest.mark.parametrize("where", ["draw", "svg"])
+def test_a_figure_stopped_while_written_leaves_none_of_its_files(where, tmp_path, monkeypatch):
+    """Issue 18, item 23: SIGINT while fig3 is written (its tables are, its PNG is) leaves no fig3 file."""
+    import matplotlib.figure
+
+    def stop(*a, **kw):
+        raise KeyboardInterrupt
+    if where == "draw":
+        monkeypatch.setattr(FIGURES["fig3"], "draw", stop)
+    else:
+        real = matplotlib.figure.Figure.savefig
+        monkeypatch.setattr(matplotlib.figure.Figure, "savefig",
+                            lambda self, fh, format=None, **kw: stop() if format == "svg" else real(self, fh, format=format, **kw))
+    out = tmp_path / "figs"
+    out.mkdir()
+    with pytest.raises(KeyboardInterrupt):
+        figures.compute(["fig3"], quick=True, workers=1, outdir=out)
+    assert sorted(p.name for p in out.iterdir()) == [], "a figure's files are written all together or not at all"
 
 
 def test_unknown_figure_is_one_line():

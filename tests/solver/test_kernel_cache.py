@@ -5,6 +5,7 @@ cache file UnpicklingError ('invalid load key'). A small module stands in for a 
 load_module / warm_module a kernel goes through), so the tests compile in a second.
 """
 import os
+import shutil
 import subprocess
 import sys
 import textwrap
@@ -91,3 +92,162 @@ def test_unwritable_cache_falls_back_once(tmp_path, monkeypatch, capsys):
     assert first == second and first.is_dir() and first != blocker / "cache"
     err = capsys.readouterr().err.splitlines()
     assert len(err) == 1 and err[0].startswith("warning: the kernel cache") and str(blocker / "cache") in err[0]
+
+
+# ------------------------------------------------------------------ issue 17 item 8, issue 18 messages
+from kernel_cache_helpers import seed, tapping_scene, truncate_all  # noqa: E402
+
+REPO = Path(__file__).resolve().parents[2]
+
+
+def _springnet(args, env, cwd, timeout=600):
+    env = dict({k: v for k, v in os.environ.items() if k != "SPRINGNET_PROGRESS"}, MPLBACKEND="Agg", **env)
+    return subprocess.run([sys.executable, "-m", "springnet", *map(str, args)], capture_output=True, text=True,
+                          timeout=timeout, env=env, cwd=cwd)
+
+
+def test_a_damaged_kernel_cache_is_rebuilt_whatever_is_damaged(tmp_path):
+    """SPRINGNET_CACHE and NUMBA_CACHE_DIR in one folder, every file there (the kernel's module, numba's
+    index and object code, the lock, the derived scenes) cut to half with garbage appended: the tapping
+    run rebuilds them, saying so once (it was exit 3, 'UnpicklingError: pickle data was truncated')."""
+    private = tmp_path / "cache"
+    seed(private, tmp_path, numba_dir=private)
+    damaged = truncate_all(private)
+    kinds = {f.suffix for f in damaged}
+    assert {".py", ".nbi", ".nbc", ".lock", ".pkl"} <= kinds, kinds
+    env = {"SPRINGNET_CACHE": str(private), "NUMBA_CACHE_DIR": str(private)}
+    scene = tapping_scene(tmp_path)
+    run = _springnet(["simulate", scene, "--out", tmp_path / "out"], env, tmp_path)
+    assert run.returncode == 0, run.stderr
+    assert "Traceback" not in run.stderr
+    lines = run.stderr.splitlines()
+    assert len(lines) == 1 and lines[0].startswith("warning: discarded a damaged kernel cache entry ("), run.stderr
+    again = _springnet(["simulate", scene, "--out", tmp_path / "out"], dict(env, SPRINGNET_PROGRESS="1"), tmp_path)
+    assert again.returncode == 0, again.stderr
+    assert "warning" not in again.stderr and "compiling" not in again.stderr, again.stderr   # rebuilt for good
+
+
+def test_damaged_numba_cache_under_numba_cache_dir_is_rebuilt(cache, tmp_path):
+    """numba's files where NUMBA_CACHE_DIR puts them (not __pycache__ beside the module)."""
+    code = textwrap.dedent(f"""
+        import sys
+        sys.path.insert(0, {str(REPO)!r})
+        from springnet.solver import compiled
+        src = {SOURCE!r}
+        mod = compiled.load_module(source=src)
+        compiled.warm_module(mod, src, lambda m: m.twice(1.5))
+        print(compiled.load_module(source=src).twice(3.0))
+    """)
+    env = dict(os.environ, SPRINGNET_CACHE=str(cache), NUMBA_CACHE_DIR=str(tmp_path / "numba"))
+    first = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=120, env=env)
+    assert first.returncode == 0 and first.stderr == "", first.stderr
+    files = truncate_all(tmp_path / "numba")
+    assert any(f.suffix == ".nbi" for f in files)
+    proc = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=120, env=env)
+    assert proc.returncode == 0, proc.stderr
+    assert proc.stdout.strip() == "6.0"
+    lines = proc.stderr.splitlines()
+    assert len(lines) == 1 and "damaged kernel cache entry" in lines[0], proc.stderr
+
+
+def _one_warning(capsys, *parts):
+    err = capsys.readouterr().err.splitlines()
+    assert len(err) == 1 and err[0].startswith("warning: "), err
+    for p in parts:
+        assert p in err[0], err
+    return err[0]
+
+
+def test_a_kernel_file_replaced_by_a_folder_is_rebuilt(cache, capsys, monkeypatch):
+    monkeypatch.setattr(compiled, "_DAMAGE_SAID", [], raising=False)
+    path = _load().__springnet_path__
+    path.unlink()
+    path.mkdir()
+    (path / "something").write_text("x")
+    compiled._MODULES.clear()
+    assert _load().twice(2.0) == 4.0
+    assert path.read_text() == SOURCE
+    _one_warning(capsys, "damaged kernel cache entry", str(path))
+
+
+def test_a_lock_or_numba_folder_replaced_is_rebuilt(cache, capsys, monkeypatch):
+    monkeypatch.setattr(compiled, "_DAMAGE_SAID", [], raising=False)
+    path = _load().__springnet_path__
+    lock = path.with_suffix(".lock")
+    lock.unlink(missing_ok=True)
+    lock.mkdir()
+    with compiled.compile_lock(compiled.load_module(source=SOURCE)):
+        pass
+    assert lock.is_file()
+    _one_warning(capsys, "damaged kernel cache entry", str(lock))
+    shutil.rmtree(cache / "__pycache__")
+    (cache / "__pycache__").write_text("not a folder")
+    compiled._MODULES.clear()
+    monkeypatch.setattr(compiled, "_DAMAGE_SAID", [], raising=False)
+    assert _load().twice(2.0) == 4.0
+    assert (cache / "__pycache__").is_dir()
+    _one_warning(capsys, "damaged kernel cache entry", "__pycache__")
+
+
+@pytest.mark.parametrize("where, says", [("file", "is a file, not a folder"), ("inside", "is a file, not a folder"),
+                                         ("/dev/null", "/dev/null is a device, not a folder")])
+def test_an_unusable_cache_says_what_is_wrong(tmp_path, monkeypatch, capsys, where, says):
+    blocker = tmp_path / "blocker"
+    blocker.write_text("a file where the cache folder should be")
+    path = {"file": blocker, "inside": blocker / "cache", "/dev/null": Path("/dev/null")}[where]
+    monkeypatch.setenv("SPRINGNET_CACHE", str(path))
+    monkeypatch.setattr(compiled, "_FALLBACK", {})
+    folder = compiled.cache_dir()
+    line = _one_warning(capsys, f"the kernel cache {path} cannot be used (", says + ")", "removed at exit")
+    assert "File exists" not in line and folder.is_dir()
+    shutil.rmtree(folder)
+    assert compiled.usable_cache() is None and compiled.cache_problem(path).endswith(says)
+
+
+FALLBACK_CHILD = textwrap.dedent("""
+    import sys
+    from concurrent.futures import ProcessPoolExecutor
+    import multiprocessing as mp
+    from springnet.cli import main
+    from springnet.solver import compiled
+    assert main(["simulate", "sls", "--out", "relax", "-q"]) == 0      # a relaxation compiles nothing
+    print("after relaxation:", compiled._FALLBACK)
+    def in_worker():
+        return str(compiled.cache_dir())
+    if sys.argv[1] == "worker":
+        with ProcessPoolExecutor(1, mp_context=mp.get_context("fork")) as ex:
+            print("worker:", ex.submit(in_worker).result())
+    else:
+        src = sys.argv[2]
+        mod = compiled.load_module(source=src)
+        compiled.warm_module(mod, src, lambda m: m.twice(1.5))
+        print("here:", mod.__springnet_path__)
+""")
+
+
+@pytest.mark.parametrize("who", ["here", "worker"])
+def test_the_fallback_folder_is_made_when_needed_and_removed_at_exit(tmp_path, who):
+    """An unusable SPRINGNET_CACHE: a run that compiles nothing makes no temporary folder (nor says
+    anything); one that compiles, here or in a pool worker, makes it and removes it at exit."""
+    tmpdir = tmp_path / "tmp"
+    tmpdir.mkdir()
+    env = dict(os.environ, SPRINGNET_CACHE="/dev/null", TMPDIR=str(tmpdir), MPLBACKEND="Agg")
+    proc = subprocess.run([sys.executable, "-c", FALLBACK_CHILD, who, SOURCE], capture_output=True, text=True,
+                          timeout=300, env=env, cwd=tmp_path)
+    assert proc.returncode == 0, proc.stderr
+    assert "after relaxation: {}" in proc.stdout, proc.stdout
+    assert f"{who}: {tmpdir}{os.sep}springnet-cache-" in proc.stdout, proc.stdout
+    lines = proc.stderr.splitlines()
+    assert len(lines) == 1 and "/dev/null is a device, not a folder" in lines[0], proc.stderr
+    assert not list(tmpdir.glob("springnet-cache-*")), "the temporary kernel folder was left behind"
+
+
+def test_warmup_refuses_a_cache_that_is_not_kept(monkeypatch, capsys):
+    from springnet.cli import main
+    monkeypatch.setenv("SPRINGNET_CACHE", "/dev/null")
+    assert main(["warmup"]) == 2
+    err = capsys.readouterr()
+    lines = err.err.splitlines()
+    assert len(lines) == 1 and lines[0].startswith("error: the kernel cache /dev/null cannot be used (/dev/null is "
+                                                    "a device, not a folder)") and "SPRINGNET_CACHE" in lines[0], err
+    assert "only loads them" not in err.out
