@@ -270,7 +270,7 @@ def build_parser() -> argparse.ArgumentParser:
                    help="sweeps: how long to try to reach the scheduler (default: 10 s)")
     s.add_argument("--force", action="store_true",
                    help="use DIR even if it holds another run or files springnet did not write: first remove "
-                        "what springnet wrote there (its files and points/), nothing else")
+                        "the files its manifest lists (and the points of points/), nothing else")
     s.add_argument("-q", "--quiet", action="store_true",
                    help="no progress output (compile notice, status line, sweep bar); these are shown only on a "
                         "terminal anyway, or with SPRINGNET_PROGRESS=1")

@@ -56,6 +56,19 @@ def write_error(path, err: OSError) -> SpringnetError:
     return SpringnetError(f"cannot write {os.path.abspath(path)}: {os_cause(err)}")
 
 
+def not_a_folder(path) -> str | None:
+    """What stands where a folder ``path`` (or one of its parents) should be: 'X is a file, not a folder'
+    ('a device', 'a broken link'), or None when nothing does."""
+    path = Path(path)
+    for part in (path, *path.parents):
+        if os.path.lexists(part):
+            if part.is_dir():
+                return None
+            what = "a file" if part.is_file() else "a broken link" if part.is_symlink() else "a device"
+            return f"{part} is {what}, not a folder"
+    return None
+
+
 def make_folder(path):
     path = Path(path)
     if path.exists() and not path.is_dir():

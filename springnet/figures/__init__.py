@@ -163,10 +163,15 @@ def is_output(name: str, ids) -> bool:
 
 
 def _check_validation_path(validation, outdir: Path, ids):
-    """Refuse a --validation FILE that the run itself writes (a figure's file) or that is a folder."""
+    """Refuse a --validation FILE that the run itself writes (a figure's file), that is a folder or that
+    cannot be made (a file where a folder of its path should be), before the run."""
+    from ..results import not_a_folder
     path = Path(validation)
     if path.is_dir():
         raise SpringnetError(f"--validation {validation}: a folder; give a file name (e.g. docs/validation.md)")
+    blocked = not_a_folder(path.parent)
+    if blocked:
+        raise SpringnetError(f"--validation {validation}: cannot be written ({blocked})")
     if path.resolve().parent == outdir.resolve() and is_output(path.name, ids):
         raise SpringnetError(f"--validation {validation}: that file is one of this run's figure files in --out "
                              f"{outdir}; give another name (e.g. {outdir / 'validation.md'})")

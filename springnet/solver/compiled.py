@@ -73,24 +73,40 @@ def njit(*args, **kw):
 """
 
 
-# The first-run compile cost of each kernel kind: (kind, method) -> seconds of wall time, measured by
-# benchmarks/compile_cost.py (each in a fresh process with an empty kernel cache, on 2 cores). The compile
-# notice is computed from it; README.md and docs/format.md quote it (tests/solver/test_kernel_cache.py checks).
+# The first-run compile cost of each kernel kind: (kind, method) -> CPU seconds of one core (the wait on
+# an idle core; longer when the cores are shared), each measured in a fresh process with an empty kernel
+# cache by benchmarks/compile_cost.py (2 cores). The compile notice and springnet warmup's estimate are
+# computed from it; README.md and docs/format.md quote it (compile_cost_table; tests/solver/test_kernel_cache.py).
 COMPILE_SECONDS = {
-    ("generic", "DOP853"): 20,
-    ("generic", "Radau"): 44,
-    ("exp", "ExpDOP853"): 34,
-    ("bimodal", "DOP853"): 23,
-    ("bimodal", "Radau"): 54,
-    ("generated", "DOP853"): 23,
-    ("generated", "Radau"): 45,
+    ("generic", "DOP853"): 20.4,
+    ("generic", "Radau"): 44.4,
+    ("exp", "ExpDOP853"): 33.9,
+    ("bimodal", "DOP853"): 22.8,
+    ("bimodal", "Radau"): 54.1,
+    ("generated", "DOP853"): 22.6,
+    ("generated", "Radau"): 44.5,
 }
-
+KERNEL_KINDS = {"generic": "a linear network or a static law: the generic kernel",
+                "exp": "a stiff linear network: the generic kernel with exact linear states",
+                "bimodal": "a bimodal drive (linear network or static law): the generic kernel's bimodal variant",
+                "generated": "a nonlinear network or a custom law: its own kernel (measured on snls)"}
+METHOD_NAMES = {"DOP853": "DOP853", "Radau": "Radau IIA", "ExpDOP853": "ExpDOP853"}
 
 
 def compile_seconds(kind: str, method: str) -> int:
     """The measured first-run compile time of a kernel (COMPILE_SECONDS), in whole seconds."""
-    return round(COMPILE_SECONDS[(kind, method)])
+    return int(COMPILE_SECONDS[(kind, method)] + 0.5)
+
+
+def compile_cost_table() -> str:
+    """COMPILE_SECONDS as the markdown table README.md and docs/format.md quote."""
+    rows = ["| first tapping run of | integrator | compile time |", "|---|---|---|"]
+    last = None
+    for (kind, method) in COMPILE_SECONDS:
+        rows.append(f"| {KERNEL_KINDS[kind] if kind != last else ''} | {METHOD_NAMES[method]} | "
+                    f"{compile_seconds(kind, method)} s |")
+        last = kind
+    return "\n".join(rows) + "\n"
 
 
 _FALLBACK = {}
@@ -100,7 +116,7 @@ _DAMAGE_SAID = []
 def configured_cache() -> Path:
     """The kernel cache folder asked for: $SPRINGNET_CACHE, default ~/.cache/springnet."""
     d = os.environ.get("SPRINGNET_CACHE", "").strip()
-    return Path(d).expanduser() if d else Path.home() / ".cache" / "springnet"
+    return Path(os.path.expanduser(d)) if d else Path.home() / ".cache" / "springnet"
 
 
 def cache_problem(path: Path) -> str | None:
@@ -113,14 +129,8 @@ def cache_problem(path: Path) -> str | None:
         probe.unlink()
         return None
     except (OSError, ValueError) as err:
-        for part in (path, *path.parents):          # the first part of the path that is not a folder
-            if os.path.lexists(part):
-                if part.is_dir():
-                    break
-                what = "a file" if part.is_file() else "a broken link" if part.is_symlink() else "a device"
-                return f"{part} is {what}, not a folder"
-        from ..results import os_cause
-        return os_cause(err) if isinstance(err, OSError) else str(err)
+        from ..results import not_a_folder, os_cause
+        return not_a_folder(path) or (os_cause(err) if isinstance(err, OSError) else str(err))
 
 
 def usable_cache() -> Path | None:

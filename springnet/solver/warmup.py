@@ -42,6 +42,12 @@ def warm(group: str) -> float:
     return time.perf_counter() - t0
 
 
+def cpu_seconds(groups) -> int:
+    """The measured compile cost of ``groups`` (solver.compiled.COMPILE_SECONDS: a group is a kernel kind)."""
+    from .compiled import COMPILE_SECONDS
+    return int(sum(COMPILE_SECONDS[(g, m)] for g in groups for m in GROUPS[g]) + 0.5)
+
+
 def main(argv=None) -> int:
     argv = list(sys.argv[1:] if argv is None else argv)
     if argv[:1] == ["--group"]:
@@ -55,8 +61,8 @@ def main(argv=None) -> int:
     except SpringnetError as err:
         print(f"error: {err}", file=sys.stderr)
         return 2
-    print(f"compiling the shared tapping kernels ({', '.join(groups)}) into {where}; a few minutes of CPU, "
-          "once per machine ...", flush=True)
+    print(f"compiling the shared tapping kernels ({', '.join(groups)}) into {where}: ~{cpu_seconds(groups)} s of "
+          f"CPU in {len(groups)} parallel processes, once per machine ...", flush=True)
     t0 = time.perf_counter()
     procs = [subprocess.Popen([sys.executable, "-m", "springnet.solver.warmup", "--group", g]) for g in groups]
     rc = 0

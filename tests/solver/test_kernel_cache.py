@@ -251,3 +251,23 @@ def test_warmup_refuses_a_cache_that_is_not_kept(monkeypatch, capsys):
     assert len(lines) == 1 and lines[0].startswith("error: the kernel cache /dev/null cannot be used (/dev/null is "
                                                     "a device, not a folder)") and "SPRINGNET_CACHE" in lines[0], err
     assert "only loads them" not in err.out
+
+
+def test_the_first_run_compile_cost_is_one_table(monkeypatch):
+    """Issue 17: README said ~50 s, the notice ~20 s, measured 23-44 s. One measured table in the code; the
+    notice is computed from it, README and docs/format.md quote it."""
+    from springnet.solver import warmup
+    table = compiled.compile_cost_table()
+    readme, fmt = (REPO / "README.md").read_text(), (REPO / "docs" / "format.md").read_text()
+    assert table in readme and table in fmt
+    assert f"~{warmup.cpu_seconds(warmup.DEFAULT_GROUPS)} s of CPU" in readme
+    said = []
+    monkeypatch.setattr(compiled.progress, "say", said.append)
+    monkeypatch.setattr(compiled, "will_compile", lambda mod, fn: True)
+    monkeypatch.setattr(compiled, "warm_module", lambda mod, source, warm: None)     # nothing compiled here
+    machine = warmup.machine()
+    for method, kind in (("DOP853", "generic"), ("Radau", "generic"), ("ExpDOP853", "exp")):
+        said.clear()
+        compiled.CompiledStepper(machine, method=method, atol=1e-12)
+        assert len(said) == 1 and f"~{compiled.compile_seconds(kind, method)} s;" in said[0], said
+        assert f"| {compiled.compile_seconds(kind, method)} s |" in table

@@ -1,0 +1,364 @@
+"""The fuzzer's corpus of what springnet keeps on disk (issue 18): hostile SPRINGNET_CACHE values, damaged
+kernel-cache states, output-folder states and figure options that name files, each run through
+springnet.cli.main with the harness of fuzz_helpers.py and judged by its contract (a success or one clear
+error; never a traceback, exit 3 or a hang), with the invariants of each class on top:
+
+* an unusable cache: a run that compiles nothing says nothing and leaves no temporary folder; warmup refuses;
+* a damaged cache: the tapping run succeeds, at most one `warning:` line, no code run from a pickle;
+* an output folder: what is not springnet's is never removed (also with --force), a rerun takes it over;
+* figures: an --only naming nothing, a --validation that is a run's file or cannot be written: refused first.
+
+The cases that make springnet compile a kernel again (a damaged module or numba file: ~20 s each) are
+`slow`; the rest take a few seconds in all (the kernel is copied from the session's cache, not compiled)."""
+from __future__ import annotations
+
+import json
+import os
+import pickle
+import shutil
+import sys
+from pathlib import Path
+
+import pytest
+
+import fuzz_helpers as fh
+
+sys.path.insert(0, str(fh.REPO / "tests" / "solver"))
+from kernel_cache_helpers import seed, tapping_scene, truncate_all  # noqa: E402
+
+pytestmark = pytest.mark.fuzz
+
+RELAXATION = "model: sls\nexperiment: {type: relaxation, displacement: -5 nm, duration: 20 us}\n"
+
+
+def _clean(o, outdir=None, label=""):
+    kind, why = fh.judge(o, outdir)
+    assert kind is not None, f"{why}\ncase: {label}\n{o.describe()}"
+    return kind
+
+
+def _record(label, o, outdir, text, path, tmp_path):
+    """A simulate case counted in the fuzzer's session report (and a reproducer if it breaks the contract)."""
+    message = fh.record(label, o, outdir, text, path, tmp_path / "fuzz-reproducers")
+    assert not message, message
+    return fh.judge(o, outdir)[0]
+
+
+@pytest.fixture()
+def fresh_compiled(monkeypatch):
+    """This process's memory of kernels and caches forgotten, so that a case reads the cache's files."""
+    from springnet.solver import compiled
+    monkeypatch.setattr(compiled, "_MODULES", {})
+    monkeypatch.setattr(compiled, "_LOADED", set())
+    monkeypatch.setattr(compiled, "_FALLBACK", {})
+    monkeypatch.setattr(compiled, "_DAMAGE_SAID", [])
+    return compiled
+
+
+# ------------------------------------------------------------------ hostile SPRINGNET_CACHE values
+def _hostile_cache(name, case: Path):
+    """(value, usable): a SPRINGNET_CACHE value and whether a folder can be kept there."""
+    blocker = case / "a_file"
+    blocker.write_text("not a folder")
+    if name == "a file":
+        return str(blocker), False
+    if name == "inside a file":
+        return str(blocker / "cache"), False
+    if name == "/dev/null":
+        return "/dev/null", False
+    if name == "inside /dev/null":
+        return "/dev/null/cache", False
+    if name == "a broken link":
+        (case / "dangling").symlink_to(case / "nowhere" / "at all")
+        return str(case / "dangling"), False
+    if name == "a link loop":
+        (case / "loop_a").symlink_to(case / "loop_b")
+        (case / "loop_b").symlink_to(case / "loop_a")
+        return str(case / "loop_a"), False
+    if name == "a name too long":
+        return str(case / ("x" * 300)), False
+    if name == "/proc (not writable)":
+        return "/proc", False
+    if name == "a file in /proc":
+        return "/proc/version", False
+    if name == "relative":
+        return "rel/cache", True
+    if name == "an unknown user's ~":
+        return "~no_such_user_springnet/cache", True
+    if name == "a newline and spaces":
+        return str(case / "with\nnewline and spaces"), True
+    raise ValueError(name)
+
+
+HOSTILE = ["a file", "inside a file", "/dev/null", "inside /dev/null", "a broken link", "a link loop",
+           "a name too long", "/proc (not writable)", "a file in /proc", "relative", "an unknown user's ~",
+           "a newline and spaces"]
+
+
+@pytest.mark.parametrize("name", HOSTILE)
+def test_hostile_cache_value(name, tmp_path, monkeypatch, fresh_compiled):
+    case = tmp_path / "case"
+    case.mkdir()
+    tmpdir = tmp_path / "tmp"
+    tmpdir.mkdir()
+    value, usable = _hostile_cache(name, case)
+    monkeypatch.setenv("SPRINGNET_CACHE", value)
+    monkeypatch.setenv("TMPDIR", str(tmpdir))
+    import tempfile
+    monkeypatch.setattr(tempfile, "tempdir", None)          # (tempfile reads TMPDIR again)
+    scene = case / "relax.yaml"
+    scene.write_text(RELAXATION)
+    out = case / "out"
+    o = fh.run_cli(["simulate", scene, "--out", out], cwd=case)
+    assert _record(f"SPRINGNET_CACHE: {name}", o, out, RELAXATION, scene, tmp_path) == "success"
+    assert o.stderr == "", f"a run that compiles nothing warned about the cache:\n{o.describe()}"
+    assert not list(tmpdir.glob("springnet-cache-*")), "a temporary kernel folder was made for nothing"
+    assert (fresh_compiled.usable_cache() is not None) == usable, (name, fresh_compiled.cache_problem(
+        fresh_compiled.configured_cache()))
+    if not usable:
+        w = fh.run_cli(["warmup"], cwd=case)
+        assert _clean(w, label=name) == "clean error", w.describe()
+        line = w.stderr.splitlines()[-1]
+        assert "the kernel cache" in line and "cannot be used (" in line and "SPRINGNET_CACHE" in line, line
+        assert "File exists" not in line and "only loads them" not in w.stdout, w.describe()
+
+
+# ------------------------------------------------------------------ damaged kernel-cache states
+@pytest.fixture(scope="module")
+def pristine(tmp_path_factory):
+    """A kernel cache holding what a tapping run leaves there (copied from the session's cache)."""
+    base = tmp_path_factory.mktemp("pristine")
+    seed(base / "cache", base)
+    return base / "cache"
+
+
+def _module(cache: Path) -> Path:
+    return next(cache.glob("scene_*.py"))
+
+
+def _evil_pickle(path: Path):
+    class Evil:
+        def __reduce__(self):
+            return (os.system, (f"touch {fh.PWNED}",))
+    path.write_bytes(pickle.dumps({"format": 1, "kind": "scene", "key": path.stem.split("_", 1)[1],
+                                   "payload": Evil()}))
+
+
+def _damage(name, cache: Path):
+    """Apply the damage ``name``; returns whether springnet must say so (a warning line)."""
+    module = _module(cache)
+    pkls = sorted((cache / "derived").glob("*.pkl"))
+    numba = sorted((cache / "__pycache__").glob(module.stem + ".*"))
+    if name == "lock garbage":
+        module.with_suffix(".lock").write_bytes(b"\xff\x00 garbage")
+        return False                                # (a lock's content is never read)
+    if name == "lock is a folder":
+        module.with_suffix(".lock").unlink(missing_ok=True)
+        module.with_suffix(".lock").mkdir()
+        return True
+    if name == "stray temporaries":
+        (cache / f".{module.name}.123.tmp").write_text("half")
+        (cache / "__pycache__" / f"{numba[0].name}.tmp.abcdef").write_bytes(b"\x00")
+        (cache / "derived" / ".x.pkl.99.tmp").write_bytes(b"\x00")
+        return False
+    if name == "derived entries truncated":
+        truncate_all(cache / "derived")
+        return True
+    if name == "derived entries are folders":
+        for f in pkls:
+            f.unlink()
+            f.mkdir()
+        return True
+    if name == "derived folder is a file":
+        shutil.rmtree(cache / "derived")
+        (cache / "derived").write_text("a file")
+        return True
+    if name == "derived entry runs code":
+        for f in pkls:
+            _evil_pickle(f)
+        return True
+    if name == "derived entry of another key":
+        for f in pkls:
+            f.write_bytes(pickle.dumps({"format": 1, "kind": "scene", "key": "0" * 32, "payload": [1, 2]}))
+        return True
+    if name == "module truncated":
+        module.write_bytes(module.read_bytes()[:500])
+        return True
+    if name == "module is a folder":
+        module.unlink()
+        module.mkdir()
+        (module / "inside").write_text("x")
+        return True
+    if name == "numba index truncated":
+        for f in numba:
+            if f.suffix == ".nbi":
+                f.write_bytes(f.read_bytes()[: f.stat().st_size // 2])
+        return True
+    if name == "numba object code garbage":
+        for f in numba:
+            if f.suffix == ".nbc":
+                f.write_bytes(b"\x80\x04 not numba's")
+        return True
+    if name == "__pycache__ is a file":
+        shutil.rmtree(cache / "__pycache__")
+        (cache / "__pycache__").write_text("a file")
+        return True
+    if name == "everything truncated":
+        truncate_all(cache)
+        return True
+    raise ValueError(name)
+
+
+CHEAP = ["lock garbage", "lock is a folder", "stray temporaries", "derived entries truncated",
+         "derived entries are folders", "derived folder is a file", "derived entry runs code",
+         "derived entry of another key"]
+RECOMPILE = ["module truncated", "module is a folder", "numba index truncated", "numba object code garbage",
+             "__pycache__ is a file", "everything truncated"]
+
+
+def _damaged_cache_case(name, pristine, tmp_path, monkeypatch):
+    cache = tmp_path / "cache"
+    shutil.copytree(pristine, cache, symlinks=True)
+    says = _damage(name, cache)
+    monkeypatch.setenv("SPRINGNET_CACHE", str(cache))
+    scene = tapping_scene(tmp_path)
+    out = tmp_path / "out"
+    fh.PWNED.unlink(missing_ok=True)
+    o = fh.run_cli(["simulate", scene, "--out", out, "-q"], cwd=tmp_path)
+    assert not fh.PWNED.exists(), "a pickle in the cache ran code"
+    assert _record(f"damaged cache: {name}", o, out, scene.read_text(), scene, tmp_path) == "success"
+    lines = o.stderr.splitlines()
+    assert len(lines) == int(says), f"expected {int(says)} warning line(s):\n{o.describe()}"
+    if says:
+        assert lines[0].startswith("warning: discarded a damaged kernel cache entry ("), lines
+    # rebuilt for good: the next run says nothing
+    import springnet.solver.compiled as compiled
+    monkeypatch.setattr(compiled, "_MODULES", {})
+    monkeypatch.setattr(compiled, "_DAMAGE_SAID", [])
+    again = fh.run_cli(["simulate", scene, "--out", out, "-q"], cwd=tmp_path)
+    assert again.rc == 0 and again.stderr == "", again.describe()
+
+
+@pytest.mark.parametrize("name", CHEAP)
+def test_damaged_cache(name, pristine, tmp_path, monkeypatch, fresh_compiled):
+    _damaged_cache_case(name, pristine, tmp_path, monkeypatch)
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("name", RECOMPILE)
+def test_damaged_cache_rebuilt_by_compiling(name, pristine, tmp_path, monkeypatch, fresh_compiled):
+    _damaged_cache_case(name, pristine, tmp_path, monkeypatch)
+
+
+# ------------------------------------------------------------------ output-folder states
+def _manifest(out, **data):
+    out.mkdir(parents=True, exist_ok=True)
+    (out / ".springnet-run.json").write_text(data.pop("_text", None) or json.dumps(data))
+
+
+def _folder_state(name, case: Path, out: Path):
+    """Make the state ``name`` in ``out``; returns (files that are not springnet's, whether a plain run
+    must be refused)."""
+    (case / "sentinel").write_text("outside")
+    if name == "a foreign file":
+        out.mkdir()
+        (out / "data.csv").write_text("precious")
+        return ["data.csv"], True
+    if name == "a manifest of another run":
+        _manifest(out, inputs="another", files=["timeseries.csv"], store=None, status="complete")
+        (out / "timeseries.csv").write_text("theirs")
+        return [], True
+    if name == "a truncated manifest":
+        _manifest(out, _text='{"inputs": "abc", "files": ["timeseries.cs')
+        (out / "timeseries.csv").write_text("x")
+        return [], True
+    if name == "a manifest of the wrong types":
+        _manifest(out, inputs=5, files=[1, None, {"a": 1}], store=["points"])
+        return [], False
+    if name == "a manifest reaching outside":
+        _manifest(out, inputs="another", files=["../sentinel", "/etc/hostname", "a/../../sentinel", "."], store="..")
+        return [], True
+    if name == "a manifest that is a folder":
+        out.mkdir()
+        (out / ".springnet-run.json").mkdir()
+        return [], True
+    if name == "a store that is a file":
+        _manifest(out, inputs="another", files=[], store="points")
+        (out / "points").write_text("a file named like the store")      # (not a store: left alone)
+        return ["points"], True
+    if name == "a listed subfolder with a user's file":
+        _manifest(out, inputs="another", files=["maxwell", "maxwell/fit.json"], store=None)
+        (out / "maxwell").mkdir()
+        (out / "maxwell" / "fit.json").write_text("{}")
+        (out / "maxwell" / "notes.txt").write_text("mine")
+        return ["maxwell/notes.txt"], True
+    if name == "stray temporaries":
+        out.mkdir()
+        (out / ".timeseries.csv.999.tmp").write_text("half")
+        (out / ".fig3.999.tmp").mkdir()
+        return [], False
+    if name == "a file as the folder":
+        out.write_text("a file")
+        return [], True
+    raise ValueError(name)
+
+
+FOLDERS = ["a foreign file", "a manifest of another run", "a truncated manifest", "a manifest of the wrong types",
+           "a manifest reaching outside", "a manifest that is a folder", "a store that is a file",
+           "a listed subfolder with a user's file", "stray temporaries", "a file as the folder"]
+
+
+@pytest.mark.parametrize("name", FOLDERS)
+def test_output_folder_state(name, tmp_path):
+    case = tmp_path / "case"
+    case.mkdir()
+    out = case / "out"
+    theirs, refused = _folder_state(name, case, out)
+    scene = case / "relax.yaml"
+    scene.write_text(RELAXATION)
+    o = fh.run_cli(["simulate", scene, "--out", out], cwd=case)
+    kind = _record(f"output folder: {name}", o, out, RELAXATION, scene, tmp_path)
+    assert kind == ("clean error" if refused else "success"), o.describe()
+    if kind == "clean error" and out.is_dir():
+        f = fh.run_cli(["simulate", scene, "--out", out, "--force"], cwd=case)
+        _record(f"output folder: {name} --force", f, out, RELAXATION, scene, tmp_path)
+    for rel in theirs:
+        assert (out / rel).is_file(), f"{rel} (not springnet's) was removed"
+    assert (case / "sentinel").read_text() == "outside"
+    assert Path("/etc/hostname").exists()
+    if (out / "summary.json").is_file():           # a folder springnet ran in: its rerun takes it over
+        again = fh.run_cli(["simulate", scene, "--out", out], cwd=case)
+        if theirs:
+            assert _clean(again, None, name) == "clean error" and "did not write" in again.stderr
+        else:
+            assert again.rc == 0, again.describe()
+
+
+# ------------------------------------------------------------------ figure options that name files
+FIGURE_CASES = {
+    "--only ''": (["--only", ""], "names no figure"),
+    "--only ','": (["--only", ","], "names no figure"),
+    "--only ' , ,'": (["--only", " , ,"], "names no figure"),
+    "--only fig99": (["--only", "fig99"], "no figure 'fig99'"),
+    "--validation a figure's PNG": (["--validation", "{out}/fig1.png"], "one of this run's figure files"),
+    "--validation a figure's SVG (--only)": (["--only", "fig3", "--validation", "{out}/fig3.svg"],
+                                             "one of this run's figure files"),
+    "--validation a figure's table": (["--only", "fig3", "--validation", "{out}/fig3b_sls_relaxation.csv"],
+                                      "one of this run's figure files"),
+    "--validation the output folder": (["--validation", "{out}"], "a folder"),
+    "--validation inside a file": (["--validation", "{case}/a_file/validation.md"], "is a file, not a folder"),
+}
+
+
+@pytest.mark.parametrize("name", sorted(FIGURE_CASES))
+def test_figures_option(name, tmp_path):
+    case = tmp_path / "case"
+    out = case / "figs"
+    out.mkdir(parents=True)
+    (case / "a_file").write_text("x")
+    args, says = FIGURE_CASES[name]
+    args = [a.format(out=out, case=case) for a in args]
+    o = fh.run_cli(["figures", "--quick", "--workers", "1", "--out", out, *args], cwd=case, seconds=30)
+    assert _clean(o, label=name) == "clean error", o.describe()
+    assert says in o.stderr.splitlines()[-1], o.describe()
+    assert sorted(os.listdir(out)) == [], "a refused figures run wrote files"
