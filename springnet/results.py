@@ -349,18 +349,19 @@ class OutputFolder:
         {"springnet": "0.1.0", "inputs": "<digest of model, parameters, --set, experiment, version>",
          "status": "running" | "complete" | "failed_points" | "interrupted" | "failed",
          "files": ["timeseries.csv", "maxwell/fit.json", "summary.json", ...],  # what springnet wrote there
-         "store": "points" | null}                               # a sweep's per-point store (a folder)
+         "store": "points" | null,                               # a sweep's per-point store (a folder)
+         "store_files": "point-*" | null}                        # the store's own files (a glob)
 
     While a run writes (between ``open`` and ``close``) every file is listed in the manifest before it is
     written (:func:`claim`), so a run stopped at any point (a full disk, a signal) leaves only files the
     manifest names. ``open`` refuses a folder that holds another run (other inputs) or files springnet did
     not write, unless ``force``, which first removes the files the manifest lists and the store's own
-    files (``store_files``, a glob) — files only: a folder is removed only when that leaves it empty, so a
+    files (its ``store_files`` glob, else this run's) — files only: a folder is removed only when that leaves it empty, so a
     user's file inside a subfolder springnet wrote stays; the same inputs again are welcome, whatever the
     manifest's status (a sweep resumes from its store). ``close`` records what the run wrote and removes
     the files of its own previous run that this one did not write."""
 
-    def __init__(self, path, inputs: str, store: str | None = None, store_files: str = "*"):
+    def __init__(self, path, inputs: str, store: str | None = None, store_files: str | None = None):
         self.path = Path(path)
         self.inputs = inputs
         self.store = store
@@ -396,9 +397,11 @@ class OutputFolder:
         if force and old:
             for n in old["files"]:
                 self._remove(n)
-            if old["store"]:
-                for f in sorted((self.path / old["store"]).glob(self.store_files)):
-                    self._remove(f"{old['store']}/{f.name}")
+            pattern = old["store_files"] or self.store_files
+            if old["store"] and pattern:
+                for f in sorted((self.path / old["store"]).glob(pattern)):
+                    if f.is_file() or f.is_symlink():
+                        self._remove(f"{old['store']}/{f.name}")
                 self._prune(old["store"])
             old = None
         self.previous = [n for n in old["files"] if os.path.lexists(self.path / n)] if old else []
@@ -494,12 +497,14 @@ class OutputFolder:
         files = [n for n in data["files"] if isinstance(n, str) and _plain_name(n)]
         store = data.get("store") if isinstance(data.get("store"), str) and _plain_name(data["store"]) \
             and "/" not in data["store"] else None
-        return {"inputs": data["inputs"], "files": files, "store": store}
+        pattern = data.get("store_files")
+        pattern = pattern if isinstance(pattern, str) and _plain_name(pattern) and "/" not in pattern else None
+        return {"inputs": data["inputs"], "files": files, "store": store, "store_files": pattern}
 
     def _write(self, status, files):
         from . import __version__
         manifest = {"springnet": __version__, "inputs": self.inputs, "status": status, "files": list(files),
-                    "store": self.store}
+                    "store": self.store, "store_files": self.store_files if self.store else None}
         atomic_write(self.path / MANIFEST, lambda fh: fh.write(json.dumps(manifest, indent=2) + "\n"))
 
     def _remove(self, name):

@@ -144,69 +144,63 @@ def _evil_pickle(path: Path):
                                    "payload": Evil()}))
 
 
+def _folder_for(path: Path):
+    """A folder (with a file in it) where the file ``path`` was."""
+    path.unlink(missing_ok=True)
+    path.mkdir()
+    (path / "inside").write_text("x")
+
+
+def _file_for(folder: Path):
+    """A file where the folder ``folder`` was."""
+    shutil.rmtree(folder)
+    folder.write_text("a file in place of a folder")
+
+
+def _stray_temporaries(cache, module, numba):
+    (cache / f".{module.name}.123.tmp").write_text("half")
+    (cache / "__pycache__" / f"{numba[0].name}.tmp.abcdef").write_bytes(b"\x00")
+    (cache / "derived" / ".x.pkl.99.tmp").write_bytes(b"\x00")
+
+
+def _each(files, fn):
+    for f in files:
+        fn(f)
+
+
+def _halve(f: Path):
+    f.write_bytes(f.read_bytes()[: f.stat().st_size // 2])
+
+
+OTHER_KEY = pickle.dumps({"format": 1, "kind": "scene", "key": "0" * 32, "payload": [1, 2]})
+
+# name -> (damage(cache, module, numba files, derived entries), whether springnet must say so)
+DAMAGES = {
+    "lock garbage": (lambda c, m, n, d: m.with_suffix(".lock").write_bytes(b"\xff\x00 garbage"), False),  # never read
+    "lock is a folder": (lambda c, m, n, d: _folder_for(m.with_suffix(".lock")), True),
+    "stray temporaries": (lambda c, m, n, d: _stray_temporaries(c, m, n), False),
+    "derived entries truncated": (lambda c, m, n, d: truncate_all(c / "derived"), True),
+    "derived entries are folders": (lambda c, m, n, d: _each(d, _folder_for), True),
+    "derived folder is a file": (lambda c, m, n, d: _file_for(c / "derived"), True),
+    "derived entry runs code": (lambda c, m, n, d: _each(d, _evil_pickle), True),
+    "derived entry of another key": (lambda c, m, n, d: _each(d, lambda f: f.write_bytes(OTHER_KEY)), True),
+    "module truncated": (lambda c, m, n, d: m.write_bytes(m.read_bytes()[:500]), True),
+    "module is a folder": (lambda c, m, n, d: _folder_for(m), True),
+    "numba index truncated": (lambda c, m, n, d: _each([f for f in n if f.suffix == ".nbi"], _halve), True),
+    "numba object code garbage": (lambda c, m, n, d: _each([f for f in n if f.suffix == ".nbc"],
+                                                           lambda f: f.write_bytes(b"\x80\x04 not numba's")), True),
+    "__pycache__ is a file": (lambda c, m, n, d: _file_for(c / "__pycache__"), True),
+    "everything truncated": (lambda c, m, n, d: truncate_all(c), True),
+}
+
+
 def _damage(name, cache: Path):
     """Apply the damage ``name``; returns whether springnet must say so (a warning line)."""
     module = _module(cache)
-    pkls = sorted((cache / "derived").glob("*.pkl"))
-    numba = sorted((cache / "__pycache__").glob(module.stem + ".*"))
-    if name == "lock garbage":
-        module.with_suffix(".lock").write_bytes(b"\xff\x00 garbage")
-        return False                                # (a lock's content is never read)
-    if name == "lock is a folder":
-        module.with_suffix(".lock").unlink(missing_ok=True)
-        module.with_suffix(".lock").mkdir()
-        return True
-    if name == "stray temporaries":
-        (cache / f".{module.name}.123.tmp").write_text("half")
-        (cache / "__pycache__" / f"{numba[0].name}.tmp.abcdef").write_bytes(b"\x00")
-        (cache / "derived" / ".x.pkl.99.tmp").write_bytes(b"\x00")
-        return False
-    if name == "derived entries truncated":
-        truncate_all(cache / "derived")
-        return True
-    if name == "derived entries are folders":
-        for f in pkls:
-            f.unlink()
-            f.mkdir()
-        return True
-    if name == "derived folder is a file":
-        shutil.rmtree(cache / "derived")
-        (cache / "derived").write_text("a file")
-        return True
-    if name == "derived entry runs code":
-        for f in pkls:
-            _evil_pickle(f)
-        return True
-    if name == "derived entry of another key":
-        for f in pkls:
-            f.write_bytes(pickle.dumps({"format": 1, "kind": "scene", "key": "0" * 32, "payload": [1, 2]}))
-        return True
-    if name == "module truncated":
-        module.write_bytes(module.read_bytes()[:500])
-        return True
-    if name == "module is a folder":
-        module.unlink()
-        module.mkdir()
-        (module / "inside").write_text("x")
-        return True
-    if name == "numba index truncated":
-        for f in numba:
-            if f.suffix == ".nbi":
-                f.write_bytes(f.read_bytes()[: f.stat().st_size // 2])
-        return True
-    if name == "numba object code garbage":
-        for f in numba:
-            if f.suffix == ".nbc":
-                f.write_bytes(b"\x80\x04 not numba's")
-        return True
-    if name == "__pycache__ is a file":
-        shutil.rmtree(cache / "__pycache__")
-        (cache / "__pycache__").write_text("a file")
-        return True
-    if name == "everything truncated":
-        truncate_all(cache)
-        return True
-    raise ValueError(name)
+    damage, says = DAMAGES[name]
+    damage(cache, module, sorted((cache / "__pycache__").glob(module.stem + ".*")),
+           sorted((cache / "derived").glob("*.pkl")))
+    return says
 
 
 CHEAP = ["lock garbage", "lock is a folder", "stray temporaries", "derived entries truncated",

@@ -144,8 +144,9 @@ def test_force_removes_only_the_stores_own_files(tmp_path):
     (out / "points").mkdir()
     (out / "points" / "point-00000-abc.json").write_text("{}")
     (out / "points" / "mine.txt").write_text("mine")
-    (out / ".springnet-run.json").write_text(json.dumps({"inputs": "another", "files": [], "store": "points"}))
-    assert run_cli("simulate", "sls", "--out", out, "--force").returncode == 0
+    (out / ".springnet-run.json").write_text(json.dumps({"inputs": "another", "files": [], "store": "points",
+                                                         "store_files": "point-*"}))
+    assert run_cli("simulate", "sls", "--out", out, "--force").returncode == 0     # (not a sweep itself)
     assert sorted(os.listdir(out / "points")) == ["mine.txt"]
 
 
@@ -156,3 +157,16 @@ def test_an_old_manifest_listing_a_subfolder_never_removes_it_whole(tmp_path):
     (out / ".springnet-run.json").write_text(json.dumps({"inputs": "another", "files": ["maxwell"], "store": None}))
     assert run_cli("simulate", "sls", "--out", out, "--force").returncode == 0
     assert (out / "maxwell" / "notes.txt").read_text() == "mine"
+
+
+def test_force_on_a_sweeps_folder_keeps_a_users_file_in_the_store(tmp_path, fake_engine):
+    from robust_helpers import write_scene
+    out = tmp_path / "out"
+    a = write_scene(tmp_path / "a.yaml")
+    b = write_scene(tmp_path / "b.yaml", vary={"f0": ["50 kHz"], "setpoint": [0.5, 0.8]})
+    assert run_cli("simulate", a, "--out", out, "--workers", "1").returncode == 0
+    assert manifest_of(out)["store_files"] == "point-*"
+    (out / "points" / "mine.txt").write_text("mine")
+    assert run_cli("simulate", b, "--out", out, "--workers", "1", "--force").returncode == 0
+    assert sorted(p.name for p in (out / "points").iterdir() if not p.name.startswith("point-")) == ["mine.txt"]
+    assert len(list((out / "points").glob("point-*.json"))) == 2        # the other sweep's points are gone
