@@ -90,20 +90,13 @@ def _discard(path):
         pass
 
 
-def temporary_name(path) -> Path:
-    """The temporary name beside ``path`` that a file is written under before its rename (an output
-    folder's manifest ignores such names: they are removed when a run starts)."""
-    path = Path(path)
-    return path.with_name(f".{path.name}.{os.getpid()}.tmp")
-
-
 def atomic_write(path, write, binary=False):
     """``write(file)`` into a temporary file beside ``path`` (opened as text, or ``binary``: e.g. a figure's
     ``savefig``), then rename it to ``path``. The output folder being written records ``path`` in its
     manifest first (:func:`claim`)."""
     path = Path(path)
     claim(path)
-    tmp = temporary_name(path)
+    tmp = path.with_name(f".{path.name}.{os.getpid()}.tmp")
     try:
         with (open(tmp, "wb") if binary else open(tmp, "w", newline="")) as fh:
             write(fh)
@@ -398,7 +391,7 @@ class OutputFolder:
             for n in old["files"]:
                 self._remove(n)
             pattern = old["store_files"] or self.store_files
-            if old["store"] and pattern:
+            if old["store"] and pattern and self._inside(f"{old['store']}/{pattern}"):
                 for f in sorted((self.path / old["store"]).glob(pattern)):
                     if f.is_file() or f.is_symlink():
                         self._remove(f"{old['store']}/{f.name}")
@@ -507,10 +500,19 @@ class OutputFolder:
                     "store": self.store, "store_files": self.store_files if self.store else None}
         atomic_write(self.path / MANIFEST, lambda fh: fh.write(json.dumps(manifest, indent=2) + "\n"))
 
+    def _inside(self, name) -> bool:
+        """Whether every folder on the way to ``name`` is a real folder inside this one (not a link that
+        leads out of it)."""
+        parts = name.split("/")[:-1]
+        return all((self.path.joinpath(*parts[:i + 1])).is_dir() and not self.path.joinpath(*parts[:i + 1]).is_symlink()
+                   for i in range(len(parts)))
+
     def _remove(self, name):
         """Remove the file ``name`` (a folder only if it is empty: never a user's file inside it), then its
-        parent folders inside this one that this leaves empty."""
+        parent folders inside this one that this leaves empty. Nothing behind a link to a folder."""
         path = self.path / name
+        if not self._inside(name):
+            return
         try:
             if path.is_dir() and not path.is_symlink():
                 path.rmdir()

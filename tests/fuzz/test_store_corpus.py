@@ -272,6 +272,14 @@ def _folder_state(name, case: Path, out: Path):
     if name == "a manifest reaching outside":
         _manifest(out, inputs="another", files=["../sentinel", "/etc/hostname", "a/../../sentinel", "."], store="..")
         return [], True
+    if name == "a manifest reaching through a link":
+        (case / "elsewhere").mkdir()
+        (case / "elsewhere" / "precious").write_text("outside")
+        (case / "elsewhere" / "point-00000-x.json").write_text("outside")
+        out.mkdir()
+        (out / "link").symlink_to(case / "elsewhere")
+        _manifest(out, inputs="another", files=["link/precious"], store="link", store_files="*")
+        return ["link/precious", "link/point-00000-x.json"], True
     if name == "a manifest that is a folder":
         out.mkdir()
         (out / ".springnet-run.json").mkdir()
@@ -298,7 +306,7 @@ def _folder_state(name, case: Path, out: Path):
 
 
 FOLDERS = ["a foreign file", "a manifest of another run", "a truncated manifest", "a manifest of the wrong types",
-           "a manifest reaching outside", "a manifest that is a folder", "a store that is a file",
+           "a manifest reaching outside", "a manifest reaching through a link", "a manifest that is a folder", "a store that is a file",
            "a listed subfolder with a user's file", "stray temporaries", "a file as the folder"]
 
 
