@@ -191,23 +191,11 @@ def _remove_at_exit(folder: Path) -> None:
 def damaged(path, why: str) -> None:
     """Discard a damaged cache file or folder ``path`` (it is rebuilt by its user); said once a process on
     stderr (the first one found: truncated files are usually many)."""
-    discard(path)
+    from ..results import _discard
+    _discard(Path(path))
     if not _DAMAGE_SAID:
         _DAMAGE_SAID.append(path)
         print(f"warning: discarded a damaged kernel cache entry ({path}: {why}); rebuilding it", file=sys.stderr)
-
-
-def discard(path) -> None:
-    """Remove a file, link or folder of the cache (whatever is there: a damaged entry may be any of them)."""
-    import shutil
-    path = Path(path)
-    try:
-        if path.is_dir() and not path.is_symlink():
-            shutil.rmtree(path, ignore_errors=True)
-        else:
-            path.unlink(missing_ok=True)
-    except OSError:
-        pass
 
 
 def numba_folders(path: Path) -> list:
@@ -232,8 +220,9 @@ def numba_files(path: Path) -> list:
 
 def purge(path: Path) -> None:
     """Remove a cached kernel module and numba's cache files of it (whatever they are: files or folders)."""
+    from ..results import _discard
     for f in [path, *numba_files(path)]:
-        discard(f)
+        _discard(f)
 
 
 def available() -> bool:

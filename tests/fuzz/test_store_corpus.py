@@ -8,7 +8,7 @@ error; never a traceback, exit 3 or a hang), with the invariants of each class o
 * an output folder: what is not springnet's is never removed (also with --force), a rerun takes it over;
 * figures: an --only naming nothing, a --validation that is a run's file or cannot be written: refused first.
 
-The cases that make springnet compile a kernel again (a damaged module or numba file: ~20 s each) are
+The cases that make springnet compile a kernel again (a damaged module or numba file: a compile each) are
 `slow`; the rest take a few seconds in all (the kernel is copied from the session's cache, not compiled)."""
 from __future__ import annotations
 
