@@ -15,8 +15,8 @@ else is a failure.
 
 The per-case bound is a SIGALRM timer that raises :class:`CaseTimeout`, a BaseException the CLI's
 guards let through (they catch Exception and KeyboardInterrupt). First-time compilation of a
-numba kernel (a cache matter, not an input matter: tens of seconds per new kernel on a cold cache, the table in docs/format.md) is not
-counted against it: the timer is paused in ``CompiledStepper._warm``.
+numba kernel (a cache matter, not an input matter: tens of seconds per new kernel on a cold cache, the
+table in docs/format.md) is not counted against it: the timer is paused in ``CompiledStepper._warm``.
 """
 from __future__ import annotations
 
