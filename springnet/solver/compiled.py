@@ -75,16 +75,17 @@ def njit(*args, **kw):
 
 # The first-run compile cost of each kernel kind: (kind, method) -> CPU seconds of one core (the wait on
 # an idle core; longer when the cores are shared), each measured in a fresh process with an empty kernel
-# cache by benchmarks/compile_cost.py (2 cores). The compile notice and springnet warmup's estimate are
+# cache by benchmarks/compile_cost.py: the mean of two runs on 2 cores shared with other jobs (they agreed
+# within 5 %, bimodal Radau IIA within 20 %). The compile notice and springnet warmup's estimate are
 # computed from it; README.md and docs/format.md quote it (compile_cost_table; tests/solver/test_kernel_cache.py).
 COMPILE_SECONDS = {
-    ("generic", "DOP853"): 20.4,
-    ("generic", "Radau"): 44.4,
-    ("exp", "ExpDOP853"): 33.9,
-    ("bimodal", "DOP853"): 22.8,
-    ("bimodal", "Radau"): 54.1,
-    ("generated", "DOP853"): 22.6,
-    ("generated", "Radau"): 44.5,
+    ("generic", "DOP853"): 21.0,
+    ("generic", "Radau"): 44.7,
+    ("exp", "ExpDOP853"): 33.1,
+    ("bimodal", "DOP853"): 22.6,
+    ("bimodal", "Radau"): 49.2,
+    ("generated", "DOP853"): 22.0,
+    ("generated", "Radau"): 45.1,
 }
 KERNEL_KINDS = {"generic": "a linear network or a static law: the generic kernel",
                 "exp": "a stiff linear network: the generic kernel with exact linear states",
