@@ -60,8 +60,12 @@ def _simulate(args) -> int:
     model = Model(spec)
     sweep = isinstance(spec.experiment, dict) and spec.experiment.get("type") == "sweep"
     outdir = Path(args.out) if args.out else Path(Path(args.file).stem)
+    store = {}
+    if sweep:           # (the sweep module only for a sweep)
+        from .experiments.sweep import POINT_FILES
+        store = {"store": "points", "store_files": POINT_FILES}
     folder = OutputFolder(outdir, spec_digest(spec, experiment=spec.experiment, set=overrides),
-                          store="points" if sweep else None).open(force=args.force)
+                          **store).open(force=args.force)
     try:
         result = model.run(workers=workers, scheduler=args.scheduler, scheduler_timeout=timeout,
                            store=outdir / "points" if sweep else None)
@@ -332,7 +336,7 @@ def build_parser() -> argparse.ArgumentParser:
                    help="sweeps: how long to try to reach the scheduler (default: 10 s; also e.g. 2min)")
     s.add_argument("--force", action="store_true",
                    help="use DIR even if it holds another run or files springnet did not write: first remove "
-                        "what springnet wrote there (its files and points/), nothing else")
+                        "the files its manifest lists (and the points of points/), nothing else")
     s.add_argument("-q", "--quiet", action="store_true",
                    help="no progress output (compile notice, status line, sweep bar); these are shown only on a "
                         "terminal anyway, or with SPRINGNET_PROGRESS=1")

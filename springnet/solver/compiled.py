@@ -73,38 +73,158 @@ def njit(*args, **kw):
 """
 
 
+# The first-run compile cost of each kernel kind: (kind, method) -> CPU seconds of one core (the wait on
+# an idle core; longer when the cores are shared), each measured in a fresh process with an empty kernel
+# cache by benchmarks/compile_cost.py: the mean of two runs on 2 cores shared with other jobs (they agreed
+# within 5 %, bimodal Radau IIA within 20 %). The compile notice and springnet warmup's estimate are
+# computed from it; README.md and docs/format.md quote it (compile_cost_table; tests/solver/test_kernel_cache.py).
+COMPILE_SECONDS = {
+    ("generic", "DOP853"): 21.0,
+    ("generic", "Radau"): 44.7,
+    ("exp", "ExpDOP853"): 33.1,
+    ("bimodal", "DOP853"): 22.6,
+    ("bimodal", "Radau"): 49.2,
+    ("generated", "DOP853"): 22.0,
+    ("generated", "Radau"): 45.1,
+}
+KERNEL_KINDS = {"generic": "a linear network or a static law: the generic kernel",
+                "exp": "a stiff linear network: the generic kernel with exact linear states",
+                "bimodal": "a bimodal drive (linear network or static law): the generic kernel's bimodal variant",
+                "generated": "a nonlinear network or a custom law: its own kernel (measured on snls)"}
+METHOD_NAMES = {"DOP853": "DOP853", "Radau": "Radau IIA", "ExpDOP853": "ExpDOP853"}
+
+
+def compile_seconds(kind: str, method: str) -> int:
+    """The measured first-run compile time of a kernel (COMPILE_SECONDS), in whole seconds."""
+    return int(COMPILE_SECONDS[(kind, method)] + 0.5)
+
+
+def compile_cost_table() -> str:
+    """COMPILE_SECONDS as the markdown table README.md and docs/format.md quote."""
+    rows = ["| first tapping run of | integrator | compile time |", "|---|---|---|"]
+    last = None
+    for (kind, method) in COMPILE_SECONDS:
+        rows.append(f"| {KERNEL_KINDS[kind] if kind != last else ''} | {METHOD_NAMES[method]} | "
+                    f"{compile_seconds(kind, method)} s |")
+        last = kind
+    return "\n".join(rows) + "\n"
+
+
 _FALLBACK = {}
+_DAMAGE_SAID = []
 
 
-def cache_dir() -> Path:
-    """The kernel cache ($SPRINGNET_CACHE, default ~/.cache/springnet); a temporary folder (said once on
-    stderr) when that one cannot be written, so that a read-only home still runs (compiling each time)."""
+def configured_cache() -> Path:
+    """The kernel cache folder asked for: $SPRINGNET_CACHE, default ~/.cache/springnet."""
     from ..environment import get
     d = get("SPRINGNET_CACHE")
-    path = Path(d) if d else Path.home() / ".cache" / "springnet"
+    return Path(os.path.expanduser(d)) if d else Path.home() / ".cache" / "springnet"
+
+
+def cache_problem(path: Path) -> str | None:
+    """Why the folder ``path`` cannot hold the kernel cache ('/dev/null is a device, not a folder',
+    'permission denied', ...), or None when it can (it is made if missing, and written to)."""
     try:
         path.mkdir(parents=True, exist_ok=True)
         probe = path / f".write-test-{os.getpid()}"
         probe.write_text("")
         probe.unlink()
+        return None
+    except (OSError, ValueError) as err:
+        from ..results import not_a_folder, os_cause
+        return not_a_folder(path) or (os_cause(err) if isinstance(err, OSError) else str(err))
+
+
+def usable_cache() -> Path | None:
+    """The configured kernel cache if it can be used, else None (nothing is kept between runs)."""
+    path = configured_cache()
+    return None if cache_problem(path) else path
+
+
+def require_cache() -> Path:
+    """The configured kernel cache, or a SpringnetError saying what is wrong with it (``springnet warmup``:
+    compiling into a folder that is not kept would be of no use to a later run)."""
+    path = configured_cache()
+    problem = cache_problem(path)
+    if problem:
+        raise SpringnetError(f"the kernel cache {path} cannot be used ({problem}): warmup compiles the kernels "
+                             "into it for later runs; set SPRINGNET_CACHE to a writable folder")
+    return path
+
+
+def cache_dir() -> Path:
+    """The folder kernels are compiled into: the kernel cache ($SPRINGNET_CACHE, default
+    ~/.cache/springnet), or, when that one cannot be used (said once on stderr, with why), a temporary
+    folder made at the first compilation of the process and removed when it exits (a read-only home
+    still runs, compiling each time)."""
+    path = configured_cache()
+    problem = cache_problem(path)
+    if problem is None:
         return path
-    except OSError as err:
-        if str(path) not in _FALLBACK:
-            import tempfile
-            _FALLBACK[str(path)] = Path(tempfile.mkdtemp(prefix="springnet-cache-"))
-            print(f"warning: the kernel cache {path} cannot be written ({err.strerror or err}); compiling into "
-                  f"{_FALLBACK[str(path)]} for this run (set SPRINGNET_CACHE to a writable folder to keep the kernels)",
-                  file=sys.stderr)
-        return _FALLBACK[str(path)]
+    if str(path) not in _FALLBACK:
+        import tempfile
+        folder = Path(tempfile.mkdtemp(prefix="springnet-cache-"))
+        _FALLBACK[str(path)] = folder
+        _remove_at_exit(folder)
+        print(f"warning: the kernel cache {path} cannot be used ({problem}); compiling into a temporary folder "
+              "for this run, removed at exit (set SPRINGNET_CACHE to a writable folder to keep the kernels)",
+              file=sys.stderr)
+    return _FALLBACK[str(path)]
+
+
+def _remove_at_exit(folder: Path) -> None:
+    """Remove ``folder`` when this process exits (also a pool worker: multiprocessing runs its finalizers,
+    not atexit); a forked child never removes its parent's."""
+    import atexit
+    import shutil
+    owner = os.getpid()
+
+    def remove():
+        if os.getpid() == owner:
+            shutil.rmtree(folder, ignore_errors=True)
+    atexit.register(remove)
+    try:
+        from multiprocessing import util
+        util.Finalize(None, remove, exitpriority=0)
+    except ImportError:      # pragma: no cover
+        pass
+
+
+def damaged(path, why: str) -> None:
+    """Discard a damaged cache file or folder ``path`` (it is rebuilt by its user); said once a process on
+    stderr (the first one found: truncated files are usually many)."""
+    from ..results import _discard
+    _discard(Path(path))
+    if not _DAMAGE_SAID:
+        _DAMAGE_SAID.append(path)
+        print(f"warning: discarded a damaged kernel cache entry ({path}: {why}); rebuilding it", file=sys.stderr)
+
+
+def numba_folders(path: Path) -> list:
+    """Where numba keeps its cache files of the module ``path``: ``__pycache__`` beside it, or with
+    NUMBA_CACHE_DIR set a folder there (numba's own rule for naming it)."""
+    import numba
+    from numba.core.caching import UserProvidedCacheLocator
+    out = [path.parent / "__pycache__"]
+    if numba.config.CACHE_DIR:
+        out.insert(0, Path(numba.config.CACHE_DIR) / UserProvidedCacheLocator.get_suitable_cache_subpath(str(path)))
+    return out
+
+
+def numba_files(path: Path) -> list:
+    """numba's cache files of the module ``path`` (index .nbi, object code .nbc, their temporaries)."""
+    files = []
+    for folder in numba_folders(path):
+        if folder.is_dir():
+            files += sorted(folder.glob(path.stem + ".*"))
+    return files
 
 
 def purge(path: Path) -> None:
-    """Remove a cached kernel module and numba's cache files of it."""
-    for f in [path] + list((path.parent / "__pycache__").glob(path.stem + ".*")):
-        try:
-            f.unlink()
-        except OSError:
-            pass
+    """Remove a cached kernel module and numba's cache files of it (whatever they are: files or folders)."""
+    from ..results import _discard
+    for f in [path, *numba_files(path)]:
+        _discard(f)
 
 
 def available() -> bool:
@@ -224,13 +344,17 @@ def load_module(scene=None, source=None, fresh=False):
     path = cache_dir() / f"scene_{key}.py"
     if fresh:
         purge(path)
+    for folder in numba_folders(path):          # numba's cache folder must be a folder
+        if os.path.lexists(folder) and not folder.is_dir():
+            damaged(folder, "not a folder")
     try:
         intact = path.read_text() == source
     except (OSError, UnicodeDecodeError):
         intact = False
     if not intact:
-        if path.exists():
-            purge(path)                 # a damaged entry: its numba cache goes with it
+        if os.path.lexists(path):       # a damaged entry (or a folder in its place): its numba cache goes too
+            damaged(path, "not the module's source")
+            purge(path)
         tmp = path.with_suffix(f".{os.getpid()}.tmp")
         try:
             tmp.write_text(source)
@@ -256,7 +380,7 @@ def will_compile(mod, function: str) -> bool:
     if path is None or (path, function) in _LOADED:
         return False
     _LOADED.add((path, function))        # loaded (or compiled) in this process from here on
-    return not any((path.parent / "__pycache__").glob(f"{path.stem}.{function}-*.nbi"))
+    return not any(f.name.startswith(f"{path.stem}.{function}-") and f.suffix == ".nbi" for f in numba_files(path))
 
 
 LOCK_WAIT = 600.0     # s: how long a process waits for another one compiling the same kernel
@@ -270,8 +394,8 @@ def compile_lock(mod):
     path = getattr(mod, "__springnet_path__", None)
     try:
         import fcntl
-        handle = open(path.with_suffix(".lock"), "a") if path is not None else None
-    except (ImportError, OSError):
+        handle = _lock_file(path.with_suffix(".lock")) if path is not None else None
+    except ImportError:
         handle = None
     if handle is None:
         yield
@@ -295,6 +419,21 @@ def compile_lock(mod):
                 pass
 
 
+def _lock_file(lock: Path):
+    """The lock file open for appending (its content is never read); something else in its place (a
+    folder, say) is discarded and the file made again; None if that fails too."""
+    for attempt in (0, 1):
+        try:
+            if os.path.lexists(lock) and not lock.is_file():
+                raise IsADirectoryError(f"{lock} is not a file")
+            return open(lock, "a")
+        except OSError as err:
+            if attempt or not os.path.lexists(lock):
+                return None
+            damaged(lock, type(err).__name__)
+    return None
+
+
 def warm_module(mod, source, warm):
     """``warm(mod)``: the first calls of a compiled module, which load numba's cache (under the entry's
     compile lock). A cache entry that fails to load (a damaged numba cache file: 'invalid load key', ...)
@@ -304,8 +443,7 @@ def warm_module(mod, source, warm):
             warm(mod)
     except Exception as err:  # noqa: BLE001 - whatever a damaged cache raises; rebuilt below
         path = getattr(mod, "__springnet_path__", None)
-        print(f"warning: discarded a damaged kernel cache entry ({path}: {type(err).__name__}); rebuilding it",
-              file=sys.stderr)
+        damaged(path, type(err).__name__)       # (purged with numba's files by load_module(fresh=True))
         fresh = load_module(source=source, fresh=True)
         with compile_lock(fresh):
             warm(fresh)
@@ -346,10 +484,11 @@ class CompiledStepper:
             raise SpringnetError(f"solver.method {EXP} needs a linear network or a static sample law (the exact "
                                  "propagator of the linear states)")
         if model.spec.is_static or data is not None:
+            bimodal = getattr(scene, "bimodal", False)
+            self.kernel_kind = "exp" if exact else "bimodal" if bimodal else "generic"      # (COMPILE_SECONDS)
             self.kernel = "generic (linear network matrices / static law)"
             if self.maps is not None:
                 self.kernel += "; " + self.fast_modes
-            bimodal = getattr(scene, "bimodal", False)
             if exact and bimodal:
                 raise SpringnetError(f"solver.method {EXP} does not drive mode 2: a bimodal drive runs on DOP853 or Radau")
             self._source = generic_source_radau(bimodal) if radau else generic_source_exp() if exact \
@@ -360,6 +499,7 @@ class CompiledStepper:
                 self.P = pack_exact(self.P, machine.period)      # raises exponential.Unavailable
                 self.kernel += "; linear states propagated exactly, cantilever modes in Lawson form (ExpDOP853)"
         else:
+            self.kernel_kind = "generated"
             self.kernel = "generated (nonlinear network)"
             self._source = _module_source(scene, integrators(len(scene.quadratures)))   # both integrators, as above
             self.P = np.asarray(machine.P, dtype=float)
@@ -369,8 +509,8 @@ class CompiledStepper:
         if will_compile(self.mod, "advance_radau" if radau else "advance"):
             what = ("the stiff (Radau IIA) integrator" if radau else "the tapping integrator")
             what += "" if self.kernel.startswith("generic") else " for this model"
-            progress.say(f"compiling {what} (first run on this machine, ~{20 if not radau else 30} s; cached in "
-                         f"{self.mod.__springnet_path__.parent})")
+            progress.say(f"compiling {what} (first run on this machine, ~{compile_seconds(self.kernel_kind, method)} s; "
+                         f"cached in {self.mod.__springnet_path__.parent})")
         self.names = list(scene.phases)
         self.rtol = float(rtol)
         self.maxsize = int(self.mod.maxsize_.py_func(self.P))     # (plain Python: no compiled code yet)
@@ -430,11 +570,14 @@ class CompiledStepper:
         return np.array([P[p_index("z_c")] + modes[:n].sum(), modes[n:2 * n].sum()])
 
     def _warm(self, scene):
-        """Trigger compilation (or the cache load) now, so run times exclude it."""
+        """Trigger compilation (or the cache load) now, so run times exclude it: every compiled function
+        the run calls from Python (the integrator, its peak refinement, nnodes_, size_) is called here
+        once, so that a damaged cache entry of any of them is found (and rebuilt: warm_module) here."""
         def warm(mod):
             self.mod = mod
             self._advance = mod.advance_radau if self.method == "Radau" else mod.advance
             self._refine = mod.refine_radau if self.method == "Radau" else mod.refine
+            mod.size_(0, self.P)
             self._call(0, 0.0, np.zeros(self.maxsize), 0.0, np.zeros(0), False, 1)
             # the peak refinement runs at the first recorded window: compiled (or loaded) here too
             Y0 = np.zeros(self.maxsize)
