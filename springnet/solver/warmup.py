@@ -12,6 +12,7 @@ SIGTERM: exit 130, 143, as every command).
 """
 from __future__ import annotations
 
+import os
 import subprocess
 import sys
 import time
