@@ -16,14 +16,14 @@ from pathlib import Path
 import numpy as np
 
 from .errors import SpringnetError, did_you_mean
-from .io.loader import LineDict, shorten
+from .io.loader import LineDict, locate, mark_origin, shorten, where
 from .io.loader import plain as _plain
 from .io.model import ModelSpec, load_spec, preset_names, presets_dir, spec_from_data, spec_from_text
 from .network.graph import build_network
 from .equations.derive import derive
 from .equations.codegen import compile_phase
 from . import experiments  # noqa: F401  (the experiment types' registry: each module imported on use)
-from .experiments.base import REGISTRY, SOLVER_KEYS, experiment_for, parse_solver
+from .experiments.base import REGISTRY, SOLVER_KEYS, experiment_for, parse_checked, parse_solver
 from .experiments.bench import DEFAULT_SOLVER
 from .results import Result, _jsonable
 
@@ -140,14 +140,17 @@ class Model:
             raise SpringnetError(f"model '{self.name}' has no experiment: block; give one, e.g. "
                                  "experiment: {type: relaxation, displacement: -5 nm, t_step: 20 us, duration: 200 us}",
                                  file=self.spec.file)
-        raw = dict(raw, **overrides) if overrides else raw
+        if overrides:
+            raw = copy.copy(raw) if isinstance(raw, LineDict) else LineDict(raw)    # (keeps the file's lines)
+            raw.update(overrides)
+            raw.origins = {**getattr(raw, "origins", {}), **{k: ("overrides", None) for k in overrides}}
         exp = experiment_for(raw, file)
-        params = exp.parse(raw, file)
+        params, warnings = parse_checked(exp, raw, file)
         kw = {}
         if exp.name == "sweep":
             kw = {"workers": workers, "scheduler": scheduler, "scheduler_timeout": scheduler_timeout,
                   "store": store, "progress": progress}
-        return self._run(exp, params, **kw)
+        return self._warned(self._run(exp, params, raw=raw, file=file, **kw), warnings)
 
     simulate = run
 
@@ -180,11 +183,8 @@ class Model:
 
         The spectrum has frequency, storage (K'), loss (K'') and loss_tangent; the summary
         static_stiffness, peak_loss_tangent and its frequency."""
-        extra = {}
-        if frequencies is not None:
-            extra["frequencies"] = _si_values(frequencies, "Hz", "frequencies")
-        return self._experiment("dynamic", dict(f_min=f_min, f_max=f_max, points=points, amplitude=amplitude),
-                                extra)
+        return self._experiment("dynamic", dict(f_min=f_min, f_max=f_max, points=points, amplitude=amplitude,
+                                                frequencies=frequencies))
 
     def prescribed(self, z_c, amplitude, frequency, cycles=None, tip=None, solver=None,
                    samples_per_period=None) -> Result:
@@ -274,14 +274,30 @@ class Model:
         checked as a file's block is, and the run's ``extra`` arguments."""
         exp = REGISTRY[etype]
         raw = {"type": etype, **{k: _as_input(v) for k, v in keys.items() if v is not None}}
-        return self._run(exp, exp.parse(raw, "<api>"), **(extra or {}))
+        params, warnings = parse_checked(exp, raw, "<api>")
+        return self._warned(self._run(exp, params, raw=raw, file="<api>", **(extra or {})), warnings)
 
-    def _run(self, exp, params, **kw):
+    def _warned(self, result, warnings):
+        """``result`` with the warnings on its input (the model's, then the experiment block's ``warnings``)
+        first in its summary's ``warnings``."""
+        given = list(self.network.warnings if self.network is not None else []) + list(warnings)
+        if given:
+            result.summary["warnings"] = given + [w for w in result.summary.get("warnings") or [] if w not in given]
+        return result
+
+    def _run(self, exp, params, raw=None, file=None, **kw):
+        """Run parsed ``params`` of ``exp``; a run-time error about a key of the block (``raw``, read from
+        ``file``) names where that key was written."""
         if exp.needs_network and self.network is None:
             raise SpringnetError(f"the {exp.name} experiment needs a network, but model '{self.name}' is the static "
                                  f"sample law {self.spec.tip_force} (use a tapping experiment)", file=self.spec.file)
         t0 = time.perf_counter()
-        result, info = exp.run(self, params, **kw)
+        try:
+            result, info = exp.run(self, params, **kw)
+        except SpringnetError as err:
+            if err.key is not None:
+                locate(err, raw, file, f"experiment {exp.name}")
+            raise
         wall = time.perf_counter() - t0
         head = {
             "model": self.name,
@@ -334,14 +350,6 @@ def _as_input(value):
     if isinstance(value, np.generic):
         return value.item()
     return value
-
-
-def _si_values(values, unit, what):
-    """A list of numbers or quantity strings as an array of SI floats."""
-    from .io.units import quantity
-    if isinstance(values, np.ndarray) and values.dtype.kind in "fiu":
-        return values.astype(float)
-    return np.array([quantity(v, unit, what=f"{what}[{i}]") for i, v in enumerate(np.ravel(values).tolist())])
 
 
 def _subtables() -> dict:
@@ -429,34 +437,56 @@ def spec_digest(spec: ModelSpec, **extra) -> str:
 
 
 # -- loading ---------------------------------------------------------------
-def apply_overrides(spec: ModelSpec, overrides) -> ModelSpec:
-    """``--set`` style overrides: a parameter name, or ``experiment.key[.sub]``."""
+def apply_overrides(spec: ModelSpec, overrides, source: str = "--set") -> ModelSpec:
+    """``--set`` style overrides: a parameter name, or ``experiment.key[.sub]``. Each value keeps where it came
+    from (``--set NAME=VALUE``, ``source`` naming the option), so that a message about it names that, not the
+    model file."""
     if not overrides:
         return spec
     items = overrides.items() if isinstance(overrides, dict) else overrides
     for name, value in items:
         name = str(name).strip()
+        label = override_label(source, name, value)
         if name.startswith("experiment."):
             path = name.split(".")[1:]
             if spec.experiment is None:
-                raise SpringnetError(f"--set {shorten(name)}: the model has no experiment: block", file=spec.file)
+                raise SpringnetError(f"{label}: the model has no experiment: block", file=spec.file)
+            if not isinstance(spec.experiment, dict):
+                raise SpringnetError(f"{label}: the model's experiment: is not a mapping", file=spec.experiment_file)
             spec.experiment = copy.deepcopy(spec.experiment)
             node = spec.experiment
             for key in path[:-1]:
                 if key not in node or node[key] is None:
-                    node[key] = LineDict()
+                    node[key] = mark_origin(LineDict(), label)
+                    if isinstance(node, LineDict):
+                        node.origins[key] = (label, None)
                 if not isinstance(node[key], dict):
-                    raise SpringnetError(f"--set {shorten(name)}: '{shorten(key)}' is not a mapping", file=spec.file)
+                    raise SpringnetError(f"{label}: '{shorten(key)}' is not a mapping", **where(node, key, spec.experiment_file))
                 node = node[key]
-            node[path[-1]] = value
+            node[path[-1]] = mark_origin(value, label)
+            if isinstance(node, LineDict):
+                node.origins[path[-1]] = (label, None)
         elif name in spec.parameters:
             spec.parameters[name] = value
-            spec.parameter_lines[name] = ("--set", None)
+            spec.parameter_lines[name] = (label, None)
         else:
-            raise SpringnetError(f"--set {shorten(name)}: unknown parameter '{shorten(name)}'" + did_you_mean(name, spec.parameters)
-                                 + f" (parameters: {', '.join(spec.parameters) or 'none'}; experiment keys as experiment.KEY)",
-                                 file=spec.file)
+            raise SpringnetError(f"{label}: unknown parameter '{shorten(name)}'" + did_you_mean(name, spec.parameters)
+                                 + f" (parameters: {shorten(', '.join(spec.parameters) or 'none')}; experiment keys "
+                                 "as experiment.KEY)", file=spec.file)
     return spec
+
+
+def override_label(source: str, name: str, value) -> str:
+    """How a message names an override: ``--set experiment.duration=3us`` (the value as YAML text, shortened)."""
+    def text(v):
+        if isinstance(v, dict):
+            return "{" + ", ".join(f"{k}: {text(x)}" for k, x in v.items()) + "}"
+        if isinstance(v, (list, tuple)):
+            return "[" + ", ".join(text(x) for x in v) + "]"
+        if isinstance(v, bool):
+            return "true" if v else "false"
+        return "" if v is None else shorten(v, 40)
+    return f"{source} {shorten(name, 40)}={shorten(text(value), 40)}"
 
 
 def load(name_or_path, set=None) -> Model:  # noqa: A002 - 'set' mirrors --set

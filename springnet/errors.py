@@ -12,12 +12,13 @@ class SpringnetError(Exception):
     """
 
     def __init__(self, problem: str, *, file: str | None = None, line: int | None = None,
-                 context: str | None = None):
+                 context: str | None = None, key: str | None = None):
         self.problem = problem
         self.file = file
         self.line = line
         self.context = context
-        super().__init__(self.format())
+        self.key = key            # the block key the problem is about (``from``, ``cantilever.Q``), where the
+        super().__init__(self.format())   # code that raises it does not know the file: io.loader.locate
 
     def format(self) -> str:
         """The one-line message: ``file:line: context: problem`` (the parts that are known)."""

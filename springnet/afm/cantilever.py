@@ -15,15 +15,17 @@ MAX_RATIO = 1e4              # higher-mode frequency ratios are ~6.27, 17.6; bey
 
 
 def _positive(name: str, value, maximum: float = math.inf, unit: str = "") -> float:
-    """``value`` as a positive finite float (at most ``maximum``), or a SpringnetError naming it."""
+    """``value`` as a positive finite float (at most ``maximum``), or a SpringnetError naming it (``name``:
+    ``block.key``, e.g. ``cantilever.Q[0]``; the error's ``key`` is that key, for the line it was written on)."""
+    key = name.split(".", 1)[-1].split("[")[0].split(" ")[0]
     try:
         v = float(value)
     except (TypeError, ValueError, OverflowError):
-        raise SpringnetError(f"{name} must be a positive number") from None
+        raise SpringnetError(f"{name} must be a positive number", key=key) from None
     if not (0 < v < math.inf):
-        raise SpringnetError(f"{name} = {v:g} must be positive and finite")
+        raise SpringnetError(f"{name} = {v:g} must be positive and finite", key=key)
     if v > maximum:
-        raise SpringnetError(f"{name} = {v:g}{unit} is above the {maximum:g}{unit} springnet accepts")
+        raise SpringnetError(f"{name} = {v:g}{unit} is above the {maximum:g}{unit} springnet accepts", key=key)
     return v
 
 
@@ -40,9 +42,10 @@ class Cantilever:
     def __post_init__(self):
         self.Q = [_positive(f"cantilever.Q[{i}]", q, MAX_Q) for i, q in enumerate(self.Q)]
         if not 1 <= len(self.Q) <= 3:
-            raise SpringnetError(f"cantilever.Q lists {len(self.Q)} quality factors; 1 to 3 modes are supported")
+            raise SpringnetError(f"cantilever.Q lists {len(self.Q)} quality factors; 1 to 3 modes are supported", key="Q")
         if len(self.ratios) < len(self.Q):
-            raise SpringnetError(f"cantilever.frequency_ratios lists {len(self.ratios)} ratios for {len(self.Q)} modes")
+            raise SpringnetError(f"cantilever.frequency_ratios lists {len(self.ratios)} ratios for {len(self.Q)} modes",
+                                 key="frequency_ratios")
         self.ratios = [_positive(f"cantilever.frequency_ratios[{i}]", r, MAX_RATIO)
                        for i, r in enumerate(self.ratios[:len(self.Q)])]
         if self.ratios[0] != 1.0:
@@ -57,14 +60,14 @@ class Cantilever:
             if len(self.Q) < 2:
                 raise SpringnetError("a bimodal drive (free_amplitude_2, or free_amplitude: [A_01, A_02]) needs "
                                      f"mode 2: cantilever.Q lists {len(self.Q)} quality factor (give 2 or 3, "
-                                     "e.g. Q: [220, 450])")
+                                     "e.g. Q: [220, 450])", key="free_amplitude_2")
             try:
                 a2 = float(self.free_amplitude_2)
             except (TypeError, ValueError, OverflowError):
-                raise SpringnetError("cantilever.free_amplitude_2 must be a length (m)") from None
+                raise SpringnetError("cantilever.free_amplitude_2 must be a length (m)", key="free_amplitude_2") from None
             if not (0 <= a2 <= MAX_AMPLITUDE):
                 raise SpringnetError(f"cantilever.free_amplitude_2 = {a2:g} m must be between 0 and "
-                                     f"{MAX_AMPLITUDE:g} m (0: mode 2's drive off)")
+                                     f"{MAX_AMPLITUDE:g} m (0: mode 2's drive off)", key="free_amplitude_2")
             self.free_amplitude_2 = a2
 
     @property

@@ -740,7 +740,7 @@ class RampRun:
         if self.phases[name].exit(0.0, y, self.legs[0]) <= 0:
             raise SpringnetError(f"the ramp starts in contact: from = {self.legs[0].z0 * 1e9:.4g} nm is at or below "
                                  f"the snap-in distance of this cantilever and tip ({(self.tip.D_end - self.tip.a0) * 1e9:.4g} nm "
-                                 "above the surface at rest); start further away")
+                                 "above the surface at rest); start further away", key="from")
         q = np.zeros(NQ)
         segments = []          # (t0, t1, phase name, leg index, dense solution or constant state)
         events = []

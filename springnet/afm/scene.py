@@ -22,7 +22,7 @@ import sympy as sp
 
 from ..equations.derive import derive
 from ..equations.pycodegen import FunctionWriter, compile_source
-from ..network.elements import reduced_modulus
+from ..network.elements import reduced_modulus, static_law
 
 QUADRATURES = ["I", "K", "E_ts", "E_dash", "W_vdw", "virial", "contact_time",
                "W_ts_mode1", "W_drive1", "W_damp1"]
@@ -162,16 +162,8 @@ class Scene:
         Es = reduced_modulus(vals)
         for name, contact in (("free", False), ("contact", True)):
             delta = sp.Max(-g, 0) if contact else sp.Integer(0)   # RK stages may overshoot the event
-            if spec.tip_force == "dmt_garcia":
-                F_diss = -vals["eta"] * sp.sqrt(vals["R"] * delta) * vt if contact else sp.Integer(0)
-            else:
-                F_diss = -vals["gamma0"] * sp.exp(-(g + a0) / vals["z0"]) * vt
-            if contact:
-                F_vdw = -HR6 / a0 ** 2
-                F_rep = sp.Rational(4, 3) * Es * sp.sqrt(vals["R"]) * delta ** sp.Rational(3, 2)
-            else:
-                F_vdw = -HR6 / (g + a0) ** 2
-                F_rep = sp.Integer(0)
+            F_rep, F_diss = static_law(spec.tip_force, vals, g, vt, a0, contact, Es)
+            F_vdw = -HR6 / a0 ** 2 if contact else -HR6 / (g + a0) ** 2
             F_ts = F_vdw + F_rep + F_diss
             R_c = F_rep + F_diss if contact else sp.Integer(0)
             self._add_phase(name, [], [], g, F_ts, R_c, sp.Integer(0), g, F_vdw,

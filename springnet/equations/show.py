@@ -23,7 +23,7 @@ def describe(model, latex: bool = False, numeric: bool = False) -> str:
     if spec.is_static:
         lines.append(f"static sample law: {spec.tip_force}")
         lines += _columns([[name, f"= {text}"] for name, text in _static_values(spec)])
-        return "\n".join(lines)
+        return "\n".join(lines + _static_law_lines(spec, latex))
     net = model.network
     use_numeric = numeric or len(net.elements) > SYMBOLIC_LIMIT
     systems = {phase: derive(net, phase, numeric=use_numeric) for phase in ("free", "held")}
@@ -88,6 +88,37 @@ def _static_values(spec):
     for name, raw in spec.parameters.items():
         unit = STATIC_UNITS.get(name)
         yield name, _value(quantity(raw, unit, what=name), unit) if unit is not None else str(raw)
+
+
+def _static_law_lines(spec, latex) -> list[str]:
+    """A static law's force on the tip (network.elements.static_law, the one the tip experiments run), in its
+    parameters' symbols and with their values."""
+    from ..io.model import STATIC_LAWS, STATIC_UNITS
+    from ..io.units import quantity
+    from ..network.elements import reduced_modulus, static_law
+    g, v, a0, delta, Es = (sp.Symbol(n, real=True) for n in ("g", "v", "a0", "delta", "E_star"))
+    names = STATIC_LAWS[spec.tip_force]
+    symbols = {n: sp.Symbol(n, positive=True) for n in names}
+    values = {n: sp.Float(quantity(spec.parameters[n], STATIC_UNITS[n], what=n), DIGITS) for n in names}
+    es_value = reduced_modulus(values)
+
+    def fmt(expr):
+        expr = expr.xreplace({sp.Max(-g, 0): delta, sp.Max(0, -g): delta})
+        return sp.latex(expr) if latex else str(expr)
+
+    lines = ["law (the sample's force on the tip at gap g = z_tip, delta = max(-g, 0), v = dz_tip/dt; SI; the tip's "
+             "van der Waals attraction, of H, R and a0 of the tip block, adds to it):"]
+    rows = []
+    for phase, contact in (("contact (g < 0)", True), ("free (g > 0)", False)):
+        law = sum(static_law(spec.tip_force, symbols, g, v, a0, contact, Es))
+        numeric = sum(static_law(spec.tip_force, values, g, v, a0, contact, sp.Float(es_value, DIGITS)))
+        rows.append([f"{phase}:", f"F = {fmt(law)}"])
+        if law != 0:
+            rows.append(["", f"  = {fmt(sp.N(numeric, DIGITS))}"])
+    lines += _columns(rows, sep=" ")
+    es_law = reduced_modulus(symbols)
+    lines += _columns([["E_star", f"= {fmt(es_law)} = {_value(float(es_value), 'Pa')}"]])
+    return lines
 
 
 def _value(value, unit) -> str:

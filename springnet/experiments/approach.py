@@ -9,7 +9,7 @@ import numpy as np
 from ..afm.approach import MAX_POINTS, Approach, z_grid
 from ..afm.tiprun import TipRun
 from ..errors import SpringnetError
-from ..io.loader import line_of
+from ..io.loader import where
 from ..results import Result
 from .base import SOLVER_KEYS, Experiment, Field, parse_block, parse_solver, register
 from .tapping import (CANTILEVER_FIELDS, STEADY_FIELDS, TAPPING_SOLVER, TIP_FIELDS, parse_cantilever, parse_tip)
@@ -55,16 +55,20 @@ class ApproachCurve(Experiment):
         p["solver"] = parse_solver(p["solver"], file, TAPPING_SOLVER)
         z = p["z_c"]
 
-        def refuse(key, problem):
-            raise SpringnetError(problem, file=file, line=line_of(raw, key) or getattr(raw, "line", None), context=ctx)
+        def refuse(key, problem, block=raw):
+            raise SpringnetError(problem, context=ctx, **where(block, key, file))
+        grid = raw.get("z_c")
         if not z["step"] > 0:
-            refuse("z_c", f"z_c.step = {z['step']:g} m must be positive")
+            refuse("step", f"z_c.step = {z['step']:g} m must be positive", grid)
         if z["from"] == z["to"]:
-            refuse("z_c", "z_c.from and z_c.to are the same: give a range")
+            refuse("to", "z_c.from and z_c.to are the same: give a range", grid)
         n = abs(z["from"] - z["to"]) / z["step"] + 1
-        if n * (2 if p["retract"] else 1) > MAX_POINTS:
-            refuse("z_c", f"the grid has {n:.0f} points per direction; springnet runs at most {MAX_POINTS} "
-                          "(make step larger)")
+        directions = 2 if p["retract"] else 1
+        if n * directions > MAX_POINTS:
+            count = f"{int(n)}" if n < 1e15 else f"about {n:.3g}"
+            smallest = abs(z["from"] - z["to"]) / (MAX_POINTS // directions - 1)
+            refuse("step", f"the grid has {count} points per direction; springnet runs at most {MAX_POINTS} "
+                           f"(make step at least {smallest:.3g} m)", grid)
         if not p["jump_ratio"] > 0:
             refuse("jump_ratio", f"jump_ratio = {p['jump_ratio']:g} must be positive")
         if p["samples_per_period"] < 1:

@@ -1,12 +1,13 @@
 """Experiment registry and strict, unit-checked parsing of experiment blocks."""
 from __future__ import annotations
 
+import contextvars
 from collections.abc import Mapping
 from dataclasses import dataclass
 
 from ..errors import SpringnetError, did_you_mean, unknown_key
-from ..io.loader import LineDict, expect_text, kind_of, line_of, shorten
-from ..io.units import quantity
+from ..io.loader import LineDict, expect_text, kind_of, shorten, where
+from ..io.units import implausible, is_bare, quantity
 from ..solver.budget import MAX_STEPS_PER_PERIOD
 
 
@@ -125,6 +126,8 @@ def parse_value(value, f: Field, what: str):
         if not isinstance(value, list):
             value = [value]
         return [quantity(v, f.unit, what=f"{what}[{i}]") for i, v in enumerate(value)]
+    if f.kind == "mapping" and value is not None and not isinstance(value, dict) and f.fields is not SOLVER_KEYS:
+        raise SpringnetError(f"{what} = {kind_of(value)} must be a mapping" + (f" ({f.doc})" if f.doc else ""))
     return value
 
 
@@ -137,27 +140,51 @@ def parse_block(raw, fields: dict, *, file=None, context=None, allow_type=True) 
     if raw is None:
         raw = {}
     if not isinstance(raw, dict):
-        raise SpringnetError("must be a mapping", file=file, context=context,
-                             line=getattr(raw, "line", None))
+        raise SpringnetError(f"must be a mapping, not {kind_of(raw)}", context=context, **where(raw, None, file))
     allowed = list(fields) + (["type"] if allow_type else [])
     out = {}
     for key, value in raw.items():
-        line = raw.line_of(key) if isinstance(raw, LineDict) else None
+        loc = where(raw, key, file)
         if key not in allowed:
-            raise SpringnetError(unknown_key(shorten(key), allowed), file=file, line=line, context=context)
+            raise SpringnetError(unknown_key(shorten(key), allowed), context=context, **loc)
         if key == "type":
             continue
         try:
             out[key] = parse_value(value, fields[key], key)
         except SpringnetError as err:
-            raise err.located(file=file, line=line, context=context) from None
+            raise err.located(context=context, **loc) from None
+        noted = _BARE.get()
+        if noted is not None and fields[key].kind == "quantity" and fields[key].unit and is_bare(value):
+            noted.append((key, value, fields[key].unit, out[key], loc, context))
     for key, f in fields.items():
         if key not in out:
             if f.required:
-                raise SpringnetError(f"missing key '{key}'" + (f" ({f.doc})" if f.doc else ""), file=file,
-                                     line=getattr(raw, "line", None), context=context)
+                raise SpringnetError(f"missing key '{key}'" + (f" ({f.doc})" if f.doc else ""), context=context,
+                                     **where(raw, None, file))
             out[key] = f.default
     return out
+
+
+_BARE = contextvars.ContextVar("springnet_bare_numbers", default=None)    # parse_block notes bare numbers here
+
+
+def parse_checked(exp: "Experiment", raw, file=None):
+    """``exp.parse(raw, file)`` and the warnings on its bare numbers that io.units.PLAUSIBLE finds implausible
+    for the run (e.g. a tapping ``z_c: 80``, 80 m): ``(params, warnings)``."""
+    token = _BARE.set([])
+    try:
+        params = exp.parse(raw, file)
+        noted = _BARE.get()
+    finally:
+        _BARE.reset(token)
+    a01 = getattr(params.get("cantilever"), "free_amplitude", None)
+    warnings = []
+    for key, value, unit, si, loc, context in noted:
+        text = implausible(key, value, unit, si, a01)
+        if text:
+            at = ":".join(str(x) for x in (loc["file"], loc["line"]) if x)
+            warnings.append(": ".join(part for part in (at, context, text) if part))
+    return params, warnings
 
 
 def parse_solver(raw, file=None, defaults=None) -> dict:
@@ -170,41 +197,41 @@ def parse_solver(raw, file=None, defaults=None) -> dict:
         raise SpringnetError("solver: must be a mapping such as {method: Radau, rtol: 1e-10}, or a backend name "
                              "(scipy, compiled)", file=file)
     for key, value in raw.items():
-        line = raw.line_of(key) if isinstance(raw, LineDict) else None
+        loc = where(raw, key, file)
         if key not in SOLVER_KEYS:
-            raise SpringnetError(unknown_key(shorten(key), SOLVER_KEYS), file=file, line=line, context="solver")
+            raise SpringnetError(unknown_key(shorten(key), SOLVER_KEYS), context="solver", **loc)
         unit = SOLVER_KEYS[key].unit
         try:
             out[key] = expect_text(value, f"solver.{key}") if unit is None else quantity(value, unit, what=f"solver.{key}")
         except SpringnetError as err:
-            raise err.located(file=file, line=line) from None
+            raise err.located(**loc) from None
         if key in SOLVER_CHOICES and out[key] not in SOLVER_CHOICES[key]:
             raise SpringnetError(f"solver.{key} '{shorten(out[key])}' is unknown" + did_you_mean(out[key], SOLVER_CHOICES[key])
-                                 + f" (known: {', '.join(SOLVER_CHOICES[key])})", file=file, line=line)
+                                 + f" (known: {', '.join(SOLVER_CHOICES[key])})", **loc)
         if unit is not None and not out[key] > 0:
-            raise SpringnetError(f"solver.{key} must be positive", file=file, line=line)
+            raise SpringnetError(f"solver.{key} must be positive", **loc)
     return out
 
 
 def experiment_for(raw, file=None) -> "Experiment":
     if not isinstance(raw, dict):
-        raise SpringnetError("experiment: must be a mapping with a type", file=file, line=getattr(raw, "line", None))
+        raise SpringnetError("experiment: must be a mapping with a type", **where(raw, None, file))
     etype = raw.get("type")
-    line = raw.line_of("type") if isinstance(raw, LineDict) else None
+    loc = where(raw, "type", file)
     if etype is None:
         raise SpringnetError(f"experiment: missing key 'type' (one of {', '.join(sorted(REGISTRY))})",
-                             file=file, line=getattr(raw, "line", None))
-    etype = expect_text(etype, "experiment type", file=file, line=line)
+                             **where(raw, None, file))
+    etype = expect_text(etype, "experiment type", **loc)
     if etype not in REGISTRY:
         raise SpringnetError(f"unknown experiment type '{shorten(etype)}'" + did_you_mean(etype, REGISTRY)
-                             + f" (known: {', '.join(sorted(REGISTRY))})", file=file, line=line)
+                             + f" (known: {', '.join(sorted(REGISTRY))})", **loc)
     return REGISTRY[etype]
 
 
 def check_step_times(p: dict, raw, file=None, context=None) -> dict:
     """Relaxation and creep: 0 <= t_step < duration, and at least two points."""
     def refuse(key, problem):
-        raise SpringnetError(problem, file=file, line=line_of(raw, key), context=context)
+        raise SpringnetError(problem, context=context, **where(raw, key, file))
 
     if not p["duration"] > 0:
         refuse("duration", f"duration = {p['duration']:g} s must be positive")

@@ -10,7 +10,7 @@ from ..afm.observables import DENSE_PER_PERIOD, NEAR_GAP, extra_samples, resolve
 from ..afm.scene import QUADRATURES
 from ..errors import SpringnetError
 from ..results import Result
-from ..io.loader import line_of
+from ..io.loader import where
 from .base import MAX_POINTS, SOLVER_KEYS, Experiment, Field, parse_solver, register
 from .tapping import TAPPING_SOLVER, TIP_FIELDS, TipRun, parse_tip
 
@@ -36,16 +36,17 @@ class Prescribed(Experiment):
         p["tip"] = parse_tip(p["tip"], file)
         p["solver"] = parse_solver(p["solver"], file, TAPPING_SOLVER)
         if not p["amplitude"] > 0 or not p["frequency"] > 0 or p["cycles"] < 1:
-            raise SpringnetError("amplitude and frequency must be positive and cycles at least 1", file=file,
-                                 context="experiment prescribed")
+            bad = next(k for k in ("amplitude", "frequency", "cycles") if not p[k] > (0 if k != "cycles" else 0.5))
+            raise SpringnetError("amplitude and frequency must be positive and cycles at least 1",
+                                 context="experiment prescribed", **where(raw, bad, file))
         if p["amplitude"] > MAX_AMPLITUDE:
             raise SpringnetError(f"amplitude = {p['amplitude']:g} m is above the {MAX_AMPLITUDE:g} m springnet accepts",
-                                 file=file, line=line_of(raw, "amplitude"), context="experiment prescribed")
+                                 context="experiment prescribed", **where(raw, "amplitude", file))
         if p["samples_per_period"] < 1 or p["cycles"] * p["samples_per_period"] > MAX_POINTS:
             raise SpringnetError(f"cycles x samples_per_period = {p['cycles']} x {p['samples_per_period']} must lie "
-                                 f"between 1 and the {MAX_POINTS} samples springnet records", file=file,
-                                 line=line_of(raw, "samples_per_period") or line_of(raw, "cycles"),
-                                 context="experiment prescribed")
+                                 f"between 1 and the {MAX_POINTS} samples springnet records",
+                                 context="experiment prescribed",
+                                 **where(raw, "samples_per_period" if "samples_per_period" in raw else "cycles", file))
         return p
 
     def run(self, model, p):

@@ -6,7 +6,7 @@ from __future__ import annotations
 
 from ..afm.ramp import RampRun, schedule
 from ..errors import SpringnetError
-from ..io.loader import line_of
+from ..io.loader import where
 from ..results import Result
 from .base import MAX_POINTS, SOLVER_KEYS, Experiment, Field, parse_solver, register
 from .tapping import CANTILEVER_FIELDS, TIP_FIELDS, parse_cantilever, parse_tip
@@ -43,7 +43,7 @@ class Ramp(Experiment):
         ctx = "experiment ramp"
 
         def refuse(key, problem):
-            raise SpringnetError(problem, file=file, line=line_of(raw, key) or getattr(raw, "line", None), context=ctx)
+            raise SpringnetError(problem, context=ctx, **where(raw, key, file))
 
         p["cantilever"] = parse_cantilever(p["cantilever"], file)
         p["tip"] = parse_tip(p["tip"], file)

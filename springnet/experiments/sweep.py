@@ -25,7 +25,7 @@ import numpy as np
 
 from ..afm.cantilever import DEFAULT_Q
 from ..errors import SimulationError, SpringnetError, did_you_mean
-from ..io.loader import LineDict, kind_of, line_of, shorten
+from ..io.loader import LineDict, kind_of, shorten, where
 from ..io.loader import plain as _plain
 from ..io.units import quantity
 from ..network.graph import build_network
@@ -69,9 +69,11 @@ class Sweep(Experiment):
         p = super().parse(raw, file)
         base = p["base"]
 
-        def refuse(problem, where, key=None):
-            line = line_of(where, key) if key is not None else getattr(where, "line", None)
-            raise SpringnetError(problem, file=file, line=line or line_of(raw, "base"), context="experiment sweep")
+        def refuse(problem, block, key=None):
+            loc = where(block, key, file)
+            if loc["line"] is None and loc["file"] == file:
+                loc = where(raw, "base", file)
+            raise SpringnetError(problem, context="experiment sweep", **loc)
 
         if not isinstance(base, dict):
             refuse(f"base: must be a tapping experiment block (a mapping), not {kind_of(base)}", raw, "base")
@@ -88,10 +90,12 @@ class Sweep(Experiment):
         vary = p["vary"]
         if not isinstance(vary, dict) or not vary:
             refuse("vary: must map names to lists of values", raw, "vary")
-        for key in vary:
+        for key, values in vary.items():
             if not (isinstance(key, str) and _VARY_NAME.fullmatch(key)):
                 refuse(f"vary: '{shorten(key)}' is not a name such as setpoint, z_c, f0, cantilever.k, tip.R or "
                        "parameters.NAME", vary, key)
+            if isinstance(values, list) and not values:
+                refuse(f"vary: {key}: the list is empty, a grid of no points: give one value or more", vary, key)
         p["vary_raw"] = vary
         return p
 
@@ -101,10 +105,10 @@ class Sweep(Experiment):
         vary = p["vary_raw"]
         axes, labels, targets = {}, {}, {}
         for key, values in vary.items():
-            line = vary.line_of(key) if isinstance(vary, LineDict) else None
+            loc = where(vary, key, file)
             vals = values if isinstance(values, list) else [values]
-            targets[key] = self._target(model, key, file, line)
-            axes[key] = [self._value(model, targets[key], key, v, file, line) for v in vals]
+            targets[key] = self._target(model, key, loc["file"], loc["line"])
+            axes[key] = [self._value(model, targets[key], key, v, loc["file"], loc["line"]) for v in vals]
             labels[key] = [v if isinstance(v, str) else f"{v:g}" for v in vals]     # as written, for messages
         names = list(axes)
         index = list(itertools.product(*[range(len(axes[k])) for k in names]))

@@ -8,7 +8,7 @@ from __future__ import annotations
 import copy
 
 from ..errors import SpringnetError
-from ..io.loader import line_of
+from ..io.loader import locate, where
 from ..afm.cantilever import Cantilever, Tip, DEFAULT_Q, DEFAULT_RATIOS
 from ..afm.tiprun import START_CHOICES, STIFF_THRESHOLD, TipRun  # noqa: F401 - TipRun: what sweep, prescribed run
 from ..results import Result
@@ -51,13 +51,13 @@ TAPPING_SOLVER = {"rtol": 1e-9, "backend": "auto"}
 def _bimodal_list(raw, file=None):
     """``free_amplitude: [A_01, A_02]`` (a bimodal drive) as free_amplitude and free_amplitude_2."""
     fa = raw.get("free_amplitude")
-    line = line_of(raw, "free_amplitude")
+    loc = where(raw, "free_amplitude", file)
     if len(fa) != 2:
         raise SpringnetError(f"free_amplitude lists {len(fa)} amplitudes: give one (mode 1) or two (a bimodal drive "
-                             "of modes 1 and 2, e.g. [100 nm, 2 nm])", file=file, line=line, context="experiment cantilever")
+                             "of modes 1 and 2, e.g. [100 nm, 2 nm])", context="experiment cantilever", **loc)
     if raw.get("free_amplitude_2") is not None:
         raise SpringnetError("free_amplitude lists two amplitudes and free_amplitude_2 is given too: give A_02 once",
-                             file=file, line=line, context="experiment cantilever")
+                             context="experiment cantilever", **loc)
     out = copy.copy(raw)          # keeps the line numbers (LineDict)
     out["free_amplitude"], out["free_amplitude_2"] = fa[0], fa[1]
     return out
@@ -66,15 +66,19 @@ def _bimodal_list(raw, file=None):
 def parse_cantilever(raw, file=None):
     if isinstance(raw, dict) and isinstance(raw.get("free_amplitude"), list):
         raw = _bimodal_list(raw, file)
-    c = parse_block(raw, CANTILEVER_FIELDS, file=file, context="experiment cantilever", allow_type=False)
-    where = {"file": file, "line": getattr(raw, "line", None), "context": "experiment cantilever"}
+    ctx = "experiment cantilever"
+    c = parse_block(raw, CANTILEVER_FIELDS, file=file, context=ctx, allow_type=False)
     Q = c["Q"] if c["Q"] is not None else list(DEFAULT_Q)
-    modes = c["modes"] if c["modes"] is not None else len(Q)
-    if modes > len(Q):
-        raise SpringnetError(f"cantilever.modes = {modes} but Q lists only {len(Q)} quality factors "
-                             "(give one Q per mode)", **where)
+    if c["modes"] is not None:
+        modes, key = c["modes"], "modes"
+        if modes > len(Q):
+            raise SpringnetError(f"cantilever.modes = {modes} but Q lists only {len(Q)} quality factors "
+                                 "(give one Q per mode)", context=ctx, **where(raw, "modes", file))
+    else:
+        modes, key = len(Q), "Q"
     if modes < 1 or modes > 3:
-        raise SpringnetError("cantilever.modes must be 1, 2 or 3", **where)
+        said = f"cantilever.modes = {modes}" if key == "modes" else f"cantilever.Q lists {modes} quality factors"
+        raise SpringnetError(f"{said} ({modes} modes); 1 to 3 modes are supported", context=ctx, **where(raw, key, file))
     ratios = c["frequency_ratios"] if c["frequency_ratios"] is not None else list(DEFAULT_RATIOS)
     if len(ratios) == len(DEFAULT_RATIOS) - 1 and ratios[0] != 1.0:
         ratios = [1.0] + ratios
@@ -82,7 +86,7 @@ def parse_cantilever(raw, file=None):
         return Cantilever(k=c["k"], f0=c["f0"], Q=Q[:modes], free_amplitude=c["free_amplitude"], ratios=ratios,
                           drive_frequency=c["drive_frequency"], free_amplitude_2=c["free_amplitude_2"])
     except SpringnetError as err:
-        raise err.located(**where) from None
+        raise locate(err, raw, file, ctx) from None
 
 
 def parse_tip(raw, file=None):
@@ -90,7 +94,7 @@ def parse_tip(raw, file=None):
     try:
         return Tip(**t)
     except SpringnetError as err:
-        raise err.located(file=file, line=getattr(raw, "line", None), context="experiment tip") from None
+        raise locate(err, raw, file, "experiment tip") from None
 
 
 @register
@@ -121,10 +125,10 @@ class Tapping(Experiment):
         p["solver"] = parse_solver(p["solver"], file, TAPPING_SOLVER)
         if p["attraction_on_sample"]:
             raise SpringnetError("attraction_on_sample: true is not supported yet (the attraction acts on the tip only)",
-                                 file=file, context="experiment tapping")
+                                 context="experiment tapping", **where(raw, "attraction_on_sample", file))
         if all(p[key] is None for key in self.requires_one_of):
-            raise SpringnetError("give z_c (e.g. 80 nm) or a setpoint (A_1/A_01)", file=file,
-                                 context="experiment tapping")
+            raise SpringnetError("give z_c (e.g. 80 nm) or a setpoint (A_1/A_01)", context="experiment tapping",
+                                 **where(raw, None, file))
         return p
 
     def run(self, model, p):

@@ -46,23 +46,44 @@ def kind_of(value) -> str:
     return repr(shorten(value)) if isinstance(value, str) else shorten(value)
 
 
-def expect_text(value, what: str, *, file=None, line=None, context=None) -> str:
+def expect_text(value, what: str, *, file=None, line=None, context=None, written=None) -> str:
     """``value`` as a string; a mapping, list, true/false or nothing where text belongs is an error.
-    Numbers are accepted (a node may be called 1)."""
+    Numbers are accepted (a node may be called 1). ``written``: the text YAML read as a boolean, if known."""
     huge = isinstance(value, int) and abs(value).bit_length() > 4 * SHOWN
     if isinstance(value, (str, int, float)) and not isinstance(value, bool) and not huge:
         return str(value)
-    raise SpringnetError(f"{what} must be a name (text), not {kind_of(value)}", file=file, line=line,
-                         context=context)
+    raise SpringnetError(f"{what} must be a name (text), not {kind_of(value)}" + yaml_bool_note(value, written),
+                         file=file, line=line, context=context)
+
+
+def yaml_bool_note(value, written=None, example=None) -> str:
+    """For a boolean where a name belongs: that YAML read the word as true/false, and how to quote it
+    (``example``: the quoted form to show, default the word in quotes)."""
+    if not isinstance(value, bool):
+        return ""
+    word = shorten(written, 20) if written else None
+    read = f"YAML reads {word} unquoted as {kind_of(value)}" if word else \
+        "YAML reads yes, no, on, off, true and false unquoted as booleans"
+    return f" ({read}: write the name in quotes, e.g. {example or repr(word or 'yes')})"
+
+
+def written_bool(container, key):
+    """The text YAML read as a boolean at ``key`` (an index of a list) of ``container``, or None."""
+    return getattr(container, "yaml_bools", {}).get(key)
 
 
 class LineDict(dict):
+    """A YAML mapping with the line of itself (``line``) and of each key (``key_lines``). A value put in
+    from elsewhere than the file (a ``--set`` override) records where in ``origins`` (key -> (file, line));
+    a mapping that came whole from elsewhere has that in ``file`` (and no lines)."""
     line: int | None = None
     file: str | None = None
 
     def __init__(self, *a, **kw):
         super().__init__(*a, **kw)
         self.key_lines: dict = {}
+        self.origins: dict = {}
+        self.yaml_bools: dict = {}       # key -> the text YAML read as a boolean (yes, off, ...)
 
     def line_of(self, key):
         return self.key_lines.get(key, self.line)
@@ -70,10 +91,12 @@ class LineDict(dict):
 
 class LineList(list):
     line: int | None = None
+    file: str | None = None
 
     def __init__(self, *a):
         super().__init__(*a)
         self.item_lines: list = []
+        self.yaml_bools: dict = {}       # index -> the text YAML read as a boolean
 
     def line_of(self, i):
         if 0 <= i < len(self.item_lines):
@@ -121,6 +144,8 @@ def _construct_mapping(loader, node, deep=True):
             own.add(key)
         out[key] = loader.construct_object(value_node, deep=True)
         out.key_lines[key] = key_node.start_mark.line + 1
+        if value_node.tag == _BOOL_TAG:
+            out.yaml_bools[key] = value_node.value
     return out
 
 
@@ -132,16 +157,30 @@ def _construct_int(loader, node):
                              line=node.start_mark.line + 1) from None
 
 
+def _construct_float(loader, node):
+    value = loader.construct_yaml_float(node)
+    mantissa = node.value.lower().replace("_", "").split("e")[0]
+    if value == 0 and any(c in "123456789" for c in mantissa) and "." in node.value:
+        raise SpringnetError(f"the number {shorten(node.value)} is too small (beyond double precision: it would be 0)",
+                             line=node.start_mark.line + 1)
+    return value
+
+
 def _construct_sequence(loader, node, deep=True):
     out = LineList(loader.construct_object(child, deep=True) for child in node.value)
     out.line = node.start_mark.line + 1
     out.item_lines = [child.start_mark.line + 1 for child in node.value]
+    out.yaml_bools = {i: child.value for i, child in enumerate(node.value) if child.tag == _BOOL_TAG}
     return out
+
+
+_BOOL_TAG = "tag:yaml.org,2002:bool"
 
 
 _Loader.add_constructor(yaml.resolver.BaseResolver.DEFAULT_MAPPING_TAG, _construct_mapping)
 _Loader.add_constructor(yaml.resolver.BaseResolver.DEFAULT_SEQUENCE_TAG, _construct_sequence)
 _Loader.add_constructor("tag:yaml.org,2002:int", _construct_int)
+_Loader.add_constructor("tag:yaml.org,2002:float", _construct_float)
 
 
 def _children(node):
@@ -274,3 +313,53 @@ def line_of(container, key):
     if isinstance(container, (LineDict, LineList)):
         return container.line_of(key)
     return None
+
+
+def where(container, key=None, file=None) -> dict:
+    """Where a key of a mapping (``key`` None: the mapping itself) was written, as ``file=``, ``line=`` of a
+    SpringnetError: its override's label (``--set experiment.z_c=80``) if it was put in from elsewhere, else
+    ``file`` (the file being read) and the line of the key."""
+    origins = getattr(container, "origins", None)
+    if key is not None and origins and key in origins:
+        ofile, oline = origins[key]
+        return {"file": ofile, "line": oline}
+    own = getattr(container, "file", None)
+    if own is not None:                       # the whole mapping came from an override: it has no lines
+        return {"file": own, "line": None}
+    line = line_of(container, key) if key is not None else getattr(container, "line", None)
+    return {"file": file, "line": line}
+
+
+def locate(err: SpringnetError, raw, file=None, context=None) -> SpringnetError:
+    """``err`` located where the user wrote what it is about: the key of the block ``raw`` it names
+    (``err.key``; dotted for a sub-block, ``cantilever.Q``), else ``raw`` itself. An error that already names
+    its file is left as it is."""
+    node, parts = raw, (err.key or "").split(".") if err.key else []
+    for i, part in enumerate(parts):
+        if i < len(parts) - 1 and isinstance(node, dict) and isinstance(node.get(part), dict):
+            node = node[part]
+            continue
+        if not (isinstance(node, dict) and part in node):
+            part = None          # not written (a default): the block the key would be in
+        return err.located(context=context, **where(node, part, file))
+    return err.located(context=context, **where(node, None, file))
+
+
+def mark_origin(value, label: str):
+    """``value`` (put into a block from elsewhere than its file, e.g. by ``--set``) with every mapping and list
+    in it located at ``label`` (and no line: its lines were those of the override's own text)."""
+    if isinstance(value, (LineDict, LineList)):
+        value.file = label
+        value.line = None
+        if isinstance(value, LineDict):
+            value.key_lines = {}
+            value.origins = {}
+        else:
+            value.item_lines = []
+    if isinstance(value, dict):
+        for v in value.values():
+            mark_origin(v, label)
+    elif isinstance(value, list):
+        for v in value:
+            mark_origin(v, label)
+    return value

@@ -6,8 +6,9 @@ import os
 from dataclasses import dataclass, field
 from pathlib import Path
 
-from ..errors import SpringnetError, did_you_mean
-from .loader import LineDict, LineList, check_keys, expect_text, kind_of, load_yaml_file, load_yaml_text, shorten
+from ..errors import SpringnetError, did_you_mean, unknown_key
+from .loader import (LineDict, LineList, check_keys, expect_text, kind_of, load_yaml_file, load_yaml_text, shorten,
+                     written_bool, yaml_bool_note)
 
 TOP_KEYS = {     # the keys of a model or scene file, with what the docs and the JSON schema say of each
     "name": "the model's name (default: the file name without .yaml)",
@@ -123,17 +124,23 @@ def resolve_path(name_or_path, base_dir: Path | None = None) -> Path:
                          + " (not a file, and not a preset: see 'springnet presets')")
 
 
-def load_spec(name_or_path, *, base_dir: Path | None = None, _depth: int = 0) -> ModelSpec:
+def load_spec(name_or_path, *, base_dir: Path | None = None, _chain: tuple = ()) -> ModelSpec:
+    """The ModelSpec of a preset name or a model or scene file. ``_chain``: the scene files whose ``model:``
+    led here, as (name in messages, resolved path), outermost first."""
     path = resolve_path(name_or_path, base_dir)
     data = load_yaml_file(path)
     given = Path(str(name_or_path))
-    label = str(name_or_path) if (_depth == 0 and _probe(given, "is_file", str(name_or_path))) else str(path)
-    return spec_from_data(data, label, path.parent, _depth)
+    label = str(name_or_path) if (not _chain and _probe(given, "is_file", str(name_or_path))) else str(path)
+    return spec_from_data(data, label, path.parent, _chain=_chain + ((label, path.resolve()),))
 
 
-def _load_reference(ref: str, source_dir, depth, file, line) -> ModelSpec:
+MAX_SCENE_DEPTH = 4        # a scene's model: may name a scene, whose model: may name one, ... this many times
+
+
+def _load_reference(ref: str, source_dir, chain, file, line) -> ModelSpec:
     """The model a scene's ``model:`` names: a preset, or a .yaml/.yml file that looks like a model.
-    Nothing of a file that is not a model file is quoted (``model: /etc/passwd``)."""
+    Nothing of a file that is not a model file is quoted (``model: /etc/passwd``). ``chain``: the scene files
+    that led here, this one last; a file among them again is a cycle."""
     def refuse(why):
         return SpringnetError(f"model: '{shorten(ref)}' is not a springnet model file ({why})", file=file, line=line)
 
@@ -144,16 +151,27 @@ def _load_reference(ref: str, source_dir, depth, file, line) -> ModelSpec:
             problem = err.problem if err.file is None else f"model: '{shorten(ref)}': {err.problem}"
             raise SpringnetError(problem, file=file, line=line) from None
 
+    if len(chain) > MAX_SCENE_DEPTH:
+        raise SpringnetError(f"scene files nest more than {MAX_SCENE_DEPTH} deep "
+                             f"({' -> '.join(shorten(name, 40) for name, _ in chain)} -> {shorten(ref, 40)}); "
+                             "let a scene name the model file itself", file=file, line=line)
     if not ref.lower().endswith(MODEL_SUFFIXES):
         if ref in preset_names():
-            return load_spec(presets_dir() / f"{ref}.yaml", _depth=depth + 1)
+            return load_spec(presets_dir() / f"{ref}.yaml", _chain=chain)
         resolve()
         raise refuse(".yaml or .yml")
     path = resolve()
+    resolved = path.resolve()
+    seen = [resolved_path for _, resolved_path in chain]
+    if resolved in seen:
+        names = [shorten(name, 60) for name, _ in chain[seen.index(resolved):]] + [shorten(chain[seen.index(resolved)][0], 60)]
+        raise SpringnetError(f"model: '{shorten(ref)}' refers back to a scene that leads here: the scene files form a "
+                             f"cycle ({' -> '.join(names)}); a scene's model: must end at a model file",
+                             file=file, line=line)
     data = load_yaml_file(path)
     if not any(key in TOP_KEYS for key in data):
         raise refuse("none of its keys is a model key such as elements:")
-    return spec_from_data(data, str(path), path.parent, depth + 1)
+    return spec_from_data(data, str(path), path.parent, _chain=chain + ((str(path), resolved),))
 
 
 def spec_from_text(text: str, filename: str = "<string>") -> ModelSpec:
@@ -163,17 +181,18 @@ def spec_from_text(text: str, filename: str = "<string>") -> ModelSpec:
     return spec_from_data(data, filename, Path.cwd())
 
 
-def spec_from_data(data, file: str, source_dir: Path | None = None, _depth: int = 0) -> ModelSpec:
+def spec_from_data(data, file: str, source_dir: Path | None = None, _chain: tuple = ()) -> ModelSpec:
     if not isinstance(data, LineDict):
         data = _to_linedict(data)
     check_keys(data, TOP_KEYS, file=file)
     if "model" in data:
-        return _scene(data, file, source_dir, _depth)
+        return _scene(data, file, source_dir, _chain or ((file, None),))
     spec = ModelSpec(name=_text(data, "name", file, Path(file).stem), file=file, source_dir=source_dir,
                      description=_text(data, "description", file), reference=_text(data, "reference", file))
     probe = data.get("probe", "surface")
     if not isinstance(probe, str) or not probe:
-        raise SpringnetError(f"probe must be a node name, not {kind_of(probe)}", file=file, line=data.line_of("probe"))
+        raise SpringnetError(f"probe must be a node name, not {kind_of(probe)}"
+                             + yaml_bool_note(probe, written_bool(data, "probe")), file=file, line=data.line_of("probe"))
     if probe == "ground":
         raise SpringnetError("probe: 'ground' is the fixed node and cannot be probed; name the node the tip touches "
                              "(e.g. probe: surface)", file=file, line=data.line_of("probe"))
@@ -209,9 +228,7 @@ def _text(data, key, file, default=""):
     return expect_text(value, f"{key}:", file=file, line=data.line_of(key))
 
 
-def _scene(data, file, source_dir, depth):
-    if depth > 4:
-        raise SpringnetError("scene files nest too deeply (model: refers to another scene)", file=file)
+def _scene(data, file, source_dir, chain):
     for key in ("elements", "tip_force", "probe"):
         if key in data:
             raise SpringnetError(f"a scene file (with model:) cannot also define {key}:", file=file, line=data.line_of(key))
@@ -219,7 +236,7 @@ def _scene(data, file, source_dir, depth):
     if not isinstance(ref, str) or not ref:
         raise SpringnetError(f"model: must be a preset name or a path, not {kind_of(ref)}", file=file,
                              line=data.line_of("model"))
-    base = _load_reference(ref, source_dir, depth, file, data.line_of("model"))
+    base = _load_reference(ref, source_dir, chain, file, data.line_of("model"))
     for key in ("name", "description", "reference"):
         if key in data:
             setattr(base, key, _text(data, key, file))
@@ -319,16 +336,36 @@ def _read_elements(spec, data, file):
         if etype not in REGISTRY:
             raise SpringnetError(f"unknown element type '{shorten(etype)}'" + did_you_mean(etype, REGISTRY)
                                  + f" (known: {', '.join(sorted(REGISTRY))})", file=file, line=line, context=ctx)
+        cls = REGISTRY[etype]
+        allowed = ("type", "between", "name") + tuple(cls.params) + cls.extra_keys
+        unknown = [key for key in item if key not in allowed]
+
+        def refuse_unknown(context):
+            raise SpringnetError(unknown_key(shorten(unknown[0]), allowed) + f" ({etype} takes: {', '.join(allowed[3:])})",
+                                 file=file, line=line, context=context)
         between = item.get("between")
+        if unknown and not (isinstance(between, list) and len(between) == 2
+                            and all(isinstance(n, (str, int)) and not isinstance(n, bool) for n in between)):
+            refuse_unknown(f"{ctx} ({etype})")      # (a misspelt between: is the unknown key)
+        if isinstance(between, list) and len(between) == 2 and any(isinstance(n, bool) for n in between):
+            k = next(j for j, n in enumerate(between) if isinstance(n, bool))
+            written = written_bool(between, k)
+            quoted = [repr(shorten(written or "yes", 20)) if j == k else shorten(n, 30) for j, n in enumerate(between)]
+            raise SpringnetError(f"between: {kind_of(between[k])} is not a node name"
+                                 + yaml_bool_note(between[k], written, f"between: [{', '.join(quoted)}]"),
+                                 file=file, line=line, context=f"{ctx} ({etype})")
         if (not isinstance(between, list) or len(between) != 2
-                or not all(isinstance(n, (str, int)) and not isinstance(n, bool) for n in between)):
+                or not all(isinstance(n, (str, int)) for n in between)):
             raise SpringnetError("between: must list two node names, e.g. [surface, ground]",
                                  file=file, line=line, context=f"{ctx} ({etype})")
         a, b = (expect_text(n, "between:", file=file, line=line, context=f"{ctx} ({etype})") for n in between)
         name = item.get("name")
         if name is not None:
-            name = expect_text(name, "name", file=file, line=line, context=f"{ctx} ({etype} {a}-{b})")
+            name = expect_text(name, "name", file=file, line=line, context=f"{ctx} ({etype} {a}-{b})",
+                               written=written_bool(item, "name"))
         es = ElementSpec(index=i + 1, type=etype, a=a, b=b, raw=item, line=line, name=name, file=file)
+        if unknown:
+            refuse_unknown(es.context)
         if a == b:
             raise SpringnetError(f"joins the same node '{shorten(a)}' to itself", file=file, line=line, context=es.context)
         spec.elements.append(es)

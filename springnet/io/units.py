@@ -15,6 +15,7 @@ import functools
 import math
 import re
 import numbers
+import sys
 from fractions import Fraction
 
 from ..errors import SpringnetError
@@ -51,22 +52,38 @@ def quantity(value, unit: str | None, *, what: str = "value") -> float:
             out = float(value)
         except OverflowError:
             raise SpringnetError(f"{what} = {shorten(value)} is too large (beyond double precision)") from None
+        written = out
     else:
         text = value.strip()
+        m = _NUMBER.match(text)
+        written = float(m.group(1)) if m else None
         try:
             out = float(text)
         except ValueError:
             out = _parse_with_pint(text, unit, what)
-    return _finite(out, value, what)
+        if m and written == 0 and not _is_zero(m.group(1)):
+            written = math.inf               # a nonzero number written with an exponent below double precision
+    return _finite(out, value, what, written)
 
 
-def _finite(out: float, value, what: str) -> float:
+def _is_zero(number_text: str) -> bool:
+    """Whether a decimal number's text (``0.0e5``, ``-0``) is zero as written (not merely below double precision)."""
+    return not any(c in "123456789" for c in number_text.lower().split("e")[0])
+
+
+def _finite(out: float, value, what: str, written=None) -> float:
+    """``out`` (the SI value of ``value``, whose number as written is ``written``) if it is a finite double
+    that did not underflow: NaN, infinity, values beyond double precision and nonzero values that come out
+    below the smallest normal double (2.2e-308: 0 or a subnormal) are refused."""
     if math.isnan(out):
         raise SpringnetError(f"{what} = {kind_of(value)} is not a number (NaN)")
     if math.isinf(out):
         if isinstance(value, float) or "inf" in str(value).lower():
             raise SpringnetError(f"{what} = {kind_of(value)} is not finite")
         raise SpringnetError(f"{what} = {kind_of(value)} is too large (beyond double precision)")
+    if abs(out) < sys.float_info.min and written not in (None, 0):
+        raise SpringnetError(f"{what} = {kind_of(value)} is too small (beyond double precision: it would be "
+                             + ("0" if out == 0 else "a subnormal number") + f", below {sys.float_info.min:.3g} in SI)")
     return out
 
 
@@ -177,6 +194,53 @@ def check_dimension(value, unit):
         return True
     except SpringnetError:
         return False
+
+
+# ---------------------------------------------------------------------------- bare numbers
+# A bare number is SI. Where it is implausible for its key it was most likely meant in another unit (z_c: 80
+# meaning 80 nm): springnet runs it as written and warns. The rules, one per row (docs/format.md lists them):
+# SI unit, the keys it applies to (None: every key of that unit), the largest plausible value in SI and as
+# said in the warning, the largest as a multiple of the run's free amplitude A_01 (None: no such bound), and
+# the unit the warning suggests.
+PLAUSIBLE = (
+    ("m", ("z_c", "from", "to", "free_amplitude", "free_amplitude_2"), 1e-3, "1 mm", 100.0, "nm"),
+    ("s", ("duration",), 3600.0, "1 h", None, "us"),
+    ("N/m", None, 1e6, "1e6 N/m", None, "mN/m"),
+)
+
+
+def is_bare(value) -> bool:
+    """Whether a raw value is a bare number (a number, or a string that is only a number): SI by rule."""
+    if isinstance(value, bool):
+        return False
+    if isinstance(value, numbers.Real):
+        return True
+    if isinstance(value, str):
+        try:
+            float(value.strip())
+            return True
+        except ValueError:
+            return False
+    return False
+
+
+def implausible(key: str, value, unit: str | None, si: float, free_amplitude: float | None = None) -> str | None:
+    """The warning for a bare number ``value`` (read as ``si`` in ``unit``) of ``key`` that a rule of
+    PLAUSIBLE finds implausible, or None. ``free_amplitude``: A_01 of the run, where there is one."""
+    if not unit or not is_bare(value):
+        return None
+    for rule_unit, keys, limit, said, per_a01, meant in PLAUSIBLE:
+        if unit != rule_unit or (keys is not None and key not in keys):
+            continue
+        bounds = [(limit, said)]
+        if per_a01 is not None and free_amplitude and key != "free_amplitude":
+            bounds.append((per_a01 * free_amplitude, f"{per_a01:g} x A_01 = {human(per_a01 * free_amplitude, unit)}"))
+        beyond = [text for bound, text in bounds if abs(si) > bound]
+        if beyond:
+            shown = shorten(value, 30)
+            return (f"{key} = {shown} is read as {shown} {unit} (a bare number is SI), beyond {beyond[0]}: write the "
+                    f"unit meant, e.g. '{shown} {meant}' ('{shown} {unit}' keeps it and silences this warning)")
+    return None
 
 
 # ---------------------------------------------------------------------------- SI factors of unit texts

@@ -49,6 +49,25 @@ def reduced_modulus(p):
     return 1 / ((1 - p["nu_tip"] ** 2) / p["E_tip"] + (1 - p["nu_sample"] ** 2) / p["E_sample"])
 
 
+def static_law(law: str, p: dict, g, v, a0, contact: bool, Es=None):
+    """A static sample law's force on the tip (``tip_force:``, docs/physics.md §6) at gap ``g`` and tip velocity
+    ``v``, without the tip's van der Waals attraction: ``(F_rep, F_diss)``, the DMT repulsion
+    (4/3) E* sqrt(R) delta^(3/2), delta = max(-g, 0), in contact, and García's (``dmt_garcia``, in contact) or
+    Gotsmann's (``dmt_gotsmann``, everywhere) damping. ``p``: the law's parameters (numbers or symbols),
+    ``a0`` the tip's intermolecular distance, ``Es`` the reduced modulus (default: from ``p``)."""
+    delta = sp.Max(-g, 0) if contact else sp.Integer(0)     # (RK stages may overshoot the contact event)
+    if contact:
+        Es = reduced_modulus(p) if Es is None else Es
+        rep = sp.Rational(4, 3) * Es * sp.sqrt(p["R"]) * delta ** sp.Rational(3, 2)
+    else:
+        rep = sp.Integer(0)
+    if law == "dmt_garcia":
+        diss = -p["eta"] * sp.sqrt(p["R"] * delta) * v if contact else sp.Integer(0)
+    else:
+        diss = -p["gamma0"] * sp.exp(-(g + a0) / p["z0"]) * v
+    return rep, diss
+
+
 @register
 class Spring(ElementType):
     """Linear spring: f = k e."""

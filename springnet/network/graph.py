@@ -11,10 +11,10 @@ from dataclasses import dataclass, field
 
 import sympy as sp
 
-from ..errors import SpringnetError, did_you_mean, unknown_key
+from ..errors import SpringnetError, did_you_mean
 from ..io.loader import shorten
 from ..io.model import ModelSpec
-from ..io.units import quantity
+from ..io.units import implausible, quantity
 from .dimensions import check_dimensions
 from .elements import REGISTRY, Custom, split_rate, E_SYM, V_SYM
 
@@ -61,6 +61,7 @@ class Network:
     file: str | None = None
     parameters: dict = field(default_factory=dict)   # name -> SI float (those that were resolved)
     graph: "Graph" = None      # the nodes and the elements joining them (validate)
+    warnings: list = field(default_factory=list)     # on implausible bare numbers (io.units.PLAUSIBLE)
 
     @property
     def nodes(self) -> list[str]:
@@ -87,6 +88,18 @@ class Network:
         raise KeyError(label)
 
 
+def blame(spec: ModelSpec, ref, file, line, context) -> dict:
+    """Where a problem with an element's value is to be reported (``file``, ``line``, ``context`` of a
+    SpringnetError): at the parameter ``ref`` the value comes from when a scene file or ``--set`` gave it (what
+    the user wrote), the element following as context; else at the element."""
+    if ref:
+        pfile, pline = spec.parameter_lines.get(ref, (file, None))
+        if pfile != file:
+            at = f"{file}:{line}" if line else file
+            return {"file": pfile, "line": pline, "context": f"parameter '{ref}' (used by {context} of {at})"}
+    return {"file": file, "line": line, "context": context}
+
+
 def resolve_value(raw, unit, spec: ModelSpec, what: str, context: str, line, file):
     """A number, a quantity string, or the name of a parameter; returns (SI float, ref name or None)."""
     if isinstance(raw, str) and raw.strip() in spec.parameters:
@@ -96,7 +109,7 @@ def resolve_value(raw, unit, spec: ModelSpec, what: str, context: str, line, fil
             return quantity(spec.parameters[ref], unit, what=f"{what} (parameter '{ref}')"), ref
         except SpringnetError as err:
             if pfile != file:       # overridden by a scene file or --set: point there
-                raise SpringnetError(err.problem, file=pfile, line=pline, context=context) from None
+                raise SpringnetError(err.problem, **blame(spec, ref, file, line, context)) from None
             raise SpringnetError(err.problem + f" (parameter '{ref}' at {pfile}:{pline})",
                                  file=file, line=line, context=context) from None
     if isinstance(raw, str) and raw.strip().isidentifier():
@@ -116,6 +129,7 @@ def build_network(spec: ModelSpec) -> Network:
     elements = []
     resolved = {}
     labels = set()
+    warnings = []
     for es in spec.elements:
         cls = REGISTRY[es.type]
         ctx, line, file = es.context, es.line, es.file or spec.file
@@ -123,11 +137,6 @@ def build_network(spec: ModelSpec) -> Network:
             kind = cls(es.raw, parameter_names=list(spec.parameters)) if cls is Custom else cls(es.raw)
         except SpringnetError as err:
             raise err.located(file=file, line=line, context=ctx) from None
-        allowed = ("type", "between", "name") + tuple(kind.params) + kind.extra_keys
-        for key in es.raw:
-            if key not in allowed:
-                raise SpringnetError(unknown_key(shorten(key), allowed) + f" ({es.type} takes: {', '.join(allowed[3:]) or 'force'})",
-                                     file=file, line=line, context=ctx)
         values, refs = {}, {}
         for pname, unit in kind.params.items():
             if cls is Custom:
@@ -140,15 +149,18 @@ def build_network(spec: ModelSpec) -> Network:
             values[pname], refs[pname] = resolve_value(raw, unit, spec, pname, ctx, line, file)
             if refs[pname]:
                 resolved[refs[pname]] = values[pname]
-        for pname in kind.positive:
-            if not values[pname] > 0:
-                raise SpringnetError(f"{pname} = {values[pname]:g} must be positive", file=file, line=line, context=ctx)
-        for pname in kind.nonnegative:
-            if values[pname] < 0:
-                raise SpringnetError(f"{pname} = {values[pname]:g} must not be negative", file=file, line=line, context=ctx)
-        for pname in ("nu_sample", "nu_tip"):
-            if pname in values and not -1 < values[pname] < 0.5 + 1e-12:
-                raise SpringnetError(f"{pname} = {values[pname]:g} must lie in (-1, 0.5]", file=file, line=line, context=ctx)
+        for pname, value in values.items():
+            _note_implausible(warnings, spec, es, pname, refs[pname], kind.params.get(pname), value, file, line, ctx)
+            unit = f" {kind.params[pname]}" if kind.params.get(pname) else ""
+            if pname in kind.positive and not value > 0:
+                problem = f"{pname} = {value:g}{unit} must be positive"
+            elif pname in kind.nonnegative and value < 0:
+                problem = f"{pname} = {value:g}{unit} must not be negative"
+            elif pname in ("nu_sample", "nu_tip") and not -1 < value < 0.5 + 1e-12:
+                problem = f"{pname} = {value:g} must lie in (-1, 0.5]"
+            else:
+                continue
+            raise SpringnetError(problem, **blame(spec, refs[pname], file, line, ctx))
         label = es.name or (refs.get(kind.primary) if kind.primary else None) or f"{es.type}_{es.a}_{es.b}"
         base, n = str(label), 2
         label = base
@@ -167,10 +179,25 @@ def build_network(spec: ModelSpec) -> Network:
         except SpringnetError as err:
             raise err.located(file=file, line=line, context=ctx) from None
         elements.append(el)
-    net = Network(name=spec.name, probe=spec.probe, elements=elements, file=spec.file, parameters=resolved)
+    net = Network(name=spec.name, probe=spec.probe, elements=elements, file=spec.file, parameters=resolved,
+                  warnings=warnings)
     validate(net)
     check_dimensions(net, spec)
     return net
+
+
+def _note_implausible(warnings, spec, es, pname, ref, unit, value, file, line, ctx):
+    """A warning (once per parameter) for an element value written as a bare number that io.units.PLAUSIBLE
+    finds implausible (a stiffness beyond 1e6 N/m), at the line where the number was written."""
+    raw = spec.parameters[ref] if ref else es.raw.get(pname)
+    text = implausible(ref or pname, raw, unit, value)
+    if not text:
+        return
+    pfile, pline = spec.parameter_lines.get(ref, (file, None)) if ref else (file, line)
+    at = ":".join(str(x) for x in (pfile, pline) if x)
+    warning = ": ".join(part for part in (at, None if ref else ctx, text) if part)
+    if warning not in warnings:
+        warnings.append(warning)
 
 
 def own_symbol(pname, index, parameters) -> str:

@@ -506,16 +506,19 @@ class CompiledStepper:
                 raise SimulationError(f"the equations give a non-finite value at t = {t:.9g} s ({where}): a force law "
                                       "overflows there (e.g. an exponential of a deep indentation)")
             hint = ("" if self.method == "Radau" else
-                    " (a stiff sample? try solver: {method: Radau})")
+                    f" ({m.why_stiff(name)[0]}: try solver: {{method: Radau}})")
             raise SimulationError(f"the compiled integrator's step size underflowed at t = {t:.9g} s ({where})" + hint)
         if status == 4:
             periods = (t - t0) / m.period
-            hint = ("try solver: {method: Radau}, or raise solver.max_steps_per_period" if self.method != "Radau"
-                    else "raise solver.max_steps_per_period if this is expected")
-            raise WorkLimitExceeded(
+            cause, advice, key = m.why_stiff(name)
+            hint = advice or ("try solver: {method: Radau}, or raise solver.max_steps_per_period" if self.method != "Radau"
+                              else "raise solver.max_steps_per_period if this is expected")
+            err = WorkLimitExceeded(
                 f"the {self.method} integrator needed more than {max_work} steps for {max(periods, 0):.3g} drive "
-                f"periods and stopped at t = {t:.9g} s ({where}): the sample is too stiff there for this method; {hint}",
+                f"periods and stopped at t = {t:.9g} s ({where}): {cause}; {hint}",
                 kind="steps", t=t, state=(name, Y))
+            err.key = key
+            raise err
         raise SimulationError(f"the compiled integrator stopped with status {status} at t = {t:.9g} s")
 
     def advance_window(self, name, t, Y, t_end, sample_times=None, track=False, trial=False, extra=None):

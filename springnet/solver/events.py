@@ -8,6 +8,7 @@ from ..errors import SimulationError
 
 CHATTER_LIMIT = 25          # consecutive phases that end at once
 INSTANT = 1e-9              # a phase shorter than INSTANT * period "ends at once"
+DRIVEN_CYCLES = 100         # a driven mode 2 oscillating more often per drive period is what a work bound meets
 
 
 class PhaseMachine:
@@ -143,6 +144,26 @@ class PhaseMachine:
             return f"phase {name}, tip at {o[3] * 1e9:.4g} nm, gap {o[4] * 1e9:.4g} nm, F_ts {o[0]:.4g} N"
         except Exception:  # noqa: BLE001 - a diagnostic inside an error message
             return f"phase {name}"
+
+    def why_stiff(self, name) -> tuple:
+        """What makes phase ``name`` need many steps, for a work-bound message: ``(cause, advice, key)``, the
+        advice and the experiment key at fault None where the message's own advice holds. A driven mode 2 that
+        oscillates many times per drive period (a bimodal drive with a high frequency ratio) must be resolved
+        by every method, in contact or not; otherwise the sample is stiff in contact, and out of contact the
+        rates are the cantilever's modes or the sample's own relaxation."""
+        touching = self.phase(name).in_contact
+        if getattr(self.scene, "bimodal", False) and self.P[0] > 0:
+            cycles = self.P[-2] / self.P[0]
+            if cycles > DRIVEN_CYCLES:
+                return (f"mode 2 is driven at {self.P[-2] / (2 * np.pi):.4g} Hz, {cycles:.4g} oscillations per drive "
+                        "period that every method must resolve (the tip "
+                        + ("touches" if touching else "does not touch") + " the sample there)",
+                        "lower cantilever.frequency_ratios[1], or drive mode 1 alone (no free_amplitude_2)",
+                        "cantilever.frequency_ratios")
+        if touching:
+            return "the sample is too stiff there for this method", None, None
+        return ("the equations are too stiff there for this method (the tip is not in contact: the rates are the "
+                "cantilever's higher modes or the sample's own relaxation)"), None, None
 
     def not_finite(self, name, t, Y) -> bool:
         """Whether the state or its rate is not finite (a force law overflowing)."""

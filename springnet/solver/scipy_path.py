@@ -72,17 +72,21 @@ class ScipyStepper:
                                     max_step=self.max_step, first_step=min(first, t_end - t),
                                     dense_output=record is not None)
             except StopIntegration:
-                raise WorkLimitExceeded(
+                cause, advice, key = m.why_stiff(name)
+                hint = advice or ("raise solver.max_steps_per_period if this is expected" if self.method == "Radau"
+                                  else "try solver: {method: Radau}, or raise solver.max_steps_per_period")
+                err = WorkLimitExceeded(
                     f"solve_ivp ({self.method}) needed more than {limit} evaluations for "
                     f"{(t_end - t) / m.period:.3g} drive periods from t = {t:.9g} s ({m.describe(name, t, Y)}): "
-                    "the sample is too stiff there for this method; try solver: {method: Radau}, or raise "
-                    "solver.max_steps_per_period", kind="steps", t=t, state=(name, Y)) from None
+                    f"{cause}; {hint}", kind="steps", t=t, state=(name, Y))
+                err.key = key
+                raise err from None
             if sol.status < 0:
                 yl = sol.y[:, -1]
                 why = (": the equations give a non-finite value there (a force law overflows)"
                        if m.not_finite(name, sol.t[-1], yl) else
                        f": {sol.message}" + ("" if self.method in ("Radau", "BDF", "LSODA") else
-                                             " (a stiff sample? try solver: {method: Radau})"))
+                                             f" ({m.why_stiff(name)[0]}: try solver: {{method: Radau}})"))
                 raise SimulationError(f"solve_ivp ({self.method}) failed at t = {sol.t[-1]:.9g} s "
                                       f"({m.describe(name, sol.t[-1], yl)}){why}")
             self.nfev += sol.nfev

@@ -201,7 +201,8 @@ def test_scene_override_with_a_wrong_unit_points_at_the_scene(tmp_path):
     scene = tmp_path / "scene.yaml"
     scene.write_text("model: sls\nparameters:\n  k: 5 nm\n")
     msg = error_of(springnet.load, scene)
-    assert msg.startswith(f"{scene}:3: element 2 (spring surface-n1): k (parameter 'k') = '5 nm' has the wrong unit")
+    assert msg.startswith(f"{scene}:3: parameter 'k' (used by element 2 (spring surface-n1) of ")
+    assert "sls.yaml:10): k (parameter 'k') = '5 nm' has the wrong unit" in msg
 
 
 # ------------------------------------------------------------------ quantities (defect 3)
