@@ -450,9 +450,10 @@ def apply_overrides(spec: ModelSpec, overrides, source: str = "--set") -> ModelS
         if name.startswith("experiment."):
             path = name.split(".")[1:]
             if spec.experiment is None:
-                raise SpringnetError(f"{label}: the model has no experiment: block", file=spec.file)
+                raise SpringnetError(f"the model {shorten(spec.file, 60)} has no experiment: block", file=label)
             if not isinstance(spec.experiment, dict):
-                raise SpringnetError(f"{label}: the model's experiment: is not a mapping", file=spec.experiment_file)
+                raise SpringnetError(f"the experiment: of {shorten(spec.experiment_file, 60)} is not a mapping",
+                                     file=label)
             spec.experiment = copy.deepcopy(spec.experiment)
             node = spec.experiment
             for key in path[:-1]:
@@ -461,7 +462,9 @@ def apply_overrides(spec: ModelSpec, overrides, source: str = "--set") -> ModelS
                     if isinstance(node, LineDict):
                         node.origins[key] = (label, None)
                 if not isinstance(node[key], dict):
-                    raise SpringnetError(f"{label}: '{shorten(key)}' is not a mapping", **where(node, key, spec.experiment_file))
+                    at = where(node, key, spec.experiment_file)
+                    at = ":".join(str(x) for x in (at["file"], at["line"]) if x)
+                    raise SpringnetError(f"'{shorten(key)}' is not a mapping (at {at})", file=label)
                 node = node[key]
             node[path[-1]] = mark_origin(value, label)
             if isinstance(node, LineDict):
@@ -470,9 +473,10 @@ def apply_overrides(spec: ModelSpec, overrides, source: str = "--set") -> ModelS
             spec.parameters[name] = value
             spec.parameter_lines[name] = (label, None)
         else:
-            raise SpringnetError(f"{label}: unknown parameter '{shorten(name)}'" + did_you_mean(name, spec.parameters)
-                                 + f" (parameters: {shorten(', '.join(spec.parameters) or 'none')}; experiment keys "
-                                 "as experiment.KEY)", file=spec.file)
+            raise SpringnetError(f"unknown parameter '{shorten(name)}'" + did_you_mean(name, spec.parameters)
+                                 + f" (the parameters of {shorten(spec.file, 60)}: "
+                                 f"{shorten(', '.join(spec.parameters) or 'none')}; experiment keys as experiment.KEY)",
+                                 file=label)
     return spec
 
 

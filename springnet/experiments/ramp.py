@@ -13,6 +13,7 @@ from .tapping import CANTILEVER_FIELDS, TIP_FIELDS, parse_cantilever, parse_tip
 
 RAMP_SOLVER = {"rtol": 1e-8}
 MAX_RAMP_DURATION = 1e4          # s: a ramp longer than this (a typo in velocity, usually) is refused
+MAX_VELOCITY = 3e8               # m/s: the speed of light (beyond ~1e150 m/s the ramp's times underflow)
 
 
 @register
@@ -50,6 +51,9 @@ class Ramp(Experiment):
         p["solver"] = parse_solver(p["solver"], file, RAMP_SOLVER)
         if not p["velocity"] > 0:
             refuse("velocity", f"velocity = {p['velocity']:g} m/s must be positive")
+        if p["velocity"] > MAX_VELOCITY:
+            refuse("velocity", f"velocity = {p['velocity']:g} m/s is faster than light; springnet accepts at most "
+                               f"{MAX_VELOCITY:g} m/s")
         if not p["from"] > p["to"]:
             refuse("to", f"to = {p['to'] * 1e9:.6g} nm must lie below from = {p['from'] * 1e9:.6g} nm "
                          "(the base approaches the sample from above)")

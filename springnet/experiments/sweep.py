@@ -237,9 +237,10 @@ class Sweep(Experiment):
         if where == "parameters" and model.network is not None:
             from ..api import apply_overrides
             try:
-                build_network(apply_overrides(model.spec.copy(), {name: value}))
+                build_network(apply_overrides(model.spec.copy(), {name: value}, source="sweep vary"))
             except SpringnetError as err:
-                raise SpringnetError(f"{what} = {v!r}: {err}", file=file, line=line) from None
+                raise SpringnetError(f"{what} = {v!r}: " + ": ".join(x for x in (err.context, err.problem) if x),
+                                     file=file, line=line) from None
         return value
 
     def _experiment_for(self, base, given, targets):
@@ -431,7 +432,7 @@ def _run_point(spec, exp_raw, given, targets, file, keep_curve, cache, run):
     mkey = (spec.name, json.dumps(_plain(spec.parameters), sort_keys=True, default=str),
             tuple(sorted((k, str(v)) for k, v in params.items())))
     if mkey not in cache:
-        cache[mkey] = Model(apply_overrides(spec.copy(), params)) if params else Model(spec)
+        cache[mkey] = Model(apply_overrides(spec.copy(), params, source="sweep vary")) if params else Model(spec)
     model = cache[mkey]
     if exp_raw["type"] == "ramp":
         return _ramp_point(model, exp_raw, given, file, keep_curve)

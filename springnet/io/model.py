@@ -134,6 +134,12 @@ def load_spec(name_or_path, *, base_dir: Path | None = None, _chain: tuple = ())
     return spec_from_data(data, label, path.parent, _chain=_chain + ((label, path.resolve()),))
 
 
+def _tail(name, limit: int = 40) -> str:
+    """A file name for a list of files in a message: its end, where it is long (``...scenes/a.yaml``)."""
+    name = shorten(name, 10 * limit)
+    return name if len(name) <= limit else "..." + name[-(limit - 3):]
+
+
 MAX_SCENE_DEPTH = 4        # a scene's model: may name a scene, whose model: may name one, ... this many times
 
 
@@ -153,7 +159,7 @@ def _load_reference(ref: str, source_dir, chain, file, line) -> ModelSpec:
 
     if len(chain) > MAX_SCENE_DEPTH:
         raise SpringnetError(f"scene files nest more than {MAX_SCENE_DEPTH} deep "
-                             f"({' -> '.join(shorten(name, 40) for name, _ in chain)} -> {shorten(ref, 40)}); "
+                             f"({' -> '.join(_tail(name) for name, _ in chain)} -> {_tail(ref)}); "
                              "let a scene name the model file itself", file=file, line=line)
     if not ref.lower().endswith(MODEL_SUFFIXES):
         if ref in preset_names():
@@ -164,7 +170,7 @@ def _load_reference(ref: str, source_dir, chain, file, line) -> ModelSpec:
     resolved = path.resolve()
     seen = [resolved_path for _, resolved_path in chain]
     if resolved in seen:
-        names = [shorten(name, 60) for name, _ in chain[seen.index(resolved):]] + [shorten(chain[seen.index(resolved)][0], 60)]
+        names = [_tail(name) for name, _ in chain[seen.index(resolved):]] + [_tail(chain[seen.index(resolved)][0])]
         raise SpringnetError(f"model: '{shorten(ref)}' refers back to a scene that leads here: the scene files form a "
                              f"cycle ({' -> '.join(names)}); a scene's model: must end at a model file",
                              file=file, line=line)

@@ -247,6 +247,46 @@ CASES = [
          ["model: '/etc/passwd' is not a springnet model file (.yaml or .yml)"]),
     case("scene_model_secret.yaml", (2,), "model: secret_keys.yaml",
          ["model: 'secret_keys.yaml' is not a springnet model file"]),
+    # Issue 17: an unknown key inside an element is named, with a suggestion, before between: is read.
+    case("element_misspelt_between.yaml", (6,), "betwen: [surface, n1]",
+         ["unknown key 'betwen' (did you mean 'between'?)", "(spring takes: k)"],
+         context="element 2 (spring)"),
+    # Issue 17: a scene's override is blamed at the scene's line, the preset's element following.
+    case("scene_override_negative_dashpot.yaml", (4,), "c: -1e-5 N*s/m",
+         ["parameter 'c' (used by element 3 (dashpot n1-ground) of ", "sls.yaml:11)", "c = -1e-05 N*s/m must be positive"]),
+    # Issue 17: the key the user wrote (Q), not modes.
+    case("tapping_four_modes.yaml", (7,), "Q: [220, 450, 750, 900]",
+         ["experiment cantilever: cantilever.Q lists 4 quality factors (4 modes); 1 to 3 modes are supported"],
+         show=False),
+    case("dynamic_frequency_negative.yaml", (5,), "frequencies: [1 kHz, -2 kHz]",
+         ["experiment dynamic: frequencies: -2000 Hz must be positive"],
+         show=False),
+    # Issue 18: each with its file and line.
+    case("sweep_vary_empty.yaml", (7,), "z_c: []",
+         ["experiment sweep: vary: z_c: the list is empty, a grid of no points"],
+         show=False),
+    case("ramp_starts_in_contact.yaml", (5,), "from: 0 nm",
+         ["experiment ramp: the ramp starts in contact: from = 0 nm"],
+         show=False),
+    case("approach_z_c_scalar.yaml", (5,), "z_c: 10 nm",
+         ["experiment approach: z_c = '10 nm' must be a mapping (the z_c grid: {from: 120 nm, to: 10 nm, step: 0.5 nm})"],
+         show=False),
+    case("approach_tiny_step.yaml", (6,), "step: 1e-200 nm",
+         ["the grid has about 1.1e+202 points per direction; springnet runs at most 20000 (make step at least"],
+         show=False),
+    case("approach_underflowing_step.yaml", (5,), "step: 1e-300 nm",
+         ["step = '1e-300 nm' is too small (beyond double precision"],
+         show=False),
+    case("parameter_underflow.yaml", (6, 3), "k: k}",
+         ["k (parameter 'k') = '1e-400 N/m' is too small (beyond double precision: it would be 0"],
+         context="element 2 (spring surface-n1)"),
+    case("scene_cycle_self.yaml", (2,), "model: scene_cycle_self.yaml",
+         ["refers back to a scene that leads here: the scene files form a cycle",
+          "scene_cycle_self.yaml -> ", "/scene_cycle_self.yaml)"]),
+    case("node_named_yes.yaml", (6,), "between: [surface, yes]",
+         ["between: true is not a node name (YAML reads yes unquoted as true: write the name in quotes, e.g. "
+          "between: [surface, 'yes'])"],
+         context="element 2 (spring)"),
 ]
 
 ELEMENT_CASES = [p for p in CASES if p.values[4] is not None]
@@ -492,3 +532,35 @@ def test_alias_bomb_is_refused_quickly(tmp_path):
     t0 = time.perf_counter()
     assert_one_error(run_cli("show", str(REL / "alias_bomb.yaml")), "expands to more than 100000 values")
     assert time.perf_counter() - t0 < 5
+
+
+# -- issue 17/18: a value that came from elsewhere is reported where it was written --------------------
+@pytest.mark.parametrize("setting, substrings", [
+    ("experiment.duratio=3us", ["error: --set experiment.duratio=3us: experiment relaxation: unknown key 'duratio' "
+                                "(did you mean 'duration'?)"]),
+    ("c=-1e-5 N*s/m", ["error: --set c=-1e-5 N*s/m: parameter 'c' (used by element 3 (dashpot n1-ground) of ",
+                       "c = -1e-05 N*s/m must be positive"]),
+    ("experiment.cantilever.Q=[220, 450, 750, 900]", ["error: --set experiment.cantilever.Q=[220, 450, 750, 900]: "]),
+])
+def test_an_override_is_named_not_the_preset(setting, substrings, tmp_path):
+    """--set on a preset: the message names the --set, not a line of the installed preset."""
+    line = assert_one_error(run_cli("simulate", "sls", "--out", str(tmp_path / "out"), "--set", setting), *substrings)
+    assert not re.match(r"error: [^ ]*sls\.yaml:\d+", line), line
+
+
+def test_a_cycle_of_scene_files_names_them(tmp_path):
+    (tmp_path / "a.yaml").write_text("model: b.yaml\n")
+    (tmp_path / "b.yaml").write_text("model: a.yaml\n")
+    line = assert_one_error(simulate(tmp_path / "a.yaml", tmp_path / "out"), "b.yaml:1: model: 'a.yaml'",
+                            "the scene files form a cycle (", "a.yaml -> ", "b.yaml -> ")
+    assert "nest" not in line, line
+
+
+def test_scenes_nested_too_deeply_say_where(tmp_path):
+    for i in range(1, 7):
+        (tmp_path / f"d{i}.yaml").write_text(f"model: d{i + 1}.yaml\n")
+    (tmp_path / "d7.yaml").write_text("model: sls\n")
+    assert_one_error(simulate(tmp_path / "d1.yaml", tmp_path / "out"), "d5.yaml:1: scene files nest more than 4 deep",
+                     "d1.yaml -> ", "-> d6.yaml")
+    proc = run_cli("show", str(tmp_path / "d4.yaml"))          # four levels of model: are fine
+    assert proc.returncode == 0, describe(proc)

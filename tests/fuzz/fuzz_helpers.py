@@ -244,15 +244,6 @@ def judge(o: Outcome, outdir: Path | None = None):
 # Contract violations found by the fuzzer in files outside its brief, reported with a reproducer and not
 # fixed here: matched strictly (the stderr line and the arguments), counted as "known bug", not failures.
 KNOWN_BUGS = [
-    ("api.apply_overrides: --set experiment.KEY=... when experiment: is not a mapping (TypeError, exit 3)",
-     lambda o: o.rc == 3 and re.search(r"internal error \(TypeError: (list indices must be integers or slices, not "
-                                       r"str|'\w+' object does not support item assignment|argument of type '\w+' "
-                                       r"is not iterable)\)", o.stderr) is not None
-     and any(str(a).startswith("experiment.") for a in o.args)),
-    ("api.apply_overrides: '--set NAME' of an unknown name lists every parameter name unshortened (a line of "
-     "thousands of characters when a name is that long)",
-     lambda o: o.rc == 2 and re.search(r"^error: .*--set [^:]*: unknown parameter '.*' \(parameters: ",
-                                       o.stderr.splitlines()[-1]) is not None and len(o.stderr.splitlines()[-1]) > MAX_ERROR_LINE),
     ("generated scene code names 'inf' (a parameter whose terms overflow, e.g. snls k=1e300; afm/scene.py or "
      "equations/pycodegen.py; NameError, exit 3)",
      lambda o: o.rc == 3 and "internal error (NameError: name 'inf' is not defined" in o.stderr),

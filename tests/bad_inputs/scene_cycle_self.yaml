@@ -1,0 +1,2 @@
+# Scene: its model: is itself
+model: scene_cycle_self.yaml
