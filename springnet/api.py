@@ -183,8 +183,11 @@ class Model:
 
         The spectrum has frequency, storage (K'), loss (K'') and loss_tangent; the summary
         static_stiffness, peak_loss_tangent and its frequency."""
-        return self._experiment("dynamic", dict(f_min=f_min, f_max=f_max, points=points, amplitude=amplitude,
-                                                frequencies=frequencies))
+        extra = {}
+        if frequencies is not None:
+            extra["frequencies"] = _si_values(frequencies, "Hz", "frequencies")
+        return self._experiment("dynamic", dict(f_min=f_min, f_max=f_max, points=points, amplitude=amplitude),
+                                extra)
 
     def prescribed(self, z_c, amplitude, frequency, cycles=None, tip=None, solver=None,
                    samples_per_period=None) -> Result:
@@ -350,6 +353,14 @@ def _as_input(value):
     if isinstance(value, np.generic):
         return value.item()
     return value
+
+
+def _si_values(values, unit, what):
+    """A list of numbers or quantity strings as an array of SI floats."""
+    from .io.units import quantity
+    if isinstance(values, np.ndarray) and values.dtype.kind in "fiu":
+        return values.astype(float)
+    return np.array([quantity(v, unit, what=f"{what}[{i}]") for i, v in enumerate(np.ravel(values).tolist())])
 
 
 def _subtables() -> dict:

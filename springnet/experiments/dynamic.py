@@ -28,8 +28,8 @@ class Dynamic(Experiment):
         "f_max": Field("Hz", 1e8, doc="highest frequency of the spectrum"),
         "points": Field("", 200, kind="int", maximum=MAX_POINTS, doc="frequencies, log-spaced from f_min to f_max"),
         "amplitude": Field("m", None, doc="unused by the linear analysis; kept for documentation"),
-        "frequencies": Field("Hz", None, kind="list",
-                             doc="the frequencies themselves (e.g. [1 kHz, 12 kHz]), instead of f_min, f_max and points"),
+        "frequencies": Field("Hz", None, kind="list", doc="the frequencies themselves, instead of f_min, f_max and "
+                                                          "points"),
     }
 
     def parse(self, raw, file=None):
@@ -44,18 +44,21 @@ class Dynamic(Experiment):
             refuse("f_max", f"f_max = {p['f_max']:g} Hz must be above f_min = {p['f_min']:g} Hz")
         if p["points"] < 1:
             refuse("points", "points must be at least 1")
-        given = p["frequencies"]
-        if given is not None:
-            if not 1 <= len(given) <= MAX_POINTS:
-                refuse("frequencies", f"frequencies lists {len(given)} frequencies: give 1 to {MAX_POINTS}")
-            bad = next((f for f in given if not f > 0), None)
-            if bad is not None:
-                refuse("frequencies", f"frequencies: {bad:g} Hz must be positive")
+        f = p["frequencies"]
+        if f is not None:
+            given = [key for key in ("f_min", "f_max", "points") if key in raw]
+            if given:
+                refuse(given[0], f"{given[0]}: give frequencies or f_min, f_max and points, not both")
+            if not 1 <= len(f) <= MAX_POINTS:
+                refuse("frequencies", f"frequencies: give 1 to {MAX_POINTS} frequencies, not {len(f)}")
+            if not min(f) > 0:
+                refuse("frequencies", f"frequencies: {min(f):g} Hz must be positive")
         return p
 
     def run(self, model, p, frequencies=None):
         nodal = NodalForm(model.network)
-        frequencies = p.get("frequencies") if frequencies is None else frequencies
+        if frequencies is None:
+            frequencies = p.get("frequencies")
         if frequencies is None:
             f = np.logspace(np.log10(p["f_min"]), np.log10(p["f_max"]), int(p["points"]))
         else:

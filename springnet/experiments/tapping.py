@@ -8,7 +8,7 @@ from __future__ import annotations
 import copy
 
 from ..errors import SpringnetError
-from ..io.loader import locate, where
+from ..io.loader import line_of, locate, where
 from ..afm.cantilever import Cantilever, Tip, DEFAULT_Q, DEFAULT_RATIOS
 from ..afm.tiprun import START_CHOICES, STIFF_THRESHOLD, TipRun  # noqa: F401 - TipRun: what sweep, prescribed run
 from ..results import Result
@@ -51,13 +51,13 @@ TAPPING_SOLVER = {"rtol": 1e-9, "backend": "auto"}
 def _bimodal_list(raw, file=None):
     """``free_amplitude: [A_01, A_02]`` (a bimodal drive) as free_amplitude and free_amplitude_2."""
     fa = raw.get("free_amplitude")
-    loc = where(raw, "free_amplitude", file)
+    line = line_of(raw, "free_amplitude")
     if len(fa) != 2:
         raise SpringnetError(f"free_amplitude lists {len(fa)} amplitudes: give one (mode 1) or two (a bimodal drive "
-                             "of modes 1 and 2, e.g. [100 nm, 2 nm])", context="experiment cantilever", **loc)
+                             "of modes 1 and 2, e.g. [100 nm, 2 nm])", file=file, line=line, context="experiment cantilever")
     if raw.get("free_amplitude_2") is not None:
         raise SpringnetError("free_amplitude lists two amplitudes and free_amplitude_2 is given too: give A_02 once",
-                             context="experiment cantilever", **loc)
+                             file=file, line=line, context="experiment cantilever")
     out = copy.copy(raw)          # keeps the line numbers (LineDict)
     out["free_amplitude"], out["free_amplitude_2"] = fa[0], fa[1]
     return out

@@ -171,7 +171,7 @@ def _kind(f) -> dict:
     if f.kind == "bool":
         return {"type": "boolean"}
     if f.kind == "list":
-        return {"type": ["array", "number", "string"], "items": QUANTITY, "minLength": 1}
+        return {"type": ["array", "number", "string"], "items": QUANTITY, "minLength": 1, "minItems": 1}
     if f.kind == "mapping":
         return {"type": ["object", "null"]}
     return {}
@@ -182,7 +182,7 @@ def _vary() -> dict:
     from ..experiments.sweep import CANTILEVER_KEYS, EXPERIMENT_KEYS, TIP_KEYS, _VARY_NAME
     from ..experiments.base import REGISTRY
     from ..experiments.tapping import CANTILEVER_FIELDS, TIP_FIELDS, Tapping
-    values = {"type": ["array", "number", "string"], "items": QUANTITY, "minLength": 1}
+    values = {"type": ["array", "number", "string"], "items": QUANTITY, "minLength": 1, "minItems": 1}
     docs = {"Q1": "quality factor of mode 1 (the first entry of cantilever.Q)"}
     props = {}
     for table, fields, prefixes in ((EXPERIMENT_KEYS, {**Tapping.fields, **REGISTRY["ramp"].fields}, ("",)),

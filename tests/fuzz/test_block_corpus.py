@@ -140,7 +140,7 @@ CASES = [
     ("spectrum at given frequencies", {"s.yaml": SLS + "experiment: {type: dynamic, frequencies: [1 kHz, 2 kHz]}\n"},
      [], "success", []),
     ("spectrum at no frequencies", {"s.yaml": SLS + "experiment: {type: dynamic, frequencies: []}\n"}, [], "error",
-     ["frequencies lists 0 frequencies"]),
+     ["frequencies: give 1 to 1000000 frequencies, not 0"]),
     ("a bare duration warns", {"s.yaml": SLS + "experiment: {type: relaxation, displacement: -5 nm, duration: 7200, "
                                                "points: 11}\n"}, [], "success", []),
 ]

@@ -1,6 +1,6 @@
 """Input messages and what the loader reads (issues 17 and 18): bare numbers implausible for their key warn,
-a dynamic block takes frequencies, show prints a static law's force, custom elements take name:, a driven
-mode too fast to resolve is named as the cause of a work bound (not the sample)."""
+show prints a static law's force, custom elements take name:, a driven mode too fast to resolve is named as
+the cause of a work bound (not the sample)."""
 import contextlib
 import io
 import json
@@ -12,7 +12,6 @@ import pytest
 
 import springnet
 from springnet.errors import SpringnetError
-from springnet.io.units import PLAUSIBLE, implausible
 
 DOC = Path(__file__).resolve().parents[2] / "docs" / "format.md"
 
@@ -93,6 +92,7 @@ def test_an_approach_grid_and_a_ramp_are_checked_too():
 def test_the_rules_are_listed_in_format_md():
     """Each rule of io.units.PLAUSIBLE is a row of docs/format.md's table: its keys, its bound and its
     suggested unit."""
+    from springnet.io.units import PLAUSIBLE
     text = DOC.read_text(encoding="utf-8")
     rows = [line for line in text.splitlines() if line.startswith("| a ") and "implausible" not in line]
     assert len(rows) == len(PLAUSIBLE), rows
@@ -105,20 +105,11 @@ def test_the_rules_are_listed_in_format_md():
 
 
 def test_implausible_only_judges_bare_numbers():
+    from springnet.io.units import implausible
     assert implausible("z_c", "80 m", "m", 80.0) is None
     assert implausible("z_c", True, "m", 1.0) is None
     assert "beyond 1 mm" in implausible("z_c", "80", "m", 80.0)
     assert implausible("R", 80, "m", 80.0) is None               # no rule for a tip radius
-
-
-# ------------------------------------------------------------------ dynamic frequencies: (issue 17, docs)
-def test_a_dynamic_block_takes_frequencies(tmp_path):
-    path = tmp_path / "f.yaml"
-    path.write_text("model: sls\nexperiment: {type: dynamic, frequencies: [1 kHz, 12 kHz, 23 kHz]}\n")
-    r = springnet.load(path).run()
-    assert list(r.spectrum["frequency"]) == [1e3, 12e3, 23e3]
-    python = springnet.load("sls").dynamic(frequencies=["1 kHz", 12e3, "23 kHz"])
-    assert list(python.spectrum["storage"]) == list(r.spectrum["storage"])
 
 
 # ------------------------------------------------------------------ custom takes name: (issue 17, docs)

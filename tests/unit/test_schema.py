@@ -50,6 +50,10 @@ REJECTED = {
     "scene_model_passwd.yaml": "model: is neither a preset nor a .yaml file",
     "scene_model_name_too_long.yaml": "model: is neither a preset nor a .yaml file",
     "unknown_preset_scene.yaml": "model: slss is no preset (and no .yaml file)",
+    "element_misspelt_between.yaml": "unknown key betwen (and between missing)",
+    "node_named_yes.yaml": "a node name YAML reads as true",
+    "approach_z_c_scalar.yaml": "an approach's z_c is a quantity, not a {from, to, step} mapping",
+    "sweep_vary_empty.yaml": "a vary list of no values (minItems)",
 }
 # bad inputs out of a schema's reach: not YAML text at all, or an error of meaning the loader finds
 # (dimensions, ranges, the graph, names and expressions) in a file whose structure is right
@@ -75,6 +79,10 @@ SEMANTIC = {
     "creep_zero_duration.yaml": "range", "static_law_zero_modulus.yaml": "range",
     "prescribed_huge_amplitude.yaml": "range", "prescribed_too_many_samples.yaml": "range",
     "scene_model_secret.yaml": "what the named file holds",
+    "scene_override_negative_dashpot.yaml": "range", "tapping_four_modes.yaml": "range (modes)",
+    "dynamic_frequency_negative.yaml": "range", "ramp_starts_in_contact.yaml": "physics (in contact at from)",
+    "approach_tiny_step.yaml": "range (points)", "approach_underflowing_step.yaml": "below double precision",
+    "parameter_underflow.yaml": "below double precision", "scene_cycle_self.yaml": "what the named file holds",
 }
 
 
