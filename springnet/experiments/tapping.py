@@ -65,7 +65,10 @@ def _bimodal_list(raw, file=None):
 
 def parse_cantilever(raw, file=None):
     if isinstance(raw, dict) and isinstance(raw.get("free_amplitude"), list):
-        raw = _bimodal_list(raw, file)
+        try:
+            raw = _bimodal_list(raw, file)
+        except SpringnetError as err:          # at the line (or the --set) of free_amplitude
+            raise SpringnetError(err.problem, context=err.context, **where(raw, "free_amplitude", file)) from None
     ctx = "experiment cantilever"
     c = parse_block(raw, CANTILEVER_FIELDS, file=file, context=ctx, allow_type=False)
     Q = c["Q"] if c["Q"] is not None else list(DEFAULT_Q)
