@@ -15,7 +15,7 @@ from pathlib import Path
 
 import numpy as np
 
-from .errors import SpringnetError, did_you_mean
+from .errors import SpringnetError, did_you_mean, location
 from .io.loader import LineDict, locate, mark_origin, shorten, where
 from .io.loader import plain as _plain
 from .io.model import ModelSpec, load_spec, preset_names, presets_dir, spec_from_data, spec_from_text
@@ -473,8 +473,7 @@ def apply_overrides(spec: ModelSpec, overrides, source: str = "--set") -> ModelS
                     if isinstance(node, LineDict):
                         node.origins[key] = (label, None)
                 if not isinstance(node[key], dict):
-                    at = where(node, key, spec.experiment_file)
-                    at = ":".join(str(x) for x in (at["file"], at["line"]) if x)
+                    at = location(**where(node, key, spec.experiment_file))
                     raise SpringnetError(f"'{shorten(key)}' is not a mapping (at {at})", file=label)
                 node = node[key]
             node[path[-1]] = mark_origin(value, label)

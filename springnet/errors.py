@@ -23,13 +23,7 @@ class SpringnetError(Exception):
     def format(self) -> str:
         """The one-line message: ``file:line: context: problem`` (the parts that are known)."""
         parts = []
-        loc = ""
-        if self.file:
-            loc = str(self.file)
-            if self.line:
-                loc += f":{self.line}"
-        elif self.line:
-            loc = f"line {self.line}"
+        loc = location(self.file, self.line)
         if loc:
             parts.append(loc)
         if self.context:
@@ -47,6 +41,13 @@ class SpringnetError(Exception):
             self.context = context
         self.args = (self.format(),)
         return self
+
+
+def location(file=None, line=None) -> str:
+    """``file:line`` as messages write it (``file``, ``line N``, or nothing, for what is known)."""
+    if file:
+        return f"{file}:{line}" if line else str(file)
+    return f"line {line}" if line else ""
 
 
 class SimulationError(SpringnetError):

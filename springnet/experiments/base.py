@@ -5,7 +5,7 @@ import contextvars
 from collections.abc import Mapping
 from dataclasses import dataclass
 
-from ..errors import SpringnetError, did_you_mean, unknown_key
+from ..errors import SpringnetError, did_you_mean, location, unknown_key
 from ..io.loader import LineDict, expect_text, kind_of, shorten, where
 from ..io.units import implausible, is_bare, quantity
 from ..solver.budget import MAX_STEPS_PER_PERIOD
@@ -182,8 +182,7 @@ def parse_checked(exp: "Experiment", raw, file=None):
     for key, value, unit, si, loc, context in noted:
         text = implausible(key, value, unit, si, a01)
         if text:
-            at = ":".join(str(x) for x in (loc["file"], loc["line"]) if x)
-            warnings.append(": ".join(part for part in (at, context, text) if part))
+            warnings.append(": ".join(part for part in (location(**loc), context, text) if part))
     return params, warnings
 
 

@@ -158,9 +158,10 @@ def _construct_int(loader, node):
 
 
 def _construct_float(loader, node):
+    """A YAML float; one that is not zero as written but underflows to 0 (``1.0e-400``) is refused."""
     value = loader.construct_yaml_float(node)
     mantissa = node.value.lower().replace("_", "").split("e")[0]
-    if value == 0 and any(c in "123456789" for c in mantissa) and "." in node.value:
+    if value == 0 and any(c in "123456789" for c in mantissa):
         raise SpringnetError(f"the number {shorten(node.value)} is too small (beyond double precision: it would be 0)",
                              line=node.start_mark.line + 1)
     return value
@@ -334,7 +335,7 @@ def locate(err: SpringnetError, raw, file=None, context=None) -> SpringnetError:
     """``err`` located where the user wrote what it is about: the key of the block ``raw`` it names
     (``err.key``; dotted for a sub-block, ``cantilever.Q``), else ``raw`` itself. An error that already names
     its file is left as it is."""
-    node, parts = raw, (err.key or "").split(".") if err.key else []
+    node, parts = raw, err.key.split(".") if err.key else []
     for i, part in enumerate(parts):
         if i < len(parts) - 1 and isinstance(node, dict) and isinstance(node.get(part), dict):
             node = node[part]

@@ -11,7 +11,7 @@ from dataclasses import dataclass, field
 
 import sympy as sp
 
-from ..errors import SpringnetError, did_you_mean
+from ..errors import SpringnetError, did_you_mean, location
 from ..io.loader import shorten
 from ..io.model import ModelSpec
 from ..io.units import implausible, quantity
@@ -95,8 +95,8 @@ def blame(spec: ModelSpec, ref, file, line, context) -> dict:
     if ref:
         pfile, pline = spec.parameter_lines.get(ref, (file, None))
         if pfile != file:
-            at = f"{file}:{line}" if line else file
-            return {"file": pfile, "line": pline, "context": f"parameter '{ref}' (used by {context} of {at})"}
+            return {"file": pfile, "line": pline,
+                    "context": f"parameter '{ref}' (used by {context} of {location(file, line)})"}
     return {"file": file, "line": line, "context": context}
 
 
@@ -194,8 +194,7 @@ def _note_implausible(warnings, spec, es, pname, ref, unit, value, file, line, c
     if not text:
         return
     pfile, pline = spec.parameter_lines.get(ref, (file, None)) if ref else (file, line)
-    at = ":".join(str(x) for x in (pfile, pline) if x)
-    warning = ": ".join(part for part in (at, None if ref else ctx, text) if part)
+    warning = ": ".join(part for part in (location(pfile, pline), None if ref else ctx, text) if part)
     if warning not in warnings:
         warnings.append(warning)
 
