@@ -94,7 +94,8 @@ def test_the_rules_are_listed_in_format_md():
     suggested unit."""
     from springnet.io.units import PLAUSIBLE
     text = DOC.read_text(encoding="utf-8")
-    rows = [line for line in text.splitlines() if line.startswith("| a ") and "implausible" not in line]
+    section = text[text.index("## Quantities and units"):text.index("## Model files")]
+    rows = [line for line in section.splitlines() if line.startswith("| a ") and "implausible" not in line]
     assert len(rows) == len(PLAUSIBLE), rows
     for (unit, keys, _limit, said, per_a01, meant), row in zip(PLAUSIBLE, rows):
         cells = [c.strip() for c in row.strip("|").split("|")]
