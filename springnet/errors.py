@@ -12,23 +12,18 @@ class SpringnetError(Exception):
     """
 
     def __init__(self, problem: str, *, file: str | None = None, line: int | None = None,
-                 context: str | None = None):
+                 context: str | None = None, key: str | None = None):
         self.problem = problem
         self.file = file
         self.line = line
         self.context = context
-        super().__init__(self.format())
+        self.key = key            # the block key the problem is about (``from``, ``cantilever.Q``), where the
+        super().__init__(self.format())   # code that raises it does not know the file: io.loader.locate
 
     def format(self) -> str:
         """The one-line message: ``file:line: context: problem`` (the parts that are known)."""
         parts = []
-        loc = ""
-        if self.file:
-            loc = str(self.file)
-            if self.line:
-                loc += f":{self.line}"
-        elif self.line:
-            loc = f"line {self.line}"
+        loc = location(self.file, self.line)
         if loc:
             parts.append(loc)
         if self.context:
@@ -46,6 +41,13 @@ class SpringnetError(Exception):
             self.context = context
         self.args = (self.format(),)
         return self
+
+
+def location(file=None, line=None) -> str:
+    """``file:line`` as messages write it (``file``, ``line N``, or nothing, for what is known)."""
+    if file:
+        return f"{file}:{line}" if line else str(file)
+    return f"line {line}" if line else ""
 
 
 class SimulationError(SpringnetError):

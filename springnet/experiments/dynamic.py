@@ -14,7 +14,7 @@ import sympy as sp
 
 from .base import MAX_POINTS, Experiment, Field, register
 from ..errors import SpringnetError
-from ..io.loader import line_of
+from ..io.loader import where
 from ..results import Result
 from ..network.elements import E_SYM
 
@@ -36,7 +36,7 @@ class Dynamic(Experiment):
         p = super().parse(raw, file)
 
         def refuse(key, problem):
-            raise SpringnetError(problem, file=file, line=line_of(raw, key), context="experiment dynamic")
+            raise SpringnetError(problem, context="experiment dynamic", **where(raw, key, file))
 
         if not p["f_min"] > 0:
             refuse("f_min", f"f_min = {p['f_min']:g} Hz must be positive (the spectrum is on a log scale)")

@@ -6,13 +6,14 @@ from __future__ import annotations
 
 from ..afm.ramp import RampRun, schedule
 from ..errors import SpringnetError
-from ..io.loader import line_of
+from ..io.loader import where
 from ..results import Result
 from .base import MAX_POINTS, SOLVER_KEYS, Experiment, Field, parse_solver, register
 from .tapping import CANTILEVER_FIELDS, TIP_FIELDS, parse_cantilever, parse_tip
 
 RAMP_SOLVER = {"rtol": 1e-8}
 MAX_RAMP_DURATION = 1e4          # s: a ramp longer than this (a typo in velocity, usually) is refused
+MAX_VELOCITY = 3e8               # m/s: the speed of light (beyond ~1e150 m/s the ramp's times underflow)
 
 
 @register
@@ -43,13 +44,16 @@ class Ramp(Experiment):
         ctx = "experiment ramp"
 
         def refuse(key, problem):
-            raise SpringnetError(problem, file=file, line=line_of(raw, key) or getattr(raw, "line", None), context=ctx)
+            raise SpringnetError(problem, context=ctx, **where(raw, key, file))
 
         p["cantilever"] = parse_cantilever(p["cantilever"], file)
         p["tip"] = parse_tip(p["tip"], file)
         p["solver"] = parse_solver(p["solver"], file, RAMP_SOLVER)
         if not p["velocity"] > 0:
             refuse("velocity", f"velocity = {p['velocity']:g} m/s must be positive")
+        if p["velocity"] > MAX_VELOCITY:
+            refuse("velocity", f"velocity = {p['velocity']:g} m/s is faster than light; springnet accepts at most "
+                               f"{MAX_VELOCITY:g} m/s")
         if not p["from"] > p["to"]:
             refuse("to", f"to = {p['to'] * 1e9:.6g} nm must lie below from = {p['from'] * 1e9:.6g} nm "
                          "(the base approaches the sample from above)")

@@ -8,7 +8,7 @@ from __future__ import annotations
 import copy
 
 from ..errors import SpringnetError
-from ..io.loader import line_of
+from ..io.loader import line_of, locate, where
 from ..afm.cantilever import Cantilever, Tip, DEFAULT_Q, DEFAULT_RATIOS
 from ..afm.tiprun import START_CHOICES, STIFF_THRESHOLD, TipRun  # noqa: F401 - TipRun: what sweep, prescribed run
 from ..results import Result
@@ -65,16 +65,23 @@ def _bimodal_list(raw, file=None):
 
 def parse_cantilever(raw, file=None):
     if isinstance(raw, dict) and isinstance(raw.get("free_amplitude"), list):
-        raw = _bimodal_list(raw, file)
-    c = parse_block(raw, CANTILEVER_FIELDS, file=file, context="experiment cantilever", allow_type=False)
-    where = {"file": file, "line": getattr(raw, "line", None), "context": "experiment cantilever"}
+        try:
+            raw = _bimodal_list(raw, file)
+        except SpringnetError as err:          # at the line (or the --set) of free_amplitude
+            raise SpringnetError(err.problem, context=err.context, **where(raw, "free_amplitude", file)) from None
+    ctx = "experiment cantilever"
+    c = parse_block(raw, CANTILEVER_FIELDS, file=file, context=ctx, allow_type=False)
     Q = c["Q"] if c["Q"] is not None else list(DEFAULT_Q)
-    modes = c["modes"] if c["modes"] is not None else len(Q)
-    if modes > len(Q):
-        raise SpringnetError(f"cantilever.modes = {modes} but Q lists only {len(Q)} quality factors "
-                             "(give one Q per mode)", **where)
+    if c["modes"] is not None:
+        modes, key = c["modes"], "modes"
+        if modes > len(Q):
+            raise SpringnetError(f"cantilever.modes = {modes} but Q lists only {len(Q)} quality factors "
+                                 "(give one Q per mode)", context=ctx, **where(raw, "modes", file))
+    else:
+        modes, key = len(Q), "Q"
     if modes < 1 or modes > 3:
-        raise SpringnetError("cantilever.modes must be 1, 2 or 3", **where)
+        said = f"cantilever.modes = {modes}" if key == "modes" else f"cantilever.Q lists {modes} quality factors"
+        raise SpringnetError(f"{said} ({modes} modes); 1 to 3 modes are supported", context=ctx, **where(raw, key, file))
     ratios = c["frequency_ratios"] if c["frequency_ratios"] is not None else list(DEFAULT_RATIOS)
     if len(ratios) == len(DEFAULT_RATIOS) - 1 and ratios[0] != 1.0:
         ratios = [1.0] + ratios
@@ -82,7 +89,7 @@ def parse_cantilever(raw, file=None):
         return Cantilever(k=c["k"], f0=c["f0"], Q=Q[:modes], free_amplitude=c["free_amplitude"], ratios=ratios,
                           drive_frequency=c["drive_frequency"], free_amplitude_2=c["free_amplitude_2"])
     except SpringnetError as err:
-        raise err.located(**where) from None
+        raise locate(err, raw, file, ctx) from None
 
 
 def parse_tip(raw, file=None):
@@ -90,7 +97,7 @@ def parse_tip(raw, file=None):
     try:
         return Tip(**t)
     except SpringnetError as err:
-        raise err.located(file=file, line=getattr(raw, "line", None), context="experiment tip") from None
+        raise locate(err, raw, file, "experiment tip") from None
 
 
 @register
@@ -121,10 +128,10 @@ class Tapping(Experiment):
         p["solver"] = parse_solver(p["solver"], file, TAPPING_SOLVER)
         if p["attraction_on_sample"]:
             raise SpringnetError("attraction_on_sample: true is not supported yet (the attraction acts on the tip only)",
-                                 file=file, context="experiment tapping")
+                                 context="experiment tapping", **where(raw, "attraction_on_sample", file))
         if all(p[key] is None for key in self.requires_one_of):
-            raise SpringnetError("give z_c (e.g. 80 nm) or a setpoint (A_1/A_01)", file=file,
-                                 context="experiment tapping")
+            raise SpringnetError("give z_c (e.g. 80 nm) or a setpoint (A_1/A_01)", context="experiment tapping",
+                                 **where(raw, None, file))
         return p
 
     def run(self, model, p):
