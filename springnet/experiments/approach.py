@@ -9,7 +9,7 @@ import numpy as np
 from ..afm.approach import MAX_POINTS, Approach, z_grid
 from ..afm.tiprun import TipRun
 from ..errors import SimulationError, SpringnetError
-from ..io.loader import line_of, where
+from ..io.loader import where
 from ..results import Result
 from ..solver.budget import whole_budget
 from .base import SOLVER_KEYS, Experiment, Field, parse_block, parse_solver, register

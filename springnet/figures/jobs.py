@@ -91,7 +91,7 @@ def scene_spec(stem: str):
 def load(stem: str, parameters: dict | None = None):
     """The scene's model (cached in this process) with model-parameter overrides."""
     from ..api import Model, apply_overrides
-    spec = apply_overrides(scene_spec(stem), parameters or {})
+    spec = apply_overrides(scene_spec(stem), parameters or {}, source=f"figure scene {stem}:")
     # one model per sample (scenes of several panels share it: derived once, its kernels loaded once)
     key = json.dumps([spec.name, spec.tip_force, spec.parameters, [(e.type, e.a, e.b, _plain(e.raw))
                                                                     for e in spec.elements]],

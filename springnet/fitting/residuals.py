@@ -140,7 +140,7 @@ def run_sweep_rows(spec, entry, values, rows, guesses=None):
     from ..api import apply_overrides
     from ..experiments.sweep import Sweep, _failed_point, _run_point
     sweep = Sweep()
-    s = apply_overrides(spec.copy(), {k: float(v) for k, v in values.items()})
+    s = apply_overrides(spec.copy(), {k: float(v) for k, v in values.items()}, source="fit value")
     models = _STATE.setdefault("models", {})
     runs_cache = _STATE.setdefault("tipruns", {})
     if len(models) > 8:
@@ -205,7 +205,7 @@ def _run_from(spec, sweep, entry, given, targets, models, run, guess):
     mkey = (spec.name, json.dumps(_plain(spec.parameters), sort_keys=True, default=str),
             tuple(sorted((k, str(v)) for k, v in params.items())))
     if mkey not in models:
-        models[mkey] = Model(apply_overrides(spec.copy(), params)) if params else Model(spec)
+        models[mkey] = Model(apply_overrides(spec.copy(), params, source="fit data condition")) if params else Model(spec)
     tp = Tapping().parse(sweep._experiment_for(entry.base, given, targets), entry.label)
     if run["tr"] is None:
         run["tr"] = TipRun(models[mkey], tp["cantilever"], tp["tip"], tp["solver"], tp["steady"],
