@@ -532,7 +532,11 @@ class TipRun:
         return "ground" not in g.component(net.probe)
 
     def _sample_times(self, t_a, N):
-        return t_a + np.arange(int(N * self.spp) + 1) * (self.period / self.spp)
+        """The regular grid of a window of N periods from t_a, its last sample at the window's end
+        t_a + N T exactly (a rounded k T/spp past the end would never be recorded: a row of zeros)."""
+        times = t_a + np.arange(int(N * self.spp) + 1) * (self.period / self.spp)
+        times[-1] = t_a + N * self.period
+        return times
 
     def _samples(self, machine, samples, times):
         obs, contact = samples["obs"], samples["contact"]

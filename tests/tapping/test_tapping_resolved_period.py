@@ -90,3 +90,20 @@ def test_prescribed_taps_resolved_on_the_scipy_path():
     assert contact.sum() >= 2 * DENSE_IN_CONTACT
     for i, j in pairs:
         assert abs(P["gap"][i]) < 1e-6 * 100e-9
+
+
+def test_sample_grid_ends_at_the_window_end():
+    """The regular grid of a window ends exactly at its end t_a + N T: a last sample rounded one ulp past it
+    was never recorded, leaving a row of zeros (F = 0 at z_tip = 0) at the end of the timeseries and the
+    resolved period (the stray 125 kHz segment of Fig. 8a)."""
+    from types import SimpleNamespace
+    from springnet.afm.tiprun import TipRun
+    past = 0
+    for f0 in np.arange(10e3, 210e3, 5e3):
+        run = SimpleNamespace(period=1 / f0, spp=400)
+        for k in range(1, 40):
+            t_a, N = 7 * k / f0, 5
+            times = TipRun._sample_times(run, t_a, N)
+            assert times[-1] == t_a + N * run.period and np.all(np.diff(times) > 0)
+            past += bool((t_a + np.arange(N * 400 + 1) * (run.period / 400))[-1] > t_a + N * run.period)
+    assert past          # the grid as it was computed goes past the end somewhere in this range
