@@ -33,6 +33,7 @@ from .errors import SpringnetError
 GROUND = "ground"
 SUFFIXES = (".png", ".svg")
 PNG_DPI = 150
+FIT_FONTS = (1.0, 1.2, 1.4, 1.6)    # font multipliers tried when a schematic is fitted into a panel
 MAX_PIXELS = 3.0e7          # a huge network is drawn at a lower resolution, never past Agg's limits
 MAX_SIDE = 30000            # pixels on one side
 
@@ -104,6 +105,50 @@ class Diagram:
     ground: object = None                          # the hatched patch under the floor
     title: object = None
     plan: Plan | None = None
+    ax: object = None
+    size: tuple = (0.0, 0.0)                       # inches at its own scale (width, height)
+    base: list = field(default_factory=list)       # (artist, font size or line width) at that scale
+    fonts: float = 1.0                             # the font sizes' multiplier it was laid out for
+    redraw: object = None                          # fonts -> the Diagram drawn again into the same axes
+
+    def fit(self) -> float:
+        """Scale a schematic drawn into a panel (``draw(model, ax)``) to the panel's size as it is now.
+        The drawing is laid out again for larger fonts (FIT_FONTS) where that makes its text larger once
+        scaled into the panel (a tall network is limited by its height, not by its labels' widths); fonts
+        and line widths are then scaled by the ratio of the panel to the drawing's size, at most 1.
+        Returns the font size of the element labels as drawn (points)."""
+        fig, ax = self.figure, self.ax
+        pos = ax.get_position(original=True)
+        w, h = fig.get_size_inches()
+        aw, ah = pos.width * w, pos.height * h
+
+        def scale(d):
+            return min(aw / d.size[0], ah / d.size[1])
+
+        best = None
+        for m in FIT_FONTS:
+            d = self if m == self.fonts else self._again(m)
+            s = scale(d)
+            shown = min(m * s, 1.0)
+            if best is None or shown > best[0] + 1e-9:
+                best = (shown, m)
+        if best[1] != self.fonts:
+            self._again(best[1])
+        s = min(scale(self), 1.0 / self.fonts)
+        for artist, value in self.base:
+            if hasattr(artist, "set_fontsize"):
+                artist.set_fontsize(value * s)
+            else:
+                artist.set_linewidth(value * s)
+        return FONT * self.fonts * s
+
+    def _again(self, fonts):
+        """Lay the drawing out again in its axes with fonts ``fonts`` times their size (this object updated)."""
+        for artist, _ in self.base:
+            artist.remove()
+        new = self.redraw(fonts)
+        self.__dict__.update({k: v for k, v in new.__dict__.items()})
+        return self
 
     def renderer(self):
         return self.figure.canvas.get_renderer()
@@ -422,20 +467,27 @@ def _conflicts(items, nodes, level, column, upper, lower):
 
 
 # -------------------------------------------------------------------------------------------- drawing
-def draw(model) -> Diagram:
-    """The schematic of a :class:`~springnet.Model` (a network or a static sample law)."""
-    items, probe, title = items_of(model)
-    return draw_items(items, probe, title, model.name)
+def draw(model, ax=None, title=None) -> Diagram:
+    """The schematic of a :class:`~springnet.Model` (a network or a static sample law): a figure of its
+    own, sized to it; or, with ``ax``, drawn into that axes (a panel of a larger figure: call
+    :meth:`Diagram.fit` once the panel has its final size). ``title``: instead of the model's name."""
+    items, probe, name = items_of(model)
+    return draw_items(items, probe, title or name, model.name, ax=ax)
 
 
-def draw_items(items, probe, title, name="model") -> Diagram:
-    """The schematic of ``items`` (see :class:`Item`) whose probe node is ``probe``."""
+def draw_items(items, probe, title, name="model", ax=None, fonts=1.0) -> Diagram:
+    """The schematic of ``items`` (see :class:`Item`) whose probe node is ``probe`` (``ax``: see draw;
+    ``fonts``: every font size multiplied by it, the layout made for them)."""
     from matplotlib.figure import Figure
     from matplotlib.backends.backend_agg import FigureCanvasAgg
     p = plan(items, probe)
-    fig = Figure(figsize=(2.0, 2.0), dpi=100)
-    FigureCanvasAgg(fig)
-    measure = _Measure(fig)
+    if ax is None:
+        fig = Figure(figsize=(2.0, 2.0), dpi=100)
+        FigureCanvasAgg(fig)
+    else:
+        fig = ax.figure
+    measure = _Measure(fig, fonts)
+    fs = fonts
     glyph = {it.index: _glyph_size(it, measure) for it in items}
     label = {it.index: measure(it.text, FONT) for it in items}
     node_names = {v: (f"{_plain(v)} (probe)" if v == probe else _plain(v)) for v in p.order if v != GROUND}
@@ -466,9 +518,12 @@ def draw_items(items, probe, title, name="model") -> Diagram:
     def y(level):
         return level * pitch
 
-    ax = fig.add_axes((0, 0, 1, 1))
+    own = ax is None
+    if own:
+        ax = fig.add_axes((0, 0, 1, 1))
+    before = set(ax.texts) | set(ax.lines) | set(ax.patches)
     ax.set_axis_off()
-    d = Diagram(fig, name, probe, plan=p)
+    d = Diagram(fig, name, probe, plan=p, ax=ax)
     boxes = []                                     # extents (x0, y0, x1, y1) of everything, inches
 
     # ground: a floor under every column, hatched below
@@ -476,7 +531,7 @@ def draw_items(items, probe, title, name="model") -> Diagram:
     floor, = ax.plot([fx0, fx1], [0, 0], color="black", lw=2.0, solid_capstyle="butt", gid="ground-floor")
     hatch = _patch(ax, _rect(fx0, -FLOOR_HATCH, fx1, 0), gid="ground", lw=0.0, hatch="////",
                    edgecolor="0.35", facecolor="none")
-    gname = ax.text(fx0, -FLOOR_HATCH - 0.04, "ground", fontsize=NODE_FONT, ha="left", va="top",
+    gname = ax.text(fx0, -FLOOR_HATCH - 0.04, "ground", fontsize=NODE_FONT * fs, ha="left", va="top",
                     style="italic", parse_math=False, gid="node-label-ground")
     gw_, gh_ = measure("ground", NODE_FONT)
     boxes += [(fx0, -FLOOR_HATCH - 0.04 - gh_, max(fx1, fx0 + gw_), 0)]
@@ -497,7 +552,7 @@ def draw_items(items, probe, title, name="model") -> Diagram:
                         color="black", lw=1.1, gid=f"element-{it.index}-wire")
         lw_, lh_ = label[it.index]
         lx = xc[c] + gw / 2 + LABEL_GAP
-        text = ax.text(lx, gy, it.text, fontsize=FONT, ha="left", va="center", parse_math=False,
+        text = ax.text(lx, gy, it.text, fontsize=FONT * fs, ha="left", va="center", parse_math=False,
                        linespacing=1.25, gid=f"element-{it.index}-label")
         boxes += [(xc[c] - gw / 2, gy - band / 2, lx + lw_, gy + band / 2)]
         art.wire, art.label = wire, text
@@ -514,7 +569,7 @@ def draw_items(items, probe, title, name="model") -> Diagram:
         bar, = ax.plot(xs, ys, color=PROBE_COLOR if is_probe else "black", lw=3.0 if is_probe else 2.0,
                        solid_capstyle="butt", gid="probe" if is_probe else f"node-{p.order.index(v)}")
         tx = xc[lo] + NODE_PAD
-        text = ax.text(tx, yv + 0.04, node_names[v], fontsize=NODE_FONT, ha="left", va="bottom",
+        text = ax.text(tx, yv + 0.04, node_names[v], fontsize=NODE_FONT * fs, ha="left", va="bottom",
                        style="italic", color=PROBE_COLOR if is_probe else "0.25", parse_math=False,
                        gid="probe-label" if is_probe else f"node-{p.order.index(v)}-label")
         nw, nh = node_size[v]
@@ -526,14 +581,14 @@ def draw_items(items, probe, title, name="model") -> Diagram:
     tx = (xc[plo] + xc[phi_]) / 2
     ty = y(top_level) + max(TIP_GAP, margin)
     d.tip = _patch(ax, _tip_path(tx, ty), gid="tip", facecolor="0.8", edgecolor="black", lw=1.0)
-    d.tip_label = ax.text(tx + TIP_W / 2 + 0.06, ty + 0.02, "tip", fontsize=NODE_FONT, ha="left", va="bottom",
+    d.tip_label = ax.text(tx + TIP_W / 2 + 0.06, ty + 0.02, "tip", fontsize=NODE_FONT * fs, ha="left", va="bottom",
                           style="italic", parse_math=False, gid="tip-label")
     tw, th = measure("tip", NODE_FONT)
     boxes += [(tx - TIP_W / 2 - 0.05, ty, tx + BEAM, ty + TIP_H + 0.07),
               (tx, ty, tx + TIP_W / 2 + 0.06 + tw, ty + 0.02 + th)]
     top = ty + TIP_H + 0.07 + 0.08
     ttw, tth = measure(_short(title, 70), TITLE_FONT, weight="bold")
-    d.title = ax.text(0.0, top, _short(title, 70), fontsize=TITLE_FONT, weight="bold", ha="left", va="bottom",
+    d.title = ax.text(0.0, top, _short(title, 70), fontsize=TITLE_FONT * fs, weight="bold", ha="left", va="bottom",
                       parse_math=False, gid="title")
     boxes += [(0.0, top, ttw, top + tth)]
 
@@ -541,25 +596,35 @@ def draw_items(items, probe, title, name="model") -> Diagram:
     x1 = max(b[2] for b in boxes) + EDGE
     y0 = min(b[1] for b in boxes) - EDGE
     y1 = max(b[3] for b in boxes) + EDGE
-    fig.set_size_inches(x1 - x0, y1 - y0)
-    fig.set_dpi(_dpi(x1 - x0, y1 - y0, 100))
     ax.set_xlim(x0, x1)
     ax.set_ylim(y0, y1)
+    d.size = (x1 - x0, y1 - y0)
+    if own:
+        fig.set_size_inches(x1 - x0, y1 - y0)
+        fig.set_dpi(_dpi(x1 - x0, y1 - y0, 100))
+    else:
+        ax.set_aspect("equal", adjustable="box", anchor="C")
+        d.fonts = fonts
+        d.redraw = lambda m: draw_items(items, probe, title, name, ax=ax, fonts=m)
+        d.base = [(a, a.get_fontsize() if hasattr(a, "get_fontsize") else a.get_linewidth())
+                  for a in ax.texts + ax.lines + ax.patches if a not in before]
     return d
 
 
 class _Measure:
     """Width and height (inches) of a text as drawn, with a small safety pad."""
 
-    def __init__(self, fig):
+    def __init__(self, fig, scale=1.0):
         self.fig = fig
+        self.scale = scale          # font sizes are multiplied by it
         self.renderer = fig.canvas.get_renderer()
         self.cache = {}
 
     def __call__(self, text, size, weight="normal"):
         k = (text, size, weight)
         if k not in self.cache:
-            t = self.fig.text(0, 0, text, fontsize=size, weight=weight, linespacing=1.25, parse_math=False)
+            t = self.fig.text(0, 0, text, fontsize=size * self.scale, weight=weight, linespacing=1.25,
+                              parse_math=False)
             bb = t.get_window_extent(self.renderer)
             t.remove()
             dpi = self.fig.dpi
@@ -684,7 +749,7 @@ def _draw_glyph(ax, it, x, y, w, h, measure) -> ElementArtists:
         pen.move(x, y - BOX_H / 2).line((x, bot))
         pen.move(x - w / 2, y - BOX_H / 2).line((x + w / 2, y - BOX_H / 2), (x + w / 2, y + BOX_H / 2),
                                                  (x - w / 2, y + BOX_H / 2)).close()
-        inner = ax.text(x, y, it.box, fontsize=BOX_FONT, ha="center", va="center", parse_math=False,
+        inner = ax.text(x, y, it.box, fontsize=BOX_FONT * measure.scale, ha="center", va="center", parse_math=False,
                         gid=f"element-{it.index}-box")
     patch = _patch(ax, pen.done(), gid=f"element-{it.index}-glyph", facecolor=face, edgecolor="black",
                    lw=1.3, capstyle="round", joinstyle="round")

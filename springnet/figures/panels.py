@@ -14,6 +14,7 @@ import numpy as np
 
 from . import analysis as an
 from . import draw as dr
+from ..diagram import _value
 from .jobs import Job, scene_vary
 
 EV = an.EV
@@ -178,17 +179,20 @@ class Fig1:
                 "fig1c_prescribed_taps.csv": _period_cols(d["period"])}
 
     def draw(d):
-        fig, (a, b) = dr.new(2, width=3.4)
+        fig, (s, a, b) = dr.new(3, width=1.0, widths=(1.4, 3.3, 3.5), height=2.9)
+        dr.schematic(s, "fig1b_maxwell_relaxation", "Linear Maxwell")
+        dr.label_panel(s, "a")
         ts = d["relax"]
         a.plot(ts["t"] * 1e6, ts["force"] * 1e9, color="k")
-        a.set(xlabel="time $t$ (µs)", ylabel="holding force $F$ (nN)")
-        ia = dr.inset(a)
+        a.set(xlabel="time $t$ (µs)", ylabel="holding force $F$ (nN)", title="stress relaxation, 5 nm at 20 µs")
+        dr.make_room(a, top=0.1)
+        ia = dr.inset(a, (0.62, 0.6), ("upper right",))
         lg = d["log"]
         m = lg["t"] > 0
         ia.semilogx(lg["t"][m] * 1e6, lg["force"][m] * 1e9, color="k")
         ia.axvline(d["tau"] * 1e6, color="0.5", ls=":", lw=0.8)
-        ia.text(d["tau"] * 1e6, 0.9 * lg["force"][m].max() * 1e9, " c/k", fontsize=6.5, color="0.4")
-        ia.set(xlabel="$t$ (µs), step at 0", ylabel="$F$ (nN)")
+        ia.text(d["tau"] * 1e6, 0.55 * lg["force"][m].max() * 1e9, " $c/k$", fontsize=6.5, color="0.4")
+        ia.set(xlabel="time after the step (µs)", ylabel="$F$ (nN)")
         dr.label_panel(a, "b")
         P = d["period"]
         bounds = [0.0] + [0.5 * (d["taps_t"][i][1] + d["taps_t"][i + 1][0]) for i in range(len(d["taps_t"]) - 1)] + [np.inf]
@@ -199,21 +203,24 @@ class Fig1:
             sub = {key: np.asarray(v)[sel] for key, v in P.items()}
             if not sel.any():
                 continue
-            dr.fd(b, {**sub, "tip_velocity": sub["tip_velocity"]}, lw=1.0)
-            for line in b.lines[-2:]:
+            n0 = len(b.lines)
+            dr.fd(b, sub, lw=1.0)
+            for line in b.lines[n0:]:
                 line.set_linestyle(styles[k % 3])
             b.plot([], [], color="0.3", ls=styles[k % 3], label=f"tap {k + 1}")
-        dr.fd_zoom(b, [P], pad=0.15)
-        dr.fd_legend(b, loc="center right")
-        ib = dr.inset(b, (0.56, 0.55, 0.41, 0.4))
-        ib.plot(t * 1e6, np.asarray(P["tip"]) * 1e9, color="0.4", lw=0.8, label="tip")
+        dr.fd_zoom(b, [P], pad=0.1)
+        dr.fd_entries(b)
+        b.set_title("three prescribed taps")
+        dr.make_room(b, top=0.42)
+        dr.legend(b, ("upper left", "upper center", "center right"), ncol=2, columnspacing=1.0)
+        ib = dr.inset(b, (0.44, 0.5), ("upper right",))
+        ib.plot(t * 1e6, np.asarray(P["tip"]) * 1e9, color="0.55", lw=0.8, label="tip")
         ib.plot(t * 1e6, np.asarray(P["surface"]) * 1e9, color="k", lw=1.0, label="surface")
-        ib.set_ylim(-25, 12)
-        ib.set(xlabel="$t$ (µs)", ylabel="position (nm)")
-        ib.legend(fontsize=6, loc="lower right")
+        ib.set_ylim(-24, 14)
+        ib.set(xlabel="time $t$ (µs)", ylabel="position (nm)")
+        dr.legend(ib, ("lower right", "upper right", "lower left", "upper left"), fontsize=5.5, handlelength=1.2)
         dr.label_panel(b, "c")
-        dr.tight(fig)
-        return fig
+        return dr.finish(fig)
 
     def checks(d):
         out = []
@@ -278,40 +285,63 @@ class Fig2:
                 "fig2c_tapping_period.csv": _period_cols(d["period"])}
 
     def draw(d):
-        fig, (a, b) = dr.new(2, width=3.4)
+        fig, (s, a, b) = dr.new(3, width=1.0, widths=(2.6, 3.3, 3.5), height=2.9)
+        dr.schematic(s, "fig2b_kelvin_voigt_creep", "Linear Kelvin–Voigt")
+        dr.label_panel(s, "a")
         cr = d["creep"]
         m = cr["t"] > 0
         a.semilogx(cr["t"][m] * 1e6, cr["surface"][m] * 1e9, color="k")
         a.axvline(d["tau"] * 1e6, color="0.5", ls=":", lw=0.8)
-        a.text(d["tau"] * 1e6, 0.3 * cr["surface"].min() * 1e9, " c/k", fontsize=7, color="0.4")
-        a.set(xlabel="time after the load $t$ (µs, log)", ylabel="surface position $x_s$ (nm)")
-        ia = dr.inset(a, (0.14, 0.24, 0.38, 0.3))
+        a.text(d["tau"] * 1e6, 0.25 * cr["surface"].min() * 1e9, " $c/k$", fontsize=7, color="0.4")
+        a.set(xlabel="time after the load (µs, log scale)", ylabel="surface position $x_s$ (nm)",
+              title="creep under −35 nN")
+        dr.make_room(a, top=0.08, bottom=0.05)
+        # the inset: linear time around the load, long enough to show that the creep takes time
+        ia = dr.inset(a, (0.5, 0.56), ("lower left",))
         ins = d["inset"]
-        ia.plot(ins["t"] * 1e6, ins["surface"] * 1e9, color="k")
-        ia.set(xlabel="$t$ (µs), load at 20 µs", ylabel="$x_s$ (nm)")
+        t_load = float(ins["t"][np.argmax(np.asarray(ins["surface"]) < 0)]) if np.any(ins["surface"] < 0) else 0.0
+        w = (ins["t"] >= t_load - 2 * d["tau"]) & (ins["t"] <= t_load + 8 * d["tau"])
+        ia.plot((ins["t"][w] - t_load) * 1e6, ins["surface"][w] * 1e9, color="k")
+        lo = float(np.min(ins["surface"][w])) * 1e9
+        ia.set_ylim(1.12 * lo, -0.18 * lo)
+        ia.set(xlabel="time after the load (µs)", ylabel="$x_s$ (nm)")
         dr.label_panel(a, "b")
         P = d["period"]
         dr.fd(b, P)
-        dr.fd_zoom(b, [P], pad=0.4)
-        dr.fd_legend(b, loc="lower right")
-        ib = dr.inset(b, (0.56, 0.55, 0.34, 0.42))
+        dr.fd_zoom(b, [P], pad=0.5)
+        dr.fd_entries(b)
+        b.set_title("tapping: the impact jump")
+        dr.make_room(b, top=0.25)
+        # the inset: tip, surface and force around the contact (the force on its own axis)
+        ib = dr.inset(b, (0.54, 0.56), ("upper right",))
         tt = _t_rel(P, d["T"])
-        c = np.asarray(P["contact"]) > 0.5
-        span = float(np.ptp(tt[c])) if c.any() else 0.05
-        w = np.abs(tt) < 1.5 * span
-        ib.plot(tt[w], np.asarray(P["tip"])[w] * 1e9, color="0.45", lw=0.8, label="tip")
-        ib.plot(tt[w], np.asarray(P["surface"])[w] * 1e9, color="k", lw=1.0, label="surface")
-        ib.set_ylim(1.3 * float(np.min(P["surface"])) * 1e9, -0.8 * float(np.min(P["surface"])) * 1e9)
+        tip = np.asarray(P["tip"]) * 1e9
+        surf = np.asarray(P["surface"]) * 1e9
+        deepest = float(np.min(surf))
+        near = tip < -0.9 * deepest                      # the tip within an indentation above the rest surface
+        half = float(np.max(np.abs(tt[near]))) if near.any() else 0.05
+        w = np.abs(tt) <= half
+        ib.plot(tt[w], tip[w], color="0.6", lw=0.8)
+        ib.plot(tt[w], surf[w], color="k", lw=1.0)
+        ib.set_xlim(-half, half)
+        ib.set_ylim(1.15 * deepest, -1.0 * deepest)
+        ib.xaxis.set_major_locator(dr.ticks(3))
         ib.set(xlabel="$t/T$ (0: deepest)", ylabel="position (nm)")
         ib2 = ib.twinx()
         ib2.patch.set_visible(False)              # (the twin of an inset is a figure-level axes: see-through)
-        ib2.plot(tt[w], np.asarray(P["force"])[w] * 1e9, color=dr.RETRACT, lw=0.8)
-        ib2.tick_params(labelsize=6.5, colors=dr.RETRACT)
-        ib2.set_ylabel("$F_{ts}$ (nN)", fontsize=7, color=dr.RETRACT)
-        ib.legend(fontsize=5.5, loc="upper left")
+        f = np.asarray(P["force"])[w] * 1e9
+        ib2.plot(tt[w], f, color=dr.INSET_FORCE, lw=0.8)
+        span = float(np.ptp(f)) or 1.0
+        ib2.set_ylim(f.min() - 0.12 * span, f.max() + 0.08 * span)
+        dr.inner_ticks(ib2.yaxis, f.min(), f.max())
+        ib2.tick_params(labelsize=6.5, colors=dr.INSET_FORCE, pad=2)
+        ib2.set_ylabel("$F_{ts}$ (nN)", fontsize=7, color=dr.INSET_FORCE, labelpad=1.5)
+        b.plot([], [], color="0.6", lw=0.8, label="inset: tip")
+        b.plot([], [], color="k", lw=1.0, label="inset: surface")
+        b.plot([], [], color=dr.INSET_FORCE, lw=0.8, label="inset: $F_{ts}$ (right axis)")
+        dr.legend(b, ("lower right", "center right", "upper left"))
         dr.label_panel(b, "c")
-        dr.tight(fig)
-        return fig
+        return dr.finish(fig)
 
     def checks(d):
         inf = d["inflections"]
@@ -385,10 +415,9 @@ class FigS1:
             ax.fill_between(tt[w], 1.3 * smin, top, where=c, color="0.92", lw=0, label="in contact")
             ax.set_ylim(1.3 * smin, top)
             ax.set(xlabel="time $t/T$ (0: deepest tip position)", ylabel="position (nm)",
-                   title=f"$c$ = {r['c']:g} N s/m")
-            ax.legend(loc="upper center", fontsize=6)
-        dr.tight(fig)
-        return fig
+                   title=f"$c$ = {_value(r['c'], 'N*s/m')}")
+            dr.legend(ax, ("lower right", "lower left", "upper center"), fontsize=6)
+        return dr.finish(fig)
 
     def checks(d):
         lo, hi = d["rows"][0], d["rows"][-1]
@@ -445,26 +474,35 @@ class Fig3:
             out[f"fig3{p}_inset_{m}_relaxation_log.csv"] = {"t [s]": lg["t"], "force [N]": lg["force"]}
         return out
 
+    SCHEMATIC = {"sls": ("a", "Standard linear solid"), "wiechert": ("c", "Wiechert"), "nafion": ("e", "Nafion")}
+    TITLES = {"sls": "SLS", "wiechert": "Wiechert", "nafion": "Nafion"}
+
     def draw(d):
-        fig, axes = dr.new(3, width=2.9)
-        for ax, (p, m) in zip(axes, Fig3.MODELS):
+        fig, axes = dr.new(2, nrows=3, width=1.0, widths=(2.7, 3.6), height=2.45)
+        for row, (p, m) in enumerate(Fig3.MODELS):
+            s, ax = axes[2 * row], axes[2 * row + 1]
+            letter, name = Fig3.SCHEMATIC[m]
+            dr.schematic(s, f"fig3{p}_{m}_relaxation", name)
+            dr.label_panel(s, letter)
             ts = d[m]["ts"]
             ax.plot(ts["t"] * 1e6, ts["force"] * 1e9, color="k", label="total")
             if m == "nafion":
                 ax.plot(ts["t"] * 1e6, np.abs(ts["force_k2"]) * 1e9, color="0.5", ls="--", lw=1.0,
-                        label="|force| of the Maxwell arm $k_2$–$c_2$")
-                ax.legend(loc="center right", bbox_to_anchor=(1.0, 0.35))
-            ax.set(xlabel="time $t$ (µs)", ylabel="holding force $F$ (nN)", title=m.upper() if m == "sls" else m.title())
-            ia = dr.inset(ax, (0.45, 0.5, 0.5, 0.4) if m != "nafion" else (0.45, 0.6, 0.5, 0.34))
+                        label="|force| of the arm $k_2$–$c_2$")
+            ax.set(xlabel="time $t$ (µs)", ylabel="holding force $F$ (nN)",
+                   title=f"{Fig3.TITLES[m]}: 5 nm at 20 µs")
+            dr.make_room(ax, top=0.5)
+            if m == "nafion":
+                dr.legend(ax, ("center right", "lower right"))
+            ia = dr.inset(ax, (0.66, 0.5), ("upper right",))
             lg = d[m]["log"]
             w = lg["t"] > 0
             ia.semilogx(lg["t"][w] * 1e6, lg["force"][w] * 1e9, color="k")
             for tau in d[m]["times"]:
                 ia.axvline(tau * 1e6, color="0.6", ls=":", lw=0.8)
-            ia.set(xlabel="$t$ (µs), step at 0", ylabel="$F$ (nN)")
+            ia.set(xlabel="time after the step (µs)", ylabel="$F$ (nN)")
             dr.label_panel(ax, p)
-        dr.tight(fig)
-        return fig
+        return dr.finish(fig)
 
     def checks(d):
         s = d["sls"]
@@ -535,11 +573,10 @@ class FigS2:
             w = (ts["t"] >= 19.9e-6) & (ts["t"] <= 21e-6)
             b.plot((ts["t"][w] - 20e-6) * 1e6, ts["surface"][w] * 1e9, color=c, label=lab)
         b.set(xlabel="time after the load (µs)", ylabel="$x_s$ (nm)", title="the first microsecond")
-        b.legend()
+        dr.legend(b)
         dr.label_panel(a, "a")
         dr.label_panel(b, "b")
-        dr.tight(fig)
-        return fig
+        return dr.finish(fig)
 
     def checks(d):
         return [Check("figS2", "S2", "SLS creep: an immediate response of the surface (the elastic part) right when "
@@ -570,25 +607,28 @@ class FigS3:
         return {f"figS3_{k}_period.csv": _period_cols(d[k]["period"]) for k in ("wiechert", "sls")}
 
     def draw(d):
-        fig, (a,) = dr.new(1, width=3.6)
-        for k, c in (("wiechert", dr.APPROACH), ("sls", "0.3")):
+        fig, (a,) = dr.new(1, width=4.2, height=3.1)
+        for k, c in (("wiechert", dr.APPROACH), ("sls", dr.SECOND)):
             dr.fd(a, d[k]["period"], color=c, label=k.title() if k != "sls" else "SLS")
-        dr.fd_zoom(a, [d["wiechert"]["period"], d["sls"]["period"]], pad=0.3)
-        a.legend(loc="upper right")
+        dr.fd_zoom(a, [d["wiechert"]["period"], d["sls"]["period"]], pad=0.5)
+        dr.dir_entries(a)
+        dr.make_room(a, top=0.45)
+        dr.legend(a, ("center right", "lower right", "upper left"))
         # the two minima of each curve lie a fraction of a nanometre apart: a zoom on them
-        ia = dr.inset(a, (0.45, 0.35, 0.38, 0.38))
+        ia = dr.inset(a, (0.56, 0.52), ("upper right",))
         lo = min(d[k]["minima"]["release_tip"] for k in ("wiechert", "sls"))
         hi = max(d[k]["minima"]["contact_tip"] for k in ("wiechert", "sls"))
         fmin = min(d[k]["minima"]["min_force"] for k in ("wiechert", "sls"))
-        for k, c in (("wiechert", dr.APPROACH), ("sls", "0.3")):
+        for k, c in (("wiechert", dr.APPROACH), ("sls", dr.SECOND)):
             dr.fd(ia, d[k]["period"], color=c, lw=0.9)
         pad = max(hi - lo, 1e-11) * 1e9
         ia.set_xlim(lo * 1e9 - pad, hi * 1e9 + pad)
         ia.set_ylim(fmin * 1e9 - 0.3, fmin * 1e9 + 2.5)
+        ia.xaxis.set_major_locator(dr.ticks(3))
         ia.set_xlabel("$z_{tip}$ (nm)")
         ia.set_ylabel("$F_{ts}$ (nN)")
-        dr.tight(fig)
-        return fig
+        ia.set_title("zoom on the two minima", fontsize=6.5, pad=2)
+        return dr.finish(fig)
 
     def checks(d):
         w, s = d["wiechert"], d["sls"]
@@ -657,34 +697,33 @@ class Fig4:
         return out
 
     def draw(d):
-        fig, axes = dr.new(2, width=3.4)
+        fig, axes = dr.new(2, width=3.6, height=3.0)
         for ax, (p, k) in zip(axes, (("a", "garcia"), ("b", "gotsmann"))):
             x = d[k]
             P = x["period"]
             z = np.asarray(P["tip"]) * 1e9
             down = np.asarray(P["tip_velocity"]) < 0
-            for vals, name, col in ((x["cons"], "conservative", "0.45"), (x["diss"], "dissipative", "#2ca02c"),
+            for vals, name, col in ((x["cons"], "conservative", "0.55"), (x["diss"], "dissipative", "#2ca02c"),
                                     (np.asarray(P["force"]), "total", "k")):
                 for sel, ls in ((down, "-"), (~down, "--")):
                     v = np.where(sel, vals, np.nan)
                     ax.plot(z, v * 1e9, color=col, ls=ls, lw=1.1, label=name if ls == "-" else None)
-            dr.fd_zoom(ax, [P], pad=0.6)
+            dr.fd_zoom(ax, [P], pad=0.5)
             ax.set(xlabel="tip position $z_{tip}$ (nm)", ylabel="force (nN)",
                    title="DMT-García" if k == "garcia" else "DMT-Gotsmann")
-            ax.plot([], [], color="0.3", ls="-", label="approach")
-            ax.plot([], [], color="0.3", ls="--", label="retract")
-            ax.legend(loc="lower right", fontsize=6, ncol=2)
-            dr.make_room(ax, top=0.0, bottom=0.25)
-            ia = dr.inset(ax, (0.55, 0.55, 0.42, 0.42))
+            dr.make_room(ax, top=0.42)
+            ia = dr.inset(ax, (0.58, 0.5), ("upper right",))
             t = (np.asarray(P["t"]) - x["t_star"]) / x["T"]
             w = np.abs(t) < 1.5 * x["half"] / x["T"]
-            for vals, col in ((x["cons"], "0.45"), (x["diss"], "#2ca02c"), (np.asarray(P["force"]), "k")):
+            for vals, col in ((x["cons"], "0.55"), (x["diss"], "#2ca02c"), (np.asarray(P["force"]), "k")):
                 ia.plot(t[w], vals[w] * 1e9, color=col, lw=0.9)
             ia.axvline(0, color="0.7", lw=0.6)
-            ia.set(xlabel="$t/T$ (0: deepest)", ylabel="nN")
+            ia.set(xlabel="$t/T$ (0: deepest)", ylabel="force (nN)")
             dr.label_panel(ax, p)
-        dr.tight(fig)
-        return fig
+        dr.dir_entries(axes[0])
+        axes[0].plot([], [], color="0.7", lw=0.6, label="inset: the turning point")
+        dr.shared_legend(fig, axes[0])
+        return dr.finish(fig)
 
     def checks(d):
         out = []
@@ -724,20 +763,28 @@ class Fig5:
         return {"fig5_snls_period.csv": _period_cols(d["period"])}
 
     def draw(d):
-        fig, (a,) = dr.new(1, width=3.8, height=2.9)
+        fig, (s, a) = dr.new(2, width=1.0, widths=(3.4, 4.0), height=3.0)
+        dr.schematic(s, "fig5_snls_tapping", "Standard nonlinear solid")
+        dr.label_panel(s, "a")
         P = d["period"]
         dr.fd(a, P)
-        dr.fd_zoom(a, [P], pad=0.6)
-        dr.fd_legend(a, loc="lower right")
-        ia = dr.inset(a, (0.56, 0.5, 0.41, 0.45))
+        dr.fd_zoom(a, [P], pad=0.8)
+        dr.fd_entries(a)
+        dr.make_room(a, top=0.42)
+        ia = dr.inset(a, (0.56, 0.52), ("upper right",))
         tt = _t_rel(P, d["T"])
-        ia.plot(tt, np.asarray(P["surface"]) * 1e9, color="k", label="surface")
-        ia.plot(tt, np.asarray(P["x_n1"]) * 1e9, color="#2ca02c", label="dashpot (n1)")
+        surf, node = np.asarray(P["surface"]) * 1e9, np.asarray(P["x_n1"]) * 1e9
+        t0, t1 = dr.active_window(tt, [surf, node])
+        w = (tt >= t0) & (tt <= t1)
+        ia.plot(tt[w], surf[w], color="k")
+        ia.plot(tt[w], node[w], color=dr.NODE_COLORS[0])
+        ia.xaxis.set_major_locator(dr.ticks(3))
         ia.set(xlabel="$t/T$ (0: deepest)", ylabel="position (nm)")
-        ia.legend(fontsize=5.5, loc="lower right")
+        a.plot([], [], color="k", label="inset: surface")
+        a.plot([], [], color=dr.NODE_COLORS[0], label="inset: dashpot node n1")
+        dr.shared_legend(fig, a, ncol=4)
         dr.label_panel(a, "b")
-        dr.tight(fig)
-        return fig
+        return dr.finish(fig)
 
     def checks(d):
         m = d["minima"]
@@ -758,41 +805,50 @@ def QUICK_FLAG(J):
 
 
 def _fd_draw(ax, runs, title=None):
+    """Force-distance curves at several frequencies (one colour each, approach solid, retract dashed),
+    zoomed on the interaction, the top of the panel left free for the frequency inset."""
     cols = dr.colors(len(runs))
     for c, r in zip(cols, runs):
         dr.fd(ax, r["period"], color=c, label=f"{r['f0'] / kHz:g} kHz", lw=1.0)
-    dr.fd_zoom(ax, [r["period"] for r in runs], pad=0.9)
-    ax.plot([], [], color="0.3", ls="--", label="retract")
-    ax.legend(loc="lower right", fontsize=6, ncol=2 if len(runs) > 2 else 1)
+    dr.fd_zoom(ax, [r["period"] for r in runs], pad=0.25)
+    dr.dir_entries(ax)
+    dr.make_room(ax, top=0.5)
+    dr.legend(ax, ("lower right", "center right", "upper left", "lower left"), fontsize=6,
+              ncol=2 if len(runs) > 2 else 1, columnspacing=1.0)
     if title:
         ax.set_title(title)
 
 
-def _freq_inset(ax, g, bounds=(0.56, 0.5, 0.41, 0.45), log=False):
-    ia = dr.inset(ax, bounds)
-    cols = dr.colors(len(g["setpoint"]), "plasma")
+def _freq_inset(ax, g, size=(0.55, 0.47)):
+    """The inset of dissipation against frequency, one curve per setpoint, each labelled at its end."""
+    ia = dr.inset(ax, size, ("upper right", "upper left"))
+    cols = dr.setpoint_colors(len(g["setpoint"]))
+    ends = []
     for k, sp in enumerate(g["setpoint"]):
         ia.plot(g["f0"] / kHz, g["E"][:, k] / EV, "o-", ms=2, lw=0.9, color=cols[k])
         ok = np.isfinite(g["E"][:, k])
-        if ok.any():       # each curve labelled at its right end with its setpoint
+        if ok.any():
             i = int(np.nonzero(ok)[0][-1])
-            ia.annotate(f"{sp:g}", (g["f0"][i] / kHz, g["E"][i, k] / EV), xytext=(2, 0), textcoords="offset points",
-                        fontsize=5.5, color=cols[k], va="center")
+            ends.append((g["f0"][i] / kHz, g["E"][i, k] / EV, f"{sp:g}", cols[k]))
+    dr.end_labels(ia, ends, fontsize=5.5)
     ia.set(xlabel="$f_0$ (kHz)", ylabel="$E_{ts}$ (eV)")
-    ia.set_title("per setpoint $A_1/A_{01}$", fontsize=6, pad=2)
-    ia.set_xlim(right=g["f0"][-1] / kHz * 1.18)
+    ia.set_title("$E_{ts}$ per setpoint $A_1/A_{01}$", fontsize=6, pad=2)
+    lo, hi = g["f0"][0] / kHz, g["f0"][-1] / kHz
+    ia.set_xlim(lo - 0.04 * (hi - lo), hi + 0.2 * (hi - lo))
     return ia
 
 
 def _setpoint_panel(ax, g):
+    """Dissipation against setpoint, one curve per frequency, with the inset of its slope."""
     cols = dr.colors(len(g["f0"]))
     for i, f in enumerate(g["f0"]):
         x = np.where(np.isfinite(g["A"][i]), g["A"][i], g["setpoint"])
         ax.plot(x, g["E"][i] / EV, "o-", ms=2.5, color=cols[i], label=f"{f / kHz:g} kHz")
     ax.set(xlabel="setpoint $A_1/A_{01}$", ylabel="$E_{ts}$ (eV per cycle)")
-    dr.make_room(ax, top=0.5)
-    ax.legend(loc="upper right", fontsize=6)
-    ia = dr.inset(ax, (0.12, 0.6, 0.45, 0.33))
+    dr.make_room(ax, top=0.55)
+    dr.legend(ax, ("lower right", "lower left", "lower center", "center right"), fontsize=6,
+              ncol=2 if len(g["f0"]) > 3 else 1, columnspacing=1.0)
+    ia = dr.inset(ax, (0.62, 0.5), ("upper right", "upper left"))
     lo, hi = np.inf, -np.inf
     for i, f in enumerate(g["f0"]):
         s = an.slope(g["setpoint"], g["E"][i]) / EV
@@ -808,21 +864,36 @@ def _setpoint_panel(ax, g):
         if vals.size and np.isfinite(vals).any():
             m = np.nanmax(np.abs(vals))
             ia.set_ylim(-1.1 * m, 1.1 * m)
-    ia.set_ylabel("slope (eV)")
-    ia.set_title("$dE_{ts}/d(A_1/A_{01})$", fontsize=6.5, pad=2)
+    ia.set(xlabel="$A_1/A_{01}$", ylabel="slope (eV)")
+    ia.set_title("$dE_{ts}/d(A_1/A_{01})$: 0 at the maximum", fontsize=6, pad=2)
     return ia
 
 
 def _responses(ax, runs, nodes, title=None):
+    """Surface and dashpot nodes over a period at two frequencies (solid, dashed), zoomed in time on
+    where they move."""
     styles = ["-", "--"]
     for r, ls in zip(runs, styles):
         P = r["period"]
         tt = _t_rel(P, 1 / r["f0"])
-        ax.plot(tt, np.asarray(P["surface"]) * 1e9, color="k", ls=ls, label=f"surface, {r['f0'] / kHz:g} kHz")
-        for nd, c in zip(nodes, ("#2ca02c", "#9467bd")):
-            ax.plot(tt, np.asarray(P[f"x_{nd}"]) * 1e9, color=c, ls=ls, label=f"dashpot node {nd}, {r['f0'] / kHz:g} kHz")
+        ax.plot(tt, np.asarray(P["surface"]) * 1e9, color="k", ls=ls)
+        for nd, c in zip(nodes, dr.NODE_COLORS):
+            ax.plot(tt, np.asarray(P[f"x_{nd}"]) * 1e9, color=c, ls=ls)
+    lo, hi = np.inf, -np.inf
+    for r in runs:                   # each frequency's window on its own t/T axis, the union of them
+        P = r["period"]
+        a, b = dr.active_window(_t_rel(P, 1 / r["f0"]), [P["surface"]] + [P[f"x_{nd}"] for nd in nodes],
+                                share=0.1, margin=0.3)
+        lo, hi = min(lo, a), max(hi, b)
+    ax.set_xlim(lo, hi)
+    ax.plot([], [], color="k", label="surface")
+    for nd, c in zip(nodes, dr.NODE_COLORS):
+        ax.plot([], [], color=c, label=f"dashpot node {nd}")
+    for r, ls in zip(runs, styles):
+        ax.plot([], [], color="0.4", ls=ls, label=f"{r['f0'] / kHz:g} kHz")
     ax.set(xlabel="time $t/T$ (0: deepest tip position)", ylabel="position (nm)")
-    ax.legend(fontsize=6, loc="lower right")
+    dr.make_room(ax, top=0.0, bottom=0.3)
+    dr.legend(ax, ("lower right", "lower left", "center right"), fontsize=6, ncol=2, columnspacing=1.0)
     if title:
         ax.set_title(title)
 
@@ -855,13 +926,12 @@ class Fig6:
         return out
 
     def draw(d):
-        fig, axes = dr.new(3, width=3.1, height=2.9)
+        fig, axes = dr.new(3, width=3.3, height=3.1)
         for ax, (p, m, name) in zip(axes, Fig6.MODELS):
             _fd_draw(ax, d[m]["fd"], name)
-            _freq_inset(ax, d[m]["grid"], (0.6, 0.58, 0.37, 0.39))
+            _freq_inset(ax, d[m]["grid"])
             dr.label_panel(ax, p)
-        dr.tight(fig)
-        return fig
+        return dr.finish(fig)
 
     def checks(d):
         out = []
@@ -929,16 +999,16 @@ class _Dissipation:
 
     @classmethod
     def make_draw(cls, d):
-        fig, (a, b, c) = dr.new(3, width=3.2, height=2.9)
-        _fd_draw(a, d["fd"])
-        _freq_inset(a, d["freq"], (0.6, 0.58, 0.37, 0.39))
+        fig, (a, b, c) = dr.new(3, width=3.4, height=3.1)
+        _fd_draw(a, d["fd"], "force–distance")
+        _freq_inset(a, d["freq"])
         _setpoint_panel(b, d["sp"])
-        _responses(c, d["resp"], cls.nodes)
+        b.set_title("dissipation against setpoint")
+        _responses(c, d["resp"], cls.nodes, "surface and dashpots")
         for ax, p in zip((a, b, c), "abc"):
             dr.label_panel(ax, p)
-        fig.suptitle(cls.name, fontsize=9)
-        dr.tight(fig)
-        return fig
+        fig.suptitle(cls.name, fontsize=9.5)
+        return dr.finish(fig, pad_top=0.04)
 
     @classmethod
     def peak_text(cls, d):
@@ -1165,22 +1235,22 @@ class Fig9:
                 "fig9d_sls_dissipation_vs_frequency.csv": _grid_cols(d["s_f"])}
 
     def draw(d):
-        fig, axes = dr.new(4, width=2.9, height=2.8)
+        fig, axes = dr.new(2, nrows=2, width=3.7, height=3.0)
         for ax, key, p, name in ((axes[0], "w_sp", "a", "Wiechert"), (axes[2], "s_sp", "c", "SLS")):
             _setpoint_panel(ax, d[key])
-            ax.set_title(name)
+            ax.set_title(f"{name}: dissipation against setpoint")
             dr.label_panel(ax, p)
         for ax, key, p, name in ((axes[1], "w_f", "b", "Wiechert"), (axes[3], "s_f", "d", "SLS")):
             g = d[key]
-            cols = dr.colors(len(g["setpoint"]), "plasma")
+            cols = dr.setpoint_colors(len(g["setpoint"]))
             for k, sp in enumerate(g["setpoint"]):
                 ax.plot(g["f0"] / kHz, g["E"][:, k] / EV, "o-", ms=2.5, color=cols[k], label=f"$A_1/A_{{01}}$ = {sp:g}")
-            ax.set(xlabel="cantilever frequency $f_0$ (kHz)", ylabel="$E_{ts}$ (eV per cycle)", title=name)
-            dr.make_room(ax, top=0.3)
-            ax.legend(fontsize=6, ncol=2, loc="upper center")
+            ax.set(xlabel="cantilever frequency $f_0$ (kHz)", ylabel="$E_{ts}$ (eV per cycle)",
+                   title=f"{name}: dissipation against frequency")
+            dr.make_room(ax, top=0.25)
+            dr.legend(ax, ("upper center", "upper right", "lower center"), fontsize=6, ncol=2, columnspacing=1.0)
             dr.label_panel(ax, p)
-        dr.tight(fig)
-        return fig
+        return dr.finish(fig)
 
     def checks(d):
         out = []
