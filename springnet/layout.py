@@ -20,6 +20,7 @@ matplotlib is imported inside the functions (``import springnet`` does not load 
 """
 from __future__ import annotations
 
+import re
 from contextlib import contextmanager
 
 import numpy as np
@@ -302,3 +303,35 @@ def best_legend(ax, places=LEGEND_PLACES, outside="right", **kw):
 def _tick_or_label(t) -> bool:
     ax = t.axes
     return t in (ax.xaxis.label, ax.yaxis.label, ax.title) or t in ax.get_xticklabels() + ax.get_yticklabels()
+
+
+class Watched(dict):
+    """{file name: problems} of the figures saved under :func:`watch`; ``figures``: {file name: Figure}."""
+
+    def __init__(self):
+        super().__init__()
+        self.figures = {}
+
+
+@contextmanager
+def watch():
+    """Check every figure saved while the block runs (``Figure.savefig``): yields a :class:`Watched`
+    {file name: problems}, filled as each figure is saved (for tests of the plotting functions)."""
+    from pathlib import Path
+    from matplotlib.figure import Figure
+    found = Watched()
+    real = Figure.savefig
+
+    def save(fig, fname, *args, **kwargs):
+        name = Path(str(fname)).name
+        tmp = re.match(r"^\.(.+?)\.\d+(\.\w+)?\.tmp$", name)       # a file written under a temporary name
+        key = (tmp.group(1) + (tmp.group(2) or "")) if tmp else name
+        found[key] = problems(fig)
+        found.figures[key] = fig
+        return real(fig, fname, *args, **kwargs)
+
+    Figure.savefig = save
+    try:
+        yield found
+    finally:
+        Figure.savefig = real

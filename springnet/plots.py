@@ -13,11 +13,49 @@ from .io.columns import header, unit_of
 from .io.units import ELECTRONVOLT, human, prefixed
 
 
+PNG_DPI = 200
+CURVE_COLORS = ("viridis", 0.0, 0.8)      # a family of curves: dark blue to green (no pale yellow end)
+MAX_LEGEND = 12                           # more curves than this: a colour bar instead of a legend
+
+
 def _plt():
     import matplotlib
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
     return plt
+
+
+def _save(fig, path, legends=()):
+    """Lay ``fig`` out, place its ``legends`` [(axes, keywords)] where they cover no data
+    (springnet.layout.best_legend), write it to ``path`` (PNG_DPI) and close it."""
+    from .layout import best_legend
+    fig.tight_layout()
+    placed = [best_legend(ax, **kw) for ax, kw in legends]
+    if any(not getattr(lg, "_springnet_inside", False) for lg in placed):
+        fig.tight_layout()                 # a legend beside its axes: room for it
+    fig.savefig(path, dpi=PNG_DPI)
+    _plt().close(fig)
+    return path
+
+
+def curve_colors(n):
+    """``n`` colours of a family of curves, in order."""
+    cm = _plt().get_cmap(CURVE_COLORS[0])
+    a, b = CURVE_COLORS[1:]
+    return [cm(a + (b - a) * i / max(n - 1, 1)) for i in range(n)]
+
+
+def interaction_xlim(tip_nm, force_nN, share=0.01):
+    """x limits (nm) of a force-distance plot on the interaction: where |F| exceeds ``share`` of its
+    peak, plus a margin; None when there is no force."""
+    tip = np.concatenate([np.asarray(t, dtype=float).ravel() for t in tip_nm]) if tip_nm else np.zeros(0)
+    force = np.concatenate([np.asarray(f, dtype=float).ravel() for f in force_nN]) if force_nN else np.zeros(0)
+    if not force.size or not np.any(np.abs(force) > 0):
+        return None
+    big = np.abs(force) > share * np.max(np.abs(force))
+    lo, hi = min(np.min(tip[big]), np.min(tip)), np.max(tip[big])
+    span = hi - lo
+    return lo - 0.05 * span - 0.2, hi + max(0.3 * span, 1.0)
 
 
 def _scaled(values, unit: str):
@@ -43,11 +81,7 @@ def _plot_step(result, outdir: Path, column: str, title: str, name: str):
     ax2.set(xlabel=header("t - t_step", ut), ylabel=ylabel, title="log time after the step")
     for a in (ax, ax2):
         a.grid(alpha=0.3)
-    fig.tight_layout()
-    path = outdir / f"{name}.png"
-    fig.savefig(path, dpi=120)
-    plt.close(fig)
-    return [path]
+    return [_save(fig, outdir / f"{name}.png")]
 
 
 def plot_relaxation(result, outdir: Path):
@@ -66,16 +100,11 @@ def plot_dynamic(result, outdir: Path):
     ax.loglog(sp["frequency"], np.abs(sp["loss"]), label="loss K''")
     ax.set(xlabel=header("frequency", "Hz"), ylabel=header("|storage|, |loss|", unit_of("storage")),
            title=f"{result.model}: complex stiffness K* = K' + i K''")
-    ax.legend()
     ax2.semilogx(sp["frequency"], sp["loss_tangent"])
     ax2.set(xlabel=header("frequency", "Hz"), ylabel="loss_tangent (K''/K')")
     for a in (ax, ax2):
         a.grid(alpha=0.3, which="both")
-    fig.tight_layout()
-    path = outdir / "dynamic.png"
-    fig.savefig(path, dpi=120)
-    plt.close(fig)
-    return [path]
+    return [_save(fig, outdir / "dynamic.png", [(ax, {})])]
 
 
 PLOTTERS = {"relaxation": plot_relaxation, "creep": plot_creep, "dynamic": plot_dynamic}
@@ -93,12 +122,9 @@ def _fd_axes(ax, tip, force, approach, label=None, colors=("tab:blue", "tab:red"
             seg_start = i
     ax.set(xlabel=header("tip", "nm"), ylabel=header("force", "nN") + "  (F_ts)")
     ax.grid(alpha=0.3)
-    # zoom on the interaction: where |F| exceeds 1% of its peak, plus a margin
-    big = np.abs(force) > 0.01 * np.max(np.abs(force)) if force.size else []
-    if np.any(big):
-        lo, hi = np.min(tip[big]), np.max(tip[big])
-        pad = max(0.3 * (hi - lo), 2.0)
-        ax.set_xlim(lo - pad, hi + pad)
+    lim = interaction_xlim([tip], [force])       # zoom on the interaction
+    if lim is not None:
+        ax.set_xlim(*lim)
 
 
 def _last_period(ts, period):
@@ -124,29 +150,29 @@ def plot_tapping(result, outdir: Path):
                  f"E_ts = {human(E, 'J')} ({human(E / ELECTRONVOLT, 'eV')})", fontsize=10)
     ax.plot([], [], color="tab:blue", label="approach")
     ax.plot([], [], color="tab:red", label="retract")
-    ax.legend()
-    fig.tight_layout()
-    p1 = outdir / "force_distance.png"
-    fig.savefig(p1, dpi=120)
-    plt.close(fig)
-    fig, (a1, a2) = plt.subplots(2, 1, figsize=(7, 6), sharex=True)
+    p1 = _save(fig, outdir / "force_distance.png", [(ax, {})])
+    p2 = _plot_period(result, outdir, ts, m, T)
+    return [p1, p2]
+
+
+def _plot_period(result, outdir, ts, m, T):
+    """period.png: over the last drive period, the force, the tip, and the surface with the network's
+    nodes on an axis of their own (nanometres, not the tip's 100 nm swing)."""
+    plt = _plt()
+    nodes = [k for k in ts if k.startswith("x_")]
+    fig, (a1, a2, a3) = plt.subplots(3, 1, figsize=(7, 7.5), sharex=True, gridspec_kw={"height_ratios": [1, 1, 1.2]})
     tt = (ts["t"][m] - ts["t"][m][0]) / T
     a1.plot(tt, ts["force"][m] * 1e9, color="k")
     a1.set(ylabel=header("force", "nN"), title=f"{result.model}: the last drive period")
-    a2.plot(tt, ts["tip"][m] * 1e9, label="tip")
-    a2.plot(tt, ts["surface"][m] * 1e9, label="surface")
-    nodes = [k for k in ts if k.startswith("x_")]
-    for k in nodes:
-        a2.plot(tt, ts[k][m] * 1e9, lw=0.8, label=k)
-    a2.set(xlabel="(t - t_0)/T  (drive periods, T = 1/f0)", ylabel=header(", ".join(["tip", "surface"] + nodes), "nm"))
-    a2.legend(fontsize=8)
-    for a in (a1, a2):
+    a2.plot(tt, ts["tip"][m] * 1e9, color="tab:blue")
+    a2.set(ylabel=header("tip", "nm"))
+    a3.plot(tt, ts["surface"][m] * 1e9, color="k", lw=1.4, label="surface")
+    for k, c in zip(nodes, curve_colors(max(len(nodes), 2))):
+        a3.plot(tt, ts[k][m] * 1e9, color=c, lw=1.0, label=k)
+    a3.set(xlabel="(t - t_0)/T  (drive periods, T = 1/f0)", ylabel=header(", ".join(["surface"] + nodes), "nm"))
+    for a in (a1, a2, a3):
         a.grid(alpha=0.3)
-    fig.tight_layout()
-    p2 = outdir / "period.png"
-    fig.savefig(p2, dpi=120)
-    plt.close(fig)
-    return [p1, p2]
+    return _save(fig, outdir / "period.png", [(a3, {"fontsize": 8})])
 
 
 def plot_prescribed(result, outdir: Path):
@@ -162,13 +188,10 @@ def plot_prescribed(result, outdir: Path):
     lo = min(np.min(ts["surface"]), 0) * 1e9
     ax2.set_ylim(lo * 1.5 - 2, max(5, -lo))
     ax2.set(xlabel=header("t", ut), ylabel=header("tip, surface", "nm"), title="taps (surface yields)")
-    ax2.legend()
     ax2.grid(alpha=0.3)
-    fig.tight_layout()
-    path = outdir / "prescribed.png"
-    fig.savefig(path, dpi=120)
-    plt.close(fig)
-    return [path]
+    ax.plot([], [], color="tab:blue", label="approach")
+    ax.plot([], [], color="tab:red", label="retract")
+    return [_save(fig, outdir / "prescribed.png", [(ax, {}), (ax2, {})])]
 
 
 def plot_sweep(result, outdir: Path):
@@ -184,56 +207,94 @@ def plot_sweep(result, outdir: Path):
     freq = sorted({r.get("f0") for r in runs if r.get("f0") is not None})
     fig, ax = plt.subplots(figsize=(6, 4.5))
     groups = freq or [None]
-    for f in groups:
+    for f, c in zip(groups, curve_colors(len(groups))):
         rr = sorted([r for r in runs if f is None or r.get("f0") == f], key=lambda r: r[sp_key])
-        ax.plot([r[sp_key] for r in rr], [r["dissipated_energy"] / eV for r in rr], "o-",
+        ax.plot([r[sp_key] for r in rr], [r["dissipated_energy"] / eV for r in rr], "o-", color=c,
                 label=f"f0 = {human(f, 'Hz')}" if f else None)
     ax.set(xlabel="setpoint  (A1/A01)", ylabel=header("dissipated_energy", "eV") + "  (E_ts per cycle)",
            title=f"{result.model}: dissipation vs setpoint")
-    if freq:
-        ax.legend(fontsize=8)
     ax.grid(alpha=0.3)
-    fig.tight_layout()
-    p = outdir / "dissipation_vs_setpoint.png"
-    fig.savefig(p, dpi=120)
-    plt.close(fig)
-    paths.append(p)
+    paths.append(_save(fig, outdir / "dissipation_vs_setpoint.png", [(ax, {"fontsize": 8})] if freq else []))
     if len(freq) > 1:
         fig, ax = plt.subplots(figsize=(6, 4.5))
         key = "setpoint_target" if "setpoint_target" in runs[0] else None
         targets = sorted({r.get(key) for r in runs}) if key else [None]
-        for s in targets:
+        for s, c in zip(targets, curve_colors(len(targets))):
             rr = sorted([r for r in runs if key is None or r.get(key) == s], key=lambda r: r["f0"])
-            ax.plot([r["f0"] / 1e3 for r in rr], [r["dissipated_energy"] / eV for r in rr], "o-",
+            ax.plot([r["f0"] / 1e3 for r in rr], [r["dissipated_energy"] / eV for r in rr], "o-", color=c,
                     label=f"setpoint = {s:g}" if s is not None else None)
         ax.set(xlabel=header("f0", "kHz"), ylabel=header("dissipated_energy", "eV") + "  (E_ts per cycle)",
                title=f"{result.model}: dissipation vs frequency")
-        if key:
-            ax.legend(fontsize=8)
         ax.grid(alpha=0.3)
-        fig.tight_layout()
-        p = outdir / "dissipation_vs_frequency.png"
-        fig.savefig(p, dpi=120)
-        plt.close(fig)
-        paths.append(p)
+        paths.append(_save(fig, outdir / "dissipation_vs_frequency.png", [(ax, {"fontsize": 8})] if key else []))
     curves = getattr(result, "curves", None) or []
     if curves:
-        fig, ax = plt.subplots(figsize=(6, 4.5))
-        cmap = plt.get_cmap("viridis")
-        for i, c in enumerate(curves):
-            lab = ", ".join(f"{k} = {human(v, result.column_unit(k) or '')}" for k, v in c["given"].items())
-            ax.plot(np.asarray(c["tip"]) * 1e9, np.asarray(c["force"]) * 1e9, color=cmap(i / max(len(curves) - 1, 1)),
-                    lw=1, label=lab if len(curves) <= 12 else None)
-        ax.set(xlabel=header("tip", "nm"), ylabel=header("force", "nN"), title=f"{result.model}: force-distance curves")
-        if len(curves) <= 12:
-            ax.legend(fontsize=7)
+        fig, ax = plt.subplots(figsize=(6.5, 4.5))
+        tips = [np.asarray(c["tip"]) * 1e9 for c in curves]
+        forces = [np.asarray(c["force"]) * 1e9 for c in curves]
+        legends = _curve_family(result, ax, curves, tips, forces)
+        lim = interaction_xlim(tips, forces)
+        if lim is not None:
+            ax.set_xlim(*lim)
+        ax.set(xlabel=header("tip", "nm"), ylabel=header("force", "nN"),
+               title=f"{result.model}: force-distance curves ({len(curves)})")
         ax.grid(alpha=0.3)
-        fig.tight_layout()
-        p = outdir / "force_distance_curves.png"
-        fig.savefig(p, dpi=120)
-        plt.close(fig)
-        paths.append(p)
+        paths.append(_save(fig, outdir / "force_distance_curves.png", legends))
     return paths
+
+
+LINE_STYLES = ("-", "--", ":", "-.")
+
+
+def _curve_family(result, ax, curves, xs, ys):
+    """Draw a sweep's curves (``xs``, ``ys``: one array each) so that each can be told apart: one colour
+    per value of the vary name with the most values (a legend up to MAX_LEGEND values, else a colour
+    bar), a line style per value of a second one (up to four values; a legend). Returns the legends to
+    place [(axes, keywords)]."""
+    plt = _plt()
+    names = [k for k in (curves[0].get("given") or {})]
+    values = {k: sorted({c["given"][k] for c in curves}) for k in names}
+    varying = sorted([k for k in names if len(values[k]) > 1], key=lambda k: -len(values[k]))
+    unit = {k: result.column_unit(k) or "" for k in names}
+
+    def show(k, v):
+        return f"{k} = {human(v, unit[k])}" if isinstance(v, (int, float)) else f"{k} = {v}"
+    if not varying:
+        for x, y in zip(xs, ys):
+            ax.plot(x, y, lw=1.0, color=curve_colors(1)[0])
+        return []
+    first = varying[0]
+    styled = varying[1] if len(varying) > 1 and len(values[varying[1]]) <= len(LINE_STYLES) else None
+    numeric = all(isinstance(v, (int, float)) for v in values[first])
+    bar = numeric and len(values[first]) > MAX_LEGEND
+    colors = dict(zip(values[first], curve_colors(len(values[first]))))
+    if bar:
+        from matplotlib.colors import Normalize
+        lo, hi = float(min(values[first])), float(max(values[first]))
+        norm = Normalize(lo, hi if hi > lo else lo + 1.0)
+        cmap = plt.get_cmap(CURVE_COLORS[0])
+        a, b = CURVE_COLORS[1:]
+        colors = {v: cmap(a + (b - a) * norm(float(v))) for v in values[first]}
+    for c, x, y in zip(curves, xs, ys):
+        ls = LINE_STYLES[values[styled].index(c["given"][styled])] if styled else "-"
+        ax.plot(x, y, lw=1.0, color=colors[c["given"][first]], ls=ls)
+    legends = []
+    if bar:
+        from matplotlib.cm import ScalarMappable
+        from matplotlib.colors import ListedColormap
+        fu, uu = _scaled(values[first], unit[first]) if unit[first] not in ("", "1") else (1.0, "")
+        cm = ListedColormap([plt.get_cmap(CURVE_COLORS[0])(q) for q in np.linspace(*CURVE_COLORS[1:], 256)])
+        sm = ScalarMappable(norm=Normalize(lo / fu, (hi if hi > lo else lo + 1.0) / fu), cmap=cm)
+        ax.figure.colorbar(sm, ax=ax, label=header(first, uu) if uu else first)
+    else:
+        for v in values[first]:
+            ax.plot([], [], color=colors[v], label=show(first, v))
+    if styled:
+        for v, ls in zip(values[styled], LINE_STYLES):
+            ax.plot([], [], color="0.3", ls=ls, label=show(styled, v))
+    if not bar or styled:
+        legends.append((ax, {"fontsize": 7}))
+    return legends
 
 
 PLOTTERS.update({"tapping": plot_tapping, "prescribed": plot_prescribed, "sweep": plot_sweep})
@@ -264,7 +325,6 @@ def plot_ramp(result, outdir: Path):
             ax.plot([ev["base"] / fb], [ev["force_before"] / ff], marker, color="k", ms=7, label=label)
     ax.set(xlabel=header("base", ub), ylabel=header("force", uf),
            title=f"{result.model}: force ramp, hysteresis {human(s.get('hysteresis_energy', float('nan')), 'J')}")
-    ax.legend(fontsize=8)
     ax2.plot(ts["t"] / ft, ts["force"] / ff, color="k", lw=1)
     ax2.set(xlabel=header("t", ut), ylabel=header("force", uf),
             title=f"max {human(s.get('max_force', float('nan')), 'N')}, "
@@ -272,20 +332,17 @@ def plot_ramp(result, outdir: Path):
     ax3.set(xlabel=header("indentation", ui), ylabel=header("force", uf), title="force against indentation")
     for a in (ax, ax2, ax3):
         a.grid(alpha=0.3)
-    fig.tight_layout()
-    path = outdir / "ramp.png"
-    fig.savefig(path, dpi=120)
-    plt.close(fig)
-    return [path]
+    return [_save(fig, outdir / "ramp.png", [(ax, {"fontsize": 8})])]
 
 
 def _plot_ramp_sweep(result, outdir: Path, runs):
     """A sweep of force ramps: hysteresis energy and adhesion force against the first vary name (log axis
-    for a velocity), and every ramp's force against the base."""
+    for a velocity), one legend for both axes, and every ramp's force against the base."""
     plt = _plt()
     key = next(iter(result.summary.get("vary") or {}), None)
     ok = [r for r in runs if not r.get("failed")]
-    fig, (ax, ax2) = plt.subplots(1, 2, figsize=(11, 4.5))
+    fig, (ax, ax2) = plt.subplots(1, 2, figsize=(12, 4.5))
+    legends = []
     if key is not None and ok:
         rr = sorted(ok, key=lambda r: r[key])
         x = np.array([r[key] for r in rr], dtype=float)
@@ -295,40 +352,37 @@ def _plot_ramp_sweep(result, outdir: Path, runs):
         A = np.array([r.get("adhesion_force", np.nan) for r in rr], dtype=float)
         fE, uE = _scaled(E, "J")
         fA, uA = _scaled(A, "N")
-        ax.plot(x / fx, E / fE, "o-", label="hysteresis_energy")
+        ax.plot(x / fx, E / fE, "o-", color="tab:blue", label=f"hysteresis_energy (left, {uE})")
         ax.set(xlabel=header(key, ux), ylabel=header("hysteresis_energy", uE), title=f"{result.model}: ramps")
+        ax.tick_params(axis="y", colors="tab:blue")
         axb = ax.twinx()
         axb.plot(x / fx, A / fA, "s--", color="tab:red", label="adhesion_force")
-        axb.set_ylabel(header("adhesion_force", uA))
+        axb.set_ylabel(header("adhesion_force", uA), color="tab:red")
+        axb.tick_params(axis="y", colors="tab:red")
         axb.ticklabel_format(axis="y", useOffset=False)
         if np.isfinite(A).any():
             axb.set_ylim(0.0, 1.2 * float(np.nanmax(A / fA)) or 1.0)
         if key.split(".")[-1] == "velocity" and np.all(x > 0):
             ax.set_xscale("log")
+        ax.plot([], [], "s--", color="tab:red", label=f"adhesion_force (right, {uA})")
         ax.grid(alpha=0.3)
+        legends.append((ax, {"fontsize": 8}))
     curves = getattr(result, "curves", None) or []
-    cmap = plt.get_cmap("viridis")
-    for i, c in enumerate(curves):
-        lab = ", ".join(f"{k} = {human(v, result.column_unit(k) or '')}" for k, v in c["given"].items())
-        ax2.plot(np.asarray(c["base"]) * 1e9, np.asarray(c["force"]) * 1e9, color=cmap(i / max(len(curves) - 1, 1)),
-                 lw=1, label=lab if len(curves) <= 12 else None)
+    if curves:
+        legends += _curve_family(result, ax2, curves, [np.asarray(c["base"]) * 1e9 for c in curves],
+                                 [np.asarray(c["force"]) * 1e9 for c in curves])
     ax2.set(xlabel=header("base", "nm"), ylabel=header("force", "nN"), title="force against base")
-    if curves and len(curves) <= 12:
-        ax2.legend(fontsize=7)
     ax2.grid(alpha=0.3)
-    fig.tight_layout()
-    path = outdir / "ramp_sweep.png"
-    fig.savefig(path, dpi=120)
-    plt.close(fig)
-    return [path]
+    return [_save(fig, outdir / "ramp_sweep.png", legends)]
 
 
 PLOTTERS["ramp"] = plot_ramp
 
 
 def plot_approach(result, outdir: Path):
-    """Approach and retract curves: A_1, phi_1 and E_ts against z_c, approach blue, retract red, the jumps
-    between branches marked."""
+    """Approach and retract curves: A_1, phi_1 and E_ts against z_c, approach blue (solid, filled dots)
+    and retract red (dashed, open circles) so that a retract on top of the approach leaves it visible, the
+    jumps between branches marked."""
     plt = _plt()
     t = result.extra_csv.get("approach.csv") or {}
     if not t or not len(t.get("z_c", [])):
@@ -336,13 +390,15 @@ def plot_approach(result, outdir: Path):
     fig, axes = plt.subplots(1, 3, figsize=(15, 4.5))
     fz, uz = _scaled(t["z_c"], "m")
     fa, ua = _scaled(t["amplitude"], "m")
-    fe, ue = _scaled(t["dissipated_energy"], "J")
-    for code, color, label in ((0.0, "tab:blue", "approach"), (1.0, "tab:red", "retract")):
+    eV = ELECTRONVOLT
+    styles = ((0.0, "approach", dict(color="tab:blue", ls="-", marker="o", ms=4, lw=1.6)),
+              (1.0, "retract", dict(color="tab:red", ls="--", marker="o", ms=6, mfc="none", lw=1.0)))
+    for code, label, style in styles:
         m = t["direction"] == code
         if not m.any():
             continue
-        for ax, col, f in zip(axes, ("amplitude", "phase_deg", "dissipated_energy"), (fa, 1.0, fe)):
-            ax.plot(t["z_c"][m] / fz, t[col][m] / f, ".-", color=color, lw=1, ms=3, label=label)
+        for ax, col, f in zip(axes, ("amplitude", "phase_deg", "dissipated_energy"), (fa, 1.0, eV)):
+            ax.plot(t["z_c"][m] / fz, t[col][m] / f, label=label, **style)
     for j in result.summary.get("jumps") or []:
         color = "tab:blue" if j["direction"] == "approach" else "tab:red"
         for ax in axes:
@@ -350,15 +406,10 @@ def plot_approach(result, outdir: Path):
     axes[0].set(xlabel=header("z_c", uz), ylabel=header("amplitude", ua), title=f"{result.model}: A1 (dotted: jumps)")
     axes[1].set(xlabel=header("z_c", uz), ylabel=header("phase_deg", "deg"), title="phase (> 90 deg: attractive)")
     axes[1].axhline(90.0, color="0.6", lw=0.8)
-    axes[2].set(xlabel=header("z_c", uz), ylabel=header("dissipated_energy", ue), title="E_ts per cycle")
+    axes[2].set(xlabel=header("z_c", uz), ylabel=header("dissipated_energy", "eV"), title="E_ts per cycle")
     for ax in axes:
         ax.grid(alpha=0.3)
-        ax.legend(fontsize=8)
-    fig.tight_layout()
-    path = outdir / "approach.png"
-    fig.savefig(path, dpi=120)
-    plt.close(fig)
-    return [path]
+    return [_save(fig, outdir / "approach.png", [(ax, {"fontsize": 8}) for ax in axes])]
 
 
 PLOTTERS["approach"] = plot_approach

@@ -7,7 +7,6 @@ from pathlib import Path
 
 import numpy as np
 
-from ..io.units import prefixed
 from ..results import write_error
 
 AXIS = {"t": "time", "frequency": "frequency", "force": "force", "surface": "surface position",
@@ -17,11 +16,15 @@ AXIS = {"t": "time", "frequency": "frequency", "force": "force", "surface": "sur
         "z_c": "z_c", "f0": "f0"}
 
 
+def _factor(values, unit):
+    """(factor, prefixed unit) that shows ``values`` (SI ``unit``) in the prefix of the largest."""
+    from ..plots import _scaled as factor_of
+    return factor_of(values, unit or "")
+
+
 def _scaled(values, unit):
     """values in a prefixed unit (nN, µs) and the axis label's unit."""
-    finite = np.asarray(values, dtype=float)[np.isfinite(values)]
-    big = float(np.max(np.abs(finite))) if finite.size else 0.0
-    factor, shown = prefixed(big, unit or "")
+    factor, shown = _factor(values, unit)
     return np.asarray(values, dtype=float) / factor, shown
 
 
@@ -30,9 +33,11 @@ def _label(name, unit):
 
 
 def plot_fit(result, outdir) -> list:
-    """One PNG per data file, fit_<n>_<file>.png: for every observable, data (points) and fit (line), and
-    below it the residuals (data - fit), in the data's units."""
-    from ..plots import _plt
+    """One PNG per data file, fit_<n>_<file>.png: for every observable, data (points, with error bars
+    where the file gives a sigma column) and fit (line), and below it the residuals (data - fit), in the
+    data's units."""
+    from ..layout import best_legend
+    from ..plots import PNG_DPI, _plt
     plt = _plt()
     outdir = Path(outdir)
     paths = []
@@ -52,15 +57,24 @@ def plot_fit(result, outdir) -> list:
         log_x = entry.kind == "dynamic" or (entry.kind != "sweep" and _log_spaced(xraw))
         for j, o in enumerate(obs):
             ax, axr = axes[0, j], axes[1, j]
-            y, yunit = _scaled(np.concatenate([entry.y[o], pred[o]]), entry.units[o])
-            yd, yf = y[:entry.n], y[entry.n:]
-            ax.plot(x[order], yd[order], "o", ms=3, color="0.35", label="data", zorder=1)
-            ax.plot(x[order], yf[order], "-", color="tab:red", lw=1.5, label="fit", zorder=2)
+            fy, yunit = _factor(np.concatenate([entry.y[o], pred[o]]), entry.units[o])
+            sigma = entry.sigma.get(o)
+            err = None if sigma is None else np.broadcast_to(np.asarray(sigma, dtype=float), entry.y[o].shape)
+            if err is not None:
+                ax.errorbar(x[order], entry.y[o][order] / fy, yerr=err[order] / fy, fmt="o", ms=3, color="0.35",
+                            ecolor="0.6", elinewidth=0.8, capsize=1.5, label="data ± sigma", zorder=1)
+            else:
+                ax.plot(x[order], entry.y[o][order] / fy, "o", ms=3, color="0.35", label="data", zorder=1)
+            ax.plot(x[order], pred[o][order] / fy, "-", color="tab:red", lw=1.5, label="fit", zorder=2)
             ax.set_ylabel(_label(o, yunit))
             ax.grid(alpha=0.3, which="both")
-            ax.legend(fontsize=8)
-            res, runit = _scaled(entry.y[o] - pred[o], entry.units[o])
-            axr.plot(x[order], res[order], ".", ms=3, color="tab:blue")
+            res = entry.y[o] - pred[o]
+            fr, runit = _factor(res if err is None else np.concatenate([res, err]), entry.units[o])
+            if err is not None:
+                axr.errorbar(x[order], res[order] / fr, yerr=err[order] / fr, fmt=".", ms=3, color="tab:blue",
+                             ecolor="0.6", elinewidth=0.8, capsize=1.5)
+            else:
+                axr.plot(x[order], res[order] / fr, ".", ms=3, color="tab:blue")
             axr.axhline(0.0, color="k", lw=0.8)
             axr.set_ylabel(f"data - fit ({runit})" if runit not in ("", "1") else "data - fit")
             axr.set_xlabel(_label(xname, xunit))
@@ -70,13 +84,15 @@ def plot_fit(result, outdir) -> list:
                 axr.set_xscale("log")
             if entry.kind == "dynamic" and np.all(entry.y[o] > 0) and np.all(pred[o] > 0):
                 ax.set_yscale("log")
-        fig.suptitle(f"{result.summary['model']} fitted to {entry.label} ({entry.kind})", fontsize=10)
+        fig.suptitle(f"{result.summary['model']} fitted to {Path(entry.label).name} ({entry.kind})", fontsize=10)
         fig.tight_layout()
+        for j in range(len(obs)):
+            best_legend(axes[0, j], fontsize=8)
         stem = re.sub(r"[^A-Za-z0-9_.-]+", "_", Path(entry.label).stem)[:40] or "data"
         path = outdir / f"fit_{entry.index}_{stem}.png"
         tmp = outdir / f".{path.name}.{os.getpid()}.tmp"        # whole or not at all
         try:
-            fig.savefig(tmp, dpi=110, format="png")
+            fig.savefig(tmp, dpi=PNG_DPI, format="png")
             os.replace(tmp, path)
         except OSError as err:
             tmp.unlink(missing_ok=True)

@@ -11,6 +11,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 
+from springnet import layout
 from springnet.cli import main
 from springnet.fitting.data import read_csv
 from fit_helpers import sls_relaxation
@@ -28,7 +29,9 @@ def example(tmp_path):
 
 def test_fit_example_writes_its_outputs_and_fitted_model_runs(example, tmp_path, capsys):
     out = tmp_path / "out"
-    assert main(["fit", str(example), "--out", str(out), "--plot", "-q"]) == 0
+    with layout.watch() as found:
+        assert main(["fit", str(example), "--out", str(out), "--plot", "-q"]) == 0
+    assert found == {"fit_1_relaxation.png": [], "fit_2_creep.png": []}
     text = capsys.readouterr().out
     assert "sls: fit of 3 parameters to 2 data files" in text and "converged" in text
     assert f"wrote {out}" in text

@@ -5,6 +5,7 @@ import numpy as np
 import pytest
 
 import springnet
+from springnet import layout
 from springnet.afm.ramp import end_of_branch, far_root
 from springnet.errors import SpringnetError
 
@@ -145,8 +146,10 @@ def test_velocity_sweep_shows_the_rate_dependence(tmp_path):
     assert rows["dashpot_dissipation"][1] > 1.5 * rows["dashpot_dissipation"][0]
     assert rows["max_force"][1] > rows["max_force"][0]
     assert r.summary["non_steady_points"] == 0 and not r.summary["failed_points"]
-    paths = r.plot(tmp_path)
+    with layout.watch() as found:
+        paths = r.plot(tmp_path)
     assert [p.name for p in paths] == ["ramp_sweep.png"]
+    assert found == {"ramp_sweep.png": []}
 
 
 @pytest.mark.parametrize("keys, message", [
@@ -169,8 +172,10 @@ def test_ramp_outputs_and_plot(tmp_path):
     unit; the plot is ramp.png."""
     from springnet.io.columns import read_csv
     r = springnet.load("sls").ramp("10 nm", "-3 nm", velocity="2 um/s", dwell="1 ms", points=300)
-    written = r.save(tmp_path / "out", plot=True)
+    with layout.watch() as found:
+        written = r.save(tmp_path / "out", plot=True)
     assert {p.name for p in written} == {"timeseries.csv", "ramp.png", "summary.json"}
+    assert found == {"ramp.png": []}
     cols = read_csv(tmp_path / "out" / "timeseries.csv")
     assert {"t", "base", "tip", "surface", "force", "indentation", "contact", "leg", "x_n1"} <= set(cols)
     assert set(np.unique(cols["leg"])) == {0.0, 1.0, 2.0}

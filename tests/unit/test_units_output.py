@@ -257,7 +257,9 @@ LABEL = re.compile(r"^(.+?) \[([^\]]+)\]")
 
 
 def _labels(result, monkeypatch, tmp_path):
+    """The axis labels of every plot of ``result`` (and each plot's layout checked: springnet.layout)."""
     from matplotlib.figure import Figure
+    from springnet import layout
     seen = []
     real = Figure.savefig
 
@@ -267,7 +269,9 @@ def _labels(result, monkeypatch, tmp_path):
         return real(fig, *a, **kw)
 
     monkeypatch.setattr(Figure, "savefig", record)
-    assert result.plot(tmp_path)
+    with layout.watch() as found:
+        assert result.plot(tmp_path)
+    assert found and not any(found.values()), found
     return [s for s in seen if s]
 
 
