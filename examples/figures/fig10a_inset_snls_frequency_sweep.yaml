@@ -2,7 +2,9 @@ model: snls
 description: >-
   Fig. 10a inset: dissipation of the standard nonlinear solid of Fig. 5 against frequency, one curve
   per setpoint. The text gives the range 10-200 kHz; the caption no grid: 10, 25, 50, ..., 200 kHz
-  at setpoints 0.2, 0.4, 0.6, 0.8.
+  at setpoints 0.2, 0.4, 0.6, 0.8. The tip's a0 = 0.2 nm is springnet's choice (the paper never
+  gives a0); it sets the adhesion H R/(6 a0^2) felt in contact, the minimum of every force-distance
+  curve.
 reference: "López-Guerra & Solares 2014, Fig. 10a inset"
 experiment:
   type: sweep

@@ -3,7 +3,9 @@ description: >-
   Fig. 10b: dissipation of the standard nonlinear solid of Fig. 5 against setpoint A1/A01, one curve
   per frequency; the inset is its slope near the maxima. The caption gives no grid: setpoints 0.1 to
   0.9, in steps of 0.05 from 0.4 to 0.6 where the maxima lie (for the slope inset), of 0.1 outside
-  at the four frequencies of the force-distance panel.
+  at the four frequencies of the force-distance panel. The tip's a0 = 0.2 nm is springnet's choice
+  (the paper never gives a0); it sets the adhesion H R/(6 a0^2) felt in contact, the minimum of
+  every force-distance curve.
 reference: "López-Guerra & Solares 2014, Fig. 10b"
 experiment:
   type: sweep

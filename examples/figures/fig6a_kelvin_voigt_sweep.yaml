@@ -1,8 +1,10 @@
 model: kelvin_voigt
 description: >-
   Fig. 6a inset: dissipation of the Linear Kelvin-Voigt (k = 7.5 N/m, c = 1e-6 N s/m) against
-  frequency, one curve per setpoint. The caption gives neither the frequencies nor the setpoints:
-  25, 50, 75, 125 and 175 kHz and A1/A01 = 0.2, 0.4, 0.6, 0.8.
+  frequency, one curve per setpoint. The caption gives neither the frequencies nor the setpoints;
+  the text's range of frequencies studied is 10-200 kHz: 10, 25, 50, ..., 200 kHz at A1/A01 = 0.2,
+  0.4, 0.6, 0.8. The tip's a0 = 0.2 nm is springnet's choice (the paper never gives a0); it sets the
+  adhesion H R/(6 a0^2) felt in contact, the minimum of every force-distance curve.
 reference: "López-Guerra & Solares 2014, Fig. 6a inset"
 experiment:
   type: sweep
@@ -12,5 +14,5 @@ experiment:
     cantilever: {k: 4 N/m, f0: 75 kHz, Q: [220, 450, 750], free_amplitude: 100 nm}
     tip: {R: 10 nm, hamaker: 2e-19 J, a0: 0.2 nm}
   vary:
-    f0: [25 kHz, 50 kHz, 75 kHz, 125 kHz, 175 kHz]
+    f0: [10 kHz, 25 kHz, 50 kHz, 75 kHz, 100 kHz, 125 kHz, 150 kHz, 175 kHz, 200 kHz]
     setpoint: [0.2, 0.4, 0.6, 0.8]

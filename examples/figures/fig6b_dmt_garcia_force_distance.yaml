@@ -2,7 +2,9 @@ model: dmt_garcia
 description: >-
   Fig. 6b: force-distance curves of the DMT-García sample of Fig. 4a at four cantilever frequencies,
   z_c = 80 nm, A01 = 100 nm, k = 4 N/m. The caption names no frequencies; those of the text of Fig.
-  8 (25 to 175 kHz) are used for every dissipation figure.
+  8 (25 to 175 kHz) are used for every dissipation figure. The tip's a0 = 0.2 nm is springnet's
+  choice (the paper never gives a0); it sets the adhesion H R/(6 a0^2) felt in contact, the minimum
+  of every force-distance curve.
 reference: "López-Guerra & Solares 2014, Fig. 6b"
 experiment:
   type: sweep

@@ -2,7 +2,9 @@ model: dmt_gotsmann
 description: >-
   Fig. 6c: force-distance curves of the DMT-Gotsmann sample of Fig. 4b at four cantilever
   frequencies, z_c = 80 nm, A01 = 100 nm, k = 4 N/m. The caption names no frequencies; those of the
-  text of Fig. 8 (25 to 175 kHz) are used for every dissipation figure.
+  text of Fig. 8 (25 to 175 kHz) are used for every dissipation figure. The tip's a0 = 0.2 nm is
+  springnet's choice (the paper never gives a0); it sets the adhesion H R/(6 a0^2) felt in contact,
+  the minimum of every force-distance curve.
 reference: "López-Guerra & Solares 2014, Fig. 6c"
 experiment:
   type: sweep

@@ -3,7 +3,9 @@ description: >-
   Fig. 7b: dissipation of the Nafion model with c1 = c2 = 1e-5 N s/m (k_e = 20, k1 = 10, k2 = 5 N/m)
   against setpoint A1/A01, one curve per frequency; the inset is its slope near the maxima. The
   caption gives no grid: setpoints 0.1 to 0.9, in steps of 0.05 from 0.4 to 0.6 where the maxima lie
-  (for the slope inset), of 0.1 outside at the four frequencies of the force-distance panel.
+  (for the slope inset), of 0.1 outside at the four frequencies of the force-distance panel. The
+  tip's a0 = 0.2 nm is springnet's choice (the paper never gives a0); it sets the adhesion H R/(6
+  a0^2) felt in contact, the minimum of every force-distance curve.
 reference: "López-Guerra & Solares 2014, Fig. 7b"
 parameters: {k_e: 20 N/m, k1: 10 N/m, k2: 5 N/m, c1: 1e-5 N*s/m, c2: 1e-5 N*s/m}
 experiment:

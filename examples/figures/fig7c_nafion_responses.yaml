@@ -3,6 +3,8 @@ description: >-
   Fig. 7c: surface and dashpot positions of the Nafion model with c1 = c2 = 1e-5 N s/m (k_e = 20, k1
   = 10, k2 = 5 N/m) over one period (time in periods) at two frequencies, 25 and 175 kHz (the
   caption says only 'two cases'), at z_c = 80 nm (cantilever of Fig. 6: A01 = 100 nm, k = 4 N/m).
+  The tip's a0 = 0.2 nm is springnet's choice (the paper never gives a0); it sets the adhesion H
+  R/(6 a0^2) felt in contact, the minimum of every force-distance curve.
 reference: "López-Guerra & Solares 2014, Fig. 7c"
 parameters: {k_e: 20 N/m, k1: 10 N/m, k2: 5 N/m, c1: 1e-5 N*s/m, c2: 1e-5 N*s/m}
 experiment:

@@ -5,7 +5,9 @@ description: >-
   slope near the maxima. The caption gives no grid: setpoints 0.1 to 0.9, in steps of 0.05 from 0.4
   to 0.6 where the maxima lie (for the slope inset), of 0.1 outside at the four frequencies of the
   force-distance panel. (The caption calls these panels 9a and the frequency panels 9b; the text
-  reads the Wiechert-SLS difference off 9b.)
+  reads the Wiechert-SLS difference off 9b.) The tip's a0 = 0.2 nm is springnet's choice (the paper
+  never gives a0); it sets the adhesion H R/(6 a0^2) felt in contact, the minimum of every force-
+  distance curve.
 reference: "López-Guerra & Solares 2014, Fig. 9a"
 parameters: {k_e: 10 N/m, k1: 7.5 N/m, k2: 7.5 N/m, c1: 0.5e-5 N*s/m, c2: 100e-5 N*s/m}
 experiment:

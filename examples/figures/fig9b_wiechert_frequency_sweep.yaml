@@ -3,6 +3,8 @@ description: >-
   Fig. 9b: dissipation of the Wiechert model dominated by its first arm (k_e = 10, k1 = k2 = 7.5
   N/m, c1 = 0.5e-5, c2 = 100e-5 N s/m) against frequency, one curve per setpoint. The text gives the
   range 10-200 kHz; the caption no grid: 10, 25, 50, ..., 200 kHz at setpoints 0.2, 0.4, 0.6, 0.8.
+  The tip's a0 = 0.2 nm is springnet's choice (the paper never gives a0); it sets the adhesion H
+  R/(6 a0^2) felt in contact, the minimum of every force-distance curve.
 reference: "López-Guerra & Solares 2014, Fig. 9b"
 parameters: {k_e: 10 N/m, k1: 7.5 N/m, k2: 7.5 N/m, c1: 0.5e-5 N*s/m, c2: 100e-5 N*s/m}
 experiment:

@@ -3,9 +3,11 @@ description: >-
   Fig. 9c: dissipation of the SLS that approximates the Wiechert model of Fig. 9a (k_e = 17.5, k =
   7.5 N/m, c = 0.5e-5 N s/m) against setpoint, one curve per frequency; the inset is its slope near
   the maxima. The caption gives no grid: setpoints 0.1 to 0.9, in steps of 0.05 from 0.4 to 0.6
-  where the maxima lie (for the slope inset), of 0.1 outside at the four frequencies of the
-  force-distance panel. (The caption calls these panels 9c and the frequency panels 9d; the text
-  reads the Wiechert-SLS difference off 9d.)
+  where the maxima lie (for the slope inset), of 0.1 outside at the four frequencies of the force-
+  distance panel. (The caption calls these panels 9c and the frequency panels 9d; the text reads the
+  Wiechert-SLS difference off 9d.) The tip's a0 = 0.2 nm is springnet's choice (the paper never
+  gives a0); it sets the adhesion H R/(6 a0^2) felt in contact, the minimum of every force-distance
+  curve.
 reference: "López-Guerra & Solares 2014, Fig. 9c"
 parameters: {k_e: 17.5 N/m, k: 7.5 N/m, c: 0.5e-5 N*s/m}
 experiment:

@@ -174,15 +174,16 @@ def generate(out="figures", quick=False, only=None, workers=None, validation=Non
             all_checks[fid] = checks(fid, d)
     elapsed = time.perf_counter() - t0
     n_files = sum(len(v) for v in written.values())
-    ok = sum(c.agrees for cs in all_checks.values() for c in cs)
-    n = sum(len(cs) for cs in all_checks.values())
+    from .validation import count_text, counts
     echo(f"figures: {len(written)} of {len(ids)} figures ({'quick grid' if quick else 'full grid'}) in "
-         f"{elapsed:.1f} s on {workers} worker{'s' if workers != 1 else ''}; the paper's statements: "
-         f"{ok} of {n} agree")
+         f"{elapsed:.1f} s on {workers} worker{'s' if workers != 1 else ''}; the paper's "
+         + count_text(counts(all_checks, ids)))
     for fid in ids:
         if fid in all_checks:
-            differ = [c.key for c in all_checks[fid] if not c.agrees]
-            echo(f"  {fid:<6} {FIGURES[fid].title}" + (f"  [differs: {', '.join(differ)}]" if differ else ""))
+            notes = [f"{v}: {', '.join(c.key for c in all_checks[fid] if c.verdict == v and c.kind == 'statement')}"
+                     for v in ("partly", "differs") if any(c.verdict == v and c.kind == "statement"
+                                                          for c in all_checks[fid])]
+            echo(f"  {fid:<6} {FIGURES[fid].title}" + (f"  [{'; '.join(notes)}]" if notes else ""))
     if validation:
         from .validation import write_validation
         notes = {k: v for d in data.values() if isinstance(d, dict) for k, v in d.get("_evidence", {}).items()}

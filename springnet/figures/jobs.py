@@ -24,7 +24,8 @@ from ..io.loader import plain as _plain
 SCENE_PACKAGE = "springnet.figure_scenes"
 TAP_KEYS = ("amplitude", "phase_deg", "setpoint", "dissipated_energy", "dashpot_dissipation", "vdw_work",
             "cleveland_dissipation", "virial", "max_force", "max_reaction", "max_indentation", "contact_fraction",
-            "z_c", "steady_state", "periods", "energy_balance_residual", "regime")
+            "z_c", "steady_state", "periods", "energy_balance_residual", "regime", "steady_state_note",
+            "surface_drift_per_period")
 BENCH_KEYS = ("initial_force", "final_force", "relaxed_fraction", "relaxation_times", "instant_displacement",
               "final_displacement", "static_stiffness", "taps", "final_surface", "dissipated_energy",
               "dashpot_dissipation", "vdw_work")

@@ -22,15 +22,35 @@ kHz = 1e3
 MINIMA_APART = 1e-11        # two force minima: contact and release more than 0.01 nm apart
 
 
+VERDICTS = ("agrees", "partly", "differs")
+
+
 @dataclass
 class Check:
+    """One statement of the paper about a figure against springnet's numbers (a row of docs/validation.md).
+    ``verdict``: agrees, partly or differs, by ``rule`` (which says when each is given); ``reason``: why a
+    row is partly or differs. ``kind`` "consistency": a row that tests the model's own definitions (kept
+    out of the count of reproduced statements). ``measure``: the dissipation it measures (E_ts, E_dash;
+    both where the paper's "dissipation" is ambiguous); ``grid``: the runs the numbers come from."""
     figure: str
     panel: str
     statement: str          # what the paper says
     measured: str           # springnet's number(s)
-    agrees: bool
-    why: str = ""           # how it was judged, or why springnet differs
+    verdict: str            # agrees | partly | differs
+    rule: str = ""          # how it was judged
     key: str = ""           # a stable name (tests refer to it)
+    reason: str = ""        # why partly / differs
+    kind: str = "statement"
+    measure: str = ""
+    grid: str = ""
+
+    def __post_init__(self):
+        if self.verdict not in VERDICTS:
+            raise ValueError(f"verdict {self.verdict!r} of {self.key} is not one of {VERDICTS}")
+
+    @property
+    def agrees(self) -> bool:
+        return self.verdict == "agrees"
 
 
 @dataclass
@@ -41,7 +61,7 @@ class Figure:
     derive: object          # (jobs, results) -> data
     draw: object            # data -> matplotlib figure
     tables: object          # data -> {csv name: columns}
-    checks: object          # data -> [Check]
+    checks: object = None   # data -> [Check] (springnet.figures.statements)
     panels: str = ""
     evidence: object = None  # quick -> {slot: [Job]}: reruns with another physics choice (validation only)
     explain: object = None   # (jobs, results) -> {check key: text}: what those reruns show
@@ -52,7 +72,7 @@ FIGURES: dict[str, Figure] = {}
 
 def register(fid, title, panels=""):
     def deco(cls):
-        FIGURES[fid] = Figure(fid, title, cls.jobs, cls.derive, cls.draw, cls.tables, cls.checks, panels,
+        FIGURES[fid] = Figure(fid, title, cls.jobs, cls.derive, cls.draw, cls.tables, None, panels,
                               getattr(cls, "evidence", None), getattr(cls, "explain", None))
         return cls
     return deco
@@ -156,10 +176,22 @@ def _t_rel(P, T):
 class Fig1:
     def jobs(quick):
         return {"relax": bench("fig1b_maxwell_relaxation"), "log": bench("fig1b_inset_maxwell_relaxation_log"),
-                "taps": bench("fig1c_maxwell_prescribed")}
+                "taps": bench("fig1c_maxwell_prescribed"), "tapping": one("fig1c_maxwell_tapping")}
+
+    @staticmethod
+    def split(P, taps_t):
+        """The prescribed period cut into its taps (between the release of one and the contact of the next)."""
+        bounds = [-np.inf] + [0.5 * (taps_t[i][1] + taps_t[i + 1][0]) for i in range(len(taps_t) - 1)] + [np.inf]
+        t = np.asarray(P["t"])
+        out = []
+        for k in range(len(bounds) - 1):
+            sel = (t >= bounds[k]) & (t < bounds[k + 1])
+            if sel.any():
+                out.append({key: np.asarray(v)[sel] for key, v in P.items()})
+        return out
 
     def derive(J, R):
-        relax, log, taps = (R[J[k][0]] for k in ("relax", "log", "taps"))
+        relax, log, taps, tapping = (R[J[k][0]] for k in ("relax", "log", "taps", "tapping"))
         p = relax["parameters"]
         tau = p["c"] / p["k"]
         ts = relax["timeseries"]
@@ -171,7 +203,9 @@ class Fig1:
                 "inflections": an.log_inflections(log["timeseries"]["t"], log["timeseries"]["force"]),
                 "contact_tips": [c["tip"] for c in contacts], "release_tips": [r["tip"] for r in releases],
                 "contact_surface": [c["surface"] for c in contacts], "final_surface": taps["summary"]["final_surface"],
-                "taps_t": [(c["t"], r["t"]) for c, r in zip(contacts, releases)]}
+                "taps_t": [(c["t"], r["t"]) for c, r in zip(contacts, releases)],
+                "loops": [an.loop_energy(x) for x in Fig1.split(P, [(c["t"], r["t"]) for c, r in zip(contacts, releases)])],
+                "max_force": float(np.max(P["force"])), "tapping": tapping["summary"]}
 
     def tables(d):
         return {"fig1b_relaxation.csv": {"t [s]": d["relax"]["t"], "force [N]": d["relax"]["force"]},
@@ -195,14 +229,9 @@ class Fig1:
         ia.set(xlabel="time after the step (µs)", ylabel="$F$ (nN)")
         dr.label_panel(a, "b")
         P = d["period"]
-        bounds = [0.0] + [0.5 * (d["taps_t"][i][1] + d["taps_t"][i + 1][0]) for i in range(len(d["taps_t"]) - 1)] + [np.inf]
         styles = ["-", "--", ":"]
         t = np.asarray(P["t"])
-        for k in range(len(bounds) - 1):
-            sel = (t >= bounds[k]) & (t < bounds[k + 1])
-            sub = {key: np.asarray(v)[sel] for key, v in P.items()}
-            if not sel.any():
-                continue
+        for k, sub in enumerate(Fig1.split(P, d["taps_t"])):
             n0 = len(b.lines)
             dr.fd(b, sub, lw=1.0)
             for line in b.lines[n0:]:
@@ -221,41 +250,6 @@ class Fig1:
         dr.legend(ib, ("lower right", "upper right", "lower left", "upper left"), fontsize=5.5, handlelength=1.2)
         dr.label_panel(b, "c")
         return dr.finish(fig)
-
-    def checks(d):
-        out = []
-        ratio = d["final"] / d["initial"]
-        out.append(Check("fig1", "b", "Linear Maxwell: the stress over the element drops to zero",
-                         f"F(200 µs)/F(20 µs) = {ratio:.2e}", abs(ratio) < 1e-3, "agrees when below 1e-3",
-                         key="maxwell_relaxes_to_zero"))
-        inf = d["inflections"]
-        t1 = inf[0][0] if inf else float("nan")
-        out.append(Check("fig1", "b inset", "a single relaxation time c_d/k, one inflection point on the log-time axis",
-                         f"{len(inf)} inflection point(s), at {_fmt(t1 * 1e6, 'µs')}; c/k = {_fmt(d['tau'] * 1e6, 'µs')}",
-                         len(inf) == 1 and abs(t1 / d["tau"] - 1) < 0.1,
-                         "agrees when there is one, within 10% of c/k", key="maxwell_one_inflection"))
-        cs = d["contact_surface"]
-        dec = len(cs) >= 3 and all(b < a for a, b in zip(cs, cs[1:])) and d["final_surface"] < 0
-        out.append(Check("fig1", "c inset", "the surface yields further at each consecutive tap and recovers only "
-                         "partially, never returning to its original position",
-                         "surface at each contact: " + ", ".join(_fmt(x * 1e9, "nm") for x in cs)
-                         + f"; after the last tap {_fmt(d['final_surface'] * 1e9, 'nm')}", dec,
-                         "agrees when it falls from tap to tap and stays below 0", key="maxwell_yields_each_tap"))
-        ct, rt = d["contact_tips"], d["release_tips"]
-        gaps = [abs(ct[k + 1] - rt[k]) for k in range(min(len(ct) - 1, len(rt)))]
-        shifts = [ct[k] - ct[k + 1] for k in range(len(ct) - 1)]
-        okshift = bool(gaps) and max(gaps) < 0.05 * min(shifts) and min(shifts) > 0
-        out.append(Check("fig1", "c", "each loop is shifted to the left: the retract point of a tap is the approach "
-                         "point of the next", f"shift per tap {', '.join(_fmt(s * 1e9, 'nm') for s in shifts)}; "
-                         f"|next contact - last release| at most {_fmt(max(gaps) * 1e9 if gaps else None, 'nm')}",
-                         okshift, "agrees when the mismatch is below 5% of the shift (the free Maxwell surface does "
-                         "not move: its spring carries no force once released)", key="maxwell_loops_shift_left"))
-        sep = [c - r for c, r in zip(ct, rt)]
-        out.append(Check("fig1", "c", "force-distance curves with two minima: the tip meets and leaves the sample at "
-                         "different heights", "contact minus release height per tap: "
-                         + ", ".join(_fmt(s * 1e9, "nm") for s in sep), bool(sep) and min(sep) > 0.5e-9,
-                         "agrees when above 0.5 nm", key="maxwell_two_minima"))
-        return out
 
 
 # ============================================================================ Fig. 2 and S1
@@ -343,42 +337,20 @@ class Fig2:
         dr.label_panel(b, "c")
         return dr.finish(fig)
 
-    def checks(d):
-        inf = d["inflections"]
-        t1 = inf[0][0] if inf else float("nan")
-        out = [Check("fig2", "b", "Kelvin-Voigt creep has a single retardation time: one inflection point of strain "
-                     "against log time", f"{len(inf)} inflection point(s), at {_fmt(t1 * 1e6, 'µs')}; "
-                     f"c/k = {_fmt(d['tau'] * 1e6, 'µs')}", len(inf) == 1 and abs(t1 / d["tau"] - 1) < 0.1,
-                     "agrees when there is one, within 10% of c/k", key="kv_one_inflection")]
-        rel = abs(d["jump"] - d["cv"]) / d["cv"]
-        out.append(Check("fig2", "c", "a sudden step in the force upon impact, of magnitude c_d × v (the tip's "
-                         "velocity when it hits the sample)", f"jump {_fmt(d['jump'] * 1e9, 'nN')}, c·|dz_tip/dt| = "
-                         f"{_fmt(d['cv'] * 1e9, 'nN')} (relative difference {rel:.1e})", rel < 1e-6,
-                         "agrees when within 1e-6 (the jump is two samples at the contact instant)", key="kv_impact_jump"))
-        out.append(Check("fig2", "c inset", "the discontinuous increment of the force occurs at the moment when the "
-                         "probe encounters the surface", f"gap at the jump {_fmt(d['contact_gap'] * 1e9, 'nm', 2)}",
-                         abs(d["contact_gap"]) < 1e-6 * d["max_indentation"] + 1e-15,
-                         "agrees when the gap is 0 to the event tolerance", key="kv_jump_at_contact"))
-        frac = d["contact_surface"] / d["max_indentation"]
-        out.append(Check("fig2", "c inset", "the surface creeps back up to its original unperturbed position "
-                         "(recovery, unlike Maxwell)", f"surface at the next contact {_fmt(d['contact_surface'] * 1e9, 'nm')} "
-                         f"= {frac:.1e} of the indentation {_fmt(d['max_indentation'] * 1e9, 'nm')}", abs(frac) < 0.01,
-                         "agrees when below 1% of the indentation", key="kv_recovers"))
-        fr = d["release_surface"] / -d["max_indentation"]
-        out.append(Check("fig2", "c inset", "during retract the surface first seems elastic and creeps only once "
-                         "contact is lost (it would creep faster than the tip moves, but may not overtake it)",
-                         f"surface at release {_fmt(d['release_surface'] * 1e9, 'nm')} = {fr:.2f} of the deepest",
-                         fr < 0.5, "agrees when the surface follows the tip in contact for more than half of its "
-                         "recovery (and creeps the rest on its own)", key="kv_follows_tip_up"))
-        return out
-
 
 @register("figS1", "Kelvin-Voigt surface response against the dashpot constant", "S1")
 class FigS1:
+    SLS_C = (5e-5, 1e-4, 2e-4)          # the paper's SLS dashpot, and twice and four times as stiff
+
     def jobs(quick):
-        return {"taps": taps("figS1_kelvin_voigt_damping", quick, [1e-6, 3e-5])}
+        sls = FigS1.SLS_C[::2] if quick else FigS1.SLS_C
+        return {"taps": taps("figS1_kelvin_voigt_damping", quick, [1e-6, 3e-5]),
+                "sls": [Job("tap", "figS3_sls_tapping", (("c", float(c)),)) for c in sls]}
 
     def derive(J, R):
+        def dissipation(jobs):
+            return [{"c": dict(j.given)["c"], "E_ts": R[j]["summary"]["dissipated_energy"],
+                     "E_dash": R[j]["summary"]["dashpot_dissipation"]} for j in jobs]
         rows = []
         for j in J["taps"]:
             r = R[j]
@@ -390,7 +362,7 @@ class FigS1:
                          "release_fraction": rel["surface"] / float(np.min(P["surface"])),
                          "release_delay": (rel["t"] - float(P["t"][i_turn])) * r["f0"],
                          "contact_fraction": r["summary"]["contact_fraction"]})
-        return {"rows": rows}
+        return {"rows": rows, "kv_c": dissipation(J["taps"]), "sls_c": dissipation(J["sls"])}
 
     def tables(d):
         out = {}
@@ -418,18 +390,6 @@ class FigS1:
                    title=f"$c$ = {_value(r['c'], 'N*s/m')}")
             dr.legend(ax, ("lower right", "lower left", "upper center"), fontsize=6)
         return dr.finish(fig)
-
-    def checks(d):
-        lo, hi = d["rows"][0], d["rows"][-1]
-        return [Check("figS1", "S1", "for higher c_d (a less yielding dashpot) the creep can be seen from the "
-                      "beginning of the tip retraction: the surface leaves the tip soon after the turning point",
-                      f"c = {lo['c']:g}: released {lo['release_delay']:.3f} T after the turning point, at "
-                      f"{lo['release_fraction']:.2f} of the deepest surface position; c = {hi['c']:g}: "
-                      f"{hi['release_delay']:.3f} T, at {hi['release_fraction']:.2f}",
-                      hi["release_fraction"] > 0.8 and lo["release_fraction"] < 0.5 and hi["release_delay"] < lo["release_delay"],
-                      "agrees when the stiff dashpot releases earlier, near the deepest point (above 80% of it), and "
-                      "the paper's follows the tip for more than half of its recovery",
-                      key="kv_stiff_dashpot_releases_early")]
 
 
 # ============================================================================ Fig. 3, S2
@@ -504,49 +464,6 @@ class Fig3:
             dr.label_panel(ax, p)
         return dr.finish(fig)
 
-    def checks(d):
-        s = d["sls"]
-        out = [Check("fig3", "b", "SLS: a restoring force of 75 nN is obtained immediately when the surface is "
-                     "displaced by 5 nm", f"{_fmt(s['initial'] * 1e9, 'nN', 6)}", abs(s["initial"] - 75e-9) < 1e-13,
-                     "agrees within 1e-4 nN", key="sls_75nN"),
-               Check("fig3", "b", "SLS: the stress does not relax to zero; 37.5 nN remain, stored in k_inf",
-                     f"{_fmt(s['final'] * 1e9, 'nN', 6)} at 200 µs", abs(s["final"] - 37.5e-9) < 1e-12,
-                     "agrees within 1e-3 nN", key="sls_37_5nN"),
-               Check("fig3", "b inset", "SLS: one relaxation time (it does not reproduce multiple relaxation times)",
-                     f"{len(s['inflections'])} inflection point(s)", len(s["inflections"]) == 1,
-                     "agrees when there is one", key="sls_one_inflection")]
-        for m, p in (("wiechert", "d"), ("nafion", "f")):
-            inf = d[m]["inflections"]
-            out.append(Check("fig3", f"{p} inset", f"{m.title()}: two relaxation times, two inflection points in the "
-                             "force-log time curve", f"{len(inf)} inflection points, at "
-                             + ", ".join(_fmt(t * 1e6, "µs") for t, _ in inf) + "; relaxation times "
-                             + ", ".join(_fmt(t * 1e6, "µs") for t in d[m]["times"]), len(inf) == 2,
-                             "agrees when there are two", key=f"{m}_two_inflections"))
-        n = d["nafion"]
-        k1 = n["parameters"]["k1"]
-        ratio = d["nafion_ratio"]
-        spread = float(np.max(np.abs(ratio / k1 - 1))) if ratio.size else float("nan")
-        out.append(Check("fig3", "f", "Nafion: the rate at which the force drops is proportional to the rate of motion "
-                         "of dashpot c1", f"dF/dt ÷ dx_A/dt = k1 to {spread:.1e} (k1 = {k1:g} N/m) over the run",
-                         spread < 1e-3, "agrees when the ratio is constant to 1e-3 (x_A: the node of c1)",
-                         key="nafion_rate_follows_c1"))
-        k2 = d["k2_force"]
-        t = n["ts"]["t"]
-        after = t >= 20e-6
-        i = int(np.argmax(np.abs(k2)))
-        rises = t[i] > 20e-6 * (1 + 1e-6) and abs(k2[-1]) < 0.5 * abs(k2[i]) and abs(k2[after][0]) < 0.5 * abs(k2[i])
-        out.append(Check("fig3", "f", "Nafion: the Linear Maxwell arm initially experiences an increase in force, after "
-                         "which the force starts to drop", f"force in k2: {_fmt(abs(k2[after][0]) * 1e9, 'nN')} at the "
-                         f"step, {_fmt(abs(k2[i]) * 1e9, 'nN')} at {_fmt((t[i] - 20e-6) * 1e6, 'µs')} after it, "
-                         f"{_fmt(abs(k2[-1]) * 1e9, 'nN')} at 200 µs", bool(rises),
-                         "agrees when its peak comes after the step and it then falls below half", key="nafion_arm_rises_then_falls"))
-        ke = n["parameters"]["k_e"]
-        out.append(Check("fig3", "f", "Nafion: the force does not fall to zero but to the force stored in the "
-                         "equilibrium spring k_e", f"{_fmt(n['final'] * 1e9, 'nN', 5)} at 200 µs; k_e × 5 nm = "
-                         f"{_fmt(ke * 5e-9 * 1e9, 'nN', 5)}", abs(n["final"] / (ke * 5e-9) - 1) < 0.01,
-                         "agrees within 1% (still relaxing slowly at 200 µs)", key="nafion_keeps_ke_force"))
-        return out
-
 
 @register("figS2", "Creep: immediate elastic response of the SLS, none for Kelvin-Voigt", "S2")
 class FigS2:
@@ -577,16 +494,6 @@ class FigS2:
         dr.label_panel(a, "a")
         dr.label_panel(b, "b")
         return dr.finish(fig)
-
-    def checks(d):
-        return [Check("figS2", "S2", "SLS creep: an immediate response of the surface (the elastic part) right when "
-                      "the force is applied, before noticeable creep", f"{_fmt(d['sls_instant'] * 1e9, 'nm', 4)} at once "
-                      f"(F/(k_e + k) = {_fmt(d['expected_instant'] * 1e9, 'nm', 4)}), then "
-                      f"{_fmt(d['sls_final'] * 1e9, 'nm', 4)} (F/k_e = {_fmt(d['expected_final'] * 1e9, 'nm', 4)})",
-                      abs(d["sls_instant"] / d["expected_instant"] - 1) < 1e-6,
-                      "agrees within 1e-6", key="sls_immediate_creep_response"),
-                Check("figS2", "S2", "Kelvin-Voigt creep shows no immediate elastic response", f"{_fmt(d['kv_instant'] * 1e9, 'nm')} "
-                      "at the instant of the load", abs(d["kv_instant"]) < 1e-15, "agrees when 0", key="kv_no_immediate_response")]
 
 
 @register("figS3", "Force-distance curves of the Wiechert and SLS models", "S3")
@@ -629,20 +536,6 @@ class FigS3:
         ia.set_ylabel("$F_{ts}$ (nN)")
         ia.set_title("zoom on the two minima", fontsize=6.5, pad=2)
         return dr.finish(fig)
-
-    def checks(d):
-        w, s = d["wiechert"], d["sls"]
-        two = all(x["minima"]["separation"] > MINIMA_APART and x["E"] > 0 for x in (w, s))
-        rel = max(w["jump"] / w["max_force"], s["jump"] / s["max_force"])
-        return [Check("figS3", "S3", "the Wiechert force-distance curve looks like the SLS one: two minima and a "
-                      "dissipation loop", f"minima {_fmt(w['minima']['separation'] * 1e9, 'nm')} (Wiechert) and "
-                      f"{_fmt(s['minima']['separation'] * 1e9, 'nm')} (SLS) apart; loops {_fmt(w['E'] / EV, 'eV')} "
-                      f"and {_fmt(s['E'] / EV, 'eV')}", two, "agrees when both have two minima (more than 0.01 nm "
-                      "apart) and dissipate; at this cantilever the minima lie less than 0.1 nm apart, seen only in a "
-                      "zoom (the inset)", key="wiechert_like_sls"),
-                Check("figS3", "S3", "both curves are smooth, with no discontinuity artifacts as for Kelvin-Voigt",
-                      f"largest force jump at a contact or release: {rel:.1e} of the peak force", rel < 1e-6,
-                      "agrees below 1e-6 of the peak", key="wiechert_sls_no_jump")]
 
 
 # ============================================================================ Fig. 4, 5
@@ -725,30 +618,6 @@ class Fig4:
         dr.shared_legend(fig, axes[0])
         return dr.finish(fig)
 
-    def checks(d):
-        out = []
-        for k, p in (("garcia", "a"), ("gotsmann", "b")):
-            S = d[k]["S"]
-            ok = S["cons"][0] < 0.05 and S["diss"][1] < 0.05 and S["total"][0] > 0.1 and S["total"][1] > 0.1
-            name = "DMT-García" if k == "garcia" else "DMT-Gotsmann"
-            out.append(Check("fig4", f"{p} inset", f"{name}: the conservative part is symmetric, the dissipative part "
-                             "antisymmetric and the total force lacks symmetry (about the turning point)",
-                             f"asymmetry of the conservative part {S['cons'][0]:.3f}; symmetry of the dissipative part "
-                             f"{S['diss'][1]:.3f}; total: {S['total'][0]:.2f} and {S['total'][1]:.2f}", ok,
-                             "agrees when the first two are below 0.05 and both of the total above 0.1 (RMS measures "
-                             "over the interaction; 0 is perfect)", key=f"{k}_symmetry"))
-        sep = [abs(d[k]["minima"]["separation"]) for k in ("garcia", "gotsmann")]
-        out.append(Check("fig4", "a, b", "the static models always find the sample at the same fixed point: the "
-                         "force-distance curves have one minimum", f"contact and release heights differ by "
-                         f"{_fmt(sep[0] * 1e9, 'nm', 2)} (García) and {_fmt(sep[1] * 1e9, 'nm', 2)} (Gotsmann)",
-                         max(sep) < 1e-12, "agrees when they coincide (to 1e-3 nm)", key="static_one_minimum"))
-        g, s = d["garcia"]["diss_out_of_contact"], d["gotsmann"]["diss_out_of_contact"]
-        out.append(Check("fig4", "b", "DMT-Gotsmann dissipates also in the attractive, non-contact part of the "
-                         "interaction; DMT-García only in contact", f"share of the dissipated energy out of contact: "
-                         f"{g:.3f} (García), {s:.3f} (Gotsmann)", g < 1e-6 and s > 0.01,
-                         "agrees when García's share is 0 and Gotsmann's above 1%", key="gotsmann_noncontact_dissipation"))
-        return out
-
 
 @register("fig5", "Standard nonlinear solid: force-distance curve", "b and inset")
 class Fig5:
@@ -786,17 +655,11 @@ class Fig5:
         dr.label_panel(a, "b")
         return dr.finish(fig)
 
-    def checks(d):
-        m = d["minima"]
-        return [Check("fig5", "b", "SNLS: a nonlinear contact region and two force minima, as in the spring-dashpot "
-                      "models", f"contact at {_fmt(m['contact_tip'] * 1e9, 'nm')}, release at "
-                      f"{_fmt(m['release_tip'] * 1e9, 'nm')}", m["separation"] > MINIMA_APART,
-                      "agrees when the minima lie more than 0.01 nm apart", key="snls_two_minima")]
-
 
 # ============================================================================ Figs. 6-10
 QUICK_FD = [25e3, 175e3]
 QUICK_FREQ_SP = [0.3, 0.7]
+QUICK_RANGE = [10e3, 75e3, 200e3]         # the paper's 10-200 kHz, coarsely
 
 
 def QUICK_FLAG(J):
@@ -911,7 +774,7 @@ class Fig6:
         out = {}
         for p, m, _ in Fig6.MODELS:
             out[m + "_fd"] = taps(f"fig6{p}_{m}_force_distance", quick, QUICK_FD)
-            out[m] = chains(f"fig6{p}_{m}_sweep", quick, [25e3, 100e3, 175e3], [0.3, 0.7])
+            out[m] = chains(f"fig6{p}_{m}_sweep", quick, QUICK_RANGE, [0.3, 0.7])
         return out
 
     def derive(J, R):
@@ -933,20 +796,6 @@ class Fig6:
             dr.label_panel(ax, p)
         return dr.finish(fig)
 
-    def checks(d):
-        out = []
-        for p, m, name in Fig6.MODELS:
-            g = d[m]["grid"]
-            mono = _mono(g["E"].T, True)
-            out.append(Check("fig6", f"{p} inset", f"{name}: regardless of the setpoint, dissipation grows monotonically "
-                             "over the entire range of frequencies studied",
-                             f"{sum(mono)} of {len(mono)} setpoints grow at every step from {g['f0'][0] / kHz:g} to "
-                             f"{g['f0'][-1] / kHz:g} kHz; E_ts " + "; ".join(
-                                 f"{sp:g}: {_fmt(g['E'][0, k] / EV, '', 3)} → {_fmt(g['E'][-1, k] / EV, 'eV', 3)}"
-                                 for k, sp in enumerate(g["setpoint"])), all(mono),
-                             "agrees when every setpoint grows at every frequency step", key=f"{m}_grows_with_frequency"))
-        return out
-
 
 class _Dissipation:
     """Figs. 7, 8 and 10: force-distance curves (a) with dissipation against frequency (inset), dissipation
@@ -966,7 +815,7 @@ class _Dissipation:
     def make_jobs(cls, quick):
         a, ai, b, c = cls.scenes()
         sp = chains(b, quick, cls.quick_f, cls.quick_sp)
-        return {"fd": taps(a, quick, QUICK_FD), "freq": chains(ai, quick, [10e3, 75e3, 200e3], QUICK_FREQ_SP, reuse=sp),
+        return {"fd": taps(a, quick, QUICK_FD), "freq": chains(ai, quick, QUICK_RANGE, QUICK_FREQ_SP, reuse=sp),
                 "sp": sp, "resp": taps(c, quick, QUICK_FD)}
 
     quick_f = [25e3, 175e3]
@@ -1009,28 +858,6 @@ class _Dissipation:
             dr.label_panel(ax, p)
         fig.suptitle(cls.name, fontsize=9.5)
         return dr.finish(fig, pad_top=0.04)
-
-    @classmethod
-    def peak_text(cls, d):
-        return ", ".join(f"{f / kHz:g} kHz: " + ("edge" if p is None else f"{p:.3f}") for f, p in zip(d["sp"]["f0"], d["peaks"]))
-
-    @classmethod
-    def shifts_left(cls, d):
-        p = d["peaks"]
-        return all(x is not None for x in p) and all(b < a for a, b in zip(p, p[1:]))
-
-    @classmethod
-    def interior_peaks(cls, g):
-        """Per setpoint: the frequency of the largest dissipation, and whether it lies inside the range."""
-        out = []
-        for k in range(len(g["setpoint"])):
-            col = g["E"][:, k]
-            if not np.isfinite(col).any():
-                out.append((None, False))
-                continue
-            i = int(np.nanargmax(col))
-            out.append((float(g["f0"][i]), 0 < i < len(col) - 1))
-        return out
 
 
 @register("fig7", "Nafion, c1 = c2: dissipation falls with frequency", "a, b, c and insets")
@@ -1080,29 +907,6 @@ class Fig7(_Dissipation):
                    "dissipation is measured, and the attraction moves them only part of the way. ")
                 + f"The maxima move left with frequency in {lefts} of {len(variants)} variants, as the paper says.")
         return {"nafion7_peak_range": text}
-
-    def checks(d):
-        gf, g = d["freq"], d["sp"]
-        fall = _mono(gf["E"].T, False)
-        out = [Check("fig7", "a inset", "dissipation decreases when the frequency increases, for every setpoint "
-                     f"(range studied {gf['f0'][0] / kHz:g}-{gf['f0'][-1] / kHz:g} kHz)",
-                     f"{sum(fall)} of {len(fall)} setpoints fall at every step; " + "; ".join(
-                         f"{sp:g}: {_fmt(gf['E'][0, k] / EV, '', 3)} → {_fmt(gf['E'][-1, k] / EV, 'eV', 3)}"
-                         for k, sp in enumerate(gf["setpoint"])), all(fall),
-                     "agrees when every setpoint falls at every frequency step", key="nafion7_falls_with_frequency")]
-        order = np.all(np.diff(g["E"], axis=0) < 0, axis=0)
-        out.append(Check("fig7", "b", "no overlap of the dissipation vs setpoint curves: dissipation is higher at lower "
-                         "frequency at every setpoint", f"{int(order.sum())} of {order.size} setpoints ordered by frequency",
-                         bool(order.all()), "agrees when every setpoint is ordered", key="nafion7_no_overlap"))
-        p = [x for x in d["peaks"] if x is not None]
-        inside = bool(p) and len(p) == len(d["peaks"]) and all(0.4 <= x <= 0.5 for x in p)
-        out.append(Check("fig7", "b inset", "the maxima of the dissipation vs setpoint curves lie within 0.4 to 0.5 of "
-                         "A1/A01", "maximum (zero of the slope) at " + Fig7.peak_text(d), inside,
-                         "agrees when every maximum lies in [0.4, 0.5]", key="nafion7_peak_range"))
-        out.append(Check("fig7", "b inset", "the maxima shift slightly to the left as the frequency increases",
-                         "maximum at " + Fig7.peak_text(d), Fig7.shifts_left(d),
-                         "agrees when they fall from one frequency to the next", key="nafion7_peak_shifts_left"))
-        return out
 
 
 @register("fig8", "Nafion, c2 ≫ c1: a dissipation maximum in frequency", "a, b, c and insets")
@@ -1175,51 +979,14 @@ class Fig8(_Dissipation):
                      + (", ".join(f"{x:g}" for x in hi) or "none") + ".")
         return {"nafion8_peak_near_75kHz": text, "nafion8_up_25_75": text}
 
-    def checks(d):
-        gf, g = d["freq"], d["sp"]
-        ip = Fig8.interior_peaks(gf)
-        out = [Check("fig8", "a inset", "for every setpoint, dissipation increases with frequency until a maximum, then "
-                     "decreases", "frequency of the largest E_ts per setpoint: " + ", ".join(
-                         f"{sp:g}: {_fmt(f / kHz if f else None, 'kHz')}" for sp, (f, _) in zip(gf["setpoint"], ip)),
-                     all(i for _, i in ip), f"agrees when every maximum lies inside {gf['f0'][0] / kHz:g}-"
-                     f"{gf['f0'][-1] / kHz:g} kHz", key="nafion8_peak_in_frequency")]
-        near = [f for f, i in ip if f is not None]
-        out.append(Check("fig8", "b", "the maximum lies near 75 kHz (from 25 to 75 kHz dissipation increases, from 75 to "
-                         "175 kHz it decreases)", "maxima at " + ", ".join(_fmt(f / kHz, "kHz") for f in near),
-                         bool(near) and all(50e3 <= f <= 100e3 for f in near),
-                         "agrees when every maximum lies within 50-100 kHz (the grid's neighbours of 75 kHz)",
-                         key="nafion8_peak_near_75kHz"))
-        f = list(g["f0"])
-        if 25e3 in f and 75e3 in f and 175e3 in f:
-            i25, i75, i175 = f.index(25e3), f.index(75e3), f.index(175e3)
-            up = g["E"][i75] > g["E"][i25]
-            down = g["E"][i175] < g["E"][i75]
-            sp = g["setpoint"]
-            exc_up = [f"{s:g}" for s, u in zip(sp, up) if not u]
-            exc_down = [f"{s:g}" for s, u in zip(sp, down) if not u]
-            out.append(Check("fig8", "b", "from 25 to 75 kHz dissipation increases almost for all setpoints (except high "
-                             "setpoints)", f"increases at {int(up.sum())} of {up.size} setpoints"
-                             + (f"; not at {', '.join(exc_up)}" if exc_up else ""), up.mean() >= 0.7 and all(float(s) > 0.5 for s in exc_up),
-                             "agrees when it increases at 70% of the setpoints or more and the exceptions are above 0.5",
-                             key="nafion8_up_25_75"))
-            out.append(Check("fig8", "b", "from 75 to 175 kHz it decreases almost for all setpoints (except setpoints "
-                             "below 0.15)", f"decreases at {int(down.sum())} of {down.size} setpoints"
-                             + (f"; not at {', '.join(exc_down)}" if exc_down else ""), down.mean() >= 0.7 and all(float(s) < 0.15 for s in exc_down),
-                             "agrees when it decreases at 70% of the setpoints or more and the exceptions are below 0.15",
-                             key="nafion8_down_75_175"))
-        out.append(Check("fig8", "b inset", "the maximum of the dissipation vs setpoint curve shifts to the left as the "
-                         "frequency increases", "maximum at " + Fig8.peak_text(d), Fig8.shifts_left(d),
-                         "agrees when it falls from one frequency to the next", key="nafion8_peak_shifts_left"))
-        return out
-
 
 @register("fig9", "Wiechert and SLS: dissipation against setpoint and frequency", "a, b, c, d and insets")
 class Fig9:
     def jobs(quick):
         w = chains("fig9a_wiechert_sweep", quick, [25e3, 175e3], [0.3, 0.5, 0.7])
         s = chains("fig9c_sls_sweep", quick, [25e3, 175e3], [0.3, 0.5, 0.7])
-        return {"w_sp": w, "w_f": chains("fig9b_wiechert_frequency_sweep", quick, [25e3, 100e3, 175e3], QUICK_FREQ_SP, reuse=w),
-                "s_sp": s, "s_f": chains("fig9d_sls_frequency_sweep", quick, [25e3, 100e3, 175e3], QUICK_FREQ_SP, reuse=s)}
+        return {"w_sp": w, "w_f": chains("fig9b_wiechert_frequency_sweep", quick, QUICK_RANGE, QUICK_FREQ_SP, reuse=w),
+                "s_sp": s, "s_f": chains("fig9d_sls_frequency_sweep", quick, QUICK_RANGE, QUICK_FREQ_SP, reuse=s)}
 
     def derive(J, R):
         q = QUICK_FLAG(J)
@@ -1252,37 +1019,17 @@ class Fig9:
             dr.label_panel(ax, p)
         return dr.finish(fig)
 
-    def checks(d):
-        out = []
-        rel = []
-        higher = []
-        for a, b in (("w_sp", "s_sp"), ("w_f", "s_f")):
-            W, S = d[a]["E"], d[b]["E"]
-            m = np.isfinite(W) & np.isfinite(S)
-            rel.append(np.abs(W[m] - S[m]) / np.abs(S[m]))
-            higher.append(W[m] > S[m])
-        rel = np.concatenate(rel)
-        higher = np.concatenate(higher)
-        out.append(Check("fig9", "a-d", "Wiechert and SLS show very similar trends and a close quantitative agreement",
-                         f"relative difference of E_ts over the {rel.size} common points: median {np.median(rel):.3f}, "
-                         f"largest {rel.max():.3f}", float(rel.max()) < 0.15,
-                         "agrees when below 15% everywhere", key="wiechert_close_to_sls"))
-        out.append(Check("fig9", "b, d", "the dissipation is slightly higher for the Wiechert model (the modest relaxation "
-                         "through c2)", f"Wiechert higher at {int(higher.sum())} of {higher.size} points",
-                         bool(higher.mean() >= 0.9), "agrees when higher at 90% of the points or more",
-                         key="wiechert_slightly_higher"))
-        return out
-
 
 @register("fig10", "Standard nonlinear solid: dissipation against frequency and setpoint", "a, b, c and insets")
 class Fig10(_Dissipation):
     fig, model, name, nodes = "10", "snls", "Standard nonlinear solid", ("n1",)
 
     def jobs(quick):
-        return Fig10.make_jobs(quick)
+        # with the SLS of Fig. 9c on the same grid: panel b is "similar to the SLS"
+        return dict(Fig10.make_jobs(quick), sls=chains("fig9c_sls_sweep", quick, Fig10.quick_f, Fig10.quick_sp))
 
     def derive(J, R):
-        return Fig10.make_derive(J, R)
+        return dict(Fig10.make_derive(J, R), sls=an.grid_of(J["sls"], R))
 
     def tables(d):
         return Fig10.make_tables(d)
@@ -1290,49 +1037,11 @@ class Fig10(_Dissipation):
     def draw(d):
         return Fig10.make_draw(d)
 
-    def checks(d):
-        fd = sorted(d["fd"], key=lambda r: r["f0"])
-        loops = [an.loop_energy(r["period"]) for r in fd]
-        tips = [float(np.min(r["period"]["tip"])) for r in fd]
-        mins = {r["f0"]: an.fd_minima(r["period"]) for r in fd}
-        rel = [mins[r["f0"]]["release_tip"] for r in fd]
-        out = [Check("fig10", "a", "at low frequencies the dissipation loop is larger", "loop area per frequency: " +
-                     ", ".join(f"{r['f0'] / kHz:g} kHz: {_fmt(e / EV, 'eV')}" for r, e in zip(fd, loops)),
-                     all(b < a for a, b in zip(loops, loops[1:])), "agrees when it falls from one frequency to the next",
-                     key="snls_loop_larger_at_low_f"),
-               Check("fig10", "a", "at low frequencies the tip reaches lower positions (a greater indentation)",
-                     "lowest tip position: " + ", ".join(f"{r['f0'] / kHz:g} kHz: {_fmt(z * 1e9, 'nm')}" for r, z in zip(fd, tips)),
-                     all(b > a for a, b in zip(tips, tips[1:])), "agrees when it rises from one frequency to the next",
-                     key="snls_deeper_at_low_f"),
-               Check("fig10", "a", "the minimum where the tip leaves the sample (the left-most one) is also lower",
-                     "release height: " + ", ".join(f"{r['f0'] / kHz:g} kHz: {_fmt(z * 1e9, 'nm')}" for r, z in zip(fd, rel)),
-                     all(b > a for a, b in zip(rel, rel[1:])), "agrees when it rises from one frequency to the next",
-                     key="snls_release_lower_at_low_f")]
-        ip = Fig10.interior_peaks(d["freq"])
-        gf = d["freq"]
-        out.append(Check("fig10", "a inset", "the two extremes of frequency show low dissipation (as the SLS; amorphous "
-                         "polymers are highly elastic at both extremes)", "frequency of the largest E_ts per setpoint: " +
-                         ", ".join(f"{sp:g}: {_fmt(f / kHz if f else None, 'kHz')}" for sp, (f, _) in zip(gf["setpoint"], ip)),
-                         all(i for _, i in ip), f"agrees when every maximum lies inside {gf['f0'][0] / kHz:g}-"
-                         f"{gf['f0'][-1] / kHz:g} kHz", key="snls_low_at_extremes"))
-        out.append(Check("fig10", "b inset", "the maxima (vs setpoint) shift to the left for larger frequencies",
-                         "maximum at " + Fig10.peak_text(d), Fig10.shifts_left(d),
-                         "agrees when they fall from one frequency to the next", key="snls_peak_shifts_left"))
-        resp = sorted(d["resp"], key=lambda r: r["f0"])
-        travel = [float(np.ptp(r["period"]["x_n1"])) for r in resp]
-        out.append(Check("fig10", "c", "at 25 kHz the dashpot responds significantly, at 175 kHz much less",
-                         "dashpot travel over a period: " + ", ".join(f"{r['f0'] / kHz:g} kHz: {_fmt(x * 1e9, 'nm')}"
-                                                                      for r, x in zip(resp, travel)),
-                         travel[0] > 2 * travel[-1], "agrees when the lowest frequency's is more than twice the highest's",
-                         key="snls_dashpot_moves_more_at_low_f"))
-        ed = [r["summary"]["dashpot_dissipation"] for r in resp]
-        out.append(Check("fig10", "c", "so the surface relaxes more, and dissipates more, at 25 kHz",
-                         "dashpot dissipation per cycle: " + ", ".join(f"{r['f0'] / kHz:g} kHz: {_fmt(e / EV, 'eV')}"
-                                                                        for r, e in zip(resp, ed)),
-                         ed[0] > ed[-1], "agrees when the lowest frequency's is the larger", key="snls_more_dissipation_at_low_f"))
-        return out
-
 
 ORDER = ["fig1", "fig2", "figS1", "fig3", "figS2", "figS3", "fig4", "fig5", "fig6", "fig7", "fig8", "fig9", "fig10"]
 assert sorted(ORDER) == sorted(FIGURES)
 FIGURES = {k: FIGURES[k] for k in ORDER}
+
+from . import statements  # noqa: E402  (the paper's statements about each figure, judged)
+for _fid, _checks in statements.CHECKS.items():
+    FIGURES[_fid].checks = _checks
