@@ -103,6 +103,19 @@ class Model:
             diagram.save(fig, path)
         return fig
 
+    def _repr_svg_(self):
+        """Jupyter: the model's schematic (the drawing of :meth:`diagram`), as SVG; None (the text repr)
+        when it cannot be drawn."""
+        import io
+        from . import diagram
+        try:
+            fig = diagram.draw(self).figure
+        except SpringnetError:
+            return None
+        buf = io.StringIO()
+        fig.savefig(buf, format="svg", metadata={"Date": None})
+        return buf.getvalue()
+
     def static_stiffness_estimate(self) -> float:
         """Sum of all linear spring stiffnesses (a scale for tolerances)."""
         ks = [el.values.get("k", 0.0) for el in self.network.elements]

@@ -242,6 +242,35 @@ class Result:
             _discard(tmp)
         return out
 
+    def _repr_html_(self):
+        """Jupyter: the summary as the command line prints it (values with their units) and the plots of
+        :meth:`plot`, inline."""
+        import base64
+        import html
+        import tempfile
+        from .cli import _summary_text
+        s = dict(self.summary, units=self.summary_units())
+        s.setdefault("model", self.model)
+        s.setdefault("experiment", self.kind)
+        s.setdefault("wall_time_s", float("nan"))
+        try:
+            text = _summary_text(s)
+        except (KeyError, TypeError, ValueError):
+            text = repr(self)
+        out = [f"<div><b>{html.escape(self.model)}: {html.escape(self.kind)}</b>",
+               f"<pre>{html.escape(text)}</pre>"]
+        with tempfile.TemporaryDirectory(prefix="springnet-repr-") as tmp:
+            try:
+                paths = self.plot(tmp)
+            except (SpringnetError, OSError, ValueError):
+                paths = []
+            for p in paths:
+                data = base64.b64encode(Path(p).read_bytes()).decode("ascii")
+                out.append(f'<img alt="{html.escape(Path(p).name)}" style="max-width:100%" '
+                           f'src="data:image/png;base64,{data}">')
+        out.append("</div>")
+        return "\n".join(out)
+
     def __repr__(self):
         keys = ", ".join(f"{k}={v:.6g}" if isinstance(v, float) else f"{k}={v}"
                          for k, v in self.summary.items() if isinstance(v, (int, float, str)) and k not in ("model",))
