@@ -20,7 +20,7 @@ STYLE = {"font.size": 8.5, "axes.titlesize": 9, "axes.labelsize": 8.5, "legend.f
          "svg.fonttype": "none", "figure.dpi": 100}
 # frequencies (viridis, dark blue to green) and setpoints (orange to dark red) never share a colour
 FREQ_CMAP, FREQ_RANGE = "viridis", (0.0, 0.78)
-SETPOINT_CMAP, SETPOINT_RANGE = "OrRd", (0.45, 1.0)
+SETPOINT_CMAP, SETPOINT_RANGE = "YlOrRd", (0.38, 1.0)
 NODE_COLORS = ("#2ca02c", "#9467bd", "#8c564b")
 INSET_FORCE = "#9467bd"     # a force on an inset's right axis (not the retract red)
 
@@ -83,8 +83,21 @@ def colors(n, cmap=FREQ_CMAP, span=FREQ_RANGE):
     return [cm(a + (b - a) * i / max(n - 1, 1)) for i in range(n)]
 
 
-def setpoint_colors(n):
-    return colors(n, SETPOINT_CMAP, SETPOINT_RANGE)
+FREQ_SCALE = (10e3, 200e3)   # the paper's frequencies: one colour per frequency in every panel and figure
+
+
+def freq_color(f0):
+    """The colour of a drive frequency (Hz), the same in every panel: viridis over 10-200 kHz."""
+    lo, hi = FREQ_SCALE
+    a, b = FREQ_RANGE
+    x = min(max((float(f0) - lo) / (hi - lo), 0.0), 1.0)
+    return plt().get_cmap(FREQ_CMAP)(a + (b - a) * x)
+
+
+def setpoint_color(sp):
+    """The colour of a setpoint A1/A01 (0-1), the same in every panel: orange (low) to dark red (high)."""
+    a, b = SETPOINT_RANGE
+    return plt().get_cmap(SETPOINT_CMAP)(a + (b - a) * min(max(float(sp), 0.0), 1.0))
 
 
 # ------------------------------------------------------------------------------------- deferred layout
@@ -137,7 +150,7 @@ def _tight(fig, rect=(0.0, 0.0, 1.0, 1.0)):
 def finish(fig, pad_top=0.0):
     """Settle the layout: tight_layout, schematics scaled into their panels, insets into their corners,
     legends where they cover no data (a legend that finds no room inside goes beside its axes, and the
-    layout is settled again)."""
+    layout is settled again, at most three times), end labels apart."""
     from .. import layout
     shared = fig.__dict__.get("_springnet_shared")
     rect = (0.0, 0.0, 1.0, 1.0 - pad_top)
@@ -146,20 +159,21 @@ def finish(fig, pad_top=0.0):
         lg = fig.legend(handles, labels, loc="lower center", bbox_to_anchor=(0.5, 0.005), **kw)
         fig.canvas.draw()
         rect = (0.0, lg.get_window_extent().height / fig.bbox.height + 0.01, 1.0, 1.0 - pad_top)
-    _tight(fig, rect)
-    for d in fig.__dict__.get("_springnet_schematics", []):
-        d.fit()
     insets = fig.__dict__.get("_springnet_insets", [])
-    chosen = _place_insets(fig, insets)
-    outside = False
-    for ax, places, where, kw in fig.__dict__.get("_springnet_legends", []):
-        lg = layout.best_legend(ax, places, outside=where, **kw)
-        outside = outside or not getattr(lg, "_springnet_inside", False)
-    if outside:
-        _tight(fig, rect)
+    legends = fig.__dict__.get("_springnet_legends", [])
+    chosen, outside, placed = None, None, []
+    for _ in range(3):
+        _tight(fig, rect)                   # with room for the legends placed beside their axes before
         for d in fig.__dict__.get("_springnet_schematics", []):
             d.fit()
-        _place_insets(fig, insets, chosen)
+        chosen = _place_insets(fig, insets, chosen)
+        for lg in placed:
+            lg.remove()
+        placed = [layout.best_legend(ax, places, outside=where, **kw) for ax, places, where, kw in legends]
+        now = [not getattr(lg, "_springnet_inside", False) for lg in placed]
+        if now == outside or not any(now):
+            break                           # the layout just made had room for the legends outside
+        outside = now
     _place_labels(fig)
     return fig
 
@@ -263,6 +277,15 @@ def _place_labels(fig):
             texts.append(ax.text(x, y, text, fontsize=fontsize, color=color, va="center", ha="left",
                                  transform=offset_copy(ax.transData, fig=fig, x=2.5, y=0, units="points")))
         ax._springnet_label_texts = texts
+        # room on the right for the widest: the x limit moved out until every label ends inside the frame
+        r = fig.canvas.get_renderer()
+        lo, hi = ax.get_xlim()
+        W = ax.bbox.width
+        need = max(t.get_window_extent(r).x1 - ax.bbox.x0 for t in texts) + 2.0
+        if need > W and ax.get_xscale() == "linear":
+            right = max((t.get_window_extent(r).x1 - t.get_window_extent(r).x0) for t in texts) + 6.0
+            xs = max(x for x, _, _, _ in items)
+            ax.set_xlim(lo, lo + (xs - lo) * W / max(W - right, 0.25 * W))
 
 
 # ------------------------------------------------------------------------------------- curves
@@ -318,15 +341,16 @@ def fd_zoom(ax, periods, pad=0.25):
 
 
 def active_window(t, traces, share=0.02, margin=0.25):
-    """The time window where ``traces`` move: where one differs from its rest value (its median) by
-    more than ``share`` of the largest range among them, widened by ``margin`` of the window on either
-    side (a slow drift much smaller than the largest motion does not widen it)."""
+    """The time window where ``traces`` move: where one differs from its rest value (where it is at the
+    first time, far from the event) by more than ``share`` of the largest range among them, widened by
+    ``margin`` of the window on either side (a slow drift much smaller than the largest motion does not
+    widen it)."""
     t = np.asarray(t, dtype=float)
     ys = [np.asarray(y, dtype=float) for y in traces]
     scale = max((float(np.ptp(y)) for y in ys if y.size), default=0.0)
     lo, hi = np.inf, -np.inf
     for y in ys:
-        moving = np.abs(y - np.median(y)) > share * scale
+        moving = np.abs(y - y[int(np.argmin(t))]) > share * scale
         if scale > 0 and moving.any():
             lo, hi = min(lo, t[moving].min()), max(hi, t[moving].max())
     if not np.isfinite(lo):

@@ -668,24 +668,33 @@ def QUICK_FLAG(J):
 
 
 def _fd_draw(ax, runs, title=None):
-    """Force-distance curves at several frequencies (one colour each, approach solid, retract dashed),
-    zoomed on the interaction, the top of the panel left free for the frequency inset."""
-    cols = dr.colors(len(runs))
-    for c, r in zip(cols, runs):
-        dr.fd(ax, r["period"], color=c, label=f"{r['f0'] / kHz:g} kHz", lw=1.0)
+    """Force-distance curves at several frequencies (each frequency its colour, approach solid, retract
+    dashed), zoomed on the interaction, the top of the panel left free for the frequency inset. The
+    legend is the figure's (:func:`_shared_entries`)."""
+    for r in runs:
+        dr.fd(ax, r["period"], color=dr.freq_color(r["f0"]), lw=1.0)
     dr.fd_zoom(ax, [r["period"] for r in runs], pad=0.25)
-    dr.dir_entries(ax)
     dr.make_room(ax, top=0.5)
-    dr.legend(ax, ("lower right", "center right", "upper left", "lower left"), fontsize=6,
-              ncol=2 if len(runs) > 2 else 1, columnspacing=1.0)
     if title:
         ax.set_title(title)
+
+
+def _shared_entries(fig, ax, freqs=(), setpoints=(), directions=True, ncol=None):
+    """One legend below the figure: the frequencies' colours, the setpoints' colours, approach and retract."""
+    for f in sorted(set(freqs)):
+        ax.plot([], [], color=dr.freq_color(f), lw=1.5, label=f"{f / kHz:g} kHz")
+    for sp in sorted(set(setpoints)):
+        ax.plot([], [], color=dr.setpoint_color(sp), lw=1.5, marker="o", ms=2.5, label=f"$A_1/A_{{01}}$ = {sp:g}")
+    if directions:
+        dr.dir_entries(ax)
+    n = len(set(freqs)) + len(set(setpoints)) + 2 * bool(directions)
+    dr.shared_legend(fig, ax, ncol=ncol or min(n, 8))
 
 
 def _freq_inset(ax, g, size=(0.55, 0.47)):
     """The inset of dissipation against frequency, one curve per setpoint, each labelled at its end."""
     ia = dr.inset(ax, size, ("upper right", "upper left"))
-    cols = dr.setpoint_colors(len(g["setpoint"]))
+    cols = [dr.setpoint_color(sp) for sp in g["setpoint"]]
     ends = []
     for k, sp in enumerate(g["setpoint"]):
         ia.plot(g["f0"] / kHz, g["E"][:, k] / EV, "o-", ms=2, lw=0.9, color=cols[k])
@@ -703,14 +712,12 @@ def _freq_inset(ax, g, size=(0.55, 0.47)):
 
 def _setpoint_panel(ax, g):
     """Dissipation against setpoint, one curve per frequency, with the inset of its slope."""
-    cols = dr.colors(len(g["f0"]))
+    cols = [dr.freq_color(f) for f in g["f0"]]
     for i, f in enumerate(g["f0"]):
         x = np.where(np.isfinite(g["A"][i]), g["A"][i], g["setpoint"])
-        ax.plot(x, g["E"][i] / EV, "o-", ms=2.5, color=cols[i], label=f"{f / kHz:g} kHz")
+        ax.plot(x, g["E"][i] / EV, "o-", ms=2.5, color=cols[i])
     ax.set(xlabel="setpoint $A_1/A_{01}$", ylabel="$E_{ts}$ (eV per cycle)")
     dr.make_room(ax, top=0.55)
-    dr.legend(ax, ("lower right", "lower left", "lower center", "center right"), fontsize=6,
-              ncol=2 if len(g["f0"]) > 3 else 1, columnspacing=1.0)
     ia = dr.inset(ax, (0.62, 0.5), ("upper right", "upper left"))
     lo, hi = np.inf, -np.inf
     for i, f in enumerate(g["f0"]):
@@ -794,6 +801,7 @@ class Fig6:
             _fd_draw(ax, d[m]["fd"], name)
             _freq_inset(ax, d[m]["grid"])
             dr.label_panel(ax, p)
+        _shared_entries(fig, axes[0], [r["f0"] for m in d for r in d[m]["fd"]])
         return dr.finish(fig)
 
 
@@ -856,6 +864,7 @@ class _Dissipation:
         _responses(c, d["resp"], cls.nodes, "surface and dashpots")
         for ax, p in zip((a, b, c), "abc"):
             dr.label_panel(ax, p)
+        _shared_entries(fig, a, [r["f0"] for r in d["fd"]] + list(d["sp"]["f0"]))
         fig.suptitle(cls.name, fontsize=9.5)
         return dr.finish(fig, pad_top=0.04)
 
@@ -1009,14 +1018,13 @@ class Fig9:
             dr.label_panel(ax, p)
         for ax, key, p, name in ((axes[1], "w_f", "b", "Wiechert"), (axes[3], "s_f", "d", "SLS")):
             g = d[key]
-            cols = dr.setpoint_colors(len(g["setpoint"]))
             for k, sp in enumerate(g["setpoint"]):
-                ax.plot(g["f0"] / kHz, g["E"][:, k] / EV, "o-", ms=2.5, color=cols[k], label=f"$A_1/A_{{01}}$ = {sp:g}")
+                ax.plot(g["f0"] / kHz, g["E"][:, k] / EV, "o-", ms=2.5, color=dr.setpoint_color(sp))
             ax.set(xlabel="cantilever frequency $f_0$ (kHz)", ylabel="$E_{ts}$ (eV per cycle)",
                    title=f"{name}: dissipation against frequency")
-            dr.make_room(ax, top=0.25)
-            dr.legend(ax, ("upper center", "upper right", "lower center"), fontsize=6, ncol=2, columnspacing=1.0)
             dr.label_panel(ax, p)
+        _shared_entries(fig, axes[0], list(d["w_sp"]["f0"]) + list(d["s_sp"]["f0"]),
+                        list(d["w_f"]["setpoint"]) + list(d["s_f"]["setpoint"]), directions=False)
         return dr.finish(fig)
 
 
