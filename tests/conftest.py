@@ -97,3 +97,31 @@ def pytest_terminal_summary(terminalreporter):
             if name in p:
                 _merge(mod, p[name])
         mod.terminal_summary(terminalreporter)
+
+
+@pytest.fixture(scope="session")
+def simulate_scenes():
+    """``run(scenes, root, plot=False)``: every scene text of ``scenes`` {kind: YAML} through ``springnet
+    simulate`` (one worker, quiet) in a folder of ``root``; returns {kind: (summary, folder, stdout,
+    watched)}, ``watched`` the layout check of every figure the run saved (springnet.layout.watch)."""
+    import contextlib
+    import io
+    import json
+
+    from springnet import layout
+    from springnet.cli import main
+
+    def run(scenes, root, plot=False):
+        out = {}
+        for kind, text in scenes.items():
+            scene = root / f"{kind}.yaml"
+            scene.write_text(text)
+            stdout, stderr = io.StringIO(), io.StringIO()
+            with contextlib.redirect_stdout(stdout), contextlib.redirect_stderr(stderr), layout.watch() as watched:
+                rc = main(["simulate", str(scene), "--out", str(root / kind), "--workers", "1", "--quiet"]
+                          + (["--plot"] if plot else []))
+            assert rc == 0, (kind, stdout.getvalue(), stderr.getvalue())
+            out[kind] = (json.loads((root / kind / "summary.json").read_text()), root / kind, stdout.getvalue(), watched)
+        return out
+    return run
+

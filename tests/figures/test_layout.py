@@ -133,17 +133,10 @@ def _cli(*args):
 
 
 @pytest.fixture(scope="module")
-def simulated(tmp_path_factory):
-    root = tmp_path_factory.mktemp("plots")
-    out = {}
-    for kind, text in SCENES.items():
-        scene = root / f"{kind}.yaml"
-        scene.write_text(text)
-        with layout.watch() as found:
-            rc, err = _cli("simulate", str(scene), "--out", str(root / kind), "--workers", "1", "--quiet", "--plot")
-        assert rc == 0, (kind, err)
-        out[kind] = found
-    return out
+def simulated(tmp_path_factory, simulate_scenes):
+    """The layout check of every plot of every scene: {kind: {file name: problems}} (``figures``: the figures)."""
+    done = simulate_scenes(SCENES, tmp_path_factory.mktemp("plots"), plot=True)
+    return {kind: watched for kind, (_, _, _, watched) in done.items()}
 
 
 @pytest.mark.parametrize("kind", list(SCENES))

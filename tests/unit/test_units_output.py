@@ -1,9 +1,6 @@
 """Units everywhere: the readable formatter, the column/summary unit table, CSV headers ``name [unit]`` and
 reading them back, summary.json's ``units`` map (and no Python reprs), the terminal summary and the plot
 labels agreeing with the files."""
-import contextlib
-import io
-import json
 import math
 import re
 
@@ -11,7 +8,6 @@ import numpy as np
 import pytest
 
 import springnet
-from springnet.cli import main
 from springnet.errors import SpringnetError
 from springnet.io.columns import header, read_csv, split_header, unit_of
 from springnet.io.units import PREFIXES, human, si_factor
@@ -145,19 +141,10 @@ REPR = re.compile(r"<|object at|\b[A-Z]\w*\(\w+=")
 
 
 @pytest.fixture(scope="module")
-def runs(tmp_path_factory):
-    """Every experiment type run by ``springnet simulate --plot``: (summary, folder, stdout)."""
-    root = tmp_path_factory.mktemp("units")
-    out = {}
-    for kind, text in SCENES.items():
-        scene = root / f"{kind}.yaml"
-        scene.write_text(text)
-        stdout = io.StringIO()
-        with contextlib.redirect_stdout(stdout), contextlib.redirect_stderr(io.StringIO()):
-            rc = main(["simulate", str(scene), "--out", str(root / kind), "--workers", "1", "--quiet"])
-        assert rc == 0, (kind, stdout.getvalue())
-        out[kind] = (json.loads((root / kind / "summary.json").read_text()), root / kind, stdout.getvalue())
-    return out
+def runs(tmp_path_factory, simulate_scenes):
+    """Every experiment type run by ``springnet simulate``: (summary, folder, stdout)."""
+    done = simulate_scenes(SCENES, tmp_path_factory.mktemp("units"))
+    return {kind: (s, folder, stdout) for kind, (s, folder, stdout, _) in done.items()}
 
 
 def _leaves(node, path=""):
