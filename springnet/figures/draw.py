@@ -340,6 +340,17 @@ def fd_zoom(ax, periods, pad=0.25):
         ax.set_xlim(lo - 0.05 * span, hi + pad * span + 0.3)
 
 
+def with_step(t, y, t_step):
+    """A step response (at rest before ``t_step``) as drawn: the value held up to ``t_step`` and joined
+    vertically to the first sample at or after it (a line from the last sample before the step to the
+    first after it would show a response before the load)."""
+    t, y = np.asarray(t, dtype=float), np.asarray(y, dtype=float)
+    i = int(np.searchsorted(t, t_step))
+    if 0 < i < t.size and t[i - 1] < t_step:
+        return np.insert(t, i, t_step), np.insert(y, i, y[i - 1])
+    return t, y
+
+
 def active_window(t, traces, share=0.02, margin=0.25):
     """The time window where ``traces`` move: where one differs from its rest value (where it is at the
     first time, far from the event) by more than ``share`` of the largest range among them, widened by

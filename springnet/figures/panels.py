@@ -15,7 +15,7 @@ import numpy as np
 from . import analysis as an
 from . import draw as dr
 from ..diagram import _value
-from .jobs import Job, scene_vary
+from .jobs import Job, scene_experiment, scene_vary
 
 EV = an.EV
 kHz = 1e3
@@ -164,6 +164,15 @@ def _grid_cols(g):
             "dissipated_energy [J]": g["E"].ravel()}
 
 
+def _step(job):
+    """A bench scene's step time and size (s; m or N): ``t_step`` and its ``displacement`` or ``force``."""
+    from ..io.units import quantity
+    exp = scene_experiment(job.scene)
+    size = exp.get("displacement", exp.get("force", 0.0))
+    return (quantity(exp.get("t_step", 0.0), "s", what=f"{job.scene} t_step"),
+            quantity(size, "m" if "displacement" in exp else "N", what=f"{job.scene} step"))
+
+
 def _t_rel(P, T):
     """Time of a resolved period in periods, 0 at the deepest tip position."""
     t = np.asarray(P["t"])
@@ -205,7 +214,7 @@ class Fig1:
                 "contact_surface": [c["surface"] for c in contacts], "final_surface": taps["summary"]["final_surface"],
                 "taps_t": [(c["t"], r["t"]) for c, r in zip(contacts, releases)],
                 "loops": [an.loop_energy(x) for x in Fig1.split(P, [(c["t"], r["t"]) for c, r in zip(contacts, releases)])],
-                "max_force": float(np.max(P["force"])), "tapping": tapping["summary"]}
+                "max_force": float(np.max(P["force"])), "tapping": tapping["summary"], "step": _step(J["relax"][0])}
 
     def tables(d):
         return {"fig1b_relaxation.csv": {"t [s]": d["relax"]["t"], "force [N]": d["relax"]["force"]},
@@ -217,8 +226,10 @@ class Fig1:
         dr.schematic(s, "fig1b_maxwell_relaxation", "Linear Maxwell")
         dr.label_panel(s, "a")
         ts = d["relax"]
-        a.plot(ts["t"] * 1e6, ts["force"] * 1e9, color="k")
-        a.set(xlabel="time $t$ (µs)", ylabel="holding force $F$ (nN)", title="stress relaxation, 5 nm at 20 µs")
+        t_step, size = d["step"]
+        a.plot(*(v * k for v, k in zip(dr.with_step(ts["t"], ts["force"], t_step), (1e6, 1e9))), color="k")
+        a.set(xlabel="time $t$ (µs)", ylabel="holding force $F$ (nN)",
+              title=f"stress relaxation, {_value(abs(size), 'm')} at {t_step * 1e6:g} µs")
         dr.make_room(a, top=0.1)
         ia = dr.inset(a, (0.62, 0.6), ("upper right",))
         lg = d["log"]
@@ -271,7 +282,7 @@ class Fig2:
                 "period": P, "T": 1 / tap["f0"], "jump": c["force_after"] - c["force_before"],
                 "cv": p["c"] * abs(c["tip_velocity"]), "contact_gap": c["gap"], "contact_surface": c["surface"],
                 "release_surface": rel["surface"], "max_indentation": -float(np.min(P["surface"])),
-                "summary": tap["summary"]}
+                "summary": tap["summary"], "step": _step(J["creep"][0]), "inset_step": _step(J["inset"][0])}
 
     def tables(d):
         return {"fig2b_creep_log.csv": {"t [s]": d["creep"]["t"], "surface [m]": d["creep"]["surface"]},
@@ -288,15 +299,16 @@ class Fig2:
         a.axvline(d["tau"] * 1e6, color="0.5", ls=":", lw=0.8)
         a.text(d["tau"] * 1e6, 0.25 * cr["surface"].min() * 1e9, " $c/k$", fontsize=7, color="0.4")
         a.set(xlabel="time after the load (µs, log scale)", ylabel="surface position $x_s$ (nm)",
-              title="creep under −35 nN")
+              title=f"creep under {_value(d['step'][1], 'N')}")
         dr.make_room(a, top=0.08, bottom=0.05)
         # the inset: linear time around the load, long enough to show that the creep takes time
         ia = dr.inset(a, (0.5, 0.56), ("lower left",))
         ins = d["inset"]
-        t_load = float(ins["t"][np.argmax(np.asarray(ins["surface"]) < 0)]) if np.any(ins["surface"] < 0) else 0.0
-        w = (ins["t"] >= t_load - 2 * d["tau"]) & (ins["t"] <= t_load + 8 * d["tau"])
-        ia.plot((ins["t"][w] - t_load) * 1e6, ins["surface"][w] * 1e9, color="k")
-        lo = float(np.min(ins["surface"][w])) * 1e9
+        t_load = d["inset_step"][0]
+        t, x = dr.with_step(ins["t"], ins["surface"], t_load)
+        w = (t >= t_load - 2 * d["tau"]) & (t <= t_load + 8 * d["tau"])
+        ia.plot((t[w] - t_load) * 1e6, x[w] * 1e9, color="k")
+        lo = float(np.min(x[w])) * 1e9
         ia.set_ylim(1.12 * lo, -0.18 * lo)
         ia.set(xlabel="time after the load (µs)", ylabel="$x_s$ (nm)")
         dr.label_panel(a, "b")
@@ -412,8 +424,9 @@ class Fig3:
                     "final": r["summary"]["final_force"], "times": r["summary"].get("relaxation_times", []),
                     "inflections": an.log_inflections(lg["timeseries"]["t"], lg["timeseries"]["force"]),
                     "parameters": r["parameters"]}
+        d["step"] = _step(J["nafion"][0])
         ts = d["nafion"]["ts"]
-        after = ts["t"] > 20e-6 * (1 + 1e-9)
+        after = ts["t"] > d["step"][0] * (1 + 1e-9)
         dF = np.gradient(ts["force"][after], ts["t"][after])
         dA = np.gradient(ts["x_A"][after], ts["t"][after])
         good = np.abs(dA) > 1e-3 * np.max(np.abs(dA))
@@ -445,12 +458,14 @@ class Fig3:
             dr.schematic(s, f"fig3{p}_{m}_relaxation", name)
             dr.label_panel(s, letter)
             ts = d[m]["ts"]
-            ax.plot(ts["t"] * 1e6, ts["force"] * 1e9, color="k", label="total")
+            t_step, size = d["step"]
+            ax.plot(*(v * k for v, k in zip(dr.with_step(ts["t"], ts["force"], t_step), (1e6, 1e9))), color="k",
+                    label="total")
             if m == "nafion":
                 ax.plot(ts["t"] * 1e6, np.abs(ts["force_k2"]) * 1e9, color="0.5", ls="--", lw=1.0,
                         label="|force| of the arm $k_2$–$c_2$")
             ax.set(xlabel="time $t$ (µs)", ylabel="holding force $F$ (nN)",
-                   title=f"{Fig3.TITLES[m]}: 5 nm at 20 µs")
+                   title=f"{Fig3.TITLES[m]}: {_value(abs(size), 'm')} at {t_step * 1e6:g} µs")
             dr.make_room(ax, top=0.5)
             if m == "nafion":
                 dr.legend(ax, ("center right", "lower right"))
@@ -473,9 +488,11 @@ class FigS2:
     def derive(J, R):
         s, k = R[J["sls"][0]], R[J["kv"][0]]
         p = s["parameters"]
+        (t_step, force), (t_kv, _) = _step(J["sls"][0]), _step(J["kv"][0])
         return {"sls": s["timeseries"], "kv": k["timeseries"], "sls_instant": s["summary"]["instant_displacement"],
                 "kv_instant": k["summary"]["instant_displacement"], "sls_final": s["summary"]["final_displacement"],
-                "expected_instant": -35e-9 / (p["k_e"] + p["k"]), "expected_final": -35e-9 / p["k_e"]}
+                "expected_instant": force / (p["k_e"] + p["k"]), "expected_final": force / p["k_e"],
+                "t_step": {"sls": t_step, "kv": t_kv}, "force": force}
 
     def tables(d):
         return {"figS2_sls_creep.csv": {"t [s]": d["sls"]["t"], "surface [m]": d["sls"]["surface"]},
@@ -483,12 +500,16 @@ class FigS2:
 
     def draw(d):
         fig, (a, b) = dr.new(2, width=3.2)
-        a.plot(d["sls"]["t"] * 1e6, d["sls"]["surface"] * 1e9, color="k")
-        a.set(xlabel="time $t$ (µs)", ylabel="surface position $x_s$ (nm)", title="SLS, −35 nN from 20 µs")
+        ts0 = d["t_step"]["sls"]
+        t, x = dr.with_step(d["sls"]["t"], d["sls"]["surface"], ts0)
+        a.plot(t * 1e6, x * 1e9, color="k")
+        a.set(xlabel="time $t$ (µs)", ylabel="surface position $x_s$ (nm)",
+              title=f"SLS, {_value(d['force'], 'N')} from {ts0 * 1e6:g} µs")
         for key, lab, c in (("sls", "SLS", "k"), ("kv", "Kelvin–Voigt", dr.RETRACT)):
-            ts = d[key]
-            w = (ts["t"] >= 19.9e-6) & (ts["t"] <= 21e-6)
-            b.plot((ts["t"][w] - 20e-6) * 1e6, ts["surface"][w] * 1e9, color=c, label=lab)
+            ts, t0 = d[key], d["t_step"][key]
+            t, x = dr.with_step(ts["t"], ts["surface"], t0)
+            w = (t >= t0 - 0.1e-6) & (t <= t0 + 1e-6)
+            b.plot((t[w] - t0) * 1e6, x[w] * 1e9, color=c, label=lab)
         b.set(xlabel="time after the load (µs)", ylabel="$x_s$ (nm)", title="the first microsecond")
         dr.legend(b)
         dr.label_panel(a, "a")

@@ -90,12 +90,13 @@ def inner_maximum(g, statement, fig, panel, key, what=""):
     if edge:
         reason = f"at setpoint {', '.join(f'{s:g}' for s in edge)} the largest value is at an end of the range"
     elif single:
-        parts = []
+        sides = {}
         for sp, i, n in single:
             side = ("a single grid point on either side" if i == 1 == n - 2 else
                     f"the single {f[0]:g} kHz point below it" if i == 1 else f"the single {f[-1]:g} kHz point above it")
-            parts.append(f"{sp:g} rests on {side}")
-        reason = "the maximum at setpoint " + "; ".join(parts)
+            sides.setdefault(side, []).append(f"{sp:g}")
+        reason = "; ".join(f"the maximum at setpoint{'s' if len(sps) > 1 else ''} {', '.join(sps)} rests on {side}"
+                           for side, sps in sides.items())
         if falls:
             reason += (f"; from there E_ts falls at every step to {f[-1]:g} kHz (setpoint "
                        f"{', '.join(f'{s:g}' for s in falls)})")
@@ -146,16 +147,18 @@ def _tip_span(P):
 def fig1(d):
     out = []
     ratio = d["final"] / d["initial"]
+    t_step, size = d["step"]
+    g = f"stress relaxation, a {_fmt(abs(size) * 1e9, 'nm')} step at {_fmt(t_step * 1e6, 'µs')}"
     out.append(Check("fig1", "b", "Linear Maxwell: the stress over the element drops to zero",
-                     f"F(200 µs)/F(20 µs) = {ratio:.2e}", verdict(abs(ratio) < 1e-3), "agrees when below 1e-3",
-                     key="maxwell_relaxes_to_zero", grid="stress relaxation, 5 nm step"))
+                     f"F({_fmt(d['relax']['t'][-1] * 1e6, 'µs')})/F({_fmt(t_step * 1e6, 'µs')}) = {ratio:.2e}",
+                     verdict(abs(ratio) < 1e-3), "agrees when below 1e-3", key="maxwell_relaxes_to_zero", grid=g))
     inf = d["inflections"]
     t1 = inf[0][0] if inf else float("nan")
     out.append(Check("fig1", "b inset", "a single relaxation time c_d/k, one inflection point on the log-time axis",
                      f"{len(inf)} inflection point(s), at {_fmt(t1 * 1e6, 'µs')}; c/k = {_fmt(d['tau'] * 1e6, 'µs')}",
                      verdict(len(inf) == 1 and abs(t1 / d["tau"] - 1) < 0.1, len(inf) == 1),
                      "agrees when there is one, within 10% of c/k; partly when there is one elsewhere",
-                     key="maxwell_one_inflection", grid="stress relaxation on log time"))
+                     key="maxwell_one_inflection", grid=g + ", on log time"))
     cs = d["contact_surface"]
     dec = len(cs) >= 3 and all(b < a for a, b in zip(cs, cs[1:])) and d["final_surface"] < 0
     out.append(Check("fig1", "c inset", "the surface yields further at each consecutive tap and recovers only "
@@ -263,12 +266,16 @@ def figS1(d):
         return ", ".join(f"c = {r['c']:g}: {_fmt(v / EV, 'eV')}" for r, v in zip(rows, vals))
     both = kv_up and kv_dup and sls_down and sls_ddown
     half = (kv_up and kv_dup) or (sls_down and sls_ddown)
+    reason = "; ".join(f"{name}: E_ts and E_dash do not {word} with c at every step" for name, ok, word in
+                       (("Kelvin–Voigt", kv_up and kv_dup, "grow"), ("the SLS", sls_down and sls_ddown, "fall"))
+                       if not ok)
     out.append(Check("figS1", "text", "Kelvin–Voigt dissipation grows with the dashpot constant, while in models "
                      "whose springs take the initial load (the SLS) a larger dashpot constant lowers it",
                      f"Kelvin–Voigt E_ts {show(kv, kv_ts)}; E_dash {show(kv, kv_d)}. SLS E_ts {show(sls, sls_ts)}; "
                      f"E_dash {show(sls, sls_d)}", verdict(both, half),
                      "agrees when both measures grow with c for Kelvin–Voigt and fall with c for the SLS; partly "
-                     "when only one of the two models does", key="dashpot_constant_dependence", measure="E_ts and E_dash",
+                     "when only one of the two models does", key="dashpot_constant_dependence", reason=reason,
+                     measure="E_ts and E_dash",
                      grid="tapping runs at z_c = 80 nm, 75 kHz: Kelvin–Voigt at the c of S1, the SLS of Fig. 3 at "
                           "its c and 2, 4 times it"))
     return out
@@ -278,12 +285,14 @@ def figS1(d):
 @statements("fig3")
 def fig3(d):
     s = d["sls"]
-    g = "stress relaxation, 5 nm step"
+    t_step, size = d["step"]
+    end = _fmt(s["ts"]["t"][-1] * 1e6, "µs")
+    g = f"stress relaxation, a {_fmt(abs(size) * 1e9, 'nm')} step at {_fmt(t_step * 1e6, 'µs')}"
     out = [Check("fig3", "b", "SLS: a restoring force of 75 nN is obtained immediately when the surface is "
                  "displaced by 5 nm", f"{_fmt(s['initial'] * 1e9, 'nN', 6)}", verdict(abs(s["initial"] - 75e-9) < 1e-13),
                  "agrees within 1e-4 nN", key="sls_75nN", grid=g),
            Check("fig3", "b", "SLS: the stress does not relax to zero; 37.5 nN remain, stored in k_inf",
-                 f"{_fmt(s['final'] * 1e9, 'nN', 6)} at 200 µs", verdict(abs(s["final"] - 37.5e-9) < 1e-12),
+                 f"{_fmt(s['final'] * 1e9, 'nN', 6)} at {end}", verdict(abs(s["final"] - 37.5e-9) < 1e-12),
                  "agrees within 1e-3 nN", key="sls_37_5nN", grid=g),
            Check("fig3", "b inset", "SLS: one relaxation time (it does not reproduce multiple relaxation times)",
                  f"{len(s['inflections'])} inflection point(s)", verdict(len(s["inflections"]) == 1),
@@ -305,20 +314,21 @@ def fig3(d):
                      key="nafion_rate_follows_c1", kind="consistency", grid=g))
     k2 = d["k2_force"]
     t = n["ts"]["t"]
-    after = t >= 20e-6
+    after = t >= t_step
     i = int(np.argmax(np.abs(k2)))
-    rises = t[i] > 20e-6 * (1 + 1e-6) and abs(k2[-1]) < 0.5 * abs(k2[i]) and abs(k2[after][0]) < 0.5 * abs(k2[i])
+    rises = t[i] > t_step * (1 + 1e-6) and abs(k2[-1]) < 0.5 * abs(k2[i]) and abs(k2[after][0]) < 0.5 * abs(k2[i])
     out.append(Check("fig3", "f", "Nafion: the Linear Maxwell arm initially experiences an increase in force, after "
                      "which the force starts to drop", f"force in k2: {_fmt(abs(k2[after][0]) * 1e9, 'nN')} at the "
-                     f"step, {_fmt(abs(k2[i]) * 1e9, 'nN')} at {_fmt((t[i] - 20e-6) * 1e6, 'µs')} after it, "
-                     f"{_fmt(abs(k2[-1]) * 1e9, 'nN')} at 200 µs", verdict(bool(rises)),
+                     f"step, {_fmt(abs(k2[i]) * 1e9, 'nN')} at {_fmt((t[i] - t_step) * 1e6, 'µs')} after it, "
+                     f"{_fmt(abs(k2[-1]) * 1e9, 'nN')} at {end}", verdict(bool(rises)),
                      "agrees when its peak comes after the step and it then falls below half",
                      key="nafion_arm_rises_then_falls", grid=g))
     ke = n["parameters"]["k_e"]
     out.append(Check("fig3", "f", "Nafion: the force does not fall to zero but to the force stored in the "
-                     "equilibrium spring k_e", f"{_fmt(n['final'] * 1e9, 'nN', 5)} at 200 µs; k_e × 5 nm = "
-                     f"{_fmt(ke * 5e-9 * 1e9, 'nN', 5)}", verdict(abs(n["final"] / (ke * 5e-9) - 1) < 0.01),
-                     "agrees within 1% (still relaxing slowly at 200 µs)", key="nafion_keeps_ke_force", grid=g))
+                     "equilibrium spring k_e", f"{_fmt(n['final'] * 1e9, 'nN', 5)} at the end; k_e × "
+                     f"{_fmt(abs(size) * 1e9, 'nm')} = {_fmt(ke * abs(size) * 1e9, 'nN', 5)}",
+                     verdict(abs(n["final"] / (ke * abs(size)) - 1) < 0.01),
+                     "agrees within 1% (still relaxing slowly at the end)", key="nafion_keeps_ke_force", grid=g))
     return out
 
 
