@@ -14,22 +14,43 @@ import numpy as np
 
 from . import analysis as an
 from . import draw as dr
-from .jobs import Job, scene_vary
+from ..diagram import _value
+from .jobs import Job, scene_experiment, scene_vary
 
 EV = an.EV
 kHz = 1e3
 MINIMA_APART = 1e-11        # two force minima: contact and release more than 0.01 nm apart
 
 
+VERDICTS = ("agrees", "partly", "differs")
+
+
 @dataclass
 class Check:
+    """One statement of the paper about a figure against springnet's numbers (a row of docs/validation.md).
+    ``verdict``: agrees, partly or differs, by ``rule`` (which says when each is given); ``reason``: why a
+    row is partly or differs. ``kind`` "consistency": a row that tests the model's own definitions (kept
+    out of the count of reproduced statements). ``measure``: the dissipation it measures (E_ts, E_dash;
+    both where the paper's "dissipation" is ambiguous); ``grid``: the runs the numbers come from."""
     figure: str
     panel: str
     statement: str          # what the paper says
     measured: str           # springnet's number(s)
-    agrees: bool
-    why: str = ""           # how it was judged, or why springnet differs
+    verdict: str            # agrees | partly | differs
+    rule: str = ""          # how it was judged
     key: str = ""           # a stable name (tests refer to it)
+    reason: str = ""        # why partly / differs
+    kind: str = "statement"
+    measure: str = ""
+    grid: str = ""
+
+    def __post_init__(self):
+        if self.verdict not in VERDICTS:
+            raise ValueError(f"verdict {self.verdict!r} of {self.key} is not one of {VERDICTS}")
+
+    @property
+    def agrees(self) -> bool:
+        return self.verdict == "agrees"
 
 
 @dataclass
@@ -40,7 +61,7 @@ class Figure:
     derive: object          # (jobs, results) -> data
     draw: object            # data -> matplotlib figure
     tables: object          # data -> {csv name: columns}
-    checks: object          # data -> [Check]
+    checks: object = None   # data -> [Check] (springnet.figures.statements)
     panels: str = ""
     evidence: object = None  # quick -> {slot: [Job]}: reruns with another physics choice (validation only)
     explain: object = None   # (jobs, results) -> {check key: text}: what those reruns show
@@ -51,7 +72,7 @@ FIGURES: dict[str, Figure] = {}
 
 def register(fid, title, panels=""):
     def deco(cls):
-        FIGURES[fid] = Figure(fid, title, cls.jobs, cls.derive, cls.draw, cls.tables, cls.checks, panels,
+        FIGURES[fid] = Figure(fid, title, cls.jobs, cls.derive, cls.draw, cls.tables, None, panels,
                               getattr(cls, "evidence", None), getattr(cls, "explain", None))
         return cls
     return deco
@@ -143,6 +164,15 @@ def _grid_cols(g):
             "dissipated_energy [J]": g["E"].ravel()}
 
 
+def _step(job):
+    """A bench scene's step time and size (s; m or N): ``t_step`` and its ``displacement`` or ``force``."""
+    from ..io.units import quantity
+    exp = scene_experiment(job.scene)
+    size = exp.get("displacement", exp.get("force", 0.0))
+    return (quantity(exp.get("t_step", 0.0), "s", what=f"{job.scene} t_step"),
+            quantity(size, "m" if "displacement" in exp else "N", what=f"{job.scene} step"))
+
+
 def _t_rel(P, T):
     """Time of a resolved period in periods, 0 at the deepest tip position."""
     t = np.asarray(P["t"])
@@ -155,10 +185,22 @@ def _t_rel(P, T):
 class Fig1:
     def jobs(quick):
         return {"relax": bench("fig1b_maxwell_relaxation"), "log": bench("fig1b_inset_maxwell_relaxation_log"),
-                "taps": bench("fig1c_maxwell_prescribed")}
+                "taps": bench("fig1c_maxwell_prescribed"), "tapping": one("fig1c_maxwell_tapping")}
+
+    @staticmethod
+    def split(P, taps_t):
+        """The prescribed period cut into its taps (between the release of one and the contact of the next)."""
+        bounds = [-np.inf] + [0.5 * (taps_t[i][1] + taps_t[i + 1][0]) for i in range(len(taps_t) - 1)] + [np.inf]
+        t = np.asarray(P["t"])
+        out = []
+        for k in range(len(bounds) - 1):
+            sel = (t >= bounds[k]) & (t < bounds[k + 1])
+            if sel.any():
+                out.append({key: np.asarray(v)[sel] for key, v in P.items()})
+        return out
 
     def derive(J, R):
-        relax, log, taps = (R[J[k][0]] for k in ("relax", "log", "taps"))
+        relax, log, taps, tapping = (R[J[k][0]] for k in ("relax", "log", "taps", "tapping"))
         p = relax["parameters"]
         tau = p["c"] / p["k"]
         ts = relax["timeseries"]
@@ -170,7 +212,9 @@ class Fig1:
                 "inflections": an.log_inflections(log["timeseries"]["t"], log["timeseries"]["force"]),
                 "contact_tips": [c["tip"] for c in contacts], "release_tips": [r["tip"] for r in releases],
                 "contact_surface": [c["surface"] for c in contacts], "final_surface": taps["summary"]["final_surface"],
-                "taps_t": [(c["t"], r["t"]) for c, r in zip(contacts, releases)]}
+                "taps_t": [(c["t"], r["t"]) for c, r in zip(contacts, releases)],
+                "loops": [an.loop_energy(x) for x in Fig1.split(P, [(c["t"], r["t"]) for c, r in zip(contacts, releases)])],
+                "max_force": float(np.max(P["force"])), "tapping": tapping["summary"], "step": _step(J["relax"][0])}
 
     def tables(d):
         return {"fig1b_relaxation.csv": {"t [s]": d["relax"]["t"], "force [N]": d["relax"]["force"]},
@@ -178,77 +222,45 @@ class Fig1:
                 "fig1c_prescribed_taps.csv": _period_cols(d["period"])}
 
     def draw(d):
-        fig, (a, b) = dr.new(2, width=3.4)
+        fig, (s, a, b) = dr.new(3, width=1.0, widths=(1.4, 3.3, 3.5), height=2.9)
+        dr.schematic(s, "fig1b_maxwell_relaxation", "Linear Maxwell")
+        dr.label_panel(s, "a")
         ts = d["relax"]
-        a.plot(ts["t"] * 1e6, ts["force"] * 1e9, color="k")
-        a.set(xlabel="time $t$ (µs)", ylabel="holding force $F$ (nN)")
-        ia = dr.inset(a)
+        t_step, size = d["step"]
+        a.plot(*(v * k for v, k in zip(dr.with_step(ts["t"], ts["force"], t_step), (1e6, 1e9))), color="k")
+        a.set(xlabel="time $t$ (µs)", ylabel="holding force $F$ (nN)",
+              title=f"stress relaxation, {_value(abs(size), 'm')} at {t_step * 1e6:g} µs")
+        dr.make_room(a, top=0.1)
+        ia = dr.inset(a, (0.62, 0.6), ("upper right",))
         lg = d["log"]
         m = lg["t"] > 0
         ia.semilogx(lg["t"][m] * 1e6, lg["force"][m] * 1e9, color="k")
         ia.axvline(d["tau"] * 1e6, color="0.5", ls=":", lw=0.8)
-        ia.text(d["tau"] * 1e6, 0.9 * lg["force"][m].max() * 1e9, " c/k", fontsize=6.5, color="0.4")
-        ia.set(xlabel="$t$ (µs), step at 0", ylabel="$F$ (nN)")
+        ia.text(d["tau"] * 1e6, 0.55 * lg["force"][m].max() * 1e9, " $c/k$", fontsize=6.5, color="0.4")
+        ia.set(xlabel="time after the step (µs)", ylabel="$F$ (nN)")
         dr.label_panel(a, "b")
         P = d["period"]
-        bounds = [0.0] + [0.5 * (d["taps_t"][i][1] + d["taps_t"][i + 1][0]) for i in range(len(d["taps_t"]) - 1)] + [np.inf]
         styles = ["-", "--", ":"]
         t = np.asarray(P["t"])
-        for k in range(len(bounds) - 1):
-            sel = (t >= bounds[k]) & (t < bounds[k + 1])
-            sub = {key: np.asarray(v)[sel] for key, v in P.items()}
-            if not sel.any():
-                continue
-            dr.fd(b, {**sub, "tip_velocity": sub["tip_velocity"]}, lw=1.0)
-            for line in b.lines[-2:]:
+        for k, sub in enumerate(Fig1.split(P, d["taps_t"])):
+            n0 = len(b.lines)
+            dr.fd(b, sub, lw=1.0)
+            for line in b.lines[n0:]:
                 line.set_linestyle(styles[k % 3])
             b.plot([], [], color="0.3", ls=styles[k % 3], label=f"tap {k + 1}")
-        dr.fd_zoom(b, [P], pad=0.15)
-        dr.fd_legend(b, loc="center right")
-        ib = dr.inset(b, (0.56, 0.55, 0.41, 0.4))
-        ib.plot(t * 1e6, np.asarray(P["tip"]) * 1e9, color="0.4", lw=0.8, label="tip")
+        dr.fd_zoom(b, [P], pad=0.1)
+        dr.fd_entries(b)
+        b.set_title("three prescribed taps")
+        dr.make_room(b, top=0.42)
+        dr.legend(b, ("upper left", "upper center", "center right"), ncol=2, columnspacing=1.0)
+        ib = dr.inset(b, (0.44, 0.5), ("upper right",))
+        ib.plot(t * 1e6, np.asarray(P["tip"]) * 1e9, color="0.55", lw=0.8, label="tip")
         ib.plot(t * 1e6, np.asarray(P["surface"]) * 1e9, color="k", lw=1.0, label="surface")
-        ib.set_ylim(-25, 12)
-        ib.set(xlabel="$t$ (µs)", ylabel="position (nm)")
-        ib.legend(fontsize=6, loc="lower right")
+        ib.set_ylim(-24, 14)
+        ib.set(xlabel="time $t$ (µs)", ylabel="position (nm)")
+        dr.legend(ib, ("lower right", "upper right", "lower left", "upper left"), fontsize=5.5, handlelength=1.2)
         dr.label_panel(b, "c")
-        dr.tight(fig)
-        return fig
-
-    def checks(d):
-        out = []
-        ratio = d["final"] / d["initial"]
-        out.append(Check("fig1", "b", "Linear Maxwell: the stress over the element drops to zero",
-                         f"F(200 µs)/F(20 µs) = {ratio:.2e}", abs(ratio) < 1e-3, "agrees when below 1e-3",
-                         key="maxwell_relaxes_to_zero"))
-        inf = d["inflections"]
-        t1 = inf[0][0] if inf else float("nan")
-        out.append(Check("fig1", "b inset", "a single relaxation time c_d/k, one inflection point on the log-time axis",
-                         f"{len(inf)} inflection point(s), at {_fmt(t1 * 1e6, 'µs')}; c/k = {_fmt(d['tau'] * 1e6, 'µs')}",
-                         len(inf) == 1 and abs(t1 / d["tau"] - 1) < 0.1,
-                         "agrees when there is one, within 10% of c/k", key="maxwell_one_inflection"))
-        cs = d["contact_surface"]
-        dec = len(cs) >= 3 and all(b < a for a, b in zip(cs, cs[1:])) and d["final_surface"] < 0
-        out.append(Check("fig1", "c inset", "the surface yields further at each consecutive tap and recovers only "
-                         "partially, never returning to its original position",
-                         "surface at each contact: " + ", ".join(_fmt(x * 1e9, "nm") for x in cs)
-                         + f"; after the last tap {_fmt(d['final_surface'] * 1e9, 'nm')}", dec,
-                         "agrees when it falls from tap to tap and stays below 0", key="maxwell_yields_each_tap"))
-        ct, rt = d["contact_tips"], d["release_tips"]
-        gaps = [abs(ct[k + 1] - rt[k]) for k in range(min(len(ct) - 1, len(rt)))]
-        shifts = [ct[k] - ct[k + 1] for k in range(len(ct) - 1)]
-        okshift = bool(gaps) and max(gaps) < 0.05 * min(shifts) and min(shifts) > 0
-        out.append(Check("fig1", "c", "each loop is shifted to the left: the retract point of a tap is the approach "
-                         "point of the next", f"shift per tap {', '.join(_fmt(s * 1e9, 'nm') for s in shifts)}; "
-                         f"|next contact - last release| at most {_fmt(max(gaps) * 1e9 if gaps else None, 'nm')}",
-                         okshift, "agrees when the mismatch is below 5% of the shift (the free Maxwell surface does "
-                         "not move: its spring carries no force once released)", key="maxwell_loops_shift_left"))
-        sep = [c - r for c, r in zip(ct, rt)]
-        out.append(Check("fig1", "c", "force-distance curves with two minima: the tip meets and leaves the sample at "
-                         "different heights", "contact minus release height per tap: "
-                         + ", ".join(_fmt(s * 1e9, "nm") for s in sep), bool(sep) and min(sep) > 0.5e-9,
-                         "agrees when above 0.5 nm", key="maxwell_two_minima"))
-        return out
+        return dr.finish(fig)
 
 
 # ============================================================================ Fig. 2 and S1
@@ -270,7 +282,7 @@ class Fig2:
                 "period": P, "T": 1 / tap["f0"], "jump": c["force_after"] - c["force_before"],
                 "cv": p["c"] * abs(c["tip_velocity"]), "contact_gap": c["gap"], "contact_surface": c["surface"],
                 "release_surface": rel["surface"], "max_indentation": -float(np.min(P["surface"])),
-                "summary": tap["summary"]}
+                "summary": tap["summary"], "step": _step(J["creep"][0]), "inset_step": _step(J["inset"][0])}
 
     def tables(d):
         return {"fig2b_creep_log.csv": {"t [s]": d["creep"]["t"], "surface [m]": d["creep"]["surface"]},
@@ -278,77 +290,79 @@ class Fig2:
                 "fig2c_tapping_period.csv": _period_cols(d["period"])}
 
     def draw(d):
-        fig, (a, b) = dr.new(2, width=3.4)
+        fig, (s, a, b) = dr.new(3, width=1.0, widths=(2.6, 3.3, 3.5), height=2.9)
+        dr.schematic(s, "fig2b_kelvin_voigt_creep", "Linear Kelvin–Voigt")
+        dr.label_panel(s, "a")
         cr = d["creep"]
         m = cr["t"] > 0
         a.semilogx(cr["t"][m] * 1e6, cr["surface"][m] * 1e9, color="k")
         a.axvline(d["tau"] * 1e6, color="0.5", ls=":", lw=0.8)
-        a.text(d["tau"] * 1e6, 0.3 * cr["surface"].min() * 1e9, " c/k", fontsize=7, color="0.4")
-        a.set(xlabel="time after the load $t$ (µs, log)", ylabel="surface position $x_s$ (nm)")
-        ia = dr.inset(a, (0.14, 0.24, 0.38, 0.3))
+        a.text(d["tau"] * 1e6, 0.25 * cr["surface"].min() * 1e9, " $c/k$", fontsize=7, color="0.4")
+        a.set(xlabel="time after the load (µs, log scale)", ylabel="surface position $x_s$ (nm)",
+              title=f"creep under {_value(d['step'][1], 'N')}")
+        dr.make_room(a, top=0.08, bottom=0.05)
+        # the inset: linear time around the load, long enough to show that the creep takes time
+        ia = dr.inset(a, (0.5, 0.56), ("lower left",))
         ins = d["inset"]
-        ia.plot(ins["t"] * 1e6, ins["surface"] * 1e9, color="k")
-        ia.set(xlabel="$t$ (µs), load at 20 µs", ylabel="$x_s$ (nm)")
+        t_load = d["inset_step"][0]
+        t, x = dr.with_step(ins["t"], ins["surface"], t_load)
+        w = (t >= t_load - 2 * d["tau"]) & (t <= t_load + 8 * d["tau"])
+        ia.plot((t[w] - t_load) * 1e6, x[w] * 1e9, color="k")
+        lo = float(np.min(x[w])) * 1e9
+        ia.set_ylim(1.12 * lo, -0.18 * lo)
+        ia.set(xlabel="time after the load (µs)", ylabel="$x_s$ (nm)")
         dr.label_panel(a, "b")
         P = d["period"]
         dr.fd(b, P)
-        dr.fd_zoom(b, [P], pad=0.4)
-        dr.fd_legend(b, loc="lower right")
-        ib = dr.inset(b, (0.56, 0.55, 0.34, 0.42))
+        dr.fd_zoom(b, [P], pad=0.5)
+        dr.fd_entries(b)
+        b.set_title("tapping: the impact jump")
+        dr.make_room(b, top=0.25)
+        # the inset: tip, surface and force around the contact (the force on its own axis)
+        ib = dr.inset(b, (0.54, 0.56), ("upper right",))
         tt = _t_rel(P, d["T"])
-        c = np.asarray(P["contact"]) > 0.5
-        span = float(np.ptp(tt[c])) if c.any() else 0.05
-        w = np.abs(tt) < 1.5 * span
-        ib.plot(tt[w], np.asarray(P["tip"])[w] * 1e9, color="0.45", lw=0.8, label="tip")
-        ib.plot(tt[w], np.asarray(P["surface"])[w] * 1e9, color="k", lw=1.0, label="surface")
-        ib.set_ylim(1.3 * float(np.min(P["surface"])) * 1e9, -0.8 * float(np.min(P["surface"])) * 1e9)
+        tip = np.asarray(P["tip"]) * 1e9
+        surf = np.asarray(P["surface"]) * 1e9
+        deepest = float(np.min(surf))
+        near = tip < -0.9 * deepest                      # the tip within an indentation above the rest surface
+        half = float(np.max(np.abs(tt[near]))) if near.any() else 0.05
+        w = np.abs(tt) <= half
+        ib.plot(tt[w], tip[w], color="0.6", lw=0.8)
+        ib.plot(tt[w], surf[w], color="k", lw=1.0)
+        ib.set_xlim(-half, half)
+        ib.set_ylim(1.15 * deepest, -1.0 * deepest)
+        ib.xaxis.set_major_locator(dr.ticks(3))
         ib.set(xlabel="$t/T$ (0: deepest)", ylabel="position (nm)")
         ib2 = ib.twinx()
         ib2.patch.set_visible(False)              # (the twin of an inset is a figure-level axes: see-through)
-        ib2.plot(tt[w], np.asarray(P["force"])[w] * 1e9, color=dr.RETRACT, lw=0.8)
-        ib2.tick_params(labelsize=6.5, colors=dr.RETRACT)
-        ib2.set_ylabel("$F_{ts}$ (nN)", fontsize=7, color=dr.RETRACT)
-        ib.legend(fontsize=5.5, loc="upper left")
+        f = np.asarray(P["force"])[w] * 1e9
+        ib2.plot(tt[w], f, color=dr.INSET_FORCE, lw=0.8)
+        span = float(np.ptp(f)) or 1.0
+        ib2.set_ylim(f.min() - 0.12 * span, f.max() + 0.08 * span)
+        dr.inner_ticks(ib2.yaxis, f.min(), f.max())
+        ib2.tick_params(labelsize=6.5, colors=dr.INSET_FORCE, pad=2)
+        ib2.set_ylabel("$F_{ts}$ (nN)", fontsize=7, color=dr.INSET_FORCE, labelpad=1.5)
+        b.plot([], [], color="0.6", lw=0.8, label="inset: tip")
+        b.plot([], [], color="k", lw=1.0, label="inset: surface")
+        b.plot([], [], color=dr.INSET_FORCE, lw=0.8, label="inset: $F_{ts}$ (right axis)")
+        dr.legend(b, ("lower right", "center right", "upper left"))
         dr.label_panel(b, "c")
-        dr.tight(fig)
-        return fig
-
-    def checks(d):
-        inf = d["inflections"]
-        t1 = inf[0][0] if inf else float("nan")
-        out = [Check("fig2", "b", "Kelvin-Voigt creep has a single retardation time: one inflection point of strain "
-                     "against log time", f"{len(inf)} inflection point(s), at {_fmt(t1 * 1e6, 'µs')}; "
-                     f"c/k = {_fmt(d['tau'] * 1e6, 'µs')}", len(inf) == 1 and abs(t1 / d["tau"] - 1) < 0.1,
-                     "agrees when there is one, within 10% of c/k", key="kv_one_inflection")]
-        rel = abs(d["jump"] - d["cv"]) / d["cv"]
-        out.append(Check("fig2", "c", "a sudden step in the force upon impact, of magnitude c_d × v (the tip's "
-                         "velocity when it hits the sample)", f"jump {_fmt(d['jump'] * 1e9, 'nN')}, c·|dz_tip/dt| = "
-                         f"{_fmt(d['cv'] * 1e9, 'nN')} (relative difference {rel:.1e})", rel < 1e-6,
-                         "agrees when within 1e-6 (the jump is two samples at the contact instant)", key="kv_impact_jump"))
-        out.append(Check("fig2", "c inset", "the discontinuous increment of the force occurs at the moment when the "
-                         "probe encounters the surface", f"gap at the jump {_fmt(d['contact_gap'] * 1e9, 'nm', 2)}",
-                         abs(d["contact_gap"]) < 1e-6 * d["max_indentation"] + 1e-15,
-                         "agrees when the gap is 0 to the event tolerance", key="kv_jump_at_contact"))
-        frac = d["contact_surface"] / d["max_indentation"]
-        out.append(Check("fig2", "c inset", "the surface creeps back up to its original unperturbed position "
-                         "(recovery, unlike Maxwell)", f"surface at the next contact {_fmt(d['contact_surface'] * 1e9, 'nm')} "
-                         f"= {frac:.1e} of the indentation {_fmt(d['max_indentation'] * 1e9, 'nm')}", abs(frac) < 0.01,
-                         "agrees when below 1% of the indentation", key="kv_recovers"))
-        fr = d["release_surface"] / -d["max_indentation"]
-        out.append(Check("fig2", "c inset", "during retract the surface first seems elastic and creeps only once "
-                         "contact is lost (it would creep faster than the tip moves, but may not overtake it)",
-                         f"surface at release {_fmt(d['release_surface'] * 1e9, 'nm')} = {fr:.2f} of the deepest",
-                         fr < 0.5, "agrees when the surface follows the tip in contact for more than half of its "
-                         "recovery (and creeps the rest on its own)", key="kv_follows_tip_up"))
-        return out
+        return dr.finish(fig)
 
 
 @register("figS1", "Kelvin-Voigt surface response against the dashpot constant", "S1")
 class FigS1:
+    SLS_C = (5e-5, 1e-4, 2e-4)          # the paper's SLS dashpot, and twice and four times as stiff
+
     def jobs(quick):
-        return {"taps": taps("figS1_kelvin_voigt_damping", quick, [1e-6, 3e-5])}
+        sls = FigS1.SLS_C[::2] if quick else FigS1.SLS_C
+        return {"taps": taps("figS1_kelvin_voigt_damping", quick, [1e-6, 3e-5]),
+                "sls": [Job("tap", "figS3_sls_tapping", (("c", float(c)),)) for c in sls]}
 
     def derive(J, R):
+        def dissipation(jobs):
+            return [{"c": dict(j.given)["c"], "E_ts": R[j]["summary"]["dissipated_energy"],
+                     "E_dash": R[j]["summary"]["dashpot_dissipation"]} for j in jobs]
         rows = []
         for j in J["taps"]:
             r = R[j]
@@ -360,7 +374,7 @@ class FigS1:
                          "release_fraction": rel["surface"] / float(np.min(P["surface"])),
                          "release_delay": (rel["t"] - float(P["t"][i_turn])) * r["f0"],
                          "contact_fraction": r["summary"]["contact_fraction"]})
-        return {"rows": rows}
+        return {"rows": rows, "kv_c": dissipation(J["taps"]), "sls_c": dissipation(J["sls"])}
 
     def tables(d):
         out = {}
@@ -385,22 +399,9 @@ class FigS1:
             ax.fill_between(tt[w], 1.3 * smin, top, where=c, color="0.92", lw=0, label="in contact")
             ax.set_ylim(1.3 * smin, top)
             ax.set(xlabel="time $t/T$ (0: deepest tip position)", ylabel="position (nm)",
-                   title=f"$c$ = {r['c']:g} N s/m")
-            ax.legend(loc="upper center", fontsize=6)
-        dr.tight(fig)
-        return fig
-
-    def checks(d):
-        lo, hi = d["rows"][0], d["rows"][-1]
-        return [Check("figS1", "S1", "for higher c_d (a less yielding dashpot) the creep can be seen from the "
-                      "beginning of the tip retraction: the surface leaves the tip soon after the turning point",
-                      f"c = {lo['c']:g}: released {lo['release_delay']:.3f} T after the turning point, at "
-                      f"{lo['release_fraction']:.2f} of the deepest surface position; c = {hi['c']:g}: "
-                      f"{hi['release_delay']:.3f} T, at {hi['release_fraction']:.2f}",
-                      hi["release_fraction"] > 0.8 and lo["release_fraction"] < 0.5 and hi["release_delay"] < lo["release_delay"],
-                      "agrees when the stiff dashpot releases earlier, near the deepest point (above 80% of it), and "
-                      "the paper's follows the tip for more than half of its recovery",
-                      key="kv_stiff_dashpot_releases_early")]
+                   title=f"$c$ = {_value(r['c'], 'N*s/m')}")
+            dr.legend(ax, ("lower right", "lower left", "upper center"), fontsize=6)
+        return dr.finish(fig)
 
 
 # ============================================================================ Fig. 3, S2
@@ -423,8 +424,9 @@ class Fig3:
                     "final": r["summary"]["final_force"], "times": r["summary"].get("relaxation_times", []),
                     "inflections": an.log_inflections(lg["timeseries"]["t"], lg["timeseries"]["force"]),
                     "parameters": r["parameters"]}
+        d["step"] = _step(J["nafion"][0])
         ts = d["nafion"]["ts"]
-        after = ts["t"] > 20e-6 * (1 + 1e-9)
+        after = ts["t"] > d["step"][0] * (1 + 1e-9)
         dF = np.gradient(ts["force"][after], ts["t"][after])
         dA = np.gradient(ts["x_A"][after], ts["t"][after])
         good = np.abs(dA) > 1e-3 * np.max(np.abs(dA))
@@ -445,69 +447,37 @@ class Fig3:
             out[f"fig3{p}_inset_{m}_relaxation_log.csv"] = {"t [s]": lg["t"], "force [N]": lg["force"]}
         return out
 
+    SCHEMATIC = {"sls": ("a", "Standard linear solid"), "wiechert": ("c", "Wiechert"), "nafion": ("e", "Nafion")}
+    TITLES = {"sls": "SLS", "wiechert": "Wiechert", "nafion": "Nafion"}
+
     def draw(d):
-        fig, axes = dr.new(3, width=2.9)
-        for ax, (p, m) in zip(axes, Fig3.MODELS):
+        fig, axes = dr.new(2, nrows=3, width=1.0, widths=(2.7, 3.6), height=2.45)
+        for row, (p, m) in enumerate(Fig3.MODELS):
+            s, ax = axes[2 * row], axes[2 * row + 1]
+            letter, name = Fig3.SCHEMATIC[m]
+            dr.schematic(s, f"fig3{p}_{m}_relaxation", name)
+            dr.label_panel(s, letter)
             ts = d[m]["ts"]
-            ax.plot(ts["t"] * 1e6, ts["force"] * 1e9, color="k", label="total")
+            t_step, size = d["step"]
+            ax.plot(*(v * k for v, k in zip(dr.with_step(ts["t"], ts["force"], t_step), (1e6, 1e9))), color="k",
+                    label="total")
             if m == "nafion":
                 ax.plot(ts["t"] * 1e6, np.abs(ts["force_k2"]) * 1e9, color="0.5", ls="--", lw=1.0,
-                        label="|force| of the Maxwell arm $k_2$–$c_2$")
-                ax.legend(loc="center right", bbox_to_anchor=(1.0, 0.35))
-            ax.set(xlabel="time $t$ (µs)", ylabel="holding force $F$ (nN)", title=m.upper() if m == "sls" else m.title())
-            ia = dr.inset(ax, (0.45, 0.5, 0.5, 0.4) if m != "nafion" else (0.45, 0.6, 0.5, 0.34))
+                        label="|force| of the arm $k_2$–$c_2$")
+            ax.set(xlabel="time $t$ (µs)", ylabel="holding force $F$ (nN)",
+                   title=f"{Fig3.TITLES[m]}: {_value(abs(size), 'm')} at {t_step * 1e6:g} µs")
+            dr.make_room(ax, top=0.5)
+            if m == "nafion":
+                dr.legend(ax, ("center right", "lower right"))
+            ia = dr.inset(ax, (0.66, 0.5), ("upper right",))
             lg = d[m]["log"]
             w = lg["t"] > 0
             ia.semilogx(lg["t"][w] * 1e6, lg["force"][w] * 1e9, color="k")
             for tau in d[m]["times"]:
                 ia.axvline(tau * 1e6, color="0.6", ls=":", lw=0.8)
-            ia.set(xlabel="$t$ (µs), step at 0", ylabel="$F$ (nN)")
+            ia.set(xlabel="time after the step (µs)", ylabel="$F$ (nN)")
             dr.label_panel(ax, p)
-        dr.tight(fig)
-        return fig
-
-    def checks(d):
-        s = d["sls"]
-        out = [Check("fig3", "b", "SLS: a restoring force of 75 nN is obtained immediately when the surface is "
-                     "displaced by 5 nm", f"{_fmt(s['initial'] * 1e9, 'nN', 6)}", abs(s["initial"] - 75e-9) < 1e-13,
-                     "agrees within 1e-4 nN", key="sls_75nN"),
-               Check("fig3", "b", "SLS: the stress does not relax to zero; 37.5 nN remain, stored in k_inf",
-                     f"{_fmt(s['final'] * 1e9, 'nN', 6)} at 200 µs", abs(s["final"] - 37.5e-9) < 1e-12,
-                     "agrees within 1e-3 nN", key="sls_37_5nN"),
-               Check("fig3", "b inset", "SLS: one relaxation time (it does not reproduce multiple relaxation times)",
-                     f"{len(s['inflections'])} inflection point(s)", len(s["inflections"]) == 1,
-                     "agrees when there is one", key="sls_one_inflection")]
-        for m, p in (("wiechert", "d"), ("nafion", "f")):
-            inf = d[m]["inflections"]
-            out.append(Check("fig3", f"{p} inset", f"{m.title()}: two relaxation times, two inflection points in the "
-                             "force-log time curve", f"{len(inf)} inflection points, at "
-                             + ", ".join(_fmt(t * 1e6, "µs") for t, _ in inf) + "; relaxation times "
-                             + ", ".join(_fmt(t * 1e6, "µs") for t in d[m]["times"]), len(inf) == 2,
-                             "agrees when there are two", key=f"{m}_two_inflections"))
-        n = d["nafion"]
-        k1 = n["parameters"]["k1"]
-        ratio = d["nafion_ratio"]
-        spread = float(np.max(np.abs(ratio / k1 - 1))) if ratio.size else float("nan")
-        out.append(Check("fig3", "f", "Nafion: the rate at which the force drops is proportional to the rate of motion "
-                         "of dashpot c1", f"dF/dt ÷ dx_A/dt = k1 to {spread:.1e} (k1 = {k1:g} N/m) over the run",
-                         spread < 1e-3, "agrees when the ratio is constant to 1e-3 (x_A: the node of c1)",
-                         key="nafion_rate_follows_c1"))
-        k2 = d["k2_force"]
-        t = n["ts"]["t"]
-        after = t >= 20e-6
-        i = int(np.argmax(np.abs(k2)))
-        rises = t[i] > 20e-6 * (1 + 1e-6) and abs(k2[-1]) < 0.5 * abs(k2[i]) and abs(k2[after][0]) < 0.5 * abs(k2[i])
-        out.append(Check("fig3", "f", "Nafion: the Linear Maxwell arm initially experiences an increase in force, after "
-                         "which the force starts to drop", f"force in k2: {_fmt(abs(k2[after][0]) * 1e9, 'nN')} at the "
-                         f"step, {_fmt(abs(k2[i]) * 1e9, 'nN')} at {_fmt((t[i] - 20e-6) * 1e6, 'µs')} after it, "
-                         f"{_fmt(abs(k2[-1]) * 1e9, 'nN')} at 200 µs", bool(rises),
-                         "agrees when its peak comes after the step and it then falls below half", key="nafion_arm_rises_then_falls"))
-        ke = n["parameters"]["k_e"]
-        out.append(Check("fig3", "f", "Nafion: the force does not fall to zero but to the force stored in the "
-                         "equilibrium spring k_e", f"{_fmt(n['final'] * 1e9, 'nN', 5)} at 200 µs; k_e × 5 nm = "
-                         f"{_fmt(ke * 5e-9 * 1e9, 'nN', 5)}", abs(n["final"] / (ke * 5e-9) - 1) < 0.01,
-                         "agrees within 1% (still relaxing slowly at 200 µs)", key="nafion_keeps_ke_force"))
-        return out
+        return dr.finish(fig)
 
 
 @register("figS2", "Creep: immediate elastic response of the SLS, none for Kelvin-Voigt", "S2")
@@ -518,9 +488,11 @@ class FigS2:
     def derive(J, R):
         s, k = R[J["sls"][0]], R[J["kv"][0]]
         p = s["parameters"]
+        (t_step, force), (t_kv, _) = _step(J["sls"][0]), _step(J["kv"][0])
         return {"sls": s["timeseries"], "kv": k["timeseries"], "sls_instant": s["summary"]["instant_displacement"],
                 "kv_instant": k["summary"]["instant_displacement"], "sls_final": s["summary"]["final_displacement"],
-                "expected_instant": -35e-9 / (p["k_e"] + p["k"]), "expected_final": -35e-9 / p["k_e"]}
+                "expected_instant": force / (p["k_e"] + p["k"]), "expected_final": force / p["k_e"],
+                "t_step": {"sls": t_step, "kv": t_kv}, "force": force}
 
     def tables(d):
         return {"figS2_sls_creep.csv": {"t [s]": d["sls"]["t"], "surface [m]": d["sls"]["surface"]},
@@ -528,28 +500,21 @@ class FigS2:
 
     def draw(d):
         fig, (a, b) = dr.new(2, width=3.2)
-        a.plot(d["sls"]["t"] * 1e6, d["sls"]["surface"] * 1e9, color="k")
-        a.set(xlabel="time $t$ (µs)", ylabel="surface position $x_s$ (nm)", title="SLS, −35 nN from 20 µs")
+        ts0 = d["t_step"]["sls"]
+        t, x = dr.with_step(d["sls"]["t"], d["sls"]["surface"], ts0)
+        a.plot(t * 1e6, x * 1e9, color="k")
+        a.set(xlabel="time $t$ (µs)", ylabel="surface position $x_s$ (nm)",
+              title=f"SLS, {_value(d['force'], 'N')} from {ts0 * 1e6:g} µs")
         for key, lab, c in (("sls", "SLS", "k"), ("kv", "Kelvin–Voigt", dr.RETRACT)):
-            ts = d[key]
-            w = (ts["t"] >= 19.9e-6) & (ts["t"] <= 21e-6)
-            b.plot((ts["t"][w] - 20e-6) * 1e6, ts["surface"][w] * 1e9, color=c, label=lab)
+            ts, t0 = d[key], d["t_step"][key]
+            t, x = dr.with_step(ts["t"], ts["surface"], t0)
+            w = (t >= t0 - 0.1e-6) & (t <= t0 + 1e-6)
+            b.plot((t[w] - t0) * 1e6, x[w] * 1e9, color=c, label=lab)
         b.set(xlabel="time after the load (µs)", ylabel="$x_s$ (nm)", title="the first microsecond")
-        b.legend()
+        dr.legend(b)
         dr.label_panel(a, "a")
         dr.label_panel(b, "b")
-        dr.tight(fig)
-        return fig
-
-    def checks(d):
-        return [Check("figS2", "S2", "SLS creep: an immediate response of the surface (the elastic part) right when "
-                      "the force is applied, before noticeable creep", f"{_fmt(d['sls_instant'] * 1e9, 'nm', 4)} at once "
-                      f"(F/(k_e + k) = {_fmt(d['expected_instant'] * 1e9, 'nm', 4)}), then "
-                      f"{_fmt(d['sls_final'] * 1e9, 'nm', 4)} (F/k_e = {_fmt(d['expected_final'] * 1e9, 'nm', 4)})",
-                      abs(d["sls_instant"] / d["expected_instant"] - 1) < 1e-6,
-                      "agrees within 1e-6", key="sls_immediate_creep_response"),
-                Check("figS2", "S2", "Kelvin-Voigt creep shows no immediate elastic response", f"{_fmt(d['kv_instant'] * 1e9, 'nm')} "
-                      "at the instant of the load", abs(d["kv_instant"]) < 1e-15, "agrees when 0", key="kv_no_immediate_response")]
+        return dr.finish(fig)
 
 
 @register("figS3", "Force-distance curves of the Wiechert and SLS models", "S3")
@@ -570,39 +535,28 @@ class FigS3:
         return {f"figS3_{k}_period.csv": _period_cols(d[k]["period"]) for k in ("wiechert", "sls")}
 
     def draw(d):
-        fig, (a,) = dr.new(1, width=3.6)
-        for k, c in (("wiechert", dr.APPROACH), ("sls", "0.3")):
+        fig, (a,) = dr.new(1, width=4.2, height=3.1)
+        for k, c in (("wiechert", dr.APPROACH), ("sls", dr.SECOND)):
             dr.fd(a, d[k]["period"], color=c, label=k.title() if k != "sls" else "SLS")
-        dr.fd_zoom(a, [d["wiechert"]["period"], d["sls"]["period"]], pad=0.3)
-        a.legend(loc="upper right")
+        dr.fd_zoom(a, [d["wiechert"]["period"], d["sls"]["period"]], pad=0.5)
+        dr.dir_entries(a)
+        dr.make_room(a, top=0.45)
+        dr.legend(a, ("center right", "lower right", "upper left"))
         # the two minima of each curve lie a fraction of a nanometre apart: a zoom on them
-        ia = dr.inset(a, (0.45, 0.35, 0.38, 0.38))
+        ia = dr.inset(a, (0.56, 0.52), ("upper right",))
         lo = min(d[k]["minima"]["release_tip"] for k in ("wiechert", "sls"))
         hi = max(d[k]["minima"]["contact_tip"] for k in ("wiechert", "sls"))
         fmin = min(d[k]["minima"]["min_force"] for k in ("wiechert", "sls"))
-        for k, c in (("wiechert", dr.APPROACH), ("sls", "0.3")):
+        for k, c in (("wiechert", dr.APPROACH), ("sls", dr.SECOND)):
             dr.fd(ia, d[k]["period"], color=c, lw=0.9)
         pad = max(hi - lo, 1e-11) * 1e9
         ia.set_xlim(lo * 1e9 - pad, hi * 1e9 + pad)
         ia.set_ylim(fmin * 1e9 - 0.3, fmin * 1e9 + 2.5)
+        ia.xaxis.set_major_locator(dr.ticks(3))
         ia.set_xlabel("$z_{tip}$ (nm)")
         ia.set_ylabel("$F_{ts}$ (nN)")
-        dr.tight(fig)
-        return fig
-
-    def checks(d):
-        w, s = d["wiechert"], d["sls"]
-        two = all(x["minima"]["separation"] > MINIMA_APART and x["E"] > 0 for x in (w, s))
-        rel = max(w["jump"] / w["max_force"], s["jump"] / s["max_force"])
-        return [Check("figS3", "S3", "the Wiechert force-distance curve looks like the SLS one: two minima and a "
-                      "dissipation loop", f"minima {_fmt(w['minima']['separation'] * 1e9, 'nm')} (Wiechert) and "
-                      f"{_fmt(s['minima']['separation'] * 1e9, 'nm')} (SLS) apart; loops {_fmt(w['E'] / EV, 'eV')} "
-                      f"and {_fmt(s['E'] / EV, 'eV')}", two, "agrees when both have two minima (more than 0.01 nm "
-                      "apart) and dissipate; at this cantilever the minima lie less than 0.1 nm apart, seen only in a "
-                      "zoom (the inset)", key="wiechert_like_sls"),
-                Check("figS3", "S3", "both curves are smooth, with no discontinuity artifacts as for Kelvin-Voigt",
-                      f"largest force jump at a contact or release: {rel:.1e} of the peak force", rel < 1e-6,
-                      "agrees below 1e-6 of the peak", key="wiechert_sls_no_jump")]
+        ia.set_title("zoom on the two minima", fontsize=6.5, pad=2)
+        return dr.finish(fig)
 
 
 # ============================================================================ Fig. 4, 5
@@ -657,58 +611,33 @@ class Fig4:
         return out
 
     def draw(d):
-        fig, axes = dr.new(2, width=3.4)
+        fig, axes = dr.new(2, width=3.6, height=3.0)
         for ax, (p, k) in zip(axes, (("a", "garcia"), ("b", "gotsmann"))):
             x = d[k]
             P = x["period"]
             z = np.asarray(P["tip"]) * 1e9
             down = np.asarray(P["tip_velocity"]) < 0
-            for vals, name, col in ((x["cons"], "conservative", "0.45"), (x["diss"], "dissipative", "#2ca02c"),
+            for vals, name, col in ((x["cons"], "conservative", "0.55"), (x["diss"], "dissipative", "#2ca02c"),
                                     (np.asarray(P["force"]), "total", "k")):
                 for sel, ls in ((down, "-"), (~down, "--")):
                     v = np.where(sel, vals, np.nan)
                     ax.plot(z, v * 1e9, color=col, ls=ls, lw=1.1, label=name if ls == "-" else None)
-            dr.fd_zoom(ax, [P], pad=0.6)
+            dr.fd_zoom(ax, [P], pad=0.5)
             ax.set(xlabel="tip position $z_{tip}$ (nm)", ylabel="force (nN)",
                    title="DMT-García" if k == "garcia" else "DMT-Gotsmann")
-            ax.plot([], [], color="0.3", ls="-", label="approach")
-            ax.plot([], [], color="0.3", ls="--", label="retract")
-            ax.legend(loc="lower right", fontsize=6, ncol=2)
-            dr.make_room(ax, top=0.0, bottom=0.25)
-            ia = dr.inset(ax, (0.55, 0.55, 0.42, 0.42))
+            dr.make_room(ax, top=0.42)
+            ia = dr.inset(ax, (0.58, 0.5), ("upper right",))
             t = (np.asarray(P["t"]) - x["t_star"]) / x["T"]
             w = np.abs(t) < 1.5 * x["half"] / x["T"]
-            for vals, col in ((x["cons"], "0.45"), (x["diss"], "#2ca02c"), (np.asarray(P["force"]), "k")):
+            for vals, col in ((x["cons"], "0.55"), (x["diss"], "#2ca02c"), (np.asarray(P["force"]), "k")):
                 ia.plot(t[w], vals[w] * 1e9, color=col, lw=0.9)
             ia.axvline(0, color="0.7", lw=0.6)
-            ia.set(xlabel="$t/T$ (0: deepest)", ylabel="nN")
+            ia.set(xlabel="$t/T$ (0: deepest)", ylabel="force (nN)")
             dr.label_panel(ax, p)
-        dr.tight(fig)
-        return fig
-
-    def checks(d):
-        out = []
-        for k, p in (("garcia", "a"), ("gotsmann", "b")):
-            S = d[k]["S"]
-            ok = S["cons"][0] < 0.05 and S["diss"][1] < 0.05 and S["total"][0] > 0.1 and S["total"][1] > 0.1
-            name = "DMT-García" if k == "garcia" else "DMT-Gotsmann"
-            out.append(Check("fig4", f"{p} inset", f"{name}: the conservative part is symmetric, the dissipative part "
-                             "antisymmetric and the total force lacks symmetry (about the turning point)",
-                             f"asymmetry of the conservative part {S['cons'][0]:.3f}; symmetry of the dissipative part "
-                             f"{S['diss'][1]:.3f}; total: {S['total'][0]:.2f} and {S['total'][1]:.2f}", ok,
-                             "agrees when the first two are below 0.05 and both of the total above 0.1 (RMS measures "
-                             "over the interaction; 0 is perfect)", key=f"{k}_symmetry"))
-        sep = [abs(d[k]["minima"]["separation"]) for k in ("garcia", "gotsmann")]
-        out.append(Check("fig4", "a, b", "the static models always find the sample at the same fixed point: the "
-                         "force-distance curves have one minimum", f"contact and release heights differ by "
-                         f"{_fmt(sep[0] * 1e9, 'nm', 2)} (García) and {_fmt(sep[1] * 1e9, 'nm', 2)} (Gotsmann)",
-                         max(sep) < 1e-12, "agrees when they coincide (to 1e-3 nm)", key="static_one_minimum"))
-        g, s = d["garcia"]["diss_out_of_contact"], d["gotsmann"]["diss_out_of_contact"]
-        out.append(Check("fig4", "b", "DMT-Gotsmann dissipates also in the attractive, non-contact part of the "
-                         "interaction; DMT-García only in contact", f"share of the dissipated energy out of contact: "
-                         f"{g:.3f} (García), {s:.3f} (Gotsmann)", g < 1e-6 and s > 0.01,
-                         "agrees when García's share is 0 and Gotsmann's above 1%", key="gotsmann_noncontact_dissipation"))
-        return out
+        dr.dir_entries(axes[0])
+        axes[0].plot([], [], color="0.7", lw=0.6, label="inset: the turning point")
+        dr.shared_legend(fig, axes[0])
+        return dr.finish(fig)
 
 
 @register("fig5", "Standard nonlinear solid: force-distance curve", "b and inset")
@@ -724,32 +653,34 @@ class Fig5:
         return {"fig5_snls_period.csv": _period_cols(d["period"])}
 
     def draw(d):
-        fig, (a,) = dr.new(1, width=3.8, height=2.9)
+        fig, (s, a) = dr.new(2, width=1.0, widths=(3.4, 4.0), height=3.0)
+        dr.schematic(s, "fig5_snls_tapping", "Standard nonlinear solid")
+        dr.label_panel(s, "a")
         P = d["period"]
         dr.fd(a, P)
-        dr.fd_zoom(a, [P], pad=0.6)
-        dr.fd_legend(a, loc="lower right")
-        ia = dr.inset(a, (0.56, 0.5, 0.41, 0.45))
+        dr.fd_zoom(a, [P], pad=0.8)
+        dr.fd_entries(a)
+        dr.make_room(a, top=0.42)
+        ia = dr.inset(a, (0.56, 0.52), ("upper right",))
         tt = _t_rel(P, d["T"])
-        ia.plot(tt, np.asarray(P["surface"]) * 1e9, color="k", label="surface")
-        ia.plot(tt, np.asarray(P["x_n1"]) * 1e9, color="#2ca02c", label="dashpot (n1)")
+        surf, node = np.asarray(P["surface"]) * 1e9, np.asarray(P["x_n1"]) * 1e9
+        t0, t1 = dr.active_window(tt, [surf, node])
+        w = (tt >= t0) & (tt <= t1)
+        ia.plot(tt[w], surf[w], color="k")
+        ia.plot(tt[w], node[w], color=dr.NODE_COLORS[0])
+        ia.xaxis.set_major_locator(dr.ticks(3))
         ia.set(xlabel="$t/T$ (0: deepest)", ylabel="position (nm)")
-        ia.legend(fontsize=5.5, loc="lower right")
+        a.plot([], [], color="k", label="inset: surface")
+        a.plot([], [], color=dr.NODE_COLORS[0], label="inset: dashpot node n1")
+        dr.shared_legend(fig, a, ncol=4)
         dr.label_panel(a, "b")
-        dr.tight(fig)
-        return fig
-
-    def checks(d):
-        m = d["minima"]
-        return [Check("fig5", "b", "SNLS: a nonlinear contact region and two force minima, as in the spring-dashpot "
-                      "models", f"contact at {_fmt(m['contact_tip'] * 1e9, 'nm')}, release at "
-                      f"{_fmt(m['release_tip'] * 1e9, 'nm')}", m["separation"] > MINIMA_APART,
-                      "agrees when the minima lie more than 0.01 nm apart", key="snls_two_minima")]
+        return dr.finish(fig)
 
 
 # ============================================================================ Figs. 6-10
 QUICK_FD = [25e3, 175e3]
 QUICK_FREQ_SP = [0.3, 0.7]
+QUICK_RANGE = [10e3, 75e3, 200e3]         # the paper's 10-200 kHz, coarsely
 
 
 def QUICK_FLAG(J):
@@ -758,41 +689,57 @@ def QUICK_FLAG(J):
 
 
 def _fd_draw(ax, runs, title=None):
-    cols = dr.colors(len(runs))
-    for c, r in zip(cols, runs):
-        dr.fd(ax, r["period"], color=c, label=f"{r['f0'] / kHz:g} kHz", lw=1.0)
-    dr.fd_zoom(ax, [r["period"] for r in runs], pad=0.9)
-    ax.plot([], [], color="0.3", ls="--", label="retract")
-    ax.legend(loc="lower right", fontsize=6, ncol=2 if len(runs) > 2 else 1)
+    """Force-distance curves at several frequencies (each frequency its colour, approach solid, retract
+    dashed), zoomed on the interaction, the top of the panel left free for the frequency inset. The
+    legend is the figure's (:func:`_shared_entries`)."""
+    for r in runs:
+        dr.fd(ax, r["period"], color=dr.freq_color(r["f0"]), lw=1.0)
+    dr.fd_zoom(ax, [r["period"] for r in runs], pad=0.25)
+    dr.make_room(ax, top=0.5)
     if title:
         ax.set_title(title)
 
 
-def _freq_inset(ax, g, bounds=(0.56, 0.5, 0.41, 0.45), log=False):
-    ia = dr.inset(ax, bounds)
-    cols = dr.colors(len(g["setpoint"]), "plasma")
+def _shared_entries(fig, ax, freqs=(), setpoints=(), directions=True, ncol=None):
+    """One legend below the figure: the frequencies' colours, the setpoints' colours, approach and retract."""
+    for f in sorted(set(freqs)):
+        ax.plot([], [], color=dr.freq_color(f), lw=1.5, label=f"{f / kHz:g} kHz")
+    for sp in sorted(set(setpoints)):
+        ax.plot([], [], color=dr.setpoint_color(sp), lw=1.5, marker="o", ms=2.5, label=f"$A_1/A_{{01}}$ = {sp:g}")
+    if directions:
+        dr.dir_entries(ax)
+    n = len(set(freqs)) + len(set(setpoints)) + 2 * bool(directions)
+    dr.shared_legend(fig, ax, ncol=ncol or min(n, 8))
+
+
+def _freq_inset(ax, g, size=(0.55, 0.47)):
+    """The inset of dissipation against frequency, one curve per setpoint, each labelled at its end."""
+    ia = dr.inset(ax, size, ("upper right", "upper left"))
+    cols = [dr.setpoint_color(sp) for sp in g["setpoint"]]
+    ends = []
     for k, sp in enumerate(g["setpoint"]):
         ia.plot(g["f0"] / kHz, g["E"][:, k] / EV, "o-", ms=2, lw=0.9, color=cols[k])
         ok = np.isfinite(g["E"][:, k])
-        if ok.any():       # each curve labelled at its right end with its setpoint
+        if ok.any():
             i = int(np.nonzero(ok)[0][-1])
-            ia.annotate(f"{sp:g}", (g["f0"][i] / kHz, g["E"][i, k] / EV), xytext=(2, 0), textcoords="offset points",
-                        fontsize=5.5, color=cols[k], va="center")
+            ends.append((g["f0"][i] / kHz, g["E"][i, k] / EV, f"{sp:g}", cols[k]))
+    dr.end_labels(ia, ends, fontsize=5.5)
     ia.set(xlabel="$f_0$ (kHz)", ylabel="$E_{ts}$ (eV)")
-    ia.set_title("per setpoint $A_1/A_{01}$", fontsize=6, pad=2)
-    ia.set_xlim(right=g["f0"][-1] / kHz * 1.18)
+    ia.set_title("$E_{ts}$ per setpoint $A_1/A_{01}$", fontsize=6, pad=2)
+    lo, hi = g["f0"][0] / kHz, g["f0"][-1] / kHz
+    ia.set_xlim(lo - 0.04 * (hi - lo), hi + 0.2 * (hi - lo))
     return ia
 
 
 def _setpoint_panel(ax, g):
-    cols = dr.colors(len(g["f0"]))
+    """Dissipation against setpoint, one curve per frequency, with the inset of its slope."""
+    cols = [dr.freq_color(f) for f in g["f0"]]
     for i, f in enumerate(g["f0"]):
         x = np.where(np.isfinite(g["A"][i]), g["A"][i], g["setpoint"])
-        ax.plot(x, g["E"][i] / EV, "o-", ms=2.5, color=cols[i], label=f"{f / kHz:g} kHz")
+        ax.plot(x, g["E"][i] / EV, "o-", ms=2.5, color=cols[i])
     ax.set(xlabel="setpoint $A_1/A_{01}$", ylabel="$E_{ts}$ (eV per cycle)")
-    dr.make_room(ax, top=0.5)
-    ax.legend(loc="upper right", fontsize=6)
-    ia = dr.inset(ax, (0.12, 0.6, 0.45, 0.33))
+    dr.make_room(ax, top=0.55)
+    ia = dr.inset(ax, (0.62, 0.5), ("upper right", "upper left"))
     lo, hi = np.inf, -np.inf
     for i, f in enumerate(g["f0"]):
         s = an.slope(g["setpoint"], g["E"][i]) / EV
@@ -808,21 +755,36 @@ def _setpoint_panel(ax, g):
         if vals.size and np.isfinite(vals).any():
             m = np.nanmax(np.abs(vals))
             ia.set_ylim(-1.1 * m, 1.1 * m)
-    ia.set_ylabel("slope (eV)")
-    ia.set_title("$dE_{ts}/d(A_1/A_{01})$", fontsize=6.5, pad=2)
+    ia.set(xlabel="$A_1/A_{01}$", ylabel="slope (eV)")
+    ia.set_title("$dE_{ts}/d(A_1/A_{01})$: 0 at the maximum", fontsize=6, pad=2)
     return ia
 
 
 def _responses(ax, runs, nodes, title=None):
+    """Surface and dashpot nodes over a period at two frequencies (solid, dashed), zoomed in time on
+    where they move."""
     styles = ["-", "--"]
     for r, ls in zip(runs, styles):
         P = r["period"]
         tt = _t_rel(P, 1 / r["f0"])
-        ax.plot(tt, np.asarray(P["surface"]) * 1e9, color="k", ls=ls, label=f"surface, {r['f0'] / kHz:g} kHz")
-        for nd, c in zip(nodes, ("#2ca02c", "#9467bd")):
-            ax.plot(tt, np.asarray(P[f"x_{nd}"]) * 1e9, color=c, ls=ls, label=f"dashpot node {nd}, {r['f0'] / kHz:g} kHz")
+        ax.plot(tt, np.asarray(P["surface"]) * 1e9, color="k", ls=ls)
+        for nd, c in zip(nodes, dr.NODE_COLORS):
+            ax.plot(tt, np.asarray(P[f"x_{nd}"]) * 1e9, color=c, ls=ls)
+    lo, hi = np.inf, -np.inf
+    for r in runs:                   # each frequency's window on its own t/T axis, the union of them
+        P = r["period"]
+        a, b = dr.active_window(_t_rel(P, 1 / r["f0"]), [P["surface"]] + [P[f"x_{nd}"] for nd in nodes],
+                                share=0.1, margin=0.3)
+        lo, hi = min(lo, a), max(hi, b)
+    ax.set_xlim(lo, hi)
+    ax.plot([], [], color="k", label="surface")
+    for nd, c in zip(nodes, dr.NODE_COLORS):
+        ax.plot([], [], color=c, label=f"dashpot node {nd}")
+    for r, ls in zip(runs, styles):
+        ax.plot([], [], color="0.4", ls=ls, label=f"{r['f0'] / kHz:g} kHz")
     ax.set(xlabel="time $t/T$ (0: deepest tip position)", ylabel="position (nm)")
-    ax.legend(fontsize=6, loc="lower right")
+    dr.make_room(ax, top=0.0, bottom=0.3)
+    dr.legend(ax, ("lower right", "lower left", "center right"), fontsize=6, ncol=2, columnspacing=1.0)
     if title:
         ax.set_title(title)
 
@@ -840,7 +802,7 @@ class Fig6:
         out = {}
         for p, m, _ in Fig6.MODELS:
             out[m + "_fd"] = taps(f"fig6{p}_{m}_force_distance", quick, QUICK_FD)
-            out[m] = chains(f"fig6{p}_{m}_sweep", quick, [25e3, 100e3, 175e3], [0.3, 0.7])
+            out[m] = chains(f"fig6{p}_{m}_sweep", quick, QUICK_RANGE, [0.3, 0.7])
         return out
 
     def derive(J, R):
@@ -855,27 +817,13 @@ class Fig6:
         return out
 
     def draw(d):
-        fig, axes = dr.new(3, width=3.1, height=2.9)
+        fig, axes = dr.new(3, width=3.3, height=3.1)
         for ax, (p, m, name) in zip(axes, Fig6.MODELS):
             _fd_draw(ax, d[m]["fd"], name)
-            _freq_inset(ax, d[m]["grid"], (0.6, 0.58, 0.37, 0.39))
+            _freq_inset(ax, d[m]["grid"])
             dr.label_panel(ax, p)
-        dr.tight(fig)
-        return fig
-
-    def checks(d):
-        out = []
-        for p, m, name in Fig6.MODELS:
-            g = d[m]["grid"]
-            mono = _mono(g["E"].T, True)
-            out.append(Check("fig6", f"{p} inset", f"{name}: regardless of the setpoint, dissipation grows monotonically "
-                             "over the entire range of frequencies studied",
-                             f"{sum(mono)} of {len(mono)} setpoints grow at every step from {g['f0'][0] / kHz:g} to "
-                             f"{g['f0'][-1] / kHz:g} kHz; E_ts " + "; ".join(
-                                 f"{sp:g}: {_fmt(g['E'][0, k] / EV, '', 3)} → {_fmt(g['E'][-1, k] / EV, 'eV', 3)}"
-                                 for k, sp in enumerate(g["setpoint"])), all(mono),
-                             "agrees when every setpoint grows at every frequency step", key=f"{m}_grows_with_frequency"))
-        return out
+        _shared_entries(fig, axes[0], [r["f0"] for m in d for r in d[m]["fd"]])
+        return dr.finish(fig)
 
 
 class _Dissipation:
@@ -896,7 +844,7 @@ class _Dissipation:
     def make_jobs(cls, quick):
         a, ai, b, c = cls.scenes()
         sp = chains(b, quick, cls.quick_f, cls.quick_sp)
-        return {"fd": taps(a, quick, QUICK_FD), "freq": chains(ai, quick, [10e3, 75e3, 200e3], QUICK_FREQ_SP, reuse=sp),
+        return {"fd": taps(a, quick, QUICK_FD), "freq": chains(ai, quick, QUICK_RANGE, QUICK_FREQ_SP, reuse=sp),
                 "sp": sp, "resp": taps(c, quick, QUICK_FD)}
 
     quick_f = [25e3, 175e3]
@@ -929,38 +877,17 @@ class _Dissipation:
 
     @classmethod
     def make_draw(cls, d):
-        fig, (a, b, c) = dr.new(3, width=3.2, height=2.9)
-        _fd_draw(a, d["fd"])
-        _freq_inset(a, d["freq"], (0.6, 0.58, 0.37, 0.39))
+        fig, (a, b, c) = dr.new(3, width=3.4, height=3.1)
+        _fd_draw(a, d["fd"], "force–distance")
+        _freq_inset(a, d["freq"])
         _setpoint_panel(b, d["sp"])
-        _responses(c, d["resp"], cls.nodes)
+        b.set_title("dissipation against setpoint")
+        _responses(c, d["resp"], cls.nodes, "surface and dashpots")
         for ax, p in zip((a, b, c), "abc"):
             dr.label_panel(ax, p)
-        fig.suptitle(cls.name, fontsize=9)
-        dr.tight(fig)
-        return fig
-
-    @classmethod
-    def peak_text(cls, d):
-        return ", ".join(f"{f / kHz:g} kHz: " + ("edge" if p is None else f"{p:.3f}") for f, p in zip(d["sp"]["f0"], d["peaks"]))
-
-    @classmethod
-    def shifts_left(cls, d):
-        p = d["peaks"]
-        return all(x is not None for x in p) and all(b < a for a, b in zip(p, p[1:]))
-
-    @classmethod
-    def interior_peaks(cls, g):
-        """Per setpoint: the frequency of the largest dissipation, and whether it lies inside the range."""
-        out = []
-        for k in range(len(g["setpoint"])):
-            col = g["E"][:, k]
-            if not np.isfinite(col).any():
-                out.append((None, False))
-                continue
-            i = int(np.nanargmax(col))
-            out.append((float(g["f0"][i]), 0 < i < len(col) - 1))
-        return out
+        _shared_entries(fig, a, [r["f0"] for r in d["fd"]] + list(d["sp"]["f0"]))
+        fig.suptitle(cls.name, fontsize=9.5)
+        return dr.finish(fig, pad_top=0.04)
 
 
 @register("fig7", "Nafion, c1 = c2: dissipation falls with frequency", "a, b, c and insets")
@@ -1010,29 +937,6 @@ class Fig7(_Dissipation):
                    "dissipation is measured, and the attraction moves them only part of the way. ")
                 + f"The maxima move left with frequency in {lefts} of {len(variants)} variants, as the paper says.")
         return {"nafion7_peak_range": text}
-
-    def checks(d):
-        gf, g = d["freq"], d["sp"]
-        fall = _mono(gf["E"].T, False)
-        out = [Check("fig7", "a inset", "dissipation decreases when the frequency increases, for every setpoint "
-                     f"(range studied {gf['f0'][0] / kHz:g}-{gf['f0'][-1] / kHz:g} kHz)",
-                     f"{sum(fall)} of {len(fall)} setpoints fall at every step; " + "; ".join(
-                         f"{sp:g}: {_fmt(gf['E'][0, k] / EV, '', 3)} → {_fmt(gf['E'][-1, k] / EV, 'eV', 3)}"
-                         for k, sp in enumerate(gf["setpoint"])), all(fall),
-                     "agrees when every setpoint falls at every frequency step", key="nafion7_falls_with_frequency")]
-        order = np.all(np.diff(g["E"], axis=0) < 0, axis=0)
-        out.append(Check("fig7", "b", "no overlap of the dissipation vs setpoint curves: dissipation is higher at lower "
-                         "frequency at every setpoint", f"{int(order.sum())} of {order.size} setpoints ordered by frequency",
-                         bool(order.all()), "agrees when every setpoint is ordered", key="nafion7_no_overlap"))
-        p = [x for x in d["peaks"] if x is not None]
-        inside = bool(p) and len(p) == len(d["peaks"]) and all(0.4 <= x <= 0.5 for x in p)
-        out.append(Check("fig7", "b inset", "the maxima of the dissipation vs setpoint curves lie within 0.4 to 0.5 of "
-                         "A1/A01", "maximum (zero of the slope) at " + Fig7.peak_text(d), inside,
-                         "agrees when every maximum lies in [0.4, 0.5]", key="nafion7_peak_range"))
-        out.append(Check("fig7", "b inset", "the maxima shift slightly to the left as the frequency increases",
-                         "maximum at " + Fig7.peak_text(d), Fig7.shifts_left(d),
-                         "agrees when they fall from one frequency to the next", key="nafion7_peak_shifts_left"))
-        return out
 
 
 @register("fig8", "Nafion, c2 ≫ c1: a dissipation maximum in frequency", "a, b, c and insets")
@@ -1105,51 +1009,14 @@ class Fig8(_Dissipation):
                      + (", ".join(f"{x:g}" for x in hi) or "none") + ".")
         return {"nafion8_peak_near_75kHz": text, "nafion8_up_25_75": text}
 
-    def checks(d):
-        gf, g = d["freq"], d["sp"]
-        ip = Fig8.interior_peaks(gf)
-        out = [Check("fig8", "a inset", "for every setpoint, dissipation increases with frequency until a maximum, then "
-                     "decreases", "frequency of the largest E_ts per setpoint: " + ", ".join(
-                         f"{sp:g}: {_fmt(f / kHz if f else None, 'kHz')}" for sp, (f, _) in zip(gf["setpoint"], ip)),
-                     all(i for _, i in ip), f"agrees when every maximum lies inside {gf['f0'][0] / kHz:g}-"
-                     f"{gf['f0'][-1] / kHz:g} kHz", key="nafion8_peak_in_frequency")]
-        near = [f for f, i in ip if f is not None]
-        out.append(Check("fig8", "b", "the maximum lies near 75 kHz (from 25 to 75 kHz dissipation increases, from 75 to "
-                         "175 kHz it decreases)", "maxima at " + ", ".join(_fmt(f / kHz, "kHz") for f in near),
-                         bool(near) and all(50e3 <= f <= 100e3 for f in near),
-                         "agrees when every maximum lies within 50-100 kHz (the grid's neighbours of 75 kHz)",
-                         key="nafion8_peak_near_75kHz"))
-        f = list(g["f0"])
-        if 25e3 in f and 75e3 in f and 175e3 in f:
-            i25, i75, i175 = f.index(25e3), f.index(75e3), f.index(175e3)
-            up = g["E"][i75] > g["E"][i25]
-            down = g["E"][i175] < g["E"][i75]
-            sp = g["setpoint"]
-            exc_up = [f"{s:g}" for s, u in zip(sp, up) if not u]
-            exc_down = [f"{s:g}" for s, u in zip(sp, down) if not u]
-            out.append(Check("fig8", "b", "from 25 to 75 kHz dissipation increases almost for all setpoints (except high "
-                             "setpoints)", f"increases at {int(up.sum())} of {up.size} setpoints"
-                             + (f"; not at {', '.join(exc_up)}" if exc_up else ""), up.mean() >= 0.7 and all(float(s) > 0.5 for s in exc_up),
-                             "agrees when it increases at 70% of the setpoints or more and the exceptions are above 0.5",
-                             key="nafion8_up_25_75"))
-            out.append(Check("fig8", "b", "from 75 to 175 kHz it decreases almost for all setpoints (except setpoints "
-                             "below 0.15)", f"decreases at {int(down.sum())} of {down.size} setpoints"
-                             + (f"; not at {', '.join(exc_down)}" if exc_down else ""), down.mean() >= 0.7 and all(float(s) < 0.15 for s in exc_down),
-                             "agrees when it decreases at 70% of the setpoints or more and the exceptions are below 0.15",
-                             key="nafion8_down_75_175"))
-        out.append(Check("fig8", "b inset", "the maximum of the dissipation vs setpoint curve shifts to the left as the "
-                         "frequency increases", "maximum at " + Fig8.peak_text(d), Fig8.shifts_left(d),
-                         "agrees when it falls from one frequency to the next", key="nafion8_peak_shifts_left"))
-        return out
-
 
 @register("fig9", "Wiechert and SLS: dissipation against setpoint and frequency", "a, b, c, d and insets")
 class Fig9:
     def jobs(quick):
         w = chains("fig9a_wiechert_sweep", quick, [25e3, 175e3], [0.3, 0.5, 0.7])
         s = chains("fig9c_sls_sweep", quick, [25e3, 175e3], [0.3, 0.5, 0.7])
-        return {"w_sp": w, "w_f": chains("fig9b_wiechert_frequency_sweep", quick, [25e3, 100e3, 175e3], QUICK_FREQ_SP, reuse=w),
-                "s_sp": s, "s_f": chains("fig9d_sls_frequency_sweep", quick, [25e3, 100e3, 175e3], QUICK_FREQ_SP, reuse=s)}
+        return {"w_sp": w, "w_f": chains("fig9b_wiechert_frequency_sweep", quick, QUICK_RANGE, QUICK_FREQ_SP, reuse=w),
+                "s_sp": s, "s_f": chains("fig9d_sls_frequency_sweep", quick, QUICK_RANGE, QUICK_FREQ_SP, reuse=s)}
 
     def derive(J, R):
         q = QUICK_FLAG(J)
@@ -1165,43 +1032,21 @@ class Fig9:
                 "fig9d_sls_dissipation_vs_frequency.csv": _grid_cols(d["s_f"])}
 
     def draw(d):
-        fig, axes = dr.new(4, width=2.9, height=2.8)
+        fig, axes = dr.new(2, nrows=2, width=3.7, height=3.0)
         for ax, key, p, name in ((axes[0], "w_sp", "a", "Wiechert"), (axes[2], "s_sp", "c", "SLS")):
             _setpoint_panel(ax, d[key])
-            ax.set_title(name)
+            ax.set_title(f"{name}: dissipation against setpoint")
             dr.label_panel(ax, p)
         for ax, key, p, name in ((axes[1], "w_f", "b", "Wiechert"), (axes[3], "s_f", "d", "SLS")):
             g = d[key]
-            cols = dr.colors(len(g["setpoint"]), "plasma")
             for k, sp in enumerate(g["setpoint"]):
-                ax.plot(g["f0"] / kHz, g["E"][:, k] / EV, "o-", ms=2.5, color=cols[k], label=f"$A_1/A_{{01}}$ = {sp:g}")
-            ax.set(xlabel="cantilever frequency $f_0$ (kHz)", ylabel="$E_{ts}$ (eV per cycle)", title=name)
-            dr.make_room(ax, top=0.3)
-            ax.legend(fontsize=6, ncol=2, loc="upper center")
+                ax.plot(g["f0"] / kHz, g["E"][:, k] / EV, "o-", ms=2.5, color=dr.setpoint_color(sp))
+            ax.set(xlabel="cantilever frequency $f_0$ (kHz)", ylabel="$E_{ts}$ (eV per cycle)",
+                   title=f"{name}: dissipation against frequency")
             dr.label_panel(ax, p)
-        dr.tight(fig)
-        return fig
-
-    def checks(d):
-        out = []
-        rel = []
-        higher = []
-        for a, b in (("w_sp", "s_sp"), ("w_f", "s_f")):
-            W, S = d[a]["E"], d[b]["E"]
-            m = np.isfinite(W) & np.isfinite(S)
-            rel.append(np.abs(W[m] - S[m]) / np.abs(S[m]))
-            higher.append(W[m] > S[m])
-        rel = np.concatenate(rel)
-        higher = np.concatenate(higher)
-        out.append(Check("fig9", "a-d", "Wiechert and SLS show very similar trends and a close quantitative agreement",
-                         f"relative difference of E_ts over the {rel.size} common points: median {np.median(rel):.3f}, "
-                         f"largest {rel.max():.3f}", float(rel.max()) < 0.15,
-                         "agrees when below 15% everywhere", key="wiechert_close_to_sls"))
-        out.append(Check("fig9", "b, d", "the dissipation is slightly higher for the Wiechert model (the modest relaxation "
-                         "through c2)", f"Wiechert higher at {int(higher.sum())} of {higher.size} points",
-                         bool(higher.mean() >= 0.9), "agrees when higher at 90% of the points or more",
-                         key="wiechert_slightly_higher"))
-        return out
+        _shared_entries(fig, axes[0], list(d["w_sp"]["f0"]) + list(d["s_sp"]["f0"]),
+                        list(d["w_f"]["setpoint"]) + list(d["s_f"]["setpoint"]), directions=False)
+        return dr.finish(fig)
 
 
 @register("fig10", "Standard nonlinear solid: dissipation against frequency and setpoint", "a, b, c and insets")
@@ -1209,10 +1054,11 @@ class Fig10(_Dissipation):
     fig, model, name, nodes = "10", "snls", "Standard nonlinear solid", ("n1",)
 
     def jobs(quick):
-        return Fig10.make_jobs(quick)
+        # with the SLS of Fig. 9c on the same grid: panel b is "similar to the SLS"
+        return dict(Fig10.make_jobs(quick), sls=chains("fig9c_sls_sweep", quick, Fig10.quick_f, Fig10.quick_sp))
 
     def derive(J, R):
-        return Fig10.make_derive(J, R)
+        return dict(Fig10.make_derive(J, R), sls=an.grid_of(J["sls"], R))
 
     def tables(d):
         return Fig10.make_tables(d)
@@ -1220,49 +1066,11 @@ class Fig10(_Dissipation):
     def draw(d):
         return Fig10.make_draw(d)
 
-    def checks(d):
-        fd = sorted(d["fd"], key=lambda r: r["f0"])
-        loops = [an.loop_energy(r["period"]) for r in fd]
-        tips = [float(np.min(r["period"]["tip"])) for r in fd]
-        mins = {r["f0"]: an.fd_minima(r["period"]) for r in fd}
-        rel = [mins[r["f0"]]["release_tip"] for r in fd]
-        out = [Check("fig10", "a", "at low frequencies the dissipation loop is larger", "loop area per frequency: " +
-                     ", ".join(f"{r['f0'] / kHz:g} kHz: {_fmt(e / EV, 'eV')}" for r, e in zip(fd, loops)),
-                     all(b < a for a, b in zip(loops, loops[1:])), "agrees when it falls from one frequency to the next",
-                     key="snls_loop_larger_at_low_f"),
-               Check("fig10", "a", "at low frequencies the tip reaches lower positions (a greater indentation)",
-                     "lowest tip position: " + ", ".join(f"{r['f0'] / kHz:g} kHz: {_fmt(z * 1e9, 'nm')}" for r, z in zip(fd, tips)),
-                     all(b > a for a, b in zip(tips, tips[1:])), "agrees when it rises from one frequency to the next",
-                     key="snls_deeper_at_low_f"),
-               Check("fig10", "a", "the minimum where the tip leaves the sample (the left-most one) is also lower",
-                     "release height: " + ", ".join(f"{r['f0'] / kHz:g} kHz: {_fmt(z * 1e9, 'nm')}" for r, z in zip(fd, rel)),
-                     all(b > a for a, b in zip(rel, rel[1:])), "agrees when it rises from one frequency to the next",
-                     key="snls_release_lower_at_low_f")]
-        ip = Fig10.interior_peaks(d["freq"])
-        gf = d["freq"]
-        out.append(Check("fig10", "a inset", "the two extremes of frequency show low dissipation (as the SLS; amorphous "
-                         "polymers are highly elastic at both extremes)", "frequency of the largest E_ts per setpoint: " +
-                         ", ".join(f"{sp:g}: {_fmt(f / kHz if f else None, 'kHz')}" for sp, (f, _) in zip(gf["setpoint"], ip)),
-                         all(i for _, i in ip), f"agrees when every maximum lies inside {gf['f0'][0] / kHz:g}-"
-                         f"{gf['f0'][-1] / kHz:g} kHz", key="snls_low_at_extremes"))
-        out.append(Check("fig10", "b inset", "the maxima (vs setpoint) shift to the left for larger frequencies",
-                         "maximum at " + Fig10.peak_text(d), Fig10.shifts_left(d),
-                         "agrees when they fall from one frequency to the next", key="snls_peak_shifts_left"))
-        resp = sorted(d["resp"], key=lambda r: r["f0"])
-        travel = [float(np.ptp(r["period"]["x_n1"])) for r in resp]
-        out.append(Check("fig10", "c", "at 25 kHz the dashpot responds significantly, at 175 kHz much less",
-                         "dashpot travel over a period: " + ", ".join(f"{r['f0'] / kHz:g} kHz: {_fmt(x * 1e9, 'nm')}"
-                                                                      for r, x in zip(resp, travel)),
-                         travel[0] > 2 * travel[-1], "agrees when the lowest frequency's is more than twice the highest's",
-                         key="snls_dashpot_moves_more_at_low_f"))
-        ed = [r["summary"]["dashpot_dissipation"] for r in resp]
-        out.append(Check("fig10", "c", "so the surface relaxes more, and dissipates more, at 25 kHz",
-                         "dashpot dissipation per cycle: " + ", ".join(f"{r['f0'] / kHz:g} kHz: {_fmt(e / EV, 'eV')}"
-                                                                        for r, e in zip(resp, ed)),
-                         ed[0] > ed[-1], "agrees when the lowest frequency's is the larger", key="snls_more_dissipation_at_low_f"))
-        return out
-
 
 ORDER = ["fig1", "fig2", "figS1", "fig3", "figS2", "figS3", "fig4", "fig5", "fig6", "fig7", "fig8", "fig9", "fig10"]
 assert sorted(ORDER) == sorted(FIGURES)
 FIGURES = {k: FIGURES[k] for k in ORDER}
+
+from . import statements  # noqa: E402  (the paper's statements about each figure, judged)
+for _fid, _checks in statements.CHECKS.items():
+    FIGURES[_fid].checks = _checks
