@@ -25,7 +25,7 @@ from .equations.codegen import compile_phase
 from . import experiments  # noqa: F401  (the experiment types' registry: each module imported on use)
 from .experiments.base import REGISTRY, SOLVER_KEYS, experiment_for, parse_solver
 from .experiments.bench import DEFAULT_SOLVER
-from .results import Result, _jsonable
+from .results import Result, _jsonable, with_warnings
 
 
 class Model:
@@ -294,7 +294,7 @@ class Model:
         if self.network is not None:
             head["model_parameters"] = {k: v for k, v in self.network.parameters.items()}
         head.update(result.summary)
-        result.summary = head
+        result.summary = with_warnings(head)        # every summary: its warnings, [] when none
         result.summary_hints.update(self._summary_hints(exp, result.summary_hints))
         result.summary["units"] = result.summary_units()
         return result

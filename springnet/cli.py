@@ -100,24 +100,10 @@ def _summary_text(s) -> str:
 
 
 def _warn_about(s):
-    """On stderr: failed sweep points, runs without a steady state, the engine's warnings."""
-    failed = s.get("failed_points") or []
-    for f in failed[:10]:
-        warn(f"point {f['point']}: {f['error']}")
-    if len(failed) > 10:
-        warn(f"... and {len(failed) - 10} more (summary.json: failed_points)")
-    if s.get("steady_state") is False:
-        note = s.get("steady_state_note")
-        warn("no steady state: the observables are those of the last window (summary.json: steady_state false"
-             + (f"; {note})" if note else ")"))
-    if s.get("non_steady_points"):
-        warn(f"{s['non_steady_points']} of {s['points']} sweep points reached no steady state "
-             "(steady_state false in sweep.csv and summary.json runs)")
+    """On stderr: the run's warnings (summary.json's ``warnings``: failed sweep points, runs without a steady
+    state, the engine's warnings; results.with_warnings)."""
     for w in s.get("warnings") or []:
         warn(str(w))
-    noted = sum(1 for r in s.get("runs") or [] if r.get("warnings"))
-    if noted:
-        warn(f"{noted} of {s['points']} sweep points have warnings (summary.json runs: warnings)")
 
 
 def warn(text):

@@ -42,6 +42,39 @@ def _jsonable(obj):
     return obj
 
 
+# ---------------------------------------------------------------------------- warnings
+MAX_LISTED_FAILURES = 10        # failed sweep points named one by one in the warnings
+
+
+def with_warnings(summary: dict) -> dict:
+    """Give ``summary`` its ``warnings`` list: every ``warning:`` line the run prints (docs/format.md), in
+    order — failed sweep points (the first MAX_LISTED_FAILURES), no steady state and why, sweep points
+    without a steady state, the engine's own warnings, sweep points that have warnings —, an empty list
+    when there is none; every row of a sweep's ``runs`` gets its own list too. Idempotent."""
+    lines = []
+    failed = summary.get("failed_points") or []
+    lines += [f"point {f['point']}: {f['error']}" for f in failed[:MAX_LISTED_FAILURES]]
+    if len(failed) > MAX_LISTED_FAILURES:
+        lines.append(f"... and {len(failed) - MAX_LISTED_FAILURES} more (summary.json: failed_points)")
+    if summary.get("steady_state") is False:
+        note = summary.get("steady_state_note")
+        lines.append("no steady state: the observables are those of the last window (summary.json: steady_state "
+                     "false" + (f"; {note})" if note else ")"))
+    if summary.get("non_steady_points"):
+        lines.append(f"{summary['non_steady_points']} of {summary['points']} sweep points reached no steady state "
+                     "(steady_state false in sweep.csv and summary.json runs)")
+    runs = summary.get("runs")
+    noted = 0
+    for row in runs if isinstance(runs, list) else []:
+        if isinstance(row, dict):
+            row["warnings"] = list(row.get("warnings") or [])
+            noted += bool(row["warnings"])
+    own = [str(w) for w in summary.get("warnings") or []]
+    tail = [f"{noted} of {summary['points']} sweep points have warnings (summary.json runs: warnings)"] if noted else []
+    summary["warnings"] = lines + [w for w in own if w not in lines and w not in tail] + tail
+    return summary
+
+
 # ---------------------------------------------------------------------------- file-system faults
 def os_cause(err: OSError) -> str:
     """'no space left on device', 'permission denied', 'is a directory', ..."""

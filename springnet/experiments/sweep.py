@@ -29,7 +29,7 @@ from ..io.loader import LineDict, kind_of, line_of, shorten
 from ..io.loader import plain as _plain
 from ..io.units import quantity
 from ..network.graph import build_network
-from ..results import Result, _jsonable, make_folder, os_cause, write_error
+from ..results import Result, _jsonable, make_folder, os_cause, with_warnings, write_error
 from .base import REGISTRY, Experiment, Field, register
 from .tapping import Tapping, TipRun
 
@@ -182,8 +182,8 @@ class Sweep(Experiment):
                    "sweep_time_s": time.perf_counter() - t0, "parallel": mode,
                    "failed_points": failed, "non_steady_points": non_steady,
                    "all_steady": complete and not failed and non_steady == 0}
-        if not complete:
-            summary = {"model": model.name, "experiment": self.name, **summary}
+        if not complete:        # (a finished sweep's summary is completed by Model._run)
+            summary = with_warnings({"model": model.name, "experiment": self.name, **summary})
         units = units or {}
         res = Result("sweep", model.name, {}, summary,
                      extra_csv={"sweep.csv": {c: _column(runs, c) for c in columns}}, column_units=units,
@@ -464,8 +464,7 @@ def _run_point(spec, exp_raw, given, targets, file, keep_curve, cache, run):
         row["setpoint_target"] = row.pop("setpoint")
     row.update({k: summary[k] for k in SUMMARY_COLUMNS + BIMODAL_COLUMNS if k in summary})
     row.update(extra)
-    if summary.get("warnings"):
-        row["warnings"] = list(summary["warnings"])
+    row["warnings"] = list(summary.get("warnings") or [])
     res = {"row": _jsonable(row), "time_s": summary["solver_stats"]["run_time_s"],
            "state": [tr.last_state[0], tr.last_state[1].tolist()]}
     if keep_curve and ts:
@@ -485,8 +484,7 @@ def _ramp_point(model, exp_raw, given, file, keep_curve):
     snap, pull = summary.get("snap_in") or {}, summary.get("pull_off") or {}
     row.update({"snap_in_base": snap.get("base"), "pull_off_base": pull.get("base"),
                 "pull_off_force": pull.get("force_before")})
-    if summary.get("warnings"):
-        row["warnings"] = list(summary["warnings"])
+    row["warnings"] = list(summary.get("warnings") or [])
     res = {"row": _jsonable(row), "time_s": summary["solver_stats"]["run_time_s"], "state": None}
     if keep_curve and ts:
         every = max(1, ts["t"].size // 2000)

@@ -183,6 +183,33 @@ def test_summary_has_no_repr_and_a_unit_for_every_number(runs, kind):
     assert all(isinstance(u, str) and u for u in s["units"].values())
 
 
+@pytest.mark.parametrize("kind", sorted(SCENES))
+def test_every_summary_carries_its_warnings(runs, kind):
+    """Issue 17.6: every summary.json has ``warnings``, a list (empty when there are none), and so has every
+    row of a sweep's ``runs``."""
+    s, _, _ = runs[kind]
+    assert isinstance(s["warnings"], list) and all(isinstance(w, str) for w in s["warnings"]), s.get("warnings")
+    for row in s.get("runs") or []:
+        assert isinstance(row["warnings"], list), row
+
+
+def test_printed_warnings_are_the_summary_warnings(tmp_path):
+    """Issue 17.6: a tapping run over a lone dashpot (no recovery: no steady state) prints a ``warning:`` line;
+    summary.json's ``warnings`` holds that line, and every other printed one."""
+    scene = tmp_path / "dashpot.yaml"
+    scene.write_text("name: lone_dashpot\nparameters: {c: 1e-6 N*s/m}\n"
+                     "elements:\n  - {type: dashpot, between: [surface, ground], c: c}\n"
+                     "experiment: {type: tapping, z_c: 80 nm, cantilever: {Q: [220]}, steady: {window: 4}}\n")
+    err = io.StringIO()
+    with contextlib.redirect_stdout(io.StringIO()), contextlib.redirect_stderr(err):
+        rc = main(["simulate", str(scene), "--out", str(tmp_path / "out"), "--quiet"])
+    assert rc == 0
+    printed = [ln[len("warning: "):] for ln in err.getvalue().splitlines() if ln.startswith("warning: ")]
+    s = json.loads((tmp_path / "out" / "summary.json").read_text())
+    assert printed and s["steady_state"] is False
+    assert s["warnings"] == printed
+
+
 def test_summary_units_of_the_parts(runs):
     tap = runs["tapping"][0]
     assert tap["parameters"]["cantilever"]["Q"] == [100.0] and tap["cantilever"]["f0"] == 75e3
