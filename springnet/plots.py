@@ -115,9 +115,15 @@ def plot_tapping(result, outdir: Path):
     f0 = cant.get("drive_frequency") or cant.get("f0")          # the drive's period
     T = 1.0 / f0 if f0 else (ts["t"][-1] - ts["t"][0])
     m = _last_period(ts, T)
-    v = np.gradient(ts["tip"], ts["t"])
     fig, ax = plt.subplots(figsize=(6, 4.5))
-    _fd_axes(ax, ts["tip"][m], ts["force"][m], v[m] < 0)
+    # the resolved last period (period.csv: every contact and release, dense near the surface), so the curve
+    # holds the adhesion minimum that uniform samples miss; the timeseries' last period without one
+    per = result.period
+    if per and len(per["t"]) > 1:
+        _fd_axes(ax, per["tip"], per["force"], np.asarray(per["tip_velocity"]) < 0)
+    else:
+        v = np.gradient(ts["tip"], ts["t"])
+        _fd_axes(ax, ts["tip"][m], ts["force"][m], v[m] < 0)
     s = result.summary
     E = s.get("dissipated_energy", float("nan"))
     ax.set_title(f"{result.model}: setpoint = {human(s.get('setpoint', float('nan')))}, "

@@ -150,8 +150,10 @@ def write_csv(path, columns: dict):
 @dataclass
 class Result:
     """What an experiment gives: tables of samples in SI (``timeseries``: relaxation, creep, prescribed,
-    tapping; ``spectrum``: dynamic; ``extra_csv``: a sweep's ``sweep.csv``), the ``summary`` (the content of
-    summary.json, with its ``units`` map) and the SI unit of every column and summary value (:attr:`units`).
+    tapping; ``spectrum``: dynamic; ``period``: a tip experiment's resolved period, afm.observables.
+    resolved_period, written as ``period.csv``; ``extra_csv``: a sweep's ``sweep.csv``), the ``summary`` (the
+    content of summary.json, with its ``units`` map) and the SI unit of every column and summary value
+    (:attr:`units`).
 
     ``r.timeseries["force"]`` is a numpy array in newtons; ``r.units["force"]`` is ``"N"``."""
     kind: str
@@ -163,12 +165,14 @@ class Result:
     plotter: object = None                           # callable(result, outdir) -> [paths]
     column_units: dict = field(default_factory=dict)    # column -> SI unit, where io.columns has no rule
     summary_hints: dict = field(default_factory=dict)   # summary path -> SI unit, where io.columns has none
+    period: dict | None = None                          # the resolved period (period.csv), tip experiments
 
     # -- units
     def tables(self) -> dict:
-        """The result's tables by file name: ``timeseries.csv``, ``spectrum.csv``, ``sweep.csv`` (the
-        non-empty ones), each ``{column: array}`` in SI."""
-        out = {"timeseries.csv": self.timeseries, "spectrum.csv": self.spectrum, **self.extra_csv}
+        """The result's tables by file name: ``timeseries.csv``, ``period.csv``, ``spectrum.csv``, ``sweep.csv``
+        (the non-empty ones), each ``{column: array}`` in SI."""
+        out = {"timeseries.csv": self.timeseries, "period.csv": self.period, "spectrum.csv": self.spectrum,
+               **self.extra_csv}
         return {name: cols for name, cols in out.items() if cols}
 
     def column_unit(self, name: str) -> str | None:
@@ -199,8 +203,8 @@ class Result:
 
     # -- export
     def to_dataframe(self, table: str | None = None):
-        """A table as a pandas DataFrame: ``timeseries``, ``spectrum`` or ``sweep`` (default: the first the
-        result has). Columns keep their plain names and SI values; ``df.attrs["units"]`` maps each column
+        """A table as a pandas DataFrame: ``timeseries``, ``period``, ``spectrum`` or ``sweep`` (default: the
+        first the result has). Columns keep their plain names and SI values; ``df.attrs["units"]`` maps each column
         to its SI unit. pandas is optional: without it, a SpringnetError says how to install it."""
         try:
             import pandas as pd
@@ -244,6 +248,8 @@ class Result:
         written = []
         if self.timeseries:
             written.append(self.to_csv(outdir / "timeseries.csv"))
+        if self.period:
+            written.append(write_csv(outdir / "period.csv", self.headed(self.period)))
         if self.spectrum is not None:
             written.append(write_csv(outdir / "spectrum.csv", self.headed(self.spectrum)))
         for name, cols in self.extra_csv.items():

@@ -32,6 +32,8 @@ DIMENSIONLESS = "1"
 UNITS = {
     # timeseries.csv (bench and tip experiments)
     "t": "s", "force": "N", "surface": "m", "tip": "m", "reaction": "N", "gap": "m", "contact": "1",
+    # period.csv (the resolved period of a tip experiment: also indentation and event)
+    "tip_velocity": "m/s", "F_vdw": "N",
     # spectrum.csv (dynamic)
     "frequency": "Hz", "storage": "N/m", "loss": "N/m", "loss_tangent": "1",
     # bench summaries

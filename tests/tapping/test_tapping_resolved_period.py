@@ -90,3 +90,38 @@ def test_prescribed_taps_resolved_on_the_scipy_path():
     assert contact.sum() >= 2 * DENSE_IN_CONTACT
     for i, j in pairs:
         assert abs(P["gap"][i]) < 1e-6 * 100e-9
+
+
+def test_simulate_writes_the_resolved_period_and_draws_force_distance_from_it(tmp_path, monkeypatch):
+    """Issue 17.13: ``springnet simulate examples/sls_tapping.yaml --plot`` writes the resolved last period as
+    period.csv (timeseries.csv's 400 samples per period miss the adhesion minimum: -6.63 nN) and draws
+    force_distance.png from it: both reach the minimum -H R / (6 a0^2) = -8.333 nN, the force at release."""
+    import contextlib
+    import io
+    from pathlib import Path
+    from matplotlib.figure import Figure
+    from springnet.cli import main
+    from springnet.io.columns import read_csv
+    drawn = {}
+    real = Figure.savefig
+
+    def record(fig, path, *a, **kw):
+        ys = [np.asarray(line.get_ydata(), dtype=float) for ax in fig.axes for line in ax.get_lines()]
+        ys = [y for y in ys if y.size]
+        drawn[Path(path).name] = min(float(np.min(y)) for y in ys) if ys else None
+        return real(fig, path, *a, **kw)
+
+    monkeypatch.setattr(Figure, "savefig", record)
+    scene = Path(__file__).resolve().parents[2] / "examples" / "sls_tapping.yaml"
+    with contextlib.redirect_stdout(io.StringIO()), contextlib.redirect_stderr(io.StringIO()):
+        rc = main(["simulate", str(scene), "--out", str(tmp_path / "out"), "--plot", "--quiet"])
+    assert rc == 0
+    adhesion = 2e-19 * 10e-9 / (6 * 0.2e-9 ** 2)
+    P = read_csv(tmp_path / "out" / "period.csv")
+    assert float(np.min(P["force"])) == pytest.approx(-adhesion, rel=1e-6)
+    assert {"t", "tip", "force", "tip_velocity", "F_vdw", "indentation", "event", "z1", "x_n1"} <= set(P)
+    assert float(np.min(read_csv(tmp_path / "out" / "timeseries.csv")["force"])) > -0.9 * adhesion   # (why)
+    assert drawn["force_distance.png"] * 1e-9 == pytest.approx(-adhesion, rel=1e-6)     # drawn in nN
+    header = (tmp_path / "out" / "period.csv").read_text().splitlines()[0]
+    assert header.startswith("t [s],tip [m],surface [m],force [N],reaction [N],gap [m],contact,tip_velocity [m/s],"
+                             "F_vdw [N],indentation [m],event,z1 [m]")
