@@ -468,9 +468,15 @@ def _run_point(spec, exp_raw, given, targets, file, keep_curve, cache, run):
     res = {"row": _jsonable(row), "time_s": summary["solver_stats"]["run_time_s"],
            "state": [tr.last_state[0], tr.last_state[1].tolist()]}
     if keep_curve and ts:
-        T = tp["cantilever"].period             # the drive's
-        last = ts["t"] >= ts["t"][-1] - T
-        res["curve"] = {"tip": ts["tip"][last].tolist(), "force": ts["force"][last].tolist()}
+        # the resolved last period (afm.observables.resolved_period: every contact and release, dense near
+        # the surface), else the timeseries' last period
+        per = getattr(tr, "periods", {}).get(z_c, tr.last_period)
+        if per and len(per["t"]) > 1:
+            res["curve"] = {"tip": per["tip"].tolist(), "force": per["force"].tolist()}
+        else:
+            T = tp["cantilever"].period             # the drive's
+            last = ts["t"] >= ts["t"][-1] - T
+            res["curve"] = {"tip": ts["tip"][last].tolist(), "force": ts["force"][last].tolist()}
     return res
 
 
