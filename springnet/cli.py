@@ -88,7 +88,7 @@ def _summary_text(s) -> str:
     rows = []
     for key in _headline_keys(s):
         value, unit = s[key], units.get(key, "")
-        text = human(value, unit)
+        text = human(value, unit) if value is not None else "—"      # (a phase not resolved)
         if unit == "J" and isinstance(value, float):
             text += f" ({human(value / ELECTRONVOLT, 'eV')})"
         rows.append((SYMBOLS.get(key, key), text, key if key in SYMBOLS else ""))
@@ -172,7 +172,11 @@ def _headline_keys(s):
             "contact_fraction", "steady_state", "periods", "constraint_residual",
             "adhesion_force", "hysteresis_energy", "jump_losses",                     # ramp
             "points", "jumps_found", "time_per_point_s"]                               # approach
-    return [k for k in keys if k in s and s[k] is not None]
+    return [k for k in keys if k in s and (s[k] is not None or k in UNRESOLVED_PHASES)]
+
+
+# a phase whose amplitude is below the integration's resolution is null (afm.observables.resolved_phase): "—"
+UNRESOLVED_PHASES = ("phase_deg", "phase_2_deg")
 
 
 def cmd_presets(args) -> int:

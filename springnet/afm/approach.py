@@ -6,8 +6,8 @@ the phase machine), with the modes' amplitude scaled to the secant prediction of
 so each branch of a bistable scene is followed until it ends. A jump is a step where A_1 changes by more
 than ``jump_ratio`` times the step in z_c (on a branch A_1 changes by about the step or less: ~1 on the
 repulsive branch, less on the attractive and free ones), phi_1 by more than JUMP_PHASE, or the regime
-(phi_1 across 90 degrees), and the two orbits differ by more than JUMP_MIN (|dA_1|/A_01 + |dphi_1|/180
-deg: a grazing orbit crossing 90 degrees by a hair is no jump). Two brute-force
+(afm.observables.regime: the sign of the virial), and the two orbits differ by more than JUMP_MIN
+(|dA_1|/A_01 + |dphi_1|/180 deg: a grazing orbit changing regime by a hair is no jump). Two brute-force
 runs (plain periods, the window criterion) check a candidate: one from the previous point's orbit at the
 new z_c (if it stays near the old orbit, the old branch goes on and the continuation's run left it on its
 own: the brute-force result replaces the point), one from the new orbit at the previous z_c (if it finds
@@ -47,8 +47,8 @@ class Approach:
         run.show_status = False
         self.brute = None
         self.rejected = []           # candidates the checks turned down
-        self.rule = (f"|dA_1| > {self.jump_ratio:g} |dz_c|, |dphi_1| > {JUMP_PHASE:g} deg or the regime changing "
-                     f"between neighbouring points whose orbits differ by more than {JUMP_MIN:g} (|dA_1|/A_01 + "
+        self.rule = (f"|dA_1| > {self.jump_ratio:g} |dz_c|, |dphi_1| > {JUMP_PHASE:g} deg or the regime (the "
+                     f"virial's sign) changing between neighbouring points whose orbits differ by more than {JUMP_MIN:g} (|dA_1|/A_01 + "
                      "|dphi_1|/180 deg), the old branch ended (a brute-force run from its orbit at the new z_c leaves it) and "
                      "not found again from the new orbit at the previous z_c")
 
@@ -93,7 +93,7 @@ class Approach:
                 prev = rows[-1]["summary"]
                 if self._distance(summary, prev) > JUMP_MIN and (
                         abs(summary["amplitude"] - a1) > self.jump_ratio * abs(z - z1)
-                        or abs(summary["phase_deg"] - prev["phase_deg"]) > JUMP_PHASE
+                        or _phase_change(summary, prev) > JUMP_PHASE
                         or summary["regime"] != prev["regime"]):
                     jump = self._jump(d, z1, z, rows[-1], summary, state, new_state)
                     cost += jump.get("check_time_s", 0.0)
@@ -115,8 +115,7 @@ class Approach:
 
     def _distance(self, s, t):
         """How far apart two orbits are: |dA_1|/A_01 + |dphi_1|/180 deg."""
-        return (abs(s["amplitude"] - t["amplitude"]) / self.run.cant.free_amplitude
-                + abs(s["phase_deg"] - t["phase_deg"]) / 180.0)
+        return abs(s["amplitude"] - t["amplitude"]) / self.run.cant.free_amplitude + _phase_change(s, t) / 180.0
 
     def _jump(self, direction, z_before, z_after, before, summary, state, new_state):
         """A jump candidate, checked by two brute-force runs: from the previous orbit at the new z_c (does
@@ -150,3 +149,11 @@ class Approach:
                 out["outcome"] = "the old branch has ended, and is not found again from the new orbit"
         out["check_time_s"] = time.perf_counter() - t0
         return out
+
+
+def _phase_change(s, t) -> float:
+    """|dphi_1| (deg) between two orbits; 0 where a phase is not resolved (None: its amplitude is below the
+    integration's resolution, afm.observables.resolved_phase)."""
+    if s["phase_deg"] is None or t["phase_deg"] is None:
+        return 0.0
+    return abs(s["phase_deg"] - t["phase_deg"])

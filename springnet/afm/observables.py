@@ -11,10 +11,28 @@ QI = {name: i for i, name in enumerate(QUADRATURES + QUADRATURES_2)}
 OI = {name: i for i, name in enumerate(OBSERVABLES)}
 
 
-def window_observables(dq, N, cantilever, tip_only=False, prescribed=False, mode2_periods=None):
+def resolved_phase(phi, amplitude, resolution):
+    """A phase lag in degrees, or None when its amplitude is not above the integration's ``resolution`` (the
+    absolute tolerance of the mode deflections, TipRun.resolution): the integrator controls z_i no finer, so
+    the direction of so small a projection (I, K) is noise and its phase no number (docs/physics.md §8)."""
+    return phi if amplitude > resolution else None
+
+
+def regime(obs) -> str:
+    """The branch of a tapping orbit (docs/physics.md §8): ``repulsive`` when the virial V_ts = <F_ts z_1> is
+    negative — the force pushes the tip up where mode 1 is low, the repulsion of the sample dominating —,
+    else ``attractive`` (the attraction dominating, or no interaction). At resonance this is phi_1 < 90 deg
+    (V_ts = -(k_1 A_1 A_01 / 2 Q_1) cos phi_1 in steady state); unlike the phase it does not depend on the
+    drive frequency. The one rule of summary.json's ``regime``, approach.csv's ``repulsive`` and the jump rule."""
+    return "repulsive" if obs["virial"] < 0.0 else "attractive"
+
+
+def window_observables(dq, N, cantilever, tip_only=False, prescribed=False, mode2_periods=None, resolution=0.0):
     """Observables of one window of N periods from the change ``dq`` of the quadratures; with a bimodal
     drive (``dq`` holding scene.QUADRATURES_2 too) mode 2's, its window holding ``mode2_periods`` periods
-    of its drive (docs/physics.md §10)."""
+    of its drive (docs/physics.md §10). A phase whose amplitude is not above ``resolution`` (m) is None
+    (resolved_phase); the estimates from observables use the computed angle all the same (their size is
+    bounded by the amplitude)."""
     T = 1.0 / cantilever.f_drive            # the drive's (docs/physics.md §10)
     w = cantilever.omega_drive
     I, K = dq[QI["I"]], dq[QI["K"]]
@@ -31,7 +49,7 @@ def window_observables(dq, N, cantilever, tip_only=False, prescribed=False, mode
         A01, k1, Q1 = cantilever.free_amplitude, cantilever.k, cantilever.Q[0]
         out.update({
             "amplitude": A1,
-            "phase_deg": phi,
+            "phase_deg": resolved_phase(phi, A1, resolution),
             "setpoint": A1 / A01,
             # §10: E_obs = pi A (F sin phi - m w_1 w_d A / Q), V_obs = -(A/2)(F cos phi - (k - m w_d^2) A),
             # m = k/w_1^2; at resonance the §8 forms
@@ -45,12 +63,12 @@ def window_observables(dq, N, cantilever, tip_only=False, prescribed=False, mode
         })
         out["cleveland_minus_mode1_work"] = out["cleveland_dissipation"] - out["mode1_tip_work"]
         if len(dq) > len(QUADRATURES):
-            out.update(_mode2(dq, N, cantilever, mode2_periods))
+            out.update(_mode2(dq, N, cantilever, mode2_periods, resolution))
     out["energy_balance_residual"] = out["dissipated_energy"] - out["dashpot_dissipation"] - out["vdw_work"]
     return out
 
 
-def _mode2(dq, N, cant, N2):
+def _mode2(dq, N, cant, N2, resolution=0.0):
     """Mode 2's observables of a bimodal window (docs/physics.md §10): A_2, phi_2 by projection on its own
     drive over the N2 periods of that drive in the window; the §10 estimates E_obs,2 and V_obs,2 (at
     resonance, m_2 w_2 w_d2 = k_2); the tip's, the drive's and the damping's work on mode 2 per mode-1 period."""
@@ -61,7 +79,7 @@ def _mode2(dq, N, cant, N2):
     A2 = w2 / (math.pi * N2) * math.hypot(I2, K2)
     phi2 = math.degrees(math.atan2(K2, I2))
     k2, Q2, F2 = cant.k * cant.ratios[1] ** 2, cant.Q[1], cant.drive_force_2
-    out = {"amplitude_2": A2, "phase_2_deg": phi2,
+    out = {"amplitude_2": A2, "phase_2_deg": resolved_phase(phi2, A2, resolution),
            "setpoint_2": A2 / cant.free_amplitude_2 if cant.free_amplitude_2 else None,
            "virial_2": dq[QI["virial2"]] / (N * T),
            "cleveland_dissipation_2": math.pi * A2 * (F2 * math.sin(math.radians(phi2)) - k2 * A2 / Q2),

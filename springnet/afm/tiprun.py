@@ -22,7 +22,7 @@ from ..solver.exponential import METHOD as EXACT
 from ..solver.generic_kernel import QS_THRESHOLD, linear_data, reduce_stiff
 from ..solver.scipy_path import ScipyStepper
 from .cantilever import Cantilever, Tip
-from .observables import DENSE_PER_PERIOD, NEAR_GAP, OI, resolved_period, window_observables
+from .observables import DENSE_PER_PERIOD, NEAR_GAP, OI, regime, resolved_period, window_observables
 from .setpoint import z_c_for_setpoint
 from .shooting import shoot
 
@@ -200,6 +200,14 @@ class TipRun:
         self._rate_list = rates
         return rates
 
+    def resolution(self) -> float:
+        """The integration's resolution of a mode deflection (m): its absolute tolerance, ``solver.atol`` or
+        ``solver.rtol`` x the modes' position scale (A_01). An amplitude not above it has no phase
+        (afm.observables.resolved_phase)."""
+        if "atol" in self.solver:
+            return float(self.solver["atol"])
+        return float(self.solver.get("rtol", 1e-9)) * float(self._scales()["modes"][0])
+
     def _scales(self):
         T = self.period
         A = self.prescribed["amplitude"] if self.prescribed else self.cant.free_amplitude
@@ -361,7 +369,8 @@ class TipRun:
                 break
             t = t_a + N * T
             periods += N
-            obs = window_observables(Y[-nq:] - q0, N, self.cant, mode2_periods=qp and qp["mode2_window_periods"])
+            obs = window_observables(Y[-nq:] - q0, N, self.cant, mode2_periods=qp and qp["mode2_window_periods"],
+                                     resolution=self.resolution())
             history.append((periods, obs["amplitude"], obs["dissipated_energy"]))
             if self._status is not None and prev is not None:
                 change = abs(obs["amplitude"] - prev["amplitude"]) / max(abs(obs["amplitude"]), 1e-300)
@@ -428,8 +437,7 @@ class TipRun:
             summary["orbit_note"] = (f"no periodic orbit of up to {ORBIT_MAX} drive periods: irregular tapping "
                                      f"(contact and release events per period over the last {2 * ORBIT_MAX}: "
                                      f"{orbit['events_per_period']}); the observables are those of the last window")
-        # the branch (AFM regimes): a phase lag below 90 degrees means a net repulsive interaction
-        summary["regime"] = "repulsive" if obs["phase_deg"] < 90.0 else "attractive"
+        summary["regime"] = regime(obs)        # the branch (AFM regimes): the sign of the virial
         if getattr(stepper, "switch", None):
             summary["method_switch"] = stepper.switch
         if not steady:

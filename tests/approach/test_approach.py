@@ -116,3 +116,23 @@ def test_bad_approach_blocks_are_one_clear_error(z, extra, message):
     with pytest.raises(SpringnetError) as err:
         springnet.load("sls").run({"type": "approach", "z_c": z, **extra})
     assert message in str(err.value) and "\n" not in str(err.value)
+
+
+def test_repulsive_column_is_the_regime_rule_off_resonance():
+    """Issue 18.15: approach.csv's ``repulsive`` is the regime's one rule (the sign of the virial,
+    afm.observables.regime), not phi_1 < 90 deg: far from the sample, driven below resonance (74 kHz: the
+    free lag is 9.6 deg), the cantilever is only attracted, never repulsive; nothing jumps."""
+    m = springnet.load("sls")
+    r = m.approach({"from": "1.2 um", "to": "1 um", "step": "0.1 um"}, cantilever={"Q": [220], "drive_frequency": "74 kHz"})
+    t = r.extra_csv["approach.csv"]
+    assert np.all(t["phase_deg"] < 15) and np.all(t["contact_fraction"] == 0)
+    assert list(t["repulsive"]) == [0.0] * 5 and np.all(t["virial"] > 0)
+    assert r.summary["jumps"] == [] and r.summary["rejected_jump_candidates"] == []
+
+
+def test_repulsive_column_and_jump_regimes_follow_the_virial(bistable):
+    """The regime in approach.csv, in every jump and in every point's summary is the virial's sign."""
+    _, r = bistable
+    t = r.extra_csv["approach.csv"]
+    assert list(t["repulsive"]) == [1.0 if v < 0 else 0.0 for v in t["virial"]]
+    assert [s["regime"] for s in r.runs] == ["repulsive" if v < 0 else "attractive" for v in t["virial"]]

@@ -178,3 +178,37 @@ def test_stiff_network_bimodal_on_radau_equals_solve_ivp():
     for key in ("amplitude", "amplitude_2", "dissipated_energy"):
         assert a[key] == pytest.approx(b[key], rel=1e-7), key
     assert a["phase_2_deg"] == pytest.approx(b["phase_2_deg"], abs=1e-5)
+
+
+def test_phase_of_an_amplitude_below_the_resolution_is_no_number(tmp_path):
+    """Issue 17.12: with ``free_amplitude: [100 nm, 0 nm]`` mode 2 is undriven and its projection on its drive
+    is A_2 ~ 1e-19 m, below the integration's resolution (the deflections' absolute tolerance, rtol x A_01 =
+    1e-16 m): phase_2 is null in summary.json and "—" on the terminal (main printed 76.2 deg); mode 1's
+    resolved phase is a number as before."""
+    scene = tmp_path / "bimodal0.yaml"
+    scene.write_text("model: sls\nexperiment:\n  type: tapping\n  z_c: 80 nm\n"
+                     "  cantilever: {Q: [220, 450], free_amplitude: [100 nm, 0 nm]}\n")
+    out = tmp_path / "out"
+    p = subprocess.run([sys.executable, "-m", "springnet", "simulate", str(scene), "--out", str(out), "-q"],
+                       capture_output=True, text=True, timeout=600)
+    assert p.returncode == 0, p.stderr
+    s = json.loads((out / "summary.json").read_text())
+    assert s["amplitude_2"] < 1e-9 * A01 and s["phase_2_deg"] is None and s["units"]["phase_2_deg"] == "deg"
+    assert 0 < s["phase_deg"] < 90
+    line = next(ln for ln in p.stdout.splitlines() if ln.strip().startswith("phase_2 "))
+    assert line.split("=")[1].split()[0] == "—", line
+
+
+@pytest.mark.parametrize("A, resolved", [(1e-17, False), (5e-17, False), (2e-16, True), (1e-7, True)])
+def test_the_phase_rule_of_mode_1(A, resolved):
+    """The same rule for mode 1 (afm.observables.window_observables): phi_1 is a number only where A_1 is
+    above the resolution it is given."""
+    from springnet.afm.observables import QI, window_observables
+    from springnet.afm.scene import QUADRATURES
+    c = Cantilever(k=K, f0=F0, Q=[220], free_amplitude=A01)
+    N = 10
+    dq = [0.0] * len(QUADRATURES)
+    dq[QI["I"]] = dq[QI["K"]] = A * math.pi * N / c.omega_drive / math.sqrt(2)   # A_1 = A, phi_1 = 45 deg
+    obs = window_observables(dq, N, c, resolution=1e-9 * A01)
+    assert obs["amplitude"] == pytest.approx(A, rel=1e-12)
+    assert (obs["phase_deg"] == pytest.approx(45.0)) if resolved else obs["phase_deg"] is None
