@@ -9,6 +9,8 @@ a zero eigenvalue. A nonlinear network is linearised about its rest state (said 
 """
 from __future__ import annotations
 
+import math
+
 import numpy as np
 import sympy as sp
 
@@ -17,6 +19,10 @@ from ..errors import SpringnetError
 from ..io.loader import line_of
 from ..results import Result
 from ..network.elements import E_SYM
+
+PEAK_SCAN_PER_DECADE = 40      # the exact loss tangent scanned this densely for its peak (NodalForm.peak_loss_tangent)
+PEAK_SCAN_MAX = 40_000         # ... at most this many points (1000 decades)
+PEAK_CANDIDATES = 5            # local maxima of the scan refined (the highest)
 
 
 @register
@@ -54,11 +60,11 @@ class Dynamic(Experiment):
         with np.errstate(divide="ignore", invalid="ignore"):
             tan = np.where(K.real != 0, K.imag / np.where(K.real != 0, K.real, 1.0), np.inf)
         spec = {"frequency": f, "storage": K.real, "loss": K.imag, "loss_tangent": tan}
-        i = int(np.argmax(spec["loss_tangent"])) if f.size else 0
+        peak, f_peak = nodal.peak_loss_tangent(f, tan) if f.size else (None, None)
         summary = {
             "static_stiffness": nodal.static_stiffness(),
-            "peak_loss_tangent": float(spec["loss_tangent"][i]) if f.size else None,
-            "peak_loss_tangent_frequency": float(f[i]) if f.size else None,
+            "peak_loss_tangent": peak,
+            "peak_loss_tangent_frequency": f_peak,
             "linearised_about_rest": nodal.linearised,
             "relaxation_times": model.relaxation_times(),
         }
@@ -139,6 +145,66 @@ class NodalForm:
                 val = val + (self.pk + 1j * w * self.pc) @ u
             out[n] = val
         return out
+
+    def complex_stiffness_slope(self, omega):
+        """(K*(w), dK*/dw) at every angular frequency of ``omega``: with Z = K + i w C and u = Z^-1 g(w),
+        du/dw = Z^-1 (i g_c - i C u), exact as K* itself."""
+        omega = np.ravel(np.asarray(omega, dtype=float))
+        val = np.empty(omega.size, dtype=complex)
+        slope = np.empty(omega.size, dtype=complex)
+        for n, w in enumerate(omega):
+            v, d = self.p0[0] + 1j * w * self.p0[1], 1j * self.p0[1]
+            if self.K.size:
+                Z = self.K + 1j * w * self.C
+                u = np.linalg.solve(Z, self.gk + 1j * w * self.gc)
+                du = np.linalg.solve(Z, 1j * self.gc - 1j * (self.C @ u))
+                p = self.pk + 1j * w * self.pc
+                v, d = v + p @ u, d + 1j * (self.pc @ u) + p @ du
+            val[n], slope[n] = v, d
+        return val, slope
+
+    def peak_loss_tangent(self, f, tan):
+        """The largest loss tangent K''/K' over [min f, max f] and its frequency (Hz), not the grid's largest
+        value: the exact tan(delta) is scanned at PEAK_SCAN_PER_DECADE log-spaced points (and the grid's), and
+        each of the PEAK_CANDIDATES highest interior local maxima refined to the root of d tan(delta)/d ln w
+        (Brent's method on the exact slope, to round-off) — a linear(ised) network's peak whatever the grid. A
+        maximum at an end of the range is that end's value; a non-finite tangent (K' = 0) the grid's."""
+        f = np.asarray(f, dtype=float)
+        i = int(np.argmax(tan))
+        best = (float(tan[i]), float(f[i]))
+        lo, hi = float(np.min(f)), float(np.max(f))
+        if not (np.all(np.isfinite(tan)) and hi > lo):
+            return best
+        n = int(min(math.ceil(math.log10(hi / lo) * PEAK_SCAN_PER_DECADE), PEAK_SCAN_MAX)) + 1
+        between = np.geomspace(2 * math.pi * lo, 2 * math.pi * hi, n)[1:-1]
+        x = np.log(np.union1d(between[(between > 2 * math.pi * lo) & (between < 2 * math.pi * hi)], 2 * np.pi * f))
+        scan = self._loss_tangent(np.exp(x))[0]
+        if not np.all(np.isfinite(scan)):
+            return best
+        j = int(np.argmax(scan))
+        if scan[j] > best[0] and 0 < j < x.size - 1:        # (at an end: the grid's own value and frequency)
+            best = (float(scan[j]), float(np.exp(x[j]) / (2 * math.pi)))
+        inner = [k for k in range(1, x.size - 1) if scan[k] >= scan[k - 1] and scan[k] >= scan[k + 1]]
+        from scipy.optimize import brentq
+        for k in sorted(inner, key=lambda k: -scan[k])[:PEAK_CANDIDATES]:
+            a, b = x[k - 1], x[k + 1]
+            slope = lambda s: float(self._loss_tangent(np.exp([s]))[1][0])
+            if not (slope(a) > 0 > slope(b)):
+                continue            # a plateau at round-off: the scanned value stands
+            root = brentq(slope, a, b, xtol=4 * np.finfo(float).eps * max(abs(a), abs(b)), maxiter=200)
+            value = float(self._loss_tangent(np.exp([root]))[0][0])
+            if value > best[0]:
+                best = (value, float(np.exp(root) / (2 * math.pi)))
+        return best
+
+    def _loss_tangent(self, omega):
+        """(tan(delta), d tan(delta)/d ln w) at ``omega``: (K'' dK' ... ) from K* and its exact slope."""
+        K, dK = self.complex_stiffness_slope(omega)
+        w = np.asarray(omega, dtype=float)
+        with np.errstate(divide="ignore", invalid="ignore"):
+            tan = K.imag / K.real
+            slope = w * (dK.imag * K.real - K.imag * dK.real) / K.real ** 2
+        return tan, slope
 
     def static_stiffness(self) -> float:
         """K*(0) (internal nodes held by no spring carry no static force: pseudo-inverse)."""

@@ -336,6 +336,43 @@ def test_sls_dynamic(sls):
     check_dynamic(sls, lambda w: sls_kstar(**SL, w=w))
 
 
+def sls_peak_loss_tangent(ke, k, c):
+    """The SLS's loss tangent tan(delta) = k x / (ke + (ke + k) x^2), x = w c/k, peaks at x^2 = ke/(ke + k):
+    (its value k / (2 sqrt(ke (ke + k))), its frequency in Hz)."""
+    x = math.sqrt(ke / (ke + k))
+    return k / (2 * math.sqrt(ke * (ke + k))), x * k / c / (2 * math.pi)
+
+
+@pytest.mark.parametrize("points", [2, 7, 300, 3001])
+def test_sls_peak_loss_tangent_is_exact_on_any_grid(sls, points):
+    """Issue 17.16: peak_loss_tangent and its frequency are the exact loss tangent's maximum (the root of its
+    derivative on the exact K*), not the grid's largest value: to 1e-9 on a grid of any size over 10 decades
+    (main: the grid maximum, 5e-5 off with 300 points)."""
+    tan_max, f_max = sls_peak_loss_tangent(**SL)
+    s = sls.dynamic(f_min=1.0, f_max=1e10, points=points).summary
+    assert s["peak_loss_tangent"] == pytest.approx(tan_max, rel=1e-9)
+    assert s["peak_loss_tangent_frequency"] == pytest.approx(f_max, rel=1e-9)
+
+
+def test_peak_loss_tangent_of_a_wiechert_is_the_dense_grid_maximum(sn):
+    """No closed form for two arms: the refined peak is above every value of a grid 1e-5 decades fine around
+    it, and no further from that grid's best frequency than its spacing."""
+    m = sn.load("wiechert")
+    s = m.dynamic(f_min=1.0, f_max=1e10, points=300).summary
+    f = s["peak_loss_tangent_frequency"] * np.logspace(-0.05, 0.05, 10001)
+    tan = m.dynamic(frequencies=f).spectrum["loss_tangent"]
+    assert s["peak_loss_tangent"] >= tan.max() and s["peak_loss_tangent"] == pytest.approx(tan.max(), rel=1e-10)
+    assert s["peak_loss_tangent_frequency"] == pytest.approx(f[np.argmax(tan)], rel=2.5e-5)
+
+
+def test_peak_loss_tangent_at_an_end_of_the_range(sls):
+    """A range that holds no peak: the largest value is at its end, and the end is reported."""
+    tan_max, f_max = sls_peak_loss_tangent(**SL)
+    r = sls.dynamic(f_min=f_max / 1e4, f_max=f_max / 10, points=50)
+    assert r.summary["peak_loss_tangent_frequency"] == r.spectrum["frequency"][-1]
+    assert r.summary["peak_loss_tangent"] == r.spectrum["loss_tangent"][-1] < tan_max
+
+
 def test_sls_preset(sn):
     m = sn.load("sls")
     p = dict(ke=7.5, k=7.5, c=5e-5)
