@@ -34,7 +34,7 @@ import sympy as sp
 from ..errors import SimulationError, SpringnetError
 from ..network.elements import E_SYM, reduced_modulus
 from ..network.graph import GROUND, Element, Network
-from ..solver.budget import Budget
+from ..solver.budget import Budget, WorkLimitExceeded
 from ..solver.scipy_path import StopIntegration, guarded
 
 MAX_SWITCHES = 1000          # contact and release events of one ramp
@@ -43,6 +43,15 @@ NQ = 4                       # quadratures: W_F, E_dash, W_vdw, E_cant
 EDGE_STEPS = 3               # García: steps next to a contact's ends integrated adaptively (posthoc_dash)
 STIFF_DYNAMIC = 1e3          # dynamic ramps: Radau when the sample's fastest rate x mode 1's period is above
 GAMMA_FLOOR = 1e-12          # quasi-static Gotsmann damping: at least this x k_1 x the approach time (StaticSample)
+NEAR_SPANS = 10              # the tolerances' length: the span, at most this x the interaction's length (RampRun)
+BALANCE_TOL = 1e-6           # the energy balance must hold to this x its largest term (RampRun.run)
+RTOL_FLOOR = 1e-13           # ... tightening solver.rtol down to this at most
+BALANCE_ATTEMPTS = 3         # ... in at most this many integrations
+ROUNDOFF = 64 * np.finfo(float).eps   # a residual below this x the largest energy involved is round-off
+BALANCE_TERMS = ("hysteresis_energy", "dashpot_dissipation", "vdw_work", "cantilever_damping", "jump_losses",
+                 "stored_energy_change")
+RAMP_ADVICE = ("make the ramp cheaper (a higher velocity, fewer points, a shorter span near the surface; "
+               "dynamic: false)")
 
 
 # ---------------------------------------------------------------------------- the base's motion
@@ -75,26 +84,38 @@ def schedule(z_from, z_to, velocity, dwell, back):
 def far_root(D, c):
     """The largest root u of u^3 - D u^2 + c = 0 (u = g + a0, D = z_b - x_surface + a0, c = HR/(6 k_1)):
     the stable tip equilibrium out of contact; NaN where it does not exist (below the fold)."""
+    s = far_deflection(D, c)
+    return D - s if np.isfinite(s) else math.nan
+
+
+def far_deflection(D, c):
+    """s = D - u >= 0, the lever's deflection toward the surface at the stable equilibrium out of contact
+    (u = far_root): the root of s (D - s)^2 = c on 0 < s < D/3, computed as itself, so that the force -k_1 s
+    keeps its digits however far the tip is (D - u cancels them all beyond D ~ (c/eps)^(1/3), a few um for
+    the default tip); NaN below the fold, 27 c > 4 D^3 (the cubic's discriminant, 27 c^2 - 4 c D^3, in a
+    form without cancellation)."""
     if c == 0.0:
-        return D
-    p = -D * D / 3.0
-    q = c - 2.0 * D ** 3 / 27.0
-    disc = 4 * p ** 3 + 27 * q * q
-    if D <= 0 or disc > 0:
+        return 0.0
+    if D <= 0 or 27.0 * c > 4.0 * D ** 3:
         return math.nan
-    r = 2.0 * math.sqrt(-p / 3.0)
-    arg = max(-1.0, min(1.0, 3.0 * q / (p * r)))
-    u = r * math.cos(math.acos(arg) / 3.0) + D / 3.0
-    for _ in range(3):                      # polish: Newton from above converges monotonically
-        f = u * u * (u - D) + c
-        d = 3 * u * u - 2 * D * u
-        if d <= 0:
+    if c <= 1e-3 * D ** 3:
+        s = c / (D * D)                     # far: Newton from below converges monotonically (concave)
+    else:
+        p = -D * D / 3.0
+        q = c - 2.0 * D ** 3 / 27.0
+        r = 2.0 * math.sqrt(-p / 3.0)
+        arg = max(-1.0, min(1.0, 3.0 * q / (p * r)))
+        s = D - (r * math.cos(math.acos(arg) / 3.0) + D / 3.0)
+    for _ in range(50):                     # polish on h(s) = s (D - s)^2 - c
+        h = s * (D - s) ** 2 - c
+        dh = (D - s) * (D - 3.0 * s)
+        if dh <= 0:
             break
-        step = f / d
-        u -= step
-        if abs(step) <= 1e-16 * u:
+        step = h / dh
+        s -= step
+        if abs(step) <= 1e-16 * s:
             break
-    return u
+    return s
 
 
 def end_of_branch(c, a0):
@@ -126,12 +147,36 @@ class Lever:
     def vdw_energy(self, g):
         return -self.HR6 / (g + self.a0) if g > 0 else -self.HR6 / self.a0
 
+    def free_deflection(self, D):
+        """The massless tip's deflection toward the surface out of contact (far_deflection), at the end of the
+        branch below it (where only an integrator's trial stage goes, before the event)."""
+        D = max(D, self.D_end)
+        s = far_deflection(D, self.c)
+        if not np.isfinite(s):          # round-off at the fold itself
+            s = D - (2.0 * self.c) ** (1.0 / 3.0)
+        return s
+
     def free_gap(self, D):
-        """Gap of the massless tip out of contact; below the end of the branch (where only an integrator's
-        trial stage goes, before the event) the gap at its end."""
-        u = far_root(max(D, self.D_end), self.c)
-        if not np.isfinite(u):          # round-off at the fold itself
-            u = (2.0 * self.c) ** (1.0 / 3.0)
+        """Gap of the massless tip out of contact; below the end of the branch the gap at its end."""
+        return max(D, self.D_end) - self.free_deflection(D) - self.a0
+
+    def free_force(self, D):
+        """F = k_1 (z_tip - z_b) of the massless tip out of contact, -k_1 s (no difference of positions); below
+        the end of the branch the tip held at its end: -k_1 (s_end + D - D_end)."""
+        return -self.k1 * (self.free_deflection(D) + min(D - self.D_end, 0.0))
+
+    def free_energy(self, D):
+        """The massless tip's energy out of contact: its lever spring and the attraction's potential."""
+        s = self.free_deflection(D)
+        return 0.5 * self.k1 * s * s + self.vdw_energy(self.free_gap(D))
+
+    def far_gap(self, pos_tol, energy_tol, damping_tol=None, gamma0=0.0, z0=1.0):
+        """The gap beyond which the interaction is out of range for the dynamic lever (RampRun._far): the
+        attraction's potential HR/(6 (g + a0)) below ``energy_tol``, its static deflection HR/(6 k_1 (g + a0)^2)
+        below ``pos_tol`` and Gotsmann's damping gamma0 exp(-(g + a0)/z0) below ``damping_tol``."""
+        u = max(self.HR6 / energy_tol, math.sqrt(self.c / pos_tol))
+        if gamma0 > 0 and damping_tol:
+            u = max(u, z0 * math.log(max(gamma0 / damping_tol, 1.0)))
         return u - self.a0
 
 
@@ -320,9 +365,18 @@ class QSNetworkFree(Phase):
     def rates(self, t, y, leg):
         zb = leg.base(t)
         dy, xs, xs_rate, _, p_dash, _ = self.s.free_fns(y, self.zero)
-        g = self.tip.free_gap(self.tip.a0 + zb - xs)
-        F = self.tip.k1 * (xs + g - zb)
+        D = self.tip.a0 + zb - xs
+        g = self.tip.free_gap(D)
+        F = self.tip.free_force(D)
         return dy, {"F": F, "p_dash": p_dash, "w_vdw": -self.tip.vdw(g) * xs_rate, "e_cant": 0.0}
+
+    def at_rest(self, t, y, leg):
+        """Whether the sample is at rest (every state rate exactly 0): out of contact nothing acts on it, so it
+        stays so, and the massless tip follows the base in closed form (RampRun._closed_form)."""
+        return not self.n or not np.any(self.s.free_fns(y, self.zero)[0])
+
+    def surface(self, y):
+        return self.s.free_fns(y, self.zero)[1]
 
     def exit(self, t, y, leg):
         xs = self.s.free_fns(y, self.zero)[1]
@@ -331,8 +385,9 @@ class QSNetworkFree(Phase):
     def observe(self, t, y, leg):
         zb = leg.base(t)
         xs = self.s.free_fns(y, self.zero)[1]
-        g = self.tip.free_gap(self.tip.a0 + zb - xs)
-        return {"base": zb, "tip": xs + g, "surface": xs, "gap": g, "force": self.tip.k1 * (xs + g - zb),
+        D = self.tip.a0 + zb - xs
+        g = self.tip.free_gap(D)
+        return {"base": zb, "tip": xs + g, "surface": xs, "gap": g, "force": self.tip.free_force(D),
                 "reaction": 0.0, "F_vdw": self.tip.vdw(g), "indentation": -xs}
 
     def positions(self, t, y, leg):
@@ -342,9 +397,8 @@ class QSNetworkFree(Phase):
         return self.s.free.state_from_positions(x)
 
     def energy(self, t, y, leg):
-        o = self.observe(t, y, leg)
-        return (0.5 * self.tip.k1 * (o["tip"] - o["base"]) ** 2 + self.tip.vdw_energy(o["gap"])
-                + self.s.energy(self.positions(t, y, leg)))
+        xs = self.s.free_fns(y, self.zero)[1]
+        return self.tip.free_energy(self.tip.a0 + leg.base(t) - xs) + self.s.energy(self.positions(t, y, leg))
 
 
 class QSNetworkContact(Phase):
@@ -401,15 +455,27 @@ class QSStaticFree(Phase):
             return float(y[0])
         return self.tip.free_gap(self.tip.a0 + leg.base(t))
 
-    def rates(self, t, y, leg):
+    def _force(self, t, y, leg):
         zb = leg.base(t)
+        if not self.n:
+            return self.tip.free_force(self.tip.a0 + zb)
+        return self.tip.k1 * (float(y[0]) - zb)
+
+    def rates(self, t, y, leg):
         z = self._z(t, y, leg)
-        F = self.tip.k1 * (z - zb)
+        F = self._force(t, y, leg)
         if not self.n:
             return np.zeros(0), {"F": F, "p_dash": 0.0, "w_vdw": 0.0, "e_cant": 0.0}
         gam = self.s.gotsmann(z, self.tip.a0)
         zd = (self.tip.vdw(z) - F) / max(gam, self.s.gamma_floor)
         return np.array([zd]), {"F": F, "p_dash": gam * zd * zd, "w_vdw": 0.0, "e_cant": 0.0}
+
+    def at_rest(self, t, y, leg):
+        """No state (no damping out of contact): the massless tip follows the base in closed form."""
+        return not self.n
+
+    def surface(self, y):
+        return 0.0
 
     def exit(self, t, y, leg):
         if self.n:
@@ -419,7 +485,7 @@ class QSStaticFree(Phase):
     def observe(self, t, y, leg):
         zb = leg.base(t)
         z = self._z(t, y, leg)
-        return {"base": zb, "tip": z, "surface": 0.0, "gap": z, "force": self.tip.k1 * (z - zb), "reaction": 0.0,
+        return {"base": zb, "tip": z, "surface": 0.0, "gap": z, "force": self._force(t, y, leg), "reaction": 0.0,
                 "F_vdw": self.tip.vdw(z), "indentation": max(-z, 0.0)}
 
     def positions(self, t, y, leg):
@@ -429,6 +495,8 @@ class QSStaticFree(Phase):
         return np.array([x[0]]) if self.n else np.zeros(0)
 
     def energy(self, t, y, leg):
+        if not self.n:
+            return self.tip.free_energy(self.tip.a0 + leg.base(t))
         z = self._z(t, y, leg)
         return 0.5 * self.tip.k1 * (z - leg.base(t)) ** 2 + self.tip.vdw_energy(z)
 
@@ -547,8 +615,15 @@ class QSStaticContact(Phase):
                 + self.s.repulsion_energy(max(-z, 0.0)))
 
 
-# --- dynamic phases (mode 1 with mass and damping): states [z_tip, v_tip, sample...]
+# --- dynamic phases (mode 1 with mass and damping): states [d, d', sample...], d = z_tip - z_b the deflection
 class DynamicPhase(Phase):
+    """The lever's states are its deflection d = z_tip - z_b and its rate d' (z_tip = z_b + d, its velocity
+    v_b + d'): the force k_1 d then keeps its digits however far the base is from the surface (z_tip - z_b
+    would lose them to the positions' and the time's round-off), and so do the base's work -k_1 d v_b and
+    the lever's energy exchanges (the tip's own velocity, ~v_b, would carry a kinetic energy that dwarfs
+    them). Within a leg the base's velocity is constant: m d'' = -k_1 d - b d' + F_ts; where it changes (a
+    new leg) the tip's velocity is continuous and d' jumps (RampRun._integrate)."""
+
     def __init__(self, sample, tip: Lever, name):
         self.s, self.tip = sample, tip
         self.name = name
@@ -562,9 +637,21 @@ class DynamicPhase(Phase):
         else:
             self.n = 2
 
-    def _sample(self, t, y):
+    def sample_at_rest(self, y):
+        """Out of contact: whether the sample's states stand still (every rate exactly 0)."""
+        return not self.network or not self.ph.n or not np.any(self.fns(np.asarray(y[2:], dtype=float), self.zero)[0])
+
+    def surface(self, y):
+        return self.fns(np.asarray(y[2:], dtype=float), self.zero)[1] if self.network else 0.0
+
+    @staticmethod
+    def tip_of(t, y, leg):
+        """(z_tip, its velocity) from the deflection states."""
+        return leg.base(t) + float(y[0]), leg.velocity + float(y[1])
+
+    def _sample(self, t, y, leg):
         """(F_ts, surface, its rate, dashpot power, R_c, gap, F_vdW, network rates)."""
-        z, v = float(y[0]), float(y[1])
+        z, v = self.tip_of(t, y, leg)
         tip = self.tip
         if self.network:
             ys = y[2:]
@@ -590,51 +677,119 @@ class DynamicPhase(Phase):
         return Fv + diss, 0.0, 0.0, -diss * v, 0.0, g, Fv, np.zeros(0)
 
     def rates(self, t, y, leg):
-        zb = leg.base(t)
-        z, v = float(y[0]), float(y[1])
-        Fts, xs, xs_rate, p, R, g, Fv, dy = self._sample(t, y)
-        F = self.tip.k1 * (z - zb)
-        acc = (-F - self.tip.b * (v - leg.velocity) + Fts) / self.tip.m
-        out = np.concatenate([[v, acc], dy])
+        d, dd = float(y[0]), float(y[1])
+        Fts, xs, xs_rate, p, R, g, Fv, dy = self._sample(t, y, leg)
+        F = self.tip.k1 * d
+        acc = (-F - self.tip.b * dd + Fts) / self.tip.m
+        out = np.concatenate([[dd, acc], dy])
         return out, {"F": F, "p_dash": p, "w_vdw": -Fv * xs_rate,
-                     "e_cant": self.tip.b * (v - leg.velocity) * v}
+                     "e_cant": self.tip.b * dd * (leg.velocity + dd)}
 
     def exit(self, t, y, leg):
-        Fts, xs, _, _, R, g, _, _ = self._sample(t, y)
+        Fts, xs, _, _, R, g, _, _ = self._sample(t, y, leg)
         if self.in_contact:
             return R if self.network else -g        # release: R_c (network) or the gap (static) through 0
         return g
 
+    def gap(self, t, y, leg):
+        return self.tip_of(t, y, leg)[0] - self.surface(y)
+
     def observe(self, t, y, leg):
         zb = leg.base(t)
-        z = float(y[0])
-        Fts, xs, _, _, R, g, Fv, _ = self._sample(t, y)
+        Fts, xs, _, _, R, g, Fv, _ = self._sample(t, y, leg)
         ind = -xs if self.network else max(-g, 0.0)
-        return {"base": zb, "tip": z, "surface": xs, "gap": g, "force": self.tip.k1 * (z - zb), "reaction": R,
-                "F_vdw": Fv, "indentation": ind, "tip_sample_force": Fts}
+        return {"base": zb, "tip": zb + float(y[0]), "surface": xs, "gap": g, "force": self.tip.k1 * float(y[0]),
+                "reaction": R, "F_vdw": Fv, "indentation": ind, "tip_sample_force": Fts}
 
     def positions(self, t, y, leg):
-        tipx = np.array([float(y[0]), float(y[1])])
+        """[z_tip, its velocity, the nodes' positions]."""
+        tipx = np.array(self.tip_of(t, y, leg))
         if not self.network:
             return tipx
-        w = np.array([y[0], y[1]]) if self.in_contact else self.zero
+        w = tipx if self.in_contact else self.zero
         return np.concatenate([tipx, self.fns.positions(y[2:], w)])
 
-    def state(self, x):
+    def state(self, x, t=None, leg=None):
+        """The states from :meth:`positions` at ``t`` on ``leg``."""
+        lever = np.array([x[0] - leg.base(t), x[1] - leg.velocity], dtype=float)
         if not self.network:
-            return np.array(x[:2], dtype=float)
-        return np.concatenate([x[:2], self.ph.state_from_positions(x[2:])])
+            return lever
+        return np.concatenate([lever, self.ph.state_from_positions(x[2:])])
 
     def energy(self, t, y, leg):
-        z, v = float(y[0]), float(y[1])
-        Fts, xs, _, _, R, g, Fv, _ = self._sample(t, y)
-        U = 0.5 * self.tip.k1 * (z - leg.base(t)) ** 2 + 0.5 * self.tip.m * v * v
+        d = float(y[0])
+        v = self.tip_of(t, y, leg)[1]
+        Fts, xs, _, _, R, g, Fv, _ = self._sample(t, y, leg)
+        U = 0.5 * self.tip.k1 * d * d + 0.5 * self.tip.m * v * v
         U += self.tip.vdw_energy(g if not self.in_contact else min(g, 0.0))
         if self.network:
             U += self.s.energy(self.positions(t, y, leg)[2:])
         else:
             U += self.s.repulsion_energy(max(-g, 0.0))
         return U
+
+
+class _Constant:
+    """The dense output of a stretch where the states stand still: the same state at every time."""
+
+    def __init__(self, y):
+        self.y = np.array(y, dtype=float)
+
+    def __call__(self, t):
+        t = np.asarray(t, dtype=float)
+        return self.y.copy() if t.ndim == 0 else np.repeat(self.y[:, None], t.size, axis=1)
+
+
+class _Slice:
+    """The first ``n`` components of a dense output (a sample's states without its quadrature)."""
+
+    def __init__(self, dense, n):
+        self.dense, self.n = dense, n
+
+    def __call__(self, t):
+        return np.asarray(self.dense(t))[:self.n]
+
+
+class _LeverMotion:
+    """The free damped lever, m d'' + b d' + k d = 0 from (d0, d0'): (d, d') after tau, from the eigenvalues
+    lambda = -b/(2m) +- sqrt((b/2m)^2 - k/m) (complex below critical damping), by the matrix exponential
+    where they nearly coincide."""
+
+    def __init__(self, m, b, k, d0, dd0):
+        self.x0 = np.array([d0, dd0], dtype=float)
+        w = math.sqrt(k / m)
+        root = np.sqrt(complex((b / (2 * m)) ** 2 - k / m))
+        self.lam = (-b / (2 * m) + root, -b / (2 * m) - root)
+        self.A = np.array([[0.0, 1.0], [-k / m, -b / m]])
+        self.exact = abs(2 * root) < 1e-3 * w
+
+    def __call__(self, tau):
+        tau = np.asarray(tau, dtype=float)
+        d0, dd0 = self.x0
+        if self.exact:
+            from scipy.linalg import expm
+            out = np.array([expm(self.A * s) @ self.x0 for s in np.ravel(tau)]).T
+            return out.reshape((2,) + tau.shape)
+        l1, l2 = self.lam
+        e1, e2 = np.exp(l1 * tau), np.exp(l2 * tau)
+        a1, a2 = (l2 * d0 - dd0) / (l2 - l1), (l1 * d0 - dd0) / (l2 - l1)
+        return np.array([(a1 * e1 - a2 * e2).real, (a1 * l1 * e1 - a2 * l2 * e2).real])
+
+
+class _FarDense:
+    """The dense output of a dynamic lever out of range: its deflection d and d' (its free motion from ``t0``)
+    and the sample's states."""
+
+    def __init__(self, t0, leg, motion, sample):
+        self.t0, self.leg, self.motion, self.sample = t0, leg, motion, sample
+
+    def __call__(self, t):
+        t = np.asarray(t, dtype=float)
+        lever = np.asarray(self.motion(t - self.t0))
+        rest = np.asarray(self.sample(t), dtype=float)
+        if t.ndim == 0:
+            return np.concatenate([lever.reshape(-1), rest.reshape(-1)])
+        return np.vstack([lever.reshape(2, -1), rest.reshape(-1, t.size)])
 
 
 def _brentq(f, a, b):
@@ -648,8 +803,9 @@ def _brentq(f, a, b):
 class RampRun:
     """One force ramp over a model (docs/physics.md §12)."""
 
-    def __init__(self, model, cantilever, tip, legs, dynamic=False, solver=None, points=2001):
+    def __init__(self, model, cantilever, tip, legs, dynamic=False, solver=None, points=2001, error_control=True):
         self.model = model
+        self.error_control = bool(error_control)   # tighten rtol until the energy balance holds (run)
         self.cant = cantilever
         self.tipdata = tip
         self.tip = Lever(cantilever, tip)
@@ -677,8 +833,14 @@ class RampRun:
         self.stiffness = self._stiffness()
         self.method = self.solver.get("method") or ("DOP853" if self.dynamic and self.stiffness <= STIFF_DYNAMIC
                                                     else "Radau")
+        # the tolerances' length (positions to rtol x 1e-3 of it, energies to rtol x 1e-3 k_1 x its square): the
+        # span, but at most NEAR_SPANS x the length over which the tip interacts (the depth below the surface,
+        # the snap-in distance, the pull-off deflection), so that a long approach from afar (a 1 m ramp) does
+        # not loosen what happens at the surface
         span = max(abs(legs[0].z0 - legs[0].base(legs[0].t1)), 1e-9)
-        self.span = span
+        near = abs(legs[0].base(legs[0].t1)) + (self.tip.D_end - self.tip.a0) + self.tip.adhesion / self.tip.k1
+        self.span = min(span, NEAR_SPANS * near)
+        self.rtol = float(self.solver.get("rtol", 1e-8))
 
     def _stiffness(self):
         """Fastest rate of the sample (linearised at rest, free and held) times mode 1's period."""
@@ -697,7 +859,7 @@ class RampRun:
 
     # -- tolerances
     def _atol(self, phase):
-        rtol = float(self.solver.get("rtol", 1e-8))
+        rtol = self.rtol
         if "atol" in self.solver:
             return float(self.solver["atol"])
         pos = 1e-3 * self.span
@@ -721,18 +883,55 @@ class RampRun:
         zb = leg.base(0.0)
         ph = self.phases["free"]
         if self.dynamic:
-            # the tip moving with the base, at its equilibrium over the sample at rest
-            g = self.tip.free_gap(max(self.tip.a0 + zb, self.tip.D_end))
-            return "free", np.concatenate([[g, leg.velocity], np.zeros(ph.n - 2)])
+            # the tip moving with the base, at its equilibrium over the sample at rest: deflected by -s, d' = 0
+            s = self.tip.free_deflection(max(self.tip.a0 + zb, self.tip.D_end))
+            return "free", np.concatenate([[-s, 0.0], np.zeros(ph.n - 2)])
         if isinstance(self.sample, StaticSample) and ph.n:
             return "free", np.array([self.tip.free_gap(self.tip.a0 + zb)])
         return "free", np.zeros(ph.n)
 
     def run(self, budget=None):
+        """The ramp, its error controlled: the energy balance must hold to BALANCE_TOL of its largest term.
+        Where it does not, and solver.rtol was not given, the ramp is integrated again with rtol tightened by
+        the factor missing (and 10 more; at most BALANCE_ATTEMPTS integrations, rtol >= RTOL_FLOOR, within
+        the wall-time budget); a residual at round-off of the energies involved (ROUNDOFF) cannot be
+        tightened. What still misses is a warning. Returns (timeseries, summary)."""
+        budget = budget if budget is not None else Budget(wall_time=self.solver.get("max_wall_time"),
+                                                          advice=RAMP_ADVICE)
+        attempts = []
+        best = None
+        while True:
+            try:
+                ts, summary, floor = self._integrate(budget)
+            except WorkLimitExceeded:
+                if best is None:
+                    raise
+                break           # the budget ended a tightened run: the last whole one stands
+            rel = summary["energy_balance_relative"]
+            attempts.append({"rtol": self.rtol, "energy_balance_relative": float(rel)})
+            best = (ts, summary)
+            if rel <= BALANCE_TOL or not self.error_control or self.rtol <= RTOL_FLOOR \
+                    or abs(summary["energy_balance_residual"]) <= floor or len(attempts) >= BALANCE_ATTEMPTS:
+                break
+            self.rtol = max(RTOL_FLOOR, self.rtol * max(1e-3, 0.1 * BALANCE_TOL / rel))
+        ts, summary = best
+        self.rtol = attempts[-1]["rtol"]
+        summary["solver_stats"].update(rtol=self.rtol, attempts=attempts)
+        rel = summary["energy_balance_relative"]
+        if not rel <= BALANCE_TOL:
+            why = ("the round-off of the energies involved" if abs(summary["energy_balance_residual"]) <= floor else
+                   f"solver.rtol = {self.rtol:g}" + ("" if self.error_control else " (as given)"))
+            summary.setdefault("warnings", []).append(
+                f"the energy balance holds to {rel:.2g} of its largest term only (energy_balance_residual "
+                f"{summary['energy_balance_residual']:.3g} J; wanted {BALANCE_TOL:g}), limited by {why}")
+        return ts, summary
+
+    def _integrate(self, budget):
+        """One integration of the whole ramp at ``self.rtol``: (timeseries, summary, the residual's round-off
+        floor)."""
         t_start = time.perf_counter()
-        budget = budget if budget is not None else Budget(wall_time=self.solver.get("max_wall_time"))
         method = self.method
-        rtol = float(self.solver.get("rtol", 1e-8))
+        rtol = self.rtol
         max_step = self.solver.get("max_step") or np.inf
         limit = self.max_evaluations
         counter = [0]
@@ -741,6 +940,7 @@ class RampRun:
             raise SpringnetError(f"the ramp starts in contact: from = {self.legs[0].z0 * 1e9:.4g} nm is at or below "
                                  f"the snap-in distance of this cantilever and tip ({(self.tip.D_end - self.tip.a0) * 1e9:.4g} nm "
                                  "above the surface at rest); start further away")
+        self.g_far = self._far_gap() if self.dynamic else math.inf
         q = np.zeros(NQ)
         segments = []          # (t0, t1, phase name, leg index, dense solution or constant state)
         events = []
@@ -748,16 +948,36 @@ class RampRun:
         instant = 0
         nfev = 0
         steps_t = []
+        closed = 0.0           # ramp time crossed in closed form
         t = 0.0
         U0 = self.phases[name].energy(0.0, y, self.legs[0])
         for li, leg in enumerate(self.legs):
             t = leg.t0
+            if self.dynamic and li:         # the base's velocity changes, the tip's does not: d' jumps
+                y = y.copy()
+                y[1] += self.legs[li - 1].velocity - leg.velocity
             while t < leg.t1:
                 ph = self.phases[name]
                 if switches > MAX_SWITCHES:
                     raise SimulationError(f"more than {MAX_SWITCHES} contact and release events in one ramp "
                                           f"(at t = {t:.6g} s); the tip chatters on the surface")
                 budget.check(t)
+                if name == "free":
+                    # out of the interaction's range, or over a sample at rest: no integration of the tip
+                    far = self._closed_form(t, y, q, leg, counter, limit, budget) if not self.dynamic else \
+                        self._far(t, y, q, leg, counter, limit, budget)
+                    if far is not None:
+                        t1, y, q, dense, steps, snap = far
+                        nfev = counter[0]
+                        segments.append((t, t1, name, li, dense))
+                        steps_t.append((steps, name, li, dense))
+                        closed += t1 - t
+                        if snap:
+                            name, y, q, ev = self._switch(name, t1, y, q, leg, li)
+                            events.append(ev)
+                            switches += 1
+                        t = t1
+                        continue
                 Y0 = np.concatenate([y, q])
 
                 def fun(s, Y, ph=ph, leg=leg):
@@ -768,16 +988,21 @@ class RampRun:
                     return ph.exit(s, Y[:ph.n], leg)
                 event.terminal = True
                 event.direction = -1
+                evs = [event]
+                if self.dynamic and name == "free" and math.isfinite(self.g_far):
+                    def leaves(s, Y, ph=ph, leg=leg):    # the gap rises out of the interaction's range
+                        return ph.gap(s, Y[:ph.n], leg) - 2.0 * self.g_far
+                    leaves.terminal = True
+                    leaves.direction = 1
+                    evs.append(leaves)
                 rhs = guarded(fun, counter, limit, budget)
                 try:
                     with np.errstate(over="ignore", invalid="ignore", divide="ignore"):
                         from scipy.integrate import solve_ivp
                         sol = solve_ivp(rhs, (t, leg.t1), Y0, method=method, rtol=rtol, atol=self._atol(ph),
-                                        events=event, dense_output=True, max_step=max_step)
+                                        events=evs, dense_output=True, max_step=max_step)
                 except StopIntegration:
-                    raise SimulationError(f"the ramp needed more than {limit} evaluations of its equations (at "
-                                          f"t = {t:.6g} s, phase {name}); loosen solver.rtol or raise "
-                                          "solver.max_evaluations") from None
+                    raise self._evaluations_exceeded(t, name) from None
                 if not sol.success:
                     raise SimulationError(f"the integrator failed in the {name} phase at t = {sol.t[-1]:.6g} s "
                                           f"(base at {leg.base(sol.t[-1]) * 1e9:.6g} nm): {sol.message}")
@@ -788,7 +1013,7 @@ class RampRun:
                 Y1 = sol.y[:, -1]
                 y, q = Y1[:ph.n].copy(), Y1[ph.n:].copy()
                 q[1] += ph.posthoc_dash(sol, leg)
-                if sol.status == 1 and t1 < leg.t1:      # an event: the phase ends
+                if sol.status == 1 and t1 < leg.t1 and sol.t_events[0].size:      # an event: the phase ends
                     instant = instant + 1 if t1 - t <= 1e-12 * (leg.t1 - leg.t0) else 0
                     if instant > CHATTER_LIMIT:
                         raise SimulationError(f"chattering: {instant} contact/release events in a row at t = {t1:.9g} s "
@@ -797,11 +1022,107 @@ class RampRun:
                     events.append(ev)
                     switches += 1
                     t = t1
+                elif sol.status == 1 and t1 < leg.t1:      # out of range: the free motion in closed form next
+                    t = t1
                 else:
                     t = leg.t1
         last_leg = self.legs[-1]
         U1 = self.phases[name].energy(t, y, last_leg)
-        return self._result(segments, steps_t, events, q, U0, U1, nfev, time.perf_counter() - t_start, budget)
+        ts, summary = self._result(segments, steps_t, events, q, U0, U1, nfev, time.perf_counter() - t_start, budget)
+        summary["solver_stats"]["closed_form_time_s"] = closed
+        terms = [summary[k] for k in BALANCE_TERMS]
+        largest = max(abs(v) for v in terms)
+        summary["energy_balance_relative"] = float(abs(summary["energy_balance_residual"]) / largest) if largest > 0 else 0.0
+        floor = ROUNDOFF * max([abs(U0), abs(U1)] + [abs(v) for v in terms])
+        return ts, summary, floor
+
+    def _evaluations_exceeded(self, t, name):
+        return SimulationError(f"the ramp needed more than {self.max_evaluations} evaluations of its equations (at "
+                               f"t = {t:.6g} s, phase {name}); raise solver.max_evaluations, loosen solver.rtol, or "
+                               "make the ramp cheaper (a higher velocity, a shorter span near the surface; "
+                               "dynamic: false)")
+
+    # -- out of the interaction's range
+    def _closed_form(self, t, y, q, leg, counter, limit, budget):
+        """Quasi-static, out of contact, over a sample at rest (its states' rates exactly 0: nothing acts on it,
+        so it stays at rest): the massless tip follows the base in closed form (far_deflection), to the snap-in
+        (D = a0 + z_b - x_surface falls to the branch's end: a linear equation in t) or the leg's end. The base's
+        work through the lever is the change of the tip's energy (spring and attraction: nothing else moves or
+        dissipates). Returns (t1, y, q, dense, steps, snap) or None."""
+        ph = self.phases["free"]
+        if not ph.at_rest(t, y, leg):
+            return None
+        xs = ph.surface(y)
+        D0 = self.tip.a0 + leg.base(t) - xs
+        t1, snap = leg.t1, False
+        if leg.velocity < 0:
+            t_snap = t + (D0 - self.tip.D_end) / -leg.velocity
+            if t_snap < leg.t1:
+                t1, snap = max(t_snap, t), True
+        q = q.copy()
+        q[0] += self.tip.free_energy(self.tip.a0 + leg.base(t1) - xs) - self.tip.free_energy(D0)
+        return t1, np.array(y, dtype=float), q, _Constant(y), np.array([t, t1]), snap
+
+    def _far_gap(self):
+        """Beyond this gap the dynamic lever moves freely (Lever.far_gap): the attraction's potential below the
+        energies' tolerance and its static deflection below the positions' (the atol of the quadratures and
+        of the states: rtol x 1e-3 k_1 L^2 and rtol x 1e-3 L), Gotsmann's damping below rtol x the lever's."""
+        pos = self.rtol * 1e-3 * self.span
+        energy = self.rtol * 1e-3 * self.tip.k1 * self.span ** 2
+        s = self.sample
+        gamma0 = s.gamma0 if isinstance(s, StaticSample) else 0.0
+        return self.tip.far_gap(pos, energy, self.rtol * self.tip.b, gamma0, getattr(s, "z0", 1.0))
+
+    def _far(self, t, y, q, leg, counter, limit, budget):
+        """The dynamic lever out of the interaction's range (the gap above ``g_far`` throughout, as a bound on
+        the lever's free swing and on the surface says): the lever's free motion in closed form
+        (m d'' + b d' + k_1 d = 0 for its deflection d = z_tip - z_b, the base moving at a constant velocity;
+        _LeverMotion), with the base's work and the lever's damping from its end states (W_F = v_b (m dd' + b dd),
+        E_cant = -d(m d'^2/2 + k_1 d^2/2) + b v_b dd); the sample, which feels no tip out of contact, on its
+        own (its free phase integrated, or at rest). Until the gap could reach g_far (a linear equation in t)
+        or the leg's end. Returns (t1, y, q, dense, steps, snap=False) or None."""
+        ph = self.phases["free"]
+        lever = self.tip
+        d0, dd0 = float(y[0]), float(y[1])
+        swing = math.sqrt(d0 * d0 + (dd0 / self.cant.omega) ** 2)       # |d| never exceeds it (no energy enters)
+        xs = ph.surface(y)
+        reach = max(xs, 0.0) + abs(xs)                                 # the surface stays below it (it relaxes)
+        margin = leg.base(t) - reach - swing - self.g_far
+        if margin <= 0:
+            return None
+        t1 = leg.t1 if leg.velocity >= 0 else min(leg.t1, t + margin / -leg.velocity)
+        if not t1 > t:
+            return None
+        motion = _LeverMotion(lever.m, lever.b, lever.k1, d0, dd0)
+        q = q.copy()
+        ys, steps = np.asarray(y[2:], dtype=float), np.array([t, t1])
+        sample = _Constant(ys)
+        if not ph.sample_at_rest(y):
+            fns, n = self.sample.free_fns, ys.size
+
+            def fun(s, Y):
+                dy, _, _, _, p_dash, _ = fns(Y[:n], ph.zero)
+                return np.concatenate([dy, [p_dash]])
+            atol = self.rtol * np.concatenate([np.full(n, 1e-3 * self.span), [1e-3 * self.tip.k1 * self.span ** 2]])
+            try:
+                with np.errstate(over="ignore", invalid="ignore", divide="ignore"):
+                    from scipy.integrate import solve_ivp
+                    sol = solve_ivp(guarded(fun, counter, limit, budget), (t, t1), np.concatenate([ys, [0.0]]),
+                                    method="Radau", rtol=self.rtol, atol=atol, dense_output=True)
+            except StopIntegration:
+                raise self._evaluations_exceeded(t, "free") from None
+            if not sol.success:
+                raise SimulationError(f"the integrator failed for the sample out of contact at t = {sol.t[-1]:.6g} s: "
+                                      f"{sol.message}")
+            ys, steps = sol.y[:n, -1].copy(), sol.t
+            q[1] += float(sol.y[n, -1])
+            sample = _Slice(sol.sol, n)
+        d1, dd1 = (float(x) for x in motion(t1 - t))
+        m, b, k1, vb = lever.m, lever.b, lever.k1, leg.velocity
+        q[0] += vb * (m * (dd1 - dd0) + b * (d1 - d0))
+        q[3] += -(0.5 * m * (dd1 * dd1 - dd0 * dd0) + 0.5 * k1 * (d1 * d1 - d0 * d0)) + b * vb * (d1 - d0)
+        dense = _FarDense(t, leg, motion, sample)
+        return t1, np.concatenate([[d1, dd1], ys]), q, dense, steps, False
 
     def _refine(self, step, j, key, sign):
         """The largest ``sign`` x observable (2: force, 3: indentation) between the steps next to step j."""
@@ -828,7 +1149,7 @@ class RampRun:
         U_before = old.energy(t, y, leg)
         x = old.positions(t, y, leg)
         if self.dynamic:
-            y_new = new.state(x)
+            y_new = new.state(x, t, leg)
         elif isinstance(self.sample, NetworkSample):
             y_new = new.state(x)
         else:
@@ -875,7 +1196,9 @@ class RampRun:
         node_cols = {}
         leg_code = {"approach": 0.0, "dwell": 1.0, "retract": 2.0}
         net = isinstance(self.sample, NetworkSample)
-        for (s, order, name, li, Y) in rows:
+        for row, (s, order, name, li, Y) in enumerate(rows):
+            if row % 1000 == 999:
+                budget.check(s)             # (the rows cost too: points up to 1e6)
             ph = self.phases[name]
             leg = self.legs[li]
             y = np.asarray(Y[:ph.n], dtype=float)

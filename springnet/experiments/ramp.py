@@ -11,7 +11,7 @@ from ..results import Result
 from .base import MAX_POINTS, SOLVER_KEYS, Experiment, Field, parse_solver, register
 from .tapping import CANTILEVER_FIELDS, TIP_FIELDS, parse_cantilever, parse_tip
 
-RAMP_SOLVER = {"rtol": 1e-8}
+RAMP_SOLVER = {}                 # rtol: 1e-8 (afm.ramp.RampRun), tightened where the energy balance needs it
 MAX_RAMP_DURATION = 1e4          # s: a ramp longer than this (a typo in velocity, usually) is refused
 
 
@@ -68,7 +68,7 @@ class Ramp(Experiment):
     def run(self, model, p):
         legs = schedule(p["from"], p["to"], p["velocity"], p["dwell"], p["back"])
         run = RampRun(model, p["cantilever"], p["tip"], legs, dynamic=p["dynamic"], solver=p["solver"],
-                      points=p["points"])
+                      points=p["points"], error_control="rtol" not in p["solver"])
         ts, summary = run.run()
         summary["duration_s"] = legs[-1].t1
         summary["compile_time_s"] = run.compile_time
@@ -83,7 +83,7 @@ class Ramp(Experiment):
         elif not p["dynamic"]:
             states += [f"{s} ({name})" for name, s in (("free", "z_tip"), ("contact", "delta^(3/2)"))
                        if run.phases[name].n]
-        info = {"method": f"solve_ivp {method}", "backend": "scipy", "rtol": p["solver"].get("rtol"),
+        info = {"method": f"solve_ivp {method}", "backend": "scipy", "rtol": run.rtol,
                 "stiffness_rate_x_period": run.stiffness,
                 "events": "contact (snap-in) and release (pull-off) located by root finding (terminal events)",
                 "quadratures": ["W_F", "E_dash", "W_vdw", "E_cant"], "states": states}

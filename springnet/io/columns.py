@@ -65,6 +65,7 @@ UNITS = {
     "stored_energy_change": "J", "contacts": "1", "tip_before": "m", "tip_after": "m", "surface_before": "m",
     "surface_after": "m", "force_before": "N", "force_after": "N", "velocity": "m/s", "max_evaluations": "1",
     "snap_in_base": "m", "pull_off_base": "m", "pull_off_force": "N", "drive_force": "N",
+    "energy_balance_relative": "1",
     # approach curves (approach.csv columns, summary keys)
     "direction": "1", "repulsive": "1", "z_c_before": "m", "z_c_after": "m", "amplitude_before": "m",
     "amplitude_after": "m", "phase_deg_before": "deg", "phase_deg_after": "deg", "check_amplitude": "m",

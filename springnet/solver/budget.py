@@ -41,7 +41,10 @@ class WorkLimitExceeded(SimulationError):
 class Budget:
     """The bounds of one run (shared by every stepper and window of it)."""
 
-    def __init__(self, steps_per_period=MAX_STEPS_PER_PERIOD, wall_time=None):
+    ADVICE = "make the scene cheaper (fewer modes, looser steady.tol)"
+
+    def __init__(self, steps_per_period=MAX_STEPS_PER_PERIOD, wall_time=None, advice=None):
+        self.advice = advice or self.ADVICE     # what makes the run cheaper (a ramp has its own)
         self.steps_per_period = float(steps_per_period)
         self.wall_time = float(wall_time if wall_time is not None else default_wall_time())
         self.start = time.monotonic()
@@ -67,7 +70,7 @@ class Budget:
             raise WorkLimitExceeded(
                 f"the run exceeded its wall-time budget of {self.wall_time:g} s"
                 + (f" (at t = {t:.6g} s)" if t is not None else "")
-                + "; raise solver.max_wall_time, or make the scene cheaper (fewer modes, looser steady.tol)",
+                + f"; raise solver.max_wall_time, or {self.advice}",
                 kind="wall_time", t=t)
 
     def as_dict(self) -> dict:
