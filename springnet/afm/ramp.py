@@ -47,7 +47,7 @@ NEAR_SPANS = 10              # the tolerances' length: the span, at most this x 
 BALANCE_TOL = 1e-6           # the energy balance must hold to this x its largest term (RampRun.run)
 RTOL_FLOOR = 1e-13           # ... tightening solver.rtol down to this at most
 BALANCE_ATTEMPTS = 3         # ... in at most this many integrations
-ROUNDOFF = 64 * np.finfo(float).eps   # a residual below this x the largest energy involved is round-off
+ROUNDOFF = 8 * np.finfo(float).eps    # a residual below this x the largest energy involved is round-off
 BALANCE_TERMS = ("hysteresis_energy", "dashpot_dissipation", "vdw_work", "cantilever_damping", "jump_losses",
                  "stored_energy_change")
 RAMP_ADVICE = ("make the ramp cheaper (a higher velocity, fewer points, a shorter span near the surface; "
@@ -466,8 +466,8 @@ class QSStaticFree(Phase):
         F = self._force(t, y, leg)
         if not self.n:
             return np.zeros(0), {"F": F, "p_dash": 0.0, "w_vdw": 0.0, "e_cant": 0.0}
-        gam = self.s.gotsmann(z, self.tip.a0)
-        zd = (self.tip.vdw(z) - F) / max(gam, self.s.gamma_floor)
+        gam = max(self.s.gotsmann(z, self.tip.a0), self.s.gamma_floor)    # (the floor's work counted too)
+        zd = (self.tip.vdw(z) - F) / gam
         return np.array([zd]), {"F": F, "p_dash": gam * zd * zd, "w_vdw": 0.0, "e_cant": 0.0}
 
     def at_rest(self, t, y, leg):
@@ -476,6 +476,9 @@ class QSStaticFree(Phase):
 
     def surface(self, y):
         return 0.0
+
+    def gap(self, t, y, leg):
+        return self._z(t, y, leg)
 
     def exit(self, t, y, leg):
         if self.n:
@@ -544,8 +547,8 @@ class QSStaticContact(Phase):
             wd = (F - cons) / self.visc
             p = 0.0                 # E_dash: by posthoc_dash (its integrand is singular where delta -> 0)
             return np.array([wd]), {"F": F, "p_dash": p, "w_vdw": 0.0, "e_cant": 0.0}
-        gam = self.s.gotsmann(z, self.tip.a0)
-        zd = (cons - F) / max(gam, self.s.gamma_floor)
+        gam = max(self.s.gotsmann(z, self.tip.a0), self.s.gamma_floor)
+        zd = (cons - F) / gam
         return np.array([zd]), {"F": F, "p_dash": gam * zd * zd, "w_vdw": 0.0, "e_cant": 0.0}
 
     def posthoc_dash(self, sol, leg):
@@ -738,6 +741,19 @@ class _Constant:
     def __call__(self, t):
         t = np.asarray(t, dtype=float)
         return self.y.copy() if t.ndim == 0 else np.repeat(self.y[:, None], t.size, axis=1)
+
+
+class _Follows:
+    """The dense output of a damped quasi-static tip out of the damping's range: at its equilibrium, the gap
+    free_gap(a0 + z_b) (a static sample: the surface at 0)."""
+
+    def __init__(self, leg, lever):
+        self.leg, self.lever = leg, lever
+
+    def __call__(self, t):
+        t = np.asarray(t, dtype=float)
+        g = np.array([self.lever.free_gap(self.lever.a0 + float(self.leg.base(s))) for s in np.ravel(t)])
+        return g.reshape(1) if t.ndim == 0 else g.reshape(1, -1)
 
 
 class _Slice:
@@ -940,7 +956,7 @@ class RampRun:
             raise SpringnetError(f"the ramp starts in contact: from = {self.legs[0].z0 * 1e9:.4g} nm is at or below "
                                  f"the snap-in distance of this cantilever and tip ({(self.tip.D_end - self.tip.a0) * 1e9:.4g} nm "
                                  "above the surface at rest); start further away")
-        self.g_far = self._far_gap() if self.dynamic else math.inf
+        self.g_far = self._far_gap()
         q = np.zeros(NQ)
         segments = []          # (t0, t1, phase name, leg index, dense solution or constant state)
         events = []
@@ -989,7 +1005,7 @@ class RampRun:
                 event.terminal = True
                 event.direction = -1
                 evs = [event]
-                if self.dynamic and name == "free" and math.isfinite(self.g_far):
+                if name == "free" and math.isfinite(self.g_far) and hasattr(ph, "gap"):
                     def leaves(s, Y, ph=ph, leg=leg):    # the gap rises out of the interaction's range
                         return ph.gap(s, Y[:ph.n], leg) - 2.0 * self.g_far
                     leaves.terminal = True
@@ -1050,28 +1066,49 @@ class RampRun:
         work through the lever is the change of the tip's energy (spring and attraction: nothing else moves or
         dissipates). Returns (t1, y, q, dense, steps, snap) or None."""
         ph = self.phases["free"]
-        if not ph.at_rest(t, y, leg):
+        damped = isinstance(ph, QSStaticFree) and ph.n > 0     # Gotsmann: the tip a state, damped everywhere
+        if damped:
+            # out of the damping's range (g_far) the damped tip is at its equilibrium: the same closed form,
+            # to where the gap falls to g_far (D = u + c/u^2 at u = g_far + a0), then integrated again
+            if not float(y[0]) >= self.g_far:
+                return None
+            u = self.g_far + self.tip.a0
+            D_stop = u + self.tip.c / u ** 2
+        elif not ph.at_rest(t, y, leg):
             return None
+        else:
+            D_stop = self.tip.D_end
         xs = ph.surface(y)
         D0 = self.tip.a0 + leg.base(t) - xs
-        t1, snap = leg.t1, False
+        t1, stop = leg.t1, False
         if leg.velocity < 0:
-            t_snap = t + (D0 - self.tip.D_end) / -leg.velocity
-            if t_snap < leg.t1:
-                t1, snap = max(t_snap, t), True
+            t_stop = t + (D0 - D_stop) / -leg.velocity
+            if t_stop < leg.t1:
+                t1, stop = max(t_stop, t), True
         q = q.copy()
-        q[0] += self.tip.free_energy(self.tip.a0 + leg.base(t1) - xs) - self.tip.free_energy(D0)
-        return t1, np.array(y, dtype=float), q, _Constant(y), np.array([t, t1]), snap
+        D1 = self.tip.a0 + leg.base(t1) - xs
+        q[0] += self.tip.free_energy(D1) - self.tip.free_energy(D0)
+        if damped:
+            return t1, np.array([self.tip.free_gap(D1)]), q, _Follows(leg, self.tip), np.array([t, t1]), False
+        return t1, np.array(y, dtype=float), q, _Constant(y), np.array([t, t1]), stop
 
     def _far_gap(self):
-        """Beyond this gap the dynamic lever moves freely (Lever.far_gap): the attraction's potential below the
-        energies' tolerance and its static deflection below the positions' (the atol of the quadratures and
-        of the states: rtol x 1e-3 k_1 L^2 and rtol x 1e-3 L), Gotsmann's damping below rtol x the lever's."""
+        """Beyond this gap the interaction is out of range (inf: no such gap is needed). The dynamic lever moves
+        freely there (Lever.far_gap): the attraction's potential below the energies' tolerance and its static
+        deflection below the positions' (the atol of the quadratures and of the states: rtol x 1e-3 k_1 L^2 and
+        rtol x 1e-3 L), Gotsmann's damping below rtol x the lever's. A quasi-static tip damped by Gotsmann's law
+        is at its equilibrium there: its lag gamma v/k_1 below the positions' tolerance and the damping's work
+        beyond, v gamma(g) z0, below the energies' (the attraction needs no bound: the closed form has it)."""
         pos = self.rtol * 1e-3 * self.span
         energy = self.rtol * 1e-3 * self.tip.k1 * self.span ** 2
         s = self.sample
         gamma0 = s.gamma0 if isinstance(s, StaticSample) else 0.0
-        return self.tip.far_gap(pos, energy, self.rtol * self.tip.b, gamma0, getattr(s, "z0", 1.0))
+        if self.dynamic:
+            return self.tip.far_gap(pos, energy, self.rtol * self.tip.b, gamma0, getattr(s, "z0", 1.0))
+        if not gamma0:
+            return math.inf
+        v = abs(self.legs[0].velocity)       # (the attraction is exact in the closed form: only the damping)
+        return s.z0 * math.log(max(gamma0 / min(energy / (v * s.z0), self.tip.k1 * pos / v), 1.0)) - self.tip.a0
 
     def _far(self, t, y, q, leg, counter, limit, budget):
         """The dynamic lever out of the interaction's range (the gap above ``g_far`` throughout, as a bound on
@@ -1238,7 +1275,11 @@ class RampRun:
             best = max(vals) if vals else -np.inf
             if pool:
                 k, j = pool[int(np.argmax(vals))][:2]
-                best = max(best, self._refine(steps_t[k], j, key, sign))
+                at = steps_t[k][0][j]
+                # the best step point, in every segment that has it (a leg's end is the next leg's start: the
+                # extreme may lie on either side)
+                for kk, jj in {(o[0], o[1]) for o in pool if steps_t[o[0]][0][o[1]] == at}:
+                    best = max(best, self._refine(steps_t[kk], jj, key, sign))
             for f, lg in zip(ts["force" if key == 2 else "indentation"], ts["leg"]):
                 if where is None or lg == 2.0:
                     best = max(best, sign * f)

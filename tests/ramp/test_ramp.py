@@ -180,3 +180,110 @@ def test_ramp_outputs_and_plot(tmp_path):
     assert cols["force"][dwell][-1] < cols["force"][dwell][0]
     units = r.summary["units"]
     assert (units["adhesion_force"], units["hysteresis_energy"], units["snap_in.base"]) == ("N", "J", "m")
+
+
+# ---------------------------------------------------------------------------- far from the surface (issue 18.10)
+def test_the_far_tip_deflection_keeps_its_digits():
+    """Out of contact the massless tip's deflection s solves s (D - s)^2 = HR/(6 k_1): solved for s itself
+    (far_deflection), -k_1 s is the attraction HR/(6 u^2) to round-off however far the tip is; a difference
+    of positions (D - far_root) has no digit left beyond a few micrometres (main: the force flickered
+    between 0 and -k_1 z_b = -4 mN at a base 1 mm away, and 1 mm at 1 mm/s did not finish in 60 s)."""
+    from springnet.afm.ramp import Lever, far_deflection
+    from springnet.afm.cantilever import Cantilever, Tip
+    c = HR6 / K1
+    for D in (30e-9, 1e-6, 1e-3, 1.0):
+        s = far_deflection(D, c)
+        assert K1 * s == pytest.approx(HR6 / (D - s) ** 2, rel=1e-14)
+        assert s == pytest.approx(c / D ** 2, rel=3 * c / D ** 3 + 1e-15)
+    lever = Lever(Cantilever(k=K1, f0=75e3, Q=[220], free_amplitude=100e-9), Tip(R=10e-9, hamaker=2e-19, a0=A0))
+    for zb in np.linspace(1e-3, 1e-3 + 1e-9, 7):
+        assert lever.free_force(zb + A0) == pytest.approx(-HR6 / (zb + A0) ** 2, rel=1e-9)
+
+
+@pytest.mark.parametrize("dynamic", [False, True])
+def test_a_one_metre_ramp_at_one_metre_per_second_is_cheap(dynamic):
+    """Issue 18.10: a 0.99 m ramp to -5 nm at 1 m/s and back (within the documented limits) finishes well
+    inside a 20 s budget (main: not in 300 s; at 20 s it stopped at t = 0.63 s): the far legs are crossed in
+    closed form (the quasi-static tip over the sample at rest; the dynamic lever's free motion beyond the
+    interaction's range), and what happens at the surface is that of a short ramp from 30 nm."""
+    m = springnet.load("sls")
+    far = m.ramp("0.99 m", "-5 nm", velocity="1 m/s", dynamic=dynamic, solver={"max_wall_time": 20}).summary
+    near = m.ramp("30 nm", "-5 nm", velocity="1 m/s", dynamic=dynamic).summary
+    # the approach (the sample at rest) in closed form; the retract: the lever's free motion (dynamic), or
+    # the sample's relaxation integrated on its own, the tip algebraic (quasi-static)
+    assert far["solver_stats"]["closed_form_time_s"] > (0.99 if dynamic else 0.49) * far["duration_s"]
+    assert far["energy_balance_relative"] <= 1e-6 and far["warnings"] == []
+    assert far["solver_stats"]["run_time_s"] < 15
+    # the same snap-in, to a picometre (a dynamic tip started at 30 nm keeps its initial static deflection,
+    # 0.09 pm, to the surface: at 1 m/s it has no time to move)
+    assert far["snap_in"]["base"] == pytest.approx(near["snap_in"]["base"], abs=1e-12)
+    assert far["snap_in"]["tip_before"] == pytest.approx(near["snap_in"]["tip_before"], abs=1e-12)
+    if not dynamic:     # (a dynamic tip at 1 m/s is still plowing on when the short ramp ends)
+        assert far["max_force"] == pytest.approx(near["max_force"], rel=1e-6)
+        assert far["adhesion_force"] == pytest.approx(ADHESION, rel=1e-6)
+
+
+@pytest.mark.parametrize("dynamic, start, velocity", [(False, "1 mm", "1 mm/s"), (True, "3 mm", "1 m/s")])
+def test_closed_form_far_legs_equal_their_integration(dynamic, start, velocity, monkeypatch):
+    """The closed forms change nothing: the same ramp with every leg integrated (the closed forms switched
+    off) gives the same observables and energy terms, to 1e-7 of the balance's largest term."""
+    from springnet.afm import ramp
+    m = springnet.load("sls")
+    fast = m.ramp(start, "-5 nm", velocity=velocity, dynamic=dynamic).summary
+    assert fast["solver_stats"]["closed_form_time_s"] > 0
+    monkeypatch.setattr(ramp.RampRun, "_closed_form", lambda self, *a: None)
+    monkeypatch.setattr(ramp.RampRun, "_far", lambda self, *a: None)
+    slow = m.ramp(start, "-5 nm", velocity=velocity, dynamic=dynamic).summary
+    assert slow["solver_stats"]["closed_form_time_s"] == 0
+    scale = max(abs(fast[k]) for k in ramp.BALANCE_TERMS)
+    for key in ramp.BALANCE_TERMS + ("max_force", "adhesion_force", "max_indentation"):
+        unit = scale if key in ramp.BALANCE_TERMS else abs(slow[key]) or 1e-30
+        assert abs(fast[key] - slow[key]) <= 1e-7 * unit, (key, fast[key], slow[key])
+
+
+def test_a_ramp_at_its_wall_time_bound_gives_ramp_advice():
+    """Issue 18.10: the wall-time bound of a ramp names a ramp's remedies (velocity, points, span, dynamic:
+    false), not a tapping run's ("fewer modes, looser steady.tol")."""
+    m = springnet.load("sls")
+    with pytest.raises(SpringnetError) as err:
+        m.ramp("30 nm", "-5 nm", velocity="1 um/s", dynamic=True, solver={"max_wall_time": 0.05})
+    text = str(err.value)
+    assert "wall-time budget" in text and "velocity" in text and "points" in text and "modes" not in text
+
+
+# ---------------------------------------------------------------------------- the energy balance (issue 18.16)
+def _relative_residual(s):
+    terms = ("hysteresis_energy", "dashpot_dissipation", "vdw_work", "cantilever_damping", "jump_losses",
+             "stored_energy_change")
+    return abs(s["energy_balance_residual"]) / max(abs(s[k]) for k in terms)
+
+
+@pytest.mark.parametrize("velocity", ["1 m/s", "100 m/s", "1e4 m/s"])
+def test_fast_dynamic_ramps_balance_to_1e_6_of_the_largest_term(velocity):
+    """Issue 18.16: the balance of a fast dynamic ramp holds to 1e-6 of its largest term (main: 1.2e-5 at
+    1 m/s, 2.4e-5 at 100 m/s), as energy_balance_relative says."""
+    s = springnet.load("sls").ramp("35 nm", "-5 nm", velocity=velocity, dynamic=True).summary
+    assert _relative_residual(s) <= 1e-6 and s["energy_balance_relative"] == pytest.approx(_relative_residual(s))
+    assert s["warnings"] == []
+
+
+def test_a_balance_at_round_off_is_a_warning():
+    """At 1e6 m/s the lever's kinetic energy (9 J) leaves a round-off (1e-15 J) that is most of the
+    hysteresis (6.4e-15 J) and above 1e-6 of the largest term: said in a warning, not passed over."""
+    s = springnet.load("sls").ramp("35 nm", "-5 nm", velocity="1e6 m/s", dynamic=True).summary
+    assert _relative_residual(s) <= 1e-6 or any("energy balance" in w and "round-off" in w for w in s["warnings"])
+
+
+def test_the_balance_is_error_controlled(monkeypatch):
+    """The control loop: where the balance misses its bound, rtol is tightened (by the factor missing and
+    ten more) until it holds; a tolerance the user gave is kept, and the miss is a warning."""
+    from springnet.afm import ramp
+    m = springnet.load("sls")
+    monkeypatch.setattr(ramp, "BALANCE_TOL", 1e-10)
+    s = m.ramp("35 nm", "-5 nm", velocity="100 m/s", dynamic=True).summary
+    attempts = s["solver_stats"]["attempts"]
+    assert len(attempts) >= 2 and attempts[0]["energy_balance_relative"] > 1e-10
+    assert s["energy_balance_relative"] <= 1e-10 and s["solver_stats"]["rtol"] < 1e-8 and s["warnings"] == []
+    given = m.ramp("35 nm", "-5 nm", velocity="100 m/s", dynamic=True, solver={"rtol": 1e-8}).summary
+    assert len(given["solver_stats"]["attempts"]) == 1 and given["solver_stats"]["rtol"] == 1e-8
+    assert any("energy balance" in w and "as given" in w for w in given["warnings"])
