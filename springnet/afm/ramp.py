@@ -38,6 +38,7 @@ from ..solver.budget import Budget, WorkLimitExceeded
 from ..solver.scipy_path import StopIntegration, guarded
 
 MAX_SWITCHES = 1000          # contact and release events of one ramp
+MAX_SEGMENTS = 10 * MAX_SWITCHES   # stretches integrated or crossed in closed form, of one ramp
 CHATTER_LIMIT = 25           # consecutive phases that end at once
 NQ = 4                       # quadratures: W_F, E_dash, W_vdw, E_cant
 EDGE_STEPS = 3               # García: steps next to a contact's ends integrated adaptively (posthoc_dash)
@@ -50,6 +51,7 @@ BALANCE_ATTEMPTS = 3         # ... in at most this many integrations
 ROUNDOFF = 8 * np.finfo(float).eps    # a residual below this x the largest energy involved is round-off
 BALANCE_TERMS = ("hysteresis_energy", "dashpot_dissipation", "vdw_work", "cantilever_damping", "jump_losses",
                  "stored_energy_change")
+FAR_ENTRY = 1.5              # out of range from this x g_far on, back in at g_far, out again at 2 g_far (a terminal event)
 RAMP_ADVICE = ("make the ramp cheaper (a higher velocity, fewer points, a shorter span near the surface; "
                "dynamic: false)")
 
@@ -974,6 +976,9 @@ class RampRun:
                 y[1] += self.legs[li - 1].velocity - leg.velocity
             while t < leg.t1:
                 ph = self.phases[name]
+                if len(segments) > MAX_SEGMENTS:
+                    raise SimulationError(f"more than {MAX_SEGMENTS} stretches in one ramp (at t = {t:.6g} s, "
+                                          f"base at {leg.base(t) * 1e9:.6g} nm)")
                 if switches > MAX_SWITCHES:
                     raise SimulationError(f"more than {MAX_SWITCHES} contact and release events in one ramp "
                                           f"(at t = {t:.6g} s); the tip chatters on the surface")
@@ -1070,7 +1075,7 @@ class RampRun:
         if damped:
             # out of the damping's range (g_far) the damped tip is at its equilibrium: the same closed form,
             # to where the gap falls to g_far (D = u + c/u^2 at u = g_far + a0), then integrated again
-            if not float(y[0]) >= self.g_far:
+            if not float(y[0]) >= FAR_ENTRY * self.g_far:
                 return None
             u = self.g_far + self.tip.a0
             D_stop = u + self.tip.c / u ** 2
@@ -1085,6 +1090,8 @@ class RampRun:
             t_stop = t + (D0 - D_stop) / -leg.velocity
             if t_stop < leg.t1:
                 t1, stop = max(t_stop, t), True
+        if damped and not t1 > t:
+            return None
         q = q.copy()
         D1 = self.tip.a0 + leg.base(t1) - xs
         q[0] += self.tip.free_energy(D1) - self.tip.free_energy(D0)
@@ -1125,7 +1132,7 @@ class RampRun:
         xs = ph.surface(y)
         reach = max(xs, 0.0) + abs(xs)                                 # the surface stays below it (it relaxes)
         margin = leg.base(t) - reach - swing - self.g_far
-        if margin <= 0:
+        if margin < (FAR_ENTRY - 1.0) * self.g_far:
             return None
         t1 = leg.t1 if leg.velocity >= 0 else min(leg.t1, t + margin / -leg.velocity)
         if not t1 > t:
