@@ -6,7 +6,7 @@ the phase machine), with the modes' amplitude scaled to the secant prediction of
 so each branch of a bistable scene is followed until it ends. A jump is a step where A_1 changes by more
 than ``jump_ratio`` times the step in z_c (on a branch A_1 changes by about the step or less: ~1 on the
 repulsive branch, less on the attractive and free ones), phi_1 by more than JUMP_PHASE, or the regime
-(afm.observables.regime: the sign of the virial), and the two orbits differ by more than JUMP_MIN
+(afm.observables.regime: the oscillating virial's sign), and the two orbits differ by more than JUMP_MIN
 (|dA_1|/A_01 + |dphi_1|/180 deg: a grazing orbit changing regime by a hair is no jump). Two brute-force
 runs (plain periods, the window criterion) check a candidate: one from the previous point's orbit at the
 new z_c (if it stays near the old orbit, the old branch goes on and the continuation's run left it on its
@@ -48,8 +48,8 @@ class Approach:
         self.brute = None
         self.rejected = []           # candidates the checks turned down
         self.rule = (f"|dA_1| > {self.jump_ratio:g} |dz_c|, |dphi_1| > {JUMP_PHASE:g} deg or the regime (the "
-                     f"virial's sign) changing between neighbouring points whose orbits differ by more than {JUMP_MIN:g} (|dA_1|/A_01 + "
-                     "|dphi_1|/180 deg), the old branch ended (a brute-force run from its orbit at the new z_c leaves it) and "
+                     f"oscillating virial's sign) changing between neighbouring points whose orbits differ by more "
+                     f"than {JUMP_MIN:g} (|dA_1|/A_01 + |dphi_1|/180 deg), the old branch ended (a brute-force run from its orbit at the new z_c leaves it) and "
                      "not found again from the new orbit at the previous z_c")
 
     def _brute(self):

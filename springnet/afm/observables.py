@@ -18,13 +18,17 @@ def resolved_phase(phi, amplitude, resolution):
     return phi if amplitude > resolution else None
 
 
-def regime(obs) -> str:
-    """The branch of a tapping orbit (docs/physics.md §8): ``repulsive`` when the virial V_ts = <F_ts z_1> is
-    negative — the force pushes the tip up where mode 1 is low, the repulsion of the sample dominating —,
-    else ``attractive`` (the attraction dominating, or no interaction). At resonance this is phi_1 < 90 deg
-    (V_ts = -(k_1 A_1 A_01 / 2 Q_1) cos phi_1 in steady state); unlike the phase it does not depend on the
-    drive frequency. The one rule of summary.json's ``regime``, approach.csv's ``repulsive`` and the jump rule."""
-    return "repulsive" if obs["virial"] < 0.0 else "attractive"
+def regime(obs, k1, mean_z1=None) -> str:
+    """The branch of a tapping orbit (docs/physics.md §8): ``repulsive`` when the oscillating virial
+    <F_ts (z_1 - <z_1>)> = V_ts - k_1 <z_1>^2 is negative (over whole periods of an orbit <F_ts> = k_1 <z_1>)
+    — the force pushes the tip up where mode 1 is low: the sample's repulsion dominates its dynamics —, else
+    ``attractive`` (the attraction dominates, or nothing acts). Without the mean deflection ``mean_z1`` (a
+    window without samples: a run stopped by its wall-time budget) the virial itself. At resonance this is
+    phi_1 < 90 deg (in steady state the oscillating virial is -(k_1 A_1 A_01 / 2 Q_1) cos phi_1 up to the
+    harmonics of z_1); unlike the phase it does not depend on the drive frequency. The one rule of
+    summary.json's ``regime``, approach.csv's ``repulsive`` and the approach's jump rule."""
+    V = obs["virial"] - (k1 * mean_z1 * mean_z1 if mean_z1 is not None else 0.0)
+    return "repulsive" if V < 0.0 else "attractive"
 
 
 def window_observables(dq, N, cantilever, tip_only=False, prescribed=False, mode2_periods=None, resolution=0.0):

@@ -437,7 +437,6 @@ class TipRun:
             summary["orbit_note"] = (f"no periodic orbit of up to {ORBIT_MAX} drive periods: irregular tapping "
                                      f"(contact and release events per period over the last {2 * ORBIT_MAX}: "
                                      f"{orbit['events_per_period']}); the observables are those of the last window")
-        summary["regime"] = regime(obs)        # the branch (AFM regimes): the sign of the virial
         if getattr(stepper, "switch", None):
             summary["method_switch"] = stepper.switch
         if not steady:
@@ -458,6 +457,12 @@ class TipRun:
             summary.update(peaks)
             if self.model.network is not None and ts["t"].size > 1:
                 summary["surface_drift_per_period"] = float(ts["surface"][-1] - ts["surface"][0]) / N
+        # the branch (AFM regimes): the sign of the oscillating virial, mode 1's mean deflection over the window
+        # from its uniform samples (the trapezoidal mean of a smooth periodic function: far below the amplitude)
+        z1 = ts.get("z1") if ts else None
+        mean_z1 = float((np.sum(z1) - 0.5 * (z1[0] + z1[-1])) / (z1.size - 1)) \
+            if z1 is not None and z1.size > 1 else None
+        summary["regime"] = regime(obs, self.cant.k, mean_z1)
         if self._no_recovery() and summary.get("contact_fraction", 0.0) > 0:
             # no static stiffness: every contact yields the sample further, so no orbit with contact repeats
             summary["steady_state"] = False

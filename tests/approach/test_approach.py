@@ -119,7 +119,7 @@ def test_bad_approach_blocks_are_one_clear_error(z, extra, message):
 
 
 def test_repulsive_column_is_the_regime_rule_off_resonance():
-    """Issue 18.15: approach.csv's ``repulsive`` is the regime's one rule (the sign of the virial,
+    """Issue 18.15: approach.csv's ``repulsive`` is the regime's one rule (the oscillating virial's sign,
     afm.observables.regime), not phi_1 < 90 deg: far from the sample, driven below resonance (74 kHz: the
     free lag is 9.6 deg), the cantilever is only attracted, never repulsive; nothing jumps."""
     m = springnet.load("sls")
@@ -130,9 +130,17 @@ def test_repulsive_column_is_the_regime_rule_off_resonance():
     assert r.summary["jumps"] == [] and r.summary["rejected_jump_candidates"] == []
 
 
-def test_repulsive_column_and_jump_regimes_follow_the_virial(bistable):
-    """The regime in approach.csv, in every jump and in every point's summary is the virial's sign."""
+def test_repulsive_column_and_jump_regimes_are_the_points_regimes(bistable):
+    """approach.csv's ``repulsive``, every jump's regimes and every point's ``regime`` are one rule: the tip
+    stuck in contact (its mean force adhesive, its virial <F_ts z_1> positive from the static deflection
+    alone) is repulsive, as its phase (< 90 deg at resonance) says; the branch that never touches attractive."""
     _, r = bistable
     t = r.extra_csv["approach.csv"]
-    assert list(t["repulsive"]) == [1.0 if v < 0 else 0.0 for v in t["virial"]]
-    assert [s["regime"] for s in r.runs] == ["repulsive" if v < 0 else "attractive" for v in t["virial"]]
+    assert list(t["repulsive"]) == [1.0 if s["regime"] == "repulsive" else 0.0 for s in r.runs]
+    for s in r.runs:
+        assert s["regime"] == ("repulsive" if s["contact_fraction"] > 0.5 else "attractive"), s["z_c"]
+        assert s["regime"] == ("repulsive" if s["phase_deg"] < 90 else "attractive"), s["z_c"]
+    regimes = {(round(s["z_c"], 13), d): s["regime"] for s, d in zip(r.runs, t["direction"])}
+    for j in r.summary["jumps"]:
+        d = 0.0 if j["direction"] == "approach" else 1.0
+        assert j["regime_after"] == regimes[(round(j["z_c_after"], 13), d)]

@@ -99,9 +99,9 @@ def test_bad_drives_are_one_clear_error(sls, cant, message):
                                              (150e3, "80 nm", "repulsive")])
 def test_regime_is_the_sign_of_the_virial_at_any_drive_frequency(sls, fd, z_c, regime):
     """Issue 18.15: the regime is not phi_1 against 90 degrees (meaningless off resonance: a free cantilever
-    lags its drive by 9.6 deg at 74 kHz and 170 deg at 76 kHz) but the sign of the virial <F_ts z_1>
-    (afm.observables.regime): the free cantilever, only attracted, is attractive on both sides of resonance;
-    at 150 kHz a tip that pushes 15 nm into the sample (phi_1 = 180 deg) is repulsive."""
+    lags its drive by 9.6 deg at 74 kHz and 170 deg at 76 kHz) but the sign of the oscillating virial
+    <F_ts (z_1 - <z_1>)> (afm.observables.regime): the free cantilever, only attracted, is attractive on both
+    sides of resonance; at 150 kHz a tip that pushes 15 nm into the sample (phi_1 = 180 deg) is repulsive."""
     s = sls.tapping(z_c=z_c, cantilever={"Q": [Q, 450, 750], "drive_frequency": fd}).summary
     assert s["regime"] == regime
     if regime == "repulsive":
