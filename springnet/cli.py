@@ -109,7 +109,7 @@ def _summary_text(s) -> str:
     rows = []
     for key, d in zip(keys, digits):
         value, unit = s[key], units.get(key, "")
-        text = human(value, unit, d)
+        text = human(value, unit, d) if value is not None else "—"      # (a phase not resolved)
         if unit == "J" and isinstance(value, float) and value != 0:
             text += f" ({human(value / ELECTRONVOLT, 'eV', d)})"
         note = key if key in SYMBOLS else ""
@@ -145,7 +145,7 @@ def _distinct_digits(values) -> list:
     from .io.units import human
     digits = [DIGITS] * len(values)
     for _ in range(17 - DIGITS):
-        texts = [human(v, u, d) for (v, u), d in zip(values, digits)]
+        texts = [human(v, u, d) if v is not None else "—" for (v, u), d in zip(values, digits)]
         alike = {i for i, (vi, ui) in enumerate(values) for j, (vj, uj) in enumerate(values)
                  if i != j and ui == uj and texts[i] == texts[j] and _number(vi) and _number(vj) and vi != vj}
         if not alike:
@@ -160,24 +160,10 @@ def _number(v) -> bool:
 
 
 def _warn_about(s):
-    """On stderr: failed sweep points, runs without a steady state, the engine's warnings."""
-    failed = s.get("failed_points") or []
-    for f in failed[:10]:
-        warn(f"point {f['point']}: {f['error']}")
-    if len(failed) > 10:
-        warn(f"... and {len(failed) - 10} more (summary.json: failed_points)")
-    if s.get("steady_state") is False:
-        note = s.get("steady_state_note")
-        warn("no steady state: the observables are those of the last window (summary.json: steady_state false"
-             + (f"; {note})" if note else ")"))
-    if s.get("non_steady_points"):
-        warn(f"{s['non_steady_points']} of {s['points']} sweep points reached no steady state "
-             "(steady_state false in sweep.csv and summary.json runs)")
+    """On stderr: the run's warnings (summary.json's ``warnings``: failed sweep points, runs without a steady
+    state, the engine's warnings; results.with_warnings)."""
     for w in s.get("warnings") or []:
         warn(str(w))
-    noted = sum(1 for r in s.get("runs") or [] if r.get("warnings"))
-    if noted:
-        warn(f"{noted} of {s['points']} sweep points have warnings (summary.json runs: warnings)")
 
 
 def warn(text):
@@ -247,7 +233,11 @@ def _headline_keys(s):
             "adhesion_force", "hysteresis_energy", "cantilever_damping", "jump_losses",  # ramp
             "stored_energy_change", "energy_balance_residual",
             "points", "jumps_found", "time_per_point_s"]                               # approach
-    return [k for k in keys if k in s and s[k] is not None]
+    return [k for k in keys if k in s and (s[k] is not None or k in UNRESOLVED_PHASES)]
+
+
+# a phase whose amplitude is below the integration's resolution is null (afm.observables.resolved_phase): "—"
+UNRESOLVED_PHASES = ("phase_deg", "phase_2_deg")
 
 
 def cmd_presets(args) -> int:

@@ -45,6 +45,39 @@ def _jsonable(obj):
     return obj
 
 
+# ---------------------------------------------------------------------------- warnings
+MAX_LISTED_FAILURES = 10        # failed sweep points named one by one in the warnings
+
+
+def with_warnings(summary: dict) -> dict:
+    """Give ``summary`` its ``warnings`` list: every ``warning:`` line the run prints (docs/format.md), in
+    order — failed sweep points (the first MAX_LISTED_FAILURES), no steady state and why, sweep points
+    without a steady state, the engine's own warnings, sweep points that have warnings —, an empty list
+    when there is none; every row of a sweep's ``runs`` gets its own list too. Idempotent."""
+    lines = []
+    failed = summary.get("failed_points") or []
+    lines += [f"point {f['point']}: {f['error']}" for f in failed[:MAX_LISTED_FAILURES]]
+    if len(failed) > MAX_LISTED_FAILURES:
+        lines.append(f"... and {len(failed) - MAX_LISTED_FAILURES} more (summary.json: failed_points)")
+    if summary.get("steady_state") is False:
+        note = summary.get("steady_state_note")
+        lines.append("no steady state: the observables are those of the last window (summary.json: steady_state "
+                     "false" + (f"; {note})" if note else ")"))
+    if summary.get("non_steady_points"):
+        lines.append(f"{summary['non_steady_points']} of {summary['points']} sweep points reached no steady state "
+                     "(steady_state false in sweep.csv and summary.json runs)")
+    runs = summary.get("runs")
+    noted = 0
+    for row in runs if isinstance(runs, list) else []:
+        if isinstance(row, dict):
+            row["warnings"] = list(row.get("warnings") or [])
+            noted += bool(row["warnings"])
+    own = [str(w) for w in summary.get("warnings") or []]
+    tail = [f"{noted} of {summary['points']} sweep points have warnings (summary.json runs: warnings)"] if noted else []
+    summary["warnings"] = lines + [w for w in own if w not in lines and w not in tail] + tail
+    return summary
+
+
 # ---------------------------------------------------------------------------- file-system faults
 def os_cause(err: OSError) -> str:
     """'no space left on device', 'permission denied', 'is a directory', ..."""
@@ -201,8 +234,10 @@ def write_csv(path, columns: dict):
 @dataclass
 class Result:
     """What an experiment gives: tables of samples in SI (``timeseries``: relaxation, creep, prescribed,
-    tapping; ``spectrum``: dynamic; ``extra_csv``: a sweep's ``sweep.csv``), the ``summary`` (the content of
-    summary.json, with its ``units`` map) and the SI unit of every column and summary value (:attr:`units`).
+    tapping; ``spectrum``: dynamic; ``period``: a tip experiment's resolved period, afm.observables.
+    resolved_period, written as ``period.csv``; ``extra_csv``: a sweep's ``sweep.csv``), the ``summary`` (the
+    content of summary.json, with its ``units`` map) and the SI unit of every column and summary value
+    (:attr:`units`).
 
     ``r.timeseries["force"]`` is a numpy array in newtons; ``r.units["force"]`` is ``"N"``."""
     kind: str
@@ -214,12 +249,14 @@ class Result:
     plotter: object = None                           # callable(result, outdir) -> [paths]
     column_units: dict = field(default_factory=dict)    # column -> SI unit, where io.columns has no rule
     summary_hints: dict = field(default_factory=dict)   # summary path -> SI unit, where io.columns has none
+    period: dict | None = None                          # the resolved period (period.csv), tip experiments
 
     # -- units
     def tables(self) -> dict:
-        """The result's tables by file name: ``timeseries.csv``, ``spectrum.csv``, ``sweep.csv`` (the
-        non-empty ones), each ``{column: array}`` in SI."""
-        out = {"timeseries.csv": self.timeseries, "spectrum.csv": self.spectrum, **self.extra_csv}
+        """The result's tables by file name: ``timeseries.csv``, ``period.csv``, ``spectrum.csv``, ``sweep.csv``
+        (the non-empty ones), each ``{column: array}`` in SI."""
+        out = {"timeseries.csv": self.timeseries, "period.csv": self.period, "spectrum.csv": self.spectrum,
+               **self.extra_csv}
         return {name: cols for name, cols in out.items() if cols}
 
     def column_unit(self, name: str) -> str | None:
@@ -250,8 +287,8 @@ class Result:
 
     # -- export
     def to_dataframe(self, table: str | None = None):
-        """A table as a pandas DataFrame: ``timeseries``, ``spectrum`` or ``sweep`` (default: the first the
-        result has). Columns keep their plain names and SI values; ``df.attrs["units"]`` maps each column
+        """A table as a pandas DataFrame: ``timeseries``, ``period``, ``spectrum`` or ``sweep`` (default: the
+        first the result has). Columns keep their plain names and SI values; ``df.attrs["units"]`` maps each column
         to its SI unit. pandas is optional: without it, a SpringnetError says how to install it
         (``pip install "springnet[dataframe]"``)."""
         from .optional import require
@@ -294,6 +331,8 @@ class Result:
         written = []
         if self.timeseries:
             written.append(self.to_csv(outdir / "timeseries.csv"))
+        if self.period:
+            written.append(write_csv(outdir / "period.csv", self.headed(self.period)))
         if self.spectrum is not None:
             written.append(write_csv(outdir / "spectrum.csv", self.headed(self.spectrum)))
         for name, cols in self.extra_csv.items():

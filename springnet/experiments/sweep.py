@@ -26,7 +26,7 @@ from ..io.loader import LineDict, kind_of, shorten, where
 from ..io.loader import plain as _plain
 from ..io.units import quantity
 from ..network.graph import build_network
-from ..results import Result, _jsonable, make_folder, os_cause, write_error
+from ..results import Result, _jsonable, make_folder, os_cause, with_warnings, write_error
 from ..solver.budget import Budget, whole_budget
 from .base import REGISTRY, Experiment, Field, register
 from .tapping import Tapping, TipRun
@@ -197,8 +197,8 @@ class Sweep(Experiment):
             summary["budget"] = budget.as_dict()
             if budget.hit:
                 summary["warnings"] = [budget.hit]
-        if not complete:
-            summary = {"model": model.name, "experiment": self.name, **summary}
+        if not complete:        # (a finished sweep's summary is completed by Model._run)
+            summary = with_warnings({"model": model.name, "experiment": self.name, **summary})
         units = units or {}
         res = Result("sweep", model.name, {}, summary,
                      extra_csv={"sweep.csv": {c: _column(runs, c) for c in columns}}, column_units=units,
@@ -499,14 +499,19 @@ def _run_point(spec, exp_raw, given, targets, file, keep_curve, cache, run, budg
         row["setpoint_target"] = row.pop("setpoint")
     row.update({k: summary[k] for k in SUMMARY_COLUMNS + BIMODAL_COLUMNS if k in summary})
     row.update(extra)
-    if summary.get("warnings"):
-        row["warnings"] = list(summary["warnings"])
+    row["warnings"] = list(summary.get("warnings") or [])
     res = {"row": _jsonable(row), "time_s": summary["solver_stats"]["run_time_s"],
            "state": [tr.last_state[0], tr.last_state[1].tolist()]}
     if keep_curve and ts:
-        T = tp["cantilever"].period             # the drive's
-        last = ts["t"] >= ts["t"][-1] - T
-        res["curve"] = {"tip": ts["tip"][last].tolist(), "force": ts["force"][last].tolist()}
+        # the resolved last period (afm.observables.resolved_period: every contact and release, dense near
+        # the surface), else the timeseries' last period
+        per = getattr(tr, "periods", {}).get(z_c, tr.last_period)
+        if per and len(per["t"]) > 1:
+            res["curve"] = {"tip": per["tip"].tolist(), "force": per["force"].tolist()}
+        else:
+            T = tp["cantilever"].period             # the drive's
+            last = ts["t"] >= ts["t"][-1] - T
+            res["curve"] = {"tip": ts["tip"][last].tolist(), "force": ts["force"][last].tolist()}
     return res
 
 
@@ -523,8 +528,7 @@ def _ramp_point(model, exp_raw, given, file, keep_curve, budget=None):
     snap, pull = summary.get("snap_in") or {}, summary.get("pull_off") or {}
     row.update({"snap_in_base": snap.get("base"), "pull_off_base": pull.get("base"),
                 "pull_off_force": pull.get("force_before")})
-    if summary.get("warnings"):
-        row["warnings"] = list(summary["warnings"])
+    row["warnings"] = list(summary.get("warnings") or [])
     res = {"row": _jsonable(row), "time_s": summary["solver_stats"]["run_time_s"], "state": None}
     if keep_curve and ts:
         every = max(1, ts["t"].size // 2000)

@@ -61,7 +61,11 @@ class Budget:
     """The bounds of one run (shared by every stepper and window of it). ``whole``: the budget of the
     sweep or approach this one is a point of (made by :meth:`part`)."""
 
-    def __init__(self, steps_per_period=MAX_STEPS_PER_PERIOD, wall_time=None, *, whole=None, what="run"):
+    ADVICE = "make the scene cheaper (fewer modes, looser steady.tol)"
+
+    def __init__(self, steps_per_period=MAX_STEPS_PER_PERIOD, wall_time=None, advice=None, *, whole=None,
+                 what="run"):
+        self.advice = advice or self.ADVICE     # what makes the run cheaper (a ramp has its own)
         self.steps_per_period = float(steps_per_period)
         self.wall_time = float(wall_time if wall_time is not None else default_wall_time())
         self.start = time.monotonic()
@@ -90,7 +94,7 @@ class Budget:
         """The budget of one point of this whole run: its point budget, or what is left of the whole
         where that is less."""
         own = self.point_wall_time if self.point_wall_time is not None else self.wall_time
-        part = Budget(self.steps_per_period, max(min(own, self.remaining), 0.0), whole=self, what="point")
+        part = Budget(self.steps_per_period, max(min(own, self.remaining), 0.0), self.advice, whole=self, what="point")
         part.bound = "point" if own <= self.remaining else "whole"
         return part
 
@@ -127,7 +131,7 @@ class Budget:
             raise WorkLimitExceeded(
                 f"{what} exceeded its wall-time budget of {self.wall_time:g} s"
                 + (f" (at t = {t:.6g} s)" if t is not None else "")
-                + f"; raise {key}, or make the scene cheaper (fewer modes, looser steady.tol)",
+                + f"; raise {key}, or {self.advice}",
                 kind="wall_time", t=t)
 
     def as_dict(self) -> dict:
