@@ -323,7 +323,7 @@ def watch():
     real = Figure.savefig
 
     def save(fig, fname, *args, **kwargs):
-        name = Path(str(fname)).name
+        name = Path(str(getattr(fname, "name", fname))).name      # a path, or a file object (results.atomic_write)
         tmp = re.match(r"^\.(.+?)\.\d+(\.\w+)?\.tmp$", name)       # a file written under a temporary name
         key = (tmp.group(1) + (tmp.group(2) or "")) if tmp else name
         found[key] = problems(fig)

@@ -143,7 +143,7 @@ def test_the_wall_time_budget_covers_the_whole_approach(tmp_path, monkeypatch):
     assert b["max_wall_time_s"] == 2 and b["max_point_wall_time_s"] == 600
     assert b["hit"].startswith(f"the approach's wall-time budget of 2 s ($SPRINGNET_MAX_WALL_TIME) was reached "
                                f"after {s['points']} of 4001 points")
-    assert s["warnings"][0] == b["hit"] and f"warning: {b['hit']}" in err.getvalue().splitlines()
+    assert b["hit"] in s["warnings"] and f"warning: {b['hit']}" in err.getvalue().splitlines()
     assert took < 2 + s["compile_time_s"] + 10, took          # the budget, compilation and the outputs
     rows = (tmp_path / "out" / "approach.csv").read_text().splitlines()
     assert len(rows) == 1 + s["points"]

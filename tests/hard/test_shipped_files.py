@@ -18,6 +18,9 @@ EXAMPLES = sorted(p for p in (REPO / "examples").rglob("*.yaml")   # examples/ a
 # the default run takes every single-run example and the sweep that failed as shipped on main (fig6c); the
 # other sweeps (a few seconds to a minute each) run with -m slow
 DEFAULT_SWEEPS = {"fig6c_dmt_gotsmann_sweep"}
+# scenes shipped to show that no steady state exists (the paper: a Maxwell sample never reaches one), with
+# the reason the run must give
+NEVER_STEADY = {"fig1c_maxwell_tapping": "the sample has no recovery (zero static stiffness)"}
 
 
 def _example(path):
@@ -43,11 +46,13 @@ def check(label, target, out):
     s = json.loads((out / "summary.json").read_text())
     for name in s["files"]:
         assert (out / name).is_file(), name
-    if s["experiment"] == "tapping":
+    if s["experiment"] == "tapping" and label.split()[-1] in NEVER_STEADY:
+        assert s["steady_state"] is False and NEVER_STEADY[label.split()[-1]] in s["steady_state_note"], s
+    elif s["experiment"] == "tapping":
         assert s["steady_state"], s.get("steady_state_note")
     if s["experiment"] == "sweep":
         assert s["all_steady"] and not s.get("failed_points"), [r for r in s["runs"] if not r.get("steady_state")]
-    hh.record(label, "exit 0, complete, steady", s["experiment"], "as shipped", dt, s.get("periods"))
+    hh.record(label, "exit 0, complete, steady" if label.split()[-1] not in NEVER_STEADY else "exit 0, complete, never steady (as the paper says)", s["experiment"], "as shipped", dt, s.get("periods"))
 
 
 @pytest.mark.parametrize("name", PRESETS)

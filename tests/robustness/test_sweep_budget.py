@@ -20,7 +20,9 @@ def test_a_spent_sweep_budget_leaves_the_rest_not_run(tmp_path, fake_engine, mon
     assert s["budget"]["max_point_wall_time_s"] == 600
     assert [f["error"] for f in s["failed_points"]] == ["not run: the sweep's wall-time budget of 1e-09 s "
                                                         "($SPRINGNET_MAX_WALL_TIME) was reached"] * 4
-    assert f"warning: {hit}" in proc.warnings and s["warnings"] == [hit]
+    # the printed lines are summary.json's warnings: the points not run (each), then the budget that stopped them
+    assert proc.warnings == [f"warning: {w}" for w in s["warnings"]] and s["warnings"][-1] == hit
+    assert s["warnings"][:4] == [f"point {f['point']}: {f['error']}" for f in s["failed_points"]]
     assert fake_engine.calls == []
     monkeypatch.delenv("SPRINGNET_MAX_WALL_TIME")
     again = run_cli("simulate", scene, "--out", out, "--workers", "1")

@@ -1,6 +1,9 @@
 """Units everywhere: the readable formatter, the column/summary unit table, CSV headers ``name [unit]`` and
 reading them back, summary.json's ``units`` map (and no Python reprs), the terminal summary and the plot
 labels agreeing with the files."""
+import contextlib
+import io
+import json
 import math
 import re
 from pathlib import Path
@@ -12,6 +15,7 @@ import springnet
 from springnet.errors import SpringnetError
 from springnet.io.columns import header, read_csv, split_header, unit_of
 from springnet.io.units import PREFIXES, human, si_factor
+from springnet.cli import main
 
 
 # ---------------------------------------------------------------------------- human()
