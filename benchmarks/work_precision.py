@@ -435,7 +435,7 @@ class PeerVerlet:
             self._snls_setup(model, kernels)
 
     def _snls_setup(self, model, kernels):
-        from springnet.network.elements import reduced_modulus
+        from springnet.network.static import hertz
         net = model.network
         if net is None:
             self.why_not = "a static sample law (tip_force): no peer kernel written for it"
@@ -458,7 +458,7 @@ class PeerVerlet:
             self.why_not = "dmt element oriented ground->surface; kernel assumes surface->ground"
             return
         vals = dmt[0].values
-        self.Kh = 4.0 / 3.0 * reduced_modulus(vals) * math.sqrt(vals["R"])
+        self.Kh = hertz(vals)
         self.ks = float(sp_[0].values["k"])
         self.cd = float(dp[0].values["c"])
         self.n1 = n1

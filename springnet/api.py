@@ -337,7 +337,7 @@ class Model:
         if self.network is not None:
             from .network.dimensions import parameter_units
             return parameter_units(self.network, self.spec)
-        from .experiments.sweep import STATIC_UNITS
+        from .network.static import UNITS as STATIC_UNITS
         return {k: _unit_of_field(STATIC_UNITS[k]) if k in STATIC_UNITS else None for k in self.spec.parameters}
 
     def _summary_hints(self, exp, hints) -> dict:

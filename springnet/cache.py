@@ -147,22 +147,16 @@ def store(kind: str, k: str, payload) -> bool:
     folder = _folder()
     if folder is None:
         return False
+    from .results import atomic_write
     try:
         if os.path.lexists(folder) and not folder.is_dir():
             _damaged(folder, "not a folder")
         folder.mkdir(parents=True, exist_ok=True)
-        path = _path(kind, k)
-        tmp = path.with_name(f".{path.name}.{os.getpid()}.tmp")
         data = pickle.dumps({"format": FORMAT, "kind": kind, "key": k, "payload": payload},
                             protocol=pickle.HIGHEST_PROTOCOL)
-        tmp.write_bytes(data)
-        os.replace(tmp, path)
+        atomic_write(_path(kind, k), lambda fh: fh.write(data), binary=True)
         return True
     except (OSError, SpringnetError, pickle.PicklingError):
-        try:
-            tmp.unlink()
-        except (OSError, NameError):
-            pass
         return False
 
 

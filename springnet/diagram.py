@@ -23,7 +23,6 @@ matplotlib (and numpy) are imported inside the functions: ``import springnet`` d
 from __future__ import annotations
 
 import math
-import os
 import re
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -224,11 +223,11 @@ def _value_lines(spec, el, units) -> list:
 
 
 def _static_items(spec) -> list:
-    from .io.model import STATIC_UNITS
-    from .io.units import quantity
+    from .network.static import LAWS, UNITS
+    values = LAWS[spec.tip_force].values(spec.parameters)
 
     def text(name):
-        return f"{name} = {_value(quantity(spec.parameters[name], STATIC_UNITS[name], what=name), STATIC_UNITS[name])}"
+        return f"{name} = {_value(values[name], UNITS[name])}"
     dmt = Item(1, "dmt", "dmt", "surface", GROUND,
                "\n".join([f"DMT (Hertz), {text('R')}", f"{text('E_sample')}, {text('nu_sample')}",
                           f"{text('E_tip')}, {text('nu_tip')}"]))
@@ -769,30 +768,14 @@ def check_path(path) -> Path:
 def save(figure, path) -> Path:
     """Write ``figure`` to ``path`` (.png at 150 dpi, or .svg), under a temporary name, then renamed:
     the file is whole or absent."""
-    from .results import write_error
+    from .results import atomic_write
     p = check_path(path)
     fmt = p.suffix.lower()[1:]
     w, h = figure.get_size_inches()
     kw = {"dpi": _dpi(w, h, PNG_DPI), "metadata": {"Software": None}} if fmt == "png" else \
         {"metadata": {"Date": None}}
-    tmp = p.with_name(f".{p.name}.{os.getpid()}.tmp")
     try:
-        figure.savefig(tmp, format=fmt, **kw)
-        os.replace(tmp, p)
-    except OSError as err:
-        _discard(tmp)
-        raise write_error(p, err) from None
+        atomic_write(p, lambda fh: figure.savefig(fh, format=fmt, **kw), binary=True)
     except ValueError as err:          # a NUL byte in the name
-        _discard(tmp)
         raise SpringnetError(f"cannot write the diagram to {p!r}: {err}") from None
-    except BaseException:
-        _discard(tmp)
-        raise
     return p
-
-
-def _discard(tmp):
-    try:
-        os.unlink(tmp)
-    except (OSError, ValueError):
-        pass

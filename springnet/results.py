@@ -119,7 +119,7 @@ def _discard(path):
             shutil.rmtree(path)
         else:
             path.unlink(missing_ok=True)
-    except OSError:
+    except (OSError, ValueError):       # (ValueError: a NUL byte in the name)
         pass
 
 
@@ -459,7 +459,9 @@ class OutputFolder:
                 self._remove(n)
             pattern = old["store_files"] or self.store_files
             if old["store"] and pattern and self._inside(f"{old['store']}/{pattern}"):
-                for f in sorted((self.path / old["store"]).glob(pattern)):
+                store = self.path / old["store"]
+                temporaries = [f for f in store.glob(".*.tmp") if _TEMPORARY.match(f.name)]    # atomic_write's
+                for f in sorted([*store.glob(pattern), *temporaries]):
                     if f.is_file() or f.is_symlink():
                         self._remove(f"{old['store']}/{f.name}")
                 self._prune(old["store"])

@@ -32,7 +32,8 @@ import numpy as np
 import sympy as sp
 
 from ..errors import SimulationError, SpringnetError
-from ..network.elements import E_SYM, reduced_modulus
+from ..network.elements import E_SYM
+from ..network.static import LAWS, NUMERIC, hertz, reduced_modulus, repulsion, repulsion_energy
 from ..network.graph import GROUND, Element, Network
 from ..solver.budget import Budget, WorkLimitExceeded
 from ..solver.scipy_path import StopIntegration, guarded
@@ -326,33 +327,33 @@ class StaticSample:
     """A static sample law (dmt_garcia, dmt_gotsmann): surface fixed at 0, g = z_tip."""
 
     def __init__(self, model):
-        from ..io.units import quantity
         spec = model.spec
-        units = {"E_sample": "Pa", "E_tip": "Pa", "nu_sample": "", "nu_tip": "", "R": "m", "eta": "Pa*s",
-                 "gamma0": "kg/s", "z0": "m"}
-        v = {k: quantity(spec.parameters[k], units[k], what=f"parameter {k}")
-             for k in units if k in spec.parameters}
-        self.law = spec.tip_force
+        self.law = LAWS[spec.tip_force]
+        self.p = v = self.law.values(spec.parameters)
         self.Es = float(reduced_modulus(v))
         self.R = v["R"]
-        self.eta = v.get("eta", 0.0) if self.law == "dmt_garcia" else 0.0
-        self.gamma0 = v.get("gamma0", 0.0) if self.law == "dmt_gotsmann" else 0.0
+        self.eta = v.get("eta", 0.0)
+        self.gamma0 = v.get("gamma0", 0.0)
         self.z0 = v.get("z0", 1.0)
-        self.hertz = 4.0 / 3.0 * self.Es * math.sqrt(self.R)
+        self.hertz = hertz(v, self.Es)
         # quasi-static Gotsmann damping: gamma(g) dz/dt = F(z, t) relaxes at k_1/gamma, 1e24/s far from the
         # surface; the damping is taken as at least gamma_floor (RampRun: 1e-12 k_1 times the approach time),
         # so the tip lags its equilibrium by at most 1e-12 of that time's worth of motion
         self.gamma_floor = 0.0
 
     def repulsion(self, delta):
-        return self.hertz * delta ** 1.5 if delta > 0 else 0.0
+        return repulsion(self.hertz, delta) if delta > 0 else 0.0
 
     def repulsion_energy(self, delta):
-        return 0.4 * self.hertz * delta ** 2.5 if delta > 0 else 0.0
+        return repulsion_energy(self.hertz, delta) if delta > 0 else 0.0
 
     def gotsmann(self, g, a0):
         """Gotsmann's damping coefficient gamma0 exp(-(g + a0)/z0) (kg/s)."""
-        return self.gamma0 * math.exp(-(g + a0) / self.z0)
+        return self.law.damping(self.p, g, a0, 0.0)
+
+    def force(self, g, v, a0, contact):
+        """The law's (F_rep, F_diss), numerically."""
+        return self.law.force(self.p, g, v, a0, contact, self.Es, NUMERIC)
 
 
 # --- quasi-static phases, network sample
@@ -667,18 +668,12 @@ class DynamicPhase(Phase):
             g = z - xs
             Fv = tip.vdw(g) if g > 0 else -tip.HR6 / tip.a0 ** 2
             return Fv, xs, xs_rate, p, 0.0, g, Fv, dy
-        s = self.s
         g = z
+        rep, diss = self.s.force(g, v, tip.a0, self.in_contact)
         if self.in_contact:
-            delta = max(-g, 0.0)
-            if s.eta > 0:
-                diss = -s.eta * math.sqrt(s.R * delta) * v
-            else:
-                diss = -s.gotsmann(g, tip.a0) * v
-            R = s.repulsion(delta) + diss
+            R = rep + diss
             return R - tip.adhesion, 0.0, 0.0, -diss * v, R, g, -tip.adhesion, np.zeros(0)
         Fv = -tip.HR6 / (max(g, 0.0) + tip.a0) ** 2
-        diss = -s.gotsmann(g, tip.a0) * v if s.gamma0 > 0 else 0.0
         return Fv + diss, 0.0, 0.0, -diss * v, 0.0, g, Fv, np.zeros(0)
 
     def rates(self, t, y, leg):

@@ -22,7 +22,7 @@ import sympy as sp
 
 from ..equations.derive import derive
 from ..equations.pycodegen import FunctionWriter, compile_source
-from ..network.elements import reduced_modulus, static_law
+from ..network.static import LAWS, reduced_modulus
 
 QUADRATURES = ["I", "K", "E_ts", "E_dash", "W_vdw", "virial", "contact_time",
                "W_ts_mode1", "W_drive1", "W_damp1"]
@@ -149,20 +149,15 @@ class Scene:
 
     def _static_phases(self):
         spec = self.model.spec
-        from ..io.units import quantity
-        units = {"E_sample": "Pa", "E_tip": "Pa", "nu_sample": "", "nu_tip": "", "R": "m", "eta": "Pa*s",
-                 "gamma0": "kg/s", "z0": "m"}
-        vals = {}
-        for k in ("E_sample", "E_tip", "nu_sample", "nu_tip", "R", "eta", "gamma0", "z0"):
-            if k in spec.parameters:
-                vals[k] = sp.Float(quantity(spec.parameters[k], units[k], what=f"parameter {k}"))
+        law = LAWS[spec.tip_force]
+        vals = {k: sp.Float(v) for k, v in law.values(spec.parameters).items()}
         omega, F1, zc, HR6, a0, Ap = self.P[:6]
         g = self.z_tip
         vt = self.v_tip
         Es = reduced_modulus(vals)
         for name, contact in (("free", False), ("contact", True)):
             delta = sp.Max(-g, 0) if contact else sp.Integer(0)   # RK stages may overshoot the event
-            F_rep, F_diss = static_law(spec.tip_force, vals, g, vt, a0, contact, Es)
+            F_rep, F_diss = law.force(vals, g, vt, a0, contact, Es)
             F_vdw = -HR6 / a0 ** 2 if contact else -HR6 / (g + a0) ** 2
             F_ts = F_vdw + F_rep + F_diss
             R_c = F_rep + F_diss if contact else sp.Integer(0)

@@ -83,7 +83,7 @@ def _element_values(spec, el, units) -> str:
 
 def _static_values(spec):
     """A static law's parameters with their units (their unit and range were checked on loading)."""
-    from ..io.model import STATIC_UNITS
+    from ..network.static import UNITS as STATIC_UNITS
     from ..io.units import quantity
     for name, raw in spec.parameters.items():
         unit = STATIC_UNITS.get(name)
@@ -91,15 +91,13 @@ def _static_values(spec):
 
 
 def _static_law_lines(spec, latex) -> list[str]:
-    """A static law's force on the tip (network.elements.static_law, the one the tip experiments run), in its
+    """A static law's force on the tip (network.static.StaticLaw.force, the one the tip experiments run), in its
     parameters' symbols and with their values."""
-    from ..io.model import STATIC_LAWS, STATIC_UNITS
-    from ..io.units import quantity
-    from ..network.elements import reduced_modulus, static_law
+    from ..network.static import LAWS, reduced_modulus
     g, v, a0, delta, Es = (sp.Symbol(n, real=True) for n in ("g", "v", "a0", "delta", "E_star"))
-    names = STATIC_LAWS[spec.tip_force]
-    symbols = {n: sp.Symbol(n, positive=True) for n in names}
-    values = {n: sp.Float(quantity(spec.parameters[n], STATIC_UNITS[n], what=n), DIGITS) for n in names}
+    law_of = LAWS[spec.tip_force]
+    symbols = {n: sp.Symbol(n, positive=True) for n in law_of.params}
+    values = {n: sp.Float(value, DIGITS) for n, value in law_of.values(spec.parameters).items()}
     es_value = reduced_modulus(values)
 
     def fmt(expr):
@@ -110,8 +108,8 @@ def _static_law_lines(spec, latex) -> list[str]:
              "van der Waals attraction, of H, R and a0 of the tip block, adds to it):"]
     rows = []
     for phase, contact in (("contact (g < 0)", True), ("free (g > 0)", False)):
-        law = sum(static_law(spec.tip_force, symbols, g, v, a0, contact, Es))
-        numeric = sum(static_law(spec.tip_force, values, g, v, a0, contact, sp.Float(es_value, DIGITS)))
+        law = sum(law_of.force(symbols, g, v, a0, contact, Es))
+        numeric = sum(law_of.force(values, g, v, a0, contact, sp.Float(es_value, DIGITS)))
         rows.append([f"{phase}:", f"F = {fmt(law)}"])
         if law != 0:
             rows.append(["", f"  = {fmt(sp.N(numeric, DIGITS))}"])

@@ -12,7 +12,6 @@ import copy
 import itertools
 import json
 import math
-import os
 import re
 import sys
 import time
@@ -26,7 +25,7 @@ from ..io.loader import LineDict, kind_of, shorten, where
 from ..io.loader import plain as _plain
 from ..io.units import quantity
 from ..network.graph import build_network
-from ..results import Result, _jsonable, make_folder, os_cause, with_warnings, write_error
+from ..results import Result, _jsonable, atomic_write, make_folder, os_cause, with_warnings
 from ..solver.budget import Budget, whole_budget
 from .base import REGISTRY, Experiment, Field, register
 from .tapping import Tapping, TipRun
@@ -36,9 +35,6 @@ CANTILEVER_KEYS = {"f0": "Hz", "k": "N/m", "free_amplitude": "m", "Q1": "", "dri
 TIP_KEYS = {"R": "m", "hamaker": "J", "a0": "m"}
 EXPERIMENT_KEYS = {"setpoint": "", "z_c": "m", "velocity": "m/s", "dwell": "s"}    # tapping; ramp
 BASE_TYPES = ("tapping", "ramp")
-# the units of the static sample laws' parameters (tip_force:), as afm/scene.py reads them
-STATIC_UNITS = {"E_sample": "Pa", "E_tip": "Pa", "nu_sample": "", "nu_tip": "", "R": "m", "eta": "Pa*s",
-                "gamma0": "kg/s", "z0": "m"}
 _VARY_NAME = re.compile(r"[A-Za-z_]\w*(\.[A-Za-z_]\w*)?")     # setpoint, f0, cantilever.k, parameters.k_e
 SUMMARY_COLUMNS = ["amplitude", "phase_deg", "setpoint", "dissipated_energy", "dashpot_dissipation", "vdw_work",
                    "cleveland_dissipation", "virial", "virial_estimate", "max_force", "max_reaction",
@@ -298,7 +294,8 @@ def _vary_units(model, targets):
 def _parameter_unit(model, name):
     """The unit of a model parameter: that of the element parameters that use it (None: any)."""
     if model.network is None:
-        return STATIC_UNITS.get(name)
+        from ..network.static import UNITS
+        return UNITS.get(name)
     units = {el.kind.params.get(p) for el in model.network.elements for p, ref in el.refs.items() if ref == name}
     units.discard(None)
     return units.pop() if len(units) == 1 else None
@@ -343,7 +340,7 @@ def _point_file(store, i, key):
 def _stored_points(store, tasks):
     """The valid stored points of ``tasks`` (index -> point); anything else is recomputed. Removes the
     temporaries of points that were being written when a run was stopped."""
-    for f in Path(store).glob(POINT_FILES + ".tmp"):
+    for f in Path(store).glob(f".{POINT_FILES}.tmp"):       # (results.atomic_write's temporaries)
         f.unlink(missing_ok=True)
     out = {}
     for i, given, key in tasks:
@@ -391,14 +388,8 @@ def _chains(tasks):
 def store_point(store, i, key, res):
     if store is None:
         return
-    f = _point_file(store, i, key)
-    tmp = f.with_suffix(f".{os.getpid()}.tmp")
-    try:
-        tmp.write_text(json.dumps(_jsonable(res)))
-        tmp.replace(f)                      # atomic: a point is stored whole or not at all
-    except OSError as err:
-        tmp.unlink(missing_ok=True)
-        raise write_error(f, err) from None
+    text = json.dumps(_jsonable(res))
+    atomic_write(_point_file(store, i, key), lambda fh: fh.write(text))     # a point is stored whole or not at all
 
 
 def _failed_point(given, targets, err, kind="tapping"):

@@ -564,10 +564,9 @@ def _static_split(r):
     """Conservative (DMT + van der Waals) and dissipative parts of a static law's force over its period."""
     P = r["period"]
     p = r["parameters"]
-    from ..network.elements import reduced_modulus
-    Es = reduced_modulus(p)
+    from ..network.static import hertz, repulsion
     delta = np.asarray(P["indentation"])
-    cons = np.asarray(P["F_vdw"]) + 4.0 / 3.0 * Es * np.sqrt(p["R"]) * np.clip(delta, 0, None) ** 1.5
+    cons = np.asarray(P["F_vdw"]) + repulsion(hertz(p), np.clip(delta, 0, None))
     diss = np.asarray(P["force"]) - cons
     return cons, diss
 

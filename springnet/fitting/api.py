@@ -203,7 +203,7 @@ def _fixed(spec):
     free = set(spec.free_names)
     if spec.model.is_static:
         from ..io.units import quantity
-        from ..io.model import STATIC_UNITS
+        from ..network.static import UNITS as STATIC_UNITS
         return {k: quantity(v, STATIC_UNITS.get(k), what=k) for k, v in spec.model.parameters.items() if k not in free}
     net = _build(spec.model)
     return {k: v for k, v in net.parameters.items() if k not in free}

@@ -28,7 +28,8 @@ import numpy as np
 
 from ..errors import SpringnetError, did_you_mean, unknown_key
 from ..io.loader import LineDict, LineList, check_keys, expect_text, kind_of, line_of, load_yaml_file, shorten
-from ..io.model import ModelSpec, check_static_law, spec_from_data, STATIC_UNITS
+from ..io.model import ModelSpec, check_static_law, spec_from_data
+from ..network.static import UNITS as STATIC_UNITS
 from ..io.units import human, quantity
 from ..io.columns import DataTable, read_table, table_from_columns
 from ..experiments.base import Field

@@ -7,6 +7,7 @@ from dataclasses import dataclass, field
 from pathlib import Path
 
 from ..errors import SpringnetError, did_you_mean, unknown_key
+from ..network.static import LAWS, PARAMETERS, range_problem
 from .loader import (LineDict, LineList, check_keys, expect_text, kind_of, load_yaml_file, load_yaml_text, shorten,
                      written_bool, yaml_bool_note)
 
@@ -22,10 +23,7 @@ TOP_KEYS = {     # the keys of a model or scene file, with what the docs and the
     "model": "scene file: the preset name or .yaml file of the model, whose parameters this file may override",
     "notes": "free text, ignored",
 }
-STATIC_LAWS = {
-    "dmt_garcia": ("E_sample", "E_tip", "nu_sample", "nu_tip", "R", "eta"),
-    "dmt_gotsmann": ("E_sample", "E_tip", "nu_sample", "nu_tip", "R", "gamma0", "z0"),
-}
+STATIC_LAWS = {name: law.params for name, law in LAWS.items()}     # law -> its parameters (network/static.py)
 MAX_ELEMENTS = 200         # deriving the equations (sympy) grows faster than the square of the nodes: a chain
                            # of 200 elements derives in ~20 s, one of 2000 did not in 5 minutes
 MODEL_SUFFIXES = (".yaml", ".yml")
@@ -266,13 +264,6 @@ def _scene(data, file, source_dir, chain):
     return base
 
 
-# the units and ranges of the static laws' parameters (afm/scene.py reads them in SI)
-STATIC_UNITS = {"E_sample": "Pa", "E_tip": "Pa", "nu_sample": "", "nu_tip": "", "R": "m", "eta": "Pa*s",
-                "gamma0": "kg/s", "z0": "m"}
-_POSITIVE = ("E_sample", "E_tip", "R", "z0")
-_NONNEGATIVE = ("eta", "gamma0")
-
-
 def check_static_law(spec: ModelSpec) -> None:
     """A static sample law's parameters: each of its unit and in its range (moduli, radius and decay length
     positive, damping not negative, Poisson ratios in (-1, 0.5]). Nothing for a network (graph.py checks
@@ -285,17 +276,14 @@ def check_static_law(spec: ModelSpec) -> None:
             continue
         pfile, pline = spec.parameter_lines.get(pname, (spec.file, None))
         where = {"file": pfile, "line": pline, "context": f"tip_force {spec.tip_force}"}
+        unit = PARAMETERS[pname].unit
         try:
-            v = quantity(spec.parameters[pname], STATIC_UNITS[pname], what=f"parameter '{pname}'")
+            v = quantity(spec.parameters[pname], unit, what=f"parameter '{pname}'")
         except SpringnetError as err:
             raise err.located(**where) from None
-        unit = f" {STATIC_UNITS[pname]}" if STATIC_UNITS[pname] else ""
-        if pname in _POSITIVE and not v > 0:
-            raise SpringnetError(f"parameter '{pname}' = {v:g}{unit} must be positive", **where)
-        if pname in _NONNEGATIVE and v < 0:
-            raise SpringnetError(f"parameter '{pname}' = {v:g}{unit} must not be negative", **where)
-        if pname.startswith("nu_") and not -1 < v < 0.5 + 1e-12:
-            raise SpringnetError(f"parameter '{pname}' = {v:g} must lie in (-1, 0.5]", **where)
+        problem = range_problem(f"parameter '{pname}'", v, unit, PARAMETERS[pname].range)
+        if problem:
+            raise SpringnetError(problem, **where)
 
 
 def _read_parameters(spec, data, file):

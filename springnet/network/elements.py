@@ -12,6 +12,7 @@ import sympy as sp
 from ..errors import SpringnetError
 from ..io.loader import kind_of
 from .expr import parse_expression
+from .static import HERTZ, PARAMETERS, hertz, repulsion, symbolic
 
 REGISTRY: dict[str, type["ElementType"]] = {}
 
@@ -29,6 +30,7 @@ class ElementType:
     param_docs: dict[str, str] = {}
     positive: tuple[str, ...] = ()       # parameters that must be > 0
     nonnegative: tuple[str, ...] = ()    # parameters that must be >= 0
+    poisson: tuple[str, ...] = ()        # Poisson ratios, in (-1, 0.5]
     primary: str | None = None           # the parameter that names the element in outputs
     extra_keys: tuple[str, ...] = ()     # YAML keys other than parameters
 
@@ -41,31 +43,13 @@ class ElementType:
     def parameter_unit(self, pname):
         return self.params.get(pname)
 
+    def range_of(self, pname):
+        """The parameter's range (a key of network.static.RANGES), None: any value."""
+        return "positive" if pname in self.positive else "nonnegative" if pname in self.nonnegative else \
+            "poisson" if pname in self.poisson else None
+
     def law(self, e, v, p):  # pragma: no cover - abstract
         raise NotImplementedError
-
-
-def reduced_modulus(p):
-    return 1 / ((1 - p["nu_tip"] ** 2) / p["E_tip"] + (1 - p["nu_sample"] ** 2) / p["E_sample"])
-
-
-def static_law(law: str, p: dict, g, v, a0, contact: bool, Es=None):
-    """A static sample law's force on the tip (``tip_force:``, docs/physics.md §6) at gap ``g`` and tip velocity
-    ``v``, without the tip's van der Waals attraction: ``(F_rep, F_diss)``, the DMT repulsion
-    (4/3) E* sqrt(R) delta^(3/2), delta = max(-g, 0), in contact, and García's (``dmt_garcia``, in contact) or
-    Gotsmann's (``dmt_gotsmann``, everywhere) damping. ``p``: the law's parameters (numbers or symbols),
-    ``a0`` the tip's intermolecular distance, ``Es`` the reduced modulus (default: from ``p``)."""
-    delta = sp.Max(-g, 0) if contact else sp.Integer(0)     # (RK stages may overshoot the contact event)
-    if contact:
-        Es = reduced_modulus(p) if Es is None else Es
-        rep = sp.Rational(4, 3) * Es * sp.sqrt(p["R"]) * delta ** sp.Rational(3, 2)
-    else:
-        rep = sp.Integer(0)
-    if law == "dmt_garcia":
-        diss = -p["eta"] * sp.sqrt(p["R"] * delta) * v if contact else sp.Integer(0)
-    else:
-        diss = -p["gamma0"] * sp.exp(-(g + a0) / p["z0"]) * v
-    return rep, diss
 
 
 @register
@@ -98,16 +82,14 @@ class Dashpot(ElementType):
 class DMT(ElementType):
     """Compression-only Hertz/DMT equilibrium spring: f = -(4/3) E* sqrt(R) delta^(3/2), delta = max(-e, 0)."""
     name = "dmt"
-    params = {"E_sample": "Pa", "E_tip": "Pa", "nu_sample": "", "nu_tip": "", "R": "m"}
-    param_docs = {"E_sample": "Young's modulus of the sample (positive)",
-                  "E_tip": "Young's modulus of the tip (positive)",
-                  "nu_sample": "Poisson ratio of the sample, in (-1, 0.5]",
-                  "nu_tip": "Poisson ratio of the tip, in (-1, 0.5]", "R": "tip radius (positive)"}
-    positive = ("E_sample", "E_tip", "R")
+    params = {k: PARAMETERS[k].unit for k in HERTZ}             # the static laws' Hertz parameters
+    param_docs = {k: PARAMETERS[k].described for k in HERTZ}
+    positive = tuple(k for k in HERTZ if PARAMETERS[k].range == "positive")
+    poisson = tuple(k for k in HERTZ if PARAMETERS[k].range == "poisson")
 
     def law(self, e, v, p):
-        delta = sp.Max(-e, 0)
-        return -sp.Rational(4, 3) * reduced_modulus(p) * sp.sqrt(p["R"]) * delta ** sp.Rational(3, 2)
+        m = symbolic()
+        return -repulsion(hertz(p, m=m), m.max0(-e), m)
 
 
 @register

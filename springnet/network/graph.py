@@ -17,6 +17,7 @@ from ..io.model import ModelSpec
 from ..io.units import implausible, quantity
 from .dimensions import check_dimensions
 from .elements import REGISTRY, Custom, split_rate, E_SYM, V_SYM
+from .static import range_problem
 
 GROUND = "ground"
 
@@ -151,16 +152,9 @@ def build_network(spec: ModelSpec) -> Network:
                 resolved[refs[pname]] = values[pname]
         for pname, value in values.items():
             _note_implausible(warnings, spec, es, pname, refs[pname], kind.params.get(pname), value, file, line, ctx)
-            unit = f" {kind.params[pname]}" if kind.params.get(pname) else ""
-            if pname in kind.positive and not value > 0:
-                problem = f"{pname} = {value:g}{unit} must be positive"
-            elif pname in kind.nonnegative and value < 0:
-                problem = f"{pname} = {value:g}{unit} must not be negative"
-            elif pname in ("nu_sample", "nu_tip") and not -1 < value < 0.5 + 1e-12:
-                problem = f"{pname} = {value:g} must lie in (-1, 0.5]"
-            else:
-                continue
-            raise SpringnetError(problem, **blame(spec, refs[pname], file, line, ctx))
+            problem = range_problem(pname, value, kind.params.get(pname), kind.range_of(pname))
+            if problem:
+                raise SpringnetError(problem, **blame(spec, refs[pname], file, line, ctx))
         label = es.name or (refs.get(kind.primary) if kind.primary else None) or f"{es.type}_{es.a}_{es.b}"
         base, n = str(label), 2
         label = base

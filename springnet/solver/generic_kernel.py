@@ -449,13 +449,10 @@ def pack(model, scene_P, n_modes, prescribed, data=None):
     P[17] = 1 if prescribed else 0
     spec = model.spec
     if spec.is_static:
-        from ..io.units import quantity
-        units = {"E_sample": "Pa", "E_tip": "Pa", "nu_sample": "", "nu_tip": "", "R": "m", "eta": "Pa*s",
-                 "gamma0": "kg/s", "z0": "m"}
-        v = {k: quantity(spec.parameters[k], units[k], what=k) for k in units if k in spec.parameters}
-        Es = 1.0 / ((1 - v["nu_tip"] ** 2) / v["E_tip"] + (1 - v["nu_sample"] ** 2) / v["E_sample"])
+        from ..network.static import LAWS, hertz
+        v = LAWS[spec.tip_force].values(spec.parameters)
         P[15] = _KIND[spec.tip_force]
-        P[21] = 4.0 / 3.0 * Es * np.sqrt(v["R"])
+        P[21] = hertz(v)
         P[22] = v["R"]
         P[23] = v.get("eta", 0.0)
         P[24] = v.get("gamma0", 0.0)

@@ -91,15 +91,7 @@ def test_read_only_folder_for_real(tmp_path):
 
 
 def test_disk_full_in_the_point_store(tmp_path, monkeypatch, fake_engine):
-    import pathlib
-    real = pathlib.Path.write_text
-
-    def write_text(self, *a, **kw):
-        if self.parent.name == "points":
-            real(self, "")
-            raise OSError(errno.ENOSPC, os.strerror(errno.ENOSPC), str(self))
-        return real(self, *a, **kw)
-    monkeypatch.setattr(pathlib.Path, "write_text", write_text)
+    _fail_open(monkeypatch, errno.ENOSPC, lambda folder, final: folder.name == "points")    # (results.atomic_write)
     out = tmp_path / "out"
     line = one_error_line(run_cli("simulate", write_scene(tmp_path / "s.yaml"), "--out", out, "--workers", "1"))
     assert line.startswith(f"error: cannot write {out}/points/point-") and line.endswith("no space left on device"), line
