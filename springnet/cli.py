@@ -35,12 +35,8 @@ def _parse_set(items):
 
 def cmd_simulate(args) -> int:
     from . import progress
-    if args.quiet:
-        progress.set_enabled(False)
-    try:
+    with progress.quiet(args.quiet):
         return _simulate(args)
-    finally:
-        progress.set_enabled(None)
 
 
 def _simulate(args) -> int:
@@ -285,13 +281,9 @@ def cmd_figures(args) -> int:
     """The paper's figures regenerated (springnet/figures): PNG, SVG and CSV into --out."""
     from . import progress
     from .figures import generate
-    if args.quiet:
-        progress.set_enabled(False)
-    try:
+    with progress.quiet(args.quiet):
         return generate(out=args.out, quick=args.quick, only=args.only, workers=parallel.workers(args.workers),
                         validation=args.validation)
-    finally:
-        progress.set_enabled(None)
 
 
 def cmd_warmup(args) -> int:

@@ -241,20 +241,13 @@ def _static_items(spec) -> list:
     return [dmt, damping]
 
 
-PREFIXED_UNITS = ("N/m", "N*s/m", "Pa", "Pa*s", "m", "s", "N", "J", "Hz")
 SUPERSCRIPT = str.maketrans("-0123456789", "⁻⁰¹²³⁴⁵⁶⁷⁸⁹")
 
 
 def _value(value, unit) -> str:
-    """``7.5 N/m``, ``50 µN·s/m``, ``0.3``; a unit without a sensible prefix keeps its value as %.3g."""
-    from .io.units import human
-    if unit is None:
-        return f"{value:.3g}"
-    if unit in ("", "1"):
-        return human(value, "")
-    if unit in PREFIXED_UNITS:
-        return _pretty_unit(human(value, unit))
-    return f"{value:.3g} {_pretty_unit(unit)}"
+    """``7.5 N/m``, ``50 µN·s/m``, ``0.3`` (io.units.parameter_text, its units written with · and superscripts)."""
+    from .io.units import parameter_text
+    return _pretty_unit(parameter_text(value, unit))
 
 
 def _pretty_unit(text: str) -> str:

@@ -5,6 +5,7 @@ a sweep's bar. Shown when stderr is a terminal (never in a pipe or a log file), 
 """
 from __future__ import annotations
 
+import contextlib
 import os
 import sys
 import time
@@ -18,7 +19,22 @@ def set_enabled(flag):
     _FORCED = flag
 
 
-def enabled() -> bool:
+@contextlib.contextmanager
+def quiet(flag: bool):
+    """A command's ``--quiet``: progress output off for the block when ``flag``; the default again after it."""
+    if flag:
+        set_enabled(False)
+    try:
+        yield
+    finally:
+        set_enabled(None)
+
+
+def enabled(asked: bool | None = None) -> bool:
+    """Whether progress is shown: ``asked`` (an API call's ``progress=``) when not None, else as forced
+    (``--quiet``), else SPRINGNET_PROGRESS, else whether stderr is a terminal."""
+    if asked is not None:
+        return bool(asked)
     if _FORCED is not None:
         return _FORCED
     from .environment import get
@@ -41,9 +57,9 @@ def say(message: str) -> None:
 class Status:
     """A single status line rewritten in place (at most every 0.2 s), cleared when done."""
 
-    def __init__(self, label: str):
+    def __init__(self, label: str, on: bool | None = None):
         self.label = label
-        self.on = enabled()
+        self.on = enabled(on)
         self._last = 0.0
 
     def update(self, text: str, force: bool = False) -> None:

@@ -5,6 +5,7 @@ from __future__ import annotations
 
 import sympy as sp
 
+from ..io.units import parameter_text
 from ..network.dimensions import parameter_units
 from ..network.elements import V_SYM
 from ..network.graph import own_symbol
@@ -75,7 +76,7 @@ def _element_values(spec, el, units) -> str:
         ref = el.refs.get(pname)
         unit = el.kind.parameter_unit(pname)
         unit = units.get(ref) if unit is None and ref else unit
-        text = _value(value, unit) if unit is not None else _as_written(spec, ref, value)
+        text = parameter_text(value, unit, DIGITS) if unit is not None else _as_written(spec, ref, value)
         symbol = ref or own_symbol(pname, el.index, spec.parameters)
         parts.append(f"{pname} = {symbol} = {text}" if symbol != pname else f"{pname} = {text}")
     return ", ".join(parts)
@@ -87,7 +88,7 @@ def _static_values(spec):
     from ..io.units import quantity
     for name, raw in spec.parameters.items():
         unit = STATIC_UNITS.get(name)
-        yield name, _value(quantity(raw, unit, what=name), unit) if unit is not None else str(raw)
+        yield name, parameter_text(quantity(raw, unit, what=name), unit, DIGITS) if unit is not None else str(raw)
 
 
 def _static_law_lines(spec, latex) -> list[str]:
@@ -115,15 +116,8 @@ def _static_law_lines(spec, latex) -> list[str]:
             rows.append(["", f"  = {fmt(sp.N(numeric, DIGITS))}"])
     lines += _columns(rows, sep=" ")
     es_law = reduced_modulus(symbols)
-    lines += _columns([["E_star", f"= {fmt(es_law)} = {_value(float(es_value), 'Pa')}"]])
+    lines += _columns([["E_star", f"= {fmt(es_law)} = {parameter_text(float(es_value), 'Pa', DIGITS)}"]])
     return lines
-
-
-def _value(value, unit) -> str:
-    from ..io.units import human
-    if unit.startswith("kg"):          # a damping in kg/s reads best as written (3e-07 kg/s, not 300 µg/s)
-        return f"{value:.{DIGITS}g} {unit}"
-    return human(value, "" if unit == "1" else unit, digits=DIGITS)
 
 
 def _as_written(spec, ref, value) -> str:

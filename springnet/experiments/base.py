@@ -17,7 +17,7 @@ class _Registry(Mapping):
     sweep's process pools); names, ``in`` and iteration need no import, and iterate in MODULES order."""
 
     # the module of springnet.experiments that registers each type
-    MODULES = {"relaxation": "relaxation", "creep": "creep", "dynamic": "dynamic", "tapping": "tapping",
+    MODULES = {"relaxation": "bench", "creep": "bench", "dynamic": "dynamic", "tapping": "tapping",
                "prescribed": "prescribed", "sweep": "sweep", "ramp": "ramp", "approach": "approach"}
 
     def __init__(self):

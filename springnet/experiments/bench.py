@@ -1,7 +1,8 @@
-"""Shared machinery of the bench experiments (relaxation, creep): a step input on one phase.
+"""The bench experiments, relaxation and creep: a step input on one phase (docs/physics.md §4).
 
-A linear phase is solved exactly (matrix exponential); any other by solve_ivp
-at a tolerance the user sets.
+Relaxation: the probe is held at 0 until t_step, then at ``displacement``; the force to hold it. Creep: a
+constant external force on the probe from t_step on; the surface position. A linear phase is solved exactly
+(matrix exponential); any other by solve_ivp at a tolerance the user sets.
 """
 from __future__ import annotations
 
@@ -11,7 +12,8 @@ import numpy as np
 
 from ..errors import SimulationError
 from ..solver.budget import Budget
-from .base import MAX_EVALUATIONS
+from ..results import Result
+from .base import MAX_EVALUATIONS, MAX_POINTS, SOLVER_KEYS, Experiment, Field, check_step_times, register
 from ..solver.linear import step_response
 from ..solver.scipy_path import StopIntegration, guarded
 
@@ -121,3 +123,84 @@ def step_timeseries(model, phase, Y, W, t, first: dict) -> dict:
         if k.startswith(("force_", "power_")):
             ts[k] = v
     return ts
+
+
+class StepExperiment(Experiment):
+    """A step of one input at t_step on one phase, sampled at a time grid: ``fields`` from :meth:`step_fields`;
+    a subclass says which phase, the inputs before and after the step, the columns and the summary."""
+    phase = ""
+
+    @staticmethod
+    def step_fields(key: str, field: Field, t_step_doc: str) -> dict:
+        return {
+            key: field,
+            "t_step": Field("s", 0.0, doc=t_step_doc),
+            "duration": Field("s", required=True, doc="length of the run, from t = 0"),
+            "points": Field("", 2001, kind="int", maximum=MAX_POINTS, doc="number of sample times"),
+            "spacing": Field(None, "linear", kind="str", choices=("linear", "log"),
+                             doc="linear, or log: points log-spaced over six decades after t_step"),
+            "times": Field("s", None, kind="list", doc="sample times instead of points and spacing"),
+            "solver": Field(None, None, kind="mapping", fields=SOLVER_KEYS,
+                            doc="integrator of a nonlinear network (solver keys)"),
+        }
+
+    def parse(self, raw, file=None):
+        return check_step_times(super().parse(raw, file), raw, file, f"experiment {self.name}")
+
+    def run(self, model, p, times=None):
+        phase = model.phase(self.phase)
+        t = time_grid(p["duration"], p["t_step"], p["points"], times if times is not None else p["times"],
+                      p["spacing"])
+        before, after_step, scale = self.inputs(model, p)
+        Y, W, info = step_run(phase, before, after_step, p["t_step"], t, model.solver_options(p), state_scale=scale)
+        ts = step_timeseries(model, phase, Y, W, t, self.columns(W))
+        summary = self.summary(model, ts, t >= p["t_step"])
+        if phase.implicit:
+            summary["constraint_residual"] = phase.max_residual
+        return Result(self.name, model.name, ts, summary), info
+
+
+@register
+class Relaxation(StepExperiment):
+    """Stress relaxation: the probe held at 0, stepped to displacement at t_step; the force F(t) to hold it."""
+    name = "relaxation"
+    phase = "held"
+    fields = StepExperiment.step_fields("displacement", Field("m", required=True, doc="probe step, e.g. -5 nm"),
+                                        "time of the step (the probe is at 0 before)")
+
+    def inputs(self, model, p):
+        u1 = p["displacement"]
+        return [0.0, 0.0], [u1, 0.0], max(abs(u1), 1e-12)
+
+    def columns(self, W):
+        return {"force": "reaction", "surface": "surface"}
+
+    def summary(self, model, ts, after):
+        F = ts["force"]
+        return {
+            "initial_force": float(F[after][0]) if after.any() else 0.0,
+            "final_force": float(F[-1]),
+            "relaxed_fraction": float(1 - F[-1] / F[after][0]) if after.any() and F[after][0] != 0 else 0.0,
+            "relaxation_times": model.relaxation_times(),
+        }
+
+
+@register
+class Creep(StepExperiment):
+    """Creep: a constant force on the probe from t_step on; the surface position x(t)."""
+    name = "creep"
+    phase = "free"
+    fields = StepExperiment.step_fields("force", Field("N", required=True, doc="applied force, e.g. -35 nN (downward)"),
+                                        "time the force is switched on")
+
+    def inputs(self, model, p):
+        F = p["force"]
+        return [0.0], [F], max(abs(F) / max(model.static_stiffness_estimate(), 1e-30), 1e-15)
+
+    def columns(self, W):
+        return {"surface": "surface", "force": W[0]}
+
+    def summary(self, model, ts, after):
+        x = ts["surface"]
+        return {"instant_displacement": float(x[after][0]) if after.any() else 0.0,
+                "final_displacement": float(x[-1])}

@@ -636,8 +636,7 @@ def _progress(total, done, progress):
     """The sweep's bar on stderr (counting resumed points, rating only those computed now): on a terminal,
     or when asked (springnet.progress)."""
     from .. import progress as shown
-    show = progress if progress is not None else shown.enabled()
-    if not show:
+    if not shown.enabled(progress):
         return _NoBar()
     from tqdm import tqdm
     return tqdm(total=total, initial=done, desc="sweep", unit="point", file=sys.stderr)

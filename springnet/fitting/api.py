@@ -82,10 +82,7 @@ def run_fit(spec: FitSpec, workers=1, show_progress=None) -> FitResult:
     """Fit ``spec`` (a parsed fit file): every start, then the statistics of the best."""
     from .. import __version__
     t0 = time.perf_counter()
-    show = progress.enabled() if show_progress is None else show_progress
-    status = progress.Status(f"fit {spec.model.name}") if show else None
-    if status is not None:
-        status.on = True
+    status = progress.Status(f"fit {spec.model.name}", show_progress) if progress.enabled(show_progress) else None
     problem = Problem(spec, workers=workers, jacobian=spec.jacobian, deadline=t0 + spec.max_wall_time,
                       status=status)
     try:

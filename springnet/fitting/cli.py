@@ -39,12 +39,8 @@ def _digest(spec, compare):
 
 def run(args) -> int:
     from .. import progress
-    if args.quiet:
-        progress.set_enabled(False)
-    try:
+    with progress.quiet(args.quiet):
         return _run(args)
-    finally:
-        progress.set_enabled(None)
 
 
 def _run(args) -> int:

@@ -287,6 +287,22 @@ def prefixed(value: float, unit: str) -> tuple[float, str]:
     return 10.0 ** power, PREFIXES[power] + unit
 
 
+PREFIXED = ("N/m", "N*s/m", "Pa", "Pa*s", "m", "s", "N", "J", "Hz")     # units an SI prefix reads right on
+
+
+def parameter_text(value, unit: str | None, digits: int = 3) -> str:
+    """A parameter's value with its unit (``show``, the schematics): an SI prefix on the units of
+    :data:`PREFIXED` ('7.5 N/m', '50 µN*s/m'), none on others ('3e-07 kg/s', '2 m**2/s': a prefix on their
+    first symbol would misread them); dimensionless ('' or '1') bare, ``unit`` None the number alone."""
+    if unit is None:
+        return f"{value:.{digits}g}"
+    if unit in ("", "1"):
+        return human(value, "", digits=digits)
+    if unit in PREFIXED:
+        return human(value, unit, digits=digits)
+    return f"{value:.{digits}g} {unit}"
+
+
 def _significant(value: float, digits: int) -> str:
     """``value`` to ``digits`` significant digits, no trailing zeros, no exponent for 1e-4 <= |value| < 1e15."""
     rounded = float(f"{value:.{digits - 1}e}")

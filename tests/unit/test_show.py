@@ -52,7 +52,7 @@ def test_element_values_carry_units():
 
 def test_custom_law_parameters_carry_the_units_the_law_implies():
     text = show("examples/custom_cubic_creep.yaml")
-    assert re.search(r"k = 5 N/m, k3 = 200 PN/m\^3", text), text
+    assert re.search(r"k = 5 N/m, k3 = 2e\+17 N/m\^3", text), text     # (no SI prefix on N/m^3: io.units.PREFIXED)
 
 
 def test_static_law_values_carry_units_and_align():
