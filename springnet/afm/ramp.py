@@ -203,7 +203,7 @@ class Phase:
 
 
 class _NetworkFns:
-    """Fast evaluations of a network phase at (y, w), one Newton solve of its algebraic nodes per call:
+    """Fast evaluations of a network phase at (y, w), its algebraic nodes solved once per call:
     the state rates, the surface, its rate (through the states, ``rate``, and through the inputs,
     ``sens`` = d x_surface / d w), the original elements' reaction on the probe, the dashpot power;
     and the positions of every node."""
@@ -234,24 +234,8 @@ class _NetworkFns:
         self.pos = phase._pos
 
     def _args(self, y, w):
-        """The phase's arguments (y, z, w): one algebraic unknown (the dmt node of snls) by a scalar Newton
-        iteration from the last solution, else (or if that does not converge) the phase's own solver."""
-        ph = self.phase
-        if not ph.implicit:
-            return (*y, *w)
-        if ph.nz == 1:
-            z = float(ph._z_last[0])
-            for _ in range(50):
-                g = float(ph._G(*y, z, *w)[0])
-                j = float(np.asarray(ph._J(*y, z, *w), dtype=float).reshape(-1)[0])
-                if not j:
-                    break
-                dz = g / j
-                z -= dz
-                if abs(dz) <= 4e-16 * max(abs(z), 1e-30):
-                    ph._z_last = np.array([z])
-                    return (*y, z, *w)
-        return ph._full_args(y, w)
+        """The phase's arguments (y, z, w), its algebraic nodes solved by the phase (CompiledPhase.solve_z)."""
+        return self.phase._full_args(y, w)
 
     def __call__(self, y, w):
         """(state rates, x_surface, its rate through the states, R_c, dashpot power, [d x_surface/d w])."""

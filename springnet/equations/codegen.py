@@ -7,6 +7,7 @@ solved by Newton's method on every evaluation, to round-off.
 from __future__ import annotations
 
 import functools
+import math
 
 import numpy as np
 import sympy as sp
@@ -74,33 +75,68 @@ class CompiledPhase:
     def _J(self):
         return _lambdify(self._args, self._residual[1].tolist())
 
+    @functools.cached_property
+    def _GJ(self):
+        """(G, its Jacobian) in one evaluation (common subexpressions shared)."""
+        return _lambdify(self._args, [list(self._residual[0]), self._residual[1].tolist()])
+
+    def _residual_and_jacobian(self, y, z, w):
+        g, J = self._GJ(*y, *z, *w)
+        return np.asarray(g, dtype=float).reshape(self.nz), np.atleast_2d(np.asarray(J, dtype=float))
+
     # -- algebraic unknowns
     def solve_z(self, y, w, z0=None):
-        """Newton's method on G(y, z, w) = 0 (then a bracketing fallback for one unknown)."""
+        """Newton's method on G(y, z, w) = 0 from the last solution (``z0``), to round-off: |dz| <= 1e-15 |z|
+        (one unknown, the dmt node of snls, in scalar arithmetic: the force ramps call this on every
+        evaluation); then a bracketing fallback for one unknown, a root finder for several. Every caller of
+        a phase's algebraic nodes comes here (the bench experiments, the force ramps)."""
         z = np.array(self._z_last if z0 is None else z0, dtype=float)
-        for _ in range(60):
-            g = np.asarray(self._G(*y, *z, *w), dtype=float)
-            J = np.atleast_2d(np.asarray(self._J(*y, *z, *w), dtype=float))
-            try:
-                dz = np.linalg.solve(J, g)
-            except np.linalg.LinAlgError:
-                break
-            z = z - dz
-            if np.all(np.abs(dz) <= 1e-15 * np.maximum(np.abs(z), 1e-9)) or np.all(dz == 0):
-                break
+        exhausted = False                   # 60 steps without reaching round-off
+        if self.nz == 1:
+            zs = float(z[0])
+            for _ in range(60):
+                g, J = self._GJ(*y, zs, *w)
+                g, j = float(g[0]), float(J[0][0])
+                if not j:
+                    break
+                dz = g / j
+                zs -= dz
+                if abs(dz) <= 1e-15 * max(abs(zs), 1e-9) or dz == 0:
+                    # converged: the residual before this last step bounds the one after it (no evaluation more)
+                    self._record(abs(g) / (abs(j) * max(abs(zs), 1e-12)), np.array([zs]))
+                    return self._z_last
+            else:
+                exhausted = True
+            z = np.array([zs])
         else:
+            for _ in range(60):
+                g, J = self._residual_and_jacobian(y, z, w)
+                try:
+                    dz = np.linalg.solve(J, g)
+                except np.linalg.LinAlgError:
+                    break
+                z = z - dz
+                if np.all(np.abs(dz) <= 1e-15 * np.maximum(np.abs(z), 1e-9)) or np.all(dz == 0):
+                    break
+            else:
+                exhausted = True
+        if exhausted:
             z = self._fallback(y, w, z)
-        g = np.asarray(self._G(*y, *z, *w), dtype=float)
-        jn = np.max(np.abs(np.atleast_2d(np.asarray(self._J(*y, *z, *w), dtype=float))))
-        scale = jn * max(np.max(np.abs(z)), 1e-12)
-        res = float(np.max(np.abs(g)) / scale) if scale > 0 else float(np.max(np.abs(g)))
-        if not np.isfinite(res) or res > 1e-6:
+        g, J = self._GJ(*y, *z, *w)
+        size = lambda a: max(abs(float(x)) for x in np.ravel(a))        # (plain floats: called per evaluation)
+        scale = size(J) * max(size(z), 1e-12)
+        res = size(g) / scale if scale > 0 else size(g)
+        if not math.isfinite(res) or res > 1e-6:
             z = self._fallback(y, w, z)
-            g = np.asarray(self._G(*y, *z, *w), dtype=float)
-            res = float(np.max(np.abs(g)) / scale) if scale > 0 else float(np.max(np.abs(g)))
-        self.max_residual = max(self.max_residual, res)
-        self._z_last = z
+            g = self._G(*y, *z, *w)
+            res = size(g) / scale if scale > 0 else size(g)
+        self._record(res, z)
         return z
+
+    def _record(self, res, z):
+        if res > self.max_residual:
+            self.max_residual = res
+        self._z_last = z
 
     def _fallback(self, y, w, z):
         from scipy import optimize      # (imported on use: it is the slowest import of a run's start)

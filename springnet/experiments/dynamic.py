@@ -1,11 +1,8 @@
 """Dynamic test: complex stiffness K*(w) = K' + i K'' at the probe, exact to round-off at every w.
 
-K* is the force one must apply per unit probe displacement u e^{iwt} in steady state. It is the
-Schur complement at the probe of the network's nodal matrix Z(w) = K + i w C (element stiffnesses
-and damping coefficients stamped on the nodes they join, ground removed):
-K* = Z_pp - Z_pI Z_II^{-1} Z_Ip, one complex linear solve per frequency. No state-space
-realisation is involved, so a fluid network's K*(w -> 0) does not depend on round-off left in
-a zero eigenvalue. A nonlinear network is linearised about its rest state (said in the summary).
+K* is the force one must apply per unit probe displacement u e^{iwt} in steady state, from the network's
+nodal form (springnet/network/nodal.py: one complex linear solve per frequency, no state-space
+realisation). A nonlinear network is linearised about its rest state (said in the summary).
 """
 from __future__ import annotations
 
@@ -99,82 +96,26 @@ def _slope(expr, at=0.0):
 
 
 class NodalForm:
-    """The linear(ised) network as element admittances y = k + i w c between nodes.
-
-    With the probe displaced by 1, the unknowns are the internal nodes' displacements *relative to the
-    probe*, u = 1 - x: their equations Z_II u = g have as right-hand side each node's admittance to
-    ground (its row sum of the nodal matrix, summed from the elements, not cancelled), and
-    K* = sum of the probe's element admittances times their extensions (1 to ground, u_j to node j).
-    The Schur complement Z_pp - Z_pI Z_II^-1 Z_Ip equals it, but subtracts nearly equal numbers where
-    the internal nodes follow the probe (a fluid network at low frequency: K* -> 0)."""
+    """The linear(ised) network as element admittances y = k + i w c between nodes (network.nodal: K*(w)
+    exact at every w), with the exact loss tangent's peak."""
 
     def __init__(self, net):
-        nodes = net.nodes
-        self.probe = net.probe
-        inner = [n for n in nodes if n != net.probe]
-        idx = {n: i for i, n in enumerate(inner)}
-        m = len(inner)
-        self.K = np.zeros((m, m))
-        self.C = np.zeros((m, m))
-        self.gk = np.zeros(m)           # admittance of each internal node to ground (k, c parts)
-        self.gc = np.zeros(m)
-        self.pk = np.zeros(m)           # admittance between the probe and each internal node
-        self.pc = np.zeros(m)
-        self.p0 = np.zeros(2)           # probe to ground
+        from ..network.nodal import Nodal, incidence
+        self.nodal = Nodal(incidence(net)[1])
         self.linearised = not net.is_linear
-        for el in net.elements:
-            k = _slope(el.f0)
-            c = float(complex(sp.sympify(el.f1).xreplace({E_SYM: 0}).evalf()).real) if el.f1 != 0 else 0.0
-            ends = sorted((el.a, el.b), key=lambda n: (n == net.probe, n == "ground"))
-            a, b = ends                  # a: an internal node if there is one; b: probe or ground last
-            if a in idx and b in idx:
-                i, j = idx[a], idx[b]
-                for M, v in ((self.K, k), (self.C, c)):
-                    M[i, i] += v
-                    M[j, j] += v
-                    M[i, j] -= v
-                    M[j, i] -= v
-            elif a in idx:
-                i = idx[a]
-                self.K[i, i] += k
-                self.C[i, i] += c
-                if b == "ground":
-                    self.gk[i] += k
-                    self.gc[i] += c
-                else:
-                    self.pk[i] += k
-                    self.pc[i] += c
-            else:                        # probe - ground
-                self.p0 += (k, c)
+        kc = [(_slope(el.f0), float(complex(sp.sympify(el.f1).xreplace({E_SYM: 0}).evalf()).real) if el.f1 != 0
+               else 0.0) for el in net.elements]
+        self.k = np.array([k for k, _ in kc], dtype=float)
+        self.c = np.array([c for _, c in kc], dtype=float)
 
     def complex_stiffness(self, omega):
         """K*(w) at every angular frequency of ``omega`` (an array)."""
-        omega = np.ravel(np.asarray(omega, dtype=float))
-        out = np.empty(omega.size, dtype=complex)
-        for n, w in enumerate(omega):
-            val = self.p0[0] + 1j * w * self.p0[1]
-            if self.K.size:
-                u = np.linalg.solve(self.K + 1j * w * self.C, self.gk + 1j * w * self.gc)
-                val = val + (self.pk + 1j * w * self.pc) @ u
-            out[n] = val
-        return out
+        return self.nodal.complex_stiffness(self.k, self.c, omega)[0]
 
     def complex_stiffness_slope(self, omega):
-        """(K*(w), dK*/dw) at every angular frequency of ``omega``: with Z = K + i w C and u = Z^-1 g(w),
-        du/dw = Z^-1 (i g_c - i C u), exact as K* itself."""
-        omega = np.ravel(np.asarray(omega, dtype=float))
-        val = np.empty(omega.size, dtype=complex)
-        slope = np.empty(omega.size, dtype=complex)
-        for n, w in enumerate(omega):
-            v, d = self.p0[0] + 1j * w * self.p0[1], 1j * self.p0[1]
-            if self.K.size:
-                Z = self.K + 1j * w * self.C
-                u = np.linalg.solve(Z, self.gk + 1j * w * self.gc)
-                du = np.linalg.solve(Z, 1j * self.gc - 1j * (self.C @ u))
-                p = self.pk + 1j * w * self.pc
-                v, d = v + p @ u, d + 1j * (self.pc @ u) + p @ du
-            val[n], slope[n] = v, d
-        return val, slope
+        """(K*(w), dK*/dw) at every angular frequency of ``omega``: dK*/dw is the derivative along (i c, 0)."""
+        K, d = self.nodal.complex_stiffness(self.k, self.c, omega, along=[(1j * self.c, np.zeros_like(self.c))])
+        return K, d[0]
 
     def peak_loss_tangent(self, f, tan):
         """The largest loss tangent K''/K' over [min f, max f] and its frequency (Hz), not the grid's largest
@@ -220,8 +161,5 @@ class NodalForm:
         return tan, slope
 
     def static_stiffness(self) -> float:
-        """K*(0) (internal nodes held by no spring carry no static force: pseudo-inverse)."""
-        val = self.p0[0]
-        if self.K.size:
-            val += self.pk @ (np.linalg.pinv(self.K, rcond=1e-13) @ self.gk)
-        return float(val)
+        """K*(0)."""
+        return self.nodal.static_stiffness(self.k)

@@ -22,9 +22,8 @@ whatever the values. Both bases come from the structure alone (an SVD of a 0/±1
 respect to each parameter come from one complex-step evaluation each (the element coefficients'
 derivatives are sympy's, exact): ``dA = Im A(k + i h dk) / h`` with h = 1e-30, exact to round-off. The
 response's derivative ``S_j = da/dp_j`` obeys ``S_j' = A S_j + A_j a + b_j`` and is solved, exactly,
-together with ``a`` as one block-triangular linear system. K*(w) and its derivative are the nodal
-formula of springnet.experiments.dynamic and its derivative
-``dK* = dy_p0 + dy_pI u + y_pI Z^-1 (dg - dZ u)``.
+together with ``a`` as one block-triangular linear system. K*(w) and its derivatives come from
+springnet/network/nodal.py, the dynamic experiment's engine.
 """
 from __future__ import annotations
 
@@ -33,23 +32,21 @@ import sympy as sp
 from scipy import linalg
 
 from ..errors import SpringnetError
-from ..network.elements import E_SYM, V_SYM
-from ..network.graph import GROUND
+from ..network.nodal import Nodal, incidence
 from ..solver.linear import step_response
 
 CSTEP = 1e-30          # complex step
 
 
 def linear_coefficients(net):
-    """[(element, k_expr, c_expr)] when every element is ``f = k e + c v`` (k, c free of e and v), else None."""
+    """[(element, k_expr, c_expr)] when the network is linear (network.graph.Element.linear_coefficients, in
+    the parameters' symbols), else None."""
     out = []
     for el in net.elements:
-        f0, f1 = sp.sympify(el.f0_sym), sp.sympify(el.f1_sym)
-        k = sp.diff(f0, E_SYM)
-        if (sp.simplify(f0.xreplace({E_SYM: 0})) != 0 or sp.diff(k, E_SYM) != 0 or sp.diff(f1, E_SYM) != 0
-                or V_SYM in (k.free_symbols | f1.free_symbols)):
+        kc = el.linear_coefficients(symbolic=True)
+        if kc is None:
             return None
-        out.append((el, k, f1))
+        out.append((el, *kc))
     return out
 
 
@@ -79,17 +76,11 @@ class LinearNetwork:
         self.symbols = symbols
         names = [s.name for s in symbols]
         self._arg_index = {n: i for i, n in enumerate(names)}
-        self.nodes = list(net.nodes)                      # probe first
-        index = {n: i for i, n in enumerate(self.nodes)}
-        n_all = len(self.nodes)
-        self.incidence = np.zeros((len(coeffs), n_all))
+        self.nodes, self.incidence = incidence(net)           # probe first
+        self.nodal = Nodal(self.incidence)
         self._k, self._c, self._dk, self._dc = [], [], [], []
         self.rate = np.zeros(len(coeffs), dtype=bool)
         for e, (el, k, c) in enumerate(coeffs):
-            if el.a != GROUND:
-                self.incidence[e, index[el.a]] += 1.0
-            if el.b != GROUND:
-                self.incidence[e, index[el.b]] -= 1.0
             self.rate[e] = c != 0
             self._k.append(sp.lambdify(symbols, k, "numpy"))
             self._c.append(sp.lambdify(symbols, c, "numpy"))
@@ -241,48 +232,11 @@ class LinearNetwork:
 
     # -- complex stiffness
     def complex_stiffness(self, values, omega, sensitivities=True):
-        """K*(w) at the probe (springnet.experiments.dynamic.NodalForm, vectorised over w) and dK*/dp_j."""
+        """K*(w) at the probe (network.nodal, as the dynamic experiment) and dK*/dp_j (shape (p, F))."""
         k, c, dk, dc = self.coefficients(values)
-        omega = np.asarray(omega, dtype=float)
-        y = k[None, :] + 1j * omega[:, None] * c[None, :]                    # (F, elements)
-        inner = list(range(1, len(self.nodes)))
-        inc = self.incidence
-        to_probe = inc[:, 0] != 0
-        # an element's ends other than the probe: internal ones (index into inner), ground when none
-        Zst = np.einsum("ei,ej->eij", inc[:, 1:], inc[:, 1:])                 # internal nodal stamps
-        ground = np.zeros((inc.shape[0], len(inner)))                         # node j - ground admittance map
-        probe_link = np.zeros((inc.shape[0], len(inner)))
-        p0 = np.zeros(inc.shape[0])
-        for e in range(inc.shape[0]):
-            ends = np.nonzero(inc[e, 1:])[0]
-            if to_probe[e] and ends.size == 0:
-                p0[e] = 1.0
-            elif to_probe[e]:
-                probe_link[e, ends[0]] = 1.0
-            elif ends.size == 1:
-                ground[e, ends[0]] = 1.0
-        Z = np.einsum("fe,eij->fij", y, Zst)
-        g = y @ ground
-        yp = y @ probe_link
-        K = y @ p0
-        if inner:
-            u = np.linalg.solve(Z, g[:, :, None])[:, :, 0]
-            K = K + np.einsum("fj,fj->f", yp, u)
-        if not sensitivities:
-            return K, None
-        p = len(self.free)
-        dK = np.zeros((p, omega.size), dtype=complex)
-        for j in range(p):
-            dy = dk[j][None, :] + 1j * omega[:, None] * dc[j][None, :]
-            dK[j] = dy @ p0
-            if inner:
-                dZ = np.einsum("fe,eij->fij", dy, Zst)
-                dg = dy @ ground
-                dyp = dy @ probe_link
-                rhs = dg - np.einsum("fij,fj->fi", dZ, u)
-                du = np.linalg.solve(Z, rhs[:, :, None])[:, :, 0]
-                dK[j] += np.einsum("fj,fj->f", dyp, u) + np.einsum("fj,fj->f", yp, du)
-        return K, dK
+        along = list(zip(dk, dc)) if sensitivities else []
+        K, dK = self.nodal.complex_stiffness(k, c, omega, along)
+        return K, (dK if sensitivities else None)
 
 
 # ---------------------------------------------------------------------------- sensitivities of a step response

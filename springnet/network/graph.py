@@ -50,6 +50,18 @@ class Element:
     def is_rate(self) -> bool:
         return self.f1 != 0
 
+    def linear_coefficients(self, symbolic: bool = False):
+        """``(k, c)`` when the law is ``f = k e + c v`` with k and c free of e and v (a linear element: what
+        "a linear network" means, every element so), else None. ``symbolic``: read off the law in the
+        parameters' symbols (k, c expressions in them), else the numeric law (k, c sympy numbers)."""
+        f0, f1 = (sp.sympify(self.f0_sym), sp.sympify(self.f1_sym)) if symbolic else \
+            (sp.sympify(self.f0), sp.sympify(self.f1))
+        k = sp.diff(f0, E_SYM)
+        if (sp.simplify(f0.xreplace({E_SYM: 0})) != 0 or sp.diff(k, E_SYM) != 0 or sp.diff(f1, E_SYM) != 0
+                or V_SYM in (k.free_symbols | f1.free_symbols)):
+            return None
+        return k, f1
+
     def nodes(self):
         return (self.a, self.b)
 
@@ -76,11 +88,9 @@ class Network:
 
     @property
     def is_linear(self) -> bool:
-        for el in self.elements:
-            f = el.f0 + el.f1 * V_SYM
-            if sp.diff(f, E_SYM, 2) != 0 or sp.diff(f, E_SYM, V_SYM) != 0:
-                return False
-        return True
+        """Every element linear (Element.linear_coefficients): K*(w) and the step responses in closed form. (A
+        phase's equations may be linear, PhaseSystem.linear, where a nonlinear element is out of its reach.)"""
+        return all(el.linear_coefficients() is not None for el in self.elements)
 
     def element(self, label):
         for el in self.elements:
