@@ -21,6 +21,7 @@ import time
 import numpy as np
 
 from ..solver.budget import WorkLimitExceeded
+from .setpoint import secant_slope
 from .tiprun import TipRun
 
 MAX_POINTS = 20_000          # z_c points of one approach (both directions)
@@ -108,11 +109,9 @@ class Approach:
         if self.warm and state is not None:
             A_prev = history[-1][1] if history else None
             A_pred = A_prev
-            if len(history) >= 2:
-                (z0, a0), (z1, a1) = history[-2], history[-1]
-                slope = (a1 - a0) / (z1 - z0) if z1 != z0 else 0.0
-                if abs(slope) <= self.jump_ratio:          # not across a jump
-                    A_pred = a1 + slope * (z - z1)
+            if len(history) >= 2:                          # (not across a jump: then the last amplitude)
+                slope = secant_slope(history[-2], history[-1], 0.0, lambda s: abs(s) <= self.jump_ratio)
+                A_pred = A_prev + slope * (z - history[-1][0])
             start = self.run.predicted(state, A_prev, A_pred) if A_prev else state
         t0 = time.perf_counter()
         summary, _ = self.run.tapping(z, record_samples=True, start=start, budget=budget)

@@ -124,6 +124,23 @@ def sample(machine, record, times):
     return obs, contact, modes, node_names, nodes
 
 
+def maximum_between(f, a, b):
+    """(max, argmax) of ``f`` on [a, b], a stretch of a dense output: Brent's bounded search (to 1e-12 of the
+    stretch) and both ends (a maximum may sit on a phase boundary, where a force jumps). The one refinement
+    of a maximum on the Python paths (scipy_path, prescribed runs, force ramps); the compiled kernels
+    golden-section each step to 1e-13 of its time, and the dynamic experiment's loss tangent, whose exact
+    slope it has, is refined to the root of that slope."""
+    from scipy import optimize      # (imported on use: it is the slowest import of a run's start)
+    res = optimize.minimize_scalar(lambda s: -f(s), bounds=(a, b), method="bounded",
+                                   options={"xatol": 1e-12 * (b - a) + 1e-300})
+    best, where = float(-res.fun), float(res.x)
+    for edge in (a, b):
+        v = f(edge)
+        if v > best:
+            best, where = float(v), edge
+    return best, where
+
+
 def refined_max(machine, record, times, values, which):
     """Maximum of an observable: best sample refined on the dense output of its segment."""
     if values.size == 0 or not np.isfinite(values).any():
@@ -137,18 +154,9 @@ def refined_max(machine, record, times, values, which):
         a, b = max(t0, best_t - dt), min(t1, best_t + dt)
         if b <= a:
             continue
-
-        def neg(s):
-            return -machine.observe(name, s, dense(s).reshape(-1))[OI[which]]
-        from scipy import optimize      # (imported on use: it is the slowest import of a run's start)
-        res = optimize.minimize_scalar(neg, bounds=(a, b), method="bounded",
-                                       options={"xatol": 1e-12 * (b - a) + 1e-18})
-        if -res.fun > best:
-            best, best_t = float(-res.fun), float(res.x)
-        for edge in (a, b):   # maxima can sit on a phase boundary (force jumps)
-            v = -neg(edge)
-            if v > best:
-                best, best_t = float(v), edge
+        v, t = maximum_between(lambda s: machine.observe(name, s, dense(s).reshape(-1))[OI[which]], a, b)
+        if v > best:
+            best, best_t = v, t
     return best, best_t
 
 

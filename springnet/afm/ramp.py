@@ -1149,18 +1149,17 @@ class RampRun:
 
     def _refine(self, step, j, key, sign):
         """The largest ``sign`` x observable (2: force, 3: indentation) between the steps next to step j."""
-        from scipy.optimize import minimize_scalar
+        from .observables import maximum_between
         tt, name, li, dense = step
         ph, leg = self.phases[name], self.legs[li]
         a, b = float(tt[max(j - 1, 0)]), float(tt[min(j + 1, len(tt) - 1)])
         field = "force" if key == 2 else "indentation"
 
-        def neg(s):
-            return -sign * ph.observe(s, np.asarray(dense(s), dtype=float)[:ph.n], leg)[field]
+        def value(s):
+            return sign * ph.observe(s, np.asarray(dense(s), dtype=float)[:ph.n], leg)[field]
         if not b > a:
-            return -neg(a)
-        res = minimize_scalar(neg, bounds=(a, b), method="bounded", options={"xatol": 1e-12 * (b - a) + 1e-300})
-        return max(-res.fun, -neg(a), -neg(b))
+            return value(a)
+        return maximum_between(value, a, b)[0]
 
     def _switch(self, name, t, y, q, leg, li):
         """The next phase at an event: node positions kept (the massless tip and the sample's algebraic

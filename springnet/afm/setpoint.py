@@ -105,6 +105,17 @@ def z_c_for_setpoint(run, target, z_guess=None, xtol=None, z_second=None, warm=F
     return best, len(cache)
 
 
+def secant_slope(p0, p1, fallback, accept=None):
+    """A continuation's predictor (approach curves, setpoint searches, a sweep's setpoint chains): the slope of
+    the secant through two points (x, y) of the curve followed, or ``fallback`` where they share their x or
+    ``accept`` refuses the slope (across a jump, or a secant that says nothing)."""
+    (x0, y0), (x1, y1) = p0, p1
+    if x1 == x0:
+        return fallback
+    slope = (y1 - y0) / (x1 - x0)
+    return slope if accept is None or accept(slope) else fallback
+
+
 def _predicted(run, start, zc, last, cache):
     """The previous orbit's state as the start at zc, its modes scaled to the predicted A_1 (a predictor
     step, as in approach curves): A_prev + slope (zc - last), the slope the secant of the two runs nearest
@@ -114,10 +125,8 @@ def _predicted(run, start, zc, last, cache):
         return start
     slope = 1.0
     near = sorted(cache, key=lambda z: abs(z - zc))[:2]
-    if len(near) == 2 and near[0] != near[1]:
-        s = (cache[near[0]]["amplitude"] - cache[near[1]]["amplitude"]) / (near[0] - near[1])
-        if 0 < s < 3:
-            slope = s
+    if len(near) == 2:
+        slope = secant_slope(*((z, cache[z]["amplitude"]) for z in near), 1.0, lambda s: 0 < s < 3)
     A_pred = A_prev + slope * (zc - last)
     if not (1 / 1.5 < A_pred / A_prev < 1.5):
         return start

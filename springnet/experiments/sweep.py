@@ -20,6 +20,7 @@ from pathlib import Path
 import numpy as np
 
 from ..afm.cantilever import DEFAULT_Q
+from ..afm.setpoint import secant_slope
 from ..errors import SimulationError, SpringnetError, did_you_mean
 from ..io.loader import LineDict, kind_of, shorten, where
 from ..io.loader import plain as _plain
@@ -472,9 +473,9 @@ def _run_point(spec, exp_raw, given, targets, file, keep_curve, cache, run, budg
     if "setpoint" in given:
         target = given["setpoint"]
         guess = None
-        if prev:
-            slope = ((prev[-1][1] - prev[-2][1]) / (prev[-1][0] - prev[-2][0])
-                     if len(prev) > 1 and prev[-1][0] != prev[-2][0] else tr.cant.free_amplitude)
+        if prev:            # (setpoint, z_c) of the chain's points so far: z_c predicted along their secant
+            A01 = tr.cant.free_amplitude
+            slope = secant_slope(prev[-2], prev[-1], A01) if len(prev) > 1 else A01
             guess = prev[-1][1] + slope * (target - prev[-1][0])
         found = {}
         z_c, evals = tr.z_c_for_setpoint(target, z_guess=guess if guess is not None else z_c,
