@@ -34,19 +34,19 @@ class _Printer(PythonCodePrinter):
         h0 = float(expr.args[1]) if len(expr.args) > 1 else 0.5
         return f"(1.0 if ({arg}) > 0 else ({h0!r} if ({arg}) == 0 else 0.0))"
 
-    def _print_Max(self, expr):
+    def _fold(self, name, expr):
+        """``name(name(a, b), c)``: Max and Min of several arguments as nested calls of two."""
         args = [self._print(a) for a in expr.args]
         out = args[0]
         for a in args[1:]:
-            out = f"max({out}, {a})"
+            out = f"{name}({out}, {a})"
         return out
 
+    def _print_Max(self, expr):
+        return self._fold("max", expr)
+
     def _print_Min(self, expr):
-        args = [self._print(a) for a in expr.args]
-        out = args[0]
-        for a in args[1:]:
-            out = f"min({out}, {a})"
-        return out
+        return self._fold("min", expr)
 
     def _print_Pow(self, expr, rational=False):
         # small constant powers as products and square roots: pow() is a library call (a dmt law's

@@ -123,6 +123,22 @@ def argmax_setpoint(sp, E):
     return None
 
 
+def setpoint_maxima(g):
+    """Per frequency of a dissipation grid (grid_of): the setpoint of its maximum (argmax_setpoint), or None."""
+    return [argmax_setpoint(g["setpoint"], g["E"][i]) for i in range(len(g["f0"]))]
+
+
+def maxima_text(g) -> str:
+    """'25 kHz: 0.412, 175 kHz: edge': the setpoint maxima of a grid, per frequency."""
+    return ", ".join(f"{f / 1e3:g} kHz: " + ("edge" if p is None else f"{p:.3f}") for f, p in zip(g["f0"], setpoint_maxima(g)))
+
+
+def maxima_shift_left(g) -> bool:
+    """Whether every frequency has a maximum inside the setpoint range, each at a lower setpoint than the last."""
+    p = setpoint_maxima(g)
+    return all(x is not None for x in p) and all(b < a for a, b in zip(p, p[1:]))
+
+
 def symmetry(t, f, t_star, half):
     """How symmetric (S) and antisymmetric (A) f is about t_star over |t - t_star| < half: S = |f(+) - f(-)| /
     (|f(+)| + |f(-)|), A = |f(+) + f(-)| / (|f(+)| + |f(-)|), in the RMS over the window (0: perfectly)."""

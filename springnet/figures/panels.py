@@ -107,11 +107,6 @@ HAMAKER0 = (("tip.hamaker", 0.0),)
 ONE_MODE = (("cantilever.Q", (220.0,)),)
 
 
-def _peaks_text(g):
-    return ", ".join(f"{f / kHz:g} kHz: " + ("edge" if p is None else f"{p:.3f}")
-                     for f, p in zip(g["f0"], [an.argmax_setpoint(g["setpoint"], g["E"][i]) for i in range(len(g["f0"]))]))
-
-
 def _fpeaks(g):
     """Per setpoint: the frequency of the largest value (kHz)."""
     return [float(g["f0"][int(np.nanargmax(g["E"][:, k]))]) / kHz if np.isfinite(g["E"][:, k]).any() else None
@@ -840,7 +835,7 @@ class _Dissipation:
                 f"fig{f}c_{m}_responses")
 
     @classmethod
-    def make_jobs(cls, quick):
+    def jobs(cls, quick):
         a, ai, b, c = cls.scenes()
         sp = chains(b, quick, cls.quick_f, cls.quick_sp)
         return {"fd": taps(a, quick, QUICK_FD), "freq": chains(ai, quick, QUICK_RANGE, QUICK_FREQ_SP, reuse=sp),
@@ -850,16 +845,16 @@ class _Dissipation:
     quick_sp = [0.3, 0.4, 0.5, 0.6, 0.7]
 
     @classmethod
-    def make_derive(cls, J, R):
+    def derive(cls, J, R):
         g = an.grid_of(J["sp"], R)
-        peaks = [an.argmax_setpoint(g["setpoint"], g["E"][i]) for i in range(len(g["f0"]))]
+        peaks = an.setpoint_maxima(g)
         fd = _fd_rows(J, R, "fd")
         freq = an.grid_of(J["freq"], R, setpoints=grid_setpoints(cls.scenes()[1], QUICK_FLAG(J), QUICK_FREQ_SP))
         return {"fd": fd, "freq": freq, "sp": g, "peaks": peaks, "resp": _fd_rows(J, R, "resp"),
                 "fd_minima": [an.fd_minima(r["period"]) for r in fd]}
 
     @classmethod
-    def make_tables(cls, d):
+    def tables(cls, d):
         f, m = cls.fig, cls.model
         out = {f"fig{f}a_inset_{m}_dissipation_vs_frequency.csv": _grid_cols(d["freq"]),
                f"fig{f}b_{m}_dissipation_vs_setpoint.csv": _grid_cols(d["sp"])}
@@ -875,7 +870,7 @@ class _Dissipation:
         return out
 
     @classmethod
-    def make_draw(cls, d):
+    def draw(cls, d):
         fig, (a, b, c) = dr.new(3, width=3.4, height=3.1)
         _fd_draw(a, d["fd"], "force–distance")
         _freq_inset(a, d["freq"])
@@ -893,18 +888,6 @@ class _Dissipation:
 class Fig7(_Dissipation):
     fig, model, name, nodes = "7", "nafion", "Nafion, $c_1 = c_2 = 10^{-5}$ N s/m", ("A", "B")
 
-    def jobs(quick):
-        return Fig7.make_jobs(quick)
-
-    def derive(J, R):
-        return Fig7.make_derive(J, R)
-
-    def tables(d):
-        return Fig7.make_tables(d)
-
-    def draw(d):
-        return Fig7.make_draw(d)
-
     def evidence(quick):
         f = [25e3, 175e3]
         return {"ev_h0": chains("fig7b_nafion_sweep", quick, f, Fig7.quick_sp, variant=HAMAKER0, f0=f)}
@@ -915,20 +898,12 @@ class Fig7(_Dissipation):
                     "the Cleveland estimate from amplitude and phase": an.grid_of(J["sp"], R, key="cleveland_dissipation"),
                     "a rerun without the attraction (tip.hamaker 0)": an.grid_of(J["ev_h0"], R)}
 
-        def peaks(g):
-            return [an.argmax_setpoint(g["setpoint"], g["E"][i]) for i in range(len(g["f0"]))]
-
         def inside(g):
-            p = peaks(g)
-            return all(x is not None and 0.4 <= x <= 0.5 for x in p)
-
-        def left(g):
-            p = peaks(g)
-            return all(x is not None for x in p) and all(b < a for a, b in zip(p, p[1:]))
-        parts = [f"{name}: {_peaks_text(g)}" for name, g in variants.items()]
+            return all(x is not None and 0.4 <= x <= 0.5 for x in an.setpoint_maxima(g))
+        parts = [f"{name}: {an.maxima_text(g)}" for name, g in variants.items()]
         good = [name for name, g in variants.items() if inside(g)]
-        lefts = sum(left(g) for g in variants.values())
-        pb = [x for x in peaks(base) if x is not None]
+        lefts = sum(an.maxima_shift_left(g) for g in variants.values())
+        pb = [x for x in an.setpoint_maxima(base) if x is not None]
         text = ("Maxima with other choices: " + "; ".join(parts) + ". "
                 + (f"They lie in [0.4, 0.5] with {', '.join(good)}. " if good else
                    "None of them brings every maximum into [0.4, 0.5] (E_ts: from "
@@ -942,18 +917,6 @@ class Fig7(_Dissipation):
 class Fig8(_Dissipation):
     fig, model, name, nodes = "8", "nafion", "Nafion, $c_1 = 0.5\\times10^{-5}$, $c_2 = 10^{-3}$ N s/m", ("A", "B")
     quick_f = [25e3, 75e3, 175e3]
-
-    def jobs(quick):
-        return Fig8.make_jobs(quick)
-
-    def derive(J, R):
-        return Fig8.make_derive(J, R)
-
-    def tables(d):
-        return Fig8.make_tables(d)
-
-    def draw(d):
-        return Fig8.make_draw(d)
 
     EV_F = [25e3, 50e3, 75e3, 100e3, 125e3, 175e3]
     EV_SP = [0.2, 0.4, 0.6, 0.8]
@@ -1052,18 +1015,14 @@ class Fig9:
 class Fig10(_Dissipation):
     fig, model, name, nodes = "10", "snls", "Standard nonlinear solid", ("n1",)
 
-    def jobs(quick):
+    @classmethod
+    def jobs(cls, quick):
         # with the SLS of Fig. 9c on the same grid: panel b is "similar to the SLS"
-        return dict(Fig10.make_jobs(quick), sls=chains("fig9c_sls_sweep", quick, Fig10.quick_f, Fig10.quick_sp))
+        return dict(super().jobs(quick), sls=chains("fig9c_sls_sweep", quick, cls.quick_f, cls.quick_sp))
 
-    def derive(J, R):
-        return dict(Fig10.make_derive(J, R), sls=an.grid_of(J["sls"], R))
-
-    def tables(d):
-        return Fig10.make_tables(d)
-
-    def draw(d):
-        return Fig10.make_draw(d)
+    @classmethod
+    def derive(cls, J, R):
+        return dict(super().derive(J, R), sls=an.grid_of(J["sls"], R))
 
 
 ORDER = ["fig1", "fig2", "figS1", "fig3", "figS2", "figS3", "fig4", "fig5", "fig6", "fig7", "fig8", "fig9", "fig10"]

@@ -48,17 +48,6 @@ def grid_text(g, what="setpoint chains") -> str:
     return f"{what}: {fs} × {ss}"
 
 
-def _peaks(g):
-    return [an.argmax_setpoint(g["setpoint"], g["E"][i]) for i in range(len(g["f0"]))]
-
-
-def peak_text(g) -> str:
-    return ", ".join(f"{f / kHz:g} kHz: " + ("edge" if p is None else f"{p:.3f}") for f, p in zip(g["f0"], _peaks(g)))
-
-
-def shifts_left(g) -> bool:
-    p = _peaks(g)
-    return all(x is not None for x in p) and all(b < a for a, b in zip(p, p[1:]))
 
 
 def frequency_maxima(g):
@@ -126,8 +115,8 @@ def monotone(g, statement, fig, panel, key, increasing=True):
 
 
 def left_shift(g, fig, panel, statement, key, what="setpoint chains"):
-    return Check(fig, panel, statement, "maximum (zero of the slope) at " + peak_text(g),
-                 verdict(shifts_left(g)), "agrees when every frequency has a maximum inside the setpoint range and "
+    return Check(fig, panel, statement, "maximum (zero of the slope) at " + an.maxima_text(g),
+                 verdict(an.maxima_shift_left(g)), "agrees when every frequency has a maximum inside the setpoint range and "
                  "it falls from one frequency to the next", key=key, measure="E_ts", grid=grid_text(g, what))
 
 
@@ -438,7 +427,7 @@ def fig7(d):
     near = whole and all(0.4 - half <= x <= 0.5 + half for x in p)
     out_of = [f"{f / kHz:g} kHz: {x:.3f}" for f, x in zip(g["f0"], d["peaks"]) if x is not None and not 0.4 <= x <= 0.5]
     out.append(Check("fig7", "b inset", "the maxima of the dissipation vs setpoint curves lie within 0.4 to 0.5 of "
-                     "A1/A01", "maximum (zero of the slope) at " + peak_text(g), verdict(inside, near),
+                     "A1/A01", "maximum (zero of the slope) at " + an.maxima_text(g), verdict(inside, near),
                      f"agrees when every maximum lies in [0.4, 0.5]; partly when every one lies within half a setpoint "
                      f"step ({half:g}) of it", key="nafion7_peak_range",
                      reason=(f"outside [0.4, 0.5]: {', '.join(out_of)}" + (f", within {half:g} of it" if near else ""))
@@ -583,14 +572,14 @@ def similar_to_sls(g, s):
     maximum inside the setpoint range, both maxima move left with frequency, and they lie close (within
     0.1 of A1/A01)."""
     common = [f for f in g["f0"] if f in list(s["f0"])]
-    pg = {f: p for f, p in zip(g["f0"], _peaks(g))}
-    ps = {f: p for f, p in zip(s["f0"], _peaks(s))}
+    pg = {f: p for f, p in zip(g["f0"], an.setpoint_maxima(g))}
+    ps = {f: p for f, p in zip(s["f0"], an.setpoint_maxima(s))}
     both = [f for f in common if pg[f] is not None and ps[f] is not None]
     close = [f for f in both if abs(pg[f] - ps[f]) <= 0.1]
     same_shape = bool(common) and len(both) == len(common)
     measured = "maximum against setpoint, SNLS / SLS: " + ", ".join(
         f"{f / kHz:g} kHz: {_fmt(pg[f], '', 3)} / {_fmt(ps[f], '', 3)}" for f in common)
-    moves = shifts_left(g) and shifts_left(s)
+    moves = an.maxima_shift_left(g) and an.maxima_shift_left(s)
     return Check("fig10", "b", "the dissipation against setpoint is similar to the SLS (Fig. 9c): a maximum that "
                  "moves to the left with frequency", measured,
                  verdict(same_shape and moves and len(close) == len(both), same_shape),
