@@ -94,12 +94,13 @@ def repulsion_energy(coefficient, delta, m=NUMERIC):
 
 
 class StaticLaw:
-    """One static sample law: its parameters (names, units, docs, ranges) and its force."""
+    """One static sample law: its parameters (names; their units, docs and ranges in PARAMETERS) and its force."""
+    damping_parameters: tuple[str, ...] = ()
+    damps_out_of_contact = False
 
-    def __init__(self, name: str, damping: tuple[str, ...], doc: str):
+    def __init__(self, name: str):
         self.name = name
-        self.params = HERTZ + damping
-        self.doc = doc
+        self.params = HERTZ + self.damping_parameters
 
     def values(self, parameters) -> dict:
         """The law's parameters in SI from a spec's ``parameters:`` (numbers or quantity strings)."""
@@ -110,9 +111,6 @@ class StaticLaw:
         """The damping coefficient gamma (kg/s), the dissipative force being -gamma v."""
         raise NotImplementedError
 
-    def damps_out_of_contact(self) -> bool:
-        raise NotImplementedError
-
     def force(self, p, g, v, a0, contact: bool, Es=None, m=None):
         """``(F_rep, F_diss)`` at gap ``g`` and tip velocity ``v`` in the phase ``contact`` (in contact: the
         repulsion of delta = max(-g, 0), as an integrator's stages may overshoot the contact event). ``p``: the
@@ -121,27 +119,25 @@ class StaticLaw:
         m = symbolic() if m is None else m
         delta = m.max0(-g) if contact else m.zero
         rep = repulsion(hertz(p, Es, m), delta, m) if contact else m.zero
-        diss = -self.damping(p, g, a0, delta, m) * v if contact or self.damps_out_of_contact() else m.zero
+        diss = -self.damping(p, g, a0, delta, m) * v if contact or self.damps_out_of_contact else m.zero
         return rep, diss
 
 
 class Garcia(StaticLaw):
+    """F_diss = -eta sqrt(R delta) dz/dt while delta > 0 (García)."""
+    damping_parameters = ("eta",)
+
     def damping(self, p, g, a0, delta, m=NUMERIC):
         return p["eta"] * m.sqrt(p["R"] * delta)
 
-    def damps_out_of_contact(self):
-        return False
-
 
 class Gotsmann(StaticLaw):
+    """F_diss = -gamma0 exp(-(g + a0)/z0) dz/dt, in contact and out of it (Gotsmann)."""
+    damping_parameters = ("gamma0", "z0")
+    damps_out_of_contact = True
+
     def damping(self, p, g, a0, delta, m=NUMERIC):
         return p["gamma0"] * m.exp(-(g + a0) / p["z0"])
 
-    def damps_out_of_contact(self):
-        return True
 
-
-LAWS = {law.name: law for law in (
-    Garcia("dmt_garcia", ("eta",), "F_diss = -eta sqrt(R delta) dz/dt while delta > 0 (García)"),
-    Gotsmann("dmt_gotsmann", ("gamma0", "z0"), "F_diss = -gamma0 exp(-(g + a0)/z0) dz/dt, in contact and out of it "
-                                                "(Gotsmann)"))}
+LAWS = {law.name: law for law in (Garcia("dmt_garcia"), Gotsmann("dmt_gotsmann"))}
