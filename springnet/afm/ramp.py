@@ -32,7 +32,8 @@ import numpy as np
 import sympy as sp
 
 from ..errors import SimulationError, SpringnetError
-from ..network.elements import E_SYM, reduced_modulus
+from ..network.elements import E_SYM
+from ..network.static import LAWS, NUMERIC, hertz, reduced_modulus, repulsion, repulsion_energy
 from ..network.graph import GROUND, Element, Network
 from ..solver.budget import Budget, WorkLimitExceeded
 from ..solver.scipy_path import StopIntegration, guarded
@@ -202,7 +203,7 @@ class Phase:
 
 
 class _NetworkFns:
-    """Fast evaluations of a network phase at (y, w), one Newton solve of its algebraic nodes per call:
+    """Fast evaluations of a network phase at (y, w), its algebraic nodes solved once per call:
     the state rates, the surface, its rate (through the states, ``rate``, and through the inputs,
     ``sens`` = d x_surface / d w), the original elements' reaction on the probe, the dashpot power;
     and the positions of every node."""
@@ -233,24 +234,8 @@ class _NetworkFns:
         self.pos = phase._pos
 
     def _args(self, y, w):
-        """The phase's arguments (y, z, w): one algebraic unknown (the dmt node of snls) by a scalar Newton
-        iteration from the last solution, else (or if that does not converge) the phase's own solver."""
-        ph = self.phase
-        if not ph.implicit:
-            return (*y, *w)
-        if ph.nz == 1:
-            z = float(ph._z_last[0])
-            for _ in range(50):
-                g = float(ph._G(*y, z, *w)[0])
-                j = float(np.asarray(ph._J(*y, z, *w), dtype=float).reshape(-1)[0])
-                if not j:
-                    break
-                dz = g / j
-                z -= dz
-                if abs(dz) <= 4e-16 * max(abs(z), 1e-30):
-                    ph._z_last = np.array([z])
-                    return (*y, z, *w)
-        return ph._full_args(y, w)
+        """The phase's arguments (y, z, w), its algebraic nodes solved by the phase (CompiledPhase.solve_z)."""
+        return self.phase._full_args(y, w)
 
     def __call__(self, y, w):
         """(state rates, x_surface, its rate through the states, R_c, dashpot power, [d x_surface/d w])."""
@@ -326,33 +311,33 @@ class StaticSample:
     """A static sample law (dmt_garcia, dmt_gotsmann): surface fixed at 0, g = z_tip."""
 
     def __init__(self, model):
-        from ..io.units import quantity
         spec = model.spec
-        units = {"E_sample": "Pa", "E_tip": "Pa", "nu_sample": "", "nu_tip": "", "R": "m", "eta": "Pa*s",
-                 "gamma0": "kg/s", "z0": "m"}
-        v = {k: quantity(spec.parameters[k], units[k], what=f"parameter {k}")
-             for k in units if k in spec.parameters}
-        self.law = spec.tip_force
+        self.law = LAWS[spec.tip_force]
+        self.p = v = self.law.values(spec.parameters)
         self.Es = float(reduced_modulus(v))
         self.R = v["R"]
-        self.eta = v.get("eta", 0.0) if self.law == "dmt_garcia" else 0.0
-        self.gamma0 = v.get("gamma0", 0.0) if self.law == "dmt_gotsmann" else 0.0
+        self.eta = v.get("eta", 0.0)
+        self.gamma0 = v.get("gamma0", 0.0)
         self.z0 = v.get("z0", 1.0)
-        self.hertz = 4.0 / 3.0 * self.Es * math.sqrt(self.R)
+        self.hertz = hertz(v, self.Es)
         # quasi-static Gotsmann damping: gamma(g) dz/dt = F(z, t) relaxes at k_1/gamma, 1e24/s far from the
         # surface; the damping is taken as at least gamma_floor (RampRun: 1e-12 k_1 times the approach time),
         # so the tip lags its equilibrium by at most 1e-12 of that time's worth of motion
         self.gamma_floor = 0.0
 
     def repulsion(self, delta):
-        return self.hertz * delta ** 1.5 if delta > 0 else 0.0
+        return repulsion(self.hertz, delta) if delta > 0 else 0.0
 
     def repulsion_energy(self, delta):
-        return 0.4 * self.hertz * delta ** 2.5 if delta > 0 else 0.0
+        return repulsion_energy(self.hertz, delta) if delta > 0 else 0.0
 
     def gotsmann(self, g, a0):
         """Gotsmann's damping coefficient gamma0 exp(-(g + a0)/z0) (kg/s)."""
-        return self.gamma0 * math.exp(-(g + a0) / self.z0)
+        return self.law.damping(self.p, g, a0, 0.0)
+
+    def force(self, g, v, a0, contact):
+        """The law's (F_rep, F_diss), numerically."""
+        return self.law.force(self.p, g, v, a0, contact, self.Es, NUMERIC)
 
 
 # --- quasi-static phases, network sample
@@ -667,18 +652,12 @@ class DynamicPhase(Phase):
             g = z - xs
             Fv = tip.vdw(g) if g > 0 else -tip.HR6 / tip.a0 ** 2
             return Fv, xs, xs_rate, p, 0.0, g, Fv, dy
-        s = self.s
         g = z
+        rep, diss = self.s.force(g, v, tip.a0, self.in_contact)
         if self.in_contact:
-            delta = max(-g, 0.0)
-            if s.eta > 0:
-                diss = -s.eta * math.sqrt(s.R * delta) * v
-            else:
-                diss = -s.gotsmann(g, tip.a0) * v
-            R = s.repulsion(delta) + diss
+            R = rep + diss
             return R - tip.adhesion, 0.0, 0.0, -diss * v, R, g, -tip.adhesion, np.zeros(0)
         Fv = -tip.HR6 / (max(g, 0.0) + tip.a0) ** 2
-        diss = -s.gotsmann(g, tip.a0) * v if s.gamma0 > 0 else 0.0
         return Fv + diss, 0.0, 0.0, -diss * v, 0.0, g, Fv, np.zeros(0)
 
     def rates(self, t, y, leg):
@@ -1170,18 +1149,17 @@ class RampRun:
 
     def _refine(self, step, j, key, sign):
         """The largest ``sign`` x observable (2: force, 3: indentation) between the steps next to step j."""
-        from scipy.optimize import minimize_scalar
+        from .observables import maximum_between
         tt, name, li, dense = step
         ph, leg = self.phases[name], self.legs[li]
         a, b = float(tt[max(j - 1, 0)]), float(tt[min(j + 1, len(tt) - 1)])
         field = "force" if key == 2 else "indentation"
 
-        def neg(s):
-            return -sign * ph.observe(s, np.asarray(dense(s), dtype=float)[:ph.n], leg)[field]
+        def value(s):
+            return sign * ph.observe(s, np.asarray(dense(s), dtype=float)[:ph.n], leg)[field]
         if not b > a:
-            return -neg(a)
-        res = minimize_scalar(neg, bounds=(a, b), method="bounded", options={"xatol": 1e-12 * (b - a) + 1e-300})
-        return max(-res.fun, -neg(a), -neg(b))
+            return value(a)
+        return maximum_between(value, a, b)[0]
 
     def _switch(self, name, t, y, q, leg, li):
         """The next phase at an event: node positions kept (the massless tip and the sample's algebraic

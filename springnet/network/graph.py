@@ -17,6 +17,7 @@ from ..io.model import ModelSpec
 from ..io.units import implausible, quantity
 from .dimensions import check_dimensions
 from .elements import REGISTRY, Custom, split_rate, E_SYM, V_SYM
+from .static import range_problem
 
 GROUND = "ground"
 
@@ -49,6 +50,18 @@ class Element:
     def is_rate(self) -> bool:
         return self.f1 != 0
 
+    def linear_coefficients(self, symbolic: bool = False):
+        """``(k, c)`` when the law is ``f = k e + c v`` with k and c free of e and v (a linear element: what
+        "a linear network" means, every element so), else None. ``symbolic``: read off the law in the
+        parameters' symbols (k, c expressions in them), else the numeric law (k, c sympy numbers)."""
+        f0, f1 = (sp.sympify(self.f0_sym), sp.sympify(self.f1_sym)) if symbolic else \
+            (sp.sympify(self.f0), sp.sympify(self.f1))
+        k = sp.diff(f0, E_SYM)
+        if (sp.simplify(f0.xreplace({E_SYM: 0})) != 0 or sp.diff(k, E_SYM) != 0 or sp.diff(f1, E_SYM) != 0
+                or V_SYM in (k.free_symbols | f1.free_symbols)):
+            return None
+        return k, f1
+
     def nodes(self):
         return (self.a, self.b)
 
@@ -75,11 +88,9 @@ class Network:
 
     @property
     def is_linear(self) -> bool:
-        for el in self.elements:
-            f = el.f0 + el.f1 * V_SYM
-            if sp.diff(f, E_SYM, 2) != 0 or sp.diff(f, E_SYM, V_SYM) != 0:
-                return False
-        return True
+        """Every element linear (Element.linear_coefficients): K*(w) and the step responses in closed form. (A
+        phase's equations may be linear, PhaseSystem.linear, where a nonlinear element is out of its reach.)"""
+        return all(el.linear_coefficients() is not None for el in self.elements)
 
     def element(self, label):
         for el in self.elements:
@@ -151,16 +162,9 @@ def build_network(spec: ModelSpec) -> Network:
                 resolved[refs[pname]] = values[pname]
         for pname, value in values.items():
             _note_implausible(warnings, spec, es, pname, refs[pname], kind.params.get(pname), value, file, line, ctx)
-            unit = f" {kind.params[pname]}" if kind.params.get(pname) else ""
-            if pname in kind.positive and not value > 0:
-                problem = f"{pname} = {value:g}{unit} must be positive"
-            elif pname in kind.nonnegative and value < 0:
-                problem = f"{pname} = {value:g}{unit} must not be negative"
-            elif pname in ("nu_sample", "nu_tip") and not -1 < value < 0.5 + 1e-12:
-                problem = f"{pname} = {value:g} must lie in (-1, 0.5]"
-            else:
-                continue
-            raise SpringnetError(problem, **blame(spec, refs[pname], file, line, ctx))
+            problem = range_problem(pname, value, kind.params.get(pname), kind.range_of(pname))
+            if problem:
+                raise SpringnetError(problem, **blame(spec, refs[pname], file, line, ctx))
         label = es.name or (refs.get(kind.primary) if kind.primary else None) or f"{es.type}_{es.a}_{es.b}"
         base, n = str(label), 2
         label = base
