@@ -121,17 +121,33 @@ class Model:
         ks = [el.values.get("k", 0.0) for el in self.network.elements]
         return float(sum(ks)) or 1.0
 
-    def relaxation_times(self):
-        """Relaxation times (s) of the held network, from the eigenvalues of its linear(ised) state matrix."""
+    def rest_eigenvalues(self, phase: str) -> np.ndarray:
+        """The eigenvalues (1/s) of a phase's state matrix at rest, exact for a linear network and linearised
+        otherwise (equations.derive.rest_state_matrix); raises :class:`~springnet.equations.derive.NoRestMatrix`
+        (a SpringnetError saying why) when a law's slope at rest is infinite or not real."""
         from .equations.derive import rest_state_matrix
-        try:
-            A = rest_state_matrix(self.phase("held").system)
-        except (SpringnetError, TypeError, ValueError):
-            return []
-        if A.size == 0:
-            return []
-        ev = np.linalg.eigvals(A)
-        return sorted(float(-1 / e.real) for e in ev if e.real < 0)
+        key = ("rest", phase)
+        if key not in self._phases:
+            A = rest_state_matrix(self.phase(phase).system)
+            self._phases[key] = np.linalg.eigvals(A) if A.size else np.zeros(0, dtype=complex)
+        return self._phases[key]
+
+    def rest_rates(self, phases=("held", "free")) -> tuple[list, list]:
+        """The rates |lambda| (1/s) of the ``phases`` at rest (the stiffness that chooses an integrator:
+        afm.tiprun, afm.ramp), and the problem of each phase that has none (NoRestMatrix's message)."""
+        from .equations.derive import NoRestMatrix
+        rates, problems = [], []
+        for phase in phases:
+            try:
+                rates += [float(r) for r in np.abs(self.rest_eigenvalues(phase))]
+            except NoRestMatrix as err:
+                problems.append(err.problem)
+        return rates, problems
+
+    def relaxation_times(self):
+        """Relaxation times (s) of the held network, from the eigenvalues of its linear(ised) state matrix;
+        raises :class:`~springnet.equations.derive.NoRestMatrix` when it has none at rest."""
+        return sorted(float(-1 / e.real) for e in self.rest_eigenvalues("held") if e.real < 0)
 
     def solver_options(self, p):
         """The solver block of parsed experiment keys ``p``, with the bench experiments' defaults."""

@@ -35,7 +35,7 @@ from ..errors import SimulationError, SpringnetError
 from ..network.elements import E_SYM, reduced_modulus
 from ..network.graph import GROUND, Element, Network
 from ..solver.budget import Budget, WorkLimitExceeded
-from ..solver.scipy_path import StopIntegration, guarded
+from ..solver.scipy_path import Guarded, StopIntegration
 
 MAX_SWITCHES = 1000          # contact and release events of one ramp
 MAX_SEGMENTS = 10 * MAX_SWITCHES   # stretches integrated or crossed in closed form, of one ramp
@@ -848,6 +848,7 @@ class RampRun:
         self.compile_time = time.perf_counter() - t0
         # quasi-static: the sample's rates are fast against a ramp (Radau); dynamic: the cantilever rings
         # (DOP853), unless the sample's rates are fast against its period too
+        self.notes = []         # warnings of every run: what was chosen in place of what could not be done
         self.stiffness = self._stiffness()
         self.method = self.solver.get("method") or ("DOP853" if self.dynamic and self.stiffness <= STIFF_DYNAMIC
                                                     else "Radau")
@@ -861,19 +862,14 @@ class RampRun:
         self.rtol = float(self.solver.get("rtol", 1e-8))
 
     def _stiffness(self):
-        """Fastest rate of the sample (linearised at rest, free and held) times mode 1's period."""
+        """Fastest rate of the sample (linearised at rest, free and held) times mode 1's period; a phase
+        without rates at rest (Model.rest_rates) is left out, said in ``self.notes`` when it chooses the method."""
         if self.model.network is None:
             return 0.0
-        from ..equations.derive import rest_state_matrix
-        rates = [0.0]
-        for phase in ("free", "held"):
-            try:
-                A = rest_state_matrix(self.model.phase(phase).system)
-            except (SpringnetError, TypeError, ValueError):
-                continue
-            if A.size:
-                rates.append(float(np.max(np.abs(np.linalg.eigvals(A)))))
-        return max(rates) / self.cant.f0
+        rates, problems = self.model.rest_rates(("free", "held"))
+        if self.dynamic and not self.solver.get("method"):
+            self.notes += [f"{p}: the rates that choose the integrator leave that phase out" for p in problems]
+        return max(rates, default=0.0) / self.cant.f0
 
     # -- tolerances
     def _atol(self, phase):
@@ -933,6 +929,7 @@ class RampRun:
                 break
             self.rtol = max(RTOL_FLOOR, self.rtol * max(1e-3, 0.1 * BALANCE_TOL / rel))
         ts, summary = best
+        summary.setdefault("warnings", []).extend(self.notes)
         self.rtol = attempts[-1]["rtol"]
         summary["solver_stats"].update(rtol=self.rtol, attempts=attempts)
         rel = summary["energy_balance_relative"]
@@ -1016,7 +1013,7 @@ class RampRun:
                     leaves.terminal = True
                     leaves.direction = 1
                     evs.append(leaves)
-                rhs = guarded(fun, counter, limit, budget)
+                rhs = Guarded(fun, counter, limit, budget)
                 try:
                     with np.errstate(over="ignore", invalid="ignore", divide="ignore"):
                         from scipy.integrate import solve_ivp
@@ -1026,7 +1023,7 @@ class RampRun:
                     raise self._evaluations_exceeded(t, name) from None
                 if not sol.success:
                     raise SimulationError(f"the integrator failed in the {name} phase at t = {sol.t[-1]:.6g} s "
-                                          f"(base at {leg.base(sol.t[-1]) * 1e9:.6g} nm): {sol.message}")
+                                          f"(base at {leg.base(sol.t[-1]) * 1e9:.6g} nm): {rhs.failed(sol.message)}")
                 nfev = counter[0]
                 t1 = float(sol.t[-1])
                 segments.append((t, t1, name, li, sol.sol))
@@ -1148,16 +1145,17 @@ class RampRun:
                 dy, _, _, _, p_dash, _ = fns(Y[:n], ph.zero)
                 return np.concatenate([dy, [p_dash]])
             atol = self.rtol * np.concatenate([np.full(n, 1e-3 * self.span), [1e-3 * self.tip.k1 * self.span ** 2]])
+            rhs = Guarded(fun, counter, limit, budget)
             try:
                 with np.errstate(over="ignore", invalid="ignore", divide="ignore"):
                     from scipy.integrate import solve_ivp
-                    sol = solve_ivp(guarded(fun, counter, limit, budget), (t, t1), np.concatenate([ys, [0.0]]),
+                    sol = solve_ivp(rhs, (t, t1), np.concatenate([ys, [0.0]]),
                                     method="Radau", rtol=self.rtol, atol=atol, dense_output=True)
             except StopIntegration:
                 raise self._evaluations_exceeded(t, "free") from None
             if not sol.success:
                 raise SimulationError(f"the integrator failed for the sample out of contact at t = {sol.t[-1]:.6g} s: "
-                                      f"{sol.message}")
+                                      f"{rhs.failed(sol.message)}")
             ys, steps = sol.y[:n, -1].copy(), sol.t
             q[1] += float(sol.y[n, -1])
             sample = _Slice(sol.sol, n)

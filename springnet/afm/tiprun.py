@@ -64,6 +64,7 @@ class TipRun:
         self.steady = steady
         self.spp = int(samples_per_period)
         self.prescribed = prescribed          # dict(amplitude, frequency, cycles) or None
+        self.notes = []                       # what the run chose in place of what it could not do (warnings)
         t0 = time.perf_counter()
         self.bimodal = bool(cantilever.bimodal) and not prescribed
         self.scene = model.scene(0 if prescribed else cantilever.modes, prescribed=bool(prescribed),
@@ -104,12 +105,15 @@ class TipRun:
         if backend == "auto":
             from ..solver.compiled import available
             backend = "compiled" if available() and requested in (None, "DOP853", "Radau", EXACT) else "scipy"
+            if backend == "scipy" and requested in (None, "DOP853", "Radau"):
+                self._note("the compiled backend is unavailable (numba cannot be imported): solver.backend auto runs "
+                           "on scipy's solve_ivp instead, far slower (pip install numba)")
         if backend not in ("compiled", "scipy"):
             raise SpringnetError(f"solver.backend '{backend}' is unknown (known: auto, compiled, scipy)")
         if backend == "compiled":
             from ..solver.compiled import CompiledStepper
             qs = self._quasi_static("compiled")
-            stiff = self.stiffness(after_fast_modes=qs) > STIFF_THRESHOLD
+            stiff = requested is None and self.stiffness(after_fast_modes=qs) > STIFF_THRESHOLD
 
             def make(method, steps_per_period=None):
                 st = CompiledStepper(machine, rtol=rtol, atol=atol, max_step=max_step, method=method, fast_modes=qs,
@@ -121,10 +125,11 @@ class TipRun:
                 raise SpringnetError(f"solver.method {EXACT} needs the compiled backend (numba)")
             if self._quasi_static("scipy"):
                 raise SpringnetError("solver.fast_modes: quasi-static needs the compiled backend (numba)")
-            stiff = self.stiffness() > STIFF_THRESHOLD
+            stiff = requested is None and self.stiffness() > STIFF_THRESHOLD
 
             def make(method, steps_per_period=None):
-                return ScipyStepper(machine, method=method, rtol=rtol, atol=atol, max_step=max_step, budget=budget)
+                return ScipyStepper(machine, method=method, rtol=rtol, atol=atol, max_step=max_step, budget=budget,
+                                    steps_per_period=steps_per_period)
         first = "DOP853"
         if backend == "compiled" and requested is None and stiff and self._exact_ok(machine, qs):
             first, stiff = EXACT, False        # a stiff linear network: its linear states propagated exactly
@@ -184,21 +189,26 @@ class TipRun:
         return max(self._rates(), default=0.0) * self.period
 
     def _rates(self):
+        """The sample's rates at rest (Model.rest_rates over the held and free phases); a phase without them
+        is left out, said in ``self.notes``."""
         if getattr(self, "_rate_list", None) is not None:
             return self._rate_list
-        rates = []
-        net = self.model.network
-        if net is not None:
-            from ..equations.derive import rest_state_matrix
-            for phase in ("held", "free"):
-                try:
-                    A = rest_state_matrix(self.model.phase(phase).system)
-                    if A.size:
-                        rates += [float(r) for r in np.abs(np.linalg.eigvals(A))]
-                except Exception:  # noqa: BLE001 - a diagnostic; never fails a run
-                    pass
+        rates, problems = self.model.rest_rates(("held", "free")) if self.model.network is not None else ([], [])
+        for p in problems:
+            self._note(f"{p}: the rates that choose the integrator leave that phase out")
         self._rate_list = rates
         return rates
+
+    def _note(self, text):
+        """A warning of every run of this TipRun (its summary's ``warnings``), said once."""
+        if text not in self.notes:
+            self.notes.append(text)
+
+    def with_notes(self, summary: dict) -> dict:
+        """``summary`` with this TipRun's notes among its ``warnings``."""
+        warnings = summary.setdefault("warnings", [])
+        warnings += [w for w in self.notes if w not in warnings]
+        return summary
 
     def resolution(self) -> float:
         """The integration's resolution of a mode deflection (m): its absolute tolerance, ``solver.atol`` or
@@ -477,6 +487,7 @@ class TipRun:
                                    "run_time_s": time.perf_counter() - t_start,
                                    "time_per_period_s": (time.perf_counter() - t_start) / periods}
         summary["history"] = [{"periods": n, "amplitude": A, "dissipated_energy": E} for n, A, E in history]
+        self.with_notes(summary)
         self.last_state = (name, Y.copy())
         self.last_z_c = z_c
         self.last_amplitude = summary.get("amplitude")

@@ -242,7 +242,16 @@ def derive(net: Network, phase: str = "held", numeric: bool = True) -> PhaseSyst
             z_explicit = dict(zip(z, sol))
             rhs = [sp.expand(r.xreplace(z_explicit)) if numeric else sp.simplify(r.xreplace(z_explicit)) for r in rhs]
         elif numeric:
-            Jrest = np.array(Jz.xreplace({s: 0 for s in list(y) + list(z) + list(inputs)}).evalf(), dtype=float)
+            try:
+                Jrest = np.array(Jz.xreplace({s: 0 for s in list(y) + list(z) + list(inputs)}).evalf(), dtype=float)
+            except TypeError:           # a complex or symbolic entry
+                Jrest = np.full((len(z), len(z)), np.nan)
+            if not np.all(np.isfinite(Jrest)):
+                raise SpringnetError(
+                    f"the spring-only nodes {', '.join(z_names)} have no finite stiffness at rest (a law whose slope "
+                    "at rest is infinite or not real, e.g. a square root of the extension): Newton's method on their "
+                    "positions cannot start there (a dashpot in parallel makes them dynamic nodes)",
+                    file=ctx_file)
             if np.linalg.matrix_rank(Jrest) < len(z):
                 raise SpringnetError(
                     f"the spring-only nodes {', '.join(z_names)} have a singular stiffness at rest", file=ctx_file)
@@ -329,14 +338,40 @@ def _linear_form(sys: PhaseSystem) -> LinearForm | None:
     return lf
 
 
+class NoRestMatrix(SpringnetError):
+    """A phase without a finite real state matrix at rest (a law whose slope there is infinite or not
+    real); the message says which phase and what the Jacobian holds."""
+
+
 def rest_state_matrix(sysm: PhaseSystem) -> np.ndarray:
     """The state matrix A of ydot = A y + B w: exact for a linear phase, linearised about rest (y = 0,
-    inputs 0) otherwise. Its eigenvalues are the phase's rates (relaxation times, stiffness)."""
+    inputs 0, algebraic nodes 0) otherwise — with nonlinear algebraic nodes (residuals G(y, z, w) = 0)
+    through the implicit function, A = f_y - f_z G_z^-1 G_y. Its eigenvalues are the phase's rates
+    (relaxation times, stiffness). Raises :class:`NoRestMatrix` when it is not finite and real."""
     if sysm.linear is not None:
         return sysm.linear.A
     n = len(sysm.y)
     if not n:
         return np.zeros((0, 0))
-    rest = {s: 0 for s in list(sysm.y) + list(sysm.inputs)}
-    J = sp.Matrix(sysm.rhs).jacobian(list(sysm.y)).xreplace(rest)
-    return np.array(J.evalf(), dtype=float).reshape(n, n)
+    rest = {s: 0 for s in list(sysm.y) + list(sysm.z) + list(sysm.inputs)}
+
+    def at_rest(M, what):
+        M = M.xreplace(rest).evalf()
+        try:
+            out = np.array(M, dtype=complex).reshape(M.shape)
+        except TypeError:
+            out = None
+        if out is None or not np.all(np.isfinite(out)) or np.any(out.imag != 0):
+            bad = next((v for v in M if not (v.is_number and v.is_finite and v.is_real)), None)
+            raise NoRestMatrix(f"the {sysm.phase} phase has no finite real state matrix at rest ({what} holds {bad}: "
+                               "a law whose slope at rest is infinite or not real)")
+        return out.real
+
+    f = sp.Matrix(sysm.rhs)
+    A = at_rest(f.jacobian(list(sysm.y)), "d ydot/d y")
+    if sysm.implicit:
+        G = sp.Matrix(sysm.residual)
+        Gz = at_rest(G.jacobian(list(sysm.z)), "the residuals' d G/d z")
+        A = A - at_rest(f.jacobian(list(sysm.z)), "d ydot/d z") @ np.linalg.solve(
+            Gz, at_rest(G.jacobian(list(sysm.y)), "the residuals' d G/d y"))
+    return A

@@ -121,6 +121,7 @@ class ApproachCurve(Experiment):
         warn = warn[:20] + ([f"... and {len(warn) - 20} more"] if len(warn) > 20 else [])
         if budget.hit:
             warn.insert(0, budget.hit)
+        warn += [w for w in run.notes if w not in warn]
         if warn:
             summary["warnings"] = warn
         result = Result("approach", model.name, {}, summary, extra_csv={"approach.csv": table})

@@ -252,3 +252,15 @@ def check_step_times(p: dict, raw, file=None, context=None) -> dict:
         if min(times) < 0 or max(times) > p["duration"]:
             refuse("times", f"times must lie in [0, duration = {p['duration']:g} s]")
     return p
+
+
+def with_relaxation_times(model, summary: dict) -> dict:
+    """``summary`` with the held network's ``relaxation_times`` (Model.relaxation_times), or ``[]`` and a
+    warning saying why there are none (a law whose slope at rest is infinite or not real)."""
+    from ..equations.derive import NoRestMatrix
+    try:
+        summary["relaxation_times"] = model.relaxation_times()
+    except NoRestMatrix as err:
+        summary["relaxation_times"] = []
+        summary.setdefault("warnings", []).append(f"no relaxation_times: {err.problem}")
+    return summary

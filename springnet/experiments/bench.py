@@ -13,7 +13,7 @@ from ..errors import SimulationError
 from ..solver.budget import Budget
 from .base import MAX_EVALUATIONS
 from ..solver.linear import step_response
-from ..solver.scipy_path import StopIntegration, guarded
+from ..solver.scipy_path import Guarded, StopIntegration
 
 DEFAULT_SOLVER = {"method": "Radau", "rtol": 1e-10}
 
@@ -53,11 +53,13 @@ def step_run(phase, w_before, w_after, t_step, t, solver, state_scale):
     if n == 0 or not after.any():
         return Y, W, info
     y0 = np.zeros(n)
+    budget = Budget(wall_time=solver.get("max_wall_time"))
+    limit = int(solver.get("max_evaluations") or MAX_EVALUATIONS)
     # an input that enters through its rate (ud) makes the states jump with it
     if phase.phase == "held":
         du = w_after[0] - w_before[0]
         if du != 0:
-            y0 = _jump(phase, y0, w_before[0], w_after[0])
+            y0 = _jump(phase, y0, w_before[0], w_after[0], limit, budget)
     tau = t[after] - t_step
     lf = phase.linear
     if lf is not None:
@@ -71,27 +73,26 @@ def step_run(phase, w_before, w_after, t_step, t, solver, state_scale):
     from scipy.integrate import solve_ivp      # (on use: scipy.integrate is a slow import)
     wa = np.asarray(w_after, dtype=float)
     t0 = time.perf_counter()
-    budget = Budget(wall_time=solver.get("max_wall_time"))
-    limit = int(solver.get("max_evaluations") or MAX_EVALUATIONS)
+    rhs = Guarded(lambda s, y: phase.rhs(y, wa), [0], limit, budget)
     try:
         with np.errstate(over="ignore", invalid="ignore"):
-            sol = solve_ivp(guarded(lambda s, y: phase.rhs(y, wa), [0], limit, budget),
-                            (0.0, float(tau[-1]) if tau[-1] > 0 else 1e-30), y0,
+            sol = solve_ivp(rhs, (0.0, float(tau[-1]) if tau[-1] > 0 else 1e-30), y0,
                             method=method, t_eval=tau, rtol=rtol, atol=atol, dense_output=False)
     except StopIntegration:
         raise SimulationError(f"solve_ivp ({method}) needed more than {limit} evaluations of the equations "
                               f"for {float(tau[-1]):.3g} s; shorten duration, loosen solver.rtol or raise "
                               "solver.max_evaluations") from None
     if not sol.success:
-        raise SimulationError(f"the integrator failed: {sol.message}")
+        raise SimulationError(f"the integrator failed: {rhs.failed(sol.message)}")
     Y[:, after] = sol.y
     info = {"method": f"solve_ivp {method}", "rtol": rtol, "atol": atol, "nfev": int(sol.nfev),
             "integration_time_s": time.perf_counter() - t0}
     return Y, W, info
 
 
-def _jump(phase, y0, u0, u1):
-    """States after a position step of the held probe: dy/du = d(rhs)/d(ud) (dashpots are rigid to impulses)."""
+def _jump(phase, y0, u0, u1, limit, budget):
+    """States after a position step of the held probe: dy/du = d(rhs)/d(ud) (dashpots are rigid to impulses),
+    integrated over u from u0 to u1 within ``limit`` evaluations and the wall-time ``budget``."""
     lf = phase.linear
     if lf is not None:
         return y0 + lf.B[:, 1] * (u1 - u0)
@@ -99,10 +100,19 @@ def _jump(phase, y0, u0, u1):
     def dydu(u, y):
         return phase.rhs(y, np.array([u, 1.0])) - phase.rhs(y, np.array([u, 0.0]))
 
-    if np.allclose(dydu(u0, y0), 0) and np.allclose(dydu(u1, y0), 0):
-        return y0
     from scipy.integrate import solve_ivp
-    sol = solve_ivp(dydu, (u0, u1), y0, method="DOP853", rtol=1e-12, atol=1e-15 * max(abs(u1 - u0), 1e-30))
+    rhs = Guarded(dydu, [0], limit, budget, axis=("u", "m"))
+    try:
+        with np.errstate(all="ignore"):
+            if np.allclose(dydu(u0, y0), 0) and np.allclose(dydu(u1, y0), 0):
+                return y0
+            sol = solve_ivp(rhs, (u0, u1), y0, method="DOP853", rtol=1e-12, atol=1e-15 * max(abs(u1 - u0), 1e-30))
+    except StopIntegration:
+        raise SimulationError(f"the states' jump at the step ({u1 - u0:.3g} m) needed more than {limit} "
+                              "evaluations of the equations; raise solver.max_evaluations") from None
+    if not sol.success:
+        raise SimulationError(f"the states' jump at the step ({u1 - u0:.3g} m) could not be integrated: "
+                              f"{rhs.failed(sol.message)}")
     return sol.y[:, -1]
 
 

@@ -14,7 +14,7 @@ import math
 import numpy as np
 import sympy as sp
 
-from .base import MAX_POINTS, Experiment, Field, register
+from .base import MAX_POINTS, Experiment, Field, register, with_relaxation_times
 from ..errors import SpringnetError
 from ..io.loader import where
 from ..results import Result
@@ -79,23 +79,34 @@ class Dynamic(Experiment):
             "peak_loss_tangent": peak,
             "peak_loss_tangent_frequency": f_peak,
             "linearised_about_rest": nodal.linearised,
-            "relaxation_times": model.relaxation_times(),
         }
+        if nodal.warnings:
+            summary["warnings"] = list(nodal.warnings)
+        with_relaxation_times(model, summary)
         return (Result("dynamic", model.name, {}, summary, spectrum=spec),
                 {"method": "exact (complex solve of the nodal equations K + i w C, relative to the probe)"})
 
 
 def _slope(expr, at=0.0):
-    """d expr / d e at e = at, as a float (a one-sided limit from compression where the law has a kink)."""
+    """d expr / d e at e = at, as a float; where the law has a kink (its derivative there no number), the
+    one-sided limit from compression, when the derivative just below ``at`` has one (the same at 1e-30 and
+    1e-20 below it); None where it has none (an infinite or complex slope: a square-root law at rest)."""
     d = sp.diff(expr, E_SYM)
-    for point in (at, at - 1e-30):
+
+    def value(point):
         try:
             v = complex(d.xreplace({E_SYM: point}).evalf())
-        except (TypeError, ValueError):
-            continue
-        if np.isfinite(v.real) and v.imag == 0:
-            return float(v.real)
-    return 0.0
+        except TypeError:
+            return None
+        return float(v.real) if np.isfinite(v.real) and v.imag == 0 else None
+
+    here = value(at)
+    if here is not None:
+        return here
+    near, nearer = value(at - 1e-20), value(at - 1e-30)
+    if near is not None and nearer is not None and abs(near - nearer) <= 1e-9 * max(abs(near), abs(nearer)):
+        return nearer
+    return None
 
 
 class NodalForm:
@@ -122,8 +133,13 @@ class NodalForm:
         self.pc = np.zeros(m)
         self.p0 = np.zeros(2)           # probe to ground
         self.linearised = not net.is_linear
+        self.warnings = []
         for el in net.elements:
             k = _slope(el.f0)
+            if k is None:
+                k = 0.0
+                self.warnings.append(f"{el.context}: its law's slope at rest is infinite or not real, so the "
+                                     "linearised K* leaves its stiffness out")
             c = float(complex(sp.sympify(el.f1).xreplace({E_SYM: 0}).evalf()).real) if el.f1 != 0 else 0.0
             ends = sorted((el.a, el.b), key=lambda n: (n == net.probe, n == "ground"))
             a, b = ends                  # a: an internal node if there is one; b: probe or ground last

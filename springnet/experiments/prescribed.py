@@ -105,6 +105,7 @@ class Prescribed(Experiment):
                 "taps_from": "event log" if stepper.name == "scipy" else "samples (samples_per_period)",
                 "states": [f"{s} ({ph.name})" for ph in run.scene.phases.values() for s in ph.state_names],
                 "quadratures": list(QUADRATURES)}
+        run.with_notes(summary)
         result = Result("prescribed", model.name, ts, summary)
         result.period = resolved        # every cycle, resolved at its events and near the surface
         return result, info

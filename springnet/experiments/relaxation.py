@@ -1,7 +1,7 @@
 """Stress relaxation: the probe is held at 0 until t_step, then at ``displacement`` (docs/physics.md §4)."""
 from __future__ import annotations
 
-from .base import MAX_POINTS, SOLVER_KEYS, Experiment, Field, check_step_times, register
+from .base import MAX_POINTS, SOLVER_KEYS, Experiment, Field, check_step_times, register, with_relaxation_times
 from .bench import step_run, step_timeseries, time_grid
 from ..results import Result
 
@@ -39,8 +39,8 @@ class Relaxation(Experiment):
             "initial_force": float(F[after][0]) if after.any() else 0.0,
             "final_force": float(F[-1]),
             "relaxed_fraction": float(1 - F[-1] / F[after][0]) if after.any() and F[after][0] != 0 else 0.0,
-            "relaxation_times": model.relaxation_times(),
         }
+        with_relaxation_times(model, summary)
         if phase.implicit:
             summary["constraint_residual"] = phase.max_residual
         return Result("relaxation", model.name, ts, summary), info

@@ -145,6 +145,8 @@ class Tapping(Experiment):
             summary, ts, _ = found[z_c]
         else:
             summary, ts = run.tapping(z_c)
+        stiffness = run.stiffness()
+        run.with_notes(summary)
         summary.update(extra)
         summary["compile_time_s"] = run.compile_time
         summary["cantilever"] = p["cantilever"].as_dict()
@@ -152,7 +154,7 @@ class Tapping(Experiment):
         backend = summary["solver_stats"]["backend"]
         method = summary["solver_stats"].get("method") or "DOP853"
         info = {"method": (f"{method} (compiled, numba)" if backend == "compiled" else f"solve_ivp {method}"),
-                "backend": backend, "stiffness_rate_x_period": run.stiffness(),
+                "backend": backend, "stiffness_rate_x_period": stiffness,
                 "stiffness_rule": (f"linear-network modes with |rate| x T > {QS_THRESHOLD:g} quasi-static (fast_modes: "
                                    f"auto), then, when max|rate| x T > {STIFF_THRESHOLD:g} and no method is given, ExpDOP853 "
                                    "(a linear network: its linear states propagated exactly) or Radau IIA"),

@@ -12,22 +12,45 @@ _EVALS_PER_STEP = 12
 
 
 class StopIntegration(Exception):
-    """Raised by a guarded right-hand side at its evaluation bound."""
+    """Raised by a Guarded right-hand side at its evaluation bound."""
 
 
-def guarded(f, counter, limit, budget):
-    """``f`` with overflows as inf (the integrator then rejects the step) and a bound on its calls."""
-    def rhs(t, Y):
+class Guarded:
+    """``f`` with a bound on its calls (StopIntegration) and the wall-time budget checked every 2000 calls. An
+    overflow returns inf, and so does a domain error (ZeroDivisionError; ValueError, math's "math domain
+    error"): the integrator rejects that trial step and tries a shorter one. The first domain error or
+    non-finite value is kept (``undefined``: what, at which t) and :meth:`failed` says it when the
+    integration fails."""
+
+    def __init__(self, f, counter, limit, budget, axis=("t", "s")):
+        self.f, self.counter, self.limit, self.budget = f, counter, limit, budget
+        self.axis = axis                # the integration variable and its unit, as the message names them
+        self.undefined = None
+
+    def __call__(self, t, Y):
+        counter = self.counter
         counter[0] += 1
-        if counter[0] > limit:
+        if counter[0] > self.limit:
             raise StopIntegration
         if counter[0] % 2000 == 0:
-            budget.check(t)
+            self.budget.check(t if self.axis[0] == "t" else None)
         try:
-            return f(t, Y)
-        except (OverflowError, ZeroDivisionError, ValueError):
+            out = self.f(t, Y)
+        except OverflowError:
             return np.full(np.shape(Y), np.inf)
-    return rhs
+        except (ZeroDivisionError, ValueError) as err:
+            if self.undefined is None:
+                self.undefined = f"{str(err) or type(err).__name__} at {self.axis[0]} = {float(t):.9g} {self.axis[1]}"
+            return np.full(np.shape(Y), np.inf)
+        if self.undefined is None and not np.all(np.isfinite(out)):
+            self.undefined = f"a non-finite value at {self.axis[0]} = {float(t):.9g} {self.axis[1]}"
+        return out
+
+    def failed(self, message: str) -> str:
+        """``message`` (a failed integration's), with the equations' first domain error when there was one."""
+        if self.undefined is None:
+            return message
+        return f"{message} (the equations were undefined at a trial state: {self.undefined})"
 
 
 class ScipyStepper:
@@ -35,8 +58,10 @@ class ScipyStepper:
 
     name = "scipy"
 
-    def __init__(self, machine: PhaseMachine, method="DOP853", rtol=1e-10, atol=None, max_step=None, budget=None):
+    def __init__(self, machine: PhaseMachine, method="DOP853", rtol=1e-10, atol=None, max_step=None, budget=None,
+                 steps_per_period=None):
         self.m = machine
+        self.steps_per_period = steps_per_period      # a tighter per-call bound than the budget's (auto DOP853)
         self.method = method
         self.rtol = rtol
         self.atol = atol           # callable(phase) -> vector, or None
@@ -51,7 +76,7 @@ class ScipyStepper:
         m = self.m
         first = 1e-7 * m.period
         self.budget.check(t)
-        limit = _EVALS_PER_STEP * self.budget.max_work(t_end - t, m.period)
+        limit = _EVALS_PER_STEP * self.budget.max_work(t_end - t, m.period, self.steps_per_period)
         counter = [0]
         while t < t_end:
             exit_now, offset = m.starts_exiting(name, t, Y)
@@ -65,9 +90,10 @@ class ScipyStepper:
             event.direction = -1
             atol = self.atol(name) if self.atol else 1e-12
             counter[0] += 1                   # a phase start counts as work (instant phases)
+            rhs = Guarded(m.rhs(name), counter, limit, self.budget)
             try:
                 with np.errstate(over="ignore", invalid="ignore"):
-                    sol = solve_ivp(guarded(m.rhs(name), counter, limit, self.budget), (t, t_end), Y,
+                    sol = solve_ivp(rhs, (t, t_end), Y,
                                     method=self.method, rtol=self.rtol, atol=atol, events=event,
                                     max_step=self.max_step, first_step=min(first, t_end - t),
                                     dense_output=record is not None)
@@ -85,8 +111,8 @@ class ScipyStepper:
                 yl = sol.y[:, -1]
                 why = (": the equations give a non-finite value there (a force law overflows)"
                        if m.not_finite(name, sol.t[-1], yl) else
-                       f": {sol.message}" + ("" if self.method in ("Radau", "BDF", "LSODA") else
-                                             f" ({m.why_stiff(name)[0]}: try solver: {{method: Radau}})"))
+                       ": " + rhs.failed(sol.message) + ("" if self.method in ("Radau", "BDF", "LSODA") else
+                                                        f" ({m.why_stiff(name)[0]}: try solver: {{method: Radau}})"))
                 raise SimulationError(f"solve_ivp ({self.method}) failed at t = {sol.t[-1]:.9g} s "
                                       f"({m.describe(name, sol.t[-1], yl)}){why}")
             self.nfev += sol.nfev
