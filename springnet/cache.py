@@ -133,10 +133,14 @@ def load(kind: str, k: str):
         if not (isinstance(entry, dict) and entry.get("key") == k and entry.get("kind") == kind
                 and entry.get("format") == FORMAT):
             raise ValueError("not this entry")
-        return entry["payload"]
     except Exception as err:    # noqa: BLE001 - whatever is wrong with the file, it is rebuilt
         _damaged(path, type(err).__name__)
         return None
+    try:
+        os.utime(path)          # used now: the cache's pruning keeps it (springnet/cache_admin.py)
+    except OSError:
+        pass
+    return entry["payload"]
 
 
 def store(kind: str, k: str, payload) -> bool:

@@ -300,6 +300,20 @@ def cmd_warmup(args) -> int:
     return warm(["--bimodal"] if args.bimodal else [])
 
 
+def cmd_cache(args) -> int:
+    """``springnet cache``: where the kernel cache is, how much it holds, by kind; ``clear``: empty it
+    (springnet/cache_admin.py)."""
+    from . import cache_admin
+    if args.action == "clear":
+        from .io.units import human
+        removed, freed, kept = cache_admin.clear()
+        print(f"removed {removed} entr{'y' if removed == 1 else 'ies'} ({human(float(freed), 'B')}) from "
+              f"{cache_admin.root()}" + (f"; {kept} in use by another process kept" if kept else ""))
+        return 0
+    print(cache_admin.report())
+    return 0
+
+
 class _Parser(argparse.ArgumentParser):
     """argparse, its refusals in one line (``error: springnet simulate: argument --workers: expected one
     argument (see springnet simulate --help)``, exit 2) instead of the usage and the error."""
@@ -361,6 +375,9 @@ def build_parser() -> argparse.ArgumentParser:
                                        "later a new model's first tapping run only loads them)")
     wu.add_argument("--bimodal", action="store_true", help="also the kernel of a bimodal drive")
     wu.set_defaults(func=cmd_warmup)
+    ca = sub.add_parser("cache", help="where the kernel cache is and what it holds; 'clear' empties it")
+    ca.add_argument("action", nargs="?", choices=["clear"], help="clear: remove every entry of the cache")
+    ca.set_defaults(func=cmd_cache)
     return p
 
 
@@ -384,6 +401,9 @@ def _debug() -> bool:
         return False
 
 
+PRUNED_AFTER = ("simulate", "figures", "fit", "warmup")      # commands after which the cache may be pruned
+
+
 def main(argv=None) -> int:
     """Exit status: 0 success, 1 finished with failed sweep points, 2 error (bad input, file system, ...),
     3 internal error, 130 SIGINT, 143 SIGTERM."""
@@ -396,7 +416,11 @@ def main(argv=None) -> int:
         from .environment import check_all
         for note in check_all():             # every SPRINGNET_* variable, before anything runs
             warn(note)
-        return args.func(args)
+        status = args.func(args)
+        if args.command in PRUNED_AFTER:
+            from .cache_admin import prune_now_and_then
+            prune_now_and_then()             # the kernel cache's unused entries, at most once a day
+        return status
     except SpringnetError as err:
         print(f"error: {err}", file=sys.stderr)
         return 2

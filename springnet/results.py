@@ -113,6 +113,35 @@ def make_folder(path):
     return path
 
 
+def pid_alive(pid: int) -> bool:
+    """Whether process ``pid`` runs on this machine (another user's counts; a zombie too)."""
+    try:
+        os.kill(int(pid), 0)
+    except ProcessLookupError:
+        return False
+    except PermissionError:
+        return True
+    except (OSError, OverflowError, ValueError):
+        return False
+    return True
+
+
+def stale_temporaries(folder, pattern=None) -> list:
+    """springnet's temporaries in ``folder`` left by a process that is gone (SIGKILL): the files and
+    staging folders named ``.<name>.<pid>.tmp`` (atomic_write, Staging; ``pattern``: another such name
+    with its ``pid`` group) whose process does not run; none of a process that still does."""
+    try:
+        names = os.listdir(folder)
+    except OSError:
+        return []
+    out = []
+    for name in sorted(names):
+        m = (pattern or _TEMPORARY).match(name)
+        if m and int(m["pid"]) != os.getpid() and not pid_alive(int(m["pid"])):
+            out.append(Path(folder) / name)
+    return out
+
+
 def _discard(path):
     try:
         if path.is_dir() and not path.is_symlink():
@@ -174,6 +203,10 @@ class Staging:
         self.folder = self.outdir / f".{label}.{os.getpid()}.tmp"
 
     def open(self) -> "Staging":
+        """Make the staging folder; the temporaries of processes that are gone (a SIGKILLed run's staging
+        folders and half-written files, :func:`stale_temporaries`) are removed from ``outdir`` first."""
+        for stale in stale_temporaries(self.outdir):
+            _discard(stale)
         _discard(self.folder)
         try:
             self.folder.mkdir()
@@ -391,7 +424,7 @@ class Result:
 
 # ---------------------------------------------------------------------------- output folders
 MANIFEST = ".springnet-run.json"
-_TEMPORARY = re.compile(r"^\..+\.\d+\.tmp$")       # atomic_write's and Staging's temporaries
+_TEMPORARY = re.compile(r"^\..+\.(?P<pid>\d+)\.tmp$")      # atomic_write's and Staging's temporaries
 _ACTIVE = []                                        # the output folders being written (OutputFolder.open)
 
 
