@@ -18,11 +18,10 @@ import numpy as np
 from .errors import SpringnetError, did_you_mean, location
 from .io.loader import LineDict, locate, mark_origin, shorten, where
 from .io.loader import plain as _plain
-from .io.model import ModelSpec, load_spec, preset_names, presets_dir, spec_from_data, spec_from_text
+from .io.model import ModelSpec, load_spec, spec_from_data, spec_from_text
 from .network.graph import build_network
 from .equations.derive import derive
 from .equations.codegen import compile_phase
-from . import experiments  # noqa: F401  (the experiment types' registry: each module imported on use)
 from .experiments.base import REGISTRY, SOLVER_KEYS, experiment_for, parse_checked, parse_solver
 from .experiments.bench import DEFAULT_SOLVER
 from .results import Result, _jsonable, with_warnings

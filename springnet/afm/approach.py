@@ -18,8 +18,6 @@ from __future__ import annotations
 import math
 import time
 
-import numpy as np
-
 from ..solver.budget import WorkLimitExceeded
 from .tiprun import TipRun
 

@@ -31,7 +31,7 @@ def regime(obs, k1, mean_z1=None) -> str:
     return "repulsive" if V < 0.0 else "attractive"
 
 
-def window_observables(dq, N, cantilever, tip_only=False, prescribed=False, mode2_periods=None, resolution=0.0):
+def window_observables(dq, N, cantilever, prescribed=False, mode2_periods=None, resolution=0.0):
     """Observables of one window of N periods from the change ``dq`` of the quadratures; with a bimodal
     drive (``dq`` holding scene.QUADRATURES_2 too) mode 2's, its window holding ``mode2_periods`` periods
     of its drive (docs/physics.md §10). A phase whose amplitude is not above ``resolution`` (m) is None
@@ -155,7 +155,7 @@ def refined_max(machine, record, times, values, which):
 # ---------------------------------------------------------------------------- the resolved period
 DENSE_PER_PERIOD = 8000      # extra samples near the surface: at most T/8000 apart
 NEAR_GAP = 0.05              # "near the surface": in contact, or the gap below 5% of the amplitude
-EXTRA_KIND = {0: "near", 1: "event_end", 2: "event_start"}
+NEAR, EVENT_END, EVENT_START = 0, 1, 2    # the kinds of extra samples (the kernels record the same codes)
 
 
 def extra_samples(machine, record, t_from, spacing, gap):
@@ -180,8 +180,8 @@ def extra_samples(machine, record, t_from, spacing, gap):
             continue
         ph = machine.phase(name)
         if j > 0 and t0 >= t_from and record[j - 1][3] is not None:
-            add(record[j - 1][2], t0, np.asarray(record[j - 1][3](t0)).reshape(-1), 1)
-            add(name, t0, np.asarray(dense(t0)).reshape(-1), 2)
+            add(record[j - 1][2], t0, np.asarray(record[j - 1][3](t0)).reshape(-1), EVENT_END)
+            add(name, t0, np.asarray(dense(t0)).reshape(-1), EVENT_START)
         steps = np.asarray(getattr(dense, "ts", [t0, t1]), dtype=float)
         for a, b in zip(steps[:-1], steps[1:]):
             if b <= t_from:
@@ -198,7 +198,7 @@ def extra_samples(machine, record, t_from, spacing, gap):
             last = m - 1 if (b >= t1 and j + 1 < len(record)) else m
             for q in range(1, last + 1):
                 s = a0 + (b - a0) * q / m
-                add(name, s, np.asarray(dense(s)).reshape(-1), 0)
+                add(name, s, np.asarray(dense(s)).reshape(-1), NEAR)
     k = len(ts)
     nn = len(nodes[0]) if k and nodes[0] is not None else 0
     return {"t": np.array(ts, dtype=float), "obs": np.array(obs, dtype=float).T.reshape(len(OBSERVABLES), k),

@@ -66,10 +66,6 @@ class PhaseSystem:
     def implicit(self) -> bool:
         return bool(self.z) and self.z_explicit is None
 
-    @property
-    def n_states(self) -> int:
-        return len(self.y)
-
 
 def _sym(name):
     return sp.Symbol(name, real=True)

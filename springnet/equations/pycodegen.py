@@ -96,10 +96,6 @@ class FunctionWriter:
         return "\n".join(self.parts) + "\n"
 
 
-def unpack_lines(symbols, array_name, indent="    "):
-    return [f"{indent}{s.name} = {array_name}[{i}]" for i, s in enumerate(symbols)]
-
-
 def compile_source(source: str, name: str = "<springnet-generated>"):
     """Execute generated source (our own sympy printout) and return its namespace."""
     ns = {"math": math, "np": np}

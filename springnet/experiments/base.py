@@ -6,7 +6,7 @@ from collections.abc import Mapping
 from dataclasses import dataclass
 
 from ..errors import SpringnetError, did_you_mean, location, unknown_key
-from ..io.loader import LineDict, expect_text, kind_of, shorten, where
+from ..io.loader import expect_text, kind_of, shorten, where
 from ..io.units import implausible, is_bare, quantity
 from ..solver.budget import MAX_STEPS_PER_PERIOD
 

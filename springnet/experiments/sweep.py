@@ -21,7 +21,7 @@ from pathlib import Path
 import numpy as np
 
 from ..afm.cantilever import DEFAULT_Q
-from ..errors import SimulationError, SpringnetError, did_you_mean
+from ..errors import SpringnetError, did_you_mean
 from ..io.loader import LineDict, kind_of, shorten, where
 from ..io.loader import plain as _plain
 from ..io.units import quantity
@@ -287,8 +287,8 @@ def _vary_units(model, targets):
     """The SI unit of each vary name ('1': dimensionless; None: a model parameter nothing fixes)."""
     known = None
     out = {}
-    for key, (where, name, unit) in targets.items():
-        if unit is None and where == "parameters":
+    for key, (section, name, unit) in targets.items():
+        if unit is None and section == "parameters":
             known = known if known is not None else model.parameter_units()
             unit = known.get(name)
         out[key] = None if unit is None else (unit or "1")
@@ -401,7 +401,7 @@ def store_point(store, i, key, res):
         raise write_error(f, err) from None
 
 
-def _failed_point(given, targets, err, kind="tapping"):
+def _failed_point(given, err, kind="tapping"):
     """The row of a point whose run failed: its values, NaN observables, failed and the message."""
     row = dict(given)
     if "setpoint" in given:
@@ -430,7 +430,7 @@ def run_chain(payload, chain, cache=None, on_point=None, budget=None):
             continue
         exp_raw = sweep._experiment_for(base, given, targets)
         if budget is not None and budget.exhausted():
-            res = _failed_point(given, targets, f"not run: {budget.describe()} was reached", exp_raw["type"])
+            res = _failed_point(given, f"not run: {budget.describe()} was reached", exp_raw["type"])
             res["not_run"] = True
             out.append((i, key, res))
             if on_point is not None:
@@ -440,7 +440,7 @@ def run_chain(payload, chain, cache=None, on_point=None, budget=None):
             res = _run_point(spec, exp_raw, given, targets, file, keep_curve, cache, run,
                              budget=budget.part() if budget is not None else None)
         except SpringnetError as err:
-            res = _failed_point(given, targets, err, exp_raw["type"])
+            res = _failed_point(given, err, exp_raw["type"])
             if budget is not None and budget.exhausted():
                 res["not_run"] = True        # stopped by the sweep's budget: run again by the same command
         else:

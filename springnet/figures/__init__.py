@@ -16,8 +16,8 @@ from pathlib import Path
 
 from .. import parallel
 from ..errors import SpringnetError, did_you_mean
-from .jobs import Job, run_job, run_jobs, run_tasks, tapping_block, warm  # noqa: F401
-from .panels import FIGURES, Check  # noqa: F401
+from .jobs import Job, run_job, run_tasks, tapping_block, warm
+from .panels import FIGURES
 
 
 def select(only) -> list[str]:
@@ -236,8 +236,8 @@ def generate(out="figures", quick=False, only=None, workers=None, validation=Non
     if validation:
         from .validation import write_validation
         notes = {k: v for d in data.values() if isinstance(d, dict) for k, v in d.get("_evidence", {}).items()}
-        path = write_validation(validation, ids, all_checks, quick=quick, elapsed=elapsed, workers=workers,
-                                evidence=notes, command=command_line(out, quick, ids, only, validation))
+        path = write_validation(validation, ids, all_checks, quick=quick, evidence=notes,
+                                command=command_line(out, quick, ids, only, validation))
         echo(f"wrote {os.path.abspath(path)}")
     echo(f"wrote {os.path.abspath(outdir)}{os.sep} ({n_files} files)")
     for fid, why in failed.items():

@@ -57,7 +57,7 @@ def loop_energy(period) -> float:
     return float(-np.sum(0.5 * (f[1:] + f[:-1]) * np.diff(z)))
 
 
-def log_inflections(t, y, t0=0.0, decades=(1e-3, 1e3)):
+def log_inflections(t, y, t0=0.0):
     """Inflection points of y against log(t - t0): the local extrema of dy/dln(t - t0) that stand out
     (above 5% of the largest), with their times. Returns [(time, |slope|), ...] in time order."""
     t = np.asarray(t, dtype=float) - t0

@@ -126,11 +126,6 @@ def one(scene):
     return [Job("tap", scene)]
 
 
-def ok_failed(R, jobs):
-    bad = [R[j]["error"] for j in jobs if "error" in R[j]]
-    return bad
-
-
 def _fmt(x, unit="", digits=3):
     if x is None or (isinstance(x, float) and not np.isfinite(x)):
         return "n/a"

@@ -6,7 +6,7 @@ from __future__ import annotations
 
 from pathlib import Path
 
-from .panels import FIGURES, VERDICTS
+from .panels import VERDICTS
 
 HEAD = """# Validation: the paper's statements against springnet's numbers
 
@@ -89,8 +89,9 @@ def _rule(c) -> str:
     return c.rule + (f" — here: {c.reason}" if c.reason else "")
 
 
-def render(ids, checks, quick=False, elapsed=None, workers=None, evidence=None, command=None) -> str:
-    """The page; ``command``: the command that ran (default: the full one, into docs/validation.md)."""
+def render(ids, checks, quick=False, evidence=None, command=None) -> str:
+    """The page; ``command``: the command that ran (default: the full one, into docs/validation.md). It
+    holds no wall time nor worker count: the committed page changes only when a result does."""
     if command is None:
         from . import command_line
         command = command_line("figures", quick, ids, None, "docs/validation.md")
@@ -166,16 +167,11 @@ def adhesion_text() -> str:
     return "; ".join(parts) if parts else "no scene has a tip"
 
 
-def write_validation(path, ids, checks, quick=False, elapsed=None, workers=None, evidence=None,
-                     command=None) -> Path:
+def write_validation(path, ids, checks, quick=False, evidence=None, command=None) -> Path:
     from ..results import atomic_write
     path = Path(path)
     from ..results import make_folder
     make_folder(path.parent if str(path.parent) else Path("."))
-    text = render(ids, checks, quick=quick, elapsed=elapsed, workers=workers, evidence=evidence, command=command)
+    text = render(ids, checks, quick=quick, evidence=evidence, command=command)
     atomic_write(path, lambda fh: fh.write(text))
     return path
-
-
-def figure_title(fid):
-    return FIGURES[fid].title

@@ -168,7 +168,7 @@ def run_sweep_rows(spec, entry, values, rows, guesses=None):
                 res = _run_point(s, sweep._experiment_for(entry.base, given, targets), given, targets, entry.label,
                                  False, models, run)
         except SpringnetError as err:
-            res = _failed_point(given, targets, err)
+            res = _failed_point(given, err)
         row = res["row"]
         runs = int(row["setpoint_runs"]) if isinstance(row.get("setpoint_runs"), (int, float)) \
             and np.isfinite(row["setpoint_runs"]) else 1

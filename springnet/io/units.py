@@ -187,15 +187,6 @@ def unit_dimension(unit: str) -> dict:
     return {k: Fraction(v).limit_denominator(1000) for k, v in ureg().Quantity(1, unit).dimensionality.items()}
 
 
-def check_dimension(value, unit):
-    """True if the raw value (number or string) is compatible with ``unit``."""
-    try:
-        quantity(value, unit)
-        return True
-    except SpringnetError:
-        return False
-
-
 # ---------------------------------------------------------------------------- bare numbers
 # A bare number is SI. Where it is implausible for its key it was most likely meant in another unit (z_c: 80
 # meaning 80 nm): springnet runs it as written and warns. The rules, one per row (docs/format.md lists them):

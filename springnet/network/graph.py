@@ -246,9 +246,6 @@ class Graph:
     def degree(self, n) -> int:
         return self._degree[n]
 
-    def neighbors(self, n) -> list:
-        return list(dict.fromkeys(self._adj[n]))
-
     def component(self, n) -> set:
         """The nodes connected to ``n`` (``n`` included)."""
         seen, todo = {n}, [n]

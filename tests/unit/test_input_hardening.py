@@ -281,7 +281,7 @@ def test_tip_without_attraction():
 
 
 # ------------------------------------------------------------------ the shipped files (defect 7)
-@pytest.mark.parametrize("name", springnet.api.preset_names())
+@pytest.mark.parametrize("name", springnet.io.model.preset_names())
 def test_presets_load(name):
     springnet.load(name)
 
