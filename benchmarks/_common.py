@@ -129,7 +129,6 @@ def machine_info() -> dict:
         "numpy": _version("numpy"),
         "scipy": _version("scipy"),
         "sympy": _version("sympy"),
-        "networkx": _version("networkx"),
         "springnet": _version("springnet"),
         "blas_env": {v: os.environ.get(v) for v in BLAS_ENV if os.environ.get(v) is not None},
         "git_commit": _git("rev-parse", "HEAD"),

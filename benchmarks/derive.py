@@ -216,11 +216,13 @@ def random_network(springnet, seed0, max_attempts=50):
 
 def floating_clusters(data, stage):
     """Dashpot-connected node groups joined to no fixed node by dashpots (diagnostic for crashes)."""
-    import networkx as nx
+    from springnet.network.graph import Graph
     fixed = {"ground"} | ({"surface"} if stage == "phase held" else set())
-    g = nx.Graph()
-    g.add_edges_from(tuple(e["between"]) for e in data["elements"] if e["type"] == "dashpot")
-    return [sorted(c) for c in nx.connected_components(g) if not c & fixed and len(c) > 1]
+    g = Graph()
+    for e in data["elements"]:
+        if e["type"] == "dashpot":
+            g.add_edge(*e["between"])
+    return [sorted(c) for c in g.components() if not c & fixed and len(c) > 1]
 
 
 def measure_preset(springnet, name, repeat):

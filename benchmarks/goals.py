@@ -89,13 +89,14 @@ def method(which):
     and the worker processes it forks."""
     import springnet.afm.setpoint as setpoint
     import springnet.afm.tiprun as tiprun
-    saved = tiprun.shoot, setpoint.CONTINUE_WITHIN, setpoint.PREDICT
-    if which == "baseline":
-        tiprun.shoot, setpoint.CONTINUE_WITHIN, setpoint.PREDICT = baseline_shoot(), math.inf, False
+    saved = tiprun.shoot, setpoint.CONTINUE_WITHIN, setpoint._predicted
+    if which == "baseline":       # every run from the previous orbit as it was: no distance rule, no predictor
+        tiprun.shoot, setpoint.CONTINUE_WITHIN = baseline_shoot(), math.inf
+        setpoint._predicted = lambda run, start, zc, last, cache: start
     try:
         yield
     finally:
-        tiprun.shoot, setpoint.CONTINUE_WITHIN, setpoint.PREDICT = saved
+        tiprun.shoot, setpoint.CONTINUE_WITHIN, setpoint._predicted = saved
 
 
 # ---------------------------------------------------------------------------- item 6: shooting

@@ -285,18 +285,18 @@ class Model:
                                          "points": points, "solver": solver})
 
     def sweep(self, base, vary, curves=None, workers=None, scheduler=None, scheduler_timeout=10.0, store=None,
-              progress=None, _interrupt_after=None) -> Result:
-        """A grid of tapping runs (paper Figs. 6-10): ``base`` is a tapping block (a dict, e.g.
-        ``{"z_c": "80 nm"}``), ``vary`` maps names to value lists (``{"f0": ["50 kHz", "75 kHz"],
-        "setpoint": [0.5, 0.8]}``; also z_c, cantilever.k, cantilever.Q1, tip.R, parameters.NAME, ...);
-        ``curves`` keeps each run's force-distance curve (default true). ``workers``, ``scheduler``,
-        ``scheduler_timeout``, ``store`` and ``progress`` as in :meth:`run`; ``_interrupt_after`` is a
-        test hook (stop after that many points).
+              progress=None) -> Result:
+        """A grid of tapping runs (paper Figs. 6-10) or of force ramps: ``base`` is a tapping block (a dict,
+        e.g. ``{"z_c": "80 nm"}``) or a ramp block (``{"type": "ramp", "from": "20 nm", "to": "-5 nm"}``),
+        ``vary`` maps names to value lists (``{"f0": ["50 kHz", "75 kHz"], "setpoint": [0.5, 0.8]}``; also
+        z_c, cantilever.k, cantilever.Q1, tip.R, parameters.NAME, a ramp's velocity, ...); ``curves`` keeps
+        each run's force-distance curve (default true). ``workers``, ``scheduler``, ``scheduler_timeout``,
+        ``store`` and ``progress`` as in :meth:`run`.
 
         The table sweep.csv has one row per point (its values, then the observables); the summary its
         runs, failed_points and how the sweep ran."""
         extra = {"workers": workers, "scheduler": scheduler, "scheduler_timeout": scheduler_timeout, "store": store,
-                 "progress": progress, "_interrupt_after": _interrupt_after}
+                 "progress": progress}
         return self._experiment("sweep", dict(base=base, vary=vary, curves=curves),
                                 {k: v for k, v in extra.items() if v is not None})
 

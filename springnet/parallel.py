@@ -18,6 +18,7 @@ import time
 from .errors import SimulationError, SpringnetError
 
 _SIGNALS = (signal.SIGINT, signal.SIGTERM)
+_START = "fork" if sys.platform.startswith("linux") else "spawn"     # how pool workers start
 
 
 def cores() -> int:
@@ -49,10 +50,43 @@ def workers(value, option="--workers", default=None) -> int:
     return int(count)
 
 
+# ---------------------------------------------------------------------------- said once a run
+_SAID = {}          # "damaged": the flag a parent shares with its pools' workers (run_wide_damage_notice)
+
+
+def run_wide_damage_notice(flag=None):
+    """The damaged-cache notice (solver.compiled.damaged: an entry discarded and rebuilt, said once a
+    process) said once a run: the parent and every worker of its pools share one flag, so that the first of
+    them to find a damaged entry says so and the others (each finding its own) repair theirs quietly.
+    Called by the parent when it makes a pool (the flag made here) and by each worker (the flag given)."""
+    from .solver import compiled
+    if flag is None:
+        if "damaged" not in _SAID:
+            import multiprocessing as mp
+            _SAID["damaged"] = mp.get_context(_START).Value("b", 1 if compiled._DAMAGE_SAID else 0)   # said here
+        flag = _SAID["damaged"]
+    _SAID["damaged"] = flag
+    said = getattr(compiled.damaged, "__springnet_original__", compiled.damaged)
+
+    def damaged(path, why):
+        with flag.get_lock():
+            first, flag.value = not flag.value, 1
+        if first:
+            return said(path, why)
+        import contextlib
+        import io
+        with contextlib.redirect_stderr(io.StringIO()):
+            return said(path, why)
+    damaged.__springnet_original__ = said
+    compiled.damaged = damaged
+    return flag
+
+
 # ---------------------------------------------------------------------------- a worker's start
-def worker_init(parent, init=None, args=()):
+def worker_init(parent, init=None, args=(), damage_said=None):
     """A pool worker: SIGINT is ignored (the parent stops the pool), SIGTERM ends it quietly, and it dies
-    with its parent (Linux: PR_SET_PDEATHSIG; elsewhere a watchdog thread); then ``init(*args)``."""
+    with its parent (Linux: PR_SET_PDEATHSIG; elsewhere a watchdog thread); a damaged cache entry it finds
+    is said only if nobody in the run said one (run_wide_damage_notice); then ``init(*args)``."""
     os.environ.setdefault("MPLBACKEND", "Agg")
     signal.signal(signal.SIGINT, signal.SIG_IGN)
     signal.signal(signal.SIGTERM, signal.SIG_DFL)
@@ -67,6 +101,8 @@ def worker_init(parent, init=None, args=()):
     if os.getppid() != parent:          # the parent died before we could ask
         os._exit(1)
     threading.Thread(target=_watch_parent, args=(parent,), daemon=True, name="springnet-parent-watch").start()
+    if damage_said is not None:
+        run_wide_damage_notice(damage_said)
     if init is not None:
         init(*args)
 
@@ -101,12 +137,13 @@ class Pool:
     def __init__(self, n: int, what: str, init=None, args=(), note="try fewer --workers"):
         import multiprocessing as mp
         from concurrent.futures import ProcessPoolExecutor
-        ctx = mp.get_context("fork" if sys.platform.startswith("linux") else "spawn")
+        ctx = mp.get_context(_START)
         self.what = what
         self.note = note
         self.n = int(n)
+        said = run_wide_damage_notice()
         self.executor = ProcessPoolExecutor(max_workers=self.n, mp_context=ctx, initializer=worker_init,
-                                            initargs=(os.getpid(), init, tuple(args)))
+                                            initargs=(os.getpid(), init, tuple(args), said))
         self._started = False
         self._processes = {}
 

@@ -6,8 +6,8 @@ from ..errors import SpringnetError
 
 SETPOINT_RUNS = 40         # tapping runs a setpoint search may take
 Z_SEARCH_LOW, Z_SEARCH_HIGH = -10.0, 2.0   # the z_c searched for a setpoint, in units of A_01
-CONTINUE_WITHIN = 0.1      # a run starts from the previous orbit if its z_c is this close (in A_01)
-PREDICT = True             # ... its modes scaled to the predicted A_1 (a predictor step)
+CONTINUE_WITHIN = 0.1      # a run starts from the previous orbit, its modes scaled to the predicted A_1 (a
+#                            predictor step, _predicted), if its z_c is this close (in A_01; docs/numerics.md)
 
 
 def z_c_for_setpoint(run, target, z_guess=None, xtol=None, z_second=None, warm=False, ftol=1e-7,
@@ -36,7 +36,7 @@ def z_c_for_setpoint(run, target, z_guess=None, xtol=None, z_second=None, warm=F
             last = getattr(run, "last_z_c", None)
             if start is not None and last is not None and abs(zc - last) > CONTINUE_WITHIN * A01:
                 start = None        # an orbit that far off is a worse start than the harmonic estimate
-            if start is not None and last is not None and PREDICT:
+            if start is not None and last is not None:
                 start = _predicted(run, start, zc, last, cache)
             s, ts = run.tapping(zc, record_samples=results is not None, start=start, budget=budget)
             cache[zc] = s

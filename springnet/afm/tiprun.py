@@ -26,7 +26,7 @@ from .observables import DENSE_PER_PERIOD, NEAR_GAP, OI, regime, resolved_period
 from .setpoint import z_c_for_setpoint
 from .shooting import shoot
 
-STIFF_THRESHOLD = 1e3     # max |rate| x period above which the implicit method (Radau IIA) is chosen
+STIFF_THRESHOLD = 1e3     # max |rate| x period above which a run starts stiff: ExpDOP853 (a linear network), else Radau IIA
 HARMONIC_BELOW = 0.9      # steady.start auto: the harmonic guess below this z_c / A_01, the free start above
 START_CHOICES = ("auto", "free", "repulsive", "attractive")
 ORBIT_MAX, ORBIT_TOL = 8, 1e-5   # brute force: orbits of up to 8 drive periods are recognised
@@ -160,7 +160,8 @@ class TipRun:
         quasi-static: a linear network's modes faster than QS_THRESHOLD/T (3e6/T) follow their input to
         second order, and entering the free phase they relax at once with their surface move, its van der
         Waals work and its dissipation accounted for (solver.generic_kernel.reduce_stiff); no arm is
-        dropped, the rest runs on DOP853. integrate: every mode integrated (Radau IIA when stiff).
+        dropped, the rest runs on DOP853. integrate: every mode integrated (when stiff, ExpDOP853 on a
+        linear network that allows it, else Radau IIA; _stepper).
         auto: quasi-static on the compiled backend when a linear network has such modes, else integrate."""
         mode = str(self.solver.get("fast_modes", "auto"))
         if mode not in ("auto", "integrate", "quasi-static"):
@@ -281,7 +282,6 @@ class TipRun:
         return self.initial(machine, z_c, None if start == "free" else start)
 
     # ---------------------------------------------------------------- tapping
-    REUSE_JACOBIAN = True       # a continuation's shooting starts from the previous orbit's Jacobian
     last_jacobian = None        # (z_c, phase at the section, J) of the last converged shooting
     last_state = None
     last_z_c = None             # the z_c of last_state's run
@@ -336,7 +336,7 @@ class TipRun:
             # from the free start the physical transient leads (no Anderson extrapolation across branches)
             reuse = None
             last_j = getattr(self, "last_jacobian", None)
-            if self.start_kind == "continuation" and last_j is not None and self.REUSE_JACOBIAN \
+            if self.start_kind == "continuation" and last_j is not None \
                     and abs(z_c - last_j[0]) <= JACOBIAN_WITHIN * self.cant.free_amplitude:
                 reuse = last_j[1:]            # a nearby orbit's Jacobian (springnet.afm.shooting)
             name, t, Y, shooting = shoot(self, machine, stepper, name, t, Y,
@@ -450,7 +450,7 @@ class TipRun:
         if getattr(stepper, "switch", None):
             summary["method_switch"] = stepper.switch
         if not steady:
-            bound = (f"the wall-time budget ({budget.wall_time:g} s, solver.max_wall_time)"
+            bound = (budget.describe()          # the run's, a point's or the whole sweep's
                      if budget.elapsed > 0.8 * budget.wall_time or stopped is not None else f"{max_p} periods")
             summary["steady_state_note"] = (
                 f"no steady state within {bound} (relative changes {changes[0]:.3g} in A_1, "

@@ -157,9 +157,7 @@ def parse_block(raw, fields: dict, *, file=None, context=None, allow_type=True) 
             out[key] = parse_value(value, fields[key], key)
         except SpringnetError as err:
             raise err.located(context=context, **loc) from None
-        noted = _BARE.get()
-        if noted is not None and fields[key].kind == "quantity" and fields[key].unit and is_bare(value):
-            noted.append((key, value, fields[key].unit, out[key], loc, context))
+        note_bare(key, value, fields[key], out[key], loc, context)
     for key, f in fields.items():
         if key not in out:
             if f.required:
@@ -170,6 +168,14 @@ def parse_block(raw, fields: dict, *, file=None, context=None, allow_type=True) 
 
 
 _BARE = contextvars.ContextVar("springnet_bare_numbers", default=None)    # parse_block notes bare numbers here
+
+
+def note_bare(key, value, f: Field, si, loc, context) -> None:
+    """A bare number ``value`` (read as ``si``) of the quantity field ``f``, noted for parse_checked's
+    plausibility warnings while it collects them (parse_block's keys; a sweep's base)."""
+    noted = _BARE.get()
+    if noted is not None and f.kind == "quantity" and f.unit and is_bare(value):
+        noted.append((key, value, f.unit, si, loc, context))
 
 
 def parse_checked(exp: "Experiment", raw, file=None):

@@ -21,15 +21,15 @@ from pathlib import Path
 import numpy as np
 
 from ..afm.cantilever import DEFAULT_Q
-from ..errors import SpringnetError, did_you_mean
+from ..errors import SpringnetError, did_you_mean, location
 from ..io.loader import LineDict, kind_of, shorten, where
 from ..io.loader import plain as _plain
-from ..io.units import quantity
+from ..io.units import implausible, quantity
 from ..network.graph import build_network
 from ..results import Result, _jsonable, make_folder, os_cause, with_warnings, write_error
 from ..solver.budget import Budget, whole_budget
-from .base import REGISTRY, Experiment, Field, register
-from .tapping import Tapping, TipRun
+from .base import REGISTRY, Experiment, Field, note_bare, parse_value, register
+from .tapping import CANTILEVER_FIELDS, TIP_FIELDS, Tapping, TipRun
 
 CANTILEVER_KEYS = {"f0": "Hz", "k": "N/m", "free_amplitude": "m", "Q1": "", "drive_frequency": "Hz",
                    "free_amplitude_2": "m"}
@@ -39,7 +39,7 @@ BASE_TYPES = ("tapping", "ramp")
 # the units of the static sample laws' parameters (tip_force:), as afm/scene.py reads them
 STATIC_UNITS = {"E_sample": "Pa", "E_tip": "Pa", "nu_sample": "", "nu_tip": "", "R": "m", "eta": "Pa*s",
                 "gamma0": "kg/s", "z0": "m"}
-_VARY_NAME = re.compile(r"[A-Za-z_]\w*(\.[A-Za-z_]\w*)?")     # setpoint, f0, cantilever.k, parameters.k_e
+VARY_NAME = re.compile(r"[A-Za-z_]\w*(\.[A-Za-z_]\w*)?")     # setpoint, f0, cantilever.k, parameters.k_e
 SUMMARY_COLUMNS = ["amplitude", "phase_deg", "setpoint", "dissipated_energy", "dashpot_dissipation", "vdw_work",
                    "cleveland_dissipation", "virial", "virial_estimate", "max_force", "max_reaction",
                    "max_indentation", "contact_fraction", "z_c", "steady_state", "periods"]
@@ -85,21 +85,22 @@ class Sweep(Experiment):
         base = LineDict({k: v for k, v in base.items() if k != "type" or btype != "tapping"}) \
             if not isinstance(base, LineDict) else base
         p["base_raw"] = base
+        _note_base(base, btype, file)
         vary = p["vary"]
         if not isinstance(vary, dict) or not vary:
             refuse("vary: must map names to lists of values", raw, "vary")
         for key, values in vary.items():
-            if not (isinstance(key, str) and _VARY_NAME.fullmatch(key)):
+            if not (isinstance(key, str) and VARY_NAME.fullmatch(key)):
                 refuse(f"vary: '{shorten(key)}' is not a name such as setpoint, z_c, f0, cantilever.k, tip.R or "
                        "parameters.NAME", vary, key)
             if isinstance(values, list) and not values:
                 refuse(f"vary: {key}: the list is empty, a grid of no points: give one value or more", vary, key)
         p["vary_raw"] = vary
+        p["file_raw"] = file          # where the block was read (not in summary.json: a _raw key)
         return p
 
-    def run(self, model, p, workers=None, scheduler=None, scheduler_timeout=10.0, store=None, progress=None,
-            _interrupt_after=None):
-        file = model.spec.experiment_file
+    def run(self, model, p, workers=None, scheduler=None, scheduler_timeout=10.0, store=None, progress=None):
+        file = p.get("file_raw") or model.spec.experiment_file      # <api>: a block given in Python
         vary = p["vary_raw"]
         axes, labels, targets = {}, {}, {}
         for key, values in vary.items():
@@ -120,6 +121,7 @@ class Sweep(Experiment):
             except SpringnetError as err:
                 raise SpringnetError(f"sweep point {label}: {err.problem}", file=err.file, line=err.line,
                                      context=err.context) from None
+        warned = self._implausible(vary, axes, targets, parsed, file)
         from ..parallel import workers as checked
         workers = checked(workers, option="workers", default=1)     # (the command line has checked --workers)
         t0 = time.perf_counter()
@@ -140,8 +142,6 @@ class Sweep(Experiment):
         def finished(i, key, res):
             results[i] = res
             bar.update(1)
-            if _interrupt_after is not None and len(results) - resumed >= _interrupt_after:
-                raise KeyboardInterrupt("sweep interrupted (test hook)")
 
         mode = "sequential"
         try:
@@ -160,17 +160,19 @@ class Sweep(Experiment):
             if store_dir is not None:       # (the workers are stopped by now)
                 results.update(_stored_points(store_dir, tasks))
             err.partial = self._result(model, grid, points, axes, results, resumed, t0, mode, complete=False,
-                                       units=_vary_units(model, targets), budget=budget)
+                                       units=_vary_units(model, targets), budget=budget, warnings=warned)
             raise
         finally:
             bar.close()
         res = self._result(model, grid, points, axes, results, resumed, t0, mode, units=_vary_units(model, targets),
-                           budget=budget)
+                           budget=budget, warnings=warned)
         return res, {"method": f"tapping runs ({mode})", "states": []}
 
-    def _result(self, model, grid, points, axes, results, resumed, t0, mode, complete=True, units=None, budget=None):
+    def _result(self, model, grid, points, axes, results, resumed, t0, mode, complete=True, units=None, budget=None,
+                warnings=()):
         """The sweep's Result from the finished points; ``units``: the SI unit of each vary name; ``budget``: the
-        sweep's whole budget (its ``hit`` set here when points were not run for it)."""
+        sweep's whole budget (its ``hit`` set here when points were not run for it); ``warnings``: on its input
+        (implausible vary values)."""
         done = [i for i in range(len(grid)) if i in results]
         not_run = sum(1 for i in done if results[i].get("not_run"))
         if budget is not None and not_run:
@@ -193,10 +195,11 @@ class Sweep(Experiment):
                    "sweep_time_s": time.perf_counter() - t0, "parallel": mode,
                    "failed_points": failed, "non_steady_points": non_steady,
                    "all_steady": complete and not failed and non_steady == 0}
+        summary["warnings"] = list(warnings)
         if budget is not None:
             summary["budget"] = budget.as_dict()
             if budget.hit:
-                summary["warnings"] = [budget.hit]
+                summary["warnings"].append(budget.hit)
         if not complete:        # (a finished sweep's summary is completed by Model._run)
             summary = with_warnings({"model": model.name, "experiment": self.name, **summary})
         units = units or {}
@@ -206,6 +209,20 @@ class Sweep(Experiment):
                                     for k, u in units.items()})
         res.curves = curves
         return res
+
+    def _implausible(self, vary, axes, targets, parsed, file) -> list:
+        """The warnings on the vary values that are bare numbers io.units.PLAUSIBLE finds implausible (a
+        ``z_c: [80, 90]`` is 80 m and 90 m), at the vary's line."""
+        a01 = getattr(parsed.get("cantilever"), "free_amplitude", None)
+        out = []
+        for key, values in vary.items():
+            _, name, unit = targets[key]
+            for v, si in zip(values if isinstance(values, list) else [values], axes[key]):
+                text = implausible(name, v, unit, si, a01)
+                if text:
+                    out.append(": ".join(x for x in (location(**where(vary, key, file)), "experiment sweep: vary", text)
+                                         if x))
+        return out
 
     def _target(self, model, key, file, line):
         """What a vary name sets: (where, name, SI unit) with where experiment, cantilever, tip or parameters.
@@ -324,6 +341,26 @@ def _column(runs, c):
     if c == "failed":
         return np.array([float(bool(v)) for v in vals])
     return np.array([_num(v) for v in vals])
+
+
+def _note_base(base, btype, file):
+    """A sweep's base block: its bare numbers noted for the plausibility warnings (experiments.base.note_bare),
+    as a block of its own type would be (its keys, its cantilever and tip); a value that does not parse is
+    refused when the points are parsed, at its line."""
+    blocks = [(base, REGISTRY[btype].fields, "experiment sweep: base")]
+    for key, fields in (("cantilever", CANTILEVER_FIELDS), ("tip", TIP_FIELDS)):
+        if isinstance(base.get(key), dict):
+            blocks.append((base[key], fields, f"experiment sweep: base: {key}"))
+    for block, fields, context in blocks:
+        for key, value in block.items():
+            f = fields.get(key)
+            if f is None or f.kind != "quantity":
+                continue
+            try:
+                si = parse_value(value, f, key)
+            except SpringnetError:
+                continue
+            note_bare(key, value, f, si, where(block, key, file), context)
 
 
 def _point_key(spec, base, given, axes):

@@ -39,9 +39,12 @@ STEADY_FIELDS = {"tol": Field("", 1e-7, doc="relative change of A_1 and E_ts bet
                  "max_periods": Field("", 4000, kind="int", doc="cap on the periods of a run"),
                  "min_periods": Field("", 0, kind="int", doc="periods to run at least"),
                  "method": Field(None, "shooting", kind="str", choices=("shooting", "brute"),
-                                 doc="shooting (Newton on the period map, then windows) or brute (windows only)"),
-                 "shooting_warmup": Field("", 3, kind="int", doc="plain periods before the first Newton step"),
-                 "shooting_iterations": Field("", 40, kind="int", doc="cap on the Newton iterations"),
+                                 doc="shooting (Anderson acceleration then Newton on the period map, then windows) "
+                                     "or brute (windows only)"),
+                 "shooting_warmup": Field("", 3, kind="int", doc="plain periods before shooting starts (before "
+                                                                  "Anderson acceleration or Newton)"),
+                 "shooting_iterations": Field("", 40, kind="int", doc="cap on the iterations of each shooting phase: "
+                                                                      "Anderson's, then Newton's"),
                  "confirm_window": Field("", 5, kind="int", doc="periods per window after a converged shooting"),
                  "start": Field(None, "auto", kind="str", choices=START_CHOICES,
                                 doc="shooting's first state: auto, free, repulsive or attractive")}

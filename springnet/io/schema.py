@@ -239,8 +239,8 @@ def _kind(f) -> dict:
 
 
 def _vary() -> dict:
-    """A sweep's vary: names as the sweep reads them (sweep._VARY_NAME), each to a value or a list of values."""
-    from ..experiments.sweep import CANTILEVER_KEYS, EXPERIMENT_KEYS, TIP_KEYS, _VARY_NAME
+    """A sweep's vary: names as the sweep reads them (sweep.VARY_NAME), each to a value or a list of values."""
+    from ..experiments.sweep import CANTILEVER_KEYS, EXPERIMENT_KEYS, TIP_KEYS, VARY_NAME
     from ..experiments.base import REGISTRY
     from ..experiments.tapping import CANTILEVER_FIELDS, TIP_FIELDS, Tapping
     values = {"type": ["array", "number", "string"], "items": QUANTITY, "minLength": 1, "minItems": 1}
@@ -253,7 +253,7 @@ def _vary() -> dict:
             doc = fields[name].doc if name in fields else docs[name]
             for prefix in prefixes:
                 props[prefix + name] = _described(values, f"{doc}{_unit_text(unit)}: values to sweep")
-    return {"type": "object", "minProperties": 1, "propertyNames": {"pattern": f"^{_VARY_NAME.pattern}$"},
+    return {"type": "object", "minProperties": 1, "propertyNames": {"pattern": f"^{VARY_NAME.pattern}$"},
             "properties": props,
             "additionalProperties": _described(values, "a model parameter (NAME or parameters.NAME): values to sweep")}
 

@@ -55,6 +55,11 @@ def quantity(value, unit: str | None, *, what: str = "value") -> float:
         written = out
     else:
         text = value.strip()
+        if _UNDERSCORED.match(text):        # Python's float() reads '7_5' as 75
+            raise SpringnetError(f"{what} = '{shorten(text)}': '_' between digits is not part of a number springnet "
+                                 f"reads (write '{shorten(text.replace('_', ''))}' if that is meant)")
+        if any(c.isdecimal() and not c.isascii() for c in text):     # ... and '١٢' as 12
+            raise SpringnetError(f"{what} = '{shorten(text)}': write its digits as 0-9")
         m = _NUMBER.match(text)
         written = float(m.group(1)) if m else None
         try:
@@ -88,6 +93,7 @@ def _finite(out: float, value, what: str, written=None) -> float:
 
 
 _NUMBER = re.compile(r"^\s*([-+]?(?:\d+\.?\d*|\.\d+)(?:[eE][-+]?\d+)?)\s*(.*?)\s*$")
+_UNDERSCORED = re.compile(r"^[-+]?[0-9.]*(?:[eE][-+]?)?[0-9]*[0-9]_")     # 7_5, 1_000, 1e3_0, 7_5 N/m
 _POWER = re.compile(r"(\*\*|\^)\s*(\(\s*[-+]?\d+(?:\.\d+)?\s*\)|[-+]?\d+(?:\.\d+)?(?![\w.]))")
 _UNIT_TEXT = re.compile(r"(?:[^\W\d]\w*|(?<![\w.])1(?![\w.])|[\s*/()°%\x00])*")
 
@@ -96,6 +102,10 @@ def _check_unit_text(unit_text: str, what: str, text: str) -> None:
     """A unit expression: names, '*', '/', parentheses, and powers by one plain number."""
     powers = [float(number.strip("() ")) for _, number in _POWER.findall(unit_text)]
     rest = _POWER.sub("\x00", unit_text)          # each power by a number becomes one marker
+    bare = re.search(r"(?:^|[*/(])\s*\x00", rest)
+    if bare:                                      # '5**2 s': a power of the number, or of nothing
+        raise SpringnetError(f"{what} = '{shorten(text)}': a power must follow a unit (springnet does no arithmetic "
+                             "on the number: write the number itself, e.g. '25 s', not '5**2 s')")
     if (not _UNIT_TEXT.fullmatch(rest) or "**" in rest or "^" in rest or re.search(r"\x00\s*\x00", rest)
             or any(abs(p) > MAX_UNIT_POWER for p in powers)):
         raise SpringnetError(f"{what} = '{shorten(text)}' {_INVALID}")

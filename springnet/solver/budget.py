@@ -116,7 +116,7 @@ class Budget:
             return f"the point's wall-time budget of {self.wall_time:g} s (solver.max_point_wall_time)"
         if self.what != "run":
             return f"the {self.what}'s wall-time budget of {self.wall_time:g} s ({self.source})"
-        return f"the run's wall-time budget of {self.wall_time:g} s"
+        return f"the run's wall-time budget of {self.wall_time:g} s (solver.max_wall_time)"
 
     def check(self, t=None):
         """Raise at the wall-clock bound."""

@@ -76,14 +76,27 @@ def _csv(path):
     return path.read_text()
 
 
-def test_interrupted_sweep_resumes_to_the_same_csv(tmp_path):
+class _StopAfterTwo:
+    """A sweep's progress bar that interrupts it (as SIGINT would) once two points are done."""
+    done = 0
+
+    def update(self, n):
+        self.done += n
+        if self.done >= 2:
+            raise KeyboardInterrupt("sweep interrupted (test)")
+
+    def close(self):
+        pass
+
+
+def test_interrupted_sweep_resumes_to_the_same_csv(tmp_path, monkeypatch):
+    from springnet.experiments import sweep
     m = springnet.load("sls")
     whole = m.run(SWEEP, store=tmp_path / "whole")
     whole.save(tmp_path / "whole_out")
-    with pytest.raises(KeyboardInterrupt):
-        m.run(SWEEP, store=tmp_path / "part", _interrupt_after=2) if False else \
-            springnet.load("sls").sweep(base=SWEEP["base"], vary=SWEEP["vary"], store=tmp_path / "part",
-                                        _interrupt_after=2)
+    with monkeypatch.context() as patch, pytest.raises(KeyboardInterrupt):
+        patch.setattr(sweep, "_progress", lambda total, done, progress: _StopAfterTwo())
+        springnet.load("sls").sweep(base=SWEEP["base"], vary=SWEEP["vary"], store=tmp_path / "part")
     stored = list((tmp_path / "part").glob("point-*.json"))
     assert len(stored) == 2
     resumed = springnet.load("sls").run(SWEEP, store=tmp_path / "part")

@@ -7,6 +7,7 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
+from scipy.integrate import trapezoid      # (numpy has np.trapezoid from 2.0 only: the floor is 1.23)
 
 from tapping_helpers import (A01, SMALL_Q, SMALL_Q3, rel, report, run_cached, tapping_experiment)
 
@@ -126,14 +127,14 @@ def test_mode1_tip_work_from_timeseries(case):
     assert len(ts["t"]) == N * spp + 1
     assert abs((ts["t"][-1] - ts["t"][0]) - N * T) < 1e-9 * T       # whole periods
     assert abs(ts["z1"][-1] - ts["z1"][0]) < 1e-6 * A01              # a closed orbit
-    W_trap = -np.trapezoid(ts["force"], ts["z1"]) / N
+    W_trap = -trapezoid(ts["force"], ts["z1"]) / N
     # same integral written as -(1/N) int F_ts v_1 dt (a check on the z1/v1 columns themselves)
-    W_trap_v = -np.trapezoid(ts["force"] * ts["v1"], ts["t"]) / N
+    W_trap_v = -trapezoid(ts["force"] * ts["v1"], ts["t"]) / N
     W = s["mode1_tip_work"]
     report(f"trapezoid mode-1 work {case}: rel. diff {rel(W_trap, W):.2e} (v-form {rel(W_trap_v, W):.2e}), "
            f"cleveland_minus_mode1_work {s['cleveland_minus_mode1_work']:.4e} J")
     assert rel(W_trap, W) < tol, (W_trap, W)
     assert rel(W_trap_v, W) < tol, (W_trap_v, W)
     # and the trapezoid over z_tip reproduces E_ts
-    E_trap = -np.trapezoid(ts["force"], ts["tip"]) / N
+    E_trap = -trapezoid(ts["force"], ts["tip"]) / N
     assert rel(E_trap, s["dissipated_energy"]) < tol
