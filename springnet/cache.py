@@ -9,7 +9,8 @@ only (strings, numbers, booleans, None, numpy arrays, lists, tuples, dicts; gene
 recompiled on load), are written atomically (a temporary file renamed) and read by an unpickler that
 refuses anything else; an entry that cannot be read or does not match is removed and rebuilt (said once
 on stderr). When the kernel cache cannot be used, nothing is kept. ``SPRINGNET_DERIVED_CACHE=0`` turns the
-cache off.
+cache off. An entry read is touched (its modification time now): entries no run has used for 30 days are
+pruned with the kernels' (springnet/cache_admin.py).
 """
 from __future__ import annotations
 

@@ -51,21 +51,16 @@ def workers(value, option="--workers", default=None) -> int:
 
 
 # ---------------------------------------------------------------------------- said once a run
-_SAID = {}          # "damaged": the flag a parent shares with its pools' workers (run_wide_damage_notice)
-
-
 def run_wide_damage_notice(flag=None):
     """The damaged-cache notice (solver.compiled.damaged: an entry discarded and rebuilt, said once a
-    process) said once a run: the parent and every worker of its pools share one flag, so that the first of
-    them to find a damaged entry says so and the others (each finding its own) repair theirs quietly.
-    Called by the parent when it makes a pool (the flag made here) and by each worker (the flag given)."""
+    process) said once a run: a pool's parent and its workers share one flag, so that the first of them to
+    find a damaged entry says so and the others (each finding its own) repair theirs quietly. Called by the
+    parent when it makes a pool (``flag`` None: a new one, already set if the parent has said it) and by
+    each worker with the pool's; returns the flag."""
     from .solver import compiled
     if flag is None:
-        if "damaged" not in _SAID:
-            import multiprocessing as mp
-            _SAID["damaged"] = mp.get_context(_START).Value("b", 1 if compiled._DAMAGE_SAID else 0)   # said here
-        flag = _SAID["damaged"]
-    _SAID["damaged"] = flag
+        import multiprocessing as mp
+        flag = mp.get_context(_START).Value("b", 1 if compiled._DAMAGE_SAID else 0)
     said = getattr(compiled.damaged, "__springnet_original__", compiled.damaged)
 
     def damaged(path, why):

@@ -102,13 +102,12 @@ def _check_unit_text(unit_text: str, what: str, text: str) -> None:
     """A unit expression: names, '*', '/', parentheses, and powers by one plain number."""
     powers = [float(number.strip("() ")) for _, number in _POWER.findall(unit_text)]
     rest = _POWER.sub("\x00", unit_text)          # each power by a number becomes one marker
-    bare = re.search(r"(?:^|[*/(])\s*\x00", rest)
-    if bare:                                      # '5**2 s': a power of the number, or of nothing
-        raise SpringnetError(f"{what} = '{shorten(text)}': a power must follow a unit (springnet does no arithmetic "
-                             "on the number: write the number itself, e.g. '25 s', not '5**2 s')")
     if (not _UNIT_TEXT.fullmatch(rest) or "**" in rest or "^" in rest or re.search(r"\x00\s*\x00", rest)
             or any(abs(p) > MAX_UNIT_POWER for p in powers)):
         raise SpringnetError(f"{what} = '{shorten(text)}' {_INVALID}")
+    if re.search(r"(?:^|[*/(])\s*\x00", rest):   # '5**2 s': a power of the number, or of nothing
+        raise SpringnetError(f"{what} = '{shorten(text)}': a power must follow a unit (springnet does no arithmetic "
+                             "on the number: write the number itself, e.g. '25 s', not '5**2 s')")
 
 
 # a decimal prefix on the unit asked for ('nm' for m, 'kHz' for Hz, 'mN/m' for N/m): the power of ten,
