@@ -18,11 +18,10 @@ import numpy as np
 from .errors import SpringnetError, did_you_mean, location
 from .io.loader import LineDict, locate, mark_origin, shorten, where
 from .io.loader import plain as _plain
-from .io.model import ModelSpec, load_spec, preset_names, presets_dir, spec_from_data, spec_from_text
+from .io.model import ModelSpec, load_spec, spec_from_data, spec_from_text
 from .network.graph import build_network
 from .equations.derive import derive
 from .equations.codegen import compile_phase
-from . import experiments  # noqa: F401  (the experiment types' registry: each module imported on use)
 from .experiments.base import REGISTRY, SOLVER_KEYS, experiment_for, parse_checked, parse_solver
 from .experiments.bench import DEFAULT_SOLVER
 from .results import Result, _jsonable, with_warnings
@@ -121,17 +120,33 @@ class Model:
         ks = [el.values.get("k", 0.0) for el in self.network.elements]
         return float(sum(ks)) or 1.0
 
-    def relaxation_times(self):
-        """Relaxation times (s) of the held network, from the eigenvalues of its linear(ised) state matrix."""
+    def rest_eigenvalues(self, phase: str) -> np.ndarray:
+        """The eigenvalues (1/s) of a phase's state matrix at rest, exact for a linear network and linearised
+        otherwise (equations.derive.rest_state_matrix); raises :class:`~springnet.equations.derive.NoRestMatrix`
+        (a SpringnetError saying why) when a law's slope at rest is infinite or not real."""
         from .equations.derive import rest_state_matrix
-        try:
-            A = rest_state_matrix(self.phase("held").system)
-        except (SpringnetError, TypeError, ValueError):
-            return []
-        if A.size == 0:
-            return []
-        ev = np.linalg.eigvals(A)
-        return sorted(float(-1 / e.real) for e in ev if e.real < 0)
+        key = ("rest", phase)
+        if key not in self._phases:
+            A = rest_state_matrix(self.phase(phase).system)
+            self._phases[key] = np.linalg.eigvals(A) if A.size else np.zeros(0, dtype=complex)
+        return self._phases[key]
+
+    def rest_rates(self, phases=("held", "free")) -> tuple[list, list]:
+        """The rates |lambda| (1/s) of the ``phases`` at rest (the stiffness that chooses an integrator:
+        afm.tiprun, afm.ramp), and the problem of each phase that has none (NoRestMatrix's message)."""
+        from .equations.derive import NoRestMatrix
+        rates, problems = [], []
+        for phase in phases:
+            try:
+                rates += [float(r) for r in np.abs(self.rest_eigenvalues(phase))]
+            except NoRestMatrix as err:
+                problems.append(err.problem)
+        return rates, problems
+
+    def relaxation_times(self):
+        """Relaxation times (s) of the held network, from the eigenvalues of its linear(ised) state matrix;
+        raises :class:`~springnet.equations.derive.NoRestMatrix` when it has none at rest."""
+        return sorted(float(-1 / e.real) for e in self.rest_eigenvalues("held") if e.real < 0)
 
     def solver_options(self, p):
         """The solver block of parsed experiment keys ``p``, with the bench experiments' defaults."""
@@ -270,18 +285,18 @@ class Model:
                                          "points": points, "solver": solver})
 
     def sweep(self, base, vary, curves=None, workers=None, scheduler=None, scheduler_timeout=10.0, store=None,
-              progress=None, _interrupt_after=None) -> Result:
-        """A grid of tapping runs (paper Figs. 6-10): ``base`` is a tapping block (a dict, e.g.
-        ``{"z_c": "80 nm"}``), ``vary`` maps names to value lists (``{"f0": ["50 kHz", "75 kHz"],
-        "setpoint": [0.5, 0.8]}``; also z_c, cantilever.k, cantilever.Q1, tip.R, parameters.NAME, ...);
-        ``curves`` keeps each run's force-distance curve (default true). ``workers``, ``scheduler``,
-        ``scheduler_timeout``, ``store`` and ``progress`` as in :meth:`run`; ``_interrupt_after`` is a
-        test hook (stop after that many points).
+              progress=None) -> Result:
+        """A grid of tapping runs (paper Figs. 6-10) or of force ramps: ``base`` is a tapping block (a dict,
+        e.g. ``{"z_c": "80 nm"}``) or a ramp block (``{"type": "ramp", "from": "20 nm", "to": "-5 nm"}``),
+        ``vary`` maps names to value lists (``{"f0": ["50 kHz", "75 kHz"], "setpoint": [0.5, 0.8]}``; also
+        z_c, cantilever.k, cantilever.Q1, tip.R, parameters.NAME, a ramp's velocity, ...); ``curves`` keeps
+        each run's force-distance curve (default true). ``workers``, ``scheduler``, ``scheduler_timeout``,
+        ``store`` and ``progress`` as in :meth:`run`.
 
         The table sweep.csv has one row per point (its values, then the observables); the summary its
         runs, failed_points and how the sweep ran."""
         extra = {"workers": workers, "scheduler": scheduler, "scheduler_timeout": scheduler_timeout, "store": store,
-                 "progress": progress, "_interrupt_after": _interrupt_after}
+                 "progress": progress}
         return self._experiment("sweep", dict(base=base, vary=vary, curves=curves),
                                 {k: v for k, v in extra.items() if v is not None})
 

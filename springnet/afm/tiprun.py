@@ -26,7 +26,7 @@ from .observables import DENSE_PER_PERIOD, NEAR_GAP, OI, regime, resolved_period
 from .setpoint import z_c_for_setpoint
 from .shooting import shoot
 
-STIFF_THRESHOLD = 1e3     # max |rate| x period above which the implicit method (Radau IIA) is chosen
+STIFF_THRESHOLD = 1e3     # max |rate| x period above which a run starts stiff: ExpDOP853 (a linear network), else Radau IIA
 HARMONIC_BELOW = 0.9      # steady.start auto: the harmonic guess below this z_c / A_01, the free start above
 START_CHOICES = ("auto", "free", "repulsive", "attractive")
 ORBIT_MAX, ORBIT_TOL = 8, 1e-5   # brute force: orbits of up to 8 drive periods are recognised
@@ -64,6 +64,7 @@ class TipRun:
         self.steady = steady
         self.spp = int(samples_per_period)
         self.prescribed = prescribed          # dict(amplitude, frequency, cycles) or None
+        self.notes = []                       # what the run chose in place of what it could not do (warnings)
         t0 = time.perf_counter()
         self.bimodal = bool(cantilever.bimodal) and not prescribed
         self.scene = model.scene(0 if prescribed else cantilever.modes, prescribed=bool(prescribed),
@@ -104,12 +105,15 @@ class TipRun:
         if backend == "auto":
             from ..solver.compiled import available
             backend = "compiled" if available() and requested in (None, "DOP853", "Radau", EXACT) else "scipy"
+            if backend == "scipy" and requested in (None, "DOP853", "Radau"):
+                self._note("the compiled backend is unavailable (numba cannot be imported): solver.backend auto runs "
+                           "on scipy's solve_ivp instead, far slower (pip install numba)")
         if backend not in ("compiled", "scipy"):
             raise SpringnetError(f"solver.backend '{backend}' is unknown (known: auto, compiled, scipy)")
         if backend == "compiled":
             from ..solver.compiled import CompiledStepper
             qs = self._quasi_static("compiled")
-            stiff = self.stiffness(after_fast_modes=qs) > STIFF_THRESHOLD
+            stiff = requested is None and self.stiffness(after_fast_modes=qs) > STIFF_THRESHOLD
 
             def make(method, steps_per_period=None):
                 st = CompiledStepper(machine, rtol=rtol, atol=atol, max_step=max_step, method=method, fast_modes=qs,
@@ -121,10 +125,11 @@ class TipRun:
                 raise SpringnetError(f"solver.method {EXACT} needs the compiled backend (numba)")
             if self._quasi_static("scipy"):
                 raise SpringnetError("solver.fast_modes: quasi-static needs the compiled backend (numba)")
-            stiff = self.stiffness() > STIFF_THRESHOLD
+            stiff = requested is None and self.stiffness() > STIFF_THRESHOLD
 
             def make(method, steps_per_period=None):
-                return ScipyStepper(machine, method=method, rtol=rtol, atol=atol, max_step=max_step, budget=budget)
+                return ScipyStepper(machine, method=method, rtol=rtol, atol=atol, max_step=max_step, budget=budget,
+                                    steps_per_period=steps_per_period)
         first = "DOP853"
         if backend == "compiled" and requested is None and stiff and self._exact_ok(machine, qs):
             first, stiff = EXACT, False        # a stiff linear network: its linear states propagated exactly
@@ -155,7 +160,8 @@ class TipRun:
         quasi-static: a linear network's modes faster than QS_THRESHOLD/T (3e6/T) follow their input to
         second order, and entering the free phase they relax at once with their surface move, its van der
         Waals work and its dissipation accounted for (solver.generic_kernel.reduce_stiff); no arm is
-        dropped, the rest runs on DOP853. integrate: every mode integrated (Radau IIA when stiff).
+        dropped, the rest runs on DOP853. integrate: every mode integrated (when stiff, ExpDOP853 on a
+        linear network that allows it, else Radau IIA; _stepper).
         auto: quasi-static on the compiled backend when a linear network has such modes, else integrate."""
         mode = str(self.solver.get("fast_modes", "auto"))
         if mode not in ("auto", "integrate", "quasi-static"):
@@ -184,21 +190,26 @@ class TipRun:
         return max(self._rates(), default=0.0) * self.period
 
     def _rates(self):
+        """The sample's rates at rest (Model.rest_rates over the held and free phases); a phase without them
+        is left out, said in ``self.notes``."""
         if getattr(self, "_rate_list", None) is not None:
             return self._rate_list
-        rates = []
-        net = self.model.network
-        if net is not None:
-            from ..equations.derive import rest_state_matrix
-            for phase in ("held", "free"):
-                try:
-                    A = rest_state_matrix(self.model.phase(phase).system)
-                    if A.size:
-                        rates += [float(r) for r in np.abs(np.linalg.eigvals(A))]
-                except Exception:  # noqa: BLE001 - a diagnostic; never fails a run
-                    pass
+        rates, problems = self.model.rest_rates(("held", "free")) if self.model.network is not None else ([], [])
+        for p in problems:
+            self._note(f"{p}: the rates that choose the integrator leave that phase out")
         self._rate_list = rates
         return rates
+
+    def _note(self, text):
+        """A warning of every run of this TipRun (its summary's ``warnings``), said once."""
+        if text not in self.notes:
+            self.notes.append(text)
+
+    def with_notes(self, summary: dict) -> dict:
+        """``summary`` with this TipRun's notes among its ``warnings``."""
+        warnings = summary.setdefault("warnings", [])
+        warnings += [w for w in self.notes if w not in warnings]
+        return summary
 
     def resolution(self) -> float:
         """The integration's resolution of a mode deflection (m): its absolute tolerance, ``solver.atol`` or
@@ -271,7 +282,6 @@ class TipRun:
         return self.initial(machine, z_c, None if start == "free" else start)
 
     # ---------------------------------------------------------------- tapping
-    REUSE_JACOBIAN = True       # a continuation's shooting starts from the previous orbit's Jacobian
     last_jacobian = None        # (z_c, phase at the section, J) of the last converged shooting
     last_state = None
     last_z_c = None             # the z_c of last_state's run
@@ -326,7 +336,7 @@ class TipRun:
             # from the free start the physical transient leads (no Anderson extrapolation across branches)
             reuse = None
             last_j = getattr(self, "last_jacobian", None)
-            if self.start_kind == "continuation" and last_j is not None and self.REUSE_JACOBIAN \
+            if self.start_kind == "continuation" and last_j is not None \
                     and abs(z_c - last_j[0]) <= JACOBIAN_WITHIN * self.cant.free_amplitude:
                 reuse = last_j[1:]            # a nearby orbit's Jacobian (springnet.afm.shooting)
             name, t, Y, shooting = shoot(self, machine, stepper, name, t, Y,
@@ -440,7 +450,7 @@ class TipRun:
         if getattr(stepper, "switch", None):
             summary["method_switch"] = stepper.switch
         if not steady:
-            bound = (f"the wall-time budget ({budget.wall_time:g} s, solver.max_wall_time)"
+            bound = (budget.describe()          # the run's, a point's or the whole sweep's
                      if budget.elapsed > 0.8 * budget.wall_time or stopped is not None else f"{max_p} periods")
             summary["steady_state_note"] = (
                 f"no steady state within {bound} (relative changes {changes[0]:.3g} in A_1, "
@@ -477,6 +487,7 @@ class TipRun:
                                    "run_time_s": time.perf_counter() - t_start,
                                    "time_per_period_s": (time.perf_counter() - t_start) / periods}
         summary["history"] = [{"periods": n, "amplitude": A, "dissipated_energy": E} for n, A, E in history]
+        self.with_notes(summary)
         self.last_state = (name, Y.copy())
         self.last_z_c = z_c
         self.last_amplitude = summary.get("amplitude")

@@ -6,7 +6,7 @@ from collections.abc import Mapping
 from dataclasses import dataclass
 
 from ..errors import SpringnetError, did_you_mean, location, unknown_key
-from ..io.loader import LineDict, expect_text, kind_of, shorten, where
+from ..io.loader import expect_text, kind_of, shorten, where
 from ..io.units import implausible, is_bare, quantity
 from ..solver.budget import MAX_STEPS_PER_PERIOD
 
@@ -157,9 +157,7 @@ def parse_block(raw, fields: dict, *, file=None, context=None, allow_type=True) 
             out[key] = parse_value(value, fields[key], key)
         except SpringnetError as err:
             raise err.located(context=context, **loc) from None
-        noted = _BARE.get()
-        if noted is not None and fields[key].kind == "quantity" and fields[key].unit and is_bare(value):
-            noted.append((key, value, fields[key].unit, out[key], loc, context))
+        note_bare(key, value, fields[key], out[key], loc, context)
     for key, f in fields.items():
         if key not in out:
             if f.required:
@@ -170,6 +168,14 @@ def parse_block(raw, fields: dict, *, file=None, context=None, allow_type=True) 
 
 
 _BARE = contextvars.ContextVar("springnet_bare_numbers", default=None)    # parse_block notes bare numbers here
+
+
+def note_bare(key, value, f: Field, si, loc, context) -> None:
+    """A bare number ``value`` (read as ``si``) of the quantity field ``f``, noted for parse_checked's
+    plausibility warnings while it collects them (parse_block's keys; a sweep's base)."""
+    noted = _BARE.get()
+    if noted is not None and f.kind == "quantity" and f.unit and is_bare(value):
+        noted.append((key, value, f.unit, si, loc, context))
 
 
 def parse_checked(exp: "Experiment", raw, file=None):
@@ -252,3 +258,15 @@ def check_step_times(p: dict, raw, file=None, context=None) -> dict:
         if min(times) < 0 or max(times) > p["duration"]:
             refuse("times", f"times must lie in [0, duration = {p['duration']:g} s]")
     return p
+
+
+def with_relaxation_times(model, summary: dict) -> dict:
+    """``summary`` with the held network's ``relaxation_times`` (Model.relaxation_times), or ``[]`` and a
+    warning saying why there are none (a law whose slope at rest is infinite or not real)."""
+    from ..equations.derive import NoRestMatrix
+    try:
+        summary["relaxation_times"] = model.relaxation_times()
+    except NoRestMatrix as err:
+        summary["relaxation_times"] = []
+        summary.setdefault("warnings", []).append(f"no relaxation_times: {err.problem}")
+    return summary

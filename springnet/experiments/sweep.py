@@ -21,22 +21,22 @@ import numpy as np
 
 from ..afm.cantilever import DEFAULT_Q
 from ..afm.setpoint import secant_slope
-from ..errors import SimulationError, SpringnetError, did_you_mean
+from ..errors import SpringnetError, did_you_mean, location
 from ..io.loader import LineDict, kind_of, shorten, where
 from ..io.loader import plain as _plain
-from ..io.units import quantity
+from ..io.units import implausible, quantity
 from ..network.graph import build_network
 from ..results import Result, _jsonable, atomic_write, make_folder, os_cause, with_warnings
 from ..solver.budget import Budget, whole_budget
-from .base import REGISTRY, Experiment, Field, register
-from .tapping import Tapping, TipRun
+from .base import REGISTRY, Experiment, Field, note_bare, parse_value, register
+from .tapping import CANTILEVER_FIELDS, TIP_FIELDS, Tapping, TipRun
 
 CANTILEVER_KEYS = {"f0": "Hz", "k": "N/m", "free_amplitude": "m", "Q1": "", "drive_frequency": "Hz",
                    "free_amplitude_2": "m"}
 TIP_KEYS = {"R": "m", "hamaker": "J", "a0": "m"}
 EXPERIMENT_KEYS = {"setpoint": "", "z_c": "m", "velocity": "m/s", "dwell": "s"}    # tapping; ramp
 BASE_TYPES = ("tapping", "ramp")
-_VARY_NAME = re.compile(r"[A-Za-z_]\w*(\.[A-Za-z_]\w*)?")     # setpoint, f0, cantilever.k, parameters.k_e
+VARY_NAME = re.compile(r"[A-Za-z_]\w*(\.[A-Za-z_]\w*)?")     # setpoint, f0, cantilever.k, parameters.k_e
 SUMMARY_COLUMNS = ["amplitude", "phase_deg", "setpoint", "dissipated_energy", "dashpot_dissipation", "vdw_work",
                    "cleveland_dissipation", "virial", "virial_estimate", "max_force", "max_reaction",
                    "max_indentation", "contact_fraction", "z_c", "steady_state", "periods"]
@@ -82,21 +82,22 @@ class Sweep(Experiment):
         base = LineDict({k: v for k, v in base.items() if k != "type" or btype != "tapping"}) \
             if not isinstance(base, LineDict) else base
         p["base_raw"] = base
+        _note_base(base, btype, file)
         vary = p["vary"]
         if not isinstance(vary, dict) or not vary:
             refuse("vary: must map names to lists of values", raw, "vary")
         for key, values in vary.items():
-            if not (isinstance(key, str) and _VARY_NAME.fullmatch(key)):
+            if not (isinstance(key, str) and VARY_NAME.fullmatch(key)):
                 refuse(f"vary: '{shorten(key)}' is not a name such as setpoint, z_c, f0, cantilever.k, tip.R or "
                        "parameters.NAME", vary, key)
             if isinstance(values, list) and not values:
                 refuse(f"vary: {key}: the list is empty, a grid of no points: give one value or more", vary, key)
         p["vary_raw"] = vary
+        p["file_raw"] = file          # where the block was read (not in summary.json: a _raw key)
         return p
 
-    def run(self, model, p, workers=None, scheduler=None, scheduler_timeout=10.0, store=None, progress=None,
-            _interrupt_after=None):
-        file = model.spec.experiment_file
+    def run(self, model, p, workers=None, scheduler=None, scheduler_timeout=10.0, store=None, progress=None):
+        file = p.get("file_raw") or model.spec.experiment_file      # <api>: a block given in Python
         vary = p["vary_raw"]
         axes, labels, targets = {}, {}, {}
         for key, values in vary.items():
@@ -117,6 +118,7 @@ class Sweep(Experiment):
             except SpringnetError as err:
                 raise SpringnetError(f"sweep point {label}: {err.problem}", file=err.file, line=err.line,
                                      context=err.context) from None
+        warned = self._implausible(vary, axes, targets, parsed, file)
         from ..parallel import workers as checked
         workers = checked(workers, option="workers", default=1)     # (the command line has checked --workers)
         t0 = time.perf_counter()
@@ -137,8 +139,6 @@ class Sweep(Experiment):
         def finished(i, key, res):
             results[i] = res
             bar.update(1)
-            if _interrupt_after is not None and len(results) - resumed >= _interrupt_after:
-                raise KeyboardInterrupt("sweep interrupted (test hook)")
 
         mode = "sequential"
         try:
@@ -157,17 +157,19 @@ class Sweep(Experiment):
             if store_dir is not None:       # (the workers are stopped by now)
                 results.update(_stored_points(store_dir, tasks))
             err.partial = self._result(model, grid, points, axes, results, resumed, t0, mode, complete=False,
-                                       units=_vary_units(model, targets), budget=budget)
+                                       units=_vary_units(model, targets), budget=budget, warnings=warned)
             raise
         finally:
             bar.close()
         res = self._result(model, grid, points, axes, results, resumed, t0, mode, units=_vary_units(model, targets),
-                           budget=budget)
+                           budget=budget, warnings=warned)
         return res, {"method": f"tapping runs ({mode})", "states": []}
 
-    def _result(self, model, grid, points, axes, results, resumed, t0, mode, complete=True, units=None, budget=None):
+    def _result(self, model, grid, points, axes, results, resumed, t0, mode, complete=True, units=None, budget=None,
+                warnings=()):
         """The sweep's Result from the finished points; ``units``: the SI unit of each vary name; ``budget``: the
-        sweep's whole budget (its ``hit`` set here when points were not run for it)."""
+        sweep's whole budget (its ``hit`` set here when points were not run for it); ``warnings``: on its input
+        (implausible vary values)."""
         done = [i for i in range(len(grid)) if i in results]
         not_run = sum(1 for i in done if results[i].get("not_run"))
         if budget is not None and not_run:
@@ -190,10 +192,11 @@ class Sweep(Experiment):
                    "sweep_time_s": time.perf_counter() - t0, "parallel": mode,
                    "failed_points": failed, "non_steady_points": non_steady,
                    "all_steady": complete and not failed and non_steady == 0}
+        summary["warnings"] = list(warnings)
         if budget is not None:
             summary["budget"] = budget.as_dict()
             if budget.hit:
-                summary["warnings"] = [budget.hit]
+                summary["warnings"].append(budget.hit)
         if not complete:        # (a finished sweep's summary is completed by Model._run)
             summary = with_warnings({"model": model.name, "experiment": self.name, **summary})
         units = units or {}
@@ -203,6 +206,20 @@ class Sweep(Experiment):
                                     for k, u in units.items()})
         res.curves = curves
         return res
+
+    def _implausible(self, vary, axes, targets, parsed, file) -> list:
+        """The warnings on the vary values that are bare numbers io.units.PLAUSIBLE finds implausible (a
+        ``z_c: [80, 90]`` is 80 m and 90 m), at the vary's line."""
+        a01 = getattr(parsed.get("cantilever"), "free_amplitude", None)
+        out = []
+        for key, values in vary.items():
+            _, name, unit = targets[key]
+            for v, si in zip(values if isinstance(values, list) else [values], axes[key]):
+                text = implausible(name, v, unit, si, a01)
+                if text:
+                    out.append(": ".join(x for x in (location(**where(vary, key, file)), "experiment sweep: vary", text)
+                                         if x))
+        return out
 
     def _target(self, model, key, file, line):
         """What a vary name sets: (where, name, SI unit) with where experiment, cantilever, tip or parameters.
@@ -284,8 +301,8 @@ def _vary_units(model, targets):
     """The SI unit of each vary name ('1': dimensionless; None: a model parameter nothing fixes)."""
     known = None
     out = {}
-    for key, (where, name, unit) in targets.items():
-        if unit is None and where == "parameters":
+    for key, (section, name, unit) in targets.items():
+        if unit is None and section == "parameters":
             known = known if known is not None else model.parameter_units()
             unit = known.get(name)
         out[key] = None if unit is None else (unit or "1")
@@ -322,6 +339,26 @@ def _column(runs, c):
     if c == "failed":
         return np.array([float(bool(v)) for v in vals])
     return np.array([_num(v) for v in vals])
+
+
+def _note_base(base, btype, file):
+    """A sweep's base block: its bare numbers noted for the plausibility warnings (experiments.base.note_bare),
+    as a block of its own type would be (its keys, its cantilever and tip); a value that does not parse is
+    refused when the points are parsed, at its line."""
+    blocks = [(base, REGISTRY[btype].fields, "experiment sweep: base")]
+    for key, fields in (("cantilever", CANTILEVER_FIELDS), ("tip", TIP_FIELDS)):
+        if isinstance(base.get(key), dict):
+            blocks.append((base[key], fields, f"experiment sweep: base: {key}"))
+    for block, fields, context in blocks:
+        for key, value in block.items():
+            f = fields.get(key)
+            if f is None or f.kind != "quantity":
+                continue
+            try:
+                si = parse_value(value, f, key)
+            except SpringnetError:
+                continue
+            note_bare(key, value, f, si, where(block, key, file), context)
 
 
 def _point_key(spec, base, given, axes):
@@ -393,7 +430,7 @@ def store_point(store, i, key, res):
     atomic_write(_point_file(store, i, key), lambda fh: fh.write(text))     # a point is stored whole or not at all
 
 
-def _failed_point(given, targets, err, kind="tapping"):
+def _failed_point(given, err, kind="tapping"):
     """The row of a point whose run failed: its values, NaN observables, failed and the message."""
     row = dict(given)
     if "setpoint" in given:
@@ -422,7 +459,7 @@ def run_chain(payload, chain, cache=None, on_point=None, budget=None):
             continue
         exp_raw = sweep._experiment_for(base, given, targets)
         if budget is not None and budget.exhausted():
-            res = _failed_point(given, targets, f"not run: {budget.describe()} was reached", exp_raw["type"])
+            res = _failed_point(given, f"not run: {budget.describe()} was reached", exp_raw["type"])
             res["not_run"] = True
             out.append((i, key, res))
             if on_point is not None:
@@ -432,7 +469,7 @@ def run_chain(payload, chain, cache=None, on_point=None, budget=None):
             res = _run_point(spec, exp_raw, given, targets, file, keep_curve, cache, run,
                              budget=budget.part() if budget is not None else None)
         except SpringnetError as err:
-            res = _failed_point(given, targets, err, exp_raw["type"])
+            res = _failed_point(given, err, exp_raw["type"])
             if budget is not None and budget.exhausted():
                 res["not_run"] = True        # stopped by the sweep's budget: run again by the same command
         else:

@@ -39,9 +39,12 @@ STEADY_FIELDS = {"tol": Field("", 1e-7, doc="relative change of A_1 and E_ts bet
                  "max_periods": Field("", 4000, kind="int", doc="cap on the periods of a run"),
                  "min_periods": Field("", 0, kind="int", doc="periods to run at least"),
                  "method": Field(None, "shooting", kind="str", choices=("shooting", "brute"),
-                                 doc="shooting (Newton on the period map, then windows) or brute (windows only)"),
-                 "shooting_warmup": Field("", 3, kind="int", doc="plain periods before the first Newton step"),
-                 "shooting_iterations": Field("", 40, kind="int", doc="cap on the Newton iterations"),
+                                 doc="shooting (Anderson acceleration then Newton on the period map, then windows) "
+                                     "or brute (windows only)"),
+                 "shooting_warmup": Field("", 3, kind="int", doc="plain periods before shooting starts (before "
+                                                                  "Anderson acceleration or Newton)"),
+                 "shooting_iterations": Field("", 40, kind="int", doc="cap on the iterations of each shooting phase: "
+                                                                      "Anderson's, then Newton's"),
                  "confirm_window": Field("", 5, kind="int", doc="periods per window after a converged shooting"),
                  "start": Field(None, "auto", kind="str", choices=START_CHOICES,
                                 doc="shooting's first state: auto, free, repulsive or attractive")}
@@ -145,6 +148,8 @@ class Tapping(Experiment):
             summary, ts, _ = found[z_c]
         else:
             summary, ts = run.tapping(z_c)
+        stiffness = run.stiffness()
+        run.with_notes(summary)
         summary.update(extra)
         summary["compile_time_s"] = run.compile_time
         summary["cantilever"] = p["cantilever"].as_dict()
@@ -152,7 +157,7 @@ class Tapping(Experiment):
         backend = summary["solver_stats"]["backend"]
         method = summary["solver_stats"].get("method") or "DOP853"
         info = {"method": (f"{method} (compiled, numba)" if backend == "compiled" else f"solve_ivp {method}"),
-                "backend": backend, "stiffness_rate_x_period": run.stiffness(),
+                "backend": backend, "stiffness_rate_x_period": stiffness,
                 "stiffness_rule": (f"linear-network modes with |rate| x T > {QS_THRESHOLD:g} quasi-static (fast_modes: "
                                    f"auto), then, when max|rate| x T > {STIFF_THRESHOLD:g} and no method is given, ExpDOP853 "
                                    "(a linear network: its linear states propagated exactly) or Radau IIA"),
