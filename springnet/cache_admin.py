@@ -201,10 +201,11 @@ def prune_now_and_then() -> None:
         removed, freed = prune(folder)
     except OSError:
         return
-    if removed:
+    if removed:          # (a progress message: on a terminal, not with --quiet)
+        from . import progress
         from .io.units import human
-        print(f"springnet cache: removed {removed} entr{'y' if removed == 1 else 'ies'} ({human(float(freed), 'B')}) "
-              f"not used for {UNUSED_DAYS} days from {folder}", file=sys.stderr)
+        progress.say(f"springnet cache: removed {removed} entr{'y' if removed == 1 else 'ies'} "
+                     f"({human(float(freed), 'B')}) not used for {UNUSED_DAYS} days from {folder}")
 
 
 def report(folder: Path | None = None, now: float | None = None) -> str:

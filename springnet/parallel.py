@@ -52,32 +52,19 @@ def workers(value, option="--workers", default=None) -> int:
 
 # ---------------------------------------------------------------------------- said once a run
 def run_wide_damage_notice(flag=None):
-    """The damaged-cache notice (solver.compiled.damaged: an entry discarded and rebuilt, said once a
-    process) said once a run: a pool's parent and its workers share one flag, so that the first of them to
-    find a damaged entry says so and the others (each finding its own) repair theirs quietly. Called by the
-    parent when it makes a pool (``flag`` None: a new one, already set if the parent has said it) and by
-    each worker with the pool's; returns the flag."""
+    """The damaged-cache notice (solver.compiled.damaged: an entry discarded and rebuilt) said once a run:
+    a pool's parent and its workers share one flag (solver.compiled.RUN_DAMAGE_FLAG), so that the first of
+    them to find a damaged entry says so and the others (each finding its own) repair theirs quietly.
+    Called by the parent when it makes a pool (``flag`` None: a new one, already set if the parent has said
+    it) and by each worker with the pool's; returns the flag (the pool clears it when it ends)."""
     from .solver import compiled
     if flag is None:
         import multiprocessing as mp
         flag = mp.get_context(_START).Value("b", 1 if compiled._DAMAGE_SAID else 0)
-    said = getattr(compiled.damaged, "__springnet_original__", compiled.damaged)
-
-    def damaged(path, why):
-        with flag.get_lock():
-            first, flag.value = not flag.value, 1
-        if first:
-            return said(path, why)
-        import contextlib
-        import io
-        with contextlib.redirect_stderr(io.StringIO()):
-            return said(path, why)
-    damaged.__springnet_original__ = said
-    compiled.damaged = damaged
+    compiled.RUN_DAMAGE_FLAG = flag
     return flag
 
 
-# ---------------------------------------------------------------------------- a worker's start
 def worker_init(parent, init=None, args=(), damage_said=None):
     """A pool worker: SIGINT is ignored (the parent stops the pool), SIGTERM ends it quietly, and it dies
     with its parent (Linux: PR_SET_PDEATHSIG; elsewhere a watchdog thread); a damaged cache entry it finds
@@ -195,6 +182,8 @@ class Pool:
         return self
 
     def __exit__(self, kind, err, tb):
+        from .solver import compiled
+        compiled.RUN_DAMAGE_FLAG = None          # the run's notice flag ends with its pool
         if kind is None:
             self.executor.shutdown()
             return False

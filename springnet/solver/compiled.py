@@ -190,14 +190,24 @@ def _remove_at_exit(folder: Path) -> None:
         pass
 
 
+RUN_DAMAGE_FLAG = None     # a pool's shared flag: the damage was said in this run (parallel.run_wide_damage_notice)
+
+
 def damaged(path, why: str) -> None:
     """Discard a damaged cache file or folder ``path`` (it is rebuilt by its user); said once a process on
-    stderr (the first one found: truncated files are usually many)."""
+    stderr (the first one found: truncated files are usually many), and once a run of a pool's processes."""
     from ..results import _discard
     _discard(Path(path))
-    if not _DAMAGE_SAID:
-        _DAMAGE_SAID.append(path)
-        print(f"warning: discarded a damaged kernel cache entry ({path}: {why}); rebuilding it", file=sys.stderr)
+    if _DAMAGE_SAID:
+        return
+    _DAMAGE_SAID.append(path)
+    flag = RUN_DAMAGE_FLAG
+    if flag is not None:
+        with flag.get_lock():
+            first, flag.value = not flag.value, 1
+        if not first:
+            return
+    print(f"warning: discarded a damaged kernel cache entry ({path}: {why}); rebuilding it", file=sys.stderr)
 
 
 def numba_folders(path: Path) -> list:

@@ -41,12 +41,12 @@ SCHEDULERS = ["tcp://127.0.0.1:1", "", "tcp://", "tcp://[::1", "tcp://127.0.0.1:
               "file:///etc/passwd", "localhost", "127.0.0.1:1", "tcp://" + "a" * 3000 + ":1", "tcp://\x00:1",
               "http://127.0.0.1:1", "tcp://127.0.0.1:1/path?x=1", "ws://127.0.0.1:1"]
 SCHEDULER_TIMEOUTS = ["0", "-1", "nan", "inf", "1e400", "abc", "", "1_0", "5 m", "1e-9"]
-# SPRINGNET_MAX_WALL_TIME: refused ones (named in the error), accepted ones (a relaxation then runs), and
-# "5**2 s", which the quantity parser reads as 5 s (springnet/io/units.py; either outcome is clean here)
+# SPRINGNET_MAX_WALL_TIME: refused ones (named in the error) and accepted ones (a relaxation then runs);
+# digits of other scripts ("５", "٥") and a power of a number ("5**2 s") are refused as in any quantity
 BAD_WALL_TIMES = ["abc", "-1", "0", "-0", "nan", "inf", "-inf", "1e400", "1e-400", "0x10", "1_0", "5 m", "5.5.5",
-                  "5 ss", "(5)", "1/0 s", "9" * 400, "5 parsecs", "5 Hz"]
-GOOD_WALL_TIMES = ["5s", "5 s", "10 min", "1e-9", "1e300", "５", "٥", "\t5", "5\n", "+5", "5 Gs", "1 week"]
-WALL_TIMES = BAD_WALL_TIMES + GOOD_WALL_TIMES + ["5**2 s"]
+                  "5 ss", "(5)", "1/0 s", "9" * 400, "5 parsecs", "5 Hz", "５", "٥", "5**2 s"]
+GOOD_WALL_TIMES = ["5s", "5 s", "10 min", "1e-9", "1e300", "\t5", "5\n", "+5", "5 Gs", "1 week"]
+WALL_TIMES = BAD_WALL_TIMES + GOOD_WALL_TIMES
 PROGRESS = ["2", "yes", "no", "on", "off", "TRUE", "maybe", "-1", "1.0", " 1 ", "０", "1;rm", "é"]
 
 

@@ -65,7 +65,8 @@ def test_the_cache_command_says_where_and_what(cache, capsys):
     assert out[5].startswith(f"1 not used for {cache_admin.UNUSED_DAYS} days (4 kB)")
 
 
-def test_unused_entries_are_pruned_once_a_day_and_said(cache, capsys):
+def test_unused_entries_are_pruned_once_a_day_and_said(cache, capsys, monkeypatch):
+    monkeypatch.setenv("SPRINGNET_PROGRESS", "1")           # (a progress notice: shown on a terminal)
     assert main(["simulate", "sls", "--out", str(cache["folder"].parent / "out")]) == 0
     err = capsys.readouterr().err.splitlines()
     assert err == [f"springnet cache: removed 2 entries (4.01 kB) not used for {cache_admin.UNUSED_DAYS} days "

@@ -141,9 +141,11 @@ def _find_damage(path):
     return os.getpid()
 
 
-def test_a_damaged_cache_is_said_once_a_run_not_once_a_worker(tmp_path, capfd):
+def test_a_damaged_cache_is_said_once_a_run_not_once_a_worker(tmp_path, capfd, monkeypatch):
     """Each worker finding a damaged entry of its own: one warning line for the run. main: one per worker."""
     from springnet.parallel import Pool
+    from springnet.solver import compiled
+    monkeypatch.setattr(compiled, "_DAMAGE_SAID", [])        # (nothing said yet in this process)
     files = [tmp_path / f"entry{i}.pkl" for i in range(4)]
     for f in files:
         f.write_text("damaged")
