@@ -1,5 +1,5 @@
 """Session reports of the test suite (tapping run times, the hard-case table, the fuzzer's counts),
-printed at the end of a run, with or without pytest-xdist.
+printed at the end of a run, with or without pytest-xdist; and tests/ on sys.path, for tests/helpers.py.
 
 Each report lives in a helper module (``tests/<dir>/<dir>_helpers.py``) as module-level state named by
 its ``REPORT_STATE`` ({attribute: how to merge}) and a ``terminal_summary(terminalreporter)``. Under
@@ -18,6 +18,8 @@ from pathlib import Path
 import pytest
 
 HERE = Path(__file__).parent
+if str(HERE) not in sys.path:          # tests/helpers.py, importable as ``helpers`` from every test folder
+    sys.path.insert(0, str(HERE))
 SECTIONS = [("tapping", "tapping_helpers"), ("hard", "hard_helpers"), ("fuzz", "fuzz_helpers"), ("fit", "fit_helpers")]
 _DIR: dict = {}
 
@@ -104,24 +106,21 @@ def simulate_scenes():
     """``run(scenes, root, plot=False)``: every scene text of ``scenes`` {kind: YAML} through ``springnet
     simulate`` (one worker, quiet) in a folder of ``root``; returns {kind: (summary, folder, stdout,
     watched)}, ``watched`` the layout check of every figure the run saved (springnet.layout.watch)."""
-    import contextlib
-    import io
     import json
 
+    from helpers import run_cli
     from springnet import layout
-    from springnet.cli import main
 
     def run(scenes, root, plot=False):
         out = {}
         for kind, text in scenes.items():
             scene = root / f"{kind}.yaml"
             scene.write_text(text)
-            stdout, stderr = io.StringIO(), io.StringIO()
-            with contextlib.redirect_stdout(stdout), contextlib.redirect_stderr(stderr), layout.watch() as watched:
-                rc = main(["simulate", str(scene), "--out", str(root / kind), "--workers", "1", "--quiet"]
-                          + (["--plot"] if plot else []))
-            assert rc == 0, (kind, stdout.getvalue(), stderr.getvalue())
-            out[kind] = (json.loads((root / kind / "summary.json").read_text()), root / kind, stdout.getvalue(), watched)
+            with layout.watch() as watched:
+                r = run_cli("simulate", scene, "--out", root / kind, "--workers", "1", "--quiet",
+                            *(["--plot"] if plot else []))
+            assert r.returncode == 0, (kind, r)
+            out[kind] = (json.loads((root / kind / "summary.json").read_text()), root / kind, r.stdout, watched)
         return out
     return run
 

@@ -15,6 +15,8 @@ import math
 import numpy as np
 import pytest
 
+from helpers import assert_close_pointwise
+
 RTOL = 1e-8          # time series
 RTOL_K = 1e-8        # spectra
 U0 = -5e-9           # m
@@ -209,21 +211,6 @@ def check_dynamic(model, kstar_fn, freqs=FREQS):
     np.testing.assert_allclose(r.spectrum["loss_tangent"], ks.imag / ks.real, rtol=1e-7,
                                err_msg="loss tangent")
     return r
-
-
-def assert_close_pointwise(actual, expected, rtol, atol, what=""):
-    """assert |actual - expected| <= rtol |expected| + atol with an array atol."""
-    actual = np.asarray(actual, float)
-    expected = np.asarray(expected, float)
-    assert actual.shape == expected.shape, (what, actual.shape, expected.shape)
-    err = np.abs(actual - expected)
-    bad = ~(err <= rtol * np.abs(expected) + atol)
-    if bad.any():
-        i = np.flatnonzero(bad)
-        rel = err[bad] / np.maximum(np.abs(expected[bad]), 1e-300)
-        raise AssertionError(
-            f"{what}: {bad.sum()}/{bad.size} points off; first at index {i[0]}: got "
-            f"{actual[i[0]]!r}, expected {expected[i[0]]!r}; worst relative error {rel.max():.3g}")
 
 
 def el(t, a, b, v):

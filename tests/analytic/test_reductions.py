@@ -7,6 +7,8 @@ Each pair is simulated with springnet (public API only) and compared
 import numpy as np
 import pytest
 
+from helpers import assert_close_pointwise
+
 U0, F0, T_STEP = -5e-9, -35e-9, 10e-6
 FREQS = np.logspace(0, 8, 61)
 
@@ -54,21 +56,6 @@ def close(a, b, rtol=1e-8):
 def close_k(a, b, rtol=1e-8):
     assert_close_pointwise(a.real, b.real, rtol, 1e-12 * np.abs(b), "K'")
     assert_close_pointwise(a.imag, b.imag, rtol, 1e-12 * np.abs(b), "K''")
-
-def assert_close_pointwise(actual, expected, rtol, atol, what=""):
-    """assert |actual - expected| <= rtol |expected| + atol with an array atol."""
-    actual = np.asarray(actual, float)
-    expected = np.asarray(expected, float)
-    assert actual.shape == expected.shape, (what, actual.shape, expected.shape)
-    err = np.abs(actual - expected)
-    bad = ~(err <= rtol * np.abs(expected) + atol)
-    if bad.any():
-        i = np.flatnonzero(bad)
-        rel = err[bad] / np.maximum(np.abs(expected[bad]), 1e-300)
-        raise AssertionError(
-            f"{what}: {bad.sum()}/{bad.size} points off; first at index {i[0]}: got "
-            f"{actual[i[0]]!r}, expected {expected[i[0]]!r}; worst relative error {rel.max():.3g}")
-
 
 
 # ------------------------------------------------------------------ one-arm Wiechert == SLS

@@ -6,6 +6,7 @@ import springnet
 from springnet.afm.tiprun import TipRun
 from springnet.errors import SpringnetError
 from springnet.experiments.tapping import Tapping
+from helpers import run_cli
 
 A01 = 2e-9
 BISTABLE = {"z_c": {"from": "4 nm", "to": "0.5 nm", "step": "0.25 nm"},
@@ -122,28 +123,21 @@ def test_the_wall_time_budget_covers_the_whole_approach(tmp_path, monkeypatch):
     """Issue 18.8: SPRINGNET_MAX_WALL_TIME bounds the whole approach (today's main ran a 4001-point approach
     for 37 s with a 5 s budget, exit 0, no budget key): the curve ends where the budget runs out, says so in
     summary.json (budget.hit, complete false) and in a warning line; each point has its own budget beside."""
-    from springnet.cli import main
     scene = tmp_path / "approach.yaml"
     scene.write_text("model: sls\nexperiment:\n  type: approach\n  z_c: {from: 120 nm, to: 20 nm, step: 0.05 nm}\n"
                      "  cantilever: {Q: [220]}\n")
     monkeypatch.setenv("SPRINGNET_MAX_WALL_TIME", "2")
-    import contextlib
-    import io
     import json
-    import time
-    err = io.StringIO()
-    t0 = time.perf_counter()
-    with contextlib.redirect_stdout(io.StringIO()), contextlib.redirect_stderr(err):
-        rc = main(["simulate", str(scene), "--out", str(tmp_path / "out"), "-q"])
-    took = time.perf_counter() - t0
-    assert rc == 0, err.getvalue()
+    r = run_cli("simulate", scene, "--out", tmp_path / "out", "-q")
+    took = r.seconds
+    assert r.returncode == 0, r
     s = json.loads((tmp_path / "out" / "summary.json").read_text())
     assert s["points_total"] == 4001 and 0 < s["points"] < 4001 and s["complete"] is False
     b = s["budget"]
     assert b["max_wall_time_s"] == 2 and b["max_point_wall_time_s"] == 600
     assert b["hit"].startswith(f"the approach's wall-time budget of 2 s ($SPRINGNET_MAX_WALL_TIME) was reached "
                                f"after {s['points']} of 4001 points")
-    assert b["hit"] in s["warnings"] and f"warning: {b['hit']}" in err.getvalue().splitlines()
+    assert b["hit"] in s["warnings"] and f"warning: {b['hit']}" in r.stderr.splitlines()
     assert took < 2 + s["compile_time_s"] + 10, took          # the budget, compilation and the outputs
     rows = (tmp_path / "out" / "approach.csv").read_text().splitlines()
     assert len(rows) == 1 + s["points"]

@@ -24,6 +24,8 @@ from pathlib import Path
 
 import pytest
 
+import helpers
+
 HERE = Path(__file__).resolve().parent
 REPO = HERE.parent.parent
 # Paths are handed to the CLI relative to the repository root (the working
@@ -293,11 +295,6 @@ ELEMENT_CASES = [p for p in CASES if p.values[4] is not None]
 SHOW_CASES = [p for p in CASES if p.values[5]]
 
 
-class _Proc:
-    def __init__(self, returncode, stdout, stderr):
-        self.returncode, self.stdout, self.stderr = returncode, stdout, stderr
-
-
 def run_cli_subprocess(*args):
     """The real thing: a new interpreter, as a user runs it."""
     return subprocess.run(
@@ -307,28 +304,9 @@ def run_cli_subprocess(*args):
 
 
 def run_cli(*args):
-    """In-process ``springnet.cli.main`` (fast: one import for the whole table). An escaping exception
-    is reported as the traceback a user would have seen, so the assertions stay the same."""
-    import contextlib
-    import io
-    import os
-    import traceback
-    from springnet.cli import main
-    out, err = io.StringIO(), io.StringIO()
-    old = os.getcwd()
-    os.chdir(REPO)
-    try:
-        with contextlib.redirect_stdout(out), contextlib.redirect_stderr(err):
-            try:
-                rc = main(list(args))
-            except SystemExit as exc:
-                rc = exc.code if isinstance(exc.code, int) else 1
-            except BaseException:  # noqa: BLE001 - that is the failure being tested for
-                traceback.print_exc()
-                rc = 1
-    finally:
-        os.chdir(old)
-    return _Proc(rc, out.getvalue(), err.getvalue())
+    """In-process ``springnet.cli.main`` from the repository (helpers.run_cli: fast, one import for the whole
+    table); an escaping exception is reported as the traceback a user would have seen."""
+    return helpers.run_cli(*args, cwd=REPO)
 
 
 def simulate(path, out):

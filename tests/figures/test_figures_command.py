@@ -2,29 +2,20 @@
 bad input in one line."""
 from __future__ import annotations
 
-import contextlib
 import csv
-import io
 
 import pytest
 
 from springnet import figures
-from springnet.cli import main
 from springnet.figures import FIGURES, is_output, panels, select
 from springnet.figures.jobs import scene_path, scenes_dir
-
-
-def cli(*args):
-    out, err = io.StringIO(), io.StringIO()
-    with contextlib.redirect_stdout(out), contextlib.redirect_stderr(err):
-        rc = main(list(args))
-    return rc, out.getvalue(), err.getvalue()
+from helpers import run_cli
 
 
 def test_quick_fig3_writes_png_svg_csv_and_validation(tmp_path):
     out = tmp_path / "figs"
     val = tmp_path / "validation.md"
-    rc, stdout, err = cli("figures", "--quick", "--only", "fig3", "--out", str(out), "--workers", "1",
+    rc, stdout, err = run_cli("figures", "--quick", "--only", "fig3", "--out", str(out), "--workers", "1",
                           "--validation", str(val))
     assert rc == 0, err
     assert "Traceback" not in err
@@ -47,7 +38,7 @@ def test_quick_fig3_writes_png_svg_csv_and_validation(tmp_path):
 
 @pytest.mark.parametrize("only", ["", ",", " , "])
 def test_only_that_names_no_figure_is_refused(only, tmp_path):
-    rc, out, err = cli("figures", "--only", only, "--out", str(tmp_path / "x"))
+    rc, out, err = run_cli("figures", "--only", only, "--out", str(tmp_path / "x"))
     assert rc == 2 and err.count("\n") == 1 and err.startswith("error: --only"), err
     assert "names no figure" in err and "fig1, fig2" in err and "figS3" in err
     assert not (tmp_path / "x").exists()
@@ -58,7 +49,7 @@ def test_only_that_names_no_figure_is_refused(only, tmp_path):
 def test_validation_path_that_is_one_of_the_runs_files_is_refused(name, only, tmp_path):
     out = tmp_path / "fv"
     args = ["figures", "--validation", str(out / name), "--out", str(out)] + (["--only", only] if only else [])
-    rc, stdout, err = cli(*args)
+    rc, stdout, err = run_cli(*args)
     assert rc == 2 and err.count("\n") == 1, err
     assert f"--validation {out / name}" in err and "one of this run's figure files" in err, err
     assert not out.exists()
@@ -90,13 +81,13 @@ def test_a_figure_stopped_while_written_leaves_none_of_its_files(where, tmp_path
 
 
 def test_unknown_figure_is_one_line():
-    rc, out, err = cli("figures", "--only", "fig11")
+    rc, out, err = run_cli("figures", "--only", "fig11")
     assert rc == 2
     assert err.count("\n") == 1 and "no figure 'fig11'" in err and "fig10" in err
 
 
 def test_bad_workers_is_one_line(tmp_path):
-    rc, out, err = cli("figures", "--only", "fig3", "--workers", "0", "--out", str(tmp_path / "x"))
+    rc, out, err = run_cli("figures", "--only", "fig3", "--workers", "0", "--out", str(tmp_path / "x"))
     assert rc == 2 and err.count("\n") == 1 and "--workers" in err
 
 

@@ -7,8 +7,6 @@ sigma columns: error bars); and what a reader needs of each plot (the surface on
 force-distance curves zoomed on the contact, every curve of a sweep told apart)."""
 from __future__ import annotations
 
-import contextlib
-import io
 import shutil
 from pathlib import Path
 
@@ -16,9 +14,9 @@ import numpy as np
 import pytest
 
 from springnet import layout
-from springnet.cli import main
 from springnet.figures import FIGURES
 from springnet.figures.draw import STYLE, plt
+from helpers import run_cli
 
 EXAMPLES = Path(__file__).resolve().parents[2] / "examples"
 
@@ -126,12 +124,6 @@ PLOTS = {"relaxation": ["relaxation.png"], "creep": ["creep.png"], "dynamic": ["
          "ramp": ["ramp.png"], "ramp_sweep": ["ramp_sweep.png"], "approach": ["approach.png"]}
 
 
-def _cli(*args):
-    with contextlib.redirect_stdout(io.StringIO()), contextlib.redirect_stderr(io.StringIO()) as err:
-        rc = main(list(args))
-    return rc, err.getvalue()
-
-
 @pytest.fixture(scope="module")
 def simulated(tmp_path_factory, simulate_scenes):
     """The layout check of every plot of every scene: {kind: {file name: problems}} (``figures``: the figures)."""
@@ -210,7 +202,7 @@ def test_fit_plot_layout_and_error_bars(tmp_path):
         "model: sls\nfit:\n  free: {k_e: [0.1 N/m, 100 N/m], k: [0.1 N/m, 100 N/m], c: [1e-7 N*s/m, 1e-2 N*s/m]}\n"
         "  data:\n    - {file: relaxation.csv, experiment: {type: relaxation, displacement: -5 nm, t_step: 0 s}}\n")
     with layout.watch() as found:
-        rc, err = _cli("fit", str(tmp_path / "fit.yaml"), "--out", str(tmp_path / "out"), "--plot", "-q")
+        rc, _, err = run_cli("fit", tmp_path / "fit.yaml", "--out", tmp_path / "out", "--plot", "-q")
     assert rc == 0, err
     assert list(found) == ["fit_1_relaxation.png"] and found["fit_1_relaxation.png"] == []
     fig = found.figures["fit_1_relaxation.png"]
@@ -225,7 +217,7 @@ def test_fit_example_plots_layout(tmp_path):
     for name in ("sls.yaml", "relaxation.csv", "creep.csv"):
         shutil.copy(EXAMPLES / "fit" / name, tmp_path / name)
     with layout.watch() as found:
-        rc, err = _cli("fit", str(tmp_path / "sls.yaml"), "--out", str(tmp_path / "out"), "--plot", "-q")
+        rc, _, err = run_cli("fit", tmp_path / "sls.yaml", "--out", tmp_path / "out", "--plot", "-q")
     assert rc == 0, err
     assert sorted(found) == ["fit_1_relaxation.png", "fit_2_creep.png"]
     assert all(p == [] for p in found.values()), found

@@ -16,6 +16,7 @@ import pytest
 import springnet
 from springnet.cli import main
 from fit_helpers import noisy, record, sls_creep, sls_relaxation, write_csv
+from helpers import run_cli
 
 REPO = Path(__file__).resolve().parents[2]
 K = ["0.1 N/m", "100 N/m"]
@@ -37,29 +38,13 @@ def reference():
     return fit_sls({"t [s]": T, "force [N]": F})
 
 
-def run_cli(args, cwd):
-    """springnet.cli.main in-process: (status, stdout, stderr, the Python warnings it raised)."""
-    import contextlib
-    import io
-    out, err = io.StringIO(), io.StringIO()
-    old = os.getcwd()
-    os.chdir(cwd)
-    try:
-        with warnings.catch_warnings(record=True) as caught, contextlib.redirect_stdout(out), \
-                contextlib.redirect_stderr(err):
-            warnings.simplefilter("always")
-            status = main([str(a) for a in args])
-    finally:
-        os.chdir(old)
-    return status, out.getvalue(), err.getvalue(), [f"{w.category.__name__}: {w.message}" for w in caught]
-
-
 # ---------------------------------------------------------------------------- 18.1
 def test_a_tolerance_below_machine_precision_is_refused_with_its_line(tmp_path):
     write_csv(tmp_path / "r.csv", {"t [s]": T, "force [N]": F})
     (tmp_path / "f.yaml").write_text("model: sls\nfit:\n  free: {k: [0.1 N/m, 100 N/m]}\n  tolerance: 1e-20\n"
                                      "  data:\n    - {file: r.csv, experiment: {type: relaxation, displacement: -5 nm}}\n")
-    status, _, err, caught = run_cli(["fit", "f.yaml", "-q"], tmp_path)
+    r = run_cli("fit", "f.yaml", "-q", cwd=tmp_path)
+    status, err, caught = r.returncode, r.stderr, r.python_warnings
     assert status == 2 and err.startswith("error: f.yaml:4: fit.tolerance = '1e-20' must be at least 1e-15"), err
     assert caught == []
 
@@ -97,7 +82,8 @@ def test_sigmas_far_from_the_scatter_are_said_to_be(tmp_path):
     (tmp_path / "f.yaml").write_text("model: sls\nfit:\n  free: {k_e: [0.1 N/m, 100 N/m], k: [0.1 N/m, 100 N/m], "
                                      "c: [1e-7 N*s/m, 1e-2 N*s/m]}\n"
                                      "  data:\n    - {file: r.csv, experiment: {type: relaxation, displacement: -5 nm}}\n")
-    status, out, err, caught = run_cli(["fit", "f.yaml", "-q"], tmp_path)
+    r = run_cli("fit", "f.yaml", "-q", cwd=tmp_path)
+    status, err, caught = r.returncode, r.stderr, r.python_warnings
     assert status == 0 and caught == [], (err, caught)
     lines = err.splitlines()
     assert len(lines) == 1 and lines[0].startswith("warning: the residual variance (reduced chi-square) is ") \
@@ -117,7 +103,8 @@ def test_an_over_parameterised_fit_reports_what_it_cannot_determine(tmp_path):
         "    k: [0.1 N/m, 100 N/m]\n", "    k1: [0.1 N/m, 100 N/m]\n    k2: [0.1 N/m, 100 N/m]\n").replace(
         "    c: [1e-7 N*s/m, 1e-2 N*s/m]\n", "    c1: [1e-7 N*s/m, 1e-2 N*s/m]\n    c2: [1e-7 N*s/m, 1e-2 N*s/m]\n")
     (tmp_path / "nafion.yaml").write_text(text)
-    status, out, err, caught = run_cli(["fit", "nafion.yaml", "-q"], tmp_path)
+    r = run_cli("fit", "nafion.yaml", "-q", cwd=tmp_path)
+    status, out, err, caught = r.returncode, r.stdout, r.stderr, r.python_warnings
     assert status == 0 and caught == [], (err, caught)
     fit = json.loads((tmp_path / "nafion_fit" / "fit.json").read_text())
     assert not fit["identifiable"] and fit["parameters"]["k_e"]["identifiable"]
@@ -148,7 +135,8 @@ def test_a_failing_candidate_of_compare_is_reported_and_the_others_kept(tmp_path
     (tmp_path / "f.yaml").write_text("model: sls\nfit:\n  free: {k_e: [0.1 N/m, 100 N/m], k: [0.1 N/m, 100 N/m], "
                                      "c: [1e-7 N*s/m, 1e-2 N*s/m]}\n"
                                      "  data:\n    - {file: r.csv, experiment: {type: relaxation, displacement: -5 nm}}\n")
-    status, out, err, caught = run_cli(["fit", "--compare", "generalized_maxwell,sls", "f.yaml", "-q"], tmp_path)
+    r = run_cli("fit", "--compare", "generalized_maxwell,sls", "f.yaml", "-q", cwd=tmp_path)
+    status, out, err, caught = r.returncode, r.stdout, r.stderr, r.python_warnings
     assert status == 1 and caught == [], (out, err)
     data = json.loads((tmp_path / "f_compare" / "compare.json").read_text())
     rows = {r["model"]: r for r in data["ranking"]}
@@ -220,10 +208,12 @@ def test_bounds_of_custom_law_parameters_are_checked_against_their_inferred_unit
     write_csv(tmp_path / "c.csv", {"t [s]": t, "surface [m]": sls_creep(t, 5.0, 1e-3, 1e-5)})
     fit = "model: cubic.yaml\nfit:\n  free: {FREE}\n  data:\n    - {file: c.csv, experiment: {type: creep, force: -35 nN}}\n"
     (tmp_path / "bad.yaml").write_text(fit.replace("FREE", "k: [1 nm, 20 nm], k3: [1e16 s, 1e18 s]"))
-    status, _, err, _ = run_cli(["fit", "bad.yaml", "-q"], tmp_path)
+    r = run_cli("fit", "bad.yaml", "-q", cwd=tmp_path)
+    status, err = r.returncode, r.stderr
     assert status == 2 and err.startswith("error: bad.yaml:3: fit.free k: ") and "expected N/m" in err, err
     (tmp_path / "bad3.yaml").write_text(fit.replace("FREE", "k: [1 N/m, 20 N/m], k3: [1e16 s, 1e18 s]"))
-    status, _, err, _ = run_cli(["fit", "bad3.yaml", "-q"], tmp_path)
+    r = run_cli("fit", "bad3.yaml", "-q", cwd=tmp_path)
+    status, err = r.returncode, r.stderr
     assert status == 2 and "fit.free k3: " in err and "expected N/m^3" in err, err
     from springnet.fitting.spec import load_fit_file
     (tmp_path / "good.yaml").write_text(fit.replace("FREE", "k: [1 N/m, 20 N/m], k3: [1e16 N/m^3, 1e18 N/m^3]"))
@@ -256,7 +246,8 @@ def test_a_column_beyond_double_precision_is_one_error_and_no_python_warning(tmp
     (tmp_path / "r.csv").write_text("t [us],force [GN]\n0,1e308\n1,2\n2,3\n")
     (tmp_path / "f.yaml").write_text("model: sls\nfit:\n  free: {k: [0.1 N/m, 100 N/m]}\n"
                                      "  data:\n    - {file: r.csv, experiment: {type: relaxation, displacement: -5 nm}}\n")
-    status, _, err, caught = run_cli(["fit", "f.yaml", "-q"], tmp_path)
+    r = run_cli("fit", "f.yaml", "-q", cwd=tmp_path)
+    status, err, caught = r.returncode, r.stderr, r.python_warnings
     assert status == 2 and err.startswith("error: r.csv:2: column 'force': 1e308 [GN] is beyond double precision"), err
     assert caught == [] and len(err.splitlines()) == 1
 
@@ -267,6 +258,7 @@ def test_data_that_end_at_the_step_blame_the_data_not_duration(tmp_path):
     (tmp_path / "r.csv").write_text("# one row\nt [us],force [nN]\n0,75\n")
     (tmp_path / "f.yaml").write_text("model: sls\nfit:\n  free: {k: [0.1 N/m, 100 N/m]}\n"
                                      "  data:\n    - {file: r.csv, experiment: {type: relaxation, displacement: -5 nm}}\n")
-    status, _, err, _ = run_cli(["fit", "f.yaml", "-q"], tmp_path)
+    r = run_cli("fit", "f.yaml", "-q", cwd=tmp_path)
+    status, err = r.returncode, r.stderr
     assert status == 2 and err.startswith("error: r.csv:3: the data end at t = 0 s, not after the step"), err
     assert "duration =" not in err

@@ -2,8 +2,6 @@
 each finishes with exit 0 and a complete output folder, tapping runs steady, sweeps with every point
 steady. (A paper example that does not run as shipped was issue 7's item 2.) Sweeps other than fig6c
 are marked slow: `python -m pytest -m slow tests/hard` runs them."""
-import contextlib
-import io
 import json
 import time
 from pathlib import Path
@@ -11,6 +9,7 @@ from pathlib import Path
 import pytest
 
 import hard_helpers as hh
+from helpers import run_cli
 
 REPO = Path(__file__).resolve().parents[2]
 EXAMPLES = sorted(p for p in (REPO / "examples").rglob("*.yaml")   # examples/ and the figure scenes, examples/figures/
@@ -30,11 +29,8 @@ PRESETS = sorted(p.stem for p in (REPO / "models").glob("*.yaml"))
 
 
 def simulate(target, out):
-    from springnet.cli import main
-    err = io.StringIO()
-    with contextlib.redirect_stdout(io.StringIO()), contextlib.redirect_stderr(err):
-        rc = main(["simulate", str(target), "--out", str(out), "--workers", "2"])
-    return rc, err.getvalue()
+    rc, _, err = run_cli("simulate", target, "--out", out, "--workers", "2")
+    return rc, err
 
 
 def check(label, target, out):

@@ -1,19 +1,13 @@
 """Helpers for the robustness tests (a module of its own: two conftest.py files cannot both be imported as
-``conftest`` in one session): scenes, the CLI in-process and in a real interpreter, and a fast
-stand-in for the tapping engine (for tests about the plumbing around it, not its physics)."""
+``conftest`` in one session): scenes, the CLI in a real interpreter (in-process: helpers.run_cli), what a
+run wrote."""
 from __future__ import annotations
 
-import contextlib
-import io
 import json
-import os
 import subprocess
 import sys
-import traceback
 from pathlib import Path
 
-import numpy as np
-import pytest
 import yaml
 
 BASE = {"type": "tapping", "z_c": "80 nm", "cantilever": {"Q": [30]}}
@@ -36,43 +30,6 @@ def write_tapping(path, model="sls", **experiment) -> Path:
     return path
 
 
-class Proc:
-    def __init__(self, returncode, stdout, stderr):
-        self.returncode, self.stdout, self.stderr = returncode, stdout, stderr
-
-    def __repr__(self):
-        return f"exit {self.returncode}\n--- stderr ---\n{self.stderr}--- stdout ---\n{self.stdout}"
-
-    @property
-    def errors(self):
-        return [ln for ln in self.stderr.splitlines() if ln.startswith("error: ")]
-
-    @property
-    def warnings(self):
-        return [ln for ln in self.stderr.splitlines() if ln.startswith("warning: ")]
-
-
-def run_cli(*args, cwd=None) -> Proc:
-    """``springnet.cli.main`` in-process; an escaping exception shows as the traceback a user would see."""
-    from springnet.cli import main
-    out, err = io.StringIO(), io.StringIO()
-    old = os.getcwd()
-    if cwd is not None:
-        os.chdir(cwd)
-    try:
-        with contextlib.redirect_stdout(out), contextlib.redirect_stderr(err):
-            try:
-                rc = main([str(a) for a in args])
-            except SystemExit as exc:
-                rc = exc.code if isinstance(exc.code, int) else 1
-            except BaseException:  # noqa: BLE001 - that is the failure being tested for
-                traceback.print_exc()
-                rc = 1
-    finally:
-        os.chdir(old)
-    return Proc(rc, out.getvalue(), err.getvalue())
-
-
 def springnet_process(args, cwd, ignore_sigint=True, **kw) -> subprocess.Popen:
     """``python -m springnet ...`` in its own session; with SIGINT ignored, as a background job of a
     non-interactive shell starts it."""
@@ -86,7 +43,8 @@ def springnet_process(args, cwd, ignore_sigint=True, **kw) -> subprocess.Popen:
                             start_new_session=True, preexec_fn=pre, **kw)
 
 
-def one_error_line(proc: Proc, status=2) -> str:
+def one_error_line(proc, status=2) -> str:
+    """The one ``error:`` line of a command run (helpers.run_cli) that exited with ``status``."""
     assert proc.returncode == status, proc
     assert "Traceback" not in proc.stderr + proc.stdout, proc
     lines = proc.stderr.splitlines()

@@ -1,7 +1,8 @@
 """Defect 1: a sweep point whose run fails is reported and marked; the sweep goes on (exit 1)."""
 import math
 
-from robust_helpers import csv_rows, manifest_of, run_cli, summary_of, write_scene
+from helpers import run_cli
+from robust_helpers import csv_rows, manifest_of, summary_of, write_scene
 
 
 def test_a_failing_point_is_marked_and_the_sweep_goes_on(tmp_path, fake_engine):

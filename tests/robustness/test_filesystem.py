@@ -8,7 +8,8 @@ from pathlib import Path
 import pytest
 
 import springnet.results
-from robust_helpers import manifest_of, one_error_line, run_cli, write_scene
+from helpers import run_cli
+from robust_helpers import manifest_of, one_error_line, write_scene
 
 
 def _fail_open(monkeypatch, err, when):

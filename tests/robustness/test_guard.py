@@ -4,7 +4,8 @@ import time
 import pytest
 
 import springnet.api
-from robust_helpers import one_error_line, run_cli, write_scene, write_tapping
+from helpers import run_cli
+from robust_helpers import one_error_line, write_scene, write_tapping
 
 
 def test_unreachable_scheduler(tmp_path):

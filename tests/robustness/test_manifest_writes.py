@@ -12,7 +12,8 @@ from pathlib import Path
 import pytest
 
 import springnet.results
-from robust_helpers import manifest_of, run_cli, summary_of
+from helpers import run_cli
+from robust_helpers import manifest_of, summary_of
 
 EXAMPLE = Path(__file__).resolve().parents[2] / "examples" / "fit"
 

@@ -5,7 +5,8 @@ import json
 import pytest
 
 import springnet
-from robust_helpers import manifest_of, one_error_line, run_cli, summary_of, write_scene
+from helpers import run_cli
+from robust_helpers import manifest_of, one_error_line, summary_of, write_scene
 
 
 def test_folder_of_another_run_is_refused_and_force_removes_only_springnets_files(tmp_path):

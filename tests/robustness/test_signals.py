@@ -9,7 +9,8 @@ from pathlib import Path
 
 import pytest
 
-from robust_helpers import csv_rows, manifest_of, run_cli, springnet_process, summary_of, write_scene, write_tapping
+from helpers import run_cli
+from robust_helpers import csv_rows, manifest_of, springnet_process, summary_of, write_scene, write_tapping
 
 pytestmark = pytest.mark.skipif(not sys.platform.startswith("linux"), reason="signals and /proc: Linux")
 

@@ -3,7 +3,8 @@ $SPRINGNET_MAX_WALL_TIME), with each point's own budget beside it; once it is sp
 failed points ("not run", exit 1), rerun by the same command, and summary.json says so."""
 import pytest
 
-from robust_helpers import BASE, run_cli, summary_of, write_scene
+from helpers import run_cli
+from robust_helpers import BASE, summary_of, write_scene
 
 
 @pytest.mark.parametrize("workers", ["1", "2"])

@@ -4,7 +4,8 @@ from pathlib import Path
 import pytest
 
 import springnet
-from robust_helpers import csv_header, csv_rows, one_error_line, run_cli, summary_of, write_scene
+from helpers import run_cli
+from robust_helpers import csv_header, csv_rows, one_error_line, summary_of, write_scene
 
 EXAMPLES = Path(__file__).resolve().parents[2] / "examples"
 

@@ -16,7 +16,8 @@ import pytest
 import springnet
 from springnet.errors import SimulationError, SpringnetError
 from springnet.parallel import Pool, cores, workers
-from robust_helpers import run_cli, write_scene
+from helpers import run_cli
+from robust_helpers import write_scene
 
 REPO = Path(__file__).resolve().parents[2]
 EXAMPLE = REPO / "examples" / "fit"

@@ -9,6 +9,7 @@ import numpy as np
 import pytest
 
 from tapping_helpers import A01, BACKEND, run_cached, tapping_experiment, prescribed_experiment
+from helpers import run_cli
 
 DENSE_IN_CONTACT = 200          # at least this many samples in contact in the stored period
 
@@ -113,11 +114,8 @@ def test_simulate_writes_the_resolved_period_and_draws_force_distance_from_it(tm
     """Issue 17.13: ``springnet simulate examples/sls_tapping.yaml --plot`` writes the resolved last period as
     period.csv (timeseries.csv's 400 samples per period miss the adhesion minimum: -6.63 nN) and draws
     force_distance.png from it: both reach the minimum -H R / (6 a0^2) = -8.333 nN, the force at release."""
-    import contextlib
-    import io
     from pathlib import Path
     from matplotlib.figure import Figure
-    from springnet.cli import main
     from springnet.io.columns import read_csv
     drawn = {}
     real = Figure.savefig
@@ -130,9 +128,8 @@ def test_simulate_writes_the_resolved_period_and_draws_force_distance_from_it(tm
 
     monkeypatch.setattr(Figure, "savefig", record)
     scene = Path(__file__).resolve().parents[2] / "examples" / "sls_tapping.yaml"
-    with contextlib.redirect_stdout(io.StringIO()), contextlib.redirect_stderr(io.StringIO()):
-        rc = main(["simulate", str(scene), "--out", str(tmp_path / "out"), "--plot", "--quiet"])
-    assert rc == 0
+    r = run_cli("simulate", scene, "--out", tmp_path / "out", "--plot", "--quiet")
+    assert r.returncode == 0, r
     adhesion = 2e-19 * 10e-9 / (6 * 0.2e-9 ** 2)
     P = read_csv(tmp_path / "out" / "period.csv")
     assert float(np.min(P["force"])) == pytest.approx(-adhesion, rel=1e-6)

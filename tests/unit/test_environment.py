@@ -3,25 +3,16 @@ docs/format.md; an invalid value is refused in one line naming the variable, the
 (exit 2), never silently replaced by a default."""
 from __future__ import annotations
 
-import contextlib
-import io
 import re
 from pathlib import Path
 
 import pytest
 
 from springnet import environment
-from springnet.cli import main
 from springnet.solver.budget import Budget
+from helpers import run_cli
 
 REPO = Path(__file__).resolve().parents[2]
-
-
-def cli(*args):
-    out, err = io.StringIO(), io.StringIO()
-    with contextlib.redirect_stdout(out), contextlib.redirect_stderr(err):
-        rc = main(list(args))
-    return rc, out.getvalue(), err.getvalue()
 
 
 @pytest.mark.parametrize("value, why", [("abc", "is not a time"), ("-1", "is not positive"), ("0", "is not positive"),
@@ -30,7 +21,7 @@ def cli(*args):
                                         ("1_0", "is not a time"), ("5 parsecs", "is not a time")])
 def test_an_invalid_wall_time_is_refused_in_one_line(monkeypatch, value, why):
     monkeypatch.setenv("SPRINGNET_MAX_WALL_TIME", value)
-    rc, out, err = cli("presets")
+    rc, out, err = run_cli("presets")
     assert rc == 2 and out == "", (rc, err)
     assert err.splitlines() == [f"error: SPRINGNET_MAX_WALL_TIME='{value}' {why}: give a positive, finite time: "
                                 "seconds (600) or with a unit (90 s, 10 min, 2 h)"], err
@@ -40,7 +31,7 @@ def test_an_invalid_wall_time_is_refused_in_one_line(monkeypatch, value, why):
                                             ("3 min", 180.0), ("2 h", 7200.0), (" 90 ", 90.0)])
 def test_a_wall_time_with_or_without_unit_is_the_budget(monkeypatch, value, seconds):
     monkeypatch.setenv("SPRINGNET_MAX_WALL_TIME", value)
-    assert cli("presets")[0] == 0
+    assert run_cli("presets").returncode == 0
     assert Budget().wall_time == seconds
 
 
@@ -55,7 +46,7 @@ def test_unset_or_empty_is_the_default(monkeypatch):
 @pytest.mark.parametrize("value", ["2", "maybe", "-1"])
 def test_a_switch_is_1_or_0(monkeypatch, name, value):
     monkeypatch.setenv(name, value)
-    rc, _, err = cli("presets")
+    rc, _, err = run_cli("presets")
     assert rc == 2
     assert err.splitlines() == [f"error: {name}='{value}' is not a switch: give 1 or 0 (also true/false, yes/no, "
                                 "on/off)"], err
@@ -71,7 +62,7 @@ def test_progress_takes_the_documented_values(monkeypatch, value, shown):
 
 def test_a_near_miss_of_a_variable_is_a_warning(monkeypatch):
     monkeypatch.setenv("SPRINGNET_MAX_WALLTIME", "5")
-    rc, _, err = cli("presets")
+    rc, _, err = run_cli("presets")
     assert rc == 0
     assert err.splitlines() == ["warning: SPRINGNET_MAX_WALLTIME is not a springnet variable (did you mean "
                                 "SPRINGNET_MAX_WALL_TIME?); it has no effect"], err

@@ -1,7 +1,5 @@
 """Bad input that is no single file in tests/bad_inputs: --set values, generated hostile files, limits
 at their boundaries, quantities, cantilever and tip values, and the shipped files still loading."""
-import contextlib
-import io
 import math
 import time
 from pathlib import Path
@@ -10,26 +8,20 @@ import pytest
 
 import springnet
 from springnet.afm.cantilever import MAX_Q, Cantilever, Tip
-from springnet.cli import _parse_set, main
+from springnet.cli import _parse_set
 from springnet.errors import SpringnetError
 from springnet.io.loader import shorten
 from springnet.experiments.base import experiment_for
 from springnet.io.loader import MAX_BYTES, MAX_DEPTH, MAX_VALUES, load_yaml_text
 from springnet.io.model import MAX_ELEMENTS, load_spec, spec_from_text
 from springnet.io.units import quantity
+from helpers import run_cli
 
 REPO = Path(__file__).resolve().parents[2]
 GOOD = (REPO / "tests" / "bad_inputs" / "good_sls.yaml").read_text()
 # A "billion laughs" of nine levels of nine aliases, in flow style (one --set value)
 BOMB = "[" + ", ".join(
     [f"&l0 [{', '.join(['lol'] * 9)}]"] + [f"&l{i} [{', '.join([f'*l{i - 1}'] * 9)}]" for i in range(1, 9)]) + "]"
-
-
-def cli(*args):
-    out, err = io.StringIO(), io.StringIO()
-    with contextlib.redirect_stdout(out), contextlib.redirect_stderr(err):
-        rc = main(list(args))
-    return rc, out.getvalue(), err.getvalue()
 
 
 def error_of(fn, *args, **kw) -> str:
@@ -73,14 +65,14 @@ def test_set_value_is_read_as_in_a_file(value):
 
 
 def test_set_scientific_notation_on_the_command_line():
-    rc, out, err = cli("show", "sls", "--numeric", "--set", "c=1e-4 N*s/m", "--set", "k=1E-4")
+    rc, out, err = run_cli("show", "sls", "--numeric", "--set", "c=1e-4 N*s/m", "--set", "k=1E-4")
     assert rc == 0, err
     assert "c = 100 µN*s/m" in out and "k = 100 µN/m" in out
 
 
 def test_set_alias_bomb_is_refused_in_one_short_line():
     t0 = time.perf_counter()
-    rc, out, err = cli("show", "sls", "--set", f"k={BOMB}")
+    rc, out, err = run_cli("show", "sls", "--set", f"k={BOMB}")
     assert time.perf_counter() - t0 < 5
     assert rc == 2
     assert err.splitlines() == [err.strip()] and len(err) < 200, err[:500]
@@ -88,15 +80,15 @@ def test_set_alias_bomb_is_refused_in_one_short_line():
 
 
 def test_set_messages_shorten_long_values():
-    rc, out, err = cli("show", "sls", "--set", "k=" + "x" * 100_000)
+    rc, out, err = run_cli("show", "sls", "--set", "k=" + "x" * 100_000)
     assert rc == 2 and len(err) < 300, err[:500]
     assert "x" * 78 not in err
-    rc, out, err = cli("show", "sls", "--set", "y" * 100_000)
+    rc, out, err = run_cli("show", "sls", "--set", "y" * 100_000)
     assert rc == 2 and len(err) < 300, err[:500]
 
 
 def test_set_invalid_yaml_is_an_error_not_a_string():
-    rc, out, err = cli("show", "sls", "--set", "k=@x")
+    rc, out, err = run_cli("show", "sls", "--set", "k=@x")
     assert rc == 2 and err.startswith("error: --set k: invalid YAML"), err
 
 

@@ -1,8 +1,6 @@
 """Input messages and what the loader reads (issues 17 and 18): bare numbers implausible for their key warn,
 show prints a static law's force, custom elements take name:, a driven mode too fast to resolve is named as
 the cause of a work bound (not the sample)."""
-import contextlib
-import io
 import json
 import math
 import re
@@ -12,19 +10,9 @@ import pytest
 
 import springnet
 from springnet.errors import SpringnetError
+from helpers import run_cli
 
 DOC = Path(__file__).resolve().parents[2] / "docs" / "format.md"
-
-
-def cli(*args, cwd=None):
-    from springnet.cli import main
-    out, err = io.StringIO(), io.StringIO()
-    with contextlib.redirect_stdout(out), contextlib.redirect_stderr(err):
-        try:
-            rc = main([str(a) for a in args])
-        except SystemExit as exc:
-            rc = exc.code
-    return rc, out.getvalue(), err.getvalue()
 
 
 # ------------------------------------------------------------------ bare numbers (issue 17, 9)
@@ -41,7 +29,7 @@ experiment: {type: relaxation, displacement: -5 nm, duration: 7200, points: 11}
 def test_implausible_bare_numbers_warn_once_each_on_stderr_and_in_the_summary(tmp_path):
     path = tmp_path / "bare.yaml"
     path.write_text(SLS_BARE)
-    rc, out, err = cli("simulate", path, "--out", tmp_path / "out")
+    rc, out, err = run_cli("simulate", path, "--out", tmp_path / "out")
     assert rc == 0, err
     lines = err.splitlines()
     assert len(lines) == 2 and all(line.startswith("warning: ") for line in lines), err
@@ -55,7 +43,7 @@ def test_implausible_bare_numbers_warn_once_each_on_stderr_and_in_the_summary(tm
 def test_numbers_with_units_or_plausible_bare_numbers_do_not_warn(tmp_path):
     path = tmp_path / "fine.yaml"
     path.write_text(SLS_BARE.replace("k: 2e7,", "k: 2e7 N/m,").replace("duration: 7200,", "duration: 7200 s,"))
-    rc, out, err = cli("simulate", path, "--out", tmp_path / "out")
+    rc, out, err = run_cli("simulate", path, "--out", tmp_path / "out")
     assert (rc, err) == (0, "")
     assert json.loads((tmp_path / "out" / "summary.json").read_text()).get("warnings", []) == []
 
@@ -129,7 +117,7 @@ def test_a_custom_element_takes_a_name_and_nothing_else():
 # ------------------------------------------------------------------ show prints a static law (issue 17, docs)
 def test_show_prints_a_static_law_with_its_values():
     from springnet.io.units import quantity
-    rc, out, err = cli("show", "dmt_garcia")
+    rc, out, err = run_cli("show", "dmt_garcia")
     assert rc == 0, err
     law = out[out.index("law ("):]
     assert "contact (g < 0): F = 4*E_star*sqrt(R)*delta**(3/2)/3 - sqrt(R)*sqrt(delta)*eta*v" in law
@@ -141,7 +129,7 @@ def test_show_prints_a_static_law_with_its_values():
     damping = float(re.search(r"= -([0-9.e+-]+)\*delta\*\*0\.5\*v", law).group(1))
     assert math.isclose(damping, p["eta"] * math.sqrt(p["R"]), rel_tol=1e-5)
     assert f"= {Es / 1e9:.6g} GPa" in law
-    rc, out, err = cli("show", "dmt_gotsmann")
+    rc, out, err = run_cli("show", "dmt_gotsmann")
     assert "free (g > 0):    F = -gamma0*v*exp((-a0 - g)/z0)" in out
 
 
@@ -171,7 +159,7 @@ def test_the_work_bound_of_a_fast_driven_mode_says_so_at_its_line(tmp_path):
     scene.write_text("model: sls\nexperiment:\n  type: tapping\n  z_c: 200 nm\n"
                      "  cantilever:\n    Q: [100, 200]\n    frequency_ratios: [1, 1e4]\n"
                      "    free_amplitude: [100 nm, 2 nm]\n  solver: {max_steps_per_period: 2000}\n")
-    rc, out, err = cli("simulate", scene, "--out", tmp_path / "out", "--quiet")
+    rc, out, err = run_cli("simulate", scene, "--out", tmp_path / "out", "--quiet")
     assert rc == 2, err
     assert err.startswith(f"error: {scene}:7: experiment tapping: "), err
     assert "mode 2 is driven at 7.5e+08 Hz" in err and "sample is too stiff" not in err

@@ -3,16 +3,14 @@
 modules (``None`` in sys.modules makes their import fail)."""
 from __future__ import annotations
 
-import contextlib
-import io
 import sys
 from pathlib import Path
 
 import pytest
 
 import springnet
-from springnet.cli import main
 from springnet.errors import SpringnetError
+from helpers import run_cli
 
 REPO = Path(__file__).resolve().parents[2]
 
@@ -27,14 +25,12 @@ def test_scheduler_without_dask_says_how_to_install_it(monkeypatch, tmp_path):
     scene = tmp_path / "s.yaml"
     scene.write_text("model: sls\nexperiment:\n  type: sweep\n  base: {z_c: 80 nm, cantilever: {Q: [30]}}\n"
                      "  vary: {setpoint: [0.5, 0.8]}\n")
-    out, err = io.StringIO(), io.StringIO()
-    with contextlib.redirect_stdout(out), contextlib.redirect_stderr(err):
-        rc = main(["simulate", str(scene), "--out", str(tmp_path / "o"), "--scheduler", "tcp://127.0.0.1:1",
-                   "--scheduler-timeout", "1"])
-    assert rc == 2, err.getvalue()
-    assert err.getvalue().splitlines() == [
+    r = run_cli("simulate", scene, "--out", tmp_path / "o", "--scheduler", "tcp://127.0.0.1:1",
+                "--scheduler-timeout", "1")
+    assert r.returncode == 2, r
+    assert r.stderr.splitlines() == [
         "error: --scheduler needs dask.distributed, which is not installed (no module 'distributed'): "
-        'pip install "springnet[distributed]"'], err.getvalue()
+        'pip install "springnet[distributed]"'], r
     assert not (tmp_path / "o" / "summary.json").exists()
 
 

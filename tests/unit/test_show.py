@@ -1,16 +1,14 @@
 """springnet show: values with units, aligned columns, one meaning per symbol, --numeric in the element laws."""
-import contextlib
-import io
 import re
 
 import pytest
 import sympy as sp
 
 import springnet
-from springnet.cli import main
 from springnet.equations.derive import derive
 from springnet.equations.show import REACTION, _Names, describe
 from springnet.io.model import load_spec, preset_names
+from helpers import run_cli
 
 NETWORK_PRESETS = [name for name in preset_names() if not load_spec(name).is_static]
 
@@ -27,11 +25,9 @@ elements:
 
 
 def show(*args):
-    out, err = io.StringIO(), io.StringIO()
-    with contextlib.redirect_stdout(out), contextlib.redirect_stderr(err):
-        rc = main(["show", *args])
-    assert rc == 0, err.getvalue()
-    return out.getvalue()
+    r = run_cli("show", *args)
+    assert r.returncode == 0, r
+    return r.stdout
 
 
 def block(text, head):

@@ -3,15 +3,13 @@ would print alike, and every term of a balance, so that the printed terms add up
 the printed digits."""
 from __future__ import annotations
 
-import contextlib
-import io
 import json
 import re
 
 import pytest
 
-from springnet.cli import main
 from springnet.io.units import PREFIXES
+from helpers import run_cli
 
 BRIDGE = """name: bridge
 parameters: {{k1: 2 N/m, k2: 1 N/m, k3: 1 N/m, k4: 2 N/m, c: 1e-7 N*s/m, k5: {k5}}}
@@ -31,11 +29,9 @@ NUMBER = re.compile(r"^(-?\d+(?:\.(\d+))?)(?:e([-+]\d+))? ?(\S*)")
 def run(tmp_path, name, text):
     path = tmp_path / f"{name}.yaml"
     path.write_text(text)
-    out, err = io.StringIO(), io.StringIO()
-    with contextlib.redirect_stdout(out), contextlib.redirect_stderr(err):
-        rc = main(["simulate", str(path), "--out", str(tmp_path / name), "-q"])
-    assert rc == 0, err.getvalue()
-    return out.getvalue(), json.loads((tmp_path / name / "summary.json").read_text())
+    r = run_cli("simulate", path, "--out", tmp_path / name, "-q")
+    assert r.returncode == 0, r
+    return r.stdout, json.loads((tmp_path / name / "summary.json").read_text())
 
 
 def printed(stdout):
