@@ -82,8 +82,11 @@ def test_fig8_maximum_in_frequency(figure_data):
         col = gf["E"][:, k]
         i = int(np.argmax(col))
         assert 0 < i < len(col) - 1, (gf["setpoint"][k], col)            # up, then down again
-    assert check_of("fig8", d, "nafion8_peak_shifts_left").agrees == (
-        all(p is not None for p in d["peaks"]) and all(b < a for a, b in zip(d["peaks"], d["peaks"][1:])))
+    g = d["sp"]                                                          # b inset: the setpoint chains
+    peaks = [an.argmax_setpoint(g["setpoint"], g["E"][i]) for i in range(len(g["f0"]))]
+    assert all(p is not None for p in peaks), peaks                      # a maximum inside at every frequency
+    assert all(b < a for a, b in zip(peaks, peaks[1:])), peaks           # ... moving left as f0 rises
+    assert check_of("fig8", d, "nafion8_peak_shifts_left").agrees is True
 
 
 @pytest.mark.slow

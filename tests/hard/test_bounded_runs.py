@@ -134,24 +134,33 @@ def test_missed_setpoint_is_said(monkeypatch):
     assert any("setpoint 0.5 not reached" in w for w in s["warnings"])
 
 
-@pytest.mark.parametrize("label, model, set_, extra", [
-    ("dmt_gotsmann z_c -80 nm, R 10000 nm", "dmt_gotsmann", {"R": "10000 nm"}, {"z_c": "-80 nm"}),
+@pytest.mark.parametrize("label, model, set_, extra, expected", [
+    ("dmt_gotsmann z_c -80 nm, R 10000 nm", "dmt_gotsmann", {"R": "10000 nm"}, {"z_c": "-80 nm"}, "clear error"),
     ("fig6c base, a0 0.0002 nm", "dmt_gotsmann", None, {"setpoint": 0.5, "cantilever": GOTSMANN_25K,
                                                         "tip": {"a0": "0.0002 nm"},
-                                                        "solver": {"max_wall_time": "8 s"}}),
+                                                        "solver": {"max_wall_time": "8 s"}}, "result"),
 ])
-def test_fuzzer_hangs_end(label, model, set_, extra):
-    """Two of the three fuzzer mutants that ran past 10 minutes: they end now, with a result (the
-    setpoint search says the target lies between the glued and the free branch: an adhesion of 8 mN
-    holds the tip or lets it go) or with one clear SimulationError."""
+def test_fuzzer_hangs_end(label, model, set_, extra, expected):
+    """Two of the three fuzzer mutants that ran past 10 minutes: they end now. The tip held 80 nm deep in a
+    10 um sphere with one clear SimulationError (the compiled integrator's step size underflows where the
+    contact force reaches ~1e38 N, and it says to try Radau); the strong adhesion (a0 0.0002 nm) with a
+    result: steady, the setpoint search saying that the target lies between the glued and the free branch
+    (an adhesion of 8 mN holds the tip or lets it go)."""
     t0 = time.perf_counter()
-    try:
-        s, _ = hh.tapping(model, set=set_, **extra)
-        outcome = "steady" if s["steady_state"] else "not steady (reported)"
-        assert math.isfinite(s["amplitude"])
-    except SimulationError as err:
+    if expected == "clear error":
+        with pytest.raises(SimulationError) as err:
+            hh.tapping(model, set=set_, **extra)
+        text = str(err.value)
+        assert "t = " in text and "\n" not in text and "step size underflowed" in text, text
+        assert "method: Radau" in text, text
         outcome = "clear error"
-        assert "t = " in str(err) and "\n" not in str(err)
+    else:
+        s, _ = hh.tapping(model, set=set_, **extra)
+        assert s["steady_state"] and math.isfinite(s["amplitude"])
+        assert s["setpoint_reached"] is False
+        assert any("setpoint 0.5 not reached" in w and "the target lies between two branches" in w
+                   for w in s["warnings"]), s["warnings"]
+        outcome = "steady, setpoint between two branches (reported)"
     dt = time.perf_counter() - t0
-    hh.record(label, "ends with a result or one error", outcome, "bounded", dt)
+    hh.record(label, "ends with the result or the error expected", outcome, "bounded", dt)
     assert dt < 150

@@ -117,16 +117,24 @@ def test_grazing_scan_through_first_contact():
 
 
 def test_chattering_contact_is_bounded():
-    """A stiff sample struck by a ringing high mode (SLS 1000x stiffer, Q3 = 10000): contact and release
-    may follow in quick succession. Each run of instantaneous phases is bounded (CHATTER_LIMIT) and
-    the run ends with a verdict."""
+    """A stiff sample struck by a ringing high mode (SLS 1000x stiffer, Q3 = 10000, z_c 98 nm: a graze).
+    Contact and release could follow in quick succession (chattering, bounded by CHATTER_LIMIT); they do
+    not: every contact lasts (no phase ends at once) and the tip touches on a few periods only (about one
+    in five), and the run ends with the verdict "no steady state within max_periods" (said in its
+    warnings), its observables finite."""
     set_ = {"k_e": 4000.0, "k": 4000.0, "c": 4000.0 * 5e-5 / 7.5}
     s, dt = hh.tapping("sls", set=set_, z_c="98 nm", cantilever={"Q": [220, 5000, 10000]},
                        steady={"max_periods": 400})
+    per_period = s["events"] / s["periods"]
     hh.record("stiff SLS grazed by a ringing mode 3", "events per period, max chatter run",
-              f"{s['events'] / s['periods']:.2f}, {s['max_chatter_run']}", "<= 25", dt, s["periods"])
-    assert s["max_chatter_run"] <= 25
-    assert math.isfinite(s["amplitude"])
+              f"{per_period:.2f}, {s['max_chatter_run']}", "0.2-0.8, 0", dt, s["periods"])
+    assert s["steady_state"] is False
+    assert any("no steady state within 400 periods" in w for w in s["warnings"]), s["warnings"]
+    assert s["max_chatter_run"] == 0                    # no phase ended at once: no chattering at all
+    # 0.40 measured (168 events in 418 periods): a contact (two events) on one period in five; at most one
+    # contact per period is 2, chattering far more, no contact at all 0
+    assert 0.2 <= per_period <= 0.8, per_period
+    assert math.isfinite(s["amplitude"]) and math.isfinite(s["dissipated_energy"])
 
 
 def test_ten_thousand_periods_of_brute_force():
