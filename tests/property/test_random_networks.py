@@ -37,6 +37,8 @@ import scipy.linalg
 from hypothesis import HealthCheck, Phase, example, given, settings
 from hypothesis import strategies as st
 
+from helpers import assert_close_pointwise
+
 GROUND = "ground"
 PROBE = "surface"
 
@@ -366,21 +368,6 @@ def networks(draw):
     return elements
 
 
-def assert_close_pointwise(actual, expected, rtol, atol, what=""):
-    """assert |actual - expected| <= rtol |expected| + atol with an array atol."""
-    actual = np.asarray(actual, float)
-    expected = np.asarray(expected, float)
-    assert actual.shape == expected.shape, (what, actual.shape, expected.shape)
-    err = np.abs(actual - expected)
-    bad = ~(err <= rtol * np.abs(expected) + atol)
-    if bad.any():
-        i = np.flatnonzero(bad)
-        rel = err[bad] / np.maximum(np.abs(expected[bad]), 1e-300)
-        raise AssertionError(
-            f"{what}: {bad.sum()}/{bad.size} points off; first at index {i[0]}: got "
-            f"{actual[i[0]]!r}, expected {expected[i[0]]!r}; worst relative error {rel.max():.3g}")
-
-
 def _to_dict(elements, name="random"):
     return {"name": name, "elements": [
         {"type": t, "between": [a, b], ("k" if t == "spring" else "c"): float(v)}
@@ -408,6 +395,10 @@ def sn():
 PROP = settings(max_examples=25, deadline=None, database=None,
                 phases=(Phase.explicit, Phase.reuse, Phase.generate),
                 suppress_health_check=[HealthCheck.too_slow, HealthCheck.data_too_large])
+# the time-domain springnet-vs-oracle tests: in the default run the corner cases and FEW random networks,
+# with -m slow MANY (the frequency domain, cheap, runs MANY in the default run)
+FEW, MANY = 3, 25
+SIZES = [pytest.param(FEW, id="few"), pytest.param(MANY, id="many", marks=pytest.mark.slow)]
 
 CORNER_CASES = [
     # pure dashpot on the probe: relaxation F = 0 after the impulse, creep x = F t / c
@@ -449,6 +440,16 @@ def corner_cases(f):
     return f
 
 
+def check_networks(check, examples):
+    """``check(elements)`` on every corner case and on ``examples`` random networks."""
+    @settings(PROP, max_examples=examples)
+    @corner_cases
+    @given(networks())
+    def run(elements):
+        check(elements)
+    run()
+
+
 @PROP
 @corner_cases
 @given(networks())
@@ -457,11 +458,12 @@ def test_oracle_self_consistency(elements):
     _laplace_check(LinearNet(elements))
 
 
-@pytest.mark.slow
-@PROP
-@corner_cases
-@given(networks())
-def test_relaxation_random(sn, elements):
+@pytest.mark.parametrize("examples", SIZES)
+def test_relaxation_random(sn, examples):
+    check_networks(lambda elements: _relaxation(sn, elements), examples)
+
+
+def _relaxation(sn, elements):
     net = LinearNet(elements)
     u0, t_step = -5e-9, 1e-6
     mdl = net.relaxation_model(u0)
@@ -480,11 +482,12 @@ def test_relaxation_random(sn, elements):
     np.testing.assert_allclose(Fg[t < t_step], 0.0, atol=1e-12 * scale)
 
 
-@pytest.mark.slow
-@PROP
-@corner_cases
-@given(networks())
-def test_creep_random(sn, elements):
+@pytest.mark.parametrize("examples", SIZES)
+def test_creep_random(sn, examples):
+    check_networks(lambda elements: _creep(sn, elements), examples)
+
+
+def _creep(sn, elements):
     net = LinearNet(elements)
     F, t_step = -35e-9, 1e-6
     mdl = net.creep_model(F)
@@ -528,11 +531,12 @@ def test_dynamic_random(sn, elements):
                            ks.imag[good] / ks.real[good], 0.0, tol_tan, f"tan delta of {elements}")
 
 
-@pytest.mark.slow
-@PROP
-@corner_cases
-@given(networks())
-def test_relaxation_long_time_equals_static_stiffness(sn, elements):
+@pytest.mark.parametrize("examples", SIZES)
+def test_relaxation_long_time_equals_static_stiffness(sn, examples):
+    check_networks(lambda elements: _long_time(sn, elements), examples)
+
+
+def _long_time(sn, elements):
     net = LinearNet(elements)
     u0, t_step = -5e-9, 1e-6
     mdl = net.relaxation_model(u0)
