@@ -8,6 +8,32 @@ import pytest
 
 from figure_helpers import check_of
 
+# analysis.log_inflections locates an inflection on a grid of 600 points over the log-time run (six decades:
+# steps of ln(1e6)/599 = 2.3 % in t); the inflection of one exponential lies at its time constant exactly
+GRID = 0.025
+
+
+def exact_inflections(amplitudes, rates):
+    """The inflection points on log time of sum a_i exp(-r_i t): the maxima of |dF/d ln t| = |sum a_i r_i t
+    exp(-r_i t)| that stand out (above 1e-3 of the largest), on a grid of steps ~1e-5 in ln t."""
+    t = np.geomspace(1e-3 / max(rates), 30 / min(rates), 1_000_001)
+    g = np.abs(sum(a * r * t * np.exp(-r * t) for a, r in zip(amplitudes, rates)))
+    i = np.flatnonzero((g[1:-1] >= g[:-2]) & (g[1:-1] > g[2:]) & (g[1:-1] > 1e-3 * g.max())) + 1
+    return list(t[i])
+
+
+def relaxation_modes(model, p):
+    """(amplitudes, rates) of the relaxation modulus G(t) = k_e + sum a_i exp(-r_i t) of a Fig. 3 preset:
+    Wiechert's two Maxwell arms as they are; Nafion's (k1 in series with c1 beside the arm k2-c2) from the
+    partial fractions of G's transform k_e/s + k1 P(s)/Q(s), P = c1 c2 s + k2 (c1 + c2), Q = s P + k1 (k2 + c2 s)."""
+    if model == "wiechert":
+        return [p["k1"], p["k2"]], [p["k1"] / p["c1"], p["k2"] / p["c2"]]
+    from numpy.polynomial import polynomial as poly
+    P = np.array([p["k2"] * (p["c1"] + p["c2"]), p["c1"] * p["c2"]])
+    Q = poly.polyadd(poly.polymul([0.0, 1.0], P), p["k1"] * np.array([p["k2"], p["c2"]]))
+    poles = poly.polyroots(Q).real
+    return [p["k1"] * poly.polyval(s, P) / poly.polyval(s, poly.polyder(Q)) for s in poles], list(-poles)
+
 
 # ----------------------------------------------------------------------------- Fig. 1: Maxwell
 def test_maxwell_relaxes_to_zero_with_one_relaxation_time(figure_data):
@@ -15,7 +41,7 @@ def test_maxwell_relaxes_to_zero_with_one_relaxation_time(figure_data):
     assert d["initial"] == pytest.approx(7.5 * 5e-9, rel=1e-9)       # k x 5 nm at the step
     assert abs(d["final"]) < 1e-3 * d["initial"]                     # the stress relaxes to zero
     (t1, _), = d["inflections"]                                      # one inflection point on log time
-    assert t1 == pytest.approx(d["tau"], rel=0.1)                    # at c/k
+    assert t1 == pytest.approx(d["tau"], rel=GRID)                   # at c/k (0.96 % measured)
     assert check_of("fig1", d, "maxwell_one_inflection").agrees
 
 
@@ -34,7 +60,7 @@ def test_maxwell_yields_at_every_tap_and_loops_shift_left(figure_data):
 def test_kelvin_voigt_creep_one_retardation_time_and_no_instant_response(figure_data):
     d = figure_data("fig2")
     (t1, _), = d["inflections"]
-    assert t1 == pytest.approx(d["tau"], rel=0.1)
+    assert t1 == pytest.approx(d["tau"], rel=GRID)                   # at c/k (0.33 % measured)
     assert d["creep"]["surface"][-1] == pytest.approx(-35e-9 / 7.5, rel=1e-6)
     s = figure_data("figS2")
     assert s["kv_instant"] == 0.0
@@ -75,8 +101,14 @@ def test_two_relaxation_times_two_inflections(figure_data, model):
     d = figure_data("fig3")[model]
     t = [x for x, _ in d["inflections"]]
     assert len(t) == 2
-    for ti, tau in zip(t, sorted(d["times"])):
-        assert ti == pytest.approx(tau, rel=0.1)
+    amplitudes, rates = relaxation_modes(model, d["parameters"])
+    assert sorted(1 / r for r in rates) == pytest.approx(sorted(d["times"]), rel=1e-9)     # the model's two times
+    # near the two times (up to 6.5 % off: each exponential's tail shifts the other's inflection), where the
+    # closed form has them (measured: within 1.9 %)
+    exact = exact_inflections(amplitudes, rates)
+    assert len(exact) == 2
+    for ti, te in zip(t, exact):
+        assert ti == pytest.approx(te, rel=GRID), (t, exact)
 
 
 def test_nafion_force_follows_c1_maxwell_arm_rises_then_falls_keeps_ke(figure_data):

@@ -54,7 +54,7 @@ def test_stored_afm_data_is_what_springnet_computes(tmp_path):
 
 
 def test_kelvin_voigt_k_and_c_from_dissipation_and_phase_vs_setpoint(tmp_path):
-    """From a start 20 % off, k and c recovered to 1 %, with finite differences in 2 worker processes; the
+    """From a start 20 % off, k and c recovered to 1e-5, with finite differences in 2 worker processes; the
     fit file, the CLI and fitted_model.yaml (a sweep over the data's setpoints) as a user runs them."""
     shutil.copy(DATA, tmp_path / "afm.csv")
     (tmp_path / "afm.yaml").write_text(
@@ -73,8 +73,13 @@ def test_kelvin_voigt_k_and_c_from_dissipation_and_phase_vs_setpoint(tmp_path):
     res = record("AFM: kelvin-voigt k, c from E_ts and phase vs setpoint", run_fit(spec, workers=2))
     assert res.converged, res.summary["reason"]
     for name, v in TRUE.items():
-        assert res.values[name] == pytest.approx(v, rel=1e-2), name
-        assert res.summary["parameters"][name]["identifiable"]
+        # noise-free data: k and c come back to the model's own accuracy (its tapping runs converge to
+        # steady.tol 1e-7, solver.rtol 1e-9): measured 2e-8 off, standard errors 3e-7 (k) and 4e-7 (c)
+        p = res.summary["parameters"][name]
+        assert res.values[name] == pytest.approx(v, rel=1e-5), name
+        assert p["interval_95"][0] < v < p["interval_95"][1], (name, p)
+        assert p["relative_standard_error"] < 1e-5, (name, p)
+        assert p["identifiable"]
     assert res.summary["jacobian"].startswith("finite differences")
     assert res.summary["evaluations"]["model_runs"] > 0
     assert res.summary["data"][0]["observables"] == ["dissipated_energy", "phase_deg"]

@@ -79,7 +79,7 @@ def test_defective_matrix_is_refused():
 def test_intermediate_stiffness_against_radau_100x_tighter(tau):
     """tau = 1e-9, 1e-10 s (rate x T 1e4, 1e5): the automatic choice is ExpDOP853, and its steady orbit agrees
     with Radau IIA (every mode integrated) at a 100x tighter tolerance: E_ts within 1e-5 (the goal), A_1,
-    E_dash and W_vdw too, the same events."""
+    E_dash and W_vdw too, the same two events (contact, release) in every period."""
     m = wiechert(tau)
     s = m.tapping(z_c="75 nm").summary
     r = m.tapping(z_c="75 nm", solver={"method": "Radau", "rtol": 1e-11}, steady={"tol": 1e-9}).summary
@@ -90,7 +90,9 @@ def test_intermediate_stiffness_against_radau_100x_tighter(tau):
     assert rel(s["amplitude"], r["amplitude"]) < 1e-7
     for k in ("dashpot_dissipation", "vdw_work"):
         assert rel(s[k], r[k]) < 1e-5, k
-    assert s["events"] / s["periods"] == pytest.approx(r["events"] / r["periods"], abs=0.1)
+    # one contact and one release in every period, from the first (2.0 exactly: 104 events in 52 periods at
+    # tau = 1e-9 s, 140 in 70 at 1e-10 s; Radau 106 in 53, 142 in 71)
+    assert s["events"] == 2 * s["periods"] and r["events"] == 2 * r["periods"], (s["events"], s["periods"])
     assert abs(s["energy_balance_residual"]) < 1e-6 * s["dissipated_energy"]
 
 

@@ -18,22 +18,24 @@ def model(force, parameters, extra=()):
 SPRING_K = {"type": "spring", "between": ["surface", "ground"], "k": "k"}
 DASHPOT_C = {"type": "dashpot", "between": ["surface", "ground"], "c": "c"}
 
+# (law, parameters, other elements, the unit of each parameter: stated, or inferred from the law)
+KC = {"k": "N/m", "c": "N*s/m"}
 ACCEPTED = [
-    ("k*e + c*v", {"k": "7.5 N/m", "c": "5e-5 N*s/m"}, ()),
-    ("k*e + c*v", {"k": 7.5, "c": 5e-5}, ()),                       # bare numbers: inferred
-    ("k*e + k3*e**3", {"k": "5 N/m", "k3": "2e17 N/m^3"}, ()),
-    ("k*Max(-e, 0)**1.5", {"k": "1e5 N/m^1.5"}, ()),
-    ("k*Max(-e, 0)**1.5", {"k": 1e5}, ()),
-    ("k*lam*(1 - exp(-e/lam))", {"k": "5 N/m", "lam": 2e-9}, ()),   # lam inferred as a length
-    ("k*(e - 1e-9)", {"k": "5 N/m"}, ()),                           # an added number is SI
-    ("k*e + 1e-9", {"k": "5 N/m"}, ()),                             # ... also a constant force
-    ("Heaviside(-e)*k*e", {"k": "5 N/m"}, ()),
-    ("k*Abs(e)*sign(e)", {"k": "5 N/m"}, ()),
-    ("k*sqrt(e**2)", {"k": "5 N/m"}, ()),
-    ("F0*tanh(e/lam)", {"F0": "1 nN", "lam": "1 nm"}, ()),
-    ("k*e + c*v", {"k": 7.5, "c": 5e-5}, (SPRING_K, DASHPOT_C)),  # the same k and c as the spring's
-    ("E*R**2*e/R", {"E": "1 GPa", "R": "10 nm"}, ()),
-    ("a*b*e", {"a": 1.0, "b": 2.0}, ()),                            # undetermined: not checked
+    ("k*e + c*v", {"k": "7.5 N/m", "c": "5e-5 N*s/m"}, (), KC),
+    ("k*e + c*v", {"k": 7.5, "c": 5e-5}, (), KC),                   # bare numbers: inferred
+    ("k*e + k3*e**3", {"k": "5 N/m", "k3": "2e17 N/m^3"}, (), {"k": "N/m", "k3": "N/m^3"}),
+    ("k*Max(-e, 0)**1.5", {"k": "1e5 N/m^1.5"}, (), {"k": "N/m^(3/2)"}),
+    ("k*Max(-e, 0)**1.5", {"k": 1e5}, (), {"k": "N/m^(3/2)"}),
+    ("k*lam*(1 - exp(-e/lam))", {"k": "5 N/m", "lam": 2e-9}, (), {"k": "N/m", "lam": "m"}),   # lam inferred
+    ("k*(e - 1e-9)", {"k": "5 N/m"}, (), {"k": "N/m"}),              # an added number is SI
+    ("k*e + 1e-9", {"k": "5 N/m"}, (), {"k": "N/m"}),                # ... also a constant force
+    ("Heaviside(-e)*k*e", {"k": "5 N/m"}, (), {"k": "N/m"}),
+    ("k*Abs(e)*sign(e)", {"k": "5 N/m"}, (), {"k": "N/m"}),
+    ("k*sqrt(e**2)", {"k": "5 N/m"}, (), {"k": "N/m"}),
+    ("F0*tanh(e/lam)", {"F0": "1 nN", "lam": "1 nm"}, (), {"F0": "N", "lam": "m"}),
+    ("k*e + c*v", {"k": 7.5, "c": 5e-5}, (SPRING_K, DASHPOT_C), KC),  # the same k and c as the spring's
+    ("E*R**2*e/R", {"E": "1 GPa", "R": "10 nm"}, (), {"E": "N/m^2", "R": "m"}),
+    ("a*b*e", {"a": 1.0, "b": 2.0}, (), {"a": None, "b": None}),     # undetermined: not checked
 ]
 
 REFUSED = [
@@ -56,9 +58,10 @@ REFUSED = [
 ]
 
 
-@pytest.mark.parametrize("force, parameters, extra", ACCEPTED, ids=[a[0] for a in ACCEPTED])
-def test_accepted(force, parameters, extra):
-    springnet.from_dict(model(force, parameters, extra))
+@pytest.mark.parametrize("force, parameters, extra, units", ACCEPTED, ids=[a[0] for a in ACCEPTED])
+def test_accepted(force, parameters, extra, units):
+    """Accepted, and each parameter has the unit its quantity string states or the law implies."""
+    assert springnet.from_dict(model(force, parameters, extra)).parameter_units() == units
 
 
 @pytest.mark.parametrize("force, parameters, extra, message", REFUSED, ids=[r[0] for r in REFUSED])
