@@ -13,9 +13,9 @@ from pathlib import Path
 
 import pytest
 
-pytest.importorskip("numba")
+import numba  # noqa: F401 - a required dependency (pyproject.toml): missing, this module fails, never skips
 
-from springnet.solver import compiled  # noqa: E402
+from springnet.solver import compiled
 
 SOURCE = compiled.NJIT + textwrap.dedent("""
     @njit(cache=True)

@@ -3,6 +3,7 @@ against scipy's Radau, agreement with the DOP853 path on non-stiff scenes, and a
 (one arm with tau = c/k = 1e-12 s) that the explicit path cannot afford."""
 import time
 
+import numba  # noqa: F401 - a required dependency (pyproject.toml): missing, this module fails, never skips
 import numpy as np
 import pytest
 from scipy.integrate import solve_ivp
@@ -10,8 +11,6 @@ from scipy.integrate import solve_ivp
 import springnet
 from springnet.errors import SpringnetError
 from springnet.solver import compiled
-
-pytestmark = pytest.mark.skipif(not compiled.available(), reason="the compiled path needs numba")
 
 OBS = ("amplitude", "phase_deg", "dissipated_energy")
 
