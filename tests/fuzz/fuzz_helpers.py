@@ -3,10 +3,14 @@ outcome against the bad-input contract.
 
 Contract (docs/format.md, "Bad input"; springnet/cli.py, main):
 
-* success: exit 0 (``simulate``: a ``summary.json`` in the output folder), or exit 1 for a sweep whose
-  failed points are named (``warning:`` lines on stderr, ``summary.json`` written);
+* success: exit 0 (``simulate``: a ``summary.json`` in the output folder; ``fit``: a ``fit.json`` or
+  ``compare.json``), or exit 1 where the command finished with a part it could not do (``EXIT_1``: a
+  ``simulate`` sweep whose failed points are named, a ``fit`` that did not converge or a ``--compare``
+  candidate that failed, a figure of ``figures`` that could not be made), with ``warning:`` lines only on
+  stderr; exit 1 from any other command is a failure;
 * one clear error: exit 2, exactly one stderr line starting ``error: `` (possibly preceded by
-  ``warning: `` lines), of bounded length, and no ``summary.json`` left in the output folder;
+  ``warning: `` lines), of bounded length, and none of the command's result files (``RESULT_FILES``) left
+  in the output folder;
 * never a traceback, never exit 3 (an exception that escaped to the CLI's last-resort guard), never
   any other status, never longer than the per-case bound.
 
@@ -21,7 +25,6 @@ table in docs/format.md) is not counted against it: the timer is paused in ``Com
 from __future__ import annotations
 
 import contextlib
-import io
 import json
 import os
 import re
@@ -33,6 +36,8 @@ import traceback
 import warnings
 from collections import Counter, defaultdict
 from pathlib import Path
+
+import helpers
 
 REPO = Path(__file__).resolve().parents[2]
 CASE_SECONDS = float(os.environ.get("SPRINGNET_FUZZ_CASE_SECONDS", "60"))   # per command and input
@@ -48,8 +53,6 @@ SECONDS: Counter = Counter()         # command -> total seconds
 COMPILE = {"seconds": 0.0, "kernels": 0}
 NOTES: dict = defaultdict(Counter)   # things noticed that are not failures: category -> message -> n
 FAILURES: list = []                  # (label, reproducer path, why)
-KNOWN_SEEN: Counter = Counter()      # known bug -> n
-KNOWN_FILES: list = []               # (known bug, reproducer, arguments)
 
 
 class CaseTimeout(BaseException):
@@ -108,6 +111,12 @@ class Outcome:
         self.seconds, self.exc, self.timed_out = seconds, exc, timed_out
         self.py_warnings = list(py_warnings)
 
+    @property
+    def out(self) -> Path | None:
+        """The command's output folder: its ``--out`` argument (None without one)."""
+        args = [str(a) for a in self.args]
+        return Path(args[args.index("--out") + 1]) if "--out" in args[:-1] else None
+
     def describe(self):
         head = f"{self.command}: exit {self.rc} after {self.seconds:.2f} s" + (" (TIMED OUT)" if self.timed_out else "")
         return (f"{head}\n--- stderr ---\n{self.stderr[-4000:]}\n--- stdout ---\n{self.stdout[-2000:]}"
@@ -131,33 +140,14 @@ def _environment(wall_time):
 
 
 def run_cli(args, *, cwd, seconds=CASE_SECONDS, wall_time=WALL_TIME) -> Outcome:
-    """``springnet.cli.main(args)`` in-process, stdout and stderr captured, under the time bound. An
-    escaping exception is reported as the traceback a user would have seen."""
-    from springnet.cli import main
+    """``springnet.cli.main(args)`` in-process (helpers.run_cli), stdout and stderr captured, under the time
+    bound. An escaping exception is reported as the traceback a user would have seen."""
     _install_compile_pause()
-    out, err = io.StringIO(), io.StringIO()
-    rc, timed_out = None, False
-    old = os.getcwd()
-    t0 = time.perf_counter()
-    with warnings.catch_warnings(record=True) as caught, _environment(wall_time):
-        warnings.simplefilter("default")
-        os.chdir(cwd)
-        try:
-            with contextlib.redirect_stdout(out), contextlib.redirect_stderr(err), time_bound(seconds):
-                try:
-                    rc = main([str(a) for a in args])
-                except SystemExit as exc:          # argparse
-                    rc = exc.code if isinstance(exc.code, int) else 1
-        except CaseTimeout:
-            timed_out = True
-            err.write("".join(traceback.format_exc(limit=-12)))
-        except BaseException:  # noqa: BLE001 - that is the failure being looked for
-            err.write(traceback.format_exc())
-            rc = "escaped"
-        finally:
-            os.chdir(old)
-    return Outcome(args[0], rc, out.getvalue(), err.getvalue(), time.perf_counter() - t0,
-                   timed_out=timed_out, py_warnings=[_warning_text(w) for w in caught], args=args)
+    with _environment(wall_time), time_bound(seconds):
+        r = helpers.run_cli(*args, cwd=cwd)
+    timed_out = isinstance(r.exception, CaseTimeout)
+    return Outcome(args[0], None if timed_out else r.returncode, r.stdout, r.stderr, r.seconds,
+                   timed_out=timed_out, py_warnings=r.python_warnings, args=args)
 
 
 def run_load(path, *, cwd, seconds=CASE_SECONDS) -> Outcome:
@@ -185,47 +175,57 @@ def run_load(path, *, cwd, seconds=CASE_SECONDS) -> Outcome:
         finally:
             os.chdir(old)
     return Outcome("load", rc, "", text, time.perf_counter() - t0, timed_out=timed_out,
-                   py_warnings=[_warning_text(w) for w in caught])
-
-
-def _warning_text(w):
-    return f"{Path(w.filename).name}:{w.lineno}: {w.category.__name__}: {w.message}"
+                   py_warnings=[helpers.warning_text(w) for w in caught])
 
 
 # -- judging -----------------------------------------------------------------------------------------
-def judge(o: Outcome, outdir: Path | None = None):
-    """(kind, why): kind is "success", "clean error" or None (a contract violation, ``why`` says which)."""
+# what each command writes into its --out folder when it finishes (exit 0 or 1); after an error (exit 2)
+# none of it may be there, or the output would be presented as complete
+RESULT_FILES = {"simulate": ("summary.json",), "fit": ("fit.json", "compare.json")}
+# exit 1: the command finished, and some part of it could not be done (stderr: warning lines only)
+EXIT_1 = {"simulate": "a sweep with failed points", "fit": "a fit that did not converge, or a --compare candidate "
+          "that failed", "figures": "a figure that could not be made"}
+
+
+def judge(o: Outcome, outdir: Path | None = None, strict_warnings=False):
+    """(kind, why): kind is "success", "clean error" or None (a contract violation, ``why`` says which).
+    ``outdir``: the command's output folder (default: its ``--out`` argument; False: none to check, e.g. a
+    rerun refused in a folder that a run before it completed); ``strict_warnings``: a Python warning (which a
+    real run prints on stderr) is a violation too, not only noticed."""
     text = o.stderr + o.stdout
+    outdir = o.out if outdir is None else outdir or None
     if o.timed_out:
         return None, f"no outcome within the per-case bound of {CASE_SECONDS:g} s (a hang)"
     if "Traceback (most recent call last)" in text:
         return None, "a Python traceback"
     if o.rc == "escaped":
         return None, "an exception escaped"
+    if strict_warnings and o.py_warnings:
+        return None, f"Python warnings reached the user: {o.py_warnings[:2]}"
     if o.rc == 3:
         return None, "exit 3: an internal error (an exception reached the CLI's last-resort guard)"
     lines = o.stderr.splitlines()
-    summary = outdir / "summary.json" if outdir is not None else None
-    if o.rc == 0:
-        stray = [ln for ln in lines if not ln.startswith("warning: ")]
-        if stray:
-            return None, f"exit 0 with stderr lines that are not warnings: {stray[:2]}"
-        if o.command == "simulate" and not summary.is_file():
-            return None, "exit 0 but no summary.json"
-        return "success", ""
-    if o.rc == 1:
-        if o.command != "simulate":
+    results = [outdir / name for name in RESULT_FILES.get(o.command, ())] if outdir is not None else []
+    if o.rc in (0, 1):
+        if o.rc == 1 and o.command not in EXIT_1:
             return None, f"exit 1 from {o.command}"
-        try:
-            s = json.loads(summary.read_text())
-        except (OSError, ValueError):
-            return None, "exit 1 without a readable summary.json"
-        if s.get("experiment") != "sweep" or not s.get("failed_points"):
-            return None, "exit 1 but not a sweep with failed points"
         stray = [ln for ln in lines if not ln.startswith("warning: ")]
         if stray:
-            return None, f"exit 1 with stderr lines that are not warnings: {stray[:2]}"
-        return "success", "exit 1 (a sweep with failed points)"
+            return None, f"exit {o.rc} with stderr lines that are not warnings: {stray[:2]}"
+        if results and not any(r.is_file() for r in results):
+            return None, f"exit {o.rc} but no {' or '.join(r.name for r in results)}"
+        if o.rc == 0:
+            return "success", ""
+        if o.command == "simulate":
+            try:
+                s = json.loads((outdir / "summary.json").read_text())
+            except ValueError:
+                return None, "exit 1 with a summary.json that is not JSON"
+            if s.get("experiment") != "sweep" or not s.get("failed_points"):
+                return None, "exit 1 but not a sweep with failed points"
+        elif not lines:
+            return None, f"exit 1 from {o.command} without a warning line saying what failed"
+        return "success", EXIT_1[o.command]
     if o.rc == 2:
         errors = [ln for ln in lines if ln.startswith("error: ")]
         if len(errors) != 1 or not lines or not lines[-1].startswith("error: "):
@@ -235,38 +235,11 @@ def judge(o: Outcome, outdir: Path | None = None):
             return None, f"exit 2 with stderr lines other than warnings before the error: {stray[:2]}"
         if len(lines[-1]) > MAX_ERROR_LINE:
             return None, f"an error line of {len(lines[-1])} characters"
-        if summary is not None and summary.exists():
-            return None, "exit 2 but summary.json present (output presented as complete)"
+        present = [r.name for r in results if r.exists()]
+        if present:
+            return None, f"exit 2 but {', '.join(present)} present (output presented as complete)"
         return "clean error", ""
-    return None, f"exit status {o.rc!r} (expected 0, 1 for a sweep with failed points, or 2)"
-
-
-# Contract violations found by the fuzzer in files outside its brief, reported with a reproducer and not
-# fixed here: matched strictly (the stderr line and the arguments), counted as "known bug", not failures.
-KNOWN_BUGS = [
-    ("generated scene code names 'inf' (a parameter whose terms overflow, e.g. snls k=1e300; afm/scene.py or "
-     "equations/pycodegen.py; NameError, exit 3)",
-     lambda o: o.rc == 3 and "internal error (NameError: name 'inf' is not defined" in o.stderr),
-    ("bench Radau run of a law singular at rest (e.g. custom b/e, sqrt(e/g), log(e/g) in creep): scipy's "
-     "lu_factor on an inf Jacobian (experiments/bench.py; ValueError, exit 3)",
-     lambda o: o.rc == 3 and "internal error (ValueError: array must not contain infs or NaNs)" in o.stderr),
-    ("a custom law with sign() or Heaviside() in a bench run: its derivative's DiracDelta reaches lambdify "
-     "(equations/codegen.py maps Heaviside only; NameError, exit 3)",
-     lambda o: o.rc == 3 and "internal error (NameError: name 'DiracDelta' is not defined" in o.stderr),
-    ("a custom law outside its domain in a tip run (e.g. log(e/g), sqrt(e/g)): math.log/sqrt raise in "
-     "PhaseMachine.starts_exiting, outside the guarded right-hand side (solver/events.py; ValueError, exit 3)",
-     lambda o: o.rc == 3 and "internal error (ValueError: math domain error)" in o.stderr),
-]
-
-
-def known_bug(o: Outcome):
-    for what, matches in KNOWN_BUGS:
-        try:
-            if matches(o):
-                return what
-        except Exception:  # noqa: BLE001 - a predicate that does not apply
-            pass
-    return None
+    return None, f"exit status {o.rc!r} (expected 0, 1 for {' / '.join(f'{c}: {w}' for c, w in EXIT_1.items())}, or 2)"
 
 
 _LOCATED = re.compile(r"^error: (?P<file>[^:]+):(?P<line>\d+): ")
@@ -290,46 +263,62 @@ def _shape(text):
     return text[:160]
 
 
-def record(label, o: Outcome, outdir, mutant_text, mutant_path, reproducers: Path, extra=""):
-    """Count the outcome; on a violation write the reproducer and return the assertion message."""
-    kind, why = judge(o, outdir)
-    bug = known_bug(o) if kind is None else None
-    if bug:
-        kind, why = "known bug", bug
-        KNOWN_SEEN[bug] += 1
+def record(label, o: Outcome, outdir=None, mutant_text=None, mutant_path=None, reproducers: Path | None = None,
+           extra="", strict_warnings=False):
+    """Count the outcome in the session report; on a violation write the reproducer (the input text
+    ``mutant_text``, if given, and a .txt with the command and the output, into ``reproducers``) and return
+    the assertion message (None: no violation)."""
+    kind, why = judge(o, outdir, strict_warnings)
     COUNTS[(o.command, kind or "FAILURE")] += 1
     DETAIL[f"{o.command}: exit {o.rc}" + (f" ({why})" if why and kind else "")] += 1
     SECONDS[o.command] += o.seconds
     if o.seconds > SLOWEST.get(o.command, (0.0, ""))[0]:
         SLOWEST[o.command] = (o.seconds, label)
-    if kind == "known bug":
-        reproducers.mkdir(parents=True, exist_ok=True)
-        repro = reproducers / f"known_{len(KNOWN_FILES) + 1:03d}_{o.command}.yaml"
-        repro.write_bytes(mutant_text if isinstance(mutant_text, bytes) else mutant_text.encode("utf-8", "surrogatepass"))
-        KNOWN_FILES.append((why, str(repro), " ".join(shlex.quote(str(a)) for a in o.args)))
-        return None
     if kind is not None:
         note(o, kind, mutant_path)
         return None
-    reproducers.mkdir(parents=True, exist_ok=True)
-    n = len(FAILURES) + 1
-    repro = reproducers / f"failure_{n:03d}_{o.command}.yaml"
-    if isinstance(mutant_text, bytes):
-        repro.write_bytes(mutant_text)
-    else:
-        repro.write_text(mutant_text, encoding="utf-8", errors="surrogatepass")
-    command = "springnet " + " ".join(shlex.quote(str(a)) for a in o.args).replace(str(mutant_path), str(repro)) \
-        if o.args else f"python -c 'import springnet; springnet.load(\"{repro}\")'"
-    (repro.with_suffix(".txt")).write_text(f"{why}\n{command}\ncase: {label}\n\n{o.describe()}\n")
-    FAILURES.append((label, str(repro), why))
-    shown = mutant_text if isinstance(mutant_text, str) else mutant_text.decode("utf-8", "backslashreplace")
-    return (f"{why}\ncase: {label}\nreproducer: {repro}\nrun: {command[:3000]}\n{extra}"
-            f"--- mutant ({len(shown)} characters) ---\n{shown[:6000]}\n{o.describe()}")
+    command = "springnet " + " ".join(shlex.quote(str(a)) for a in o.args) if o.args else \
+        f"python -c 'import springnet; springnet.load(\"{mutant_path}\")'"
+    where = ""
+    if reproducers is not None:
+        reproducers.mkdir(parents=True, exist_ok=True)
+        n = len(FAILURES) + 1
+        repro = reproducers / f"failure_{n:03d}_{o.command}.yaml"
+        if mutant_text is not None:
+            if isinstance(mutant_text, bytes):
+                repro.write_bytes(mutant_text)
+            else:
+                repro.write_text(mutant_text, encoding="utf-8", errors="surrogatepass")
+            if mutant_path is not None:
+                command = command.replace(str(mutant_path), str(repro))
+        (repro.with_suffix(".txt")).write_text(f"{why}\n{command}\ncase: {label}\n\n{o.describe()}\n")
+        where = str(repro)
+    FAILURES.append((label, where, why))
+    shown = "" if mutant_text is None else (
+        mutant_text if isinstance(mutant_text, str) else mutant_text.decode("utf-8", "backslashreplace"))
+    return (f"{why}\ncase: {label}\n" + (f"reproducer: {where}\n" if where else "") + f"run: {command[:3000]}\n{extra}"
+            + (f"--- mutant ({len(shown)} characters) ---\n{shown[:6000]}\n" if shown else "") + o.describe())
+
+
+def expect(label, o: Outcome, *allowed, outdir=None, **kw) -> str:
+    """``record`` the outcome (``kw``: record's), fail on a contract violation, and on a kind not in
+    ``allowed`` (if given); returns the kind: "success", "clean error", or "exit 1" (a success that exited 1:
+    ``EXIT_1``)."""
+    message = record(label, o, outdir, **kw)
+    assert message is None, message
+    kind = judge(o, outdir)[0]
+    if kind == "success" and o.rc == 1:
+        kind = "exit 1"
+    assert not allowed or kind in allowed, f"{kind} (expected {' or '.join(allowed)})\ncase: {label}\n{o.describe()}"
+    return kind
 
 
 # -- the session report (merged across xdist workers by tests/conftest.py) --
 REPORT_STATE = {"COUNTS": "add", "DETAIL": "add", "SLOWEST": "max", "SECONDS": "add", "COMPILE": "add",
-                "NOTES": "add_nested", "FAILURES": "extend", "KNOWN_SEEN": "add", "KNOWN_FILES": "extend"}
+                "NOTES": "add_nested", "FAILURES": "extend"}
+
+
+ORDER = ["load", "show", "simulate", "fit", "figures", "warmup", "schema", "presets"]
 
 
 def terminal_summary(terminalreporter):
@@ -338,22 +327,20 @@ def terminal_summary(terminalreporter):
         return
     tr = terminalreporter
     tr.section("fuzz: outcomes by command")
-    commands = sorted({c for c, _ in COUNTS}, key=["load", "show", "simulate"].index)
-    total = {"runs": 0, "success": 0, "clean error": 0, "known bug": 0, "FAILURE": 0}
-    tr.write_line(f"{'command':<10} {'runs':>6} {'success':>8} {'clean error':>12} {'known bug':>10} {'FAILURE':>8} "
-                  f"{'seconds':>8}  slowest")
+    commands = sorted({c for c, _ in COUNTS}, key=lambda c: (ORDER.index(c) if c in ORDER else len(ORDER), c))
+    kinds = ("success", "clean error", "FAILURE")
+    total = dict.fromkeys(("runs",) + kinds, 0)
+    tr.write_line(f"{'command':<10} {'runs':>6} {'success':>8} {'clean error':>12} {'FAILURE':>8} {'seconds':>8}  slowest")
     for c in commands:
-        row = {k: COUNTS[(c, k)] for k in ("success", "clean error", "known bug", "FAILURE")}
+        row = {k: COUNTS[(c, k)] for k in kinds}
         runs = sum(row.values())
         total["runs"] += runs
         for k, v in row.items():
             total[k] += v
         secs, label = SLOWEST.get(c, (0.0, ""))
-        tr.write_line(f"{c:<10} {runs:>6} {row['success']:>8} {row['clean error']:>12} {row['known bug']:>10} {row['FAILURE']:>8} "
-                      f"{SECONDS[c]:>8.1f}  "
-                      f"{secs:.1f} s ({label[:70]})")
-    tr.write_line(f"{'all':<10} {total['runs']:>6} {total['success']:>8} {total['clean error']:>12} "
-                  f"{total['known bug']:>10} {total['FAILURE']:>8}")
+        tr.write_line(f"{c:<10} {runs:>6} {row['success']:>8} {row['clean error']:>12} {row['FAILURE']:>8} "
+                      f"{SECONDS[c]:>8.1f}  {secs:.1f} s ({label[:70]})")
+    tr.write_line(f"{'all':<10} {total['runs']:>6} {total['success']:>8} {total['clean error']:>12} {total['FAILURE']:>8}")
     tr.write_line("exit statuses: " + ", ".join(f"{k}: {v}" for k, v in sorted(DETAIL.items())))
     if COMPILE["kernels"]:
         tr.write_line(f"kernel compilation (not counted in the per-case bound): {COMPILE['kernels']} kernels, "
@@ -362,8 +349,5 @@ def terminal_summary(terminalreporter):
         tr.write_line(f"noticed, {category}: {sum(messages.values())}")
         for msg, n in messages.most_common(8):
             tr.write_line(f"  {n:>4} x {msg}")
-    for bug, n in KNOWN_SEEN.items():
-        first = next((r for b, r, _ in KNOWN_FILES if b == bug), "")
-        tr.write_line(f"known bug (reported, not fixed here) x {n}: {bug}  e.g. {first}")
     for label, repro, why in FAILURES:
-        tr.write_line(f"FAILURE {why}: {repro}  [{label[:100]}]")
+        tr.write_line(f"FAILURE {why}: {repro or '(no reproducer file)'}  [{label[:100]}]")

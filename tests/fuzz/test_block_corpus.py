@@ -161,11 +161,9 @@ def test_block(label, files, sets, expected, substrings, workdir):
     out = case / "out"
     o = fh.run_cli(["simulate", path.name, "--out", out, "--workers", "1", "--quiet",
                     *[a for s in sets for a in ("--set", s)]], cwd=case, seconds=30)
-    message = fh.record(label, o, out, files[path.name], path, workdir.parent / "corpus-reproducers")
-    assert message is None, message
-    kind, _ = fh.judge(o, out)
+    fh.expect(f"block corpus: {label}", o, "clean error" if expected == "error" else "success",
+              mutant_text=files[path.name], mutant_path=path, reproducers=workdir.parent / "corpus-reproducers")
     last = o.stderr.splitlines()[-1] if o.stderr.strip() else ""
-    assert kind == ("clean error" if expected == "error" else "success"), o.describe()
     for s in substrings:
         assert s in last, f"missing {s!r}\n{o.describe()}"
     if expected == "error":

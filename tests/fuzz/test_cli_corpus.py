@@ -67,10 +67,10 @@ def _fit_file(tmp_path):
     return tmp_path / "sls.yaml"
 
 
-def check(o, outdir=None, names=()):
-    """The contract (fuzz_helpers.judge), and a refusal that names what it refuses."""
-    kind, why = fh.judge(o, outdir)
-    assert kind is not None, f"{why}\n{o.describe()}"
+def check(o, names=()):
+    """The contract (fuzz_helpers.judge; counted in the session report), and a refusal that names what it
+    refuses."""
+    kind = fh.expect("cli corpus: " + " ".join(repr(str(a))[1:-1][:40] for a in o.args[1:]), o)
     if kind == "clean error" and names:
         line = o.stderr.splitlines()[-1]
         assert any(n in line for n in names), f"the error does not name {names}: {line}"
@@ -90,7 +90,7 @@ def test_workers_values(case, command, value, no_figures):
     else:
         args = ["fit", _fit_file(case), "--out", out, "-q"]
     o = fh.run_cli([*args, "--workers", value], cwd=case)
-    kind = check(o, out if command == "simulate" else None, names=("--workers",))
+    kind = check(o, names=("--workers",))
     assert (kind == "success") == (value in GOOD_WORKERS), o.describe()
 
 
@@ -108,7 +108,7 @@ def _scheduler(case, address, timeout):
     out = case / "out"
     o = fh.run_cli(["simulate", scene, "--out", out, "--scheduler", address, "--scheduler-timeout", timeout],
                    cwd=case, seconds=30)
-    assert check(o, out, names=("--scheduler-timeout", "scheduler")) == "clean error", o.describe()
+    assert check(o, names=("--scheduler-timeout", "scheduler")) == "clean error", o.describe()
 
 
 @pytest.mark.parametrize("address", SCHEDULERS, ids=short)
@@ -128,7 +128,7 @@ def test_max_wall_time_values(case, scene, value):
     path.write_text(RELAXATION if scene == "relaxation" else APPROACH)
     out = case / "out"
     o = fh.run_cli(["simulate", path, "--out", out, "-q"], cwd=case, wall_time=value)
-    kind = check(o, out, names=("SPRINGNET_MAX_WALL_TIME", "wall-time budget"))
+    kind = check(o, names=("SPRINGNET_MAX_WALL_TIME", "wall-time budget"))
     if value in BAD_WALL_TIMES:
         assert kind == "clean error" and o.stderr.splitlines()[-1].startswith("error: SPRINGNET_MAX_WALL_TIME="), \
             o.describe()
@@ -142,5 +142,16 @@ def test_progress_values(case, value, monkeypatch):
     path.write_text(RELAXATION)
     monkeypatch.setenv("SPRINGNET_PROGRESS", value)
     o = fh.run_cli(["simulate", path, "--out", case / "out"], cwd=case)
-    kind = check(o, case / "out", names=("SPRINGNET_PROGRESS",))
+    kind = check(o, names=("SPRINGNET_PROGRESS",))
     assert (kind == "success") == (value.strip().lower() in ("yes", "no", "on", "off", "true", "1")), o.describe()
+
+
+@pytest.mark.parametrize("args, expected", [(["schema"], "success"), (["presets"], "success"),
+                                            (["schema", "extra"], "clean error"), (["presets", "--all"], "clean error"),
+                                            (["warmup", "--bimodal", "x"], "clean error")], ids=" ".join)
+def test_other_commands(case, args, expected):
+    """The commands without an input file: their output, or one clear error for an argument they do not take."""
+    o = fh.run_cli(args, cwd=case)
+    assert fh.expect("cli corpus: " + " ".join(args), o, expected) == expected
+    if expected == "success":
+        assert o.stdout.strip(), o.describe()

@@ -3,8 +3,9 @@ fuzzer's harness (fuzz_helpers.run_cli: in-process, under its time bound) and ju
 (fuzz_helpers.judge): a success, or one clear `error:` line, exit 2 — never a traceback, exit 3 or a hang.
 
 For `springnet fit` exit 1 is a result too (the fit did not converge, or a --compare candidate failed: fit.json
-or compare.json written, `warning:` lines only), and no Python warning may reach the user (a CLI run would
-print numpy's RuntimeWarnings with their source lines): both are checked here.
+or compare.json written, `warning:` lines only: fuzz_helpers.EXIT_1), and here no Python warning may reach the
+user (a CLI run would print numpy's RuntimeWarnings with their source lines). Every case counts in the
+fuzzer's session report (fuzz_helpers.record).
 
 Every class of issue 18's fit items is here: tolerances, sigmas and weights at the ends of double precision,
 an over-parameterised model (alone and in --compare), huge standard errors, FIFOs and devices as files,
@@ -16,7 +17,6 @@ from __future__ import annotations
 import json
 import os
 import re
-from pathlib import Path
 
 import numpy as np
 import pytest
@@ -220,27 +220,8 @@ def _write(tmp_path, name, text):
         path.write_text(text, encoding="utf-8", errors="surrogateescape")
 
 
-def judge_fit(o, out: Path):
-    """(kind, why) as fuzz_helpers.judge, with `springnet fit`'s exit 1 (fit.json or compare.json written,
-    warning lines only), no fit.json after an error, and no Python warnings."""
-    if o.py_warnings:
-        return None, f"Python warnings reached the user: {o.py_warnings[:2]}"
-    lines = o.stderr.splitlines()
-    if o.rc == 1 and "Traceback (most recent call last)" not in o.stderr + o.stdout:
-        written = (out / "fit.json").is_file() or (out / "compare.json").is_file()
-        if not written or any(not ln.startswith("warning: ") for ln in lines):
-            return None, "exit 1 without fit.json/compare.json, or with stderr lines that are not warnings"
-        return ONE, ""
-    kind, why = fh.judge(o, None)
-    if kind == ERR and ((out / "fit.json").exists() or (out / "compare.json").exists()):
-        return None, "exit 2 but fit.json or compare.json present"
-    if kind == OK and not ((out / "fit.json").is_file() or (out / "compare.json").is_file()):
-        return None, "exit 0 but no fit.json or compare.json"
-    return kind, why
-
-
 @pytest.mark.parametrize("text, files, extra, allowed", [pytest.param(*c[1:], id=c[0]) for c in CASES])
-def test_hostile_fit_input(tmp_path, text, files, extra, allowed):
+def test_hostile_fit_input(tmp_path, text, files, extra, allowed, request):
     _write(tmp_path, "r.csv", GOOD_CSV)
     for name, content in files.items():
         if name == "r.csv":
@@ -250,9 +231,8 @@ def test_hostile_fit_input(tmp_path, text, files, extra, allowed):
         _write(tmp_path, "f.yaml", text)
     out = tmp_path / "out"
     o = fh.run_cli(["fit", "f.yaml", "--out", out, "-q", "--workers", "1", *extra], cwd=tmp_path, seconds=120)
-    kind, why = judge_fit(o, out)
-    assert kind is not None, f"{why}\n{o.describe()}"
-    assert kind in allowed, f"{kind} (allowed: {sorted(allowed)})\n{o.describe()}"
+    kind = fh.expect(f"fit corpus: {request.node.callspec.id}", o, *sorted(allowed), strict_warnings=True,
+                     mutant_text=text, reproducers=tmp_path / "fuzz-reproducers")
     if kind == ERR:
         line = o.stderr.splitlines()[-1]
         assert re.match(r"error: ([^:\s]+(:\d+)?|--compare): ", line), f"the error names no file: {line}"

@@ -101,12 +101,12 @@ def test_capped_sources_still_load(source, workdir):
     case.mkdir()
     path = case / "capped.yaml"
     path.write_text(m.text)
-    o = fh.run_load(path, cwd=case)
-    assert o.rc == 0, o.describe() + "\n" + m.text
+    fh.expect(f"capped {source}", fh.run_load(path, cwd=case), "success", mutant_text=m.text, mutant_path=path,
+              reproducers=workdir.parent / "fuzz-reproducers")
     if not os.environ.get("SPRINGNET_FUZZ_EXAMPLES"):
         return
     for args, outdir in ((["show", path], None), (["simulate", path, "--out", case / "out", "--workers", "1"], case / "out")):
         o = fh.run_cli(args, cwd=case, seconds=fh.CASE_SECONDS + WALL_SECONDS_PER_POINT * max(m.sweep_points - 1, 0),
                        wall_time=WALL_SECONDS_PER_POINT if m.sweep_points else WALL_SECONDS)
-        kind, why = fh.judge(o, outdir)
-        assert kind == "success", f"{why}\n{o.describe()}\n{m.text}"
+        fh.expect(f"capped {source}", o, "success", outdir=outdir, mutant_text=m.text, mutant_path=path,
+                  reproducers=workdir.parent / "fuzz-reproducers")

@@ -44,9 +44,8 @@ def run_measured(fn, trace=True):
     return result, seconds, peak, rss
 
 
-def assert_one_error(o, *substrings, outdir=None):
-    kind, why = fh.judge(o, outdir)
-    assert kind == "clean error", f"{why}\n{o.describe()}"
+def assert_one_error(o, *substrings, label=""):
+    fh.expect(f"hostile: {label}", o, "clean error")
     line = o.stderr.splitlines()[-1]
     for s in substrings:
         assert s in line, f"missing {s!r} in {line!r}"
@@ -79,8 +78,7 @@ def test_alias_bomb_in_a_file_is_refused_quickly_with_bounded_memory(where, comm
         args = [command, path] + (["--out", tmp_path / "out"] if command == "simulate" else [])
         call = lambda: fh.run_cli(args, cwd=tmp_path, seconds=30)    # noqa: E731
     o, seconds, peak, rss = run_measured(call)
-    assert_one_error(o, str(path), "expands to more than 100000 values",
-                     outdir=tmp_path / "out" if command == "simulate" else None)
+    assert_one_error(o, str(path), "expands to more than 100000 values", label=f"alias bomb in {where}")
     assert seconds < SECONDS, f"{seconds:.1f} s"
     assert peak < EXTRA_MB and rss < EXTRA_MB, f"peak {peak:.0f} MB of Python allocations, peak RSS +{rss:.0f} MB"
 
@@ -90,7 +88,7 @@ def test_alias_bomb_through_set_is_refused_quickly_with_bounded_memory(command, 
     path = _write(tmp_path, "good.yaml", GOOD)
     args = [command, path, "--set", f"k={BOMB}"] + (["--out", tmp_path / "out"] if command == "simulate" else [])
     o, seconds, peak, rss = run_measured(lambda: fh.run_cli(args, cwd=tmp_path, seconds=30))
-    line = assert_one_error(o, "--set k", "expands to more than 100000 values")
+    line = assert_one_error(o, "--set k", "expands to more than 100000 values", label="alias bomb in --set")
     assert len(line) < 300, line
     assert seconds < SECONDS, f"{seconds:.1f} s"
     assert peak < EXTRA_MB and rss < EXTRA_MB, f"peak {peak:.0f} MB of Python allocations, peak RSS +{rss:.0f} MB"
@@ -151,7 +149,7 @@ def test_hostile_file_is_refused_in_one_line(case, command, tmp_path):
         call = lambda: fh.run_cli([command, path] + (["--out", out] if command == "simulate" else []),  # noqa: E731
                                   cwd=tmp_path, seconds=30)
     o, seconds, peak, rss = run_measured(call, trace=False)
-    line = assert_one_error(o, f"{path}:", *substrings, outdir=out if command == "simulate" else None)
+    line = assert_one_error(o, f"{path}:", *substrings, label=name)
     assert seconds < SECONDS, f"{seconds:.1f} s: {line}"
     assert peak < EXTRA_MB and rss < EXTRA_MB, f"peak {peak:.0f} MB, peak RSS +{rss:.0f} MB"
     assert not fh.PWNED.exists(), "a YAML tag was executed"
@@ -275,6 +273,5 @@ def test_a_network_at_the_element_limit_is_done_in_bounded_time(tmp_path):
     path = _write(tmp_path, "chain.yaml", yaml.safe_dump(doc))
     for args in (["show", path], ["simulate", path, "--out", tmp_path / "out"]):
         o = fh.run_cli(args, cwd=tmp_path, seconds=120)
-        kind, why = fh.judge(o, tmp_path / "out" if args[0] == "simulate" else None)
-        assert kind == "success", f"{why}\n{o.describe()}"
+        fh.expect("a network at the element limit", o, "success")
         assert o.seconds < 60, f"{args[0]}: {o.seconds:.0f} s"

@@ -31,17 +31,10 @@ pytestmark = pytest.mark.fuzz
 RELAXATION = "model: sls\nexperiment: {type: relaxation, displacement: -5 nm, duration: 20 us}\n"
 
 
-def _clean(o, outdir=None, label=""):
-    kind, why = fh.judge(o, outdir)
-    assert kind is not None, f"{why}\ncase: {label}\n{o.describe()}"
-    return kind
-
-
-def _record(label, o, outdir, text, path, tmp_path):
-    """A simulate case counted in the fuzzer's session report (and a reproducer if it breaks the contract)."""
-    message = fh.record(label, o, outdir, text, path, tmp_path / "fuzz-reproducers")
-    assert not message, message
-    return fh.judge(o, outdir)[0]
+def _record(label, o, tmp_path, text=None, path=None, outdir=None):
+    """A case counted in the fuzzer's session report (and a reproducer if it breaks the contract): its kind."""
+    return fh.expect(f"store corpus: {label}", o, outdir=outdir, mutant_text=text, mutant_path=path,
+                     reproducers=tmp_path / "fuzz-reproducers")
 
 
 @pytest.fixture()
@@ -110,14 +103,14 @@ def test_hostile_cache_value(name, tmp_path, monkeypatch, fresh_compiled):
     scene.write_text(RELAXATION)
     out = case / "out"
     o = fh.run_cli(["simulate", scene, "--out", out], cwd=case)
-    assert _record(f"SPRINGNET_CACHE: {name}", o, out, RELAXATION, scene, tmp_path) == "success"
+    assert _record(f"SPRINGNET_CACHE: {name}", o, tmp_path, RELAXATION, scene) == "success"
     assert o.stderr == "", f"a run that compiles nothing warned about the cache:\n{o.describe()}"
     assert not list(tmpdir.glob("springnet-cache-*")), "a temporary kernel folder was made for nothing"
     assert (fresh_compiled.usable_cache() is not None) == usable, (name, fresh_compiled.cache_problem(
         fresh_compiled.configured_cache()))
     if not usable:
         w = fh.run_cli(["warmup"], cwd=case)
-        assert _clean(w, label=name) == "clean error", w.describe()
+        assert _record(f"warmup, SPRINGNET_CACHE: {name}", w, tmp_path) == "clean error", w.describe()
         line = w.stderr.splitlines()[-1]
         assert "the kernel cache" in line and "cannot be used (" in line and "SPRINGNET_CACHE" in line, line
         assert "File exists" not in line and "only loads them" not in w.stdout, w.describe()
@@ -220,7 +213,7 @@ def _damaged_cache_case(name, pristine, tmp_path, monkeypatch):
     fh.PWNED.unlink(missing_ok=True)
     o = fh.run_cli(["simulate", scene, "--out", out, "-q"], cwd=tmp_path)
     assert not fh.PWNED.exists(), "a pickle in the cache ran code"
-    assert _record(f"damaged cache: {name}", o, out, scene.read_text(), scene, tmp_path) == "success"
+    assert _record(f"damaged cache: {name}", o, tmp_path, scene.read_text(), scene) == "success"
     lines = o.stderr.splitlines()
     assert len(lines) == int(says), f"expected {int(says)} warning line(s):\n{o.describe()}"
     if says:
@@ -230,7 +223,8 @@ def _damaged_cache_case(name, pristine, tmp_path, monkeypatch):
     monkeypatch.setattr(compiled, "_MODULES", {})
     monkeypatch.setattr(compiled, "_DAMAGE_SAID", [])
     again = fh.run_cli(["simulate", scene, "--out", out, "-q"], cwd=tmp_path)
-    assert again.rc == 0 and again.stderr == "", again.describe()
+    assert _record(f"damaged cache: {name}, rebuilt", again, tmp_path) == "success" and again.stderr == "", \
+        again.describe()
 
 
 @pytest.mark.parametrize("name", CHEAP)
@@ -319,11 +313,11 @@ def test_output_folder_state(name, tmp_path):
     scene = case / "relax.yaml"
     scene.write_text(RELAXATION)
     o = fh.run_cli(["simulate", scene, "--out", out], cwd=case)
-    kind = _record(f"output folder: {name}", o, out, RELAXATION, scene, tmp_path)
+    kind = _record(f"output folder: {name}", o, tmp_path, RELAXATION, scene)
     assert kind == ("clean error" if refused else "success"), o.describe()
     if kind == "clean error" and out.is_dir():
         f = fh.run_cli(["simulate", scene, "--out", out, "--force"], cwd=case)
-        _record(f"output folder: {name} --force", f, out, RELAXATION, scene, tmp_path)
+        _record(f"output folder: {name} --force", f, tmp_path, RELAXATION, scene)
     for rel in theirs:
         assert (out / rel).is_file(), f"{rel} (not springnet's) was removed"
     assert (case / "sentinel").read_text() == "outside"
@@ -331,9 +325,10 @@ def test_output_folder_state(name, tmp_path):
     if (out / "summary.json").is_file():           # a folder springnet ran in: its rerun takes it over
         again = fh.run_cli(["simulate", scene, "--out", out], cwd=case)
         if theirs:
-            assert _clean(again, None, name) == "clean error" and "did not write" in again.stderr
+            assert _record(f"output folder: {name}, rerun", again, tmp_path, outdir=False) == "clean error" \
+                and "did not write" in again.stderr
         else:
-            assert again.rc == 0, again.describe()
+            assert _record(f"output folder: {name}, rerun", again, tmp_path) == "success", again.describe()
 
 
 # ------------------------------------------------------------------ figure options that name files
@@ -361,6 +356,6 @@ def test_figures_option(name, tmp_path):
     args, says = FIGURE_CASES[name]
     args = [a.format(out=out, case=case) for a in args]
     o = fh.run_cli(["figures", "--quick", "--workers", "1", "--out", out, *args], cwd=case, seconds=30)
-    assert _clean(o, label=name) == "clean error", o.describe()
+    assert _record(f"figures option: {name}", o, tmp_path) == "clean error", o.describe()
     assert says in o.stderr.splitlines()[-1], o.describe()
     assert sorted(os.listdir(out)) == [], "a refused figures run wrote files"
