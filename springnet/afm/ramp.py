@@ -35,7 +35,7 @@ from ..errors import SimulationError, SpringnetError
 from ..network.elements import E_SYM, reduced_modulus
 from ..network.graph import GROUND, Element, Network
 from ..solver.budget import Budget, WorkLimitExceeded
-from ..solver.scipy_path import StopIntegration, guarded
+from ..solver.scipy_path import NON_FINITE, StopIntegration, guarded, non_finite_jacobian
 
 MAX_SWITCHES = 1000          # contact and release events of one ramp
 MAX_SEGMENTS = 10 * MAX_SWITCHES   # stretches integrated or crossed in closed form, of one ramp
@@ -1024,6 +1024,11 @@ class RampRun:
                                         events=evs, dense_output=True, max_step=max_step)
                 except StopIntegration:
                     raise self._evaluations_exceeded(t, name) from None
+                except ValueError as err:
+                    if not non_finite_jacobian(err):
+                        raise
+                    raise SimulationError(f"the integrator ({method}) failed in the {name} phase after t = {t:.6g} s "
+                                          f"(base at {leg.base(t) * 1e9:.6g} nm): {NON_FINITE}") from None
                 if not sol.success:
                     raise SimulationError(f"the integrator failed in the {name} phase at t = {sol.t[-1]:.6g} s "
                                           f"(base at {leg.base(sol.t[-1]) * 1e9:.6g} nm): {sol.message}")
@@ -1155,6 +1160,11 @@ class RampRun:
                                     method="Radau", rtol=self.rtol, atol=atol, dense_output=True)
             except StopIntegration:
                 raise self._evaluations_exceeded(t, "free") from None
+            except ValueError as err:
+                if not non_finite_jacobian(err):
+                    raise
+                raise SimulationError(f"the integrator (Radau) failed for the sample out of contact after t = {t:.6g} s: "
+                                      f"{NON_FINITE}") from None
             if not sol.success:
                 raise SimulationError(f"the integrator failed for the sample out of contact at t = {sol.t[-1]:.6g} s: "
                                       f"{sol.message}")

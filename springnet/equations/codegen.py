@@ -14,7 +14,9 @@ import sympy as sp
 from ..errors import SimulationError
 from .derive import PhaseSystem
 
-_MODULES = [{"Heaviside": lambda x, h=0.0: np.heaviside(x, h)}, "numpy"]
+# DiracDelta: the derivative of Heaviside or sign (in a Jacobian), 0 wherever it is defined (as pycodegen prints it)
+_MODULES = [{"Heaviside": lambda x, h=0.0: np.heaviside(x, h),
+             "DiracDelta": lambda x, k=0: np.zeros(np.shape(x))}, "numpy"]
 
 
 def _lambdify(args, exprs):

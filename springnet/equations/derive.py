@@ -242,7 +242,14 @@ def derive(net: Network, phase: str = "held", numeric: bool = True) -> PhaseSyst
             z_explicit = dict(zip(z, sol))
             rhs = [sp.expand(r.xreplace(z_explicit)) if numeric else sp.simplify(r.xreplace(z_explicit)) for r in rhs]
         elif numeric:
-            Jrest = np.array(Jz.xreplace({s: 0 for s in list(y) + list(z) + list(inputs)}).evalf(), dtype=float)
+            try:
+                Jrest = np.array(Jz.xreplace({s: 0 for s in list(y) + list(z) + list(inputs)}).evalf(), dtype=float)
+            except TypeError:           # complex (zoo: a law singular at zero extension, such as b/e or log(e/g))
+                Jrest = None
+            if Jrest is None or not np.all(np.isfinite(Jrest)):
+                raise SpringnetError(
+                    f"the spring-only nodes {', '.join(z_names)} have a stiffness that is not finite at rest (a "
+                    f"force law singular at zero extension, e.g. b/e or log(e/g))", file=ctx_file)
             if np.linalg.matrix_rank(Jrest) < len(z):
                 raise SpringnetError(
                     f"the spring-only nodes {', '.join(z_names)} have a singular stiffness at rest", file=ctx_file)

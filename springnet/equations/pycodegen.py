@@ -16,18 +16,38 @@ import sympy as sp
 from sympy.printing.pycode import PythonCodePrinter
 
 
+def _literal(x: float) -> str:
+    """A double as source text that parses: ``repr`` if finite, else ``math.inf``, ``(-math.inf)``, ``math.nan``
+    (a sympy number beyond double precision, e.g. k**2 of k = 1e300 folded to 1e600, is inf in double
+    arithmetic as it would be at run time)."""
+    if math.isfinite(x):
+        return repr(x)
+    return "math.nan" if math.isnan(x) else "math.inf" if x > 0 else "(-math.inf)"
+
+
 class _Printer(PythonCodePrinter):
     def __init__(self):
         super().__init__({"fully_qualified_modules": False, "standard": "python3"})
 
     def _print_Float(self, expr):
-        return repr(float(expr))
+        return _literal(float(expr))
 
     def _print_Integer(self, expr):
-        return f"{int(expr)}.0" if abs(int(expr)) < 2 ** 53 else repr(float(expr))
+        return f"{int(expr)}.0" if abs(int(expr)) < 2 ** 53 else _literal(float(expr))
 
     def _print_Rational(self, expr):
-        return repr(float(expr))
+        return _literal(float(expr))
+
+    def _print_Infinity(self, expr):
+        return _literal(math.inf)
+
+    def _print_NegativeInfinity(self, expr):
+        return _literal(-math.inf)
+
+    def _print_NaN(self, expr):
+        return _literal(math.nan)
+
+    _print_ComplexInfinity = _print_NaN
 
     def _print_Heaviside(self, expr):
         arg = self._print(expr.args[0])
@@ -61,6 +81,10 @@ class _Printer(PythonCodePrinter):
             if ev in forms:
                 return forms[ev]
         return super()._print_Pow(expr, rational=rational)
+
+    def _print_DiracDelta(self, expr):
+        # the derivative of Heaviside or sign (in a Jacobian): 0 wherever it is defined
+        return "0.0"
 
     def _print_sign(self, expr):
         a = self._print(expr.args[0])

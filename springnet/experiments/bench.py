@@ -13,7 +13,7 @@ from ..errors import SimulationError
 from ..solver.budget import Budget
 from .base import MAX_EVALUATIONS
 from ..solver.linear import step_response
-from ..solver.scipy_path import StopIntegration, guarded
+from ..solver.scipy_path import NON_FINITE, StopIntegration, guarded, non_finite_jacobian
 
 DEFAULT_SOLVER = {"method": "Radau", "rtol": 1e-10}
 
@@ -82,6 +82,10 @@ def step_run(phase, w_before, w_after, t_step, t, solver, state_scale):
         raise SimulationError(f"solve_ivp ({method}) needed more than {limit} evaluations of the equations "
                               f"for {float(tau[-1]):.3g} s; shorten duration, loosen solver.rtol or raise "
                               "solver.max_evaluations") from None
+    except ValueError as err:
+        if not non_finite_jacobian(err):
+            raise
+        raise SimulationError(f"the integrator ({method}) failed: {NON_FINITE}") from None
     if not sol.success:
         raise SimulationError(f"the integrator failed: {sol.message}")
     Y[:, after] = sol.y

@@ -9,6 +9,9 @@ from ..errors import SimulationError
 CHATTER_LIMIT = 25          # consecutive phases that end at once
 INSTANT = 1e-9              # a phase shorter than INSTANT * period "ends at once"
 DRIVEN_CYCLES = 100         # a driven mode 2 oscillating more often per drive period is what a work bound meets
+# what the generated functions raise under CPython where numba's arithmetic gives inf or nan: a force law
+# outside its domain (math.log or math.sqrt of a negative number, a division by zero, an overflow)
+DOMAIN_ERRORS = (ValueError, ZeroDivisionError, OverflowError)
 
 
 class PhaseMachine:
@@ -47,9 +50,20 @@ class PhaseMachine:
         ev = ph.fns["event"]
         zg = self.zg[name]
         P = self.P
-        if ph.exit_direction < 0:
-            return lambda t, Y: ev(t, Y, P, zg)
-        return lambda t, Y: -ev(t, Y, P, zg)
+        sign = 1.0 if ph.exit_direction < 0 else -1.0
+
+        def h(t, Y):
+            try:
+                return sign * ev(t, Y, P, zg)
+            except DOMAIN_ERRORS as err:
+                raise self.undefined(name, t, err) from None
+        return h
+
+    def undefined(self, name, t, err) -> SimulationError:
+        """The error of a phase's equations that cannot be evaluated at t (a force law outside its domain)."""
+        return SimulationError(f"the equations of phase {name} cannot be evaluated at t = {t:.9g} s ({err}): a force "
+                               "law outside its domain there (the log or the square root of a negative number, a "
+                               "division by zero)")
 
     def rhs(self, name):
         ph = self.phase(name)
@@ -73,7 +87,10 @@ class PhaseMachine:
         h0 = h(t, Y)
         f = self.rhs(name)
         dt = 1e-7 * self.period
-        d = f(t, Y)
+        try:
+            d = f(t, Y)
+        except DOMAIN_ERRORS as err:
+            raise self.undefined(name, t, err) from None
         slope = (h(t + dt, Y + dt * d) - h(t - dt, Y - dt * d)) / (2 * dt)
         tol = self.tol[kind] + abs(slope) * (1e-15 + 64 * np.finfo(float).eps * abs(t))
         if h0 > tol:

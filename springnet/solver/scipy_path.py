@@ -30,6 +30,16 @@ def guarded(f, counter, limit, budget):
     return rhs
 
 
+def non_finite_jacobian(err: ValueError) -> bool:
+    """Whether a ValueError out of solve_ivp is scipy's lu_factor refusing a Jacobian with inf or nan entries:
+    an implicit method (Radau, BDF) estimates it by differences of the guarded right-hand side, which is inf
+    where a force law overflows or leaves its domain (an explicit method rejects such a step instead)."""
+    return "must not contain infs or NaNs" in str(err)
+
+
+NON_FINITE = "the equations give a non-finite value (a force law overflows, or leaves its domain)"
+
+
 class ScipyStepper:
     """Advance a scene through its phases with solve_ivp (any of its methods)."""
 
@@ -81,9 +91,14 @@ class ScipyStepper:
                     f"{cause}; {hint}", kind="steps", t=t, state=(name, Y))
                 err.key = key
                 raise err from None
+            except ValueError as err:
+                if not non_finite_jacobian(err):
+                    raise
+                raise SimulationError(f"solve_ivp ({self.method}) failed after t = {t:.9g} s ({m.describe(name, t, Y)}): "
+                                      + NON_FINITE) from None
             if sol.status < 0:
                 yl = sol.y[:, -1]
-                why = (": the equations give a non-finite value there (a force law overflows)"
+                why = (": " + NON_FINITE
                        if m.not_finite(name, sol.t[-1], yl) else
                        f": {sol.message}" + ("" if self.method in ("Radau", "BDF", "LSODA") else
                                              f" ({m.why_stiff(name)[0]}: try solver: {{method: Radau}})"))
