@@ -111,7 +111,11 @@ class CompiledPhase:
             lo, hi = z[0] - 1e-9, z[0] + 1e-9
             for _ in range(200):
                 if f(lo) * f(hi) <= 0:
-                    return np.array([optimize.brentq(f, lo, hi, xtol=1e-300, rtol=4 * np.finfo(float).eps)])
+                    root, info = optimize.brentq(f, lo, hi, xtol=1e-300, rtol=4 * np.finfo(float).eps,
+                                                 full_output=True, disp=False)
+                    if info.converged:
+                        return np.array([root])
+                    break               # a sign change at a pole (a law singular there), not at a root
                 lo, hi = lo - 2 * (hi - lo), hi + 2 * (hi - lo)
         sol = optimize.root(lambda s: np.asarray(self._G(*y, *s, *w), dtype=float), z, tol=1e-15)
         if not sol.success:

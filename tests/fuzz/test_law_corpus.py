@@ -10,7 +10,8 @@ case was an internal error (exit 3) that the fuzzer's list of known bugs used to
   generated code did not know: now ``math.inf``, and the run ends with one clear error;
 * a law that leaves its domain during a run, on the scipy backend: where CPython's arithmetic raises (``math.log``
   of a negative number, a division by zero) at a phase start, or where an implicit method (Radau) factors a
-  Jacobian of inf entries: one clear error.
+  Jacobian of inf entries: one clear error;
+* a spring-only node whose equation changes sign at a pole of the law, not at a root: no solution, said.
 
 The scipy backend is named where a case is about it; nothing here compiles a numba kernel."""
 from __future__ import annotations
@@ -38,9 +39,13 @@ PARAMETERS = {"k_e": 7.5, "k": 7.5, "c": 5e-5, "a": 5.0, "b": 1e-18, "g": 1e-9}
 
 def scene(law, experiment, where="surface"):
     """The SLS with a custom element of ``law``: between the surface and ground (``where`` "surface", beside
-    the springs), or between n1 and ground (beside the dashpot: a node with a rate)."""
-    custom = {"type": "custom", "between": ["surface" if where == "surface" else "n1", "ground"], "force": law}
-    return yaml.safe_dump({"name": "law", "parameters": PARAMETERS, "elements": SLS + [custom],
+    the springs), between n1 and ground ("n1": beside the dashpot, a node with a rate), or in place of the
+    spring k between the surface and n1 ("series")."""
+    if where == "series":
+        elements = [SLS[0], {"type": "custom", "between": ["surface", "n1"], "force": law}, SLS[2]]
+    else:
+        elements = SLS + [{"type": "custom", "between": [where, "ground"], "force": law}]
+    return yaml.safe_dump({"name": "law", "parameters": PARAMETERS, "elements": elements,
                            "experiment": experiment}, sort_keys=False)
 
 
@@ -66,6 +71,8 @@ CASES = [
      DOMAIN + "0 s (math domain error)"),
     ("log(e/g) beside a dashpot at rest, ramp (Radau)", scene("a*g*log(e/g)", RAMP, "n1"), [], "clean error",
      NON_FINITE),
+    ("b/(e + g) in series, ramp: a sign change at a pole", scene("b/(e + g)", RAMP, "series"), [], "clean error",
+     "the algebraic node equations of phase free have no solution"),
     ("log(1 + e/g) beside a dashpot, relaxation (Radau)", scene("a*g*log(1 + e/g)", RELAXATION, "n1"), [],
      "clean error", NON_FINITE),
     ("log(1 + e/g) beside a dashpot, creep (Radau)", scene("a*g*log(1 + e/g)", {**CREEP, "force": "-350 nN"}, "n1"),
