@@ -84,14 +84,15 @@ class PhaseMachine:
         location (|dh/dt| times a few ulps of t): within that band the sign of dh/dt decides."""
         h = self.exit_function(name)
         kind = self.kind(name)
-        h0 = h(t, Y)
         f = self.rhs(name)
         dt = 1e-7 * self.period
-        try:
-            d = f(t, Y)
-        except DOMAIN_ERRORS as err:
-            raise self.undefined(name, t, err) from None
-        slope = (h(t + dt, Y + dt * d) - h(t - dt, Y - dt * d)) / (2 * dt)
+        with np.errstate(all="ignore"):         # a non-finite value is the integration's to report
+            h0 = h(t, Y)
+            try:
+                d = f(t, Y)
+            except DOMAIN_ERRORS as err:
+                raise self.undefined(name, t, err) from None
+            slope = (h(t + dt, Y + dt * d) - h(t - dt, Y - dt * d)) / (2 * dt)
         tol = self.tol[kind] + abs(slope) * (1e-15 + 64 * np.finfo(float).eps * abs(t))
         if h0 > tol:
             return False, 0.0

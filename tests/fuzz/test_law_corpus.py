@@ -88,8 +88,10 @@ def test_law(label, text, sets, expected, says, tmp_path):
     out = tmp_path / "out"
     o = fh.run_cli(["simulate", path.name, "--out", out, "--workers", "1", "--quiet",
                     *[a for s in sets for a in ("--set", s)]], cwd=tmp_path, seconds=60)
+    # and no Python warning (a real run prints it around the one line); not yet for a ramp, whose functions
+    # of the network (afm/ramp.py) are evaluated outside numpy's errstate (a log(0) at rest warns)
     fh.expect(f"law corpus: {label}", o, expected, mutant_text=text, mutant_path=path,
-              reproducers=tmp_path / "fuzz-reproducers")
+              reproducers=tmp_path / "fuzz-reproducers", strict_warnings="ramp" not in label)
     if expected == "clean error":
         line = o.stderr.splitlines()[-1]
         assert says in line, line
