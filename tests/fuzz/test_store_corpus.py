@@ -95,6 +95,7 @@ def test_hostile_cache_value(name, tmp_path, monkeypatch, fresh_compiled):
     tmpdir = tmp_path / "tmp"
     tmpdir.mkdir()
     value, usable = _hostile_cache(name, case)
+    monkeypatch.chdir(case)                 # a relative value names a folder here, not in the repository
     monkeypatch.setenv("SPRINGNET_CACHE", value)
     monkeypatch.setenv("TMPDIR", str(tmpdir))
     import tempfile
