@@ -35,7 +35,7 @@ from ..errors import SimulationError, SpringnetError
 from ..network.elements import E_SYM, reduced_modulus
 from ..network.graph import GROUND, Element, Network
 from ..solver.budget import Budget, WorkLimitExceeded
-from ..solver.scipy_path import NON_FINITE, StopIntegration, guarded, non_finite_jacobian
+from ..solver.scipy_path import StopIntegration, guarded
 
 MAX_SWITCHES = 1000          # contact and release events of one ramp
 MAX_SEGMENTS = 10 * MAX_SWITCHES   # stretches integrated or crossed in closed form, of one ramp
@@ -1025,6 +1025,7 @@ class RampRun:
                 except StopIntegration:
                     raise self._evaluations_exceeded(t, name) from None
                 except ValueError as err:
+                    from ..solver.scipy_path import NON_FINITE, non_finite_jacobian
                     if not non_finite_jacobian(err):
                         raise
                     raise SimulationError(f"the integrator ({method}) failed in the {name} phase after t = {t:.6g} s "
@@ -1161,6 +1162,7 @@ class RampRun:
             except StopIntegration:
                 raise self._evaluations_exceeded(t, "free") from None
             except ValueError as err:
+                from ..solver.scipy_path import NON_FINITE, non_finite_jacobian
                 if not non_finite_jacobian(err):
                     raise
                 raise SimulationError(f"the integrator (Radau) failed for the sample out of contact after t = {t:.6g} s: "

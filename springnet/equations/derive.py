@@ -244,12 +244,14 @@ def derive(net: Network, phase: str = "held", numeric: bool = True) -> PhaseSyst
         elif numeric:
             try:
                 Jrest = np.array(Jz.xreplace({s: 0 for s in list(y) + list(z) + list(inputs)}).evalf(), dtype=float)
-            except TypeError:           # complex (zoo: a law singular at zero extension, such as b/e or log(e/g))
-                Jrest = None
-            if Jrest is None or not np.all(np.isfinite(Jrest)):
+            except TypeError:           # a complex or symbolic entry
+                Jrest = np.full((len(z), len(z)), np.nan)
+            if not np.all(np.isfinite(Jrest)):
                 raise SpringnetError(
-                    f"the spring-only nodes {', '.join(z_names)} have a stiffness that is not finite at rest (a "
-                    f"force law singular at zero extension, e.g. b/e or log(e/g))", file=ctx_file)
+                    f"the spring-only nodes {', '.join(z_names)} have no finite stiffness at rest (a law whose slope "
+                    "at rest is infinite or not real, e.g. a square root of the extension): Newton's method on their "
+                    "positions cannot start there (a dashpot in parallel makes them dynamic nodes)",
+                    file=ctx_file)
             if np.linalg.matrix_rank(Jrest) < len(z):
                 raise SpringnetError(
                     f"the spring-only nodes {', '.join(z_names)} have a singular stiffness at rest", file=ctx_file)

@@ -13,7 +13,7 @@ from ..errors import SimulationError
 from ..solver.budget import Budget
 from .base import MAX_EVALUATIONS
 from ..solver.linear import step_response
-from ..solver.scipy_path import NON_FINITE, StopIntegration, guarded, non_finite_jacobian
+from ..solver.scipy_path import StopIntegration, guarded
 
 DEFAULT_SOLVER = {"method": "Radau", "rtol": 1e-10}
 
@@ -83,6 +83,7 @@ def step_run(phase, w_before, w_after, t_step, t, solver, state_scale):
                               f"for {float(tau[-1]):.3g} s; shorten duration, loosen solver.rtol or raise "
                               "solver.max_evaluations") from None
     except ValueError as err:
+        from ..solver.scipy_path import NON_FINITE, non_finite_jacobian
         if not non_finite_jacobian(err):
             raise
         raise SimulationError(f"the integrator ({method}) failed: {NON_FINITE}") from None

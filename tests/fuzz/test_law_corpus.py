@@ -49,7 +49,7 @@ def scene(law, experiment, where="surface"):
                            "experiment": experiment}, sort_keys=False)
 
 
-SINGULAR = "have a stiffness that is not finite at rest"
+SINGULAR = "have no finite stiffness at rest"
 DOMAIN = "cannot be evaluated at t = "
 NON_FINITE = "the equations give a non-finite value (a force law overflows, or leaves its domain)"
 # (label, scene text, --set values, expected kind, a substring of the error line)
