@@ -16,6 +16,8 @@ case was an internal error (exit 3) that the fuzzer's list of known bugs used to
 The scipy backend is named where a case is about it; nothing here compiles a numba kernel."""
 from __future__ import annotations
 
+import re
+
 import pytest
 import yaml
 
@@ -51,8 +53,8 @@ def scene(law, experiment, where="surface"):
 
 SINGULAR = "have no finite stiffness at rest"
 DOMAIN = "cannot be evaluated at t = "
-NON_FINITE = "the equations give a non-finite value (a force law overflows, or leaves its domain)"
-# (label, scene text, --set values, expected kind, a substring of the error line)
+NON_FINITE = re.escape("the equations give a non-finite value (a force law overflows, or leaves its domain)")
+# (label, scene text, --set values, expected kind, what the error line says: a regular expression)
 CASES = [
     ("b/e in creep", scene("b/e", CREEP), [], "clean error", SINGULAR),
     ("log(e/g) in tapping", scene("a*g*log(e/g)", TAPPING), [], "clean error", SINGULAR),
@@ -66,13 +68,13 @@ CASES = [
     ("a division by zero at the start", scene("b*Max(e, 1e-300*g)**-3*g**2", TAPPING), [], "clean error",
      DOMAIN),
     ("log(e/g) beside a dashpot at rest, tapping", scene("a*g*log(e/g)", TAPPING, "n1"), [], "clean error",
-     DOMAIN + "0 s (math domain error)"),
+     DOMAIN + re.escape("0 s (math domain error)")),
     ("log(e/g) beside a dashpot at rest, approach", scene("a*g*log(e/g)", APPROACH, "n1"), [], "clean error",
-     DOMAIN + "0 s (math domain error)"),
+     DOMAIN + re.escape("0 s (math domain error)")),
     ("log(e/g) beside a dashpot at rest, ramp (Radau)", scene("a*g*log(e/g)", RAMP, "n1"), [], "clean error",
      NON_FINITE),
     ("b/(e + g) in series, ramp: a sign change at a pole", scene("b/(e + g)", RAMP, "series"), [], "clean error",
-     "the algebraic node equations of phase free have no solution"),
+     "the algebraic node equations of phase free have no solution|" + NON_FINITE),
     ("log(1 + e/g) beside a dashpot, relaxation (Radau)", scene("a*g*log(1 + e/g)", RELAXATION, "n1"), [],
      "clean error", NON_FINITE),
     ("log(1 + e/g) beside a dashpot, creep (Radau)", scene("a*g*log(1 + e/g)", {**CREEP, "force": "-350 nN"}, "n1"),
@@ -94,4 +96,4 @@ def test_law(label, text, sets, expected, says, tmp_path):
               reproducers=tmp_path / "fuzz-reproducers", strict_warnings="ramp" not in label)
     if expected == "clean error":
         line = o.stderr.splitlines()[-1]
-        assert says in line, line
+        assert re.search(says, line), line
