@@ -10,6 +10,8 @@ from pathlib import Path
 
 import yaml
 
+from helpers import run_cli  # noqa: F401 - the suite's one (tests/helpers.py), for the tests that import it here
+
 BASE = {"type": "tapping", "z_c": "80 nm", "cantilever": {"Q": [30]}}
 VARY = {"f0": ["50 kHz", "75 kHz"], "setpoint": [0.5, 0.8]}
 
