@@ -1000,6 +1000,12 @@ class RampRun:
                                         events=evs, dense_output=True, max_step=max_step)
                 except StopIntegration:
                     raise self._evaluations_exceeded(t, name) from None
+                except ValueError as err:
+                    from ..solver.scipy_path import NON_FINITE, non_finite_jacobian
+                    if not non_finite_jacobian(err):
+                        raise
+                    raise SimulationError(f"the integrator ({method}) failed in the {name} phase after t = {t:.6g} s "
+                                          f"(base at {leg.base(t) * 1e9:.6g} nm): {NON_FINITE}") from None
                 if not sol.success:
                     raise SimulationError(f"the integrator failed in the {name} phase at t = {sol.t[-1]:.6g} s "
                                           f"(base at {leg.base(sol.t[-1]) * 1e9:.6g} nm): {rhs.failed(sol.message)}")
@@ -1132,6 +1138,12 @@ class RampRun:
                                     method="Radau", rtol=self.rtol, atol=atol, dense_output=True)
             except StopIntegration:
                 raise self._evaluations_exceeded(t, "free") from None
+            except ValueError as err:
+                from ..solver.scipy_path import NON_FINITE, non_finite_jacobian
+                if not non_finite_jacobian(err):
+                    raise
+                raise SimulationError(f"the integrator (Radau) failed for the sample out of contact after t = {t:.6g} s: "
+                                      f"{NON_FINITE}") from None
             if not sol.success:
                 raise SimulationError(f"the integrator failed for the sample out of contact at t = {sol.t[-1]:.6g} s: "
                                       f"{rhs.failed(sol.message)}")

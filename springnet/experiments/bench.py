@@ -84,6 +84,11 @@ def step_run(phase, w_before, w_after, t_step, t, solver, state_scale):
         raise SimulationError(f"solve_ivp ({method}) needed more than {limit} evaluations of the equations "
                               f"for {float(tau[-1]):.3g} s; shorten duration, loosen solver.rtol or raise "
                               "solver.max_evaluations") from None
+    except ValueError as err:
+        from ..solver.scipy_path import NON_FINITE, non_finite_jacobian
+        if not non_finite_jacobian(err):
+            raise
+        raise SimulationError(f"the integrator ({method}) failed: {NON_FINITE}") from None
     if not sol.success:
         raise SimulationError(f"the integrator failed: {rhs.failed(sol.message)}")
     Y[:, after] = sol.y
