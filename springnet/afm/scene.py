@@ -24,18 +24,7 @@ from ..equations.derive import derive
 from ..equations.pycodegen import FunctionWriter, compile_source
 from ..network.static import LAWS, reduced_modulus
 
-QUADRATURES = ["I", "K", "E_ts", "E_dash", "W_vdw", "virial", "contact_time",
-               "W_ts_mode1", "W_drive1", "W_damp1"]
-# a bimodal drive (docs/physics.md §10) adds mode 2's projections on its own drive and its energy terms
-QUADRATURES_2 = ["I2", "K2", "virial2", "W_ts_mode2", "W_drive2", "W_damp2"]
-OBSERVABLES = ["F_ts", "R_c", "surface", "tip", "gap", "F_vdw", "indentation", "tip_velocity"]
-P_BASE = ["omega", "F1", "z_c", "HR6", "a0", "A_p"]
-
-
-def p_index(name, mode=None):
-    if mode is None:
-        return P_BASE.index(name)
-    return len(P_BASE) + 3 * mode + {"k": 0, "w": 1, "Q": 2}[name]
+from ..solver.tables import OBSERVABLES, P_BASE, QUADRATURES, QUADRATURES_2, p_index  # noqa: F401
 
 
 @dataclass
