@@ -69,7 +69,7 @@ def key(kind: str, spec, **args) -> str:
 def _folder() -> Path | None:
     """``derived/`` in the kernel cache; None when the kernel cache cannot be used (then nothing is kept:
     a temporary folder would not outlive the run)."""
-    from .solver.compiled import usable_cache
+    from .cachedir import usable_cache
     root = usable_cache()
     return root / "derived" if root is not None else None
 
@@ -80,7 +80,7 @@ def _path(kind: str, k: str) -> Path | None:
 
 
 def _damaged(path, why):
-    from .solver.compiled import damaged
+    from .cachedir import damaged
     damaged(path, why)
 
 

@@ -65,7 +65,7 @@ def _stat(path: Path, what: str):
 
 def root() -> Path:
     """The cache folder asked for (it may not exist)."""
-    from .solver.compiled import configured_cache
+    from .cachedir import configured_cache
     return configured_cache()
 
 

@@ -52,16 +52,16 @@ def workers(value, option="--workers", default=None) -> int:
 
 # ---------------------------------------------------------------------------- said once a run
 def run_wide_damage_notice(flag=None):
-    """The damaged-cache notice (solver.compiled.damaged: an entry discarded and rebuilt) said once a run:
-    a pool's parent and its workers share one flag (solver.compiled.RUN_DAMAGE_FLAG), so that the first of
+    """The damaged-cache notice (cachedir.damaged: an entry discarded and rebuilt) said once a run:
+    a pool's parent and its workers share one flag (cachedir.RUN_DAMAGE_FLAG), so that the first of
     them to find a damaged entry says so and the others (each finding its own) repair theirs quietly.
     Called by the parent when it makes a pool (``flag`` None: a new one, already set if the parent has said
     it) and by each worker with the pool's; returns the flag (the pool clears it when it ends)."""
-    from .solver import compiled
+    from . import cachedir
     if flag is None:
         import multiprocessing as mp
-        flag = mp.get_context(_START).Value("b", 1 if compiled._DAMAGE_SAID else 0)
-    compiled.RUN_DAMAGE_FLAG = flag
+        flag = mp.get_context(_START).Value("b", 1 if cachedir._DAMAGE_SAID else 0)
+    cachedir.RUN_DAMAGE_FLAG = flag
     return flag
 
 
@@ -182,8 +182,8 @@ class Pool:
         return self
 
     def __exit__(self, kind, err, tb):
-        from .solver import compiled
-        compiled.RUN_DAMAGE_FLAG = None          # the run's notice flag ends with its pool
+        from . import cachedir
+        cachedir.RUN_DAMAGE_FLAG = None          # the run's notice flag ends with its pool
         if kind is None:
             self.executor.shutdown()
             return False

@@ -18,8 +18,8 @@ from ..errors import SpringnetError
 from ..solver.auto import AutoStepper
 from ..solver.budget import Budget, WorkLimitExceeded
 from ..solver.events import PhaseMachine
-from ..solver.exponential import METHOD as EXACT
-from ..solver.generic_kernel import QS_THRESHOLD, linear_data, reduce_stiff
+from ..solver.methods import EXP as EXACT
+from ..solver.generic_data import QS_THRESHOLD, linear_data, reduce_stiff
 from ..solver.scipy_path import ScipyStepper
 from .cantilever import Cantilever, Tip
 from .observables import DENSE_PER_PERIOD, NEAR_GAP, OI, regime, resolved_period, window_observables
@@ -139,8 +139,8 @@ class TipRun:
 
     def _exact_ok(self, machine, fast_modes) -> bool:
         """Whether ExpDOP853 can run this scene: a linear network whose phases have safe exact blocks
-        (solver.exponential); otherwise a stiff sample runs on Radau IIA."""
-        from ..solver.exponential import Unavailable, check
+        (solver.expdop853); otherwise a stiff sample runs on Radau IIA."""
+        from ..solver.expdop853 import Unavailable, check
         if self.bimodal:
             return False                       # its Lawson modes carry mode 1's drive only
         try:
@@ -159,7 +159,7 @@ class TipRun:
 
         quasi-static: a linear network's modes faster than QS_THRESHOLD/T (3e6/T) follow their input to
         second order, and entering the free phase they relax at once with their surface move, its van der
-        Waals work and its dissipation accounted for (solver.generic_kernel.reduce_stiff); no arm is
+        Waals work and its dissipation accounted for (solver.generic_data.reduce_stiff); no arm is
         dropped, the rest runs on DOP853. integrate: every mode integrated (when stiff, ExpDOP853 on a
         linear network that allows it, else Radau IIA; _stepper).
         auto: quasi-static on the compiled backend when a linear network has such modes, else integrate."""
@@ -183,7 +183,7 @@ class TipRun:
         """Fastest internal rate of the sample times the drive period (max |eigenvalue| x T over the
         network's free and contact phases, linearised at rest); DOP853 pays for it above ~1e3.
         ``after_fast_modes``: of the rates the compiled path integrates — a linear network's modes
-        faster than QS_THRESHOLD/T follow their input quasi-statically (solver.generic_kernel.reduce_stiff)."""
+        faster than QS_THRESHOLD/T follow their input quasi-statically (solver.generic_data.reduce_stiff)."""
         if after_fast_modes and self._reducible():
             rates = [r for r in self._rates() if r * self.period <= QS_THRESHOLD]
             return max(rates, default=0.0) * self.period

@@ -12,7 +12,7 @@ from ..io.loader import line_of, locate, where
 from ..afm.cantilever import Cantilever, Tip, DEFAULT_Q, DEFAULT_RATIOS
 from ..afm.tiprun import START_CHOICES, STIFF_THRESHOLD, TipRun  # noqa: F401 - TipRun: what sweep, prescribed run
 from ..results import Result
-from ..solver.generic_kernel import QS_THRESHOLD
+from ..solver.generic_data import QS_THRESHOLD
 from .base import SOLVER_KEYS, Experiment, Field, parse_block, parse_solver, register
 
 CANTILEVER_FIELDS = {

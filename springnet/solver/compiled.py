@@ -1,9 +1,14 @@
-"""The compiled path: a scene's generated functions and the DOP853 integrator, compiled by numba.
+"""The compiled path: a run of the tapping engine in compiled integrators (numba).
 
-The module source is written once per scene (named by a hash of its source)
-into the cache folder (``$SPRINGNET_CACHE``, default ``~/.cache/springnet``)
-and compiled with ``numba.njit(cache=True)``, so a second process loads the
-machine code from disk instead of compiling again.
+The integrators -- DOP853 (solver.dop853), ExpDOP853 (solver.expdop853) and Radau IIA (solver.radau) --
+and the generic sample (solver.generic: every linear network and both static laws) are ordinary modules,
+compiled once per machine (by ``pip install``'s build step, or on first use) and cached beside them. A
+run hands the integrator its sample as data: the layout L (the sample's entry points and phase sizes,
+solver.kernel_api) and the parameters P. A nonlinear network or a custom law has generated functions
+(afm.scene's source): they are written as a small module into the kernel cache folder
+(``$SPRINGNET_CACHE``, default ``~/.cache/springnet``), named by a hash of their source, compiled on the
+model's first run and loaded afterwards; they read every model parameter from P, so a sweep or a fit
+over one compiles nothing new.
 """
 from __future__ import annotations
 
@@ -21,46 +26,11 @@ import numpy as np
 from .. import progress
 from ..errors import SimulationError, SpringnetError
 from .budget import Budget, WorkLimitExceeded
-from .compiled_template import TEMPLATE
-from .radau_template import RADAU_TEMPLATE
 from .events import CHATTER_LIMIT, INSTANT
+from .kernel_api import LAY
+from ..cachedir import cache_dir, damaged  # noqa: F401 (the kernel cache folder)
 
 TRACKED = (0, 1, 6)        # F_ts, R_c, indentation (OBSERVABLES order)
-_ACCESSORS = """
-@njit(cache=True)
-def size_(ph, P):
-    return SIZE[ph]
-
-
-@njit(cache=True)
-def maxsize_(P):
-    return MAXSIZE
-
-
-@njit(cache=True)
-def nmode2_(P):
-    return NMODE2
-
-
-@njit(cache=True)
-def nnodes_(P):
-    return NNODES
-
-
-@njit(cache=True)
-def exitdir_(ph, P):
-    return EXITDIR[ph]
-
-
-@njit(cache=True)
-def kind_(ph, P):
-    return KIND[ph]
-
-
-@njit(cache=True)
-def incontact_(ph, P):
-    return INCONTACT[ph]
-"""
 _MODULES = {}
 # every compiled function: IEEE arithmetic (a division by zero gives inf or nan, never a ZeroDivisionError
 # raised out of compiled code; the integrators then reject the step and end with a SimulationError)
@@ -73,141 +43,33 @@ def njit(*args, **kw):
 """
 
 
-# The first-run compile cost of each kernel kind: (kind, method) -> CPU seconds of one core (the wait on
-# an idle core; longer when the cores are shared), each measured in a fresh process with an empty kernel
-# cache by benchmarks/compile_cost.py: the mean of two runs on 2 cores shared with other jobs (they agreed
-# within 5 %, bimodal Radau IIA within 20 %). The compile notice and springnet warmup's estimate are
-# computed from it; README.md and docs/format.md quote it (compile_cost_table; tests/solver/test_kernel_cache.py).
-COMPILE_SECONDS = {
-    ("generic", "DOP853"): 21.0,
-    ("generic", "Radau"): 44.7,
-    ("exp", "ExpDOP853"): 33.1,
-    ("bimodal", "DOP853"): 22.6,
-    ("bimodal", "Radau"): 49.2,
-    ("generated", "DOP853"): 22.0,
-    ("generated", "Radau"): 45.1,
-}
-KERNEL_KINDS = {"generic": "a linear network or a static law: the generic kernel",
-                "exp": "a stiff linear network: the generic kernel with exact linear states",
-                "bimodal": "a bimodal drive (linear network or static law): the generic kernel's bimodal variant",
-                "generated": "a nonlinear network or a custom law: its own kernel (measured on snls)"}
-METHOD_NAMES = {"DOP853": "DOP853", "Radau": "Radau IIA", "ExpDOP853": "ExpDOP853"}
+# The first-run compile cost of each compiled part: CPU seconds of one core (the wait on an idle core;
+# longer when the cores are shared), each measured in a fresh process with an empty kernel cache by
+# benchmarks/compile_cost.py. The integrators and the generic sample are compiled by ``pip install``'s
+# build step (or ``springnet warmup``, or on first use); a generated sample on its model's first run. The
+# compile notice and springnet warmup's estimate are computed from it; README.md and docs/format.md quote
+# it (compile_cost_table; tests/solver/test_kernel_cache.py).
+COMPILE_SECONDS = {"generic": 8.4, "DOP853": 9.9, "ExpDOP853": 19.3, "Radau": 29.7, "generated": 6.2}
+KERNEL_KINDS = {"generic": "the generic sample (every linear network, both static laws)",
+                "DOP853": "the DOP853 integrator",
+                "ExpDOP853": "the ExpDOP853 integrator (stiff linear networks)",
+                "Radau": "the Radau IIA integrator (stiff networks)",
+                "generated": "a nonlinear network's or a custom law's own equations (measured on snls)"}
+BUILT = ("generic", "DOP853", "ExpDOP853", "Radau")      # compiled once per machine (pip install's build step)
 
 
-def compile_seconds(kind: str, method: str) -> int:
-    """The measured first-run compile time of a kernel (COMPILE_SECONDS), in whole seconds."""
-    return int(COMPILE_SECONDS[(kind, method)] + 0.5)
+def compile_seconds(kind: str) -> int:
+    """The measured first-run compile time of a compiled part (COMPILE_SECONDS), in whole seconds."""
+    return int(COMPILE_SECONDS[kind] + 0.5)
 
 
 def compile_cost_table() -> str:
     """COMPILE_SECONDS as the markdown table README.md and docs/format.md quote."""
-    rows = ["| first tapping run of | integrator | compile time |", "|---|---|---|"]
-    last = None
-    for (kind, method) in COMPILE_SECONDS:
-        rows.append(f"| {KERNEL_KINDS[kind] if kind != last else ''} | {METHOD_NAMES[method]} | "
-                    f"{compile_seconds(kind, method)} s |")
-        last = kind
+    rows = ["| compiled part | when | compile time |", "|---|---|---|"]
+    for kind in COMPILE_SECONDS:
+        when = "once per machine (pip install)" if kind in BUILT else "a model's first run"
+        rows.append(f"| {KERNEL_KINDS[kind]} | {when} | {compile_seconds(kind)} s |")
     return "\n".join(rows) + "\n"
-
-
-_FALLBACK = {}
-_DAMAGE_SAID = []
-
-
-def configured_cache() -> Path:
-    """The kernel cache folder asked for: $SPRINGNET_CACHE, default ~/.cache/springnet."""
-    from ..environment import get
-    d = get("SPRINGNET_CACHE")
-    return Path(os.path.expanduser(d)) if d else Path.home() / ".cache" / "springnet"
-
-
-def cache_problem(path: Path) -> str | None:
-    """Why the folder ``path`` cannot hold the kernel cache ('/dev/null is a device, not a folder',
-    'permission denied', ...), or None when it can (it is made if missing, and written to)."""
-    try:
-        path.mkdir(parents=True, exist_ok=True)
-        probe = path / f".write-test-{os.getpid()}"
-        probe.write_text("")
-        probe.unlink()
-        return None
-    except (OSError, ValueError) as err:
-        from ..results import not_a_folder, os_cause
-        return not_a_folder(path) or (os_cause(err) if isinstance(err, OSError) else str(err))
-
-
-def usable_cache() -> Path | None:
-    """The configured kernel cache if it can be used, else None (nothing is kept between runs)."""
-    path = configured_cache()
-    return None if cache_problem(path) else path
-
-
-def require_cache() -> Path:
-    """The configured kernel cache, or a SpringnetError saying what is wrong with it (``springnet warmup``:
-    compiling into a folder that is not kept would be of no use to a later run)."""
-    path = configured_cache()
-    problem = cache_problem(path)
-    if problem:
-        raise SpringnetError(f"the kernel cache {path} cannot be used ({problem}): warmup compiles the kernels "
-                             "into it for later runs; set SPRINGNET_CACHE to a writable folder")
-    return path
-
-
-def cache_dir() -> Path:
-    """The folder kernels are compiled into: the kernel cache ($SPRINGNET_CACHE, default
-    ~/.cache/springnet), or, when that one cannot be used (said once on stderr, with why), a temporary
-    folder made at the first compilation of the process and removed when it exits (a read-only home
-    still runs, compiling each time)."""
-    path = configured_cache()
-    problem = cache_problem(path)
-    if problem is None:
-        return path
-    if str(path) not in _FALLBACK:
-        import tempfile
-        folder = Path(tempfile.mkdtemp(prefix="springnet-cache-"))
-        _FALLBACK[str(path)] = folder
-        _remove_at_exit(folder)
-        print(f"warning: the kernel cache {path} cannot be used ({problem}); compiling into a temporary folder "
-              "for this run, removed at exit (set SPRINGNET_CACHE to a writable folder to keep the kernels)",
-              file=sys.stderr)
-    return _FALLBACK[str(path)]
-
-
-def _remove_at_exit(folder: Path) -> None:
-    """Remove ``folder`` when this process exits (also a pool worker: multiprocessing runs its finalizers,
-    not atexit); a forked child never removes its parent's."""
-    import atexit
-    import shutil
-    owner = os.getpid()
-
-    def remove():
-        if os.getpid() == owner:
-            shutil.rmtree(folder, ignore_errors=True)
-    atexit.register(remove)
-    try:
-        from multiprocessing import util
-        util.Finalize(None, remove, exitpriority=0)
-    except ImportError:      # pragma: no cover
-        pass
-
-
-RUN_DAMAGE_FLAG = None     # a pool's shared flag: the damage was said in this run (parallel.run_wide_damage_notice)
-
-
-def damaged(path, why: str) -> None:
-    """Discard a damaged cache file or folder ``path`` (it is rebuilt by its user); said once a process on
-    stderr (the first one found: truncated files are usually many), and once a run of a pool's processes."""
-    from ..results import _discard
-    _discard(Path(path))
-    if _DAMAGE_SAID:
-        return
-    _DAMAGE_SAID.append(path)
-    flag = RUN_DAMAGE_FLAG
-    if flag is not None:
-        with flag.get_lock():
-            first, flag.value = not flag.value, 1
-        if not first:
-            return
-    print(f"warning: discarded a damaged kernel cache entry ({path}: {why}); rebuilding it", file=sys.stderr)
 
 
 def numba_folders(path: Path) -> list:
@@ -245,33 +107,21 @@ def available() -> bool:
         return False
 
 
-def _module_source(scene, template=TEMPLATE) -> str:
+def sample_source(scene) -> str:
+    """The generated sample module of a scene (a nonlinear network or a custom law): the scene's functions
+    and their dispatchers by phase index (solver.kernel_api.SAMPLE_NAMES), which the integrators call
+    through the entry points the module's ``SAMPLE`` dict makes (kernel_api.entry_points)."""
     names = list(scene.phases)
     phs = [scene.phases[k] for k in names]
     n = scene.n
-    sizes = [ph.size(n) for ph in phs]
     nnodes = len(phs[0].node_names)
-    # the per-phase functions are inlined into their dispatchers (numba IR inlining): a call to a
-    # branching function with array arguments otherwise costs reference-count updates at every call
-    src = re.sub(r"^def ", "@njit(cache=True, inline='always')\ndef ", scene.source, flags=re.M)
-    lines = [NJIT, src, ""]
-    lines.append(f"NPH = {len(phs)}")
-    lines.append(f"SIZE = np.array({sizes}, dtype=np.int64)")
-    lines.append(f"MAXSIZE = {max(sizes)}")
-    lines.append("NOBS = 8")
-    lines.append(f"NMODE2 = {2 * n}")
-    lines.append(f"NNODES = {nnodes}")
-    lines.append(f"EXITDIR = np.array({[1.0 if ph.exit_direction < 0 else -1.0 for ph in phs]})")
-    kinds = [1 if (ph.in_contact and not scene.static) else 0 for ph in phs]
-    lines.append(f"KIND = np.array({kinds}, dtype=np.int64)")
-    lines.append(f"INCONTACT = np.array({[1 if ph.in_contact else 0 for ph in phs]}, dtype=np.int64)")
-    lines.append(_ACCESSORS)
-    for fn, sig, ret in (("rhs", "t, Y, P, ZG, out", True), ("obs", "t, Y, P, ZG, out", True),
-                         ("pos", "t, Y, P, ZG, out", True), ("event", "t, Y, P, ZG", True)):
+    src = re.sub(r"^def ", "@njit(cache=True)\ndef ", scene.source, flags=re.M)
+    lines = ["import math\nimport numpy as np\n" + NJIT, src, ""]
+    for fn, sig in (("rhs", "t, Y, P, ZG, out"), ("obs", "t, Y, P, ZG, out"),
+                    ("pos", "t, Y, P, ZG, out"), ("event", "t, Y, P, ZG")):
         body = ["@njit(cache=True)", f"def {fn}_ph(ph, {sig}):"]
         for i, name in enumerate(names):
-            kw = "if" if i == 0 else "elif"
-            body.append(f"    {kw} ph == {i}:")
+            body.append(f"    {'if' if i == 0 else 'elif'} ph == {i}:")
             body.append(f"        return {fn}_{name}({sig})")
         body.append(f"    return {fn}_{names[-1]}({sig})")
         lines.append("\n".join(body) + "\n")
@@ -281,10 +131,9 @@ def _module_source(scene, template=TEMPLATE) -> str:
         ph = phs[i]
         j = names.index(ph.next_phase)
         nxt = phs[j]
-        kw = "if" if i == 0 else "elif"
-        body.append(f"    {kw} ph == {i}:")
+        body.append(f"    {'if' if i == 0 else 'elif'} ph == {i}:")
         off = 2 * n
-        nq = sizes[i] - off - ph.n_net
+        nq = ph.size(n) - off - ph.n_net
         body.append(f"        q = Y[{off + ph.n_net}:{off + ph.n_net + nq}].copy()")
         if nnodes:
             body.append(f"        pos = np.empty({nnodes})")
@@ -299,45 +148,36 @@ def _module_source(scene, template=TEMPLATE) -> str:
         body.append(f"        return {j}")
     body.append("    return ph")
     lines.append("\n".join(body) + "\n")
-    lines.append(template)
+    lines.append(_SAMPLE_TAIL)
     return "\n".join(lines)
 
 
-def integrators(nq=None) -> str:
-    """DOP853 and Radau IIA for states whose last ``nq`` entries are quadratures (out of the error
-    control): 10, or 16 with a bimodal drive (afm.scene.QUADRATURES, QUADRATURES_2)."""
-    from ..afm.scene import QUADRATURES
-    src = TEMPLATE + "\n" + RADAU_TEMPLATE
-    if nq is None or nq == len(QUADRATURES):
-        return src
-    old = (f"\n_NQ = {len(QUADRATURES)}\n", f"\n_RNQ = {len(QUADRATURES)} ")
-    assert all(src.count(o) == 1 for o in old), "the integrator templates' quadrature counts moved"
-    return src.replace(old[0], f"\n_NQ = {nq}\n").replace(old[1], f"\n_RNQ = {nq} ")
+_SAMPLE_TAIL = '''
+@njit(cache=True)
+def startband_ph(ph, P, ZG):
+    return 0.0
 
 
-def generic_source(bimodal=False) -> str:
-    """The generic kernel with both integrators, DOP853 (advance / refine) and Radau IIA (advance_radau /
-    refine_radau), in one module: numba compiles each integrator when first used, and the scene functions
-    once for both (an automatic DOP853 that hands a run over to Radau IIA compiles only the Radau part).
-    ``bimodal``: mode 2 driven too (another module, compiled on the first bimodal run)."""
-    from .generic_kernel import SOURCE, header
-    src = "import math\nimport numpy as np\n" + NJIT + header(bimodal) + SOURCE + "\n"
-    if not bimodal:
-        return src + integrators()
-    from ..afm.scene import QUADRATURES, QUADRATURES_2
-    return src + integrators(len(QUADRATURES) + len(QUADRATURES_2))
+SAMPLE = {"rhs_ph": rhs_ph, "obs_ph": obs_ph, "pos_ph": pos_ph, "event_ph": event_ph, "switch_ph": switch_ph,
+          "startband_ph": startband_ph}
+'''
 
 
-def generic_source_exp() -> str:
-    """The generic kernel with DOP853 and the linear states propagated exactly (solver.exponential)."""
-    from .exponential import template
-    from .generic_kernel import SOURCE, header
-    return "import math\nimport numpy as np\n" + NJIT + header(False) + SOURCE + "\n" + template()
-
-
-def generic_source_radau(bimodal=False) -> str:
-    """The generic kernel's module, for Radau IIA (advance_radau / refine_radau): the same as DOP853's."""
-    return generic_source(bimodal)
+def scene_layout(scene, entry) -> np.ndarray:
+    """The layout array L of a generated sample (solver.kernel_api.LAY): ``entry`` its six entry points."""
+    from .kernel_api import LAY
+    phs = list(scene.phases.values())
+    n = scene.n
+    sizes = [ph.size(n) for ph in phs]
+    L = np.zeros(LAY.HEADER + LAY.PER_PHASE * len(phs), dtype=np.int64)
+    L[:6] = entry
+    L[LAY.NPH], L[LAY.MAXSIZE], L[LAY.NMODE2], L[LAY.NNODES] = len(phs), max(sizes), 2 * n, len(phs[0].node_names)
+    L[LAY.NQ], L[LAY.ZCOL] = len(scene.quadratures), max(max(ph.nz for ph in phs), 1)
+    for i, ph in enumerate(phs):
+        L[LAY.HEADER + 4 * i:LAY.HEADER + 4 * i + 4] = (
+            sizes[i], 1 if (ph.in_contact and not scene.static) else 0, 1 if ph.in_contact else 0,
+            1 if ph.exit_direction < 0 else -1)
+    return L
 
 
 def load_module(scene=None, source=None, fresh=False):
@@ -347,7 +187,7 @@ def load_module(scene=None, source=None, fresh=False):
     never reads half of it; a file whose content is not the expected source (truncated, damaged) is
     written again. ``fresh``: discard the cached entry and its numba cache first."""
     import numba
-    source = source if source is not None else _module_source(scene)
+    source = source if source is not None else sample_source(scene)
     key = hashlib.sha256((source + numba.__version__ + sys.version).encode()).hexdigest()[:20]
     if key in _MODULES and not fresh:
         return _MODULES[key]
@@ -468,7 +308,7 @@ class CompiledStepper:
                  budget=None, steps_per_period=None):
         if not available():
             raise SpringnetError("solver.backend compiled needs numba (pip install numba)")
-        from .exponential import METHOD as EXP
+        from .methods import EXP
         if method not in ("DOP853", "Radau", EXP):
             raise SpringnetError(f"the compiled backend integrates with DOP853 or Radau (and {EXP} for linear networks), "
                                  f"not '{method}'")
@@ -479,7 +319,7 @@ class CompiledStepper:
         self.m = machine
         scene = machine.scene
         t0 = time.perf_counter()
-        from .generic_kernel import QS_THRESHOLD, linear_data, pack, reduce_stiff
+        from .generic_data import QS_THRESHOLD, linear_data, pack, reduce_stiff
         model = scene.model
         data = None if model.spec.is_static else linear_data(model)
         self.maps = None
@@ -493,37 +333,31 @@ class CompiledStepper:
         if exact and data is None and not model.spec.is_static:
             raise SpringnetError(f"solver.method {EXP} needs a linear network or a static sample law (the exact "
                                  "propagator of the linear states)")
-        if model.spec.is_static or data is not None:
-            bimodal = getattr(scene, "bimodal", False)
-            self.kernel_kind = "exp" if exact else "bimodal" if bimodal else "generic"      # (COMPILE_SECONDS)
+        bimodal = getattr(scene, "bimodal", False)
+        self.generated = not (model.spec.is_static or data is not None)
+        if not self.generated:
             self.kernel = "generic (linear network matrices / static law)"
             if self.maps is not None:
                 self.kernel += "; " + self.fast_modes
             if exact and bimodal:
                 raise SpringnetError(f"solver.method {EXP} does not drive mode 2: a bimodal drive runs on DOP853 or Radau")
-            self._source = generic_source_radau(bimodal) if radau else generic_source_exp() if exact \
-                else generic_source(bimodal)
-            self.P = pack(model, machine.P, scene.n, scene.prescribed, data)
+            self.P = pack(model, machine.P, scene.n, scene.prescribed, data, bimodal=bimodal)
             if exact:
-                from .exponential import pack as pack_exact
-                self.P = pack_exact(self.P, machine.period)      # raises exponential.Unavailable
+                from .expdop853 import pack as pack_exact
+                self.P = pack_exact(self.P, machine.period)      # raises expdop853.Unavailable
                 self.kernel += "; linear states propagated exactly, cantilever modes in Lawson form (ExpDOP853)"
         else:
-            self.kernel_kind = "generated"
             self.kernel = "generated (nonlinear network)"
-            self._source = _module_source(scene, integrators(len(scene.quadratures)))   # both integrators, as above
+            self._source = sample_source(scene)
             self.P = np.asarray(machine.P, dtype=float)
-        self.mod = load_module(source=self._source)
         if radau:
             self.kernel += ", Radau IIA"
-        if will_compile(self.mod, "advance_radau" if radau else "advance"):
-            what = ("the stiff (Radau IIA) integrator" if radau else "the tapping integrator")
-            what += "" if self.kernel.startswith("generic") else " for this model"
-            progress.say(f"compiling {what} (first run on this machine, ~{compile_seconds(self.kernel_kind, method)} s; "
-                         f"cached in {self.mod.__springnet_path__.parent})")
+        self.scene = scene
         self.names = list(scene.phases)
         self.rtol = float(rtol)
-        self.maxsize = int(self.mod.maxsize_.py_func(self.P))     # (plain Python: no compiled code yet)
+        self.L = self._layout()          # (compiles or loads the sample's entry points)
+
+        self.maxsize = int(self.L[LAY.MAXSIZE])
         self.ATOL = np.zeros((len(self.names), self.maxsize))
         for i, name in enumerate(self.names):
             a = atol(name) if callable(atol) else np.full(self.maxsize, 1e-12 if atol is None else atol)
@@ -532,7 +366,7 @@ class CompiledStepper:
                 a = self._to_kernel(i, a, atol_vector=True)
             self.ATOL[i, :a.size] = a
         if exact:          # the exactly propagated states have no truncation error: outside the error norm
-            from .exponential import exact_components
+            from .expdop853 import exact_components
             for i, idx in enumerate(exact_components(self.P, scene.n)):
                 self.ATOL[i, idx] = np.inf
         self.max_step = float(max_step or machine.period / 50)
@@ -570,7 +404,7 @@ class CompiledStepper:
         return np.concatenate([buf[:n2], y, q])
 
     def _tip(self, t, modes):
-        from ..afm.scene import p_index
+        from .tables import p_index
         P = self.m.P
         if self.m.scene.prescribed:
             w = P[p_index("omega")]
@@ -579,21 +413,35 @@ class CompiledStepper:
         n = self.m.n
         return np.array([P[p_index("z_c")] + modes[:n].sum(), modes[n:2 * n].sum()])
 
-    def _warm(self, scene):
-        """Trigger compilation (or the cache load) now, so run times exclude it: every compiled function
-        the run calls from Python (the integrator, its peak refinement, nnodes_, size_) is called here
-        once, so that a damaged cache entry of any of them is found (and rebuilt: warm_module) here."""
+    def _layout(self):
+        """The run's layout L: the sample's entry points (the generic sample's, or the generated module's,
+        compiled on the model's first run) and its phases."""
+        from .kernel_api import entry_points
+        if not self.generated:
+            from .generic import layout
+            return layout(self.P)
+        self.mod = load_module(source=self._source)
+        if will_compile(self.mod, "rhs_ph"):
+            progress.say(f"compiling this model's equations (its first run on this machine, ~{compile_seconds('generated')} s; "
+                         f"cached in {self.mod.__springnet_path__.parent})")
+        box = []
+
         def warm(mod):
             self.mod = mod
-            self._advance = mod.advance_radau if self.method == "Radau" else mod.advance
-            self._refine = mod.refine_radau if self.method == "Radau" else mod.refine
-            mod.size_(0, self.P)
-            self._call(0, 0.0, np.zeros(self.maxsize), 0.0, np.zeros(0), False, 1)
-            # the peak refinement runs at the first recorded window: compiled (or loaded) here too
-            Y0 = np.zeros(self.maxsize)
-            Y0[:self.m.n] = 0.0
-            self._refine(0, 0.0, 1e-3 * self.m.period, Y0, self.P.copy(), self.ZG.copy(), 0, 0.0, 1e-3 * self.m.period)
+            box[:] = [entry_points("m" + mod.__springnet_path__.stem[6:], mod.SAMPLE)]
         warm_module(self.mod, self._source, warm)
+        return scene_layout(self.scene, box[0])
+
+    def _warm(self, scene):
+        """The integrator (compiled by the package's build step or on its first use, then loaded from its
+        cache), and a first call of it and of its peak refinement, so that run times exclude loading."""
+        from . import kernels
+        k = kernels.integrator(self.method)
+        self._advance, self._refine = k["advance"], k["refine"]
+        self._call(0, 0.0, np.zeros(self.maxsize), 0.0, np.zeros(0), False, 1)
+        Y0 = np.zeros(self.maxsize)
+        self._refine(self.L, 0, 0.0, 1e-3 * self.m.period, Y0, self.P.copy(), self.ZG.copy(), 0, 0.0,
+                     1e-3 * self.m.period)
 
     @property
     def nfev(self):
@@ -610,7 +458,8 @@ class CompiledStepper:
         T = times.size
         samp_obs = np.zeros((8, T))
         samp_Y = np.zeros((2 * m.n, T))
-        nn = int(self.mod.nnodes_(self.P))
+
+        nn = int(self.L[LAY.NNODES])
         samp_pos = np.zeros((nn, T))
         samp_ph = np.zeros(T, dtype=np.int64)
         best = np.full(len(TRACKED), -np.inf)
@@ -622,7 +471,7 @@ class CompiledStepper:
         for i, name in enumerate(self.names):
             zg = m.zg[name]
             self.ZG[i, :zg.size] = zg
-        out = self._advance(ph, t, Y, t_end, self.P, self.ZG, self.h, self.rtol, self.ATOL, self.max_step,
+        out = self._advance(self.L, ph, t, Y, t_end, self.P, self.ZG, self.h, self.rtol, self.ATOL, self.max_step,
                                self.TOL, self.NUDGE, self.RATETOL, m.period, times, samp_obs, samp_Y,
                                samp_pos, samp_ph, 0, track, best, best_state, self.stats,
                                float(CHATTER_LIMIT), INSTANT, int(max_work), *ev)
@@ -718,11 +567,11 @@ class CompiledStepper:
                         continue
                     t0, hh, pph, tcut = best_state[w, :4]
                     pph = int(pph)
-                    n = int(self.mod.size_(pph, self.P))
+                    n = int(self.L[LAY.HEADER + LAY.PER_PHASE * pph])
                     Y0 = best_state[w, 4:4 + n].copy()
                     Yb = np.zeros(self.maxsize)
                     Yb[:n] = Y0
-                    peaks[which] = self._refine(pph, t0, hh, Yb, self.P, self.ZG, which, t0, tcut)
+                    peaks[which] = self._refine(self.L, pph, t0, hh, Yb, self.P, self.ZG, which, t0, tcut)
             samples = {"obs": sobs, "contact": contact, "modes": sY, "node_names": node_names,
                        "nodes": spos if len(node_names) else None, "peaks": peaks}
         if extra is not None:

@@ -3,7 +3,7 @@
     springnet warmup [--bimodal]               # after pip install (also: python -m springnet.solver.warmup)
 
 The generic kernel serves every linear network and both static laws (DOP853 and Radau IIA in one module),
-the ExpDOP853 kernel the stiff linear networks (solver.exponential); both are compiled into the kernel
+the ExpDOP853 kernel the stiff linear networks (solver.expdop853); both are compiled into the kernel
 cache ($SPRINGNET_CACHE, default ~/.cache/springnet), the two modules in parallel processes. A model's
 first tapping run then only loads them (its sympy derivation remains); a nonlinear network or a custom
 law still compiles its own kernel on its first run. Safe to run while other springnet processes run: the
@@ -61,7 +61,7 @@ def main(argv=None) -> int:
         return 0
     groups = list(DEFAULT_GROUPS) + (["bimodal"] if "--bimodal" in argv else [])
     from ..errors import SpringnetError
-    from .compiled import require_cache
+    from ..cachedir import require_cache
     try:
         where = require_cache()         # a cache that is not kept: nothing to warm up
     except SpringnetError as err:
