@@ -287,9 +287,9 @@ def cmd_figures(args) -> int:
 
 
 def cmd_warmup(args) -> int:
-    """Compile the shared tapping kernels into the kernel cache once (springnet/solver/warmup.py)."""
+    """Compile whatever of the tapping kernels pip install did not (springnet/solver/warmup.py)."""
     from .solver.warmup import main as warm
-    return warm(["--bimodal"] if args.bimodal else [])
+    return warm([])
 
 
 def cmd_cache(args) -> int:
@@ -363,9 +363,10 @@ def build_parser() -> argparse.ArgumentParser:
                     help="also write the paper's statements against the measured values (docs/validation.md)")
     fg.add_argument("-q", "--quiet", action="store_true", help="no progress output on stderr")
     fg.set_defaults(func=cmd_figures)
-    wu = sub.add_parser("warmup", help="compile the shared tapping kernels once per machine (minutes of CPU; "
-                                       "later a new model's first tapping run only loads them)")
-    wu.add_argument("--bimodal", action="store_true", help="also the kernel of a bimodal drive")
+    wu = sub.add_parser("warmup", help="compile the tapping kernels where pip install did not (an editable "
+                                       "install); 'nothing to compile' when they are ready")
+    wu.add_argument("--bimodal", action="store_true",
+                    help="accepted for older scripts: a bimodal drive runs on the same kernels")
     wu.set_defaults(func=cmd_warmup)
     ca = sub.add_parser("cache", help="where the kernel cache is and what it holds; 'clear' empties it")
     ca.add_argument("action", nargs="?", choices=["clear"], help="clear: remove every entry of the cache")

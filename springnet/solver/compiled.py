@@ -115,7 +115,9 @@ def sample_source(scene) -> str:
     phs = [scene.phases[k] for k in names]
     n = scene.n
     nnodes = len(phs[0].node_names)
-    src = re.sub(r"^def ", "@njit(cache=True)\ndef ", scene.source, flags=re.M)
+    # the per-phase functions are inlined into their dispatchers (numba IR inlining): compiled once there,
+    # instead of once each and again in every caller
+    src = re.sub(r"^def ", "@njit(cache=True, inline='always')\ndef ", scene.source, flags=re.M)
     lines = ["import math\nimport numpy as np\n" + NJIT, src, ""]
     for fn, sig in (("rhs", "t, Y, P, ZG, out"), ("obs", "t, Y, P, ZG, out"),
                     ("pos", "t, Y, P, ZG, out"), ("event", "t, Y, P, ZG")):

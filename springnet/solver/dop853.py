@@ -23,8 +23,11 @@ import math
 import numpy as np
 
 from . import coefficients as co
-from .kernel_api import L_MAXSIZE, L_NNODES, L_NQ, njit, rhs_, size_, specialize
-from .stepping import at_event, exitf, for_method, phase_start, record
+from .kernel_api import L_MAXSIZE, L_NNODES, L_NQ, njit, rhs_, size_, specialize, unbound
+from .stepping import after_step, at_event, exitf, for_method, golden, peak_in_step, phase_start, record
+
+# the method's functions in advance and refine, bound by method()
+step_ = error_norm_ = dense_ = interp_ = grid_ = cap_ = unbound
 
 NS = 12
 SAFETY = 0.9
@@ -157,7 +160,6 @@ def advance(L, ph, t, Y, t_end, P, ZG, h, rtol, ATOL, max_step, TOL, NUDGE, RATE
     ynew = np.empty(ms)
     f = np.empty(ms)
     ytmp = np.empty(ms)
-    yev = np.empty(ms)
     work = np.empty(ms)
     o = np.empty(8)
     pp = np.empty(max(L[L_NNODES], 1))
@@ -192,7 +194,7 @@ def advance(L, ph, t, Y, t_end, P, ZG, h, rtol, ATOL, max_step, TOL, NUDGE, RATE
         # ---- one accepted step
         # (at t ~ 0 ten ulps of t would allow steps of 1e-300 s: a floor of 1e-14 periods)
         min_step = max(10.0 * abs(np.nextafter(t, np.inf) - t), 1e-14 * period)
-        h_abs = grid_(min(max(h, min_step), max_step, h_cap), max_step, min_step)   # noqa: F821
+        h_abs = grid_(min(max(h, min_step), max_step, h_cap), max_step, min_step)
         rejected = False
         while True:
             if h_abs < min_step:
@@ -204,9 +206,9 @@ def advance(L, ph, t, Y, t_end, P, ZG, h, rtol, ATOL, max_step, TOL, NUDGE, RATE
             if t_new > t_end:
                 t_new = t_end
             hh = t_new - t
-            step_(L, ph, t, Y, f, hh, P, Z, K, n, ynew, work)      # noqa: F821
+            step_(L, ph, t, Y, f, hh, P, Z, K, n, ynew, work)
             stats[0] += 12.0
-            err = error_norm_(L, ph, P, K, hh, Y, ynew, n, rtol, ATOL[ph])      # noqa: F821
+            err = error_norm_(L, ph, P, K, hh, Y, ynew, n, rtol, ATOL[ph])
             if err < 1.0:
                 if err == 0.0:
                     factor = MAX_FACTOR
@@ -220,8 +222,8 @@ def advance(L, ph, t, Y, t_end, P, ZG, h, rtol, ATOL, max_step, TOL, NUDGE, RATE
             if not rejected and hh <= 1.5 * h_acc:
                 # a step that grew a little into a rejection: remember the size (a lightly damped high mode
                 # makes the controller alternate accept/reject just above it); the cap relaxes 0.5% a step
-                h_cap = cap_(ph, P, n, hh, min_step, max_step)      # noqa: F821
-            h_abs = grid_(hh * max(MIN_FACTOR, SAFETY * err ** ERR_EXP), max_step, min_step)   # noqa: F821
+                h_cap = cap_(ph, P, n, hh, min_step, max_step)
+            h_abs = grid_(hh * max(MIN_FACTOR, SAFETY * err ** ERR_EXP), max_step, min_step)
             rejected = True
             stats[2] += 1.0
             stats[6 + ph] += 1.0
@@ -233,10 +235,11 @@ def advance(L, ph, t, Y, t_end, P, ZG, h, rtol, ATOL, max_step, TOL, NUDGE, RATE
         crossing = ev_old >= 0.0 and ev_new <= 0.0 and not (ev_old == 0.0 and ev_new == 0.0)
         want_samples = ns < nsamp and samp_t[ns] <= t_new
         want_extra = ev_ph.shape[0] > 0 and t_new > ev_ctl[0]
+        t_cut = t_new
         if crossing or want_samples or track or want_extra:
-            dense_(L, ph, t, Y, ynew, hh, P, Z, K, n, F, work)      # noqa: F821
+            dense_(L, ph, t, Y, ynew, hh, P, Z, K, n, F, work)
             stats[0] += 3.0
-            ns, t_cut = after_step(L, ph, t, t_new, hh, Y, P, ZG, F, n, ev_old, ev_new, offset,   # noqa: F821
+            ns, t_cut = after_step(L, ph, t, t_new, hh, Y, P, ZG, F, n, ev_old, ev_new, offset,
                                    crossing, True, samp_t, samp_obs, samp_Y, samp_pos, samp_ph, ns, track,
                                    best, best_state, ev_obs, ev_Y, ev_pos, ev_ph, ev_ctl, ytmp, work, o, pp)
         if crossing:
@@ -280,16 +283,16 @@ def refine(L, ph, t0, hh, Y0, P, ZG, which, ta, tb):
     work = np.empty(ms)
     Z = ZG[ph]
     rhs_(L, ph, t0, Y0, P, Z, f)
-    step_(L, ph, t0, Y0, f, hh, P, Z, K, n, ynew, work)      # noqa: F821
-    dense_(L, ph, t0, Y0, ynew, hh, P, Z, K, n, F, work)      # noqa: F821
-    best, tbest = peak_in_step(L, ph, t0, hh, Y0, F, n, P, ZG, which, ta, tb, y, o)      # noqa: F821
+    step_(L, ph, t0, Y0, f, hh, P, Z, K, n, ynew, work)
+    dense_(L, ph, t0, Y0, ynew, hh, P, Z, K, n, F, work)
+    best, tbest = peak_in_step(L, ph, t0, hh, Y0, F, n, P, ZG, which, ta, tb, y, o)
     full = abs((tb - t0) - hh) <= 1e-12 * abs(hh)
     if full and tbest >= tb - 1e-9 * (tb - ta):
         y1 = ynew.copy()
         rhs_(L, ph, tb, y1, P, Z, f)
-        step_(L, ph, tb, y1, f, hh, P, Z, K, n, ynew, work)      # noqa: F821
-        dense_(L, ph, tb, y1, ynew, hh, P, Z, K, n, F, work)      # noqa: F821
-        b2, t2 = golden(L, ph, tb, hh, y1, F, n, P, ZG, which, tb, tb + hh, y, o)      # noqa: F821
+        step_(L, ph, tb, y1, f, hh, P, Z, K, n, ynew, work)
+        dense_(L, ph, tb, y1, ynew, hh, P, Z, K, n, F, work)
+        b2, t2 = golden(L, ph, tb, hh, y1, F, n, P, ZG, which, tb, tb + hh, y, o)
         if b2 > best:
             best = b2
     return best

@@ -156,7 +156,6 @@ def _intrinsic(slot, kind):
 
     i64 = ir.IntType(64)
     f64 = ir.DoubleType()
-    dptr = f64.as_pointer()
     ret = {"vector": ir.VoidType(), "event": f64, "switch": i64, "startband": f64}[kind]
 
     def arrays(context, builder, tys, vals):
@@ -239,6 +238,11 @@ else:
 
 
 # --------------------------------------------------------------------------------------- specialize
+def unbound(*args):
+    """The placeholder of a method function in a module's source (``step_`` ...): bound by specialize."""
+    raise RuntimeError("a method function called unspecialized: kernel_api.specialize binds it")
+
+
 def specialize(tag: str, functions, bindings: dict, options=None) -> dict:
     """Copies of the plain Python ``functions`` (all from one module) whose globals are that module's with
     ``bindings`` on top and with each other's copies in place of the originals, named ``<name>__<tag>``

@@ -17,7 +17,9 @@ from __future__ import annotations
 import numpy as np
 
 from .kernel_api import (L_NMODE2, L_NNODES, event_, exitdir_, incontact_, kind_, njit, obs_, pos_, rhs_, size_,
-                         startband_, switch_)
+                         startband_, switch_, unbound)
+
+interp_ = unbound          # the method's interpolant, bound by for_method
 
 EPS = 2.220446049250313e-16
 TRACKED = np.array([0, 1, 6], dtype=np.int64)   # F_ts, R_c, indentation (solver.compiled.TRACKED)
@@ -151,7 +153,7 @@ def after_step(L, ph, t, t_new, hh, Y, P, ZG, F, n, ev_old, ev_new, offset, cros
                 s = b - fb * (b - a) / (fb - fa)
             if not (a < s < b):
                 s = 0.5 * (a + b)
-            interp_(ph, P, t, hh, Y, F, n, s, yev)      # noqa: F821 (bound per method)
+            interp_(ph, P, t, hh, Y, F, n, s, yev)
             fs = exitf(L, ph, s, yev, P, Z) + offset
             if fs <= 0.0:
                 b, fb = s, fs
@@ -166,15 +168,15 @@ def after_step(L, ph, t, t_new, hh, Y, P, ZG, F, n, ev_old, ev_new, offset, cros
             if b - a <= 4.0 * EPS * max(abs(a), abs(b)) + 1e-300:
                 break
         t_cut = b
-        interp_(ph, P, t, hh, Y, F, n, t_cut, yev)      # noqa: F821
+        interp_(ph, P, t, hh, Y, F, n, t_cut, yev)
     while ns < nsamp and samp_t[ns] <= t_cut:
-        interp_(ph, P, t, hh, Y, F, n, samp_t[ns], ytmp)      # noqa: F821
+        interp_(ph, P, t, hh, Y, F, n, samp_t[ns], ytmp)
         record(L, ph, samp_t[ns], ytmp, P, Z, samp_obs, samp_Y, samp_pos, samp_ph, ns, o, pp)
         ns += 1
     if track and have_dense:
         for q in range(6):
             s = t + (t_cut - t) * q / 5.0
-            interp_(ph, P, t, hh, Y, F, n, s, ytmp)      # noqa: F821
+            interp_(ph, P, t, hh, Y, F, n, s, ytmp)
             obs_(L, ph, s, ytmp, P, Z, o)
             for w in range(NTRACK):
                 v = o[TRACKED[w]]
@@ -195,7 +197,7 @@ def after_step(L, ph, t, t_new, hh, Y, P, ZG, F, n, ev_old, ev_new, offset, cros
         if not e_near:
             obs_(L, ph, t, Y, P, Z, o)
             e_gap = o[4]
-            interp_(ph, P, t, hh, Y, F, n, t_cut, ytmp)      # noqa: F821
+            interp_(ph, P, t, hh, Y, F, n, t_cut, ytmp)
             obs_(L, ph, t_cut, ytmp, P, Z, o)
             e_near = min(e_gap, o[4]) < ev_ctl[2]
         if e_near:
@@ -206,7 +208,7 @@ def after_step(L, ph, t, t_new, hh, Y, P, ZG, F, n, ev_old, ev_new, offset, cros
             e_last = e_m - 1 if crossing else e_m
             for e_q in range(1, e_last + 1):
                 e_s = e_a + (t_cut - e_a) * e_q / e_m
-                interp_(ph, P, t, hh, Y, F, n, e_s, ytmp)      # noqa: F821
+                interp_(ph, P, t, hh, Y, F, n, e_s, ytmp)
                 evrec(L, ph, e_s, ytmp, P, Z, ev_obs, ev_Y, ev_pos, ev_ph, ev_ctl, 0, o, pp)
     return ns, t_cut
 
@@ -231,10 +233,10 @@ def golden(L, ph, t0, hh, Y0, F, n, P, ZG, which, a, b, y, o):
     g = 0.6180339887498949
     c = b - g * (b - a)
     d = a + g * (b - a)
-    interp_(ph, P, t0, hh, Y0, F, n, c, y)      # noqa: F821
+    interp_(ph, P, t0, hh, Y0, F, n, c, y)
     obs_(L, ph, c, y, P, ZG[ph], o)
     fc = o[which]
-    interp_(ph, P, t0, hh, Y0, F, n, d, y)      # noqa: F821
+    interp_(ph, P, t0, hh, Y0, F, n, d, y)
     obs_(L, ph, d, y, P, ZG[ph], o)
     fd = o[which]
     for _it in range(200):
@@ -243,13 +245,13 @@ def golden(L, ph, t0, hh, Y0, F, n, P, ZG, which, a, b, y, o):
         if fc > fd:
             b, d, fd = d, c, fc
             c = b - g * (b - a)
-            interp_(ph, P, t0, hh, Y0, F, n, c, y)      # noqa: F821
+            interp_(ph, P, t0, hh, Y0, F, n, c, y)
             obs_(L, ph, c, y, P, ZG[ph], o)
             fc = o[which]
         else:
             a, c, fc = c, d, fd
             d = a + g * (b - a)
-            interp_(ph, P, t0, hh, Y0, F, n, d, y)      # noqa: F821
+            interp_(ph, P, t0, hh, Y0, F, n, d, y)
             obs_(L, ph, d, y, P, ZG[ph], o)
             fd = o[which]
     if fc > fd:
@@ -262,7 +264,7 @@ def peak_in_step(L, ph, t0, hh, Y0, F, n, P, ZG, which, ta, tb, y, o):
     Returns (best, at)."""
     best, tbest = golden(L, ph, t0, hh, Y0, F, n, P, ZG, which, ta, tb, y, o)
     for s in (ta, tb):
-        interp_(ph, P, t0, hh, Y0, F, n, s, y)      # noqa: F821
+        interp_(ph, P, t0, hh, Y0, F, n, s, y)
         obs_(L, ph, s, y, P, ZG[ph], o)
         if o[which] >= best:
             best, tbest = o[which], s

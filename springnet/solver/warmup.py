@@ -1,14 +1,15 @@
 """Compile the shared tapping kernels once per machine, ahead of the first run:
 
-    springnet warmup [--bimodal]               # after pip install (also: python -m springnet.solver.warmup)
+    springnet warmup              # only needed where pip install did not (an editable install, a new numba)
 
-The generic kernel serves every linear network and both static laws (DOP853 and Radau IIA in one module),
-the ExpDOP853 kernel the stiff linear networks (solver.expdop853); both are compiled into the kernel
-cache ($SPRINGNET_CACHE, default ~/.cache/springnet), the two modules in parallel processes. A model's
-first tapping run then only loads them (its sympy derivation remains); a nonlinear network or a custom
-law still compiles its own kernel on its first run. Safe to run while other springnet processes run: the
-cache's compile lock makes every kernel compile once. The compiling processes die with this one (SIGINT,
-SIGTERM: exit 130, 143, as every command).
+``pip install .`` compiles them already (setup.py's build step): the integrators (DOP853, ExpDOP853,
+Radau IIA) and the generic sample that runs every linear network and both static laws, with one or two
+driven modes. This command compiles whatever of them is missing -- in two parallel processes -- into the
+package's own cache (solver.numba_cache: its ``__pycache__``, or the kernel cache folder where the package
+cannot be written), and says "nothing to compile" when nothing is. A nonlinear network or a custom law
+compiles its own equations (not the integrator) on its model's first run. Safe to run while other
+springnet processes run. The compiling processes die with this one (SIGINT, SIGTERM: exit 130, 143, as
+every command).
 """
 from __future__ import annotations
 
@@ -17,37 +18,33 @@ import subprocess
 import sys
 import time
 
-# each group is one kernel module (one compile lock): the groups run in parallel processes
-GROUPS = {"generic": ("DOP853", "Radau"), "exp": ("ExpDOP853",), "bimodal": ("DOP853",)}
-DEFAULT_GROUPS = ("generic", "exp")          # bimodal (a second drive on mode 2) with --bimodal
+# two parallel processes of about equal cost (solver.compiled.COMPILE_SECONDS)
+GROUPS = {"explicit": ("generic", "DOP853", "ExpDOP853"), "stiff": ("Radau",)}
 
 
-def machine(bimodal: bool = False, model: str = "sls"):
-    """The phase machine of a tapping run of ``model`` at z_c = 80 nm (the default cantilever; mode 2
-    driven too with ``bimodal``): what a kernel is compiled for."""
-    import springnet
-    from ..experiments.base import parse_block
-    from ..experiments.tapping import STEADY_FIELDS, TipRun, parse_cantilever, parse_tip
-    cantilever = parse_cantilever({"free_amplitude_2": 2e-9} if bimodal else {})
-    run = TipRun(springnet.load(model), cantilever, parse_tip({}), {"backend": "compiled"},
-                 parse_block({}, STEADY_FIELDS, allow_type=False))
-    return run._machine(80e-9)
+def todo() -> dict:
+    """The groups with something left to compile: group -> its parts not compiled yet."""
+    from .generic import SAMPLE
+    from .kernels import _make, is_compiled
+    out = {}
+    for g, parts in GROUPS.items():
+        left = [p for p in parts if not is_compiled(SAMPLE["rhs_ph"] if p == "generic" else _make(p)["advance"])]
+        if left:
+            out[g] = left
+    return out
 
 
 def warm(group: str) -> float:
-    """Compile (or load) the kernels of ``group`` in this process; returns the seconds it took."""
-    from .compiled import CompiledStepper
-    t0 = time.perf_counter()
-    m = machine(bimodal=group == "bimodal")
-    for method in GROUPS[group]:
-        CompiledStepper(m, method=method, atol=1e-12)
-    return time.perf_counter() - t0
+    """Compile (or load) the parts of ``group`` in this process; returns the seconds it took."""
+    from .kernels import compile_all
+    parts = GROUPS[group]
+    return compile_all(tuple(p for p in parts if p != "generic"))
 
 
-def cpu_seconds(groups) -> int:
-    """The measured compile cost of ``groups`` (solver.compiled.COMPILE_SECONDS: a group is a kernel kind)."""
+def cpu_seconds(parts) -> int:
+    """The measured compile cost of ``parts`` (solver.compiled.COMPILE_SECONDS)."""
     from .compiled import COMPILE_SECONDS
-    return int(sum(COMPILE_SECONDS[(g, m)] for g in groups for m in GROUPS[g]) + 0.5)
+    return int(sum(COMPILE_SECONDS[p] for p in parts) + 0.5)
 
 
 def main(argv=None) -> int:
@@ -59,16 +56,16 @@ def main(argv=None) -> int:
         worker_init(int(argv[2]))               # dies with the parent; Ctrl-C is the parent's to handle
         print(f"  {argv[1]} kernels: {warm(argv[1]):.0f} s", flush=True)
         return 0
-    groups = list(DEFAULT_GROUPS) + (["bimodal"] if "--bimodal" in argv else [])
-    from ..errors import SpringnetError
-    from ..cachedir import require_cache
-    try:
-        where = require_cache()         # a cache that is not kept: nothing to warm up
-    except SpringnetError as err:
-        print(f"error: {err}", file=sys.stderr)
-        return 2
-    print(f"compiling the shared tapping kernels ({', '.join(groups)}) into {where}: ~{cpu_seconds(groups)} s of "
-          f"CPU in {len(groups)} parallel processes, once per machine ...", flush=True)
+    from .numba_cache import kernel_folder
+    left = todo()
+    where = kernel_folder(os.path.join(os.path.dirname(__file__), "dop853.py"), "advance__DOP853")
+    if not left:
+        print(f"nothing to compile: the tapping kernels are ready ({where})")
+        return 0
+    groups = list(left)
+    parts = [p for g in groups for p in left[g]]
+    print(f"compiling the tapping kernels ({', '.join(parts)}) into {where}: ~{cpu_seconds(parts)} s of "
+          f"CPU in {len(groups)} parallel process{'es' if len(groups) > 1 else ''}, once per machine ...", flush=True)
     t0 = time.perf_counter()
     procs = []
     try:
@@ -88,8 +85,8 @@ def main(argv=None) -> int:
         print(f"error: compiling the kernels failed (exit {rc}); springnet still runs and compiles them on first use",
               file=sys.stderr)
         return 2
-    print(f"springnet kernels ready in {time.perf_counter() - t0:.0f} s: a new linear network's or static law's "
-          "first tapping run now only loads them")
+    print(f"springnet kernels ready in {time.perf_counter() - t0:.0f} s: a model's first tapping run now only "
+          "loads them")
     return 0
 
 
