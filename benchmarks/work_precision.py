@@ -408,7 +408,7 @@ class PeerVerlet:
 
     def __init__(self, kernels, model, cant, tip, z_c, machine):
         import numpy as np
-        from springnet.solver.generic_kernel import linear_data
+        from springnet.solver.generic_data import linear_data
         self.np = np
         self.cant, self.tip, self.z_c, self.machine = cant, tip, z_c, machine
         T = 1.0 / cant.f0

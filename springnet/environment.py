@@ -32,6 +32,8 @@ VARIABLES = {
                                                  "none (default: only on a terminal)"),
     "SPRINGNET_MAX_WALL_TIME": Variable("seconds", None, "the default of solver.max_wall_time: the wall time of a "
                                                          "run (a sweep or an approach: the whole run)"),
+    "SPRINGNET_CC": Variable("path", None, "the C compiler of a nonlinear network's equations (default: $CC, else cc, gcc or "
+                             "clang on the PATH); 0: none, numba compiles them instead"),
     "SPRINGNET_DEBUG": Variable("flag", False, "1: a traceback instead of the one-line internal error"),
 }
 

@@ -216,6 +216,8 @@ class Scene:
                     body = head + lines + [f"    out[{i}] = {p}" for i, p in enumerate(printed)] + ["    return out"]
                     w.add(f"def {fname}_{name}(t, Y, P, ZG, out):\n" + "\n".join(body) + "\n")
         self.source = w.source()
+        from ..equations.ccodegen import scene_c_source
+        self.c_source = scene_c_source(self)      # the same functions as C (solver.csample compiles it)
         self.key = hashlib.sha256(self.source.encode()).hexdigest()[:16]
         ns = compile_source(self.source, f"<springnet scene {self.model.name}>")
         for name, ph in self.phases.items():

@@ -18,7 +18,7 @@ class AutoStepper:
 
     def __init__(self, make, first="DOP853"):
         self._make = make
-        self.first = first           # DOP853, or ExpDOP853 (a stiff linear network, solver.exponential)
+        self.first = first           # DOP853, or ExpDOP853 (a stiff linear network, solver.expdop853)
         self.current = make(first, AUTO_DOP853_STEPS_PER_PERIOD)
         self.switch = None           # why and where DOP853 handed over to Radau IIA
         self._retired = []

@@ -422,6 +422,13 @@ class CompiledStepper:
         if not self.generated:
             from .generic import layout
             return layout(self.P)
+        c_source = getattr(self.scene, "c_source", None)
+        if c_source is not None:
+            from . import csample
+            entry = csample.entry_points(c_source)
+            if entry is not None:
+                self.kernel = "generated (nonlinear network, C)"
+                return scene_layout(self.scene, entry)
         self.mod = load_module(source=self._source)
         if will_compile(self.mod, "rhs_ph"):
             progress.say(f"compiling this model's equations (its first run on this machine, ~{compile_seconds('generated')} s; "

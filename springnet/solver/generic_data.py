@@ -88,7 +88,7 @@ def _linear_data(model, net):
     return data
 
 
-# X0, X1, XS: the exact blocks of the free and contact phase and their scratch (solver.exponential; empty
+# X0, X1, XS: the exact blocks of the free and contact phase and their scratch (solver.expdop853; empty
 # unless the ExpDOP853 kernel runs)
 ORDER = ["Af", "cf", "Qf", "Pf", "Ac", "Bc", "rc", "rcu", "Qc", "Pc", "Sf", "Sc", "Jd", "Jq", "X0", "X1", "XS"]
 

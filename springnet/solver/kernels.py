@@ -70,24 +70,33 @@ def compile_method(method: str) -> None:
     k["refine"].compile(refine)
 
 
-def compile_all(methods=(DOP853, EXP, RADAU)) -> float:
-    """Compile (or load) the generic sample's entry points and the integrators ``methods``; returns the
-    seconds taken."""
+PARTS = ("generic", DOP853, EXP, RADAU)       # what a machine compiles once (solver.compiled.BUILT)
+
+
+def compile_all(parts=PARTS) -> float:
+    """Compile (or load) ``parts``: the generic sample's entry points ("generic") and integrators by method
+    name; returns the seconds taken."""
     t0 = time.perf_counter()
-    from .generic import SAMPLE
-    from .kernel_api import entry_points
-    entry_points("generic", SAMPLE)
-    for m in methods:
-        compile_method(m)
+    for part in parts:
+        if part == "generic":
+            from .generic import SAMPLE
+            from .kernel_api import entry_points
+            entry_points("generic", SAMPLE)
+        else:
+            compile_method(part)
     return time.perf_counter() - t0
 
 
 def main(argv=None) -> int:
-    """``python -m springnet.solver.kernels [METHOD ...]``: compile the kernels (all by default)."""
-    methods = tuple(argv if argv is not None else sys.argv[1:]) or (DOP853, EXP, RADAU)
-    seconds = compile_all(methods)
-    print(f"springnet kernels ready ({', '.join(METHOD_NAMES[m] for m in methods)}, generic sample): "
-          f"{seconds:.1f} s", file=sys.stderr)
+    """``python -m springnet.solver.kernels [PART ...]``: compile the kernels (all PARTS by default)."""
+    parts = tuple(argv if argv is not None else sys.argv[1:]) or PARTS
+    unknown = [p for p in parts if p not in PARTS]
+    if unknown:
+        print(f"error: unknown kernel part {unknown[0]!r} (one of {', '.join(PARTS)})", file=sys.stderr)
+        return 2
+    seconds = compile_all(parts)
+    print(f"springnet kernels ready ({', '.join(METHOD_NAMES.get(p, p) for p in parts)}): {seconds:.1f} s",
+          file=sys.stderr)
     return 0
 
 

@@ -37,8 +37,7 @@ def todo() -> dict:
 def warm(group: str) -> float:
     """Compile (or load) the parts of ``group`` in this process; returns the seconds it took."""
     from .kernels import compile_all
-    parts = GROUPS[group]
-    return compile_all(tuple(p for p in parts if p != "generic"))
+    return compile_all(GROUPS[group])
 
 
 def cpu_seconds(parts) -> int:

@@ -1,0 +1,97 @@
+"""A generated sample compiled as C: a nonlinear network's first tapping run in a fraction of a second.
+
+The C source (equations.ccodegen, printed with the scene's Python source) is compiled by the machine's C
+compiler into a shared library in the kernel cache folder (``c_<hash>.so``, named by a hash of the source
+and the compiler), loaded with ctypes, and its six entry points handed to the integrators as addresses
+(solver.kernel_api). A later run loads the library. The compiler is ``$SPRINGNET_CC`` if set (``0``: none,
+use numba), else ``$CC``, else the first of cc, gcc, clang on the PATH; without one -- or if it fails
+(said once, with why) -- the numba path compiles the Python source instead (~15 s on a model's first run).
+"""
+from __future__ import annotations
+
+import ctypes
+import hashlib
+import os
+import shutil
+import subprocess
+import sys
+
+from ..cachedir import cache_dir, damaged
+
+FLAGS = ["-O2", "-shared", "-fPIC", "-std=c99", "-fno-fast-math"]
+ENTRY = ("rhs", "obs", "pos", "event", "switch", "startband")     # kernel_api.SAMPLE_NAMES' order
+COMPILE_TIMEOUT = 120.0     # s
+_LOADED = {}
+_SAID = []
+
+
+def compiler() -> str | None:
+    """The C compiler to use (a path), or None (numba instead)."""
+    from ..environment import get
+    chosen = get("SPRINGNET_CC")
+    if chosen is not None:
+        chosen = str(chosen).strip()
+        if chosen in ("", "0"):
+            return None
+        return shutil.which(chosen) or (chosen if os.path.isfile(chosen) else None)
+    for cand in (os.environ.get("CC"), "cc", "gcc", "clang"):
+        if cand:
+            path = shutil.which(cand.split()[0])
+            if path:
+                return path
+    return None
+
+
+def _say_once(text: str) -> None:
+    if not _SAID:
+        _SAID.append(text)
+        print(f"warning: {text}", file=sys.stderr)
+
+
+def entry_points(source: str):
+    """The six entry-point addresses of the compiled C sample ``source``, or None when there is no usable
+    C compiler (the caller compiles the numba sample instead)."""
+    cc = compiler()
+    if cc is None:
+        return None
+    key = hashlib.sha256((source + "\0" + cc + "\0" + " ".join(FLAGS)).encode()).hexdigest()[:20]
+    if key not in _LOADED:
+        lib = _load(key, source, cc)
+        if lib is None:
+            return None
+        _LOADED[key] = lib          # kept alive: the addresses are valid while the library is loaded
+    lib = _LOADED[key]
+    return [ctypes.cast(getattr(lib, f"springnet_{name}"), ctypes.c_void_p).value for name in ENTRY]
+
+
+def _load(key: str, source: str, cc: str):
+    folder = cache_dir()
+    lib = folder / f"c_{key}.so"
+    if lib.exists():
+        try:
+            return ctypes.CDLL(str(lib))
+        except OSError as err:
+            damaged(lib, f"cannot be loaded: {err}")
+    src = folder / f"c_{key}.{os.getpid()}.c"
+    tmp = folder / f"c_{key}.{os.getpid()}.so.tmp"
+    try:
+        src.write_text(source)
+        out = subprocess.run([cc, *FLAGS, "-o", str(tmp), str(src), "-lm"], capture_output=True, text=True,
+                             timeout=COMPILE_TIMEOUT)
+        if out.returncode != 0:
+            why = (out.stderr.strip().splitlines() or ["no message"])[-1][:300]
+            _say_once(f"the C compiler {cc} failed on a model's equations ({why}); compiling them with numba instead "
+                      "(set SPRINGNET_CC=0 to skip the C compiler)")
+            return None
+        os.replace(tmp, lib)
+        return ctypes.CDLL(str(lib))
+    except (OSError, subprocess.TimeoutExpired) as err:
+        _say_once(f"the C compiler {cc} could not be used ({type(err).__name__}: {err}); compiling the model's "
+                  "equations with numba instead (set SPRINGNET_CC=0 to skip the C compiler)")
+        return None
+    finally:
+        for f in (src, tmp):
+            try:
+                f.unlink()
+            except OSError:
+                pass
