@@ -1,12 +1,19 @@
-"""The first-run compile cost of every kernel kind, each measured in a fresh process with an empty kernel
-cache of its own (a private SPRINGNET_CACHE), and of `springnet warmup`:
+"""The compile cost of every compiled part, each in a fresh process on a fresh copy of the package:
 
-    python benchmarks/compile_cost.py [--repeat N]
+    python benchmarks/compile_cost.py [--repeat N] [--json PATH]
+        (default JSON: benchmarks/results/compile_cost.json)
 
-Prints the table that springnet/solver/compiled.py's COMPILE_SECONDS holds (the compile notice is computed
-from it; README.md and docs/format.md quote it) and writes benchmarks/results/compile_cost.json. Only the
-kernel's compilation is timed (CompiledStepper's construction: the module written, numba compiling its
-integrator); the sympy derivation of the scene before it is not.
+Prints the table that springnet/solver/compiled.py's COMPILE_SECONDS holds (the compile notice and
+`springnet warmup` are computed from it; README.md and docs/format.md quote it): CPU seconds of one core
+(the wait on an idle core) of
+
+* each part pip install's build step compiles (``python -m springnet.solver.kernels PART`` on a copy of
+  the package with no compiled code: the generic sample, DOP853, ExpDOP853, Radau IIA) and the whole
+  build step (``python -m springnet.solver.kernels``);
+* a nonlinear network's own equations (snls) on its first run: as C (the machine's C compiler) and with
+  numba (``SPRINGNET_CC=0``): the run's ``compile_time_s`` on an empty kernel cache less the same on the
+  cached run.
+Medians of ``--repeat`` runs.
 """
 from __future__ import annotations
 
@@ -14,73 +21,80 @@ import argparse
 import json
 import os
 import resource
+import shutil
+import statistics
 import subprocess
 import sys
 import tempfile
-import time
 from pathlib import Path
 
 HERE = Path(__file__).resolve().parent
-sys.path.insert(0, str(HERE))
-from _common import load_average, machine_info, write_json  # noqa: E402
-
-CHILD = """
-import json, sys, time
-from springnet.solver.compiled import CompiledStepper
-from springnet.solver.warmup import machine
-kind, method = sys.argv[1], sys.argv[2]
-m = machine(bimodal=kind == "bimodal", model="snls" if kind == "generated" else "sls")
-w0, c0 = time.perf_counter(), time.process_time()
-CompiledStepper(m, method=method, atol=1e-12)
-print(json.dumps({"wall_s": time.perf_counter() - w0, "cpu_s": time.process_time() - c0}))
-"""
+REPO = HERE.parent
+PARTS = ("generic", "DOP853", "ExpDOP853", "Radau")
 
 
-def kinds():
-    from springnet.solver.compiled import COMPILE_SECONDS
-    return list(COMPILE_SECONDS)
+def cpu(cmd, env, cwd=None):
+    """(CPU seconds, completed process) of a command (``cwd``: where it runs: ``python -m`` imports from there
+    first)."""
+    before = resource.getrusage(resource.RUSAGE_CHILDREN)
+    p = subprocess.run(cmd, env=env, cwd=cwd, capture_output=True, text=True, timeout=1800)
+    after = resource.getrusage(resource.RUSAGE_CHILDREN)
+    if p.returncode != 0:
+        raise RuntimeError(f"{cmd}: exit {p.returncode}: {p.stderr[-1500:]}")
+    return (after.ru_utime - before.ru_utime) + (after.ru_stime - before.ru_stime), p
 
 
-def one(kind, method, tmp):
-    env = dict(os.environ, SPRINGNET_CACHE=str(tmp))
-    env.pop("NUMBA_CACHE_DIR", None)
-    proc = subprocess.run([sys.executable, "-c", CHILD, kind, method], env=env, capture_output=True, text=True,
-                          timeout=1800)
-    if proc.returncode:
-        raise SystemExit(f"{kind} {method}: exit {proc.returncode}\n{proc.stderr[-2000:]}")
-    return json.loads(proc.stdout.strip().splitlines()[-1])
+def fresh_package(root: Path) -> Path:
+    """A copy of the springnet package without any compiled code (no __pycache__)."""
+    dst = root / "pkg"
+    shutil.copytree(REPO / "springnet", dst / "springnet", ignore=shutil.ignore_patterns("__pycache__"))
+    shutil.copytree(REPO / "models", dst / "springnet" / "models", dirs_exist_ok=True)
+    return dst
 
 
-def warmup(tmp):
-    env = dict(os.environ, SPRINGNET_CACHE=str(tmp))
-    env.pop("NUMBA_CACHE_DIR", None)
-    r0 = resource.getrusage(resource.RUSAGE_CHILDREN)
-    t0 = time.perf_counter()
-    proc = subprocess.run([sys.executable, "-m", "springnet", "warmup"], env=env, capture_output=True, text=True,
-                          timeout=3600)
-    r1 = resource.getrusage(resource.RUSAGE_CHILDREN)
-    if proc.returncode:
-        raise SystemExit(f"warmup: exit {proc.returncode}\n{proc.stderr[-2000:]}")
-    return {"wall_s": time.perf_counter() - t0, "cpu_s": (r1.ru_utime - r0.ru_utime) + (r1.ru_stime - r0.ru_stime)}
+SCENE = ("model: snls\nexperiment: {type: tapping, z_c: 80 nm, cantilever: {k: 4 N/m, f0: 75 kHz, "
+         "Q: [220, 450, 750], free_amplitude: 100 nm}, tip: {R: 10 nm, hamaker: 2e-19 J, a0: 0.2 nm}}\n")
 
 
-def main(argv=None):
+def generated(root: Path, cc: bool) -> float:
+    """Seconds of CPU the snls sample's compilation adds to a first run (C or numba)."""
+    cache = Path(tempfile.mkdtemp(dir=root))
+    scene = cache / "snls.yaml"
+    scene.write_text(SCENE)
+    env = dict(os.environ, PYTHONPATH=str(REPO), SPRINGNET_CACHE=str(cache), SPRINGNET_PROGRESS="0")
+    if not cc:
+        env["SPRINGNET_CC"] = "0"
+    cmd = [sys.executable, "-m", "springnet", "simulate", str(scene), "--out", str(cache / "out"), "--force"]
+    first, _ = cpu(cmd, env, cwd=str(REPO))
+    again, _ = cpu(cmd, env, cwd=str(REPO))
+    return first - again
+
+
+def main(argv=None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    ap.add_argument("--repeat", type=int, default=1, help="runs per kernel kind (the median is kept)")
+    ap.add_argument("--repeat", type=int, default=2)
+    ap.add_argument("--json", type=Path, default=HERE / "results" / "compile_cost.json")
     args = ap.parse_args(argv)
-    rows = {}
-    with tempfile.TemporaryDirectory(prefix="springnet-compile-cost-") as root:
-        for i, (kind, method) in enumerate(kinds()):
-            runs = [one(kind, method, Path(root) / f"{kind}-{method}-{r}") for r in range(args.repeat)]
-            runs.sort(key=lambda r: r["wall_s"])
-            rows[f"{kind} {method}"] = runs[len(runs) // 2]
-            print(f"{kind:<10} {method:<10} {rows[f'{kind} {method}']['wall_s']:6.1f} s wall "
-                  f"{rows[f'{kind} {method}']['cpu_s']:6.1f} s CPU", flush=True)
-        w = warmup(Path(root) / "warmup")
-        print(f"{'warmup':<21} {w['wall_s']:6.1f} s wall {w['cpu_s']:6.1f} s CPU", flush=True)
-    write_json(HERE / "results" / "compile_cost.json",
-               {"machine": machine_info(), "load_average": load_average(), "kernels": rows, "warmup": w})
+    out = {}
+    with tempfile.TemporaryDirectory() as tmp:
+        root = Path(tmp)
+        for part in PARTS + ("build step",):
+            runs = []
+            for r in range(args.repeat):
+                pkg = fresh_package(root / f"{part}-{r}".replace(" ", "_"))
+                env = dict(os.environ, PYTHONPATH=str(pkg), NUMBA_CACHE_DIR="")
+                cmd = [sys.executable, "-m", "springnet.solver.kernels"] + ([] if part == "build step" else [part])
+                runs.append(cpu(cmd, env, cwd=str(pkg))[0])
+            out[part] = statistics.median(runs)
+            print(f"{part:12s} {out[part]:6.1f} s CPU", flush=True)
+        for label, cc in (("generated (C)", True), ("generated (numba)", False)):
+            out[label] = statistics.median(generated(root, cc) for _ in range(args.repeat))
+            print(f"{label:12s} {out[label]:6.1f} s CPU", flush=True)
+    args.json.parent.mkdir(parents=True, exist_ok=True)
+    args.json.write_text(json.dumps({"cpu_s": out, "load_average": os.getloadavg()}, indent=2))
+    print(f"wrote {args.json}")
+    return 0
 
 
 if __name__ == "__main__":
-    main()
+    sys.exit(main())

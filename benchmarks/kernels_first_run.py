@@ -48,11 +48,11 @@ SCENES = {
     "bimodal drive (sls)": (
         "model: sls\nexperiment: {type: tapping, z_c: 80 nm, cantilever: {k: 4 N/m, f0: 75 kHz, "
         f"Q: [220, 450, 750], free_amplitude: [100 nm, 2 nm]}}, {TIP}}}\n"),
-    "new topology (two arms)": (
-        "name: two_arms\nparameters: {ke: 5 N/m, k1: 3 N/m, c1: 2e-6 N*s/m, k2: 7 N/m, c2: 9e-5 N*s/m}\n"
-        "nodes: [surface, a1, a2]\nelements:\n  - {type: spring, between: [surface, ground], k: ke}\n"
-        "  - {type: spring, between: [surface, a1], k: k1}\n  - {type: dashpot, between: [a1, ground], c: c1}\n"
-        "  - {type: spring, between: [surface, a2], k: k2}\n  - {type: dashpot, between: [a2, ground], c: c2}\n"
+    "new topology (a ladder)": (
+        "name: ladder\nparameters: {ke: 5 N/m, c1: 2e-6 N*s/m, k1: 3 N/m, k2: 7 N/m, c2: 9e-5 N*s/m}\nelements:\n"
+        "  - {type: spring, between: [surface, ground], k: ke}\n"
+        "  - {type: dashpot, between: [surface, a1], c: c1}\n  - {type: spring, between: [a1, ground], k: k1}\n"
+        "  - {type: spring, between: [a1, a2], k: k2}\n  - {type: dashpot, between: [a2, ground], c: c2}\n"
         f"experiment: {{type: tapping, z_c: 80 nm, {CANT}, {TIP}}}\n"),
     "nonlinear network (snls)": f"model: snls\nexperiment: {{type: tapping, z_c: 80 nm, {CANT}, {TIP}}}\n",
 }
@@ -77,10 +77,33 @@ def simulate(package_root: Path, scene_text: str, cache: Path, work: Path, name:
     env = dict(os.environ, SPRINGNET_CACHE=str(cache), PYTHONPATH=str(package_root), SPRINGNET_PROGRESS="0")
     out = work / f"{name}-out"
     wall, cpu, so, se, rc = run([sys.executable, "-m", "springnet", "simulate", str(f), "--out", str(out),
-                                 "--force"], env)
+                                 "--force"], env, cwd=str(package_root))
     if rc != 0:
         raise RuntimeError(f"{name}: exit {rc}: {se[-2000:]}")
     return wall, cpu, json.loads((out / "summary.json").read_text())
+
+
+def _point():
+    """A dask task: the first tapping point of the sls sweep scene, in the worker (its own empty cache)."""
+    import time as _t
+    w0 = _t.perf_counter()
+    import springnet
+    r = springnet.load("sls").tapping(z_c="80 nm", cantilever={"k": "4 N/m", "f0": "75 kHz", "Q": [220, 450, 750],
+                                                              "free_amplitude": "100 nm"},
+                                      tip={"R": "10 nm", "hamaker": "2e-19 J", "a0": "0.2 nm"})
+    return _t.perf_counter() - w0, r.summary["A1"] if "A1" in r.summary else r.summary.get("phase_deg")
+
+
+def dask_first_point(root: Path):
+    """(wall s of a never-used dask worker's first point, its value) or None without dask.distributed."""
+    try:
+        import distributed
+    except ImportError:
+        return None
+    env = {"SPRINGNET_CACHE": str(root / "dask-cache"), "PYTHONPATH": str(REPO), "SPRINGNET_PROGRESS": "0"}
+    with distributed.LocalCluster(n_workers=1, threads_per_worker=1, processes=True, dashboard_address=None,
+                                  env=env) as cluster, distributed.Client(cluster) as client:
+        return client.submit(_point, pure=False).result()
 
 
 def bare_numpy():
@@ -120,6 +143,11 @@ def main(argv=None) -> int:
               f"{r_['cached_wall_s']:5.2f} s wall {r_['cached_cpu_s']:5.2f} s CPU | ratio {r_['ratio_cpu']:4.2f} (CPU) "
               f"{r_['ratio_wall']:4.2f} (wall) | load {r_['kernel_load_s']:.3f} s | outside {r_['outside_computation_s']:.2f} s "
               f"= {r_['outside_over_import_numpy']:.1f}x import numpy", flush=True)
+    dask_point = dask_first_point(Path(root))
+    if dask_point is not None:
+        ref = rows.get("linear network (sls)", {}).get("cached_wall_s")
+        print(f"a new dask worker's first sls point: {dask_point[0]:.2f} s wall"
+              + (f" = {dask_point[0] / ref:.2f}x the cached run" if ref else ""), flush=True)
     env = dict(os.environ, PYTHONPATH=str(REPO))
     w, c, so, se, rc = run([sys.executable, "-m", "springnet", "warmup"], env)
     warm = {"wall_s": w, "cpu_s": c, "said": (so + se).strip().splitlines()[-1:] or [""], "exit": rc}
@@ -140,7 +168,8 @@ def main(argv=None) -> int:
                   f"{p_['ratio']:.3f}x", flush=True)
     args.json.parent.mkdir(parents=True, exist_ok=True)
     args.json.write_text(json.dumps({"import_numpy_wall_s": numpy_wall, "import_numpy_cpu_s": numpy_cpu,
-                                     "scenes": rows, "warmup": warm, "per_period": per_period,
+                                     "scenes": rows, "warmup": warm, "dask_first_point_wall_s":
+                                     dask_point[0] if dask_point else None, "per_period": per_period,
                                      "load_average": os.getloadavg()}, indent=2))
     print(f"wrote {args.json}")
     return 0

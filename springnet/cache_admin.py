@@ -3,9 +3,12 @@
 
 The cache folder ($SPRINGNET_CACHE, default ~/.cache/springnet; solver/compiled.py) holds, by kind:
 
-* a **compiled kernel**: its module ``scene_<hash>.py``, its ``.lock`` and numba's index and object code
-  of it (``__pycache__/scene_<hash>.*``, or under ``NUMBA_CACHE_DIR``) — named by the hash of its source,
-  so that every upgrade of springnet (or numba, or Python) leaves the previous kernels unused;
+* a **compiled kernel** -- a nonlinear network's own equations (the integrators and the generic sample are
+  compiled into the package, solver/numba_cache.py): as C, the library ``c_<hash>.so``; with numba, its
+  module ``scene_<hash>.py``, its ``.lock`` and numba's index and object code of it and of its entry points
+  (``__pycache__/scene_<hash>.*`` and ``__pycache__/kernel_api._c_*__m<hash>-*``, or under
+  ``NUMBA_CACHE_DIR``) — named by the hash of its source, so that every upgrade of springnet (or numba,
+  or Python, or the C compiler) leaves the previous kernels unused;
 * a **derived scene** (springnet/cache.py): ``derived/scene_<hash>.pkl``, keyed by springnet's own source;
 * a **temporary** (``<name>.<pid>.tmp``) a process killed while writing left behind.
 
@@ -29,10 +32,12 @@ from pathlib import Path
 UNUSED_DAYS = 30              # an entry not used for this long is pruned
 PRUNE_EVERY_HOURS = 24        # automatic pruning at most this often
 STAMP = ".last-prune"
-KINDS = {"kernel": "compiled kernels (scene_*.py, their numba object code and locks)",
+KINDS = {"kernel": "compiled kernels (c_*.so; scene_*.py, their numba object code and locks)",
          "derived": "derived scenes (derived/*.pkl)",
          "temporary": "temporaries left by killed processes (*.<pid>.tmp)"}
 _KERNEL = re.compile(r"^(scene_[0-9a-f]+)\.")        # scene_<hash>.py, .lock, numba's scene_<hash>.<fn>-...
+_C_KERNEL = re.compile(r"^(c_[0-9a-f]+)\.so$")        # a generated sample compiled as C (solver/csample.py)
+_ENTRY = re.compile(r"^kernel_api\._c_[a-z]+__m([0-9a-f]+)-")    # numba's entry points of scene_<hash>
 _DERIVED = re.compile(r"^[a-z]+_[0-9a-f]+\.pkl$")
 _TEMPORARY = re.compile(r"^\.?.+\.(?P<pid>\d+)\.tmp$")    # load_module's scene_<hash>.<pid>.tmp, cache.store's
 
@@ -99,9 +104,13 @@ def entries(folder: Path | None = None) -> list:
             path = place / name
             if path in stale or name.endswith(".tmp"):
                 continue
-            m = _KERNEL.match(name)
-            if m:
-                kernels.setdefault(m[1], Entry("kernel", m[1])).files.append(path)
+            m = _KERNEL.match(name) or _C_KERNEL.match(name)
+            key = m[1] if m else None
+            if key is None:
+                e = _ENTRY.match(name)
+                key = f"scene_{e[1]}" if e else None
+            if key:
+                kernels.setdefault(key, Entry("kernel", key)).files.append(path)
     out = list(kernels.values())
     derived = folder / "derived"
     if derived.is_dir():

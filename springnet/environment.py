@@ -34,6 +34,8 @@ VARIABLES = {
                                                          "run (a sweep or an approach: the whole run)"),
     "SPRINGNET_CC": Variable("path", None, "the C compiler of a nonlinear network's equations (default: $CC, else cc, gcc or "
                              "clang on the PATH); 0: none, numba compiles them instead"),
+    "SPRINGNET_BUILD_KERNELS": Variable("flag", True, "0: pip install does not compile the tapping kernels into the "
+                                                      "package (setup.py; they are then compiled on first use)"),
     "SPRINGNET_DEBUG": Variable("flag", False, "1: a traceback instead of the one-line internal error"),
 }
 

@@ -36,11 +36,11 @@ from ..network.elements import E_SYM
 from ..network.static import LAWS, NUMERIC, hertz, reduced_modulus, repulsion, repulsion_energy
 from ..network.graph import GROUND, Element, Network
 from ..solver.budget import Budget, WorkLimitExceeded
+from ..solver.events import CHATTER_LIMIT           # consecutive phases that end at once: the tapping engine's
 from ..solver.scipy_path import Guarded, StopIntegration
 
 MAX_SWITCHES = 1000          # contact and release events of one ramp
 MAX_SEGMENTS = 10 * MAX_SWITCHES   # stretches integrated or crossed in closed form, of one ramp
-CHATTER_LIMIT = 25           # consecutive phases that end at once
 NQ = 4                       # quadratures: W_F, E_dash, W_vdw, E_cant
 EDGE_STEPS = 3               # García: steps next to a contact's ends integrated adaptively (posthoc_dash)
 STIFF_DYNAMIC = 1e3          # dynamic ramps: Radau when the sample's fastest rate x mode 1's period is above

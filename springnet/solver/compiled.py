@@ -93,9 +93,14 @@ def numba_files(path: Path) -> list:
 
 
 def purge(path: Path) -> None:
-    """Remove a cached kernel module and numba's cache files of it (whatever they are: files or folders)."""
+    """Remove a cached kernel module and numba's cache files of it and of its entry points (whatever they are:
+    files or folders)."""
     from ..results import _discard
-    for f in [path, *numba_files(path)]:
+    entry = []
+    folder = path.parent / "__pycache__"
+    if folder.is_dir() and path.stem.startswith("scene_"):
+        entry = sorted(folder.glob(f"kernel_api._c_*__m{path.stem[6:]}-*"))
+    for f in [path, *numba_files(path), *entry]:
         _discard(f)
 
 
@@ -427,7 +432,7 @@ class CompiledStepper:
             from . import csample
             entry = csample.entry_points(c_source)
             if entry is not None:
-                self.kernel = "generated (nonlinear network, C)"
+                self.kernel = self.kernel.replace("generated (nonlinear network)", "generated (nonlinear network, C)")
                 return scene_layout(self.scene, entry)
         self.mod = load_module(source=self._source)
         if will_compile(self.mod, "rhs_ph"):

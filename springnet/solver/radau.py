@@ -42,11 +42,15 @@ With a stats vector of 13 or more entries (the caller's choice; 8 are required),
 diagnostics: rounds of stage evaluations, Jacobians, Newton failures, error rejections, LU
 factorisations.
 
-This module is the former source template (solver.radau_template, spliced with solver.event_block and
-compiled into every scene's module) as an ordinary module, step for step the same numerics: the
-quadrature count is the layout's (L[NQ]) instead of a constant, the phase start, the event handling
-and the sample recording are solver.stepping's calls, and the step's helpers are compiled once as
-ordinary functions rather than inlined into the step loop.
+Units: times (t, h, max_step, period, the sample times) in s; states, ATOL and the event tolerances in
+the sample's SI units; rtol dimensionless.
+
+The integrator used to be a source template (solver.radau_template, spliced with solver.event_block
+and compiled into every scene's module). It is now an ordinary module with step for step the same
+numerics: the quadrature count is the layout's (L[NQ]) instead of a constant, the phase start, the
+event handling and the sample recording are solver.stepping's calls, and the step's helpers are
+compiled once as ordinary functions instead of being inlined into the step loop (that costs no
+measurable run time).
 """
 from __future__ import annotations
 
