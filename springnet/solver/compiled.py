@@ -49,12 +49,14 @@ def njit(*args, **kw):
 # build step (or ``springnet warmup``, or on first use); a generated sample on its model's first run. The
 # compile notice and springnet warmup's estimate are computed from it; README.md and docs/format.md quote
 # it (compile_cost_table; tests/solver/test_kernel_cache.py).
-COMPILE_SECONDS = {"generic": 8.4, "DOP853": 9.9, "ExpDOP853": 19.3, "Radau": 29.7, "generated": 6.2}
+COMPILE_SECONDS = {"generic": 16.6, "DOP853": 26.5, "ExpDOP853": 41.3, "Radau": 50.1, "generated C": 0.6,
+                   "generated": 18.1}
 KERNEL_KINDS = {"generic": "the generic sample (every linear network, both static laws)",
                 "DOP853": "the DOP853 integrator",
                 "ExpDOP853": "the ExpDOP853 integrator (stiff linear networks)",
                 "Radau": "the Radau IIA integrator (stiff networks)",
-                "generated": "a nonlinear network's or a custom law's own equations (measured on snls)"}
+                "generated C": "a nonlinear network's or a custom law's equations, as C (measured on snls)",
+                "generated": "the same without a C compiler, with numba"}
 BUILT = ("generic", "DOP853", "ExpDOP853", "Radau")      # compiled once per machine (pip install's build step)
 
 
@@ -67,7 +69,7 @@ def compile_cost_table() -> str:
     """COMPILE_SECONDS as the markdown table README.md and docs/format.md quote."""
     rows = ["| compiled part | when | compile time |", "|---|---|---|"]
     for kind in COMPILE_SECONDS:
-        when = "once per machine (pip install)" if kind in BUILT else "a model's first run"
+        when = "once per machine (pip install)" if kind in BUILT else "its model's first run"
         rows.append(f"| {KERNEL_KINDS[kind]} | {when} | {compile_seconds(kind)} s |")
     return "\n".join(rows) + "\n"
 
