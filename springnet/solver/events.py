@@ -5,6 +5,7 @@ from __future__ import annotations
 import numpy as np
 
 from ..errors import SimulationError
+from .tables import QUADRATURES
 
 CHATTER_LIMIT = 25          # consecutive phases that end at once
 INSTANT = 1e-9              # a phase shorter than INSTANT * period "ends at once"
@@ -145,7 +146,6 @@ class PhaseMachine:
         return name, Y
 
     def scene_quadratures(self):
-        from ..afm.scene import QUADRATURES
         return getattr(self.scene, "quadratures", QUADRATURES)
 
     def observe(self, name, t, Y):

@@ -6,6 +6,8 @@ import numpy as np
 from ..errors import SimulationError
 from .budget import Budget, WorkLimitExceeded
 from .events import PhaseMachine
+from .sampling import extra_samples, refined_max, sample
+from .tables import OBSERVABLES
 
 # a right-hand side evaluation costs about this fraction of an attempted step (DOP853: 12 stages)
 _EVALS_PER_STEP = 12
@@ -149,7 +151,6 @@ class ScipyStepper:
     def advance_window(self, name, t, Y, t_end, sample_times=None, track=False, trial=False, extra=None):
         """Like the compiled stepper: integrate a window; optionally sample and find the peaks; ``extra``
         (t_from, spacing, gap): samples at the events and near the surface (samples["extra"])."""
-        from ..afm.observables import extra_samples, refined_max, sample
         record = [] if (sample_times is not None or extra is not None) else None
         name, Y = self.advance(name, t, Y, t_end, record=record)
         samples = None
@@ -165,7 +166,6 @@ class ScipyStepper:
                             peaks[which] = np.nan
                             continue
                         vals = np.where(contact, vals, -np.inf)
-                    from ..afm.scene import OBSERVABLES
                     peaks[which] = refined_max(self.m, record, times, vals, OBSERVABLES[which])[0]
             samples = {"obs": obs, "contact": contact, "modes": modes, "node_names": node_names,
                        "nodes": nodes, "peaks": peaks}
