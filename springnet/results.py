@@ -393,13 +393,13 @@ class Result:
         import base64
         import html
         import tempfile
-        from .cli import _summary_text
+        from .terminal import summary_text
         s = dict(self.summary, units=self.summary_units())
         s.setdefault("model", self.model)
         s.setdefault("experiment", self.kind)
         s.setdefault("wall_time_s", float("nan"))
         try:
-            text = _summary_text(s)
+            text = summary_text(s)
         except (KeyError, TypeError, ValueError):
             text = repr(self)
         out = [f"<div><b>{html.escape(self.model)}: {html.escape(self.kind)}</b>",
