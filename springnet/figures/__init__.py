@@ -18,6 +18,7 @@ from .. import parallel
 from ..errors import SpringnetError, did_you_mean
 from .jobs import Job, run_job, run_tasks, tapping_block, warm
 from .panels import FIGURES
+from .statements import CHECKS
 
 
 def select(only) -> list[str]:
@@ -141,7 +142,8 @@ def compute(ids, quick=False, workers=1, on_figure=None, status=None, outdir=Non
 
 
 def checks(fid, data) -> list:
-    return FIGURES[fid].checks(data)
+    """The paper's statements about figure ``fid`` judged against its derived ``data`` (figures.statements)."""
+    return CHECKS[fid](data)
 
 
 def draw_figure(fid, data, folder: Path) -> list[Path]:
@@ -179,19 +181,6 @@ def _check_validation_path(validation, outdir: Path, ids):
                              f"{outdir}; give another name (e.g. {outdir / 'validation.md'})")
 
 
-def command_line(out, quick, ids, only, validation) -> str:
-    """The ``springnet figures`` command that ran, with what decides its files (--out, --quick, --only)."""
-    import shlex
-    words = ["springnet", "figures", "--validation", str(validation)]
-    if quick:
-        words.append("--quick")
-    if only is not None:
-        words += ["--only", ",".join(ids)]
-    if Path(out) != Path("figures"):
-        words += ["--out", str(out)]
-    return " ".join(shlex.quote(w) for w in words)
-
-
 def generate(out="figures", quick=False, only=None, workers=None, validation=None, echo=print) -> int:
     """The ``springnet figures`` command: returns the exit status (0, or 1 if a figure could not be made)."""
     from .. import progress
@@ -223,7 +212,7 @@ def generate(out="figures", quick=False, only=None, workers=None, validation=Non
             all_checks[fid] = checks(fid, d)
     elapsed = time.perf_counter() - t0
     n_files = sum(len(v) for v in written.values())
-    from .validation import count_text, counts
+    from .validation import command_line, count_text, counts, write_validation
     echo(f"figures: {len(written)} of {len(ids)} figures ({'quick grid' if quick else 'full grid'}) in "
          f"{elapsed:.1f} s on {workers} worker{'s' if workers != 1 else ''}; the paper's "
          + count_text(counts(all_checks, ids)))
@@ -234,7 +223,6 @@ def generate(out="figures", quick=False, only=None, workers=None, validation=Non
                                                           for c in all_checks[fid])]
             echo(f"  {fid:<6} {FIGURES[fid].title}" + (f"  [{'; '.join(notes)}]" if notes else ""))
     if validation:
-        from .validation import write_validation
         notes = {k: v for d in data.values() if isinstance(d, dict) for k, v in d.get("_evidence", {}).items()}
         path = write_validation(validation, ids, all_checks, quick=quick, evidence=notes,
                                 command=command_line(out, quick, ids, only, validation))

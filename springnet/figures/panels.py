@@ -3,8 +3,8 @@
 Each figure says which scenes of examples/figures/ it runs (``jobs``: the full grid, or a coarse one for
 ``--quick``), what it reads off the results (``derive``: curves and measured numbers), which tables it
 writes beside the image (``tables``: SI units, the unit in each column's name), how it is drawn
-(``draw``) and which of the paper's statements it checks (``checks``: each with springnet's measured
-value and a verdict, the rows of docs/validation.md).
+(``draw``); the paper's statements each figure checks (each with springnet's measured value and a verdict,
+the rows of docs/validation.md) are figures.statements.CHECKS, which reads the figures' derived data.
 """
 from __future__ import annotations
 
@@ -61,7 +61,6 @@ class Figure:
     derive: object          # (jobs, results) -> data
     draw: object            # data -> matplotlib figure
     tables: object          # data -> {csv name: columns}
-    checks: object = None   # data -> [Check] (springnet.figures.statements)
     panels: str = ""
     evidence: object = None  # quick -> {slot: [Job]}: reruns with another physics choice (validation only)
     explain: object = None   # (jobs, results) -> {check key: text}: what those reruns show
@@ -72,7 +71,7 @@ FIGURES: dict[str, Figure] = {}
 
 def register(fid, title, panels=""):
     def deco(cls):
-        FIGURES[fid] = Figure(fid, title, cls.jobs, cls.derive, cls.draw, cls.tables, None, panels,
+        FIGURES[fid] = Figure(fid, title, cls.jobs, cls.derive, cls.draw, cls.tables, panels,
                               getattr(cls, "evidence", None), getattr(cls, "explain", None))
         return cls
     return deco
@@ -1023,7 +1022,3 @@ class Fig10(_Dissipation):
 ORDER = ["fig1", "fig2", "figS1", "fig3", "figS2", "figS3", "fig4", "fig5", "fig6", "fig7", "fig8", "fig9", "fig10"]
 assert sorted(ORDER) == sorted(FIGURES)
 FIGURES = {k: FIGURES[k] for k in ORDER}
-
-from . import statements  # noqa: E402  (the paper's statements about each figure, judged)
-for _fid, _checks in statements.CHECKS.items():
-    FIGURES[_fid].checks = _checks

@@ -89,11 +89,23 @@ def _rule(c) -> str:
     return c.rule + (f" — here: {c.reason}" if c.reason else "")
 
 
+def command_line(out, quick, ids, only, validation) -> str:
+    """The ``springnet figures`` command that ran, with what decides its files (--out, --quick, --only)."""
+    import shlex
+    words = ["springnet", "figures", "--validation", str(validation)]
+    if quick:
+        words.append("--quick")
+    if only is not None:
+        words += ["--only", ",".join(ids)]
+    if Path(out) != Path("figures"):
+        words += ["--out", str(out)]
+    return " ".join(shlex.quote(w) for w in words)
+
+
 def render(ids, checks, quick=False, evidence=None, command=None) -> str:
     """The page; ``command``: the command that ran (default: the full one, into docs/validation.md). It
     holds no wall time nor worker count: the committed page changes only when a result does."""
     if command is None:
-        from . import command_line
         command = command_line("figures", quick, ids, None, "docs/validation.md")
     mode = "coarse grid (`--quick`)" if quick else "full grid"
     n = counts(checks, ids)
