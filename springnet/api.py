@@ -81,10 +81,10 @@ class Model:
     def scene(self, n_modes: int, prescribed: bool = False, bimodal: bool = False):
         """The compiled tip scene (cached per number of modes; ``bimodal``: mode 2 driven too), from the
         disk cache of derived scenes when it holds it (springnet/cache.py)."""
-        from .cache import scene
+        from .afm.scene import cached_scene
         key = ("scene", n_modes, prescribed, bool(bimodal))
         if key not in self._phases:
-            self._phases[key] = scene(self, n_modes, prescribed=prescribed, bimodal=bimodal)
+            self._phases[key] = cached_scene(self, n_modes, prescribed=prescribed, bimodal=bimodal)
         return self._phases[key]
 
     def equations(self, phase="held", numeric=False):

@@ -11,6 +11,10 @@ refuses anything else; an entry that cannot be read or does not match is removed
 on stderr). When the kernel cache cannot be used, nothing is kept. ``SPRINGNET_DERIVED_CACHE=0`` turns the
 cache off. An entry read is touched (its modification time now): entries no run has used for 30 days are
 pruned with the kernels' (springnet/cache_admin.py).
+
+The cache sits below the solver and the tip experiments and imports neither: who reads or stores an entry
+passes the kernel cache folder and how a damaged entry is discarded (solver.compiled's ``usable_cache()``
+and ``damaged``); the scenes' entries are afm.scene.cached_scene's.
 """
 from __future__ import annotations
 
@@ -66,22 +70,9 @@ def key(kind: str, spec, **args) -> str:
     return hashlib.sha256(text.encode()).hexdigest()[:32]
 
 
-def _folder() -> Path | None:
-    """``derived/`` in the kernel cache; None when the kernel cache cannot be used (then nothing is kept:
-    a temporary folder would not outlive the run)."""
-    from .solver.compiled import usable_cache
-    root = usable_cache()
-    return root / "derived" if root is not None else None
-
-
-def _path(kind: str, k: str) -> Path | None:
-    folder = _folder()
-    return folder / f"{kind}_{k}.pkl" if folder is not None else None
-
-
-def _damaged(path, why):
-    from .solver.compiled import damaged
-    damaged(path, why)
+def _path(kind: str, k: str, root: Path | None) -> Path | None:
+    """The entry's file in ``derived/`` of the kernel cache ``root``; None when there is no usable one."""
+    return root / "derived" / f"{kind}_{k}.pkl" if root is not None else None
 
 
 def is_plain(value) -> bool:
@@ -115,11 +106,12 @@ class _PlainUnpickler(pickle.Unpickler):
         raise pickle.UnpicklingError(f"{module}.{name} is not plain data")
 
 
-def load(kind: str, k: str):
-    """The payload stored under ``k``, or None (absent, unreadable, damaged: a damaged entry is removed)."""
+def load(kind: str, k: str, root: Path | None, damaged):
+    """The payload stored under ``k`` in the kernel cache ``root``, or None (absent, unreadable, damaged: a
+    damaged entry is removed by ``damaged(path, why)``; ``root`` None: the kernel cache cannot be used)."""
     if not enabled():
         return None
-    path = _path(kind, k)
+    path = _path(kind, k, root)
     if path is None:
         return None
     try:
@@ -127,7 +119,7 @@ def load(kind: str, k: str):
     except FileNotFoundError:
         return None
     except OSError as err:      # a folder in its place, say: discarded (rebuilt by store)
-        _damaged(path, type(err).__name__)
+        damaged(path, type(err).__name__)
         return None
     try:
         entry = _PlainUnpickler(io.BytesIO(raw)).load()
@@ -135,7 +127,7 @@ def load(kind: str, k: str):
                 and entry.get("format") == FORMAT):
             raise ValueError("not this entry")
     except Exception as err:    # noqa: BLE001 - whatever is wrong with the file, it is rebuilt
-        _damaged(path, type(err).__name__)
+        damaged(path, type(err).__name__)
         return None
     try:
         os.utime(path)          # used now: the cache's pruning keeps it (springnet/cache_admin.py)
@@ -144,47 +136,46 @@ def load(kind: str, k: str):
     return entry["payload"]
 
 
-def store(kind: str, k: str, payload) -> bool:
-    """Write ``payload`` (plain data) under ``k``, atomically; False when it is not plain or cannot be
-    written (the cache is an optimisation: a run never fails for it)."""
-    if not enabled() or not is_plain(payload):
+def store(kind: str, k: str, payload, root: Path | None, damaged) -> bool:
+    """Write ``payload`` (plain data) under ``k`` in the kernel cache ``root``, atomically; False when it is
+    not plain, ``root`` is None or it cannot be written (the cache is an optimisation: a run never fails for
+    it). A file where ``derived/`` should be is discarded by ``damaged(path, why)``."""
+    if not enabled() or not is_plain(payload) or root is None:
         return False
-    folder = _folder()
-    if folder is None:
-        return False
+    folder = root / "derived"
     from .results import atomic_write
     try:
         if os.path.lexists(folder) and not folder.is_dir():
-            _damaged(folder, "not a folder")
+            damaged(folder, "not a folder")
         folder.mkdir(parents=True, exist_ok=True)
         data = pickle.dumps({"format": FORMAT, "kind": kind, "key": k, "payload": payload},
                             protocol=pickle.HIGHEST_PROTOCOL)
-        atomic_write(_path(kind, k), lambda fh: fh.write(data), binary=True)
+        atomic_write(_path(kind, k, root), lambda fh: fh.write(data), binary=True)
         return True
     except (OSError, SpringnetError, pickle.PicklingError):
         return False
 
 
-def scene(model, n_modes: int, prescribed: bool = False, bimodal: bool = False):
-    """``Scene(model, n_modes, prescribed, bimodal)``, from the disk cache when it holds it (then no
-    derivation and no code generation run), else derived and stored."""
-    from .afm.scene import Scene
-    args = {"n_modes": int(n_modes), "prescribed": bool(prescribed), "bimodal": bool(bimodal)}
-    to_cache = getattr(Scene, "to_cache", None)
-    if not enabled() or to_cache is None:
-        return Scene(model, n_modes, prescribed=prescribed, bimodal=bimodal)
-    k = key("scene", model.spec, **args)
-    data = load("scene", k)
+def derived(kind: str, spec, args: dict, build, restore, root: Path | None, damaged):
+    """What ``build()`` derives for the model ``spec`` with the arguments ``args``, from the disk cache when
+    it holds its entry (``restore(data)`` rebuilds it from the entry's plain data; then no derivation and
+    no code generation run), else built and stored (its ``to_cache()``: plain data, or None to keep
+    nothing). ``root``: the kernel cache (None when it cannot be used), ``damaged(path, why)``: discards a
+    damaged entry and says so. An entry that does not fit this code (``restore`` fails) is rebuilt."""
+    if not enabled():
+        return build()
+    k = key(kind, spec, **args)
+    data = load(kind, k, root, damaged)
     if data is not None:
         try:
-            return Scene.from_cache(model, data, args)
+            return restore(data)
         except Exception as err:    # noqa: BLE001 - an entry that does not fit this code: rebuilt
-            _damaged(_path("scene", k), type(err).__name__)
-    sc = Scene(model, n_modes, prescribed=prescribed, bimodal=bimodal)
+            damaged(_path(kind, k, root), type(err).__name__)
+    made = build()
     try:
-        data = sc.to_cache()
-    except Exception:           # noqa: BLE001 - the cache never fails a run: this scene is not kept
+        data = made.to_cache()
+    except Exception:           # noqa: BLE001 - the cache never fails a run: this one is not kept
         data = None
     if data is not None:
-        store("scene", k, data)
-    return sc
+        store(kind, k, data, root, damaged)
+    return made

@@ -335,6 +335,18 @@ class Scene:
         return self.__dict__[name]
 
 
+def cached_scene(model, n_modes: int, prescribed: bool = False, bimodal: bool = False) -> Scene:
+    """``Scene(model, n_modes, prescribed, bimodal)``, from the disk cache of derived scenes when it holds
+    it (springnet/cache.py: then no derivation and no code generation run), else derived and stored."""
+    from .. import cache
+    from ..solver.compiled import damaged, usable_cache
+    args = {"n_modes": int(n_modes), "prescribed": bool(prescribed), "bimodal": bool(bimodal)}
+    root = usable_cache() if cache.enabled() else None      # (the kernel cache is not probed when off)
+    return cache.derived("scene", model.spec, args,
+                         lambda: Scene(model, n_modes, prescribed=prescribed, bimodal=bimodal),
+                         lambda data: Scene.from_cache(model, data, args), root, damaged)
+
+
 def _surface_rate(sysm):
     """d(x_probe)/dt in the free phase, as an expression in the states (and z if implicit)."""
     probe = sysm.network.probe

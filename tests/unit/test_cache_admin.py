@@ -82,12 +82,13 @@ def test_unused_entries_are_pruned_once_a_day_and_said(cache, capsys, monkeypatc
 def test_a_derived_scene_read_is_used(cache, monkeypatch):
     """Reading a derived entry marks it used: pruning keeps what runs read."""
     from springnet import cache as derived
+    from springnet.solver.compiled import damaged, usable_cache
     k = "b" * 32
-    assert derived.store("scene", k, {"a": 1})
+    assert derived.store("scene", k, {"a": 1}, usable_cache(), damaged)
     path = cache["folder"] / "derived" / f"scene_{k}.pkl"
     t = time.time() - 2 * cache_admin.UNUSED_DAYS * DAY
     os.utime(path, (t, t))
-    assert derived.load("scene", k) == {"a": 1}
+    assert derived.load("scene", k, usable_cache(), damaged) == {"a": 1}
     assert time.time() - path.stat().st_mtime < 60
     cache_admin.prune(cache["folder"])
     assert path.exists()

@@ -1,4 +1,4 @@
-"""The disk cache of derived tip scenes (springnet/cache.py, Scene.to_cache / from_cache): a scene from
+"""The disk cache of derived tip scenes (springnet/cache.py, afm.scene.cached_scene, Scene.to_cache / from_cache): a scene from
 the cache is the derived one (same generated source, phases, parameter layout and functions); entries
 are keyed by the model's content, the scene's arguments and springnet's source; a damaged entry is
 removed and rebuilt; only plain data is read back."""
@@ -10,7 +10,8 @@ import pytest
 
 import springnet
 from springnet import cache
-from springnet.afm.scene import Scene
+from springnet.afm.scene import Scene, cached_scene
+from springnet.solver.compiled import damaged, usable_cache
 
 
 @pytest.fixture()
@@ -46,9 +47,9 @@ def _same(a: Scene, b: Scene):
                                                          ("dmt_garcia", 2, False)])
 def test_a_cached_scene_is_the_derived_one(cache_dir, preset, n_modes, prescribed):
     fresh = Scene(springnet.load(preset), n_modes, prescribed=prescribed)
-    first = cache.scene(springnet.load(preset), n_modes, prescribed=prescribed)     # derived, stored
+    first = cached_scene(springnet.load(preset), n_modes, prescribed=prescribed)     # derived, stored
     assert "_symbolic" not in vars(first) and len(list(cache_dir.glob("scene_*.pkl"))) == 1
-    again = cache.scene(springnet.load(preset), n_modes, prescribed=prescribed)     # from the disk
+    again = cached_scene(springnet.load(preset), n_modes, prescribed=prescribed)     # from the disk
     assert "_symbolic" in vars(again) and "_exprs" not in vars(again)
     _same(fresh, again)
     # the symbolic attributes (only the derivation reads them) are derived again on first use
@@ -64,26 +65,26 @@ def test_the_key_is_the_models_content_and_the_scenes_arguments(cache_dir):
     other = springnet.load("sls", set={"k_e": "8 N/m"})
     assert cache.key("scene", other.spec, n_modes=1, prescribed=False, bimodal=False) not in keys
     assert cache.key("scene", springnet.load("sls").spec, n_modes=1, prescribed=False, bimodal=False) in keys
-    cache.scene(other, 1)
-    s = cache.scene(springnet.load("sls", set={"k_e": "8 N/m"}), 1)
+    cached_scene(other, 1)
+    s = cached_scene(springnet.load("sls", set={"k_e": "8 N/m"}), 1)
     assert "_symbolic" in vars(s)
     _same(s, Scene(springnet.load("sls", set={"k_e": "8 N/m"}), 1))
 
 
 def test_a_damaged_entry_is_removed_and_rebuilt(cache_dir):
-    cache.scene(springnet.load("sls"), 1)
+    cached_scene(springnet.load("sls"), 1)
     (entry,) = cache_dir.glob("scene_*.pkl")
     for damage in (b"", entry.read_bytes()[:100], b"not a pickle at all",
                    pickle.dumps({"format": cache.FORMAT, "kind": "scene", "key": "another", "payload": {}})):
         entry.write_bytes(damage)
-        s = cache.scene(springnet.load("sls"), 1)
+        s = cached_scene(springnet.load("sls"), 1)
         assert "_symbolic" not in vars(s)                     # derived again ...
         assert entry.exists() and entry.read_bytes() != damage  # ... and stored again
-        _same(s, cache.scene(springnet.load("sls"), 1))
+        _same(s, cached_scene(springnet.load("sls"), 1))
     # a well-formed entry that no longer fits the code (a missing attribute) is rebuilt as well
     k = entry.stem.split("_", 1)[1]
-    cache.store("scene", k, {"attrs": {"phases": {}}, "dropped": []})
-    s = cache.scene(springnet.load("sls"), 1)
+    cache.store("scene", k, {"attrs": {"phases": {}}, "dropped": []}, usable_cache(), damaged)
+    s = cached_scene(springnet.load("sls"), 1)
     assert "_symbolic" not in vars(s) and s.source
 
 
@@ -92,7 +93,7 @@ class NotPlain:
 
 
 def test_only_plain_data_is_read_back(cache_dir):
-    assert not cache.is_plain(NotPlain()) and not cache.store("scene", "x" * 32, {"a": NotPlain()})
+    assert not cache.is_plain(NotPlain()) and not cache.store("scene", "x" * 32, {"a": NotPlain()}, usable_cache(), damaged)
     assert cache.is_plain({"a": [1, 2.5, "s", None, (True,)], "b": np.zeros((2, 3)), 3: np.float64(1)})
     raw = pickle.dumps({"format": cache.FORMAT, "kind": "scene", "key": "k", "payload": NotPlain()})
     with pytest.raises(pickle.UnpicklingError):
@@ -100,13 +101,13 @@ def test_only_plain_data_is_read_back(cache_dir):
     path = cache_dir / "scene_k.pkl"
     path.parent.mkdir(parents=True)
     path.write_bytes(raw)
-    assert cache.load("scene", "k") is None and not path.exists()
+    assert cache.load("scene", "k", usable_cache(), damaged) is None and not path.exists()
 
 
 def test_the_cache_can_be_turned_off(cache_dir, monkeypatch):
     monkeypatch.setenv("SPRINGNET_DERIVED_CACHE", "0")
-    cache.scene(springnet.load("sls"), 1)
-    s = cache.scene(springnet.load("sls"), 1)
+    cached_scene(springnet.load("sls"), 1)
+    s = cached_scene(springnet.load("sls"), 1)
     assert "_symbolic" not in vars(s) and not cache_dir.exists()
 
 
