@@ -8,17 +8,17 @@
 from __future__ import annotations
 
 import copy
-import hashlib
-import json
 import time
 from pathlib import Path
 
 import numpy as np
 
-from .errors import SpringnetError, did_you_mean, location
-from .io.loader import LineDict, locate, mark_origin, shorten, where
-from .io.loader import plain as _plain
-from .io.model import ModelSpec, load_spec, spec_from_data, spec_from_text
+from .errors import SpringnetError
+from .io.loader import LineDict, locate
+# the overrides and the digest of a run live below the experiments (a sweep, a fit and the figures use
+# them too); their names stay importable from here
+from .io.model import (ModelSpec, apply_overrides, load_spec, override_label, spec_digest,  # noqa: F401
+                       spec_from_data, spec_from_text)
 from .network.graph import build_network
 from .equations.derive import derive
 from .equations.codegen import compile_phase
@@ -464,71 +464,6 @@ def _summary_parameters(params: dict, summary: dict) -> dict:
     if "vary" in out and isinstance(summary.get("vary"), dict):
         out["vary"] = summary["vary"]
     return out
-
-
-def spec_digest(spec: ModelSpec, **extra) -> str:
-    """A digest of what a run's results depend on: the model (name, probe, parameters, elements, static
-    law), the springnet version and ``extra`` (e.g. the experiment block and the --set overrides)."""
-    from . import __version__
-    data = {"springnet": __version__, "model": spec.name, "probe": spec.probe, "parameters": spec.parameters,
-            "elements": [(e.type, e.a, e.b, e.raw) for e in spec.elements], "tip_force": spec.tip_force, **extra}
-    return hashlib.sha256(json.dumps(_plain(data), sort_keys=True, default=str).encode()).hexdigest()
-
-
-# -- loading ---------------------------------------------------------------
-def apply_overrides(spec: ModelSpec, overrides, source: str = "--set") -> ModelSpec:
-    """``--set`` style overrides: a parameter name, or ``experiment.key[.sub]``. Each value keeps where it came
-    from (``--set NAME=VALUE``, ``source`` naming the option), so that a message about it names that, not the
-    model file."""
-    if not overrides:
-        return spec
-    items = overrides.items() if isinstance(overrides, dict) else overrides
-    for name, value in items:
-        name = str(name).strip()
-        label = override_label(source, name, value)
-        if name.startswith("experiment."):
-            path = name.split(".")[1:]
-            if spec.experiment is None:
-                raise SpringnetError(f"the model {shorten(spec.file, 60)} has no experiment: block", file=label)
-            if not isinstance(spec.experiment, dict):
-                raise SpringnetError(f"the experiment: of {shorten(spec.experiment_file, 60)} is not a mapping",
-                                     file=label)
-            spec.experiment = copy.deepcopy(spec.experiment)
-            node = spec.experiment
-            for key in path[:-1]:
-                if key not in node or node[key] is None:
-                    node[key] = mark_origin(LineDict(), label)
-                    if isinstance(node, LineDict):
-                        node.origins[key] = (label, None)
-                if not isinstance(node[key], dict):
-                    at = location(**where(node, key, spec.experiment_file))
-                    raise SpringnetError(f"'{shorten(key)}' is not a mapping (at {at})", file=label)
-                node = node[key]
-            node[path[-1]] = mark_origin(value, label)
-            if isinstance(node, LineDict):
-                node.origins[path[-1]] = (label, None)
-        elif name in spec.parameters:
-            spec.parameters[name] = value
-            spec.parameter_lines[name] = (label, None)
-        else:
-            raise SpringnetError(f"unknown parameter '{shorten(name)}'" + did_you_mean(name, spec.parameters)
-                                 + f" (the parameters of {shorten(spec.file, 60)}: "
-                                 f"{shorten(', '.join(spec.parameters) or 'none')}; experiment keys as experiment.KEY)",
-                                 file=label)
-    return spec
-
-
-def override_label(source: str, name: str, value) -> str:
-    """How a message names an override: ``--set experiment.duration=3us`` (the value as YAML text, shortened)."""
-    def text(v):
-        if isinstance(v, dict):
-            return "{" + ", ".join(f"{k}: {text(x)}" for k, x in v.items()) + "}"
-        if isinstance(v, (list, tuple)):
-            return "[" + ", ".join(text(x) for x in v) + "]"
-        if isinstance(v, bool):
-            return "true" if v else "false"
-        return "" if v is None else shorten(v, 40)
-    return f"{source} {shorten(name, 40)}={shorten(text(value), 40)}"
 
 
 def load(name_or_path, set=None) -> Model:  # noqa: A002 - 'set' mirrors --set

@@ -24,6 +24,7 @@ from ..afm.setpoint import secant_slope
 from ..errors import SpringnetError, did_you_mean, location
 from ..io.loader import LineDict, kind_of, shorten, where
 from ..io.loader import plain as _plain
+from ..io.model import apply_overrides, spec_digest
 from ..io.units import implausible, quantity
 from ..network.graph import build_network
 from ..results import Result, _jsonable, atomic_write, make_folder, os_cause, with_warnings
@@ -130,7 +131,9 @@ class Sweep(Experiment):
             make_folder(store_dir)
             results = _stored_points(store_dir, tasks)
         resumed = len(results)
-        payload = (model.spec, base, file, bool(p["curves"]), str(store_dir) if store_dir else None, targets)
+        # the model's class builds a point's model (the sweep is handed it: it does not import the API)
+        payload = (model.spec, base, file, bool(p["curves"]), str(store_dir) if store_dir else None, targets,
+                   type(model))
         # a chain keeps its finished points: they seed the continuation exactly as in an uninterrupted run
         chains = [c for c in _chains([(i, g, k, points[i], results.get(i)) for i, g, k in tasks])
                   if any(item[4] is None for item in c)]
@@ -260,7 +263,6 @@ class Sweep(Experiment):
         except SpringnetError as err:
             raise err.located(file=file, line=line) from None
         if where == "parameters" and model.network is not None:
-            from ..api import apply_overrides
             try:
                 build_network(apply_overrides(model.spec.copy(), {name: value}, source="sweep vary"))
             except SpringnetError as err:
@@ -364,7 +366,6 @@ def _note_base(base, btype, file):
 def _point_key(spec, base, given, axes):
     """A point's store key: the model, the base block, the point's values and the whole grid (a point of
     another sweep is never mixed in)."""
-    from ..api import spec_digest
     return spec_digest(spec, base=base, given=given, vary=axes)[:12]
 
 
@@ -445,7 +446,7 @@ def run_chain(payload, chain, cache=None, on_point=None, budget=None):
     A point whose run fails (SpringnetError) is returned marked failed, not stored, and the chain goes on.
     ``budget``: the sweep's whole budget (each point runs on a part of it; once it is spent, the points left
     are returned failed, not run), or None (each point its own run's budget)."""
-    spec, base, file, keep_curve, store, targets = payload
+    spec, base, file, keep_curve, store, targets, make_model = payload
     cache = _WORKER_CACHE if cache is None else cache
     sweep = Sweep()
     out = []
@@ -466,7 +467,7 @@ def run_chain(payload, chain, cache=None, on_point=None, budget=None):
                 on_point(i, key, res)
             continue
         try:
-            res = _run_point(spec, exp_raw, given, targets, file, keep_curve, cache, run,
+            res = _run_point(spec, exp_raw, given, targets, file, keep_curve, cache, run, make_model,
                              budget=budget.part() if budget is not None else None)
         except SpringnetError as err:
             res = _failed_point(given, err, exp_raw["type"])
@@ -481,15 +482,15 @@ def run_chain(payload, chain, cache=None, on_point=None, budget=None):
     return out
 
 
-def _run_point(spec, exp_raw, given, targets, file, keep_curve, cache, run, budget=None):
-    """One point's row (and state, curve); ``budget``: its part of the sweep's whole budget, or None (the
-    run's own)."""
-    from ..api import Model, apply_overrides
+def _run_point(spec, exp_raw, given, targets, file, keep_curve, cache, run, make_model, budget=None):
+    """One point's row (and state, curve); ``make_model(spec)``: a model of a spec (springnet.api.Model, for
+    a point that sets model parameters and is not in ``cache``); ``budget``: its part of the sweep's whole
+    budget, or None (the run's own)."""
     params = {targets[k][1]: v for k, v in given.items() if targets[k][0] == "parameters"}
     mkey = (spec.name, json.dumps(_plain(spec.parameters), sort_keys=True, default=str),
             tuple(sorted((k, str(v)) for k, v in params.items())))
     if mkey not in cache:
-        cache[mkey] = Model(apply_overrides(spec.copy(), params, source="sweep vary")) if params else Model(spec)
+        cache[mkey] = make_model(apply_overrides(spec.copy(), params, source="sweep vary") if params else spec)
     model = cache[mkey]
     if exp_raw["type"] == "ramp":
         return _ramp_point(model, exp_raw, given, file, keep_curve, budget)

@@ -196,7 +196,7 @@ def _chain(job):
     cache = {(spec.name, json.dumps(_plain(spec.parameters), sort_keys=True, default=str), ()): model}
     chain = [(i, {"setpoint": sp}, "", f"setpoint = {sp:g}", None)
              for i, sp in enumerate(sorted(job.setpoints, reverse=True))]
-    out = run_chain((spec, base, str(scene_path(job.scene)), False, None, targets), chain, cache)
+    out = run_chain((spec, base, str(scene_path(job.scene)), False, None, targets, type(model)), chain, cache)
     rows = [{k: res["row"].get(k) for k in ROW_KEYS if k in res["row"]} for _i, _k, res in out]
     rows.sort(key=lambda row: row.get("setpoint_target", 0.0))
     return {"rows": rows, "f0": dict(job.given).get("f0")}

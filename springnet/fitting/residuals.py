@@ -137,7 +137,7 @@ def run_sweep_rows(spec, entry, values, rows, guesses=None):
     process keeps the compiled scene of the last few parameter vectors, so the rows of one vector that
     run in the same process compile it once."""
     import json
-    from ..api import apply_overrides
+    from ..api import Model, apply_overrides
     from ..experiments.sweep import Sweep, _failed_point, _run_point
     sweep = Sweep()
     s = apply_overrides(spec.copy(), {k: float(v) for k, v in values.items()}, source="fit value")
@@ -166,7 +166,7 @@ def run_sweep_rows(spec, entry, values, rows, guesses=None):
                 res = _run_from(s, sweep, entry, given, targets, models, run, guesses[i])
             else:
                 res = _run_point(s, sweep._experiment_for(entry.base, given, targets), given, targets, entry.label,
-                                 False, models, run)
+                                 False, models, run, Model)
         except SpringnetError as err:
             res = _failed_point(given, err)
         row = res["row"]

@@ -2,14 +2,17 @@
 from __future__ import annotations
 
 import copy
+import hashlib
+import json
 import os
 from dataclasses import dataclass, field
 from pathlib import Path
 
-from ..errors import SpringnetError, did_you_mean, unknown_key
+from ..errors import SpringnetError, did_you_mean, location, unknown_key
 from ..network.static import LAWS, PARAMETERS, range_problem
-from .loader import (LineDict, LineList, check_keys, expect_text, kind_of, load_yaml_file, load_yaml_text, shorten,
-                     written_bool, yaml_bool_note)
+from .loader import (LineDict, LineList, check_keys, expect_text, kind_of, load_yaml_file, load_yaml_text, mark_origin,
+                     shorten, where, written_bool, yaml_bool_note)
+from .loader import plain as _plain
 
 TOP_KEYS = {     # the keys of a model or scene file, with what the docs and the JSON schema say of each
     "name": "the model's name (default: the file name without .yaml)",
@@ -372,3 +375,68 @@ def _to_linedict(obj):
     if isinstance(obj, (list, tuple)):
         return LineList(_to_linedict(v) for v in obj)
     return obj
+
+
+# -- what a run changes and depends on (the API, the command line, sweeps, fits and figures) ---------------
+def spec_digest(spec: ModelSpec, **extra) -> str:
+    """A digest of what a run's results depend on: the model (name, probe, parameters, elements, static
+    law), the springnet version and ``extra`` (e.g. the experiment block and the --set overrides)."""
+    from .. import __version__
+    data = {"springnet": __version__, "model": spec.name, "probe": spec.probe, "parameters": spec.parameters,
+            "elements": [(e.type, e.a, e.b, e.raw) for e in spec.elements], "tip_force": spec.tip_force, **extra}
+    return hashlib.sha256(json.dumps(_plain(data), sort_keys=True, default=str).encode()).hexdigest()
+
+
+def apply_overrides(spec: ModelSpec, overrides, source: str = "--set") -> ModelSpec:
+    """``--set`` style overrides: a parameter name, or ``experiment.key[.sub]``. Each value keeps where it came
+    from (``--set NAME=VALUE``, ``source`` naming the option), so that a message about it names that, not the
+    model file."""
+    if not overrides:
+        return spec
+    items = overrides.items() if isinstance(overrides, dict) else overrides
+    for name, value in items:
+        name = str(name).strip()
+        label = override_label(source, name, value)
+        if name.startswith("experiment."):
+            path = name.split(".")[1:]
+            if spec.experiment is None:
+                raise SpringnetError(f"the model {shorten(spec.file, 60)} has no experiment: block", file=label)
+            if not isinstance(spec.experiment, dict):
+                raise SpringnetError(f"the experiment: of {shorten(spec.experiment_file, 60)} is not a mapping",
+                                     file=label)
+            spec.experiment = copy.deepcopy(spec.experiment)
+            node = spec.experiment
+            for key in path[:-1]:
+                if key not in node or node[key] is None:
+                    node[key] = mark_origin(LineDict(), label)
+                    if isinstance(node, LineDict):
+                        node.origins[key] = (label, None)
+                if not isinstance(node[key], dict):
+                    at = location(**where(node, key, spec.experiment_file))
+                    raise SpringnetError(f"'{shorten(key)}' is not a mapping (at {at})", file=label)
+                node = node[key]
+            node[path[-1]] = mark_origin(value, label)
+            if isinstance(node, LineDict):
+                node.origins[path[-1]] = (label, None)
+        elif name in spec.parameters:
+            spec.parameters[name] = value
+            spec.parameter_lines[name] = (label, None)
+        else:
+            raise SpringnetError(f"unknown parameter '{shorten(name)}'" + did_you_mean(name, spec.parameters)
+                                 + f" (the parameters of {shorten(spec.file, 60)}: "
+                                 f"{shorten(', '.join(spec.parameters) or 'none')}; experiment keys as experiment.KEY)",
+                                 file=label)
+    return spec
+
+
+def override_label(source: str, name: str, value) -> str:
+    """How a message names an override: ``--set experiment.duration=3us`` (the value as YAML text, shortened)."""
+    def text(v):
+        if isinstance(v, dict):
+            return "{" + ", ".join(f"{k}: {text(x)}" for k, x in v.items()) + "}"
+        if isinstance(v, (list, tuple)):
+            return "[" + ", ".join(text(x) for x in v) + "]"
+        if isinstance(v, bool):
+            return "true" if v else "false"
+        return "" if v is None else shorten(v, 40)
+    return f"{source} {shorten(name, 40)}={shorten(text(value), 40)}"
