@@ -14,6 +14,37 @@ import time
 
 from .methods import DOP853, EXP, METHOD_NAMES, RADAU
 
+# The first-run compile cost of each compiled part: CPU seconds of one core (the wait on an idle core;
+# longer when the cores are shared), each measured in a fresh process with an empty kernel cache by
+# benchmarks/compile_cost.py. The integrators and the generic sample are compiled by ``pip install``'s
+# build step (or ``springnet warmup``, or on first use); a generated sample on its model's first run. The
+# compile notice and springnet warmup's estimate are computed from it; README.md and docs/format.md quote
+# it (compile_cost_table; tests/solver/test_kernel_cache.py).
+COMPILE_SECONDS = {"generic": 16.6, "DOP853": 26.5, "ExpDOP853": 41.3, "Radau": 50.1, "generated C": 0.6,
+                   "generated": 18.1}
+KERNEL_KINDS = {"generic": "the generic sample (every linear network, both static laws)",
+                "DOP853": "the DOP853 integrator",
+                "ExpDOP853": "the ExpDOP853 integrator (stiff linear networks)",
+                "Radau": "the Radau IIA integrator (stiff networks)",
+                "generated C": "a nonlinear network's or a custom law's equations, as C (measured on snls)",
+                "generated": "the same without a C compiler, with numba"}
+BUILT = ("generic", "DOP853", "ExpDOP853", "Radau")      # compiled once per machine (pip install's build step)
+
+
+def compile_seconds(kind: str) -> int:
+    """The measured first-run compile time of a compiled part (COMPILE_SECONDS), in whole seconds."""
+    return int(COMPILE_SECONDS[kind] + 0.5)
+
+
+def compile_cost_table() -> str:
+    """COMPILE_SECONDS as the markdown table README.md and docs/format.md quote."""
+    rows = ["| compiled part | when | compile time |", "|---|---|---|"]
+    for kind in COMPILE_SECONDS:
+        when = "once per machine (pip install)" if kind in BUILT else "its model's first run"
+        rows.append(f"| {KERNEL_KINDS[kind]} | {when} | {compile_seconds(kind)} s |")
+    return "\n".join(rows) + "\n"
+
+
 _LOADED = {}
 
 
@@ -41,7 +72,6 @@ def integrator(method: str) -> dict:
     """{'advance', 'refine'} of ``method`` (DOP853, ExpDOP853 or Radau), compiled or loaded."""
     if method not in _LOADED:
         from .. import progress
-        from .compiled import compile_seconds
         k = _make(method)
         if not is_compiled(k["advance"]):
             progress.say(f"compiling the {METHOD_NAMES[method]} integrator (once per machine, ~{compile_seconds(method)} s; "

@@ -42,7 +42,7 @@ def warm(group: str) -> float:
 
 def cpu_seconds(parts) -> int:
     """The measured compile cost of ``parts`` (solver.compiled.COMPILE_SECONDS)."""
-    from .compiled import COMPILE_SECONDS
+    from .kernels import COMPILE_SECONDS
     return int(sum(COMPILE_SECONDS[p] for p in parts) + 0.5)
 
 
@@ -89,8 +89,5 @@ def main(argv=None) -> int:
     return 0
 
 
-if __name__ == "__main__":
-    if sys.argv[1:2] == ["--group"]:
-        sys.exit(main())
-    from ..cli import main as cli                # the command's signal handling and exit statuses
-    sys.exit(cli(["warmup"] + sys.argv[1:]))
+if __name__ == "__main__":       # the compiling children (--group); the command is ``springnet warmup``
+    sys.exit(main())
