@@ -252,7 +252,7 @@ def goal_verlet(ctx):
             ctx.log(f"  {name}: no peer kernel ({pv.why_not})")
             continue
         methods = {"default": {}, "DOP853": {"method": "DOP853"}, "ExpDOP853": {"method": "ExpDOP853"}}
-        if sc.model.network is not None and __import__("springnet.solver.generic_kernel", fromlist=["x"]).linear_data(sc.model) is None:
+        if sc.model.network is not None and __import__("springnet.solver.generic_data", fromlist=["x"]).linear_data(sc.model) is None:
             methods.pop("ExpDOP853")
         cpu = {(k, rt): [] for k in methods for rt in VERLET_RTOLS}
         wall = {(k, rt): [] for k in methods for rt in VERLET_RTOLS}

@@ -1,12 +1,14 @@
 """Helpers of the whole suite, importable from every test folder as ``helpers`` (tests/conftest.py puts
-tests/ on sys.path): a springnet command run in-process (``run_cli``) and a pointwise closeness assertion
-with an array tolerance (``assert_close_pointwise``). The folders' own helper modules (``robust_helpers``,
-``fuzz_helpers``, ...) build on these."""
+tests/ on sys.path): a springnet command run in-process (``run_cli``), a pointwise closeness assertion
+with an array tolerance (``assert_close_pointwise``) and a copy of the package without its compiled
+kernels (``package_copy``). The folders' own helper modules (``robust_helpers``, ``fuzz_helpers``, ...)
+build on these."""
 from __future__ import annotations
 
 import contextlib
 import io
 import os
+import shutil
 import time
 import traceback
 import warnings
@@ -89,3 +91,24 @@ def assert_close_pointwise(actual, expected, rtol, atol, what=""):
         raise AssertionError(
             f"{what}: {bad.sum()}/{bad.size} points off; first at index {i[0]}: got "
             f"{actual[i[0]]!r}, expected {expected[i[0]]!r}; worst relative error {rel.max():.3g}")
+
+
+PACKAGE = Path(__file__).resolve().parents[1] / "springnet"
+
+
+def package_copy(dst, kernels="empty") -> dict:
+    """A copy of the springnet package in the folder ``dst`` (``dst``/springnet: its files, none of its
+    ``__pycache__`` folders, so none of the integrators the package's cache holds) and the environment
+    that runs it (PYTHONPATH=``dst``, NUMBA_DISABLE_JIT unset): a fresh install's kernels, for a process
+    that must compile them. ``kernels`` "empty": the package can hold its kernels (an editable install
+    before ``springnet warmup``); "unwritable": it cannot (a file where springnet/solver/__pycache__
+    would be, as a system-wide install's folder that the user cannot write)."""
+    dst = Path(dst)
+    shutil.copytree(PACKAGE, dst / "springnet", ignore=shutil.ignore_patterns("__pycache__"))
+    if kernels == "unwritable":
+        (dst / "springnet" / "solver" / "__pycache__").write_text("not a folder: the package cannot be written")
+    elif kernels != "empty":
+        raise ValueError(kernels)
+    env = {k: v for k, v in os.environ.items() if k != "NUMBA_DISABLE_JIT"}
+    env["PYTHONPATH"] = str(dst)
+    return env

@@ -3,20 +3,27 @@ kernel-cache states, output-folder states and figure options that name files, ea
 springnet.cli.main with the harness of fuzz_helpers.py and judged by its contract (a success or one clear
 error; never a traceback, exit 3 or a hang), with the invariants of each class on top:
 
-* an unusable cache: a run that compiles nothing says nothing and leaves no temporary folder; warmup refuses;
-* a damaged cache: the tapping run succeeds, at most one `warning:` line, no code run from a pickle;
+* an unusable cache: a run that compiles nothing says nothing and leaves no temporary folder; warmup, whose
+  kernels the package holds, succeeds and says nothing about it either (that warmup refuses such a cache
+  where the package cannot hold the kernels: tests/solver/test_kernel_cache.py);
+* a damaged cache: the tapping run succeeds, at most one `warning:` line, no code run from a pickle -- a
+  nonlinear network's equations compiled by numba (module, numba's files) or as a C library (run in a
+  process of its own: a library that crashes the process when loaded must not take the session along);
 * an output folder: what is not springnet's is never removed (also with --force), a rerun takes it over;
 * figures: an --only naming nothing, a --validation that is a run's file or cannot be written: refused first.
 
-The cases that make springnet compile a kernel again (a damaged module or numba file: a compile each) are
-`slow`; the rest take a few seconds in all (the kernel is copied from the session's cache, not compiled)."""
+The cases that make numba compile the equations again (a damaged module or numba file: a compile each) are
+`slow`; the rest take a few seconds in all (the kernel is copied from the session's cache, not compiled; a
+C library is compiled again in a fraction of a second)."""
 from __future__ import annotations
 
 import json
 import os
 import pickle
 import shutil
+import subprocess
 import sys
+import time
 from pathlib import Path
 
 import pytest
@@ -24,7 +31,7 @@ import pytest
 import fuzz_helpers as fh
 
 sys.path.insert(0, str(fh.REPO / "tests" / "solver"))
-from kernel_cache_helpers import seed, tapping_scene, truncate_all  # noqa: E402
+from kernel_cache_helpers import NUMBA, entry_files, seed, tapping_scene, truncate_all  # noqa: E402
 
 pytestmark = pytest.mark.fuzz
 
@@ -40,12 +47,24 @@ def _record(label, o, tmp_path, text=None, path=None, outdir=None):
 @pytest.fixture()
 def fresh_compiled(monkeypatch):
     """This process's memory of kernels and caches forgotten, so that a case reads the cache's files."""
-    from springnet.solver import compiled
+    from springnet import cachedir
+    from springnet.solver import compiled, csample, kernel_api
     monkeypatch.setattr(compiled, "_MODULES", {})
+    monkeypatch.setattr(kernel_api, "_ENTRY", {})          # (the entry points compiled or loaded, by sample)
     monkeypatch.setattr(compiled, "_LOADED", set())
-    monkeypatch.setattr(compiled, "_FALLBACK", {})
-    monkeypatch.setattr(compiled, "_DAMAGE_SAID", [])
+    monkeypatch.setattr(csample, "_LOADED", {})
+    monkeypatch.setattr(csample, "_SAID", [])
+    monkeypatch.setattr(cachedir, "_FALLBACK", {})
+    monkeypatch.setattr(cachedir, "_DAMAGE_SAID", [])
     return compiled
+
+
+@pytest.fixture(scope="module")
+def kernels_ready():
+    """The package's kernels compiled (or loaded: they usually are), so that a warmup case has nothing to
+    compile and stays within the case's time bound."""
+    from springnet.solver import kernels
+    kernels.compile_all()
 
 
 # ------------------------------------------------------------------ hostile SPRINGNET_CACHE values
@@ -89,7 +108,8 @@ HOSTILE = ["a file", "inside a file", "/dev/null", "inside /dev/null", "a broken
 
 
 @pytest.mark.parametrize("name", HOSTILE)
-def test_hostile_cache_value(name, tmp_path, monkeypatch, fresh_compiled):
+def test_hostile_cache_value(name, tmp_path, monkeypatch, fresh_compiled, kernels_ready):
+    from springnet import cachedir
     case = tmp_path / "case"
     case.mkdir()
     tmpdir = tmp_path / "tmp"
@@ -107,14 +127,13 @@ def test_hostile_cache_value(name, tmp_path, monkeypatch, fresh_compiled):
     assert _record(f"SPRINGNET_CACHE: {name}", o, tmp_path, RELAXATION, scene) == "success"
     assert o.stderr == "", f"a run that compiles nothing warned about the cache:\n{o.describe()}"
     assert not list(tmpdir.glob("springnet-cache-*")), "a temporary kernel folder was made for nothing"
-    assert (fresh_compiled.usable_cache() is not None) == usable, (name, fresh_compiled.cache_problem(
-        fresh_compiled.configured_cache()))
+    assert (cachedir.usable_cache() is not None) == usable, (name, cachedir.cache_problem(
+        cachedir.configured_cache()))
     if not usable:
         w = fh.run_cli(["warmup"], cwd=case)
-        assert _record(f"warmup, SPRINGNET_CACHE: {name}", w, tmp_path) == "clean error", w.describe()
-        line = w.stderr.splitlines()[-1]
-        assert "the kernel cache" in line and "cannot be used (" in line and "SPRINGNET_CACHE" in line, line
-        assert "File exists" not in line and "only loads them" not in w.stdout, w.describe()
+        assert _record(f"warmup, SPRINGNET_CACHE: {name}", w, tmp_path) == "success", w.describe()
+        assert w.stderr == "" and w.stdout.startswith("nothing to compile"), w.describe()
+        assert not list(tmpdir.glob("springnet-cache-*")), "a temporary kernel folder was made for nothing"
 
 
 # ------------------------------------------------------------------ damaged kernel-cache states
@@ -181,6 +200,11 @@ DAMAGES = {
     "module truncated": (lambda c, m, n, d: m.write_bytes(m.read_bytes()[:500]), True),
     "module is a folder": (lambda c, m, n, d: _folder_for(m), True),
     "numba index truncated": (lambda c, m, n, d: _each([f for f in n if f.suffix == ".nbi"], _halve), True),
+    "entry points' numba index truncated": (lambda c, m, n, d: _each([f for f in entry_files(m) if f.suffix == ".nbi"],
+                                                                      _halve), True),
+    # the module's own numba files are not read while its entry points' are cached (which hold its code)
+    "module's numba files truncated": (lambda c, m, n, d: _each([f for f in n if f.name.startswith(m.stem)], _halve),
+                                       False),
     "numba object code garbage": (lambda c, m, n, d: _each([f for f in n if f.suffix == ".nbc"],
                                                            lambda f: f.write_bytes(b"\x80\x04 not numba's")), True),
     "__pycache__ is a file": (lambda c, m, n, d: _file_for(c / "__pycache__"), True),
@@ -189,26 +213,30 @@ DAMAGES = {
 
 
 def _damage(name, cache: Path):
-    """Apply the damage ``name``; returns whether springnet must say so (a warning line)."""
+    """Apply the damage ``name``; returns whether springnet must say so (a warning line). The numba files
+    handed to a damage: the module's, then its entry points' (solver.kernel_api)."""
     module = _module(cache)
     damage, says = DAMAGES[name]
-    damage(cache, module, sorted((cache / "__pycache__").glob(module.stem + ".*")),
+    damage(cache, module, sorted((cache / "__pycache__").glob(module.stem + ".*")) + entry_files(module),
            sorted((cache / "derived").glob("*.pkl")))
     return says
 
 
 CHEAP = ["lock garbage", "lock is a folder", "stray temporaries", "derived entries truncated",
          "derived entries are folders", "derived folder is a file", "derived entry runs code",
-         "derived entry of another key"]
-RECOMPILE = ["module truncated", "module is a folder", "numba index truncated", "numba object code garbage",
-             "__pycache__ is a file", "everything truncated"]
+         "derived entry of another key", "module's numba files truncated"]
+RECOMPILE = ["module truncated", "module is a folder", "numba index truncated", "entry points' numba index truncated",
+             "numba object code garbage", "__pycache__ is a file", "everything truncated"]
 
 
 def _damaged_cache_case(name, pristine, tmp_path, monkeypatch):
+    """A case of DAMAGES: the equations compiled by numba (no C compiler), in this process."""
     cache = tmp_path / "cache"
     shutil.copytree(pristine, cache, symlinks=True)
     says = _damage(name, cache)
     monkeypatch.setenv("SPRINGNET_CACHE", str(cache))
+    for k, v in NUMBA.items():
+        monkeypatch.setenv(k, v)
     scene = tapping_scene(tmp_path)
     out = tmp_path / "out"
     fh.PWNED.unlink(missing_ok=True)
@@ -220,9 +248,10 @@ def _damaged_cache_case(name, pristine, tmp_path, monkeypatch):
     if says:
         assert lines[0].startswith("warning: discarded a damaged kernel cache entry ("), lines
     # rebuilt for good: the next run says nothing
+    import springnet.cachedir as cachedir
     import springnet.solver.compiled as compiled
     monkeypatch.setattr(compiled, "_MODULES", {})
-    monkeypatch.setattr(compiled, "_DAMAGE_SAID", [])
+    monkeypatch.setattr(cachedir, "_DAMAGE_SAID", [])
     again = fh.run_cli(["simulate", scene, "--out", out, "-q"], cwd=tmp_path)
     assert _record(f"damaged cache: {name}, rebuilt", again, tmp_path) == "success" and again.stderr == "", \
         again.describe()
@@ -237,6 +266,57 @@ def test_damaged_cache(name, pristine, tmp_path, monkeypatch, fresh_compiled):
 @pytest.mark.parametrize("name", RECOMPILE)
 def test_damaged_cache_rebuilt_by_compiling(name, pristine, tmp_path, monkeypatch, fresh_compiled):
     _damaged_cache_case(name, pristine, tmp_path, monkeypatch)
+
+
+# the C library of the equations (solver.csample): name -> damage(library), each said
+def _library(cache: Path) -> Path:
+    return next(cache.glob("c_*.so"))
+
+
+C_DAMAGES = {
+    "C library truncated": lambda lib: lib.write_bytes(lib.read_bytes()[: lib.stat().st_size // 2]),
+    "C library truncated, garbage appended": lambda lib: lib.write_bytes(lib.read_bytes()[: lib.stat().st_size // 2]
+                                                                         + b"\x80\x04garbage\xff\x00"),
+    "C library garbage": lambda lib: lib.write_bytes(b"\x7fELF not a library at all"),
+    "C library is a folder": _folder_for,
+    "C library empty": lambda lib: lib.write_bytes(b""),
+}
+
+
+def _run_process(args, cwd, env) -> "fh.Outcome":
+    """``python -m springnet ARGS`` in a process of its own, judged as fh.run_cli's outcomes are (a signal that
+    kills it is an exit status that is no outcome of the contract)."""
+    env = dict({k: v for k, v in os.environ.items() if k not in ("SPRINGNET_DEBUG", "SPRINGNET_PROGRESS", "SPRINGNET_CC")},
+               SPRINGNET_MAX_WALL_TIME=fh.WALL_TIME, MPLBACKEND="Agg", **env)
+    args = [str(a) for a in args]
+    t0 = time.perf_counter()
+    try:
+        p = subprocess.run([sys.executable, "-m", "springnet", *args], capture_output=True, text=True, cwd=cwd,
+                           env=env, timeout=fh.CASE_SECONDS + 120)
+        return fh.Outcome(args[0], p.returncode, p.stdout, p.stderr, time.perf_counter() - t0, args=args)
+    except subprocess.TimeoutExpired as err:
+        return fh.Outcome(args[0], None, err.stdout or "", err.stderr or "", time.perf_counter() - t0,
+                          timed_out=True, args=args)
+
+
+@pytest.mark.parametrize("name", list(C_DAMAGES))
+def test_damaged_c_library(name, pristine, tmp_path):
+    """The equations compiled by the C compiler: a damaged library in the cache is discarded and compiled
+    again, said once; the next run says nothing."""
+    cache = tmp_path / "cache"
+    shutil.copytree(pristine, cache, symlinks=True)
+    C_DAMAGES[name](_library(cache))
+    scene = tapping_scene(tmp_path)
+    out = tmp_path / "out"
+    env = {"SPRINGNET_CACHE": str(cache)}
+    o = _run_process(["simulate", scene, "--out", out, "-q"], tmp_path, env)
+    assert _record(f"damaged cache: {name}", o, tmp_path, scene.read_text(), scene) == "success"
+    lines = o.stderr.splitlines()
+    assert len(lines) == 1 and lines[0].startswith("warning: discarded a damaged kernel cache entry ("), o.describe()
+    assert _library(cache).is_file()
+    again = _run_process(["simulate", scene, "--out", out, "-q"], tmp_path, env)
+    assert _record(f"damaged cache: {name}, rebuilt", again, tmp_path) == "success" and again.stderr == "", \
+        again.describe()
 
 
 # ------------------------------------------------------------------ output-folder states

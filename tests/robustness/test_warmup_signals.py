@@ -1,6 +1,6 @@
 """Issue 18.6: ``springnet warmup`` stopped by SIGTERM or Ctrl-C takes its compiling children along and exits
-143 or 130 with one line, as every command (real processes; an empty kernel cache, so the children are
-still compiling when the signal comes)."""
+143 or 130 with one line, as every command (real processes; a copy of the package without its compiled
+kernels, as a fresh editable install, so the children are still compiling when the signal comes)."""
 import os
 import signal
 import sys
@@ -8,6 +8,7 @@ import time
 
 import pytest
 
+from helpers import package_copy
 from robust_helpers import springnet_process
 
 pytestmark = pytest.mark.skipif(not sys.platform.startswith("linux"), reason="signals and /proc: Linux")
@@ -25,7 +26,7 @@ def _alive(pid):
 
 @pytest.mark.parametrize("how, status", [("SIGTERM to the process", 143), ("Ctrl-C at the terminal", 130)])
 def test_a_stopped_warmup_takes_its_children_along(tmp_path, how, status):
-    env = dict(os.environ, SPRINGNET_CACHE=str(tmp_path / "cache"), NUMBA_CACHE_DIR=str(tmp_path / "numba"))
+    env = dict(package_copy(tmp_path / "package"), SPRINGNET_CACHE=str(tmp_path / "cache"))
     # a terminal's Ctrl-C goes to the whole foreground process group, with SIGINT not ignored
     proc = springnet_process(["warmup"], cwd=tmp_path, ignore_sigint=False, env=env)
     children = []

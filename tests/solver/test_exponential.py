@@ -1,4 +1,4 @@
-"""ExpDOP853 (springnet/solver/exponential.py): DOP853 with a linear network's linear states propagated exactly.
+"""ExpDOP853 (springnet/solver/expdop853.py): DOP853 with a linear network's linear states propagated exactly.
 
 Checked: the exact blocks are the kernel's own equations (against the compiled right-hand side at random
 states), a defective matrix is refused, the automatic choice for intermediate stiffness (rate x T between
@@ -9,8 +9,10 @@ import pytest
 
 import springnet
 from springnet.errors import SpringnetError
-from springnet.solver import exponential
+from springnet.solver import expdop853 as exponential
+from springnet.solver import generic
 from springnet.solver.compiled import CompiledStepper
+from springnet.solver.kernel_api import LAY, entry_points
 
 T75 = 1 / 75e3
 
@@ -39,23 +41,25 @@ def tip_run(model, prescribed=None, **solver):
 @pytest.mark.parametrize("prescribed", [None, {"amplitude": 100e-9, "frequency": 75e3, "cycles": 1}],
                          ids=["cantilever", "prescribed"])
 def test_exact_blocks_are_the_kernels_equations(prescribed):
-    """x' = M x + u0 + uc cos(w t) + us sin(w t) of each phase's block equals the compiled right-hand side."""
+    """x' = M x + u0 + uc cos(w t) + us sin(w t) of each phase's block equals the compiled right-hand side (the
+    generic sample's, which ExpDOP853 integrates: solver.generic), the phase sizes the run's layout L's."""
     run = tip_run(wiechert(1e-9), prescribed, method="ExpDOP853")
     machine = run._machine(60e-9)
     st = CompiledStepper(machine, method="ExpDOP853", atol=1e-12)
+    assert list(st.L[:6]) == entry_points("generic", generic.SAMPLE)       # the run integrates these functions
     forms = exponential._linear_forms(st.P)
     rng = np.random.default_rng(7)
     w = st.P[0]
     for ph, (lo, m, subs) in enumerate(forms):
-        n = int(st.mod.size_(ph, st.P))
+        n = int(st.L[LAY.HEADER + LAY.PER_PHASE * ph])
         for t in (0.0, 0.3 * T75, 2.71 * T75):
             Y = np.zeros(st.maxsize)
             Y[:n] = 1e-7 * rng.standard_normal(n)
             Y[machine.n:2 * machine.n] *= 1e6            # velocities ~ 0.1 m/s
             out = np.zeros(st.maxsize)
-            st.mod.rhs_ph(ph, t, Y, st.P, st.ZG[ph], out)
+            generic.rhs_ph(ph, t, Y, st.P, st.ZG[ph], out)
             obs = np.zeros(8)
-            st.mod.obs_ph(ph, t, Y, st.P, st.ZG[ph], obs)
+            generic.obs_ph(ph, t, Y, st.P, st.ZG[ph], obs)
             for idx, M, u0, uc, us, b in subs:
                 x = Y[lo + idx]
                 want = M @ x + u0 + uc * np.cos(w * t) + us * np.sin(w * t)

@@ -3,7 +3,7 @@ import numpy as np
 import pytest
 
 import springnet
-from springnet.solver.generic_kernel import linear_data, reduce_stiff
+from springnet.solver.generic_data import linear_data, reduce_stiff
 
 
 def stiff_wiechert(c1):

@@ -1,8 +1,9 @@
 """The kernel cache survives damage and concurrency (issue 7, item 13).
 
 A truncated generated module in the cache folder gave SyntaxError on every later run; a damaged numba
-cache file UnpicklingError ('invalid load key'). A small module stands in for a kernel here (the same
-load_module / warm_module a kernel goes through), so the tests compile in a second.
+cache file UnpicklingError ('invalid load key'). A small module stands in for a generated sample here (the
+same load_module / warm_module a nonlinear network's equations go through), so the tests compile in a
+second; the cache folder's functions are springnet.cachedir's (solver.compiled re-exports cache_dir).
 """
 import os
 import shutil
@@ -15,6 +16,7 @@ import pytest
 
 import numba  # noqa: F401 - a required dependency (pyproject.toml): missing, this module fails, never skips
 
+from springnet import cachedir
 from springnet.solver import compiled
 
 SOURCE = compiled.NJIT + textwrap.dedent("""
@@ -86,7 +88,7 @@ def test_unwritable_cache_falls_back_once(tmp_path, monkeypatch, capsys):
     blocker = tmp_path / "not_a_folder"
     blocker.write_text("a file where the cache folder should be")
     monkeypatch.setenv("SPRINGNET_CACHE", str(blocker / "cache"))
-    monkeypatch.setattr(compiled, "_FALLBACK", {})
+    monkeypatch.setattr(cachedir, "_FALLBACK", {})
     first = compiled.cache_dir()
     second = compiled.cache_dir()
     assert first == second and first.is_dir() and first != blocker / "cache"
@@ -95,7 +97,8 @@ def test_unwritable_cache_falls_back_once(tmp_path, monkeypatch, capsys):
 
 
 # ------------------------------------------------------------------ issue 17 item 8, issue 18 messages
-from kernel_cache_helpers import seed, tapping_scene, truncate_all  # noqa: E402
+from helpers import package_copy  # noqa: E402
+from kernel_cache_helpers import NUMBA, seed, tapping_scene, truncate_all  # noqa: E402
 
 REPO = Path(__file__).resolve().parents[2]
 
@@ -106,16 +109,20 @@ def _springnet(args, env, cwd, timeout=600):
                           timeout=timeout, env=env, cwd=cwd)
 
 
-def test_a_damaged_kernel_cache_is_rebuilt_whatever_is_damaged(tmp_path):
-    """SPRINGNET_CACHE and NUMBA_CACHE_DIR in one folder, every file there (the kernel's module, numba's
-    index and object code, the lock, the derived scenes) cut to half with garbage appended: the tapping
-    run rebuilds them, saying so once (it was exit 3, 'UnpicklingError: pickle data was truncated')."""
+@pytest.mark.parametrize("sample", ["numba", "C"])
+def test_a_damaged_kernel_cache_is_rebuilt_whatever_is_damaged(tmp_path, sample):
+    """SPRINGNET_CACHE and NUMBA_CACHE_DIR in one folder, every file there (the generated sample's module,
+    numba's index and object code of it and of its entry points, the lock, its C library, the derived
+    scenes) cut to half with garbage appended: the tapping run -- its equations compiled by numba, or by
+    the C compiler -- rebuilds what it reads, saying so once (it was exit 3, 'UnpicklingError: pickle
+    data was truncated'; a truncated C library must not crash the process either: a bus error when
+    loaded)."""
     private = tmp_path / "cache"
     seed(private, tmp_path, numba_dir=private)
     damaged = truncate_all(private)
     kinds = {f.suffix for f in damaged}
-    assert {".py", ".nbi", ".nbc", ".lock", ".pkl"} <= kinds, kinds
-    env = {"SPRINGNET_CACHE": str(private), "NUMBA_CACHE_DIR": str(private)}
+    assert {".py", ".nbi", ".nbc", ".lock", ".pkl", ".so"} <= kinds, kinds
+    env = {"SPRINGNET_CACHE": str(private), "NUMBA_CACHE_DIR": str(private), **(NUMBA if sample == "numba" else {})}
     scene = tapping_scene(tmp_path)
     run = _springnet(["simulate", scene, "--out", tmp_path / "out"], env, tmp_path)
     assert run.returncode == 0, run.stderr
@@ -159,7 +166,7 @@ def _one_warning(capsys, *parts):
 
 
 def test_a_kernel_file_replaced_by_a_folder_is_rebuilt(cache, capsys, monkeypatch):
-    monkeypatch.setattr(compiled, "_DAMAGE_SAID", [], raising=False)
+    monkeypatch.setattr(cachedir, "_DAMAGE_SAID", [])
     path = _load().__springnet_path__
     path.unlink()
     path.mkdir()
@@ -171,7 +178,7 @@ def test_a_kernel_file_replaced_by_a_folder_is_rebuilt(cache, capsys, monkeypatc
 
 
 def test_a_lock_or_numba_folder_replaced_is_rebuilt(cache, capsys, monkeypatch):
-    monkeypatch.setattr(compiled, "_DAMAGE_SAID", [], raising=False)
+    monkeypatch.setattr(cachedir, "_DAMAGE_SAID", [])
     path = _load().__springnet_path__
     lock = path.with_suffix(".lock")
     lock.unlink(missing_ok=True)
@@ -183,7 +190,7 @@ def test_a_lock_or_numba_folder_replaced_is_rebuilt(cache, capsys, monkeypatch):
     shutil.rmtree(cache / "__pycache__")
     (cache / "__pycache__").write_text("not a folder")
     compiled._MODULES.clear()
-    monkeypatch.setattr(compiled, "_DAMAGE_SAID", [], raising=False)
+    monkeypatch.setattr(cachedir, "_DAMAGE_SAID", [])
     assert _load().twice(2.0) == 4.0
     assert (cache / "__pycache__").is_dir()
     _one_warning(capsys, "damaged kernel cache entry", "__pycache__")
@@ -196,22 +203,23 @@ def test_an_unusable_cache_says_what_is_wrong(tmp_path, monkeypatch, capsys, whe
     blocker.write_text("a file where the cache folder should be")
     path = {"file": blocker, "inside": blocker / "cache", "/dev/null": Path("/dev/null")}[where]
     monkeypatch.setenv("SPRINGNET_CACHE", str(path))
-    monkeypatch.setattr(compiled, "_FALLBACK", {})
+    monkeypatch.setattr(cachedir, "_FALLBACK", {})
     folder = compiled.cache_dir()
     line = _one_warning(capsys, f"the kernel cache {path} cannot be used (", says + ")", "removed at exit")
     assert "File exists" not in line and folder.is_dir()
     shutil.rmtree(folder)
-    assert compiled.usable_cache() is None and compiled.cache_problem(path).endswith(says)
+    assert cachedir.usable_cache() is None and cachedir.cache_problem(path).endswith(says)
 
 
 FALLBACK_CHILD = textwrap.dedent("""
     import sys
     from concurrent.futures import ProcessPoolExecutor
     import multiprocessing as mp
+    from springnet import cachedir
     from springnet.cli import main
     from springnet.solver import compiled
     assert main(["simulate", "sls", "--out", "relax", "-q"]) == 0      # a relaxation compiles nothing
-    print("after relaxation:", compiled._FALLBACK)
+    print("after relaxation:", cachedir._FALLBACK)
     def in_worker():
         return str(compiled.cache_dir())
     if sys.argv[1] == "worker":
@@ -242,32 +250,80 @@ def test_the_fallback_folder_is_made_when_needed_and_removed_at_exit(tmp_path, w
     assert not list(tmpdir.glob("springnet-cache-*")), "the temporary kernel folder was left behind"
 
 
-def test_warmup_refuses_a_cache_that_is_not_kept(monkeypatch, capsys):
+def test_warmup_needs_no_kernel_cache_when_the_package_holds_the_kernels(monkeypatch, capsys):
+    """The integrators and the generic sample are compiled into the package (solver.numba_cache): an unusable
+    SPRINGNET_CACHE is no reason for warmup to refuse, nor to say anything about it."""
     from springnet.cli import main
-    monkeypatch.setenv("SPRINGNET_CACHE", "/dev/null")
-    assert main(["warmup"]) == 2
-    err = capsys.readouterr()
-    lines = err.err.splitlines()
-    assert len(lines) == 1 and lines[0].startswith("error: the kernel cache /dev/null cannot be used (/dev/null is "
-                                                    "a device, not a folder)") and "SPRINGNET_CACHE" in lines[0], err
-    assert "only loads them" not in err.out
-
-
-def test_the_first_run_compile_cost_is_one_table(monkeypatch):
-    """Issue 17: README said ~50 s, the notice ~20 s, measured 23-44 s. One measured table in the code; the
-    notice is computed from it, README and docs/format.md quote it."""
     from springnet.solver import warmup
+    monkeypatch.setenv("SPRINGNET_CACHE", "/dev/null")
+    monkeypatch.setattr(cachedir, "_FALLBACK", {})
+    monkeypatch.setattr(warmup, "todo", lambda: {})           # (all compiled: the case of a pip install)
+    assert main(["warmup"]) == 0
+    err = capsys.readouterr()
+    assert err.err == "" and err.out.startswith("nothing to compile: the tapping kernels are ready ("), err
+    assert "/dev/null" not in err.out and cachedir._FALLBACK == {}
+
+
+def test_warmup_refuses_a_cache_that_is_not_kept(tmp_path):
+    """A package that cannot hold its kernels (a system-wide install) compiles them into the kernel cache:
+    when that cannot be used either, warmup refuses with one line, instead of compiling into a temporary
+    folder removed at exit (of no use to a later run)."""
+    env = dict(package_copy(tmp_path / "package", "unwritable"), SPRINGNET_CACHE="/dev/null", MPLBACKEND="Agg",
+               TMPDIR=str(tmp_path))
+    try:
+        proc = subprocess.run([sys.executable, "-m", "springnet", "warmup"], capture_output=True, text=True,
+                              timeout=120, env=env, cwd=tmp_path)
+    except subprocess.TimeoutExpired:
+        pytest.fail("warmup compiled the kernels (into a temporary folder) instead of refusing the kernel cache")
+    lines = proc.stderr.splitlines()
+    assert proc.returncode == 2, proc.stderr + proc.stdout
+    assert len(lines) == 1 and lines[0].startswith("error: the kernel cache /dev/null cannot be used (/dev/null is "
+                                                    "a device, not a folder)") and "SPRINGNET_CACHE" in lines[0], proc
+    assert "only loads them" not in proc.stdout
+    assert not list(tmp_path.glob("springnet-cache-*")), "a temporary kernel folder was made for nothing"
+
+
+def test_the_first_run_compile_cost_is_one_table(cache, monkeypatch):
+    """Issue 17: README said ~50 s, the notice ~20 s, measured 23-44 s. One measured table in the code; the
+    notices are computed from it (an integrator compiled on its first use, a model's own equations on its
+    first run), warmup's estimate too; README and docs/format.md quote it."""
+    import springnet
+    from springnet import progress
+    from springnet.experiments.base import parse_block
+    from springnet.experiments.tapping import STEADY_FIELDS, TipRun, parse_cantilever, parse_tip
+    from springnet.solver import csample, kernels, warmup
     table = compiled.compile_cost_table()
     readme, fmt = (REPO / "README.md").read_text(), (REPO / "docs" / "format.md").read_text()
     assert table in readme and table in fmt
-    assert f"~{warmup.cpu_seconds(warmup.DEFAULT_GROUPS)} s of CPU" in readme
+    every = [p for parts in warmup.GROUPS.values() for p in parts]
+    assert sorted(every) == sorted(compiled.BUILT)            # warmup compiles what pip install does
+    assert f"~{warmup.cpu_seconds(every)} s of CPU" in readme
     said = []
-    monkeypatch.setattr(compiled.progress, "say", said.append)
-    monkeypatch.setattr(compiled, "will_compile", lambda mod, fn: True)
-    monkeypatch.setattr(compiled, "warm_module", lambda mod, source, warm: None)     # nothing compiled here
-    machine = warmup.machine()
-    for method, kind in (("DOP853", "generic"), ("Radau", "generic"), ("ExpDOP853", "exp")):
+    monkeypatch.setattr(progress, "say", said.append)
+    # an integrator on its first use, as on a machine where none is compiled yet (nothing is compiled here:
+    # the notice comes before the first call)
+    monkeypatch.setattr(kernels, "_LOADED", {})
+    monkeypatch.setattr(kernels, "is_compiled", lambda dispatcher: False)
+    for method in ("DOP853", "Radau", "ExpDOP853"):
         said.clear()
-        compiled.CompiledStepper(machine, method=method, atol=1e-12)
-        assert len(said) == 1 and f"~{compiled.compile_seconds(kind, method)} s;" in said[0], said
-        assert f"| {compiled.compile_seconds(kind, method)} s |" in table
+        kernels.integrator(method)
+        assert len(said) == 1 and f"~{compiled.compile_seconds(method)} s;" in said[0], said
+        assert f"| {compiled.compile_seconds(method)} s |" in table
+
+    # a nonlinear network's equations compiled by numba on the model's first run (stopped once said)
+    class Said(Exception):
+        pass
+
+    def stop(mod, source, warm):
+        raise Said
+
+    monkeypatch.setattr(csample, "compiler", lambda: None)
+    monkeypatch.setattr(compiled, "will_compile", lambda mod, fn: True)
+    monkeypatch.setattr(compiled, "warm_module", stop)
+    run = TipRun(springnet.load("snls"), parse_cantilever({}), parse_tip({}), {"backend": "compiled"},
+                 parse_block({}, STEADY_FIELDS, allow_type=False))
+    said.clear()
+    with pytest.raises(Said):
+        compiled.CompiledStepper(run._machine(80e-9), method="DOP853", atol=1e-12)
+    assert len(said) == 1 and f"~{compiled.compile_seconds('generated')} s;" in said[0], said
+    assert f"| {compiled.compile_seconds('generated')} s |" in table

@@ -1,6 +1,9 @@
-"""The compiled Radau IIA path (springnet/solver/radau_template.py): its coefficients, a toy stiff ODE
-against scipy's Radau, agreement with the DOP853 path on non-stiff scenes, and a stiff Wiechert network
-(one arm with tau = c/k = 1e-12 s) that the explicit path cannot afford."""
+"""The compiled Radau IIA path (springnet/solver/radau.py): its coefficients, a toy stiff ODE against scipy's
+Radau, agreement with the DOP853 path on non-stiff scenes, and a stiff Wiechert network (one arm with
+tau = c/k = 1e-12 s) that the explicit path cannot afford."""
+import hashlib
+import inspect
+import math
 import time
 
 import numba  # noqa: F401 - a required dependency (pyproject.toml): missing, this module fails, never skips
@@ -10,7 +13,8 @@ from scipy.integrate import solve_ivp
 
 import springnet
 from springnet.errors import SpringnetError
-from springnet.solver import compiled
+from springnet.solver import compiled, kernels, radau
+from springnet.solver.kernel_api import LAY, SAMPLE_NAMES, entry_points, njit
 
 OBS = ("amplitude", "phase_deg", "dissipated_energy")
 
@@ -21,15 +25,13 @@ def rel(a, b):
 
 # ----------------------------------------------------------------------------- coefficients
 def test_radau_tables_are_consistent():
-    ns = {}
-    exec("import numpy as np\n" + compiled.RADAU_TEMPLATE.split("@njit")[0], ns)
-    A, C, T, TI, P = ns["_RA"], ns["_RC"], ns["_RT"], ns["_RTI"], ns["_RPD"]
+    A, C, T, TI, P = radau.RA, radau.RC, radau.RT, radau.RTI, radau.RPD
     # collocation (simplifying) conditions C(3): sum_j a_ij c_j^(k-1) = c_i^k / k
     for k in (1, 2, 3):
         assert np.allclose(A @ C ** (k - 1), C ** k / k, rtol=0, atol=1e-15)
     # A^-1 = T diag(mu_real, [[a, -b], [b, a]]) TI, which the Newton iteration uses
-    a, b = ns["_RMU_CR"], ns["_RMU_CI"]
-    L = np.array([[ns["_RMU_REAL"], 0, 0], [0, a, -b], [0, b, a]])
+    a, b = radau.MU_CR, radau.MU_CI
+    L = np.array([[radau.MU_REAL, 0, 0], [0, a, -b], [0, b, a]])
     assert np.allclose(np.linalg.inv(A), T @ L @ TI, rtol=1e-12, atol=1e-12)
     # dense output: the polynomial reaches the last stage at x = 1
     assert np.allclose(P.sum(axis=1), [0, 0, 1], atol=1e-13)
@@ -41,58 +43,22 @@ def test_unknown_compiled_method_is_refused():
 
 
 # ----------------------------------------------------------------------------- toy problem vs scipy
-TOY = '''
-import math
-import numpy as np
-from numba import njit
+# A sample of its own (solver.kernel_api: six functions by phase index, handed to the integrator as entry
+# points in the layout L): one phase of size 12, van der Pol plus 10 quadratures of functions of (t, y),
+# which never ends (its exit function is 1).
+NQ_TOY = 10
 
 
-@njit(cache=True)
-def size_(ph, P):
-    return 12
-
-
-@njit(cache=True)
-def maxsize_(P):
-    return 12
-
-
-@njit(cache=True)
-def nmode2_(P):
-    return 2
-
-
-@njit(cache=True)
-def nnodes_(P):
-    return 0
-
-
-@njit(cache=True)
-def exitdir_(ph, P):
-    return 1.0
-
-
-@njit(cache=True)
-def kind_(ph, P):
-    return 0
-
-
-@njit(cache=True)
-def incontact_(ph, P):
-    return 0
-
-
-@njit(cache=True)
+@njit
 def rhs_ph(ph, t, Y, P, ZG, out):
-    # van der Pol plus 10 quadratures of functions of (t, y)
     out[0] = Y[1]
     out[1] = P[0] * (1.0 - Y[0] * Y[0]) * Y[1] - Y[0]
-    for k in range(10):
+    for k in range(NQ_TOY):
         out[2 + k] = Y[0] ** (k % 3 + 1) * math.cos((k + 1) * t) + 0.1 * k * Y[1]
     return out
 
 
-@njit(cache=True)
+@njit
 def obs_ph(ph, t, Y, P, ZG, out):
     for i in range(8):
         out[i] = 0.0
@@ -101,28 +67,50 @@ def obs_ph(ph, t, Y, P, ZG, out):
     return out
 
 
-@njit(cache=True)
-def event_ph(ph, t, Y, P, ZG):
-    return 1.0
-
-
-@njit(cache=True)
+@njit
 def pos_ph(ph, t, Y, P, ZG, out):
     return out
 
 
-@njit(cache=True)
+@njit
+def event_ph(ph, t, Y, P, ZG):
+    return 1.0
+
+
+@njit
 def switch_ph(ph, t, Y, P, ZG):
     return ph
-'''
+
+
+@njit
+def startband_ph(ph, P, ZG):
+    return 0.0
+
+
+TOY = {"rhs_ph": rhs_ph, "obs_ph": obs_ph, "pos_ph": pos_ph, "event_ph": event_ph, "switch_ph": switch_ph,
+       "startband_ph": startband_ph}
+
+
+def toy_layout():
+    """The toy's layout L: its entry points (cached under a tag naming the toy's source, so that an edited toy
+    is compiled again), one phase of 12 states, one mode's two states, no nodes, 10 quadratures."""
+    tag = "toy" + hashlib.sha256("".join(inspect.getsource(TOY[n].py_func) for n in SAMPLE_NAMES).encode()
+                                 ).hexdigest()[:12]
+    L = np.zeros(LAY.HEADER + LAY.PER_PHASE, dtype=np.int64)
+    L[:6] = entry_points(tag, TOY)
+    L[LAY.NPH], L[LAY.MAXSIZE], L[LAY.NMODE2], L[LAY.NNODES], L[LAY.NQ], L[LAY.ZCOL] = 1, 12, 2, 0, NQ_TOY, 1
+    L[LAY.HEADER:LAY.HEADER + 4] = (12, 0, 0, 1)      # size, exit kind (gap), not in contact, exit direction
+    return L
 
 
 @pytest.fixture(scope="module")
 def toy():
-    return compiled.load_module(source=TOY + compiled.RADAU_TEMPLATE)
+    """(the Radau integrator, the toy's layout)."""
+    return kernels.integrator("Radau"), toy_layout()
 
 
-def toy_run(mod, mu, t_end, rtol, atol, nsamp=50):
+def toy_run(toy, mu, t_end, rtol, atol, nsamp=50):
+    k, L = toy
     P = np.array([mu])
     Y = np.zeros(12)
     Y[0] = 2.0
@@ -131,11 +119,11 @@ def toy_run(mod, mu, t_end, rtol, atol, nsamp=50):
     so = np.zeros((8, nsamp))
     best = np.full(3, -np.inf)
     bs = np.zeros((3, 16))
-    out = mod.advance_radau(0, 0.0, Y, t_end, P, np.zeros((1, 1)), 1e-4, rtol, np.full((1, 12), atol), np.inf,
-                            np.zeros(2), np.zeros(2), np.zeros(2), 1.0, samp_t, so, np.zeros((2, nsamp)),
-                            np.zeros((0, nsamp)), np.zeros(nsamp, dtype=np.int64), 0, True, best, bs, stats,
-                            1e9, 1e-9, 10**9, np.zeros((9, 0)), np.zeros((2, 0)), np.zeros((0, 0)),
-                            np.zeros(0, dtype=np.int64), np.array([np.inf, 1.0, -np.inf, 0.0]))
+    out = k["advance"](L, 0, 0.0, Y, t_end, P, np.zeros((1, 1)), 1e-4, rtol, np.full((1, 12), atol), np.inf,
+                       np.zeros(2), np.zeros(2), np.zeros(2), 1.0, samp_t, so, np.zeros((2, nsamp)),
+                       np.zeros((0, nsamp)), np.zeros(nsamp, dtype=np.int64), 0, True, best, bs, stats,
+                       1e9, 1e-9, 10**9, np.zeros((9, 0)), np.zeros((2, 0)), np.zeros((0, 0)),
+                       np.zeros(0, dtype=np.int64), np.array([np.inf, 1.0, -np.inf, 0.0]))
     return out, Y, stats, samp_t, so, best, bs
 
 
@@ -149,7 +137,7 @@ def test_toy_matches_scipy_radau(toy, mu, t_end, rtol, atol):
     _, _, _, tfine, sofine, _, _ = toy_run(toy, mu, t_end, 1e-12, 1e-14, nsamp=200001)
 
     def fun(t, y):
-        return toy.rhs_ph(0, t, y, np.array([mu]), np.zeros(1), np.empty(12))
+        return rhs_ph(0, t, y, np.array([mu]), np.zeros(1), np.empty(12))
 
     y0 = np.zeros(12)
     y0[0] = 2.0
@@ -163,7 +151,8 @@ def test_toy_matches_scipy_radau(toy, mu, t_end, rtol, atol):
     assert np.max(np.abs(so - soref)) <= 100 * rtol
     # the running maximum, refined on its step's collocation polynomial
     t0, hh, pph, tc = bs[0, :4]
-    peak = toy.refine_radau(0, t0, hh, bs[0, 4:].copy(), np.array([mu]), np.zeros((1, 1)), 0, t0, tc)
+    k, L = toy
+    peak = k["refine"](L, 0, t0, hh, bs[0, 4:].copy(), np.array([mu]), np.zeros((1, 1)), 0, t0, tc)
     true = sofine[0].max()
     assert abs(peak - true) <= 10 * rtol * abs(true) and peak >= best[0] - 1e-12, (peak, true)
 
@@ -196,7 +185,7 @@ def test_static_law_prescribed_radau():
 
 @pytest.mark.slow
 def test_nonlinear_network_radau():
-    """The generated (nonlinear network) module with the Radau template."""
+    """A nonlinear network's generated sample (its equations compiled for it) integrated by Radau IIA."""
     m = springnet.load("snls")
     out = {meth: m.tapping(z_c="80 nm", solver={"backend": "compiled", "method": meth, "rtol": 1e-10}).summary
            for meth in ("DOP853", "Radau")}

@@ -134,18 +134,18 @@ def test_a_point_s_budget_is_named_as_the_point_s():
 
 # ------------------------------------------------------------------ 8e: a damaged cache, said once a run
 def _find_damage(path):
-    from springnet.solver import compiled
+    from springnet import cachedir
     import os
     time.sleep(0.4)                  # (long enough for every worker to take a task)
-    compiled.damaged(Path(path), "test")
+    cachedir.damaged(Path(path), "test")
     return os.getpid()
 
 
 def test_a_damaged_cache_is_said_once_a_run_not_once_a_worker(tmp_path, capfd, monkeypatch):
     """Each worker finding a damaged entry of its own: one warning line for the run. main: one per worker."""
     from springnet.parallel import Pool
-    from springnet.solver import compiled
-    monkeypatch.setattr(compiled, "_DAMAGE_SAID", [])        # (nothing said yet in this process)
+    from springnet import cachedir
+    monkeypatch.setattr(cachedir, "_DAMAGE_SAID", [])        # (nothing said yet in this process)
     files = [tmp_path / f"entry{i}.pkl" for i in range(4)]
     for f in files:
         f.write_text("damaged")

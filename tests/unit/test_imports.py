@@ -93,15 +93,27 @@ def test_the_kernels_coefficients_are_scipys_bit_for_bit():
         assert ours.shape == getattr(rd, name).shape and np.array_equal(ours, getattr(rd, name)), name
     assert co.RADAU_MU_REAL == float(rd.MU_REAL)
     assert co.RADAU_MU_COMPLEX == (float(rd.MU_COMPLEX.real), float(rd.MU_COMPLEX.imag))
-    # and the kernel modules' source carries them, not an import of scipy
-    from springnet.solver.compiled import integrators
-    src = integrators()
-    import re
-    assert not re.search(r"^\s*(import|from)\s+scipy", src, re.M)
-    ns = {"np": np}
-    exec("\n".join(line for line in src.splitlines() if line.startswith(("_A = ", "_D = ", "_RT = ", "_RMU_CI = "))), ns)
-    assert np.array_equal(ns["_A"], dc.A) and np.array_equal(ns["_D"], dc.D) and np.array_equal(ns["_RT"], rd.T)
-    assert ns["_RMU_CI"] == float(rd.MU_COMPLEX.imag)
+    # and the integrators carry them as literals, not an import of scipy (in the module or any function of
+    # it): their module arrays are the same numbers
+    import ast
+    from pathlib import Path
+    import springnet.solver.dop853 as dop
+    import springnet.solver.radau as rad
+    from springnet.solver import generic, kernel_api, stepping
+    for mod in (dop, rad, stepping, kernel_api, generic):
+        imported = set()
+        for node in ast.walk(ast.parse(Path(mod.__file__).read_text())):
+            if isinstance(node, ast.Import):
+                imported |= {a.name.split(".")[0] for a in node.names}
+            elif isinstance(node, ast.ImportFrom) and node.level == 0 and node.module:
+                imported.add(node.module.split(".")[0])
+        assert "scipy" not in imported, mod.__name__
+    for name in ("A", "B", "C", "E3", "E5", "D"):
+        assert np.array_equal(getattr(dop, name), getattr(dc, name)), name
+    for ours, name in (("RC", "C"), ("RE", "E"), ("RT", "T"), ("RTI", "TI"), ("RPD", "P")):
+        assert np.array_equal(getattr(rad, ours), getattr(rd, name)), name
+    assert rad.MU_REAL == float(rd.MU_REAL)
+    assert (rad.MU_CR, rad.MU_CI) == (float(rd.MU_COMPLEX.real), float(rd.MU_COMPLEX.imag))
 
 
 def test_the_names_of_the_api_are_the_objects():
