@@ -4,7 +4,7 @@
 The cache folder ($SPRINGNET_CACHE, default ~/.cache/springnet; solver/compiled.py) holds, by kind:
 
 * a **compiled kernel** -- a nonlinear network's own equations (the integrators and the generic sample are
-  compiled into the package, solver/numba_cache.py): as C, the library ``c_<hash>.so``; with numba, its
+  compiled into the package, solver/numba_cache.py): as C, the library ``c_<hash>.so`` and its checksum ``.sha256``; with numba, its
   module ``scene_<hash>.py``, its ``.lock`` and numba's index and object code of it and of its entry points
   (``__pycache__/scene_<hash>.*`` and ``__pycache__/kernel_api._c_*__m<hash>-*``, or under
   ``NUMBA_CACHE_DIR``) — named by the hash of its source, so that every upgrade of springnet (or numba,
@@ -36,7 +36,7 @@ KINDS = {"kernel": "compiled kernels (c_*.so; scene_*.py, their numba object cod
          "derived": "derived scenes (derived/*.pkl)",
          "temporary": "temporaries left by killed processes (*.<pid>.tmp)"}
 _KERNEL = re.compile(r"^(scene_[0-9a-f]+)\.")        # scene_<hash>.py, .lock, numba's scene_<hash>.<fn>-...
-_C_KERNEL = re.compile(r"^(c_[0-9a-f]+)\.so$")        # a generated sample compiled as C (solver/csample.py)
+_C_KERNEL = re.compile(r"^(c_[0-9a-f]+)\.so(\.sha256)?$")    # a generated sample compiled as C, its checksum
 _ENTRY = re.compile(r"^kernel_api\._c_[a-z]+__m([0-9a-f]+)-")    # numba's entry points of scene_<hash>
 _DERIVED = re.compile(r"^[a-z]+_[0-9a-f]+\.pkl$")
 _TEMPORARY = re.compile(r"^\.?.+\.(?P<pid>\d+)\.tmp$")    # load_module's scene_<hash>.<pid>.tmp, cache.store's

@@ -399,7 +399,11 @@ class CompiledStepper:
         compiled on the model's first run) and its phases."""
         from .kernel_api import entry_points
         if not self.generated:
-            from .generic import layout
+            from .generic import SAMPLE, layout
+            from .kernels import is_compiled
+            if not is_compiled(SAMPLE["rhs_ph"]):
+                progress.say(f"compiling the generic sample (once per machine, ~{compile_seconds('generic')} s; "
+                             "pip install compiles it beforehand)")
             return layout(self.P)
         c_source = getattr(self.scene, "c_source", None)
         if c_source is not None:

@@ -3,7 +3,9 @@
 The C source (equations.ccodegen, printed with the scene's Python source) is compiled by the machine's C
 compiler into a shared library in the kernel cache folder (``c_<hash>.so``, named by a hash of the source
 and the compiler), loaded with ctypes, and its six entry points handed to the integrators as addresses
-(solver.kernel_api). A later run loads the library. The compiler is ``$SPRINGNET_CC`` if set (``0``: none,
+(solver.kernel_api). A later run loads the library,
+after checking it against the SHA-256 written beside it (``c_<hash>.so.sha256``: a truncated library
+would crash the process that loads it; a damaged one is discarded and compiled again, said once). The compiler is ``$SPRINGNET_CC`` if set (``0``: none,
 use numba), else ``$CC``, else the first of cc, gcc, clang on the PATH; without one -- or if it fails
 (said once, with why) -- the numba path compiles the Python source instead (~15 s on a model's first run).
 """
@@ -64,14 +66,33 @@ def entry_points(source: str):
     return [ctypes.cast(getattr(lib, f"springnet_{name}"), ctypes.c_void_p).value for name in ENTRY]
 
 
+def _digest(path) -> str:
+    with open(path, "rb") as f:
+        return hashlib.sha256(f.read()).hexdigest()
+
+
+def _intact(lib, stamp) -> bool:
+    """Whether the library is the one compiled (its SHA-256 in the stamp file beside it): loading a
+    truncated or damaged shared library can crash the process, so it is checked first."""
+    try:
+        return stamp.read_text().strip() == _digest(lib)
+    except (OSError, UnicodeDecodeError):
+        return False
+
+
 def _load(key: str, source: str, cc: str):
     folder = cache_dir()
     lib = folder / f"c_{key}.so"
-    if lib.exists():
-        try:
-            return ctypes.CDLL(str(lib))
-        except OSError as err:
-            damaged(lib, f"cannot be loaded: {err}")
+    stamp = folder / f"c_{key}.so.sha256"
+    if os.path.lexists(lib) or os.path.lexists(stamp):
+        if lib.is_file() and _intact(lib, stamp):
+            try:
+                return ctypes.CDLL(str(lib))
+            except OSError as err:
+                damaged(lib, f"cannot be loaded: {err}")
+        else:
+            damaged(lib, "not the library compiled (its checksum differs)" if lib.is_file() else "not a file")
+        damaged(stamp, "its library was damaged")
     src = folder / f"c_{key}.{os.getpid()}.c"
     tmp = folder / f"c_{key}.{os.getpid()}.so.tmp"
     try:
@@ -83,7 +104,11 @@ def _load(key: str, source: str, cc: str):
             _say_once(f"the C compiler {cc} failed on a model's equations ({why}); compiling them with numba instead "
                       "(set SPRINGNET_CC=0 to skip the C compiler)")
             return None
-        os.replace(tmp, lib)
+        digest = _digest(tmp)
+        stamp_tmp = folder / f"c_{key}.{os.getpid()}.sha256.tmp"
+        stamp_tmp.write_text(digest + "\n")
+        os.replace(tmp, lib)              # the library first, then its stamp: a library without one is redone
+        os.replace(stamp_tmp, stamp)
         return ctypes.CDLL(str(lib))
     except (OSError, subprocess.TimeoutExpired) as err:
         _say_once(f"the C compiler {cc} could not be used ({type(err).__name__}: {err}); compiling the model's "

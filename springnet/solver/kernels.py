@@ -20,12 +20,13 @@ from .methods import DOP853, EXP, METHOD_NAMES, RADAU
 # build step (or ``springnet warmup``, or on first use); a generated sample on its model's first run. The
 # compile notice and springnet warmup's estimate are computed from it; README.md and docs/format.md quote
 # it (compile_cost_table; tests/solver/test_kernel_cache.py).
-COMPILE_SECONDS = {"generic": 16.6, "DOP853": 26.5, "ExpDOP853": 41.3, "Radau": 50.1, "generated C": 0.6,
-                   "generated": 18.1}
+COMPILE_SECONDS = {"generic": 16.6, "DOP853": 26.5, "ExpDOP853": 41.3, "Radau": 50.1, "build": 109.0,
+                   "generated C": 0.6, "generated": 18.1}
 KERNEL_KINDS = {"generic": "the generic sample (every linear network, both static laws)",
                 "DOP853": "the DOP853 integrator",
                 "ExpDOP853": "the ExpDOP853 integrator (stiff linear networks)",
                 "Radau": "the Radau IIA integrator (stiff networks)",
+                "build": "all four together, as pip install or springnet warmup compiles them (they share code)",
                 "generated C": "a nonlinear network's or a custom law's equations, as C (measured on snls)",
                 "generated": "the same without a C compiler, with numba"}
 BUILT = ("generic", "DOP853", "ExpDOP853", "Radau")      # compiled once per machine (pip install's build step)
@@ -40,7 +41,7 @@ def compile_cost_table() -> str:
     """COMPILE_SECONDS as the markdown table README.md and docs/format.md quote."""
     rows = ["| compiled part | when | compile time |", "|---|---|---|"]
     for kind in COMPILE_SECONDS:
-        when = "once per machine (pip install)" if kind in BUILT else "its model's first run"
+        when = "once per machine (pip install)" if kind in BUILT + ("build",) else "its model's first run"
         rows.append(f"| {KERNEL_KINDS[kind]} | {when} | {compile_seconds(kind)} s |")
     return "\n".join(rows) + "\n"
 

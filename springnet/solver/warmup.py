@@ -41,9 +41,12 @@ def warm(group: str) -> float:
 
 
 def cpu_seconds(parts) -> int:
-    """The measured compile cost of ``parts`` (solver.compiled.COMPILE_SECONDS)."""
-    from .kernels import COMPILE_SECONDS
-    return int(sum(COMPILE_SECONDS[p] for p in parts) + 0.5)
+    """The measured compile cost of ``parts`` (solver.kernels.COMPILE_SECONDS; all of them together cost
+    less than their sum: they share code)."""
+    from .kernels import BUILT, COMPILE_SECONDS
+    if set(BUILT) <= set(parts):
+        return int(COMPILE_SECONDS["build"] + 0.5)
+    return int(min(sum(COMPILE_SECONDS[p] for p in parts), COMPILE_SECONDS["build"]) + 0.5)
 
 
 def main(argv=None) -> int:
@@ -55,7 +58,15 @@ def main(argv=None) -> int:
         worker_init(int(argv[2]))               # dies with the parent; Ctrl-C is the parent's to handle
         print(f"  {argv[1]} kernels: {warm(argv[1]):.0f} s", flush=True)
         return 0
-    from .numba_cache import kernel_folder
+    from .numba_cache import PACKAGE, _writable, kernel_folder
+    if not _writable(PACKAGE / "solver" / "__pycache__"):
+        from ..cachedir import require_cache
+        from ..errors import SpringnetError
+        try:
+            require_cache()            # the kernels go to the kernel cache: one that is not kept is of no use
+        except SpringnetError as err:
+            print(f"error: {err}", file=sys.stderr)
+            return 2
     left = todo()
     where = kernel_folder(os.path.join(os.path.dirname(__file__), "dop853.py"), "advance__DOP853")
     if not left:
