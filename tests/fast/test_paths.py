@@ -118,3 +118,27 @@ def test_dask_gives_the_same_results_as_local_workers():
     a = json.dumps(local.summary["runs"], sort_keys=True)
     b = json.dumps(remote.summary["runs"], sort_keys=True)
     assert a == b
+
+
+def test_a_new_dask_worker_compiles_nothing(tmp_path):
+    """Issue 21, goal 6: a dask worker that has never run springnet, with a kernel cache of its own (empty),
+    runs its first tapping point on the package's compiled kernels: nothing is compiled (no compile notice),
+    and its kernel cache holds no kernel afterwards, only the derived scene."""
+    distributed = pytest.importorskip("distributed")
+
+    def first_point():
+        from springnet import progress
+        said = []
+        progress.say = said.append
+        import springnet
+        r = springnet.load("sls").tapping(z_c="80 nm", steady={"method": "brute", "max_periods": 5, "min_periods": 5})
+        return said, r.summary["solver_stats"]["kernel"]
+
+    cache = tmp_path / "worker-cache"
+    with distributed.LocalCluster(n_workers=1, threads_per_worker=1, processes=True, dashboard_address=None,
+                                  env={"SPRINGNET_CACHE": str(cache)}) as cluster, distributed.Client(cluster) as client:
+        said, kernel = client.submit(first_point, pure=False).result(timeout=600)
+    assert kernel.startswith("generic")
+    assert not [s for s in said if "compiling" in s], said
+    kept = sorted(p.relative_to(cache).as_posix() for p in cache.rglob("*") if p.is_file())
+    assert kept and all(k.startswith("derived/") or k == ".last-prune" for k in kept), kept
