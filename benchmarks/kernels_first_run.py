@@ -83,11 +83,16 @@ def simulate(package_root: Path, scene_text: str, cache: Path, work: Path, name:
     return wall, cpu, json.loads((out / "summary.json").read_text())
 
 
-def _point():
-    """A dask task: the first tapping point of the sls sweep scene, in the worker (its own empty cache)."""
+def _point(repo):
+    """A dask task: the first tapping point of the sls sweep scene, in the worker (its own empty cache),
+    with this checkout's springnet (the worker's environment is set after its interpreter started, so
+    PYTHONPATH does not reach its sys.path)."""
+    import sys as _s
     import time as _t
     w0 = _t.perf_counter()
+    _s.path.insert(0, repo)
     import springnet
+    assert springnet.__file__.startswith(repo), springnet.__file__
     r = springnet.load("sls").tapping(z_c="80 nm", cantilever={"k": "4 N/m", "f0": "75 kHz", "Q": [220, 450, 750],
                                                               "free_amplitude": "100 nm"},
                                       tip={"R": "10 nm", "hamaker": "2e-19 J", "a0": "0.2 nm"})
@@ -103,7 +108,7 @@ def dask_first_point(root: Path):
     env = {"SPRINGNET_CACHE": str(root / "dask-cache"), "PYTHONPATH": str(REPO), "SPRINGNET_PROGRESS": "0"}
     with distributed.LocalCluster(n_workers=1, threads_per_worker=1, processes=True, dashboard_address=None,
                                   env=env) as cluster, distributed.Client(cluster) as client:
-        return client.submit(_point, pure=False).result()
+        return client.submit(_point, str(REPO), pure=False).result()
 
 
 def bare_numpy():
@@ -115,9 +120,14 @@ def main(argv=None) -> int:
     ap.add_argument("--repeat", type=int, default=2)
     ap.add_argument("--baseline", type=Path, default=None, help="a checkout of the previous design")
     ap.add_argument("--only", default=None, help="comma-separated scene names (substrings)")
+    ap.add_argument("--dask-only", action="store_true", help="only the new dask worker's first point")
     ap.add_argument("--json", type=Path, default=HERE / "results" / "kernels_first_run.json")
     args = ap.parse_args(argv)
     scenes = {k: v for k, v in SCENES.items() if not args.only or any(o in k for o in args.only.split(","))}
+    if args.dask_only:
+        point = dask_first_point(Path(tempfile.mkdtemp(prefix="springnet-dask-")))
+        print(f"a new dask worker's first sls point: {point[0]:.2f} s wall" if point else "no dask.distributed")
+        return 0
     root = tempfile.mkdtemp(prefix="springnet-first-run-")
     numpy_wall, numpy_cpu = bare_numpy()
     rows = {}

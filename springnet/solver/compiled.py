@@ -27,8 +27,11 @@ from .. import progress
 from ..errors import SimulationError, SpringnetError
 from .budget import Budget, WorkLimitExceeded
 from .events import CHATTER_LIMIT, INSTANT
-from .kernel_api import LAY
-from ..cachedir import cache_dir, damaged  # noqa: F401 (the kernel cache folder)
+
+_t_import = time.perf_counter()
+from .kernel_api import LAY  # noqa: E402 (numba's import, counted in the first run's compile_time_s)
+from ..cachedir import cache_dir, damaged  # noqa: E402,F401 (the kernel cache folder)
+_IMPORT_SECONDS = [time.perf_counter() - _t_import]      # added to the first stepper's load time, then 0
 
 TRACKED = (0, 1, 6)        # F_ts, R_c, indentation (OBSERVABLES order)
 _MODULES = {}
@@ -358,7 +361,8 @@ class CompiledStepper:
         self.h = 1e-3 * machine.period
         self.stats = np.zeros(8)
         self._warm(scene)
-        self.load_time = time.perf_counter() - t0
+        self.load_time = time.perf_counter() - t0 + _IMPORT_SECONDS[0]
+        _IMPORT_SECONDS[0] = 0.0
         self.budget.exclude(self.load_time)         # a first run's compilation is not the run's work
 
     # -- quasi-static fast modes: the kernel's network states are the slow modal amplitudes
