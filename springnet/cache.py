@@ -24,7 +24,7 @@ from pathlib import Path
 
 from .errors import SpringnetError
 
-FORMAT = 1
+FORMAT = 2             # 2: a scene's P holds the model's parameters and their derived entries
 _SOURCE_HASH = []
 
 

@@ -9,19 +9,37 @@ cantilever. Every phase has one state vector
 and generated functions ``rhs``, ``event`` (the exit condition: a root falling
 through zero ends the phase), ``obs`` (observables) and ``pos`` (all node
 positions, so that the next phase starts from the same positions). Runtime
-parameters live in ``P`` (drive, z_c, attraction, cantilever), so a sweep over
-setpoint or frequency reuses one compiled scene.
+parameters live in ``P`` (drive, z_c, attraction, cantilever, then the model's own parameters), so a
+sweep or a fit over setpoint, frequency or any of the model's parameters reuses one compiled scene: the
+generated code holds no parameter value, only the structure (which elements join which nodes, which
+nodes are algebraic). P's layout:
+
+    P_BASE | k, w, Q of every mode | w_d2, F_2 | the model's parameters | derived entries
+
+The model's parameters are the symbols of its elements' laws (a name from ``parameters:``, or an element's
+own value, ``k_2``) or of its static law, in SI; the derived entries are what the code would otherwise
+compute from them at every call (a Hertz coefficient, ``k/c``, the inverse of a constant damping matrix),
+computed once by :meth:`Scene.parameters` from ``derived_source``.
+
+Where the values cannot be runtime entries the code holds them as literals, for that model only
+(``Scene.literal`` says why): a value that is structural (a custom law's rate coefficient zero, which
+makes its nodes spring-only), a derivation's check that the symbolic form cannot pass where the values
+do, or a derived entry that is not a finite double (a law overflowing at these values, which the literal
+form's exact arithmetic carries).
 """
 from __future__ import annotations
 
 import hashlib
+import math
 from dataclasses import dataclass, field
 
 import numpy as np
 import sympy as sp
 
 from ..equations.derive import derive
-from ..equations.pycodegen import FunctionWriter, compile_source
+from ..equations.pycodegen import FunctionWriter, _literal, compile_source
+from ..errors import SpringnetError
+from ..network.graph import runtime_symbol
 from ..network.static import LAWS, reduced_modulus
 
 from ..solver.tables import OBSERVABLES, P_BASE, QUADRATURES, QUADRATURES_2, p_index  # noqa: F401
@@ -48,20 +66,22 @@ class ScenePhase:
 
 
 class Scene:
-    """Symbolic phases of a tip experiment and their generated code."""
+    """Symbolic phases of a tip experiment and their generated code. ``literal``: the model's values as
+    literals in the code, as where they cannot be runtime entries of P (for comparisons)."""
 
-    def __init__(self, model, n_modes: int, prescribed: bool = False, bimodal: bool = False):
+    def __init__(self, model, n_modes: int, prescribed: bool = False, bimodal: bool = False, literal: bool = False):
         self.model = model
         self.n = 0 if prescribed else n_modes
         self.prescribed = prescribed
-        # mode 2 driven too, F_2 cos(w_d2 t), w_d2 = P[-2], F_2 = P[-1] (the last two entries of P, always there)
+        # mode 2 driven too, F_2 cos(w_d2 t), w_d2 = P[i_omega2], F_2 = P[i_omega2 + 1] (always there)
         self.bimodal = bool(bimodal) and self.n >= 2
         self.quadratures = QUADRATURES + (QUADRATURES_2 if self.bimodal else [])
         self.static = model.spec.is_static
         t = sp.Symbol("t", real=True)
         self.t = t
-        P = [sp.Symbol(f"P_{i}", real=True) for i in range(len(P_BASE) + 3 * max(self.n, 1) + 2)]
-        self.P = P
+        self._fixed = len(P_BASE) + 3 * max(self.n, 1) + 2
+        self.P = [sp.Symbol(f"P_{i}", real=True) for i in range(self._fixed)]
+        P = self.P
         n = self.n
         zs = [sp.Symbol(f"zm{i + 1}", real=True) for i in range(n)]
         vs = [sp.Symbol(f"vm{i + 1}", real=True) for i in range(n)]
@@ -74,12 +94,26 @@ class Scene:
             z_tip = zc + sum(zs)
             v_tip = sum(vs)
         self.z_tip, self.v_tip = z_tip, v_tip
+        self.literal = None                # why (some of) the model's values are literals in the code, or None
+        try:
+            if literal:
+                raise _Literal("asked for")
+            self._build(runtime=True)
+            self._check_derived()
+        except _Literal as why:
+            self.literal = str(why)
+            self._build(runtime=False)
+
+    def _build(self, runtime):
+        del self.P[self._fixed:]
+        self.parameter_names = []          # the model's parameters, P[i_params:i_derived] (SI)
+        self._params = {"symbols": {}, "inverses": [], "derived": {}}   # derivation symbol -> P; S = M^-1; hoisted
         self.phases: dict[str, ScenePhase] = {}
         self._exprs = {}
         if self.static:
-            self._static_phases()
+            self._static_phases(runtime)
         else:
-            self._network_phases()
+            self._network_phases(runtime)
         for ph in self.phases.values():
             ph.nq = len(self.quadratures)
         self._generate()
@@ -87,17 +121,75 @@ class Scene:
     @property
     def i_omega2(self) -> int:
         """P's index of mode 2's drive frequency w_d2 (rad/s); F_2 follows it."""
-        return len(self.P) - 2
+        return len(P_BASE) + 3 * max(self.n, 1)
+
+    @property
+    def i_params(self) -> int:
+        """P's index of the model's first parameter (``parameter_names`` follow in order)."""
+        return self.i_omega2 + 2
+
+    @property
+    def i_derived(self) -> int:
+        """P's index of the first derived entry (computed from the model's parameters by :meth:`parameters`)."""
+        return self.i_params + len(self.parameter_names)
+
+    @property
+    def parameter_index(self) -> dict:
+        """The model's parameter name -> its index in P (empty where the code holds the values: ``literal``)."""
+        return {name: self.i_params + i for i, name in enumerate(self.parameter_names)}
+
+    def _parameter(self, sym, name):
+        """The P symbol of the model's parameter ``name`` (derivation symbol ``sym``), a new entry on first use."""
+        table = self._params["symbols"]
+        if sym not in table:
+            if name not in self.parameter_names:
+                if len(self.P) != self.i_derived:       # pragma: no cover - parameters come first
+                    raise AssertionError("a model parameter after a derived entry")
+                self.parameter_names.append(name)
+                self.P.append(sp.Symbol(f"P_{len(self.P)}", real=True))
+            table[sym] = self.P[self.i_params + self.parameter_names.index(name)]
+        return table[sym]
+
+    def _entry(self):
+        self.P.append(sp.Symbol(f"P_{len(self.P)}", real=True))
+        return self.P[-1]
 
     # ------------------------------------------------------------------ phases
-    def _network_phases(self):
+    def _network_phases(self, runtime):
         net = self.model.network
         omega, F1, zc, HR6, a0, Ap = self.P[:6]
+        systems = {}
+        if runtime:
+            try:
+                systems = {ph: derive(net, ph, runtime=True) for ph in ("free", "held")}
+            except SpringnetError as err:
+                derive(net, "free")          # the values' own error, if they have one
+                derive(net, "held")
+                raise _Literal(f"the runtime form fails a check the values pass ({err.problem})") from None
+            names = {}
+            for el in net.elements:
+                for k, sname in el.symbol_names.items():
+                    names[runtime_symbol(sname)] = sname
+            for sysm in systems.values():
+                for sym in sysm.parameters:
+                    self._parameter(sym, names[sym])
+            if any(sym not in self._params["symbols"] for el in net.elements for sym in el.runtime_law()[2]):
+                self.literal = ("a custom law's rate coefficient is zero at these values (its nodes spring-only): "
+                                "its element holds its values as literals")
+            inverted = {}                    # the same matrix in both phases: one inverse
+            for ph, sysm in systems.items():
+                for S, M in sysm.inverses:
+                    M = sp.ImmutableMatrix(M.xreplace(self._params["symbols"]))
+                    if M not in inverted:
+                        inverted[M] = S.applyfunc(lambda s: self._entry() if s.is_Symbol else s)
+                        self._params["inverses"].append((inverted[M], M))
+                    self._params["symbols"].update({a: b for a, b in zip(S, inverted[M]) if a.is_Symbol})
         for name, held in (("free", False), ("contact", True)):
-            sysm = derive(net, "held" if held else "free")
+            sysm = systems.get("held" if held else "free") or derive(net, "held" if held else "free")
             ysafe = [sp.Symbol(f"yn{i}", real=True) for i in range(len(sysm.y))]
             zsafe = [sp.Symbol(f"zz{i}", real=True) for i in range(len(sysm.z))] if sysm.implicit else []
-            sub = dict(zip(sysm.y, ysafe))
+            sub = dict(self._params["symbols"])
+            sub.update(zip(sysm.y, ysafe))
             sub.update(dict(zip(sysm.z, zsafe)) if sysm.implicit else {})
             if held:
                 u, ud = sysm.inputs
@@ -107,7 +199,7 @@ class Scene:
                 sub[sysm.inputs[0]] = sp.Integer(0)
             X = lambda e: sp.sympify(e).xreplace(sub)
             rhs = [X(r) for r in sysm.rhs]
-            outs = {k: X(v) for k, v in sysm.outputs.items()}
+            outs = {k: X(v) for k, v in sysm.outputs.items() if k == "reaction" or k.startswith("power_")}
             pos = [X(sysm.positions[nd]) for nd in net.nodes]
             probe = net.probe
             if held:
@@ -136,10 +228,13 @@ class Scene:
                                        node_names=list(net.nodes), state_matrix=sysm.state_matrix,
                                        implicit=sysm.implicit, nz=len(zsafe), in_contact=held))
 
-    def _static_phases(self):
+    def _static_phases(self, runtime):
         spec = self.model.spec
         law = LAWS[spec.tip_force]
-        vals = {k: sp.Float(v) for k, v in law.values(spec.parameters).items()}
+        if runtime:
+            vals = {k: self._parameter(runtime_symbol(k), k) for k in law.values(spec.parameters)}
+        else:
+            vals = {k: sp.Float(v) for k, v in law.values(spec.parameters).items()}
         omega, F1, zc, HR6, a0, Ap = self.P[:6]
         g = self.z_tip
         vt = self.v_tip
@@ -194,17 +289,28 @@ class Scene:
 
     # ------------------------------------------------------------------ codegen
     def _generate(self):
+        hoist = _Hoist(self)
+        for ex in self._exprs.values():
+            if ex["z"]:
+                ex["jac"] = list(sp.Matrix(ex["resid"]).jacobian(ex["z"]))
+            for k in ("rhs", "obs", "pos", "resid", "jac"):
+                if k in ex:
+                    ex[k] = [hoist(e) for e in ex[k]]
+            ex["event"] = hoist(ex["event"])
+        self.derived_source = self._derived_source()
         w = FunctionWriter()
         for name, ex in self._exprs.items():
             state = ex["state"]
             used = set()
             for e in list(ex["rhs"]) + list(ex["obs"]) + list(ex["pos"]) + [ex["event"]] + list(ex["resid"]):
                 used |= sp.sympify(e).free_symbols
+            for e in ex.get("jac", []):
+                used |= sp.sympify(e).free_symbols
             head = [f"    {s.name} = Y[{i}]" for i, s in enumerate(state) if s in used]
             head += [f"    {p.name} = P[{i}]" for i, p in enumerate(self.P) if p in used]
             zs = ex["z"]
             if zs:
-                w.add(self._newton_source(name, head, zs, ex["resid"]))
+                w.add(self._newton_source(name, head, zs, ex["resid"], ex["jac"]))
                 head = head + [f"    solvez_{name}(t, Y, P, ZG)"] + [f"    {z.name} = ZG[{i}]" for i, z in enumerate(zs)]
             for fname, exprs, kind in (("rhs", ex["rhs"], "array"), ("obs", ex["obs"], "array"),
                                         ("pos", ex["pos"], "array"), ("event", [ex["event"]], "scalar")):
@@ -217,16 +323,52 @@ class Scene:
                     w.add(f"def {fname}_{name}(t, Y, P, ZG, out):\n" + "\n".join(body) + "\n")
         self.source = w.source()
         self.key = hashlib.sha256(self.source.encode()).hexdigest()[:16]
+        self._compile()
+
+    def _compile(self):
         ns = compile_source(self.source, f"<springnet scene {self.model.name}>")
         for name, ph in self.phases.items():
             ph.fns = {k: ns[f"{k}_{name}"] for k in ("rhs", "obs", "pos", "event")}
         self.namespace = ns
+        self._derived_fn = _derived_function(self.derived_source, self.model.name, self.i_derived)
 
-    def _newton_source(self, name, head, zs, resid):
+    def _derived_source(self) -> str:
+        """``derived(P)``: the derived entries of P from the model's parameters (in place), in double
+        arithmetic (numpy's: an overflow is inf, a square root of a negative nan, never an exception)."""
         w = FunctionWriter()
-        G = sp.Matrix(resid)
-        J = G.jacobian(zs)
-        lines, printed = w.expr_block(list(G) + list(J), indent="        ")
+        w.parts = []
+        body = [f"    {p.name} = P[{i}]" for i, p in enumerate(self.P[self.i_params:self.i_derived], self.i_params)]
+        for j, (S, M) in enumerate(self._params["inverses"]):
+            n = M.shape[0]
+            if n == 1:
+                body += [f"    {S[0, 0].name} = 1.0/({w.printer.doprint(M[0, 0])})",
+                         f"    P[{self.P.index(S[0, 0])}] = {S[0, 0].name}"]
+                continue
+            lines, printed = w.expr_block(list(M), prefix=f"_m{j}_")
+            body += lines + [f"    _M = np.array([{', '.join(printed)}], dtype=float).reshape({n}, {n})",
+                             "    _Mi = np.full((%d, %d), np.nan) if not np.all(np.isfinite(_M)) or "
+                             "np.linalg.matrix_rank(_M) < %d else np.linalg.inv(_M)" % (n, n, n)]
+            for (a, b), s in np.ndenumerate(np.array(S.tolist(), dtype=object)):
+                if s.is_Symbol:
+                    body += [f"    {s.name} = _Mi[{a}, {b}]", f"    P[{self.P.index(s)}] = {s.name}"]
+        for e, s in self._params["derived"].items():        # (an entry may use the entries before it)
+            body += [f"    {s.name} = {_arithmetic(e, w.printer)}", f"    P[{self.P.index(s)}] = {s.name}"]
+        return "def derived(P):\n" + "\n".join(body + ["    return P"]) + "\n"
+
+    def _check_derived(self):
+        """Literals (_Literal) where a derived entry at the model's values is not a finite double."""
+        if len(self.P) == self.i_derived:
+            return
+        P = np.zeros(len(self.P))
+        P[self.i_params:self.i_derived] = self._values(self.model)
+        self._derived_fn(P)
+        bad = [i for i in range(self.i_derived, len(P)) if not math.isfinite(P[i])]
+        if bad:
+            raise _Literal(f"{len(bad)} derived entries of P are not finite doubles at these values")
+
+    def _newton_source(self, name, head, zs, resid, jac):
+        w = FunctionWriter()
+        lines, printed = w.expr_block(list(resid) + list(jac), indent="        ")
         nz = len(zs)
         src = [f"def solvez_{name}(t, Y, P, ZG):"] + head
         src += ["    for _it in range(100):"]
@@ -249,9 +391,26 @@ class Scene:
         return "\n".join(src) + "\n"
 
     # ------------------------------------------------------------------ helpers
-    def parameters(self, cantilever, tip, z_c, amplitude=0.0, frequency=None):
-        """The runtime parameter vector P."""
+    def _values(self, model):
+        """The model's parameters (SI) in the order of ``parameter_names``."""
+        if model.spec.is_static:
+            have = LAWS[model.spec.tip_force].values(model.spec.parameters)
+        else:
+            have = {sname: el.values[k] for el in model.network.elements for k, sname in el.symbol_names.items()}
+        missing = [n for n in self.parameter_names if n not in have]
+        if missing or model.spec.is_static != self.static:
+            raise SpringnetError(f"model '{model.name}' is not of this scene's structure (it has no parameter "
+                                 f"{', '.join(missing) or 'of a network'})")
+        return np.array([float(have[n]) for n in self.parameter_names])
+
+    def parameters(self, cantilever, tip, z_c, amplitude=0.0, frequency=None, model=None):
+        """The runtime parameter vector P: the drive, z_c, the tip's attraction, the cantilever's modes and
+        the model's parameters with their derived entries, all SI; ``model`` (default: the scene's) a model
+        of the same structure whose values to take."""
         P = np.zeros(len(self.P))
+        if len(self.P) > self.i_params:
+            P[self.i_params:self.i_derived] = self._values(self.model if model is None else model)
+            self._derived_fn(P)
         if self.prescribed:
             omega = 2 * np.pi * frequency
             P[p_index("F1")] = 0.0
@@ -286,7 +445,7 @@ class Scene:
 
         attrs, dropped = {}, []
         for k, v in vars(self).items():
-            if k in ("model", "namespace"):
+            if k in ("model", "namespace", "_derived_fn"):
                 continue
             if k == "phases":
                 v = {name: {f: x for f, x in vars(ph).items() if f != "fns"} for name, ph in v.items()}
@@ -294,7 +453,7 @@ class Scene:
                 v = [str(s) for s in v]
             if is_plain(v):
                 attrs[k] = v
-            elif k == "_exprs" or symbolic(v):
+            elif k in ("_exprs", "_params") or symbolic(v):
                 dropped.append(k)
             else:
                 return None
@@ -315,10 +474,7 @@ class Scene:
             ph = object.__new__(ScenePhase)
             vars(ph).update(fields)
             self.phases[name] = ph
-        ns = compile_source(self.source, f"<springnet scene {model.name}>")
-        for name, ph in self.phases.items():
-            ph.fns = {k: ns[f"{k}_{name}"] for k in ("rhs", "obs", "pos", "event")}
-        self.namespace = ns
+        self._compile()
         self._symbolic = (list(data["dropped"]), dict(args))
         return self
 
@@ -333,6 +489,100 @@ class Scene:
             self.__dict__[k] = fresh.__dict__[k]
         del self.__dict__["_symbolic"]
         return self.__dict__[name]
+
+
+class _Literal(Exception):
+    """The model's values are to be literals in the generated code (why: its message)."""
+
+
+class _Hoist:
+    """An expression with its sub-expressions of the model's parameters only (the parameters, the inverse
+    entries) replaced by derived entries of P (one per distinct sub-expression): what the code then reads
+    instead of computing it at every call. A sum's or product's terms of parameters only become one entry
+    (``k/c`` of ``k x / c``); ``-e`` is the negative of ``e``'s entry."""
+
+    def __init__(self, scene):
+        self.scene = scene
+        self.params = set(scene.P[scene.i_params:])
+        self.memo = {}
+
+    def entry(self, e):
+        if e.is_Atom:
+            return e
+        if e.could_extract_minus_sign():            # -D for -e: the code's common sub-expressions stay common
+            return -self.entry(-e)
+        derived = self.scene._params["derived"]
+        if e not in derived:
+            derived[e] = self.scene._entry()
+            self.params.add(derived[e])
+        return derived[e]
+
+    def group(self, e):
+        """A sum or product's terms of parameters only (derived entries among them) as one entry."""
+        if not (e.is_Add or e.is_Mul):
+            return e
+        const = [a for a in e.args if a.free_symbols <= self.params]
+        if len(const) < 2 and all(a.is_Atom for a in const):
+            return e
+        return e.func(*[a for a in e.args if not a.free_symbols <= self.params], self.entry(e.func(*const)))
+
+    def __call__(self, e):
+        e = sp.sympify(e)
+        if not self.params or e.is_Atom:
+            return e
+        if e in self.memo:
+            return self.memo[e]
+        fs = e.free_symbols
+        if fs <= self.params:
+            out = self.entry(e)
+        elif not fs & self.params:
+            out = e
+        elif e.is_Add or e.is_Mul:
+            const = [a for a in e.args if a.free_symbols <= self.params]
+            rest = [self(a) for a in e.args if not a.free_symbols <= self.params]
+            c = e.func(*const)
+            out = self.group(e.func(*rest, c if c.is_Atom else self.entry(c)))
+        else:
+            out = e.func(*[self(a) for a in e.args])
+        self.memo[e] = out
+        return out
+
+
+_NUMPY = {"sqrt": np.sqrt, "exp": np.exp, "log": np.log, "sin": np.sin, "cos": np.cos, "tan": np.tan,
+          "sinh": np.sinh, "cosh": np.cosh, "tanh": np.tanh, "atan": np.arctan, "copysign": np.copysign}
+
+
+def _arithmetic(e, printer) -> str:
+    """``e`` as Python source: sums, products, powers and numbers printed here (a derived entry is mostly those,
+    and sympy's printer is slow on hundreds of them), anything else by ``printer``."""
+    if e.is_Symbol:
+        return e.name
+    if e.is_Number:
+        text = _literal(float(e))
+        return f"({text})" if text.startswith("-") else text
+    if e.is_Add or e.is_Mul:
+        return "(" + (" + " if e.is_Add else "*").join(_arithmetic(a, printer) for a in e.args) + ")"
+    if e.is_Pow and e.exp.is_Integer and abs(int(e.exp)) <= 3:
+        b = _arithmetic(e.base, printer)
+        prod = "*".join([b] * abs(int(e.exp)))
+        return f"({prod})" if e.exp > 0 else f"(1.0/({prod}))"
+    return f"({printer.doprint(e)})"
+
+
+def _derived_function(source, name, first):
+    """``derived(P)`` of ``source``, P's entries from ``first`` on nan where one is no double (a complex power)."""
+    ns = {"math": math, "np": np, **_NUMPY}
+    exec(compile(source, f"<springnet scene {name}: derived parameters>", "exec"), ns)  # noqa: S102 - our printout
+    fn = ns["derived"]
+
+    def derived(P):
+        with np.errstate(all="ignore"):
+            try:
+                return fn(P)
+            except (ArithmeticError, ValueError, TypeError):
+                P[first:] = np.nan
+                return P
+    return derived
 
 
 def _surface_rate(sysm):

@@ -15,6 +15,13 @@ are states and the cluster's common position is algebraic, fixed by the sum of
 the cluster's balances (in which internal dashpot forces cancel).
 Algebraic unknowns are eliminated exactly when their equations are linear, and
 kept as a residual solved by Newton's method at run time when not (dmt).
+
+Three forms: ``numeric`` (the parameters' values folded in, what the bench experiments run), symbolic
+(``numeric=False``: the parameters' symbols, simplified, for ``show``), and ``runtime`` (the tip scene's:
+one symbol per parameter, its value given at run time, so that one generated code serves every value;
+the equations expanded as the numeric form's, the checks made on the values, and a matrix of parameters
+only that the numeric form inverts — the damping matrix of a linear dashpot cluster, the stiffness matrix
+of linear spring-only nodes — left as symbols for its inverse, computed at run time: PhaseSystem.inverses).
 """
 from __future__ import annotations
 
@@ -61,6 +68,9 @@ class PhaseSystem:
     balances: dict                   # node -> balance expression (before elimination), for show
     rates: dict = field(default_factory=dict)   # rate element -> (f1, rate v): its power is f1 v^2
     linear: LinearForm | None = None
+    runtime: bool = False
+    parameters: dict = field(default_factory=dict)   # runtime: parameter symbol -> SI value
+    inverses: list = field(default_factory=list)     # runtime: (S, M) sympy matrices, S = M^-1 at run time
 
     @property
     def implicit(self) -> bool:
@@ -71,9 +81,65 @@ def _sym(name):
     return sp.Symbol(name, real=True)
 
 
-def derive(net: Network, phase: str = "held", numeric: bool = True) -> PhaseSystem:
+def fold(expr, params, expand=True):
+    """``expr`` (``expand``: expanded first) with its terms that differ by a factor of parameters only summed
+    into one, a product of parameters times a sum distributed over it: what sympy does with numbers in the
+    numeric form (``2.5 x + 1.5 x = 4 x``, ``2 (x + y) = 2 x + 2 y``), with ``(k1 + k2) x``."""
+    if expand:
+        expr = sp.expand(expr)
+    groups = {}
+
+    def terms(e, coeff):
+        for term in sp.Add.make_args(e):
+            const, rest = [], []
+            for f in sp.Mul.make_args(term):
+                (const if f.free_symbols <= params else rest).append(f)
+            c = coeff * sp.Mul(*const)
+            if len(rest) == 1 and rest[0].is_Add:
+                terms(rest[0], c)
+            else:
+                groups.setdefault(sp.Mul(*rest), []).append(c)
+
+    terms(expr, sp.Integer(1))
+    return sp.Add(*[sp.Add(*c) * key for key, c in groups.items()])
+
+
+def _blocks(M):
+    """The index sets of the diagonal blocks of ``M`` (its nonzero pattern's connected components)."""
+    n = M.shape[0]
+    g = Graph()
+    for i in range(n):
+        g.add_node(i)
+        for j in range(n):
+            if i != j and (M[i, j] != 0 or M[j, i] != 0):
+                g.add_edge(i, j)
+    return [sorted(c) for c in g.components()]
+
+
+def _runtime_inverse(M, name, inverses, params):
+    """A matrix of symbols ``S`` standing for ``M^-1`` (``M`` of parameters only), computed at run time: ``(S, M)``
+    appended to ``inverses``; entries between diagonal blocks of ``M`` zero. (A symbol even for ``1/M_ii``: the
+    expressions then carry it, not ``M_ii``, which may be a long sum.)"""
+    n = M.shape[0]
+    S = sp.zeros(n, n)
+    for block in _blocks(M):
+        for i in block:
+            for j in block:
+                S[i, j] = sp.Symbol(f"inv[{name}][{i},{j}]", real=True)
+    inverses.append((S, M))
+    params |= S.free_symbols            # (a coefficient of parameters only, as they are)
+    return S
+
+
+def derive(net: Network, phase: str = "held", numeric: bool = True, runtime: bool = False) -> PhaseSystem:
+    """The phase's equations (the module's docstring): ``numeric`` the values folded in, else symbolic;
+    ``runtime`` (``numeric`` then ignored) one symbol per parameter, its value at run time (the outputs then the
+    reaction, the surface and the powers, what the tip scene reads: no element's force)."""
     if phase not in PHASES:
         raise ValueError(f"unknown phase {phase!r}")
+    if runtime:
+        numeric = False
+    checked = numeric or runtime             # the checks on the values
     probe = net.probe
     held = phase == "held"
     nodes = net.nodes
@@ -92,10 +158,27 @@ def derive(net: Network, phase: str = "held", numeric: bool = True) -> PhaseSyst
     free_nodes = [n for n in nodes if n not in fixed]
 
     laws = []
+    values = {}                     # runtime: parameter symbol -> its value (SI)
     for el in net.elements:
-        f0 = el.f0 if numeric else el.f0_sym
-        f1 = el.f1 if numeric else el.f1_sym
+        if runtime:
+            f0, f1, vals = el.runtime_law()
+            if (f1 == 0) != (el.f1 == 0):
+                f0, f1 = el.f0, el.f1       # a rate coefficient zero for this value: its structure, literal
+            else:
+                values.update(vals)
+        else:
+            f0 = el.f0 if numeric else el.f0_sym
+            f1 = el.f1 if numeric else el.f1_sym
         laws.append((el, f0, f1))
+    params = set(values)
+    inverses = []
+    at_values = {s: sp.Float(v) for s, v in values.items()}
+
+    def value(M):
+        return M.xreplace(at_values) if runtime else M
+
+    def expand(e):                  # runtime: products of parameters distributed over sums, as numbers are
+        return fold(e, params, expand=False) if runtime else sp.expand(e)
 
     # -- rate graph and node classification
     rg = Graph()
@@ -196,9 +279,9 @@ def derive(net: Network, phase: str = "held", numeric: bool = True) -> PhaseSyst
         B0 = Bm.xreplace({d: 0 for d in yd})
         rest = {s: 0 for s in list(y) + list(z) + list(inputs)}
         Crest = C.xreplace(rest)
-        if numeric:
+        if checked:
             try:
-                Cnum = np.array(Crest.evalf(), dtype=float)
+                Cnum = np.array(value(Crest).evalf(), dtype=float)
             except TypeError:
                 Cnum = None
             if Cnum is None or not np.all(np.isfinite(Cnum)) or np.linalg.matrix_rank(Cnum) < Cnum.shape[0]:
@@ -210,6 +293,8 @@ def derive(net: Network, phase: str = "held", numeric: bool = True) -> PhaseSyst
         if numeric and not C.free_symbols:
             Cinv = np.linalg.inv(np.array(C.evalf(), dtype=float))
             rhs = list(sp.Matrix(-Cinv) * B0)
+        elif runtime and C.free_symbols <= params:
+            rhs = [fold(r, params, expand=False) for r in -_runtime_inverse(C, f"C_{phase}", inverses, params) * B0]
         else:
             rhs = list(C.LUsolve(-B0))
     else:
@@ -224,22 +309,27 @@ def derive(net: Network, phase: str = "held", numeric: bool = True) -> PhaseSyst
         linear = not (Jz.free_symbols & set(z))
         if linear:
             G0 = Gm.xreplace({s: 0 for s in z})
-            if numeric and not Jz.free_symbols:
-                Jn = np.array(Jz.evalf(), dtype=float)
+            if checked and not value(Jz).free_symbols:
+                Jn = np.array(value(Jz).evalf(), dtype=float)
                 if np.linalg.matrix_rank(Jn) < len(z):
                     raise SpringnetError(
                         f"the spring-only nodes {', '.join(z_names)} are not held in place: the stiffness matrix is "
                         "singular (check for zero stiffness)", file=ctx_file)
+            if numeric and not Jz.free_symbols:
                 sol = list(sp.Matrix(-np.linalg.inv(Jn)) * G0)
+            elif runtime and Jz.free_symbols <= params:
+                sol = list(-_runtime_inverse(Jz, f"K_{phase}", inverses, params) * G0)
             else:
                 sol = list(Jz.LUsolve(-G0))
-                if not numeric:
+                if not checked:
                     sol = [sp.simplify(s) for s in sol]
             z_explicit = dict(zip(z, sol))
-            rhs = [sp.expand(r.xreplace(z_explicit)) if numeric else sp.simplify(r.xreplace(z_explicit)) for r in rhs]
-        elif numeric:
+            rhs = [expand(r.xreplace(z_explicit)) if checked else sp.simplify(r.xreplace(z_explicit))
+                   for r in rhs]
+        elif checked:
             try:
-                Jrest = np.array(Jz.xreplace({s: 0 for s in list(y) + list(z) + list(inputs)}).evalf(), dtype=float)
+                Jrest = np.array(value(Jz.xreplace({s: 0 for s in list(y) + list(z) + list(inputs)})).evalf(),
+                                 dtype=float)
             except TypeError:           # a complex or symbolic entry
                 Jrest = np.full((len(z), len(z)), np.nan)
             if not np.all(np.isfinite(Jrest)):
@@ -255,7 +345,7 @@ def derive(net: Network, phase: str = "held", numeric: bool = True) -> PhaseSyst
     def finish(expr):
         if z_explicit is not None:
             expr = expr.xreplace(z_explicit)
-        return sp.expand(expr) if numeric else sp.simplify(expr)
+        return expand(expr) if checked else sp.simplify(expr)
 
     ydsub = dict(zip(yd, rhs))
     positions = {n: finish(Xfull[n]) for n in nodes}
@@ -266,7 +356,8 @@ def derive(net: Network, phase: str = "held", numeric: bool = True) -> PhaseSyst
         a0, a1, v = forces[el.label]
         v = v.xreplace(ydsub)
         f = a0 + a1 * v
-        outputs[f"force_{el.label}"] = finish(f)
+        if not runtime:                 # (the tip scene reads the reaction and the powers only)
+            outputs[f"force_{el.label}"] = finish(f)
         if a1 != 0:
             # the power f1 v^2 is kept as a product: expanding it would square the size of v
             vf, a1f = finish(v), finish(a1)
@@ -282,7 +373,7 @@ def derive(net: Network, phase: str = "held", numeric: bool = True) -> PhaseSyst
                       z_explicit=z_explicit, residual=residual, rhs=rhs, positions=positions,
                       outputs=outputs, state_matrix=np.array(rows).reshape(len(rows), len(nodes)),
                       dynamic_nodes=dynamic, algebraic_nodes=algebraic, floating=floating,
-                      balances=balances, rates=rates)
+                      balances=balances, rates=rates, runtime=runtime, parameters=values, inverses=inverses)
     if numeric and not sys.implicit:
         sys.linear = _linear_form(sys)
     return sys

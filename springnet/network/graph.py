@@ -37,6 +37,8 @@ class Element:
     f1: object = None
     f0_sym: object = None     # the same with parameter symbols (for show)
     f1_sym: object = None
+    symbol_names: dict = field(default_factory=dict)   # parameter -> its symbol's name in f0_sym, f1_sym
+    _runtime: object = field(default=None, repr=False, compare=False)
 
     @property
     def type(self) -> str:
@@ -64,6 +66,23 @@ class Element:
 
     def nodes(self):
         return (self.a, self.b)
+
+    def runtime_law(self):
+        """``(f0, f1, values)``: the law ``f = f0(e) + f1(e) v`` over one real symbol per parameter, named
+        ``param[<name>]`` after :attr:`symbol_names` (a name no ``parameters:`` entry can clash with, and no
+        sign assumed: a custom law's parameter may be negative), and ``values`` those symbols' SI values.
+        What the tip scene's generated code reads from its runtime parameters (afm.scene)."""
+        if self._runtime is None:
+            syms = {k: runtime_symbol(self.symbol_names[k]) for k in self.values}
+            law = sp.sympify(self.kind.law(E_SYM, V_SYM, syms))
+            f1 = sp.diff(law, V_SYM)                    # linear in v (split_rate checked it when built)
+            self._runtime = (law.xreplace({V_SYM: 0}), f1, {syms[k]: float(v) for k, v in self.values.items()})
+        return self._runtime
+
+
+def runtime_symbol(name: str):
+    """The symbol of parameter ``name`` in runtime laws (Element.runtime_law, the static laws of afm.scene)."""
+    return sp.Symbol(f"param[{name}]", real=True)
 
 
 @dataclass
@@ -177,8 +196,9 @@ def build_network(spec: ModelSpec) -> Network:
         try:
             numeric = kind.law(E_SYM, V_SYM, {k: sp.Float(v) for k, v in values.items()})
             el.f0, el.f1 = split_rate(sp.sympify(numeric))
-            syms = {k: sp.Symbol(refs[k] or own_symbol(k, es.index, spec.parameters), real=True,
-                                 positive=k not in ("nu_sample", "nu_tip") or None) for k in values}
+            el.symbol_names = {k: refs[k] or own_symbol(k, es.index, spec.parameters) for k in values}
+            syms = {k: sp.Symbol(el.symbol_names[k], real=True, positive=k not in ("nu_sample", "nu_tip") or None)
+                    for k in values}
             el.f0_sym, el.f1_sym = split_rate(sp.sympify(kind.law(E_SYM, V_SYM, syms)))
         except SpringnetError as err:
             raise err.located(file=file, line=line, context=ctx) from None

@@ -171,9 +171,10 @@ class PhaseMachine:
         rates are the cantilever's modes or the sample's own relaxation."""
         touching = self.phase(name).in_contact
         if getattr(self.scene, "bimodal", False) and self.P[0] > 0:
-            cycles = self.P[-2] / self.P[0]
+            w_d2 = self.P[self.scene.i_omega2]
+            cycles = w_d2 / self.P[0]
             if cycles > DRIVEN_CYCLES:
-                return (f"mode 2 is driven at {self.P[-2] / (2 * np.pi):.4g} Hz, {cycles:.4g} oscillations per drive "
+                return (f"mode 2 is driven at {w_d2 / (2 * np.pi):.4g} Hz, {cycles:.4g} oscillations per drive "
                         "period that every method must resolve (the tip "
                         + ("touches" if touching else "does not touch") + " the sample there)",
                         "lower cantilever.frequency_ratios[1], or drive mode 1 alone (no free_amplitude_2)",

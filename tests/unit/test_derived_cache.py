@@ -24,6 +24,10 @@ def _same(a: Scene, b: Scene):
     assert a.source == b.source and a.key == b.key
     assert (a.n, a.prescribed, a.static, a.quadratures) == (b.n, b.prescribed, b.static, b.quadratures)
     assert [str(p) for p in a.P] == [str(p) for p in b.P] and a.i_omega2 == b.i_omega2
+    assert (a.parameter_names, a.derived_source, a.literal) == (b.parameter_names, b.derived_source, b.literal)
+    from springnet.afm.cantilever import Cantilever, Tip
+    kw = {"amplitude": 60e-9, "frequency": 75e3} if a.prescribed else {}
+    assert np.array_equal(a.parameters(Cantilever(), Tip(), 50e-9, **kw), b.parameters(Cantilever(), Tip(), 50e-9, **kw))
     assert list(a.phases) == list(b.phases)
     for name, pa in a.phases.items():
         pb = b.phases[name]
@@ -85,6 +89,17 @@ def test_a_damaged_entry_is_removed_and_rebuilt(cache_dir):
     cache.store("scene", k, {"attrs": {"phases": {}}, "dropped": []})
     s = cache.scene(springnet.load("sls"), 1)
     assert "_symbolic" not in vars(s) and s.source
+
+
+def test_an_entry_of_an_earlier_format_is_not_read(cache_dir):
+    """Format 1's scenes had a shorter P (no model parameters): such an entry is removed and rebuilt."""
+    cache.scene(springnet.load("snls"), 1)
+    (entry,) = cache_dir.glob("scene_*.pkl")
+    old = pickle.loads(entry.read_bytes())
+    old["format"] = 1
+    entry.write_bytes(pickle.dumps(old))
+    s = cache.scene(springnet.load("snls"), 1)
+    assert "_symbolic" not in vars(s) and pickle.loads(entry.read_bytes())["format"] == cache.FORMAT == 2
 
 
 class NotPlain:
