@@ -31,6 +31,7 @@ from __future__ import annotations
 
 import hashlib
 import math
+import re
 from dataclasses import dataclass, field
 
 import numpy as np
@@ -256,7 +257,7 @@ class Scene:
         t = self.t
         omega, F1 = self.P[0], self.P[1]
         n = self.n
-        omega2, F2 = self.P[-2], self.P[-1]
+        omega2, F2 = self.P[self.i_omega2], self.P[self.i_omega2 + 1]
         mode_rhs = []
         for i in range(n):
             k, w, Q = (self.P[p_index(x, i)] for x in ("k", "w", "Q"))
@@ -326,7 +327,12 @@ class Scene:
         self._compile()
 
     def _compile(self):
-        ns = compile_source(self.source, f"<springnet scene {self.model.name}>")
+        # in Python, the model's entries are read as floats, as the literals they stand for were: arithmetic of
+        # them alone raises (ZeroDivisionError, OverflowError) as it did, where numpy's scalars would warn
+        source = re.sub(r"^( +P_\d+) = P\[(\d+)\]$",
+                        lambda m: f"{m.group(1)} = float(P[{m.group(2)}])" if int(m.group(2)) >= self.i_params
+                        else m.group(0), self.source, flags=re.M)
+        ns = compile_source(source, f"<springnet scene {self.model.name}>")
         for name, ph in self.phases.items():
             ph.fns = {k: ns[f"{k}_{name}"] for k in ("rhs", "obs", "pos", "event")}
         self.namespace = ns

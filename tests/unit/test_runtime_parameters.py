@@ -86,13 +86,15 @@ MODELS = ["burgers", "dmt_garcia", "dmt_gotsmann", "generalized_maxwell", "kelvi
 
 
 @pytest.mark.parametrize("which", MODELS, ids=lambda v: v if isinstance(v, str) else v["name"])
-@pytest.mark.parametrize("n_modes, prescribed", [(3, False), (0, True)])
-def test_the_runtime_code_computes_what_the_literal_code_does(which, n_modes, prescribed):
+@pytest.mark.parametrize("n_modes, prescribed, bimodal", [(3, False, False), (0, True, False), (2, False, True)])
+def test_the_runtime_code_computes_what_the_literal_code_does(which, n_modes, prescribed, bimodal):
     model = _model(which)
-    rt, lit = Scene(model, n_modes, prescribed=prescribed), Scene(model, n_modes, prescribed=prescribed, literal=True)
+    rt = Scene(model, n_modes, prescribed=prescribed, bimodal=bimodal)
+    lit = Scene(model, n_modes, prescribed=prescribed, bimodal=bimodal, literal=True)
     assert rt.literal is None and lit.literal and len(lit.P) == lit.i_params
     kw = dict(amplitude=60e-9, frequency=75e3) if prescribed else {}
-    cant, tip = Cantilever(), Tip()
+    cant = Cantilever(Q=[220, 450], free_amplitude_2=5e-9) if bimodal else Cantilever()
+    tip = Tip()
     Prt, Plit = rt.parameters(cant, tip, 5e-9, **kw), lit.parameters(cant, tip, 5e-9, **kw)
     assert np.array_equal(Prt[:rt.i_params], Plit)
     rng = np.random.default_rng(7)
