@@ -54,6 +54,9 @@ def test_one_source_for_every_value(which, values):
     assert a.source == b.source and a.key == b.key
     assert a.parameter_names == b.parameter_names and a.derived_source == b.derived_source
     assert not re.search(r"\d\.\d{6,}", a.source)          # no value of the model's as a literal
+    # the compiled kernel's module (keyed by its source's hash): the same, compiled once for both
+    from springnet.solver.compiled import _module_source, integrators
+    assert _module_source(a, integrators(len(a.quadratures))) == _module_source(b, integrators(len(b.quadratures)))
     # the values are P's: the changed ones where parameter_index says, in SI
     Pa = a.parameters(Cantilever(), Tip(), 50e-9)
     Pb = b.parameters(Cantilever(), Tip(), 50e-9)
