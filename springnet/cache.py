@@ -13,7 +13,7 @@ cache off. An entry read is touched (its modification time now): entries no run 
 pruned with the kernels' (springnet/cache_admin.py).
 
 The cache sits below the solver and the tip experiments and imports neither: who reads or stores an entry
-passes the kernel cache folder and how a damaged entry is discarded (solver.compiled's ``usable_cache()``
+passes the kernel cache folder and how a damaged entry is discarded (cachedir's ``usable_cache()``
 and ``damaged``); the scenes' entries are afm.scene.cached_scene's.
 """
 from __future__ import annotations
@@ -28,7 +28,7 @@ from pathlib import Path
 
 from .errors import SpringnetError
 
-FORMAT = 1
+FORMAT = 2             # 2: a scene's P holds the model's parameters and their derived entries
 _SOURCE_HASH = []
 
 

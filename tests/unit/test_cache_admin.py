@@ -82,7 +82,7 @@ def test_unused_entries_are_pruned_once_a_day_and_said(cache, capsys, monkeypatc
 def test_a_derived_scene_read_is_used(cache, monkeypatch):
     """Reading a derived entry marks it used: pruning keeps what runs read."""
     from springnet import cache as derived
-    from springnet.solver.compiled import damaged, usable_cache
+    from springnet.cachedir import damaged, usable_cache
     k = "b" * 32
     assert derived.store("scene", k, {"a": 1}, usable_cache(), damaged)
     path = cache["folder"] / "derived" / f"scene_{k}.pkl"

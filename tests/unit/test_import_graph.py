@@ -22,12 +22,6 @@ import pytest
 
 PACKAGE = Path(__file__).resolve().parents[2] / "springnet"
 
-# The solver's modules that the kernel redesign in progress rewrites (issue 21): their imports of the tip
-# experiments, the experiments and the command line are handled there. Their edges into those packages are
-# exempt from the checks below, and left out of the loop search, until the lead removes this list.
-KERNEL_REDESIGN_IN_PROGRESS = {f"springnet.solver.{m}" for m in (
-    "compiled", "compiled_template", "generic_kernel", "radau_template", "exponential", "event_block", "warmup")}
-
 ABOVE_SOLVER = ("springnet.afm", "springnet.experiments", "springnet.api", "springnet.cli")
 ABOVE_CACHE = ("springnet.afm", "springnet.solver", "springnet.experiments", "springnet.api")
 ABOVE_EXPERIMENTS = ("springnet.api", "springnet.cli", "springnet.fitting", "springnet.figures")
@@ -77,20 +71,16 @@ def _inside(module: str, packages) -> bool:
     return any(module == p or module.startswith(p + ".") for p in packages)
 
 
-def _exempt(a: str, b: str) -> bool:
-    return a in KERNEL_REDESIGN_IN_PROGRESS and _inside(b, ABOVE_SOLVER)
-
-
 def violations(g: dict, below, above) -> list:
     """'a:line imports b' for every module a inside ``below`` that imports a module b inside ``above``."""
     return [f"{a}:{line} imports {b}" for a, edges in sorted(g.items()) if _inside(a, below)
-            for b, line in sorted(edges.items()) if _inside(b, above) and not _exempt(a, b)]
+            for b, line in sorted(edges.items()) if _inside(b, above)]
 
 
 def cycles(g: dict) -> list:
     """The strongly connected components of more than one module (Tarjan), each as the sorted module
-    names with the imports inside it ('a:line -> b'); the exempt edges left out."""
-    g = {a: {b: line for b, line in edges.items() if b in g and not _exempt(a, b)} for a, edges in g.items()}
+    names with the imports inside it ('a:line -> b')."""
+    g = {a: {b: line for b, line in edges.items() if b in g} for a, edges in g.items()}
     index, low, stack, on, found, counter = {}, {}, [], set(), [], [0]
 
     def visit(v):
@@ -161,11 +151,11 @@ def test_the_checks_find_an_old_import_put_back():
         text, package = mods[module]
         return dict(mods, **{module: (text + f"\n\ndef _planted():\n    {line}\n", package)})
 
-    g = graph(planted("springnet.solver.events", "from ..afm.scene import QUADRATURES"))
+    g = graph(planted("springnet.solver.tables", "from ..afm.scene import Scene"))
     assert [v.split(":")[0] + v.split(" imports")[1] for v in violations(g, ("springnet.solver",), ABOVE_SOLVER)] \
-        == ["springnet.solver.events springnet.afm.scene"]
-    assert any("springnet.solver.events" in members and "springnet.afm.scene" in members
-               for members, _ in cycles(g))        # afm.scene -> solver.compiled -> solver.events
+        == ["springnet.solver.tables springnet.afm.scene"]
+    assert any("springnet.solver.tables" in members and "springnet.afm.scene" in members
+               for members, _ in cycles(g))        # afm.scene -> solver.tables
     g = graph(planted("springnet.cache", "from .afm.scene import Scene"))
     assert [v.split(":")[0] for v in violations(g, ("springnet.cache",), ABOVE_CACHE)] == ["springnet.cache"]
     assert any({"springnet.cache", "springnet.afm.scene"} <= set(members) for members, _ in cycles(g))

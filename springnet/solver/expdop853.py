@@ -16,17 +16,24 @@ exact surface, and every phase's quadratures -- with the exact block evaluated a
 its error norm over those components only. The dense output is DOP853's for them and the exact
 propagator for the block, so events, samples and peaks are located on the exact block.
 
-The kernel is the generic one (solver.generic_kernel) with the DOP853 template's step, dense output,
-interpolant and error norm replaced (the template's event handling, samples and restarts unchanged).
+The kernel is solver.dop853's driver (its events, samples and restarts) with DOP853's step, dense output,
+interpolant, error norm, step grid and step cap replaced by this module's (``kernel``), on the generic
+sample (solver.generic), whose functions it calls directly.
 A phase whose matrix is not safely diagonalisable (nearly defective eigenvectors, a propagator that
 disagrees with a matrix exponential, a singular forcing solve) has no exact block: the caller then
 uses Radau IIA, as before.
 """
 from __future__ import annotations
 
+import math
+
 import numpy as np
 
-METHOD = "ExpDOP853"
+from .dop853 import A, B, C, D, E3, E5, NS, method
+from .generic import _core, _quadratures
+from .kernel_api import L_NQ, njit
+from .methods import EXP as METHOD  # noqa: F401 (the method's name)
+
 COND_MAX = 1e6            # eigenvector condition number (balanced) above which a block is refused
 PROPAGATOR_TOL = 1e-11    # |exp(M h) from the eigenvectors - expm(M h)| / scale at h = T/50 and T/2000
 NSLOT = 32                # cached step sizes per phase (the exponentials at the 16 DOP853 nodes)
@@ -36,22 +43,20 @@ class Unavailable(Exception):
     """The phases have no safe exact block (the reason is the message)."""
 
 
-EXP_SOURCE = r"""
-_NSLOT = @NSLOT@
 
 
-@njit(cache=True, inline='always')
+@njit
 def _xblk(ph, P):
-    '''(offset, first state, size, modal entries, Lawson entries) of phase ph's block.'''
+    """(offset, first state, size, modal entries, Lawson entries) of phase ph's block."""
     b = int(P[40 + ph])
     return b, int(P[b]), int(P[b + 1]), int(P[b + 2]), int(P[b + 4])
 
 
-@njit(cache=True, inline='always')
+@njit
 def _xscr(P):
-    '''Scratch offsets: coefficients (re, im), xi (re, im), the block's deviation, per-component error sums
+    """Scratch offsets: coefficients (re, im), xi (re, im), the block's deviation, per-component error sums
     (2 m), stage forces, and the cache of exp(lambda c_s h), its inverse and the drive's cos/sin(w c_s h) at
-    the 16 DOP853 nodes (_NSLOT step sizes per phase, direct-mapped; L doubles a slot).'''
+    the 16 DOP853 nodes (NSLOT step sizes per phase, direct-mapped; L doubles a slot)."""
     S = int(P[42])
     NE = int(P[S + 4])
     M = int(P[S + 5])
@@ -64,45 +69,45 @@ def _xscr(P):
     return S, NE, oc, ox, od, oa, of, oq, 64 * NE + 33
 
 
-@njit(cache=True, inline='always')
+@njit
 def _xes(b, m, e):
-    '''Offset of modal entry e of the block at b: lr, li, beta re, beta im, slot, nnz, then the nnz
-    components it touches (idx), V re, V im, W re, W im over them (m places each).'''
+    """Offset of modal entry e of the block at b: lr, li, beta re, beta im, slot, nnz, then the nnz
+    components it touches (idx), V re, V im, W re, W im over them (m places each)."""
     return b + 6 + 3 * m + e * (6 + 5 * m)
 
 
-@njit(cache=True, inline='always')
+@njit
 def _xslot(P, ph, h):
-    '''(tag, forward exp, inverse exp, drive trig) offsets of the cache slot of step size h in phase ph.'''
-    S, NE, oc, ox, od, oa, of, oq, L = _xscr(P)
-    k = int(-4.0 * math.log2(h) + 0.5) % _NSLOT
-    base = oq + (ph * _NSLOT + k) * L
+    """(tag, forward exp, inverse exp, drive trig) offsets of the cache slot of step size h in phase ph."""
+    S, NE, oc, ox, od, oa, of, oq, LS = _xscr(P)
+    k = int(-4.0 * math.log2(h) + 0.5) % NSLOT
+    base = oq + (ph * NSLOT + k) * LS
     return base, base + 1, base + 1 + 32 * NE, base + 1 + 64 * NE
 
 
-@njit(cache=True, inline='always')
+@njit
 def _xquant(h, max_step):
-    '''Step sizes on the grid max_step 2^(-j/4) (rounded down): the propagator's exponentials at the
-    DOP853 nodes are then cached by step size (_xprep).'''
+    """Step sizes on the grid max_step 2^(-j/4) (rounded down): the propagator's exponentials at the
+    DOP853 nodes are then cached by step size (_xprep)."""
     if h >= max_step:
         return max_step
     j = math.ceil(4.0 * math.log2(max_step / h))
     return max_step * 2.0 ** (-0.25 * j)
 
 
-@njit(cache=True, inline='always')
+@njit
 def _xq(h, max_step, min_step):
     if h <= 2.0 * min_step:
         return h
     return _xquant(h, max_step)
 
 
-@njit(cache=True)
+@njit
 def _xprep(ph, P, t0, h):
-    '''Per step: cos/sin of the drive at t0, and the cache slot of (phase, h): exp(lambda c_s h), its
-    inverse and cos/sin(w c_s h) at the 16 DOP853 nodes (filled when it holds another step size).'''
+    """Per step: cos/sin of the drive at t0, and the cache slot of (phase, h): exp(lambda c_s h), its
+    inverse and cos/sin(w c_s h) at the 16 DOP853 nodes (filled when it holds another step size)."""
     b, lo, m, ne, nl = _xblk(ph, P)
-    S, NE, oc, ox, od, oa, of, oq, L = _xscr(P)
+    S, NE, oc, ox, od, oa, of, oq, LS = _xscr(P)
     tag, oe, oi, ot = _xslot(P, ph, h)
     P[S] = oi
     P[S + 1] = oe
@@ -115,7 +120,7 @@ def _xprep(ph, P, t0, h):
         return
     P[tag] = h
     for k in range(16):
-        x = _C[k] * h
+        x = C[k] * h
         if w != 0.0:
             P[ot + k] = np.cos(w * x)
             P[ot + 16 + k] = np.sin(w * x)
@@ -142,13 +147,13 @@ def _xprep(ph, P, t0, h):
                 P[oi + 32 * e + 16 + k] = -ei / r2
 
 
-@njit(cache=True)
+@njit
 def _xcoef(ph, P, t0, y0):
-    '''The modal coefficients c = W (x(t0) - x_p(t0)) of the block, into P's scratch; xi = 0.'''
+    """The modal coefficients c = W (x(t0) - x_p(t0)) of the block, into P's scratch; xi = 0."""
     b, lo, m, ne, nl = _xblk(ph, P)
     if m == 0:
         return
-    S, NE, oc, ox, od, oa, of, oq, L = _xscr(P)
+    S, NE, oc, ox, od, oa, of, oq, LS = _xscr(P)
     w = P[b + 3]
     c = 1.0
     s = 0.0
@@ -176,9 +181,9 @@ def _xcoef(ph, P, t0, y0):
         P[ox + NE + e] = 0.0
 
 
-@njit(cache=True, inline='always')
+@njit
 def _xadd(P, b, m, NE, oc, ox, lo, er_, ei_, e, out):
-    '''out[lo:lo+m] += Re(V_e (er + i ei) (c_e + xi_e)) over the components entry e touches.'''
+    """out[lo:lo+m] += Re(V_e (er + i ei) (c_e + xi_e)) over the components entry e touches."""
     q = _xes(b, m, e)
     cr = P[oc + e] + P[ox + e]
     ci = P[oc + NE + e] + P[ox + NE + e]
@@ -192,13 +197,13 @@ def _xadd(P, b, m, NE, oc, ox, lo, er_, ei_, e, out):
         out[lo + int(P[ix + r])] += P[vr + r] * ar - P[vi + r] * ai
 
 
-@njit(cache=True)
+@njit
 def _xnode(ph, P, k, out):
-    '''The block at DOP853 node k of the current step (cached exponentials, xi in the scratch).'''
+    """The block at DOP853 node k of the current step (cached exponentials, xi in the scratch)."""
     b, lo, m, ne, nl = _xblk(ph, P)
     if m == 0:
         return
-    S, NE, oc, ox, od, oa, of, oq, L = _xscr(P)
+    S, NE, oc, ox, od, oa, of, oq, LS = _xscr(P)
     oe, ot = int(P[S + 1]), int(P[S + 9])
     p = b + 6
     if P[b + 3] != 0.0:
@@ -213,13 +218,13 @@ def _xnode(ph, P, k, out):
         _xadd(P, b, m, NE, oc, ox, lo, P[oe + 32 * e + k], P[oe + 32 * e + 16 + k], e, out)
 
 
-@njit(cache=True)
+@njit
 def _xat(ph, P, t0, s, out):
-    '''The block at any time s of the step from t0 (coefficients and xi in the scratch).'''
+    """The block at any time s of the step from t0 (coefficients and xi in the scratch)."""
     b, lo, m, ne, nl = _xblk(ph, P)
     if m == 0:
         return
-    S, NE, oc, ox, od, oa, of, oq, L = _xscr(P)
+    S, NE, oc, ox, od, oa, of, oq, LS = _xscr(P)
     w = P[b + 3]
     p = b + 6
     if w != 0.0:
@@ -244,9 +249,9 @@ def _xat(ph, P, t0, s, out):
             _xadd(P, b, m, NE, oc, ox, lo, g * np.cos(li), g * np.sin(li), e, out)
 
 
-@njit(cache=True)
+@njit
 def _xxi(P, b, m, nl, NE, ox, of, oi, row, ncol, h):
-    '''xi_e = h beta_e sum_j row[j] exp(-lambda_e c_j h) F_j for the Lawson entries (row: a Butcher row).'''
+    """xi_e = h beta_e sum_j row[j] exp(-lambda_e c_j h) F_j for the Lawson entries (row: a Butcher row)."""
     for e in range(nl):
         q = _xes(b, m, e)
         sr = 0.0
@@ -263,51 +268,51 @@ def _xxi(P, b, m, nl, NE, ox, of, oi, row, ncol, h):
         P[ox + NE + e] = h * (br * si + bi * sr)
 
 
-@njit(cache=True)
+@njit
 def _xrhs(ph, t, c, s, Y, P, out):
-    '''The quadratures' rates into out (the modes and the network are in the block: no rates needed for
-    them); returns F_ts. c, s: cos/sin of the drive at t.'''
+    """The quadratures' rates into out (the modes and the network are in the block: no rates needed for
+    them); returns F_ts. c, s: cos/sin of the drive at t."""
     nm = int(P[16])
     nnet = int(P[18]) if ph == 0 else int(P[19])
     if int(P[15]) != 0:
         nnet = 0
     Fts, Rc, xs, zt, gap, fv, ind, vt, pd, rate = _core(ph, t, Y, P, out, 2 * nm, False, c, s)
-    _quadratures(ph, Y, P, out, 2 * nm + nnet, nm, c, s, 0.0, 0.0, Fts, zt, vt, pd, fv, rate)   # generic_kernel
+    _quadratures(ph, Y, P, out, 2 * nm + nnet, nm, c, s, 0.0, 0.0, Fts, zt, vt, pd, fv, rate)   # solver.generic
     return Fts
 
 
-@njit(cache=True, inline='always')
+@njit
 def _xcs(P, b, S, ot, k, t):
-    '''cos/sin of the drive at node k (from the step's cache), or computed when the block is unforced.'''
+    """cos/sin of the drive at node k (from the step's cache), or computed when the block is unforced."""
     if P[b + 3] != 0.0:
         return (P[S + 2] * P[ot + k] - P[S + 3] * P[ot + 16 + k],
                 P[S + 3] * P[ot + k] + P[S + 2] * P[ot + 16 + k])
     return np.cos(P[0] * t), np.sin(P[0] * t)
 
 
-@njit(cache=True, inline='always')
+@njit
 def _xcap(ph, P, n, hh, min_step, max_step):
-    '''The template's step cap after a step that grew a little into a rejection (a lightly damped mode at
+    """The template's step cap after a step that grew a little into a rejection (a lightly damped mode at
     DOP853's stability limit). Here the modes are propagated exactly, or in Lawson form: no cap (it would
     hold the steps at the size of a transient, e.g. the one that starts a phase, or of the attraction's
-    steep part near the surface, for hundreds of steps).'''
+    steep part near the surface, for hundreds of steps)."""
     b, lo, m, ne, nl = _xblk(ph, P)
     if lo == 0 and m > 0 and m >= 2 * int(P[16]):
         return max_step
     return max(0.9 * hh, min_step)
 
 
-@njit(cache=True)
-def _step(ph, t, y, f, h, P, ZG, K, n, ynew, tmp):
+@njit
+def step(L, ph, t, y, f, h, P, ZG, K, n, ynew, tmp):
     # DOP853 on the components outside the block and on the Lawson variables xi; the block evaluated at the
     # stage times from its propagator
     b, lo, m, ne, nl = _xblk(ph, P)
     hi = lo + m
-    S, NE, oc, ox, od, oa, of, oq, L = _xscr(P)
+    S, NE, oc, ox, od, oa, of, oq, LS = _xscr(P)
     _xprep(ph, P, t, h)
     oi, ot = int(P[S]), int(P[S + 9])
     _xcoef(ph, P, t, y)
-    nd = n - _NQ
+    nd = n - L[L_NQ]
     if P[S + 6] == t and P[S + 7] == ph and P[S + 8] == y[0]:
         # the end of the last step (FSAL): F_ts and the quadratures' rates
         P[of] = P[of + 12]
@@ -318,17 +323,17 @@ def _step(ph, t, y, f, h, P, ZG, K, n, ynew, tmp):
         P[of] = _xrhs(ph, t, c0, s0, y, P, tmp)
         for i in range(n):
             K[0, i] = tmp[i] if i >= nd else f[i]
-    for s in range(1, _NS + 1):
-        if s < _NS:
+    for s in range(1, NS + 1):
+        if s < NS:
             for i in range(nd):
                 if i >= lo and i < hi:
                     continue
                 acc = 0.0
                 for j in range(s):
-                    acc += K[j, i] * _A[s, j]
+                    acc += K[j, i] * A[s, j]
                 tmp[i] = y[i] + h * acc
             if nl > 0:
-                _xxi(P, b, m, nl, NE, ox, of, oi, _A[s], s, h)
+                _xxi(P, b, m, nl, NE, ox, of, oi, A[s], s, h)
             _xnode(ph, P, s, tmp)
             arg = tmp
         else:
@@ -336,14 +341,14 @@ def _step(ph, t, y, f, h, P, ZG, K, n, ynew, tmp):
                 if i >= lo and i < hi:
                     continue
                 acc = 0.0
-                for j in range(_NS):
-                    acc += K[j, i] * _B[j]
+                for j in range(NS):
+                    acc += K[j, i] * B[j]
                 ynew[i] = y[i] + h * acc
             if nl > 0:
-                _xxi(P, b, m, nl, NE, ox, of, oi, _B, _NS, h)
+                _xxi(P, b, m, nl, NE, ox, of, oi, B, NS, h)
             _xnode(ph, P, s, ynew)
             arg = ynew
-        ts = t + _C[s] * h
+        ts = t + C[s] * h
         cs, sn = _xcs(P, b, S, ot, s, ts)
         P[of + s] = _xrhs(ph, ts, cs, sn, arg, P, K[s])
     P[S + 6] = t + h
@@ -351,13 +356,13 @@ def _step(ph, t, y, f, h, P, ZG, K, n, ynew, tmp):
     P[S + 8] = ynew[0]
 
 
-@njit(cache=True)
-def _error_norm(ph, P, K, h, y, ynew, n, rtol, atol):
+@njit
+def error_norm(L, ph, P, K, h, y, ynew, n, rtol, atol):
     # DOP853's norm over the integrated components (the exact part of the block has atol = inf); the
     # Lawson modes' error is that of xi carried to t + h by the propagator: Re(V_e G_e) summed over e,
     # G_e = exp(lambda_e h) beta_e sum_j E_j exp(-lambda_e c_j h) F_j
     b, lo, m, ne, nl = _xblk(ph, P)
-    S, NE, oc, ox, od, oa, of, oq, L = _xscr(P)
+    S, NE, oc, ox, od, oa, of, oq, LS = _xscr(P)
     oe, oi = int(P[S + 1]), int(P[S])
     hi = lo + m
     for i in range(2 * m):
@@ -368,17 +373,17 @@ def _error_norm(ph, P, K, h, y, ynew, n, rtol, atol):
         s5i = 0.0
         s3r = 0.0
         s3i = 0.0
-        for j in range(_NS + 1):
+        for j in range(NS + 1):
             fr = P[of + j] * P[oi + 32 * e + j]
             fi = P[of + j] * P[oi + 32 * e + 16 + j]
-            s5r += _E5[j] * fr
-            s5i += _E5[j] * fi
-            s3r += _E3[j] * fr
-            s3i += _E3[j] * fi
+            s5r += E5[j] * fr
+            s5i += E5[j] * fi
+            s3r += E3[j] * fr
+            s3i += E3[j] * fi
         br = P[q + 2]
         bi = P[q + 3]
-        er = P[oe + 32 * e + _NS]
-        ei = P[oe + 32 * e + 16 + _NS]
+        er = P[oe + 32 * e + NS]
+        ei = P[oe + 32 * e + 16 + NS]
         gr = er * br - ei * bi
         gi = er * bi + ei * br
         g5r = gr * s5r - gi * s5i
@@ -395,7 +400,7 @@ def _error_norm(ph, P, K, h, y, ynew, n, rtol, atol):
             P[oa + m + i] += vr * g3r - vi * g3i
     e5 = 0.0
     e3 = 0.0
-    nd = n - _NQ
+    nd = n - L[L_NQ]
     cnt = 0
     for i in range(n):
         if atol[i] == np.inf:
@@ -408,9 +413,9 @@ def _error_norm(ph, P, K, h, y, ynew, n, rtol, atol):
         else:
             a5 = 0.0
             a3 = 0.0
-            for j in range(_NS + 1):
-                a5 += K[j, i] * _E5[j]
-                a3 += K[j, i] * _E3[j]
+            for j in range(NS + 1):
+                a5 += K[j, i] * E5[j]
+                a3 += K[j, i] * E3[j]
         a5 /= sc
         a3 /= sc
         e5 += a5 * a5
@@ -420,27 +425,27 @@ def _error_norm(ph, P, K, h, y, ynew, n, rtol, atol):
     return abs(h) * e5 / math.sqrt((e5 + 0.01 * e3) * max(cnt, 1))
 
 
-@njit(cache=True)
-def _dense(ph, t, y, ynew, h, P, ZG, K, n, F, tmp):
+@njit
+def dense(L, ph, t, y, ynew, h, P, ZG, K, n, F, tmp):
     b, lo, m, ne, nl = _xblk(ph, P)
     hi = lo + m
-    S, NE, oc, ox, od, oa, of, oq, L = _xscr(P)
+    S, NE, oc, ox, od, oa, of, oq, LS = _xscr(P)
     _xprep(ph, P, t, h)
     oi, ot = int(P[S]), int(P[S + 9])
     _xcoef(ph, P, t, y)
-    nd = n - _NQ
-    for s in range(_NS + 1, 16):
+    nd = n - L[L_NQ]
+    for s in range(NS + 1, 16):
         for i in range(nd):
             if i >= lo and i < hi:
                 continue
             acc = 0.0
             for j in range(s):
-                acc += K[j, i] * _A[s, j]
+                acc += K[j, i] * A[s, j]
             tmp[i] = y[i] + h * acc
         if nl > 0:
-            _xxi(P, b, m, nl, NE, ox, of, oi, _A[s], s, h)
+            _xxi(P, b, m, nl, NE, ox, of, oi, A[s], s, h)
         _xnode(ph, P, s, tmp)
-        ts = t + _C[s] * h
+        ts = t + C[s] * h
         cs, sn = _xcs(P, b, S, ot, s, ts)
         P[of + s] = _xrhs(ph, ts, cs, sn, tmp, P, K[s])
     for i in range(n):
@@ -449,11 +454,11 @@ def _dense(ph, t, y, ynew, h, P, ZG, K, n, F, tmp):
         dy = ynew[i] - y[i]
         F[0, i] = dy
         F[1, i] = h * K[0, i] - dy
-        F[2, i] = 2.0 * dy - h * (K[_NS, i] + K[0, i])
+        F[2, i] = 2.0 * dy - h * (K[NS, i] + K[0, i])
         for r in range(4):
             acc = 0.0
             for j in range(16):
-                acc += _D[r, j] * K[j, i]
+                acc += D[r, j] * K[j, i]
             F[3 + r, i] = h * acc
     # the Lawson variables xi_e (xi = 0 at t): DOP853's continuous extension of their stage rates
     # beta_e exp(-lambda_e c_j h) F_j, complex, into the columns slot_e (re) and slot_e + 1 (im)
@@ -470,27 +475,27 @@ def _dense(ph, t, y, ynew, h, P, ZG, K, n, F, tmp):
             fi = P[of + j] * P[oi + 32 * e + 16 + j]
             kr = h * (br * fr - bi * fi)
             ki = h * (br * fi + bi * fr)
-            if j < _NS:
-                F[0, slot] += _B[j] * kr
-                F[0, slot + 1] += _B[j] * ki
+            if j < NS:
+                F[0, slot] += B[j] * kr
+                F[0, slot + 1] += B[j] * ki
             if j == 0:
                 F[1, slot] += kr
                 F[1, slot + 1] += ki
                 F[2, slot] -= kr
                 F[2, slot + 1] -= ki
-            if j == _NS:
+            if j == NS:
                 F[2, slot] -= kr
                 F[2, slot + 1] -= ki
             for r in range(4):
-                F[3 + r, slot] += _D[r, j] * kr
-                F[3 + r, slot + 1] += _D[r, j] * ki
+                F[3 + r, slot] += D[r, j] * kr
+                F[3 + r, slot + 1] += D[r, j] * ki
         F[1, slot] -= F[0, slot]
         F[1, slot + 1] -= F[0, slot + 1]
         F[2, slot] += 2.0 * F[0, slot]
         F[2, slot + 1] += 2.0 * F[0, slot + 1]
 
 
-@njit(cache=True, inline='always')
+@njit
 def _xpoly(F, col, x):
     v = 0.0
     for k in range(7):
@@ -502,13 +507,13 @@ def _xpoly(F, col, x):
     return v
 
 
-@njit(cache=True)
+@njit
 def _xinterp(ph, P, t0, h, y0, F, n, s, out):
     # DOP853's continuous extension outside the block; inside it the propagator, with the Lawson variables
     # xi from their continuous extension
     b, lo, m, ne, nl = _xblk(ph, P)
     hi = lo + m
-    S, NE, oc, ox, od, oa, of, oq, L = _xscr(P)
+    S, NE, oc, ox, od, oa, of, oq, LS = _xscr(P)
     x = (s - t0) / h
     for i in range(n):
         if i >= lo and i < hi:
@@ -520,40 +525,11 @@ def _xinterp(ph, P, t0, h, y0, F, n, s, out):
         P[ox + e] = _xpoly(F, slot, x)
         P[ox + NE + e] = _xpoly(F, slot + 1, x)
     _xat(ph, P, t0, s, out)
-"""
-
-
-def template() -> str:
-    """The DOP853 template with its step, dense output, error norm and interpolant replaced by EXP_SOURCE's
-    (the template's own ones renamed out of the way; every interpolation call gets the phase and P)."""
-    from .compiled_template import TEMPLATE
-    src = TEMPLATE
-    for name in ("_step", "_dense", "_error_norm"):
-        if src.count(f"def {name}(") != 1:
-            raise RuntimeError(f"the DOP853 template no longer defines {name} once")
-        src = src.replace(f"def {name}(", f"def {name}_rk(")
-    src = src.replace("_interp(", "_xinterp(ph, P, ").replace("def _xinterp(ph, P, ", "def _interp_rk(")
-    call = "_error_norm(K, hh, Y, ynew, n, rtol, ATOL[ph])"
-    if src.count(call) != 1:
-        raise RuntimeError("the DOP853 template no longer calls its error norm in one place")
-    src = src.replace(call, "_error_norm(ph, P, K, hh, Y, ynew, n, rtol, ATOL[ph])")
-    for old, new in (("h_abs = min(max(h, min_step), max_step, h_cap)",
-                      "h_abs = _xq(min(max(h, min_step), max_step, h_cap), max_step, min_step)"),
-                     ("h_abs = hh * max(_MIN_FACTOR, _SAFETY * err ** _ERR_EXP)",
-                      "h_abs = _xq(hh * max(_MIN_FACTOR, _SAFETY * err ** _ERR_EXP), max_step, min_step)")):
-        if src.count(old) != 1:
-            raise RuntimeError("the DOP853 template no longer chooses its step size as expected")
-        src = src.replace(old, new)
-    cap = "h_cap = max(0.9 * hh, min_step)"
-    if src.count(cap) != 1:
-        raise RuntimeError("the DOP853 template no longer sets its step cap in one place")
-    src = src.replace(cap, "h_cap = _xcap(ph, P, n, hh, min_step, max_step)")
-    return src + EXP_SOURCE.replace("@NSLOT@", str(NSLOT))
 
 
 # ---------------------------------------------------------------------------------------- exact blocks
 def _offsets(P):
-    from .generic_kernel import ORDER
+    from .generic_data import ORDER
     return {key: int(P[26 + i]) for i, key in enumerate(ORDER)}
 
 
@@ -703,7 +679,7 @@ def pack(P, period):
     X0, X1, scratch = blocks(P, period)
     P = np.asarray(P, dtype=float)
     base = P.size
-    from .generic_kernel import ORDER
+    from .generic_data import ORDER
     out = np.concatenate([P, X0, X1, scratch])
     out[26 + ORDER.index("X0")] = base
     out[26 + ORDER.index("X1")] = base + X0.size
@@ -734,7 +710,7 @@ def exact_components(P, n_modes):
 def check(model, machine, fast_modes=False):
     """Build the blocks of a tip scene (a linear network or a static law) as CompiledStepper would (raises
     Unavailable with the reason)."""
-    from .generic_kernel import linear_data, pack as pack_generic, reduce_stiff
+    from .generic_data import linear_data, pack as pack_generic, reduce_stiff
     data = None
     if not model.spec.is_static:
         data = linear_data(model)
@@ -743,4 +719,15 @@ def check(model, machine, fast_modes=False):
         if fast_modes:
             data, _ = reduce_stiff(data, machine.period)
     scene = machine.scene
-    return pack(pack_generic(model, machine.P, scene.n, scene.prescribed, data), machine.period)
+    return pack(pack_generic(model, machine.P, scene.n, scene.prescribed, data, bimodal=getattr(scene, 'bimodal', False)),
+                machine.period)
+
+
+_KERNEL = []
+
+
+def kernel() -> dict:
+    """{'advance': ..., 'refine': ...} of ExpDOP853: solver.dop853's driver with this module's method."""
+    if not _KERNEL:
+        _KERNEL.append(method(METHOD, step, error_norm, dense, _xinterp, _xq, _xcap))
+    return _KERNEL[0]
