@@ -89,3 +89,14 @@ def test_no_compiler_is_none():
             os.environ.pop("SPRINGNET_CC", None)
         else:
             os.environ["SPRINGNET_CC"] = old
+
+
+def test_a_compiler_that_is_not_there_is_said(monkeypatch, capsys):
+    monkeypatch.setattr(csample, "_SAID", [])
+    monkeypatch.setenv("SPRINGNET_CC", "no-such-compiler-anywhere")
+    assert csample.entry_points("int x;") is None
+    err = capsys.readouterr().err
+    assert err.count("warning: SPRINGNET_CC='no-such-compiler-anywhere' is no command") == 1 and "numba" in err
+    monkeypatch.setenv("SPRINGNET_CC", "0")                  # asked for no compiler: nothing to say
+    monkeypatch.setattr(csample, "_SAID", [])
+    assert csample.entry_points("int x;") is None and capsys.readouterr().err == ""
