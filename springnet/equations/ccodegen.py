@@ -18,6 +18,8 @@ import math
 import sympy as sp
 from sympy.printing.c import C99CodePrinter
 
+from .pycodegen import Choices
+
 
 def _literal(x: float) -> str:
     if math.isfinite(x):
@@ -25,65 +27,16 @@ def _literal(x: float) -> str:
     return "NAN" if math.isnan(x) else "INFINITY" if x > 0 else "(-INFINITY)"
 
 
-class CPrinter(C99CodePrinter):
-    """sympy's C99 printer with pycodegen's choices (Heaviside's value at 0, sign, DiracDelta = 0,
-    small constant powers as products and square roots, doubles printed exactly)."""
+class CPrinter(Choices, C99CodePrinter):
+    """sympy's C99 printer with pycodegen's choices (equations.pycodegen.Choices)."""
+    literal = staticmethod(_literal)
+    COPYSIGN, MAX, MIN = "copysign", "_smax", "_smin"
 
-    def _print_Float(self, expr):
-        return _literal(float(expr))
+    @staticmethod
+    def conditional(c, a, b):
+        return f"({c} ? {a} : {b})"
 
-    def _print_Integer(self, expr):
-        return _literal(float(int(expr)))
-
-    def _print_Rational(self, expr):
-        return _literal(float(expr))
-
-    def _print_Infinity(self, expr):
-        return "INFINITY"
-
-    def _print_NegativeInfinity(self, expr):
-        return "(-INFINITY)"
-
-    def _print_NaN(self, expr):
-        return "NAN"
-
-    _print_ComplexInfinity = _print_NaN
-
-    def _print_Heaviside(self, expr):
-        a = self._print(expr.args[0])
-        h0 = float(expr.args[1]) if len(expr.args) > 1 else 0.5
-        return f"(({a}) > 0 ? 1.0 : (({a}) == 0 ? {_literal(h0)} : 0.0))"
-
-    def _print_DiracDelta(self, expr):
-        return "0.0"
-
-    def _print_sign(self, expr):
-        a = self._print(expr.args[0])
-        return f"(({a}) == 0 ? 0.0 : copysign(1.0, {a}))"
-
-    def _fold(self, name, expr):
-        args = [self._print(a) for a in expr.args]
-        out = args[0]
-        for a in args[1:]:
-            out = f"{name}({out}, {a})"
-        return out
-
-    def _print_Max(self, expr):
-        return self._fold("_smax", expr)
-
-    def _print_Min(self, expr):
-        return self._fold("_smin", expr)
-
-    def _print_Pow(self, expr, rational=False):
-        e = expr.exp
-        if e.is_number and e.is_real:
-            ev = float(e)
-            b = f"({self._print(expr.base)})"
-            forms = {1.0: b, 2.0: f"({b}*{b})", 3.0: f"({b}*{b}*{b})", 0.5: f"sqrt{b}", 1.5: f"({b}*sqrt{b})",
-                     -1.0: f"(1.0/{b})", -2.0: f"(1.0/({b}*{b}))", -0.5: f"(1.0/sqrt{b})",
-                     -1.5: f"(1.0/({b}*sqrt{b}))"}
-            if ev in forms:
-                return forms[ev]
+    def general_power(self, expr, rational=False):
         return f"pow({self._print(expr.base)}, {self._print(expr.exp)})"
 
 

@@ -25,34 +25,46 @@ def _literal(x: float) -> str:
     return "math.nan" if math.isnan(x) else "math.inf" if x > 0 else "(-math.inf)"
 
 
-class _Printer(PythonCodePrinter):
-    def __init__(self):
-        super().__init__({"fully_qualified_modules": False, "standard": "python3"})
+class Choices:
+    """The printing choices of springnet's generated code, in every language it prints (this module's Python,
+    equations.ccodegen's C): doubles printed exactly (``literal``), Heaviside's value at 0 (its second
+    argument, default 0.5), sign, DiracDelta as 0 (the derivative of Heaviside or sign in a Jacobian: 0
+    wherever it is defined), Max and Min of several arguments as nested calls of two, and small constant
+    powers as products and square roots (pow() is a library call: a dmt law's x**1.5 at every evaluation;
+    x*x and x*sqrt(x) are a few instructions). A language gives ``literal``, ``conditional(c, a, b)``,
+    ``COPYSIGN``, ``MAX``, ``MIN`` and ``general_power``."""
 
     def _print_Float(self, expr):
-        return _literal(float(expr))
+        return self.literal(float(expr))
 
     def _print_Integer(self, expr):
-        return f"{int(expr)}.0" if abs(int(expr)) < 2 ** 53 else _literal(float(expr))
+        return f"{int(expr)}.0" if abs(int(expr)) < 2 ** 53 else self.literal(float(expr))
 
     def _print_Rational(self, expr):
-        return _literal(float(expr))
+        return self.literal(float(expr))
 
     def _print_Infinity(self, expr):
-        return _literal(math.inf)
+        return self.literal(math.inf)
 
     def _print_NegativeInfinity(self, expr):
-        return _literal(-math.inf)
+        return self.literal(-math.inf)
 
     def _print_NaN(self, expr):
-        return _literal(math.nan)
+        return self.literal(math.nan)
 
     _print_ComplexInfinity = _print_NaN
 
     def _print_Heaviside(self, expr):
-        arg = self._print(expr.args[0])
+        a = self._print(expr.args[0])
         h0 = float(expr.args[1]) if len(expr.args) > 1 else 0.5
-        return f"(1.0 if ({arg}) > 0 else ({h0!r} if ({arg}) == 0 else 0.0))"
+        return self.conditional(f"({a}) > 0", "1.0", self.conditional(f"({a}) == 0", self.literal(h0), "0.0"))
+
+    def _print_DiracDelta(self, expr):
+        return "0.0"
+
+    def _print_sign(self, expr):
+        a = self._print(expr.args[0])
+        return self.conditional(f"({a}) == 0", "0.0", f"{self.COPYSIGN}(1.0, {a})")
 
     def _fold(self, name, expr):
         """``name(name(a, b), c)``: Max and Min of several arguments as nested calls of two."""
@@ -63,14 +75,12 @@ class _Printer(PythonCodePrinter):
         return out
 
     def _print_Max(self, expr):
-        return self._fold("max", expr)
+        return self._fold(self.MAX, expr)
 
     def _print_Min(self, expr):
-        return self._fold("min", expr)
+        return self._fold(self.MIN, expr)
 
     def _print_Pow(self, expr, rational=False):
-        # small constant powers as products and square roots: pow() is a library call (a dmt law's
-        # x**1.5 at every evaluation), x*x and x*sqrt(x) are a few instructions
         e = expr.exp
         if e.is_number and e.is_real:
             ev = float(e)
@@ -80,15 +90,22 @@ class _Printer(PythonCodePrinter):
                      -1.5: f"(1.0/({b}*sqrt{b}))"}
             if ev in forms:
                 return forms[ev]
-        return super()._print_Pow(expr, rational=rational)
+        return self.general_power(expr, rational)
 
-    def _print_DiracDelta(self, expr):
-        # the derivative of Heaviside or sign (in a Jacobian): 0 wherever it is defined
-        return "0.0"
 
-    def _print_sign(self, expr):
-        a = self._print(expr.args[0])
-        return f"(0.0 if ({a}) == 0 else math.copysign(1.0, {a}))"
+class _Printer(Choices, PythonCodePrinter):
+    literal = staticmethod(_literal)
+    COPYSIGN, MAX, MIN = "math.copysign", "max", "min"
+
+    def __init__(self):
+        super().__init__({"fully_qualified_modules": False, "standard": "python3"})
+
+    @staticmethod
+    def conditional(c, a, b):
+        return f"({a} if {c} else {b})"
+
+    def general_power(self, expr, rational=False):
+        return PythonCodePrinter._print_Pow(self, expr, rational=rational)
 
 
 def _names(mapping):
