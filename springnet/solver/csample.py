@@ -55,7 +55,8 @@ def entry_points(source: str):
     C compiler (the caller compiles the numba sample instead)."""
     cc = compiler()
     if cc is None:
-        asked = (os.environ.get("SPRINGNET_CC") or "").strip()
+        from ..environment import get
+        asked = str(get("SPRINGNET_CC") or "").strip()
         if asked not in ("", "0"):
             _say_once(f"SPRINGNET_CC='{asked}' is no command on the PATH and no file: compiling the model's equations "
                       "with numba instead (~18 s on its first run)")
