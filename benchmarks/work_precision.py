@@ -98,6 +98,10 @@ def parse_args(argv=None):
     ap.add_argument("--compiled-radau", action="store_true",
                     help="also the compiled backend's Radau IIA (solver method Radau, backend compiled) at rtol "
                          "1e-4..1e-10 (its first use compiles a kernel per scene kind)")
+    ap.add_argument("--compiled-exp", action="store_true",
+                    help="also the compiled ExpDOP853 (the modes and a linear network propagated exactly) at the "
+                         "compiled path's tolerances")
+    ap.add_argument("--exp-max-step", type=float, default=None, help="ExpDOP853's max_step in drive periods")
     ap.add_argument("--no-cold-compile", action="store_true",
                     help="skip measuring the compiled kernels' first compile (a subprocess with an empty "
                          "SPRINGNET_CACHE; default on, off with --quick)")
@@ -645,6 +649,11 @@ def run_scene(springnet, kernels, name, args, log):
     vtimes2, vcpu2 = [], []
     vq = vq2 = None
     plan = [("compiled", rt, {"backend": "compiled", "rtol": rt}) for rt in (QUICK_COMPILED if args.quick else COMPILED_RTOLS)]
+    if args.compiled_exp:
+        plan += [("compiled ExpDOP853", rt, {"backend": "compiled", "method": "ExpDOP853", "rtol": rt,
+                                             **({"max_step": args.exp_max_step * sc.T}
+                                                if args.exp_max_step else {})})
+                 for rt in (QUICK_COMPILED if args.quick else COMPILED_RTOLS)]
     if args.compiled_radau:
         plan += [("compiled Radau", rt, {"backend": "compiled", "method": "Radau", "rtol": rt}) for rt in RADAU_RTOLS]
         try:                                  # first use: compile (or load) the Radau kernel, untimed
