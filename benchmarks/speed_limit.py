@@ -92,6 +92,7 @@ def _child(tree: Path, cache: Path, code: str, *args, jit=True, timeout=3600) ->
     env = dict(os.environ, PYTHONPATH=str(tree), SPRINGNET_CACHE=str(cache), SPRINGNET_PROGRESS="0")
     if not jit:
         env["NUMBA_DISABLE_JIT"] = "1"
+        env["SPRINGNET_CC"] = "0"          # a generated sample as Python too (not its C library)
     p = subprocess.run([sys.executable, "-c", code, *map(str, args)], env=env, cwd=str(tree), capture_output=True,
                        text=True, timeout=timeout)
     if p.returncode != 0:
