@@ -674,10 +674,24 @@ def blocks(P, period):
     return out[0], out[1], scratch
 
 
+_PACKED = {}              # (generic P, period) -> packed P: the blocks' eigen-decompositions and expm checks are
+_PACKED_MAX = 16          # done once per scene (its runs, the method check before the stepper), not per stepper
+
+
 def pack(P, period):
-    """The generic kernel's P with the blocks and the scratch appended (offsets in the X0/X1/XS slots)."""
-    X0, X1, scratch = blocks(P, period)
+    """The generic kernel's P with the blocks and the scratch appended (offsets in the X0/X1/XS slots); a fresh
+    copy per call (the kernel writes its scratch)."""
     P = np.asarray(P, dtype=float)
+    key = (P.tobytes(), float(period))
+    if key not in _PACKED:
+        if len(_PACKED) >= _PACKED_MAX:
+            _PACKED.pop(next(iter(_PACKED)))
+        _PACKED[key] = _pack(P, period)
+    return _PACKED[key].copy()
+
+
+def _pack(P, period):
+    X0, X1, scratch = blocks(P, period)
     base = P.size
     from .generic_data import ORDER
     out = np.concatenate([P, X0, X1, scratch])

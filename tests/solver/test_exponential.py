@@ -134,3 +134,27 @@ def test_refusals():
     snls = tip_run(springnet.load("snls"))
     with pytest.raises(exponential.Unavailable):
         exponential.check(snls.model, snls._machine(80e-9))
+
+
+def test_the_blocks_of_a_scene_are_built_once(monkeypatch):
+    """A scene's eigen-decompositions and propagator checks (expm) are made once: the method check before the
+    stepper and every later run of the same scene reuse them; each caller gets its own copy (the kernel
+    writes its scratch into P), and another parameter value builds its own."""
+    calls = []
+    real = exponential.blocks
+    monkeypatch.setattr(exponential, "blocks", lambda P, period: calls.append(1) or real(P, period))
+    exponential._PACKED.clear()
+    model = wiechert(1e-9)
+    run = tip_run(model)
+    s1, _ = run.tapping(8e-8, record_samples=False)
+    s2, _ = run.tapping(8e-8, record_samples=False)
+    assert s1["solver_stats"]["method"] == "ExpDOP853"
+    assert len(calls) == 1
+    assert s2["dissipated_energy"] == s1["dissipated_energy"]
+    P = np.arange(60.0)
+    a = exponential._PACKED.setdefault((P.tobytes(), 1.0), np.zeros(3))
+    b = exponential.pack(P, 1.0)
+    b[0] = 1.0
+    assert a[0] == 0.0 and exponential.pack(P, 1.0)[0] == 0.0
+    tip_run(wiechert(2e-9)).tapping(8e-8, record_samples=False)
+    assert len(calls) == 2
