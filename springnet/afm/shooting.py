@@ -41,7 +41,7 @@ ANDERSON_REACH = 15.0      # an Anderson step moves at most this x the best resi
 NEWTON_FRESH = 2           # far from the orbit, the Jacobian is formed afresh after the first Newton step
 
 
-def shoot(run, machine, stepper, name, t, Y, accelerate=True, prior=None):
+def shoot(run, machine, stepper, name, t, Y, accelerate=True, prior=None, near=False):
     """The steady orbit by shooting on the period map x -> Phi(x) (x: mode and network states at t = k T).
 
     Anderson acceleration first, then Newton's method from one finite-difference Jacobian (module
@@ -50,13 +50,17 @@ def shoot(run, machine, stepper, name, t, Y, accelerate=True, prior=None):
     after the best state found, at t + T, and a report (with ``orbit_observables``, the observables of
     that period, when converged: the confirmation window is compared with them).
 
-    ``prior``: (phase at the section, J) of a nearby orbit (a continuation's previous point): Newton starts
+    ``prior``: (phase at the section, J[, its orbit's Floquet multiplier]) of a nearby orbit (a continuation's previous point): Newton starts
     from it, Broyden-updated, instead of a fresh finite-difference Jacobian (m periods); a step it does not
     improve forms a fresh one as before. The report's ``jacobian`` is the one at the end, for the next point.
+    ``near``: the start is a nearby orbit's (tiprun.NEAR_ORBIT): no plain periods before Newton.
     """
     T = run.period
     n2 = 2 * machine.n
-    warm = int(run.steady.get("shooting_warmup", 3))
+    # plain periods first, against the fast transients of a start off the orbit; a start on a neighbour's
+    # orbit (``near``: a continuation's next point within NEAR_ORBIT) has none: a plain period there would
+    # only contract by the slowest multiplier
+    warm = 0 if near else int(run.steady.get("shooting_warmup", 3))
     iterations = int(run.steady.get("shooting_iterations", 40))
     report = {"used": True, "periods": 0, "iterations": 0, "converged": False, "failed_iterates": 0,
               "method": "Anderson acceleration, then Newton with one finite-difference Jacobian and Broyden updates"}
@@ -118,7 +122,7 @@ def shoot(run, machine, stepper, name, t, Y, accelerate=True, prior=None):
         if stop is not None:
             return name, t + T, best[3].copy(), dict(report, note=stop)
         far = best[0] >= ANDERSON_SWITCH
-    else:
+    elif not near:
         # one more plain period (the free start's first swings are far from any orbit)
         fx2, nm, Y2 = period_map(fx, trial=False)
         if fx2 is None:
@@ -214,6 +218,11 @@ def shoot(run, machine, stepper, name, t, Y, accelerate=True, prior=None):
                 break
             lam *= 0.5
             plain = lam < 0.1
+        if plain and res0 < FAR * goal() and not fresh:
+            # no step of a Jacobian from elsewhere (a nearby orbit's, Broyden-updated) helps: a fresh one
+            # decides whether this is the noise floor
+            M, last_rate = None, 1.0
+            continue
         if plain and res0 < FAR * goal():
             # no step helps, near the orbit: stalled at the integrator's noise floor (the confirmation
             # window decides); plain periods would only ride the noise
@@ -277,6 +286,10 @@ def shoot(run, machine, stepper, name, t, Y, accelerate=True, prior=None):
         # Anderson). The Jacobian (finite differences, or Broyden-updated after them) decides clear
         # cases; near 1 a fresh one at the orbit with larger increments does
         mult = float(np.max(np.abs(np.linalg.eigvals(M + np.eye(m) if M is not None else J_fd))))
+        if near and report.get("jacobian_reused") and report.get("jacobians") is None:
+            # a nearby orbit's (within NEAR_ORBIT, its own stability checked): its multiplier, not the
+            # Broyden-updated estimate's (a few updates on steps at the noise floor move it by ~1e-2)
+            mult = float(prior[2]) if len(prior) > 2 else mult
         if mult > 1.0 - 1e-2:
             J = jacobian(best[1], best[2], rel=1e-5)
             if J is not None:
@@ -292,7 +305,7 @@ def shoot(run, machine, stepper, name, t, Y, accelerate=True, prior=None):
         report["orbit_observables"] = window_observables(best[3][m:] - q, 1, run.cant)
         J_end = M + np.eye(m) if M is not None else J_fd
         if J_end is not None and not report.get("unstable_orbit"):
-            report["jacobian"] = (name, J_end)
+            report["jacobian"] = (name, J_end, mult)      # (and the multiplier its orbit was found stable with)
     # continue from the image of the best point: the state one period after it, at t + T
     return name, t + T, best[3].copy(), report
 

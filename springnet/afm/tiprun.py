@@ -31,6 +31,8 @@ HARMONIC_BELOW = 0.9      # steady.start auto: the harmonic guess below this z_c
 START_CHOICES = ("auto", "free", "repulsive", "attractive")
 ORBIT_MAX, ORBIT_TOL = 8, 1e-5   # brute force: orbits of up to 8 drive periods are recognised
 JACOBIAN_WITHIN = 0.1     # a continuation reuses the previous orbit's Jacobian within this z_c distance (x A_01)
+NEAR_ORBIT = 1e-2         # ... and starts Newton at once (no plain periods) within this one (x A_01): farther, the
+#                           amplitude-scaled start's fast transients cost Newton more than three plain periods
 QP_MAX_WINDOW = 1000      # bimodal drive: the window holds whole periods of both drives if some N <= this does
 QP_EXACT = 1e-9           # ... to this fraction of a mode-2 period per mode-2 period (N r an integer to 1e-9 N r)
 QP_MIN_WINDOW = 100       # ... else (an irrational ratio) at least this many mode-1 periods, the leakage stated
@@ -257,13 +259,20 @@ class TipRun:
                 z[1], v[1] = 0.0, self.cant.free_amplitude_2 * self.cant.omega_drive_2
         return machine.initial(0.0, z, v)
 
-    def predicted(self, state, A_prev, A_pred):
+    def predicted(self, state, A_prev, A_pred, turn=0.0):
         """A continuation's start: the previous orbit's state with its modes scaled to the predicted amplitude
-        A_pred (the sample's states as they were); unchanged unless both amplitudes are positive."""
+        A_pred (the sample's states as they were); unchanged unless both amplitudes are positive. ``turn``
+        (rad): mode 1's state at the section turned by the predicted change of phi_1 too (z_1 = A cos(w t -
+        phi_1): at t = k T, (z_1, v_1 / w) = A (cos phi_1, sin phi_1))."""
         name, Y = state
         Y = Y.copy()
         if A_prev > 0 and A_pred > 0 and np.isfinite(A_pred):
             Y[:2 * self.scene.n] *= A_pred / A_prev
+            if turn and np.isfinite(turn) and self.scene.n:
+                n, w = self.scene.n, self.cant.omega_drive
+                z, u = Y[0], Y[n] / w
+                c, s = math.cos(turn), math.sin(turn)
+                Y[0], Y[n] = z * c - u * s, (u * c + z * s) * w
         return name, Y
 
     def _start(self, machine, z_c):
@@ -281,13 +290,30 @@ class TipRun:
         self.start_kind = start
         return self.initial(machine, z_c, None if start == "free" else start)
 
+    def continues(self, z_c, z_prev, prev) -> bool:
+        """Whether a run at ``z_c`` may start from the orbit of a run at ``z_prev`` (its summary ``prev``) and
+        reach the orbit a cold start reaches (a z_c sweep's continuation, docs/numerics.md): both where the
+        cold start is the harmonic estimate of the repulsive branch (steady.start auto or repulsive, below
+        HARMONIC_BELOW A_01, shooting, a sample with recovery, one drive), the previous orbit steady and
+        repulsive, and the two within JACOBIAN_WITHIN A_01. Near grazing, where the cold start's own free
+        start decides between coexisting branches, every point starts cold."""
+        A01 = self.cant.free_amplitude
+        return (str(self.steady.get("start", "auto")) in ("auto", "repulsive")
+                and self.steady.get("method", "shooting") == "shooting" and not self.bimodal
+                and not self._no_recovery() and 0 < z_c < HARMONIC_BELOW * A01 and 0 < z_prev < HARMONIC_BELOW * A01
+                and abs(z_c - z_prev) <= JACOBIAN_WITHIN * A01 and bool(prev.get("steady_state"))
+                and prev.get("regime") == "repulsive" and prev.get("amplitude", 0) > 0)
+
     # ---------------------------------------------------------------- tapping
-    last_jacobian = None        # (z_c, phase at the section, J) of the last converged shooting
+    last_jacobian = None        # (z_c, phase at the section, J, Floquet multiplier) of the last converged shooting
     last_state = None
     last_z_c = None             # the z_c of last_state's run
     show_status = True          # a status line on a terminal (a sweep shows its bar instead)
 
-    def tapping(self, z_c, record_samples=True, start=None, budget=None):
+    def tapping(self, z_c, record_samples=True, start=None, budget=None, confirm=True):
+        """The steady state at ``z_c``: (summary, timeseries). ``confirm`` False (a setpoint search's intermediate
+        run, docs/numerics.md): where shooting converges, its orbit's own period is the result, with no
+        confirmation window and no samples (``steady_method`` says so); it is never a point's final result."""
         t_start = time.perf_counter()
         budget = budget if budget is not None else self.new_budget()
         machine = self._machine(z_c)
@@ -335,12 +361,15 @@ class TipRun:
         if use_shooting and not no_orbit:
             # from the free start the physical transient leads (no Anderson extrapolation across branches)
             reuse = None
+            near = False
             last_j = getattr(self, "last_jacobian", None)
             if self.start_kind == "continuation" and last_j is not None \
                     and abs(z_c - last_j[0]) <= JACOBIAN_WITHIN * self.cant.free_amplitude:
                 reuse = last_j[1:]            # a nearby orbit's Jacobian (springnet.afm.shooting)
+                near = abs(z_c - last_j[0]) <= NEAR_ORBIT * self.cant.free_amplitude
             name, t, Y, shooting = shoot(self, machine, stepper, name, t, Y,
-                                         accelerate=self.start_kind in ("repulsive", "attractive"), prior=reuse)
+                                         accelerate=self.start_kind in ("repulsive", "attractive"), prior=reuse,
+                                         near=near)
             J_end = shooting.pop("jacobian", None)
             self.last_jacobian = (z_c, *J_end) if J_end is not None else None
             periods += shooting["periods"]
@@ -354,9 +383,12 @@ class TipRun:
             if converged_once and orbit_obs is not None:
                 prev = orbit_obs        # the orbit's own period: the first window is compared with it
         prev_ok_possible = not converged_once      # after shooting, the first window has nothing to compare to
-        if converged_once:
+        unconfirmed = not confirm and converged_once and prev is not None and not self.bimodal
+        if unconfirmed:            # the orbit's own period is the result (an intermediate run): no window
+            obs, steady, N = dict(prev), True, 1
+        elif converged_once:
             N = int(self.steady.get("confirm_window", 5))   # on the orbit: short windows confirm it
-        while True:
+        while not unconfirmed:
             # the last window is recorded: when it is expected to confirm, or at the period or time bound
             final = converged_once or no_orbit or periods + N >= max_p or budget.elapsed > 0.8 * budget.wall_time
             Y[-nq:] = 0.0           # quadratures restart every window: their error control stays relative
@@ -426,7 +458,9 @@ class TipRun:
                         "steady_tol": tol, "last_rel_change_amplitude": changes[0],
                         "last_rel_change_dissipation": changes[1], "events": machine.events,
                         "max_chatter_run": machine.max_chatter_run,
-                        "steady_method": ("Newton shooting on the period map, confirmed by the window criterion"
+                        "steady_method": ("Newton shooting on the period map, unconfirmed (an intermediate run of a "
+                                          "setpoint search: no window)" if unconfirmed else
+                                          "Newton shooting on the period map, confirmed by the window criterion"
                                           if shooting.get("used") else
                                           "brute force (window criterion; a bimodal drive is quasi-periodic: no "
                                           "shooting)" if self.bimodal else "brute force (window criterion)"),
@@ -489,6 +523,7 @@ class TipRun:
         summary["history"] = [{"periods": n, "amplitude": A, "dissipated_energy": E} for n, A, E in history]
         self.with_notes(summary)
         self.last_state = (name, Y.copy())
+        self.last_confirmed = not unconfirmed      # False: an unconfirmed intermediate run (confirm=False)
         self.last_z_c = z_c
         self.last_amplitude = summary.get("amplitude")
         return summary, ts

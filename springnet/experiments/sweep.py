@@ -411,16 +411,25 @@ _WORKER_CACHE: dict = {}
 
 def _chains(tasks):
     """Points that differ only in setpoint form a chain, run in order of decreasing setpoint so that
-    each point starts from its neighbour's z_c and orbit (continuation)."""
+    each point starts from its neighbour's z_c and orbit (continuation). Points that differ only in z_c
+    (no setpoint) form a chain too, in order of decreasing z_c, each point started from its neighbour's
+    orbit where that reaches a cold start's orbit (TipRun.continues); such a chain is cut into contiguous
+    runs of at most CHUNK_POINTS points (each starting cold), so that the workers share it."""
     groups = {}
     for item in tasks:
         given = item[1]
-        rest = json.dumps({k: v for k, v in given.items() if k != "setpoint"}, sort_keys=True, default=str)
-        groups.setdefault(rest, []).append(item)
+        along = "setpoint" if "setpoint" in given or "z_c" not in given else "z_c"
+        rest = json.dumps({k: v for k, v in given.items() if k != along}, sort_keys=True, default=str)
+        groups.setdefault((along, rest), []).append(item)
     chains = []
-    for items in groups.values():
-        items.sort(key=lambda it: -it[1].get("setpoint", 0.0))
-        chains.append(items)
+    for (along, _), items in groups.items():
+        items.sort(key=lambda it: -it[1].get(along, 0.0))
+        if along == "z_c":
+            n = math.ceil(len(items) / CHUNK_POINTS)
+            size = math.ceil(len(items) / n)
+            chains += [items[k:k + size] for k in range(0, len(items), size)]
+        else:
+            chains.append(items)
     return chains
 
 
@@ -454,9 +463,10 @@ def run_chain(payload, chain, cache=None, on_point=None, budget=None):
     for i, given, key, label, done in chain:
         if done is not None:
             if "setpoint" in given:
-                run["prev"].append((done["row"]["setpoint"], done["row"]["z_c"]))
+                run["prev"].append((done["row"]["setpoint"], done["row"]["z_c"], done["row"].get("phase_deg")))
             run["seed"] = done.get("state")
             run["seed_z_c"] = done["row"].get("z_c")        # (the setpoint search continues from near z_c only)
+            run["orbit"] = None             # a z_c chain's next point starts cold after a stored one
             continue
         exp_raw = sweep._experiment_for(base, given, targets)
         if budget is not None and budget.exhausted():
@@ -511,19 +521,23 @@ def _run_point(spec, exp_raw, given, targets, file, keep_curve, cache, run, make
     if "setpoint" in given:
         target = given["setpoint"]
         guess = None
-        if prev:            # (setpoint, z_c) of the chain's points so far: z_c predicted along their secant
-            A01 = tr.cant.free_amplitude
-            slope = secant_slope(prev[-2], prev[-1], A01) if len(prev) > 1 else A01
-            guess = prev[-1][1] + slope * (target - prev[-1][0])
+        if prev:            # (setpoint, z_c) of the chain's points so far: z_c predicted along them
+            guess = _predict_z_c(prev, target, tr.cant.free_amplitude)
         found = {}
+        # the chain's last two points give the search its first Newton step's slope (afm.setpoint)
         z_c, evals = tr.z_c_for_setpoint(target, z_guess=guess if guess is not None else z_c,
-                                         z_second=None if guess is None else guess + 1e-3 * tr.cant.free_amplitude,
-                                         warm=bool(prev), results=found, budget=budget)
+                                         warm=bool(prev), results=found, budget=budget,
+                                         neighbours=[(z, sp, ph) for sp, z, ph in prev[-2:]])
         extra = {"setpoint_runs": evals}
         summary, ts, _ = found[z_c]
-        prev.append((summary["setpoint"], z_c))
+        prev.append((summary["setpoint"], z_c, summary.get("phase_deg")))
     else:
-        summary, ts = tr.tapping(z_c, record_samples=True, budget=budget)
+        start = None
+        last = run.get("orbit")     # a z_c chain's previous point: (z_c, summary, final state), docs/numerics.md
+        if last is not None and "z_c" in given and tr.continues(z_c, last[0], last[1]):
+            start = tr.predicted(last[2], last[1]["amplitude"], last[1]["amplitude"] + (z_c - last[0]))
+        summary, ts = tr.tapping(z_c, record_samples=True, budget=budget, start=start)
+        run["orbit"] = (z_c, summary, tr.last_state)
     row = {k: v for k, v in given.items()}
     if "setpoint" in given:
         row["setpoint_target"] = row.pop("setpoint")
@@ -543,6 +557,25 @@ def _run_point(spec, exp_raw, given, targets, file, keep_curve, cache, run, make
             last = ts["t"] >= ts["t"][-1] - T
             res["curve"] = {"tip": ts["tip"][last].tolist(), "force": ts["force"][last].tolist()}
     return res
+
+
+def _predict_z_c(prev, target, A01):
+    """A setpoint chain's predictor: z_c at ``target`` from the chain's points (setpoint, z_c) so far, along the
+    parabola through the last three (the secant of the last two, or the slope A01 from one, where they give
+    no increasing curve: across a jump, or too few points)."""
+    prev = [p[:2] for p in prev]
+    slope = secant_slope(prev[-2], prev[-1], A01) if len(prev) > 1 else A01
+    linear = prev[-1][1] + slope * (target - prev[-1][0])
+    if len(prev) < 3:
+        return linear
+    (s0, z0), (s1, z1), (s2, z2) = prev[-3:]
+    if len({s0, s1, s2}) < 3 or not all(0.1 * A01 < d < 10 * A01 for d in
+                                         ((z1 - z0) / (s1 - s0), (z2 - z1) / (s2 - s1))):
+        return linear
+    # Newton's form of the parabola through the three points
+    d1, d2 = (z1 - z0) / (s1 - s0), (z2 - z1) / (s2 - s1)
+    dd = (d2 - d1) / (s2 - s0)
+    return z2 + (target - s2) * (d2 + dd * (target - s1))
 
 
 def _ramp_point(model, exp_raw, given, file, keep_curve, budget=None):

@@ -25,7 +25,7 @@ def fake_engine(monkeypatch):
     engine = Engine()
 
     def z_c_for_setpoint(self, target, z_guess=None, xtol=None, z_second=None, warm=False, ftol=1e-7,
-                         results=None, budget=None):
+                         results=None, budget=None, neighbours=None):
         params = dict(self.model.network.parameters) if self.model.network is not None else {}
         engine.calls.append((self.cant.f0, self.cant.k, params, target))
         message = engine.rule(self, target)
