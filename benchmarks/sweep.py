@@ -5,7 +5,7 @@
 The scene: springnet.load("sls").run({"type": "sweep", "base": {"type": "tapping", "z_c": "80 nm"},
 "vary": {"f0": [...], "setpoint": [...]}}, workers=W, store=None, progress=False), i.e. the default
 3-mode cantilever (k 4 N/m, Q 220/450/750, A01 100 nm) with f0 on an even grid over 25-200 kHz and the
-setpoint A_1/A_01 on an even grid over 0.1-0.95; every point finds z_c for its setpoint (secant with
+setpoint A_1/A_01 on an even grid over 0.1-0.95; every point finds z_c for its setpoint (Newton steps on z_c with
 warm starts along each frequency's chain of setpoints) and then runs to steady state with the default
 solver (compiled DOP853, rtol 1e-9) and steady-state criterion.
 

@@ -49,7 +49,8 @@ def test_unconfirmed_run_says_so(sls):
     quick, _ = tr.tapping(60e-9, record_samples=False, confirm=False)
     assert "unconfirmed" in quick["steady_method"] and tr.last_confirmed is False
     full, _ = tr.tapping(60e-9, record_samples=False)
-    assert tr.last_confirmed is True and quick["periods"] < full["periods"] + 5
+    # the same shooting from the same cold start, and the confirmed run's window of 5 periods on top
+    assert tr.last_confirmed is True and quick["periods"] + 5 <= full["periods"]
     assert quick["amplitude"] == pytest.approx(full["amplitude"], rel=1e-7)
 
 
