@@ -145,7 +145,12 @@ class Model:
 
     def relaxation_times(self):
         """Relaxation times (s) of the held network, from the eigenvalues of its linear(ised) state matrix;
-        raises :class:`~springnet.equations.derive.NoRestMatrix` when it has none at rest."""
+        raises :class:`~springnet.equations.derive.NoRestMatrix` when it has none at rest (also a network with
+        springpots: their relaxation is a continuous spectrum of times)."""
+        if self.network is not None and self.network.springpots:
+            from .equations.derive import NoRestMatrix
+            raise NoRestMatrix(f"{self.network.springpots[0].context} relaxes as t^-alpha, over a continuous "
+                               "spectrum of times, not a finite set")
         return sorted(float(-1 / e.real) for e in self.rest_eigenvalues("held") if e.real < 0)
 
     def solver_options(self, p):
@@ -322,6 +327,9 @@ class Model:
         if exp.needs_network and self.network is None:
             raise SpringnetError(f"the {exp.name} experiment needs a network, but model '{self.name}' is the static "
                                  f"sample law {self.spec.tip_force} (use a tapping experiment)", file=self.spec.file)
+        from .experiments.fractional import needs_ladder, run_on_ladders
+        if needs_ladder(self, exp):              # springpots: the scene on their Maxwell ladders
+            return run_on_ladders(self, exp, params, raw=raw, file=file, **kw)
         t0 = time.perf_counter()
         try:
             result, info = exp.run(self, params, **kw)
@@ -369,7 +377,7 @@ class Model:
 
     def _states_for(self, exp):
         phase = {"creep": "free"}.get(exp.name, "held")
-        if self.network is None:
+        if self.network is None or self.network.springpots:    # (springpots: K(s) exactly, no states)
             return []
         return list(self.phase(phase).state_names)
 

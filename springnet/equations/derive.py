@@ -137,6 +137,10 @@ def derive(net: Network, phase: str = "held", numeric: bool = True, runtime: boo
     reaction, the surface and the powers, what the tip scene reads: no element's force)."""
     if phase not in PHASES:
         raise ValueError(f"unknown phase {phase!r}")
+    if net.springpots:
+        el = net.springpots[0]
+        raise SpringnetError("a springpot has no finite set of states: a time-domain scene replaces it by a Maxwell "
+                             "ladder first (experiments.fractional)", file=el.file, line=el.line, context=el.context)
     if runtime:
         numeric = False
     checked = numeric or runtime             # the checks on the values

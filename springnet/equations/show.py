@@ -27,7 +27,8 @@ def describe(model, latex: bool = False, numeric: bool = False) -> str:
         return "\n".join(lines + _static_law_lines(spec, latex))
     net = model.network
     use_numeric = numeric or len(net.elements) > SYMBOLIC_LIMIT
-    systems = {phase: derive(net, phase, numeric=use_numeric) for phase in ("free", "held")}
+    # a springpot has no finite set of states: no phase equations (K(s) exactly; time-domain scenes a ladder)
+    systems = {} if net.springpots else {phase: derive(net, phase, numeric=use_numeric) for phase in ("free", "held")}
     names = _Names(net, systems.values())
     units = parameter_units(net, spec)
     lines.append(f"probe: {net.probe}    nodes: {', '.join(net.nodes)} (+ ground)")
@@ -35,7 +36,13 @@ def describe(model, latex: bool = False, numeric: bool = False) -> str:
     lines += _columns([[f"{el.index}.", el.label, el.type, f"{el.a}-{el.b}", _element_values(spec, el, units)]
                        for el in net.elements])
     lines.append("laws f(e, v) (e = x_a - x_b, v = de/dt):")
-    lines += _columns([[f"{el.index}.", el.label, f"f = {names.fmt(_law(el, numeric), latex)}"] for el in net.elements])
+    lines += _columns([[f"{el.index}.", el.label, _springpot_law(el, spec, numeric, latex) if el.is_fractional
+                        else f"f = {names.fmt(_law(el, numeric), latex)}"] for el in net.elements])
+    if net.springpots:
+        lines += ["", "springpots (no finite set of states): the dynamic experiment and the relaxation and creep of a "
+                      "linear network use K(s) with c_alpha s^alpha exactly (inverse Laplace transform); every other "
+                      "scene replaces each springpot by a ladder of Maxwell arms fitted over the band it needs "
+                      "(summary.json: springpots)"]
     for phase, sysm in systems.items():
         inputs = [names.fmt(w, False) for w in sysm.inputs]
         what = f"free probe, external force {inputs[0]} on it" if phase == "free" else \
@@ -63,6 +70,17 @@ def _phase_lines(sysm, names, latex) -> list[str]:
     return lines + _columns(rows, sep=" ")
 
 
+def _springpot_law(el, spec, numeric, latex) -> str:
+    """F = c_alpha D^alpha (x_a - x_b): the Caputo derivative of order alpha of the extension, from rest."""
+    c = f"{el.values['c_alpha']:.{DIGITS}g}" if numeric else (el.refs.get("c_alpha") or own_symbol("c_alpha", el.index,
+                                                                                                    spec.parameters))
+    a = f"{el.values['alpha']:.{DIGITS}g}" if numeric or not el.refs.get("alpha") else el.refs["alpha"]
+    x_a, x_b = (f"x_{n}" if n != "ground" else "0" for n in (el.a, el.b))
+    if latex:
+        return f"F = {c} D^{{{a}}} ({x_a} - {x_b})"
+    return f"F = {c}*D^{a}({x_a} - {x_b})  (Caputo derivative of order {a}; K*(w) = {c}*(i w)^{a})"
+
+
 def _law(el, numeric):
     """The element's law f(e, v): in its parameters' symbols, or with their values (``numeric``)."""
     return el.f0 + el.f1 * V_SYM if numeric else el.f0_sym + el.f1_sym * V_SYM
@@ -74,7 +92,7 @@ def _element_values(spec, el, units) -> str:
     parts = []
     for pname, value in el.values.items():
         ref = el.refs.get(pname)
-        unit = el.kind.parameter_unit(pname)
+        unit = el.unit(pname)
         unit = units.get(ref) if unit is None and ref else unit
         text = parameter_text(value, unit, DIGITS) if unit is not None else _as_written(spec, ref, value)
         symbol = ref or own_symbol(pname, el.index, spec.parameters)
@@ -135,7 +153,8 @@ class _Names:
     named like a parameter) is primed, and the reaction gets a name that no symbol has."""
 
     def __init__(self, net, systems):
-        params = {s for el in net.elements for f in (el.f0_sym, el.f1_sym) for s in sp.sympify(f).free_symbols}
+        params = {s for el in net.elements if not el.is_fractional for f in (el.f0_sym, el.f1_sym)
+                  for s in sp.sympify(f).free_symbols}
         params = {s for s in params if s.name not in ("e", "v")}
         taken = {s.name for s in params}
         others = set()

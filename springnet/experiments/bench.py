@@ -123,6 +123,70 @@ def _jump(phase, y0, u0, u1, limit, budget):
     return sol.y[:, -1]
 
 
+FAR = (1e100, 1e200, 1e300)     # real s (times 1/duration) where K(s) is read for its limit at the step
+
+
+def _step_limit(transform, scale):
+    """lim s F(s), s -> infinity (the initial value theorem: each function's value just after the step) from
+    s F(s) at the points FAR / scale, extrapolated (Aitken): its last value where it has settled to round-off,
+    else finite where the increments shrink, else infinite
+    (a springpot meeting the step without a spring in series)."""
+    import numpy as np
+    with np.errstate(over="ignore", under="ignore"):
+        f1, f2, f3 = (np.real(transform(np.array([s / scale], dtype=complex))[0]) * (s / scale) for s in FAR)
+    d1, d2 = f2 - f1, f3 - f2
+    with np.errstate(all="ignore"):
+        r = np.where(d1 != 0, d2 / np.where(d1 != 0, d1, 1.0), 0.0)
+        limit = np.where(np.abs(r) < 1, f3 + d2 * r / (1 - r), np.copysign(np.inf, f3))
+    return np.where(np.abs(d2) <= 1e-12 * np.abs(f3), f3, limit)       # (settled to round-off)
+
+
+def laplace_step(model, phase: str, amplitude: float, t_step: float, t) -> tuple[dict, dict]:
+    """The step response of a linear network with springpots, by the inverse Laplace transform (solver.laplace)
+    of the nodal K(s) (network.nodal): held, F(s) = K(s) x_0 / s less the impulse c_inf x_0 of the dashpots at
+    the step (c_inf = lim K(s)/s); free, X(s) = F_0 / (s K(s)). Internal nodes: x_j = x_probe (1 - u_j). At the
+    step itself the limit s -> infinity (the initial value theorem; infinite where a springpot meets the step
+    without a spring in series). Returns (columns, solver info)."""
+    import numpy as np
+    from .dynamic import NodalForm
+    from ..solver.laplace import NODES, invert_checked
+    nodal = NodalForm(model.network)
+    held = phase == "held"
+    c_inf = nodal.nodal.static_stiffness(nodal.c) if held else 0.0
+    inner = [n for n in model.network.nodes if n != model.network.probe]
+
+    def transform(s):
+        K, u = nodal.laplace_stiffness(s, nodes=True)
+        x = amplitude / s if held else amplitude / (s * K)
+        first = (K - c_inf * s) * amplitude / s if held else x
+        return np.concatenate([first[..., None], x[..., None], x[..., None] * (1 - u)], axis=-1)
+
+    after = t >= t_step
+    tau = t[after] - t_step
+    cols = np.zeros((t.size, 2 + len(inner)))
+    pos = tau > 0
+    err = 0.0
+    if np.any(pos):
+        cols[np.flatnonzero(after)[pos]], err = invert_checked(transform, tau[pos])
+    warnings = []
+    if np.any(tau == 0):
+        # (the dashpots' impulse c_inf s x_0 would swamp the rest of K(s) at these s: that instant is not read)
+        jump = _step_limit(transform, max(float(tau[-1]), 1e-300)) if c_inf == 0 else np.full(cols.shape[1], np.nan)
+        if c_inf != 0:
+            warnings.append("the force at the step instant itself is not computed (NaN) for a network whose "
+                            "dashpots take an impulse at the step and that has springpots; the samples after it are")
+        cols[np.flatnonzero(after)[tau == 0]] = jump
+    probe_x = cols[:, 1] if held else cols[:, 0]
+    ts = {"t": t, "force": cols[:, 0] if held else np.where(after, amplitude, 0.0), "surface": probe_x}
+    for j, node in enumerate(inner):
+        ts[f"x_{node}"] = cols[:, 2 + j]
+    info = {"method": "inverse Laplace transform of the nodal K(s) (Talbot contour)", "nodes": NODES,
+            "inversion_error": err}
+    if warnings:
+        info["warnings"] = warnings
+    return ts, info
+
+
 def step_timeseries(model, phase, Y, W, t, first: dict) -> dict:
     """Columns of a bench step run: ``first`` (t, force, surface in the order wanted),
     then every internal node's position and every element's force and dashpot's power."""
@@ -163,9 +227,12 @@ class StepExperiment(Experiment):
         return check_step_times(super().parse(raw, file), raw, file, f"experiment {self.name}")
 
     def run(self, model, p, times=None):
-        phase = model.phase(self.phase)
         t = time_grid(p["duration"], p["t_step"], p["points"], times if times is not None else p["times"],
                       p["spacing"])
+        if model.network.springpots:            # a linear network with springpots: K(s), inverted
+            ts, info = laplace_step(model, self.phase, self.inputs(model, p)[1][0], p["t_step"], t)
+            return Result(self.name, model.name, ts, self.summary(model, ts, t >= p["t_step"])), info
+        phase = model.phase(self.phase)
         before, after_step, scale = self.inputs(model, p)
         Y, W, info = step_run(phase, before, after_step, p["t_step"], t, model.solver_options(p), state_scale=scale)
         ts = step_timeseries(model, phase, Y, W, t, self.columns(W))

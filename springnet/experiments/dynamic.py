@@ -116,7 +116,13 @@ class NodalForm:
         self.linearised = not net.is_linear
         self.warnings = []
         kc = []
-        for el in net.elements:
+        self.q = np.zeros(len(net.elements))          # springpots: admittance q s^alpha
+        self.alpha = np.zeros(len(net.elements))
+        for i, el in enumerate(net.elements):
+            if el.is_fractional:
+                self.q[i], self.alpha[i] = el.values["c_alpha"], el.values["alpha"]
+                kc.append((0.0, 0.0))
+                continue
             k = _slope(el.f0)
             if k is None:
                 k = 0.0
@@ -126,13 +132,34 @@ class NodalForm:
             kc.append((k, c))
         self.k = np.array([k for k, _ in kc], dtype=float)
         self.c = np.array([c for _, c in kc], dtype=float)
+        self.fractional = (self.q, self.alpha) if np.any(self.q) else None
+
+    def laplace_stiffness(self, s, nodes=False):
+        """K(s) at the complex points ``s`` (and, with ``nodes``, the internal nodes' u: network.nodal)."""
+        return self.nodal.laplace_stiffness(self.k, self.c, s, self.fractional, nodes=nodes)
+
+    def element_admittances(self, s):
+        """Each element's admittance k + s c + q s^alpha at the complex points ``s``: shape s.shape + (E,)."""
+        s = np.asarray(s, dtype=complex)[..., None]
+        y = self.k + s * self.c
+        if self.fractional is not None:
+            y = y + self.q * np.where(self.q != 0, s ** self.alpha, 0)
+        return y
 
     def complex_stiffness(self, omega):
         """K*(w) at every angular frequency of ``omega`` (an array)."""
-        return self.nodal.complex_stiffness(self.k, self.c, omega)[0]
+        return self.nodal.complex_stiffness(self.k, self.c, omega, fractional=self.fractional)[0]
 
     def complex_stiffness_slope(self, omega):
         """(K*(w), dK*/dw) at every angular frequency of ``omega``: dK*/dw is the derivative along (i c, 0)."""
+        if self.fractional is not None:     # d/dw of q (i w)^alpha is alpha q (i w)^alpha / w: one w at a time
+            omega = np.ravel(np.asarray(omega, dtype=float))
+            pairs = [self.nodal.complex_stiffness(
+                self.k, self.c, [w], fractional=self.fractional,
+                along=[(1j * self.c + self.alpha * self.q * (1j * w) ** self.alpha / w, np.zeros_like(self.c))])
+                for w in omega]
+            return (np.array([K[0] for K, _ in pairs], dtype=complex),
+                    np.array([d[0, 0] for _, d in pairs], dtype=complex))
         K, d = self.nodal.complex_stiffness(self.k, self.c, omega, along=[(1j * self.c, np.zeros_like(self.c))])
         return K, d[0]
 

@@ -58,6 +58,10 @@ UNITS = {
     "extrapolations": "1", "stalled_at": "1",
     "period": "1", "events_per_period": "1", "tol": "1", "rtol": "1", "stiffness_rate_x_period": "1",
     "solver.atol": "m",                 # bench runs: the states are node positions
+    # the Maxwell ladders of a network's springpots (experiments.fractional)
+    "springpots.alpha": "1", "springpots.band": "Hz", "springpots.tolerance": "1", "springpots.error": "1",
+    "springpots.arms": "1", "springpots.equilibrium_spring": "N/m", "springpots.dashpot": "N*s/m",
+    "solver.inversion_error": "1", "solver.nodes": "1",
     # prescribed
     "cycles": "1", "final_surface": "m", "contact_time": "s", "release_time": "s", "approach_surface": "m",
     "approach_tip": "m", "retract_surface": "m", "retract_tip": "m",

@@ -334,7 +334,7 @@ def _read_elements(spec, data, file):
             raise SpringnetError(f"unknown element type '{shorten(etype)}'" + did_you_mean(etype, REGISTRY)
                                  + f" (known: {', '.join(sorted(REGISTRY))})", file=file, line=line, context=ctx)
         cls = REGISTRY[etype]
-        allowed = ("type", "between", "name") + tuple(cls.params) + cls.extra_keys
+        allowed = ("type", "between", "name") + tuple(cls.params) + cls.extra_keys + tuple(cls.optional)
         unknown = [key for key in item if key not in allowed]
 
         def refuse_unknown(context):

@@ -162,6 +162,9 @@ def _element(cls) -> dict:
                                             "a quantity string or a name from parameters:")
     for key in cls.extra_keys:
         props[key] = _described({"type": "string", "minLength": 1}, cls.param_docs.get(key, ""))
+    for key, kind in cls.optional.items():        # optional keys: a band of two frequencies, or one number
+        shape = {"type": "array", "minItems": 2, "maxItems": 2, "items": QUANTITY} if kind == "band" else QUANTITY
+        props[key] = _described(shape, cls.extra_docs.get(key, ""))
     return {"type": "object", "description": _first_line(cls.__doc__), "properties": props,
             "required": ["type", "between", *cls.params, *cls.extra_keys], "additionalProperties": False}
 

@@ -27,9 +27,34 @@ UNIT_NAMES = {
     "m": "a length", "Pa*s": "a viscosity", "": "a pure number", "kg/s": "a damping rate",
     "J": "an energy", "N": "a force", "s": "a time", "Hz": "a frequency",
 }
+# units with a fractional power of the second, one entry per form: a template in which {alpha} stands for
+# the element's exponent (a springpot's c_alpha between nodes is N*s^alpha/m), and its human name
+FRACTIONAL_UNITS = {
+    "N*s^{alpha}/m": "a springpot coefficient",
+}
 MAX_TEXT = 200             # characters of a quantity string
 MAX_UNIT_POWER = 64
 _INVALID = "is not a valid quantity (write a number and a unit, e.g. '7.5 N/m', '5e-5 N*s/m', '20 nm')"
+
+
+def fractional_unit(template: str, alpha: float) -> str:
+    """The SI unit of a FRACTIONAL_UNITS ``template`` at exponent ``alpha``: ``N*s^0.2/m``."""
+    return template.replace("{alpha}", repr(float(alpha)))
+
+
+def unit_name(unit: str | None) -> str:
+    """What a unit measures, for messages: 'a stiffness' for N/m, 'a springpot coefficient' for N*s^0.2/m."""
+    if unit in UNIT_NAMES:
+        return UNIT_NAMES[unit]
+    for template, name in FRACTIONAL_UNITS.items():
+        head, _, tail = template.partition("{alpha}")
+        if unit and unit.startswith(head) and unit.endswith(tail):
+            try:
+                float(unit[len(head):len(unit) - len(tail)])
+                return name
+            except ValueError:
+                pass
+    return "another dimension"
 
 
 @functools.lru_cache(maxsize=1)
@@ -163,7 +188,7 @@ def _unit_factor(q, unit: str | None, what: str, text: str) -> float:
         else:
             mag = q.to(unit if unit else "dimensionless").magnitude
     except pint.DimensionalityError:
-        want = f"{unit or 'dimensionless'} ({UNIT_NAMES.get(unit, 'another dimension')})"
+        want = f"{unit or 'dimensionless'} ({unit_name(unit)})"
         raise SpringnetError(
             f"{what} = '{shorten(text)}' has the wrong unit: expected {want}, got {q.dimensionality}"
         ) from None

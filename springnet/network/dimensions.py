@@ -186,7 +186,7 @@ def parameter_units(net, spec) -> dict:
     units = {}
     for el in net.elements:
         for pname, ref in el.refs.items():
-            unit = el.kind.parameter_unit(pname)
+            unit = el.unit(pname)
             if ref and unit is not None:
                 units.setdefault(ref, unit or "1")
     open_names = [name for name in net.parameters if name not in units]
@@ -224,7 +224,7 @@ def _parameter_dims(net, spec, used):
         if isinstance(el.kind, Custom):
             continue
         for pname, ref in el.refs.items():
-            unit = el.kind.parameter_unit(pname)
+            unit = el.unit(pname)
             if ref in used and unit is not None and ref not in dims:
                 dims[ref] = _unit(unit)
                 origin[ref] = f"{ref} is the {pname} of {el.context}"

@@ -11,6 +11,7 @@ import sympy as sp
 
 from ..errors import SpringnetError
 from ..io.loader import kind_of
+from ..io.units import FRACTIONAL_UNITS, fractional_unit
 from .expr import parse_expression
 from .static import HERTZ, PARAMETERS, hertz, repulsion, symbolic
 
@@ -33,6 +34,9 @@ class ElementType:
     poisson: tuple[str, ...] = ()        # Poisson ratios, in (-1, 0.5]
     primary: str | None = None           # the parameter that names the element in outputs
     extra_keys: tuple[str, ...] = ()     # YAML keys other than parameters
+    optional: dict[str, str] = {}        # optional YAML keys other than parameters -> their JSON-schema kind
+    extra_docs: dict[str, str] = {}      # ... and what docs/format.md and the JSON schema say of each
+    fractional = False                   # a law with memory (no f(e, v)): network.springpot
 
     def __init__(self, spec: dict | None = None):
         self.spec = spec or {}
@@ -42,6 +46,11 @@ class ElementType:
 
     def parameter_unit(self, pname):
         return self.params.get(pname)
+
+    def unit_of(self, pname, values: dict):
+        """The SI unit of parameter ``pname`` given the values resolved before it (``values``, in the order of
+        ``params``): its entry in ``params``, unless the unit depends on another parameter (a springpot's)."""
+        return self.parameter_unit(pname)
 
     def range_of(self, pname):
         """The parameter's range (a key of network.static.RANGES), None: any value."""
@@ -76,6 +85,59 @@ class Dashpot(ElementType):
 
     def law(self, e, v, p):
         return p["c"] * v
+
+
+@register
+class Springpot(ElementType):
+    """Scott-Blair's fractional element: f = c_alpha D^alpha e (Caputo, from rest at t = 0), 0 < alpha < 1;
+    K*(w) = c_alpha (i w)^alpha. It has no law f(e, v): network.springpot gives its K(s), and the Maxwell
+    ladder that stands for it in time-domain scenes over the band they need."""
+    name = "springpot"
+    form = "N*s^{alpha}/m"                    # the unit of c_alpha: a template of io.units.FRACTIONAL_UNITS
+    params = {"alpha": "", "c_alpha": form}  # (alpha first: the unit of c_alpha is read at its value)
+    param_docs = {"alpha": "fractional order, strictly between 0 (a spring) and 1 (a dashpot)",
+                  "c_alpha": "springpot coefficient, in N*s^alpha/m (positive)"}
+    positive = ("c_alpha",)
+    optional = {"band": "band", "tolerance": "number"}
+    extra_docs = {"band": "[f_lo, f_hi]: the frequency band (Hz) over which a time-domain scene's Maxwell "
+                          "ladder must match c_alpha (i w)^alpha (default: the band the scene needs)",
+                  "tolerance": "largest relative error of the ladder's K* over that band (default 1e-4)"}
+    fractional = True
+    primary = "c_alpha"
+    assert form in FRACTIONAL_UNITS
+    TOLERANCE = 1e-4
+
+    def __init__(self, spec=None):
+        super().__init__(spec)
+        from ..io.units import quantity
+        self.band = None
+        band = self.spec.get("band")
+        if band is not None:
+            if not isinstance(band, list) or len(band) != 2:
+                raise SpringnetError(f"band must list two frequencies [f_lo, f_hi], e.g. [1 Hz, 1 MHz], not "
+                                     f"{kind_of(band)}")
+            lo, hi = (quantity(f, "Hz", what=f"band {name}") for f, name in zip(band, ("f_lo", "f_hi")))
+            if not 0 < lo < hi:
+                raise SpringnetError(f"band [{lo:g} Hz, {hi:g} Hz] must have 0 < f_lo < f_hi")
+            self.band = (lo, hi)
+        self.tolerance = self.TOLERANCE
+        if self.spec.get("tolerance") is not None:
+            tol = quantity(self.spec["tolerance"], "", what="tolerance")
+            if not 0 < tol < 1:
+                raise SpringnetError(f"tolerance = {tol:g} must lie strictly between 0 and 1 (a relative error of K*)")
+            self.tolerance = tol
+
+    def unit_of(self, pname, values):
+        if pname != "c_alpha":
+            return self.parameter_unit(pname)
+        alpha = values.get("alpha")
+        return fractional_unit(self.form, alpha) if alpha is not None and 0 < alpha < 1 else None
+
+    def range_of(self, pname):
+        return "fraction" if pname == "alpha" else super().range_of(pname)
+
+    def law(self, e, v, p):
+        raise SpringnetError("a springpot has no force law f(e, v) (its force depends on the whole history of e)")
 
 
 @register

@@ -52,10 +52,21 @@ class Element:
     def is_rate(self) -> bool:
         return self.f1 != 0
 
+    @property
+    def is_fractional(self) -> bool:
+        """A springpot: no law f(e, v) (f0, f1 None), its admittance c_alpha s^alpha (network.springpot)."""
+        return self.kind.fractional
+
+    def unit(self, pname):
+        """The SI unit of parameter ``pname`` of this element (a springpot's c_alpha: at its alpha)."""
+        return self.kind.unit_of(pname, self.values)
+
     def linear_coefficients(self, symbolic: bool = False):
         """``(k, c)`` when the law is ``f = k e + c v`` with k and c free of e and v (a linear element: what
         "a linear network" means, every element so), else None. ``symbolic``: read off the law in the
         parameters' symbols (k, c expressions in them), else the numeric law (k, c sympy numbers)."""
+        if self.is_fractional:
+            return None
         f0, f1 = (sp.sympify(self.f0_sym), sp.sympify(self.f1_sym)) if symbolic else \
             (sp.sympify(self.f0), sp.sympify(self.f1))
         k = sp.diff(f0, E_SYM)
@@ -109,7 +120,12 @@ class Network:
     def is_linear(self) -> bool:
         """Every element linear (Element.linear_coefficients): K*(w) and the step responses in closed form. (A
         phase's equations may be linear, PhaseSystem.linear, where a nonlinear element is out of its reach.)"""
-        return all(el.linear_coefficients() is not None for el in self.elements)
+        return all(el.is_fractional or el.linear_coefficients() is not None for el in self.elements)
+
+    @property
+    def springpots(self) -> list:
+        """The fractional elements (springpots): a network with any has no finite set of states as written."""
+        return [el for el in self.elements if el.is_fractional]
 
     def element(self, label):
         for el in self.elements:
@@ -168,7 +184,8 @@ def build_network(spec: ModelSpec) -> Network:
         except SpringnetError as err:
             raise err.located(file=file, line=line, context=ctx) from None
         values, refs = {}, {}
-        for pname, unit in kind.params.items():
+        for pname in kind.params:
+            unit = kind.unit_of(pname, values)
             if cls is Custom:
                 raw = pname
             elif pname in es.raw:
@@ -180,8 +197,9 @@ def build_network(spec: ModelSpec) -> Network:
             if refs[pname]:
                 resolved[refs[pname]] = values[pname]
         for pname, value in values.items():
-            _note_implausible(warnings, spec, es, pname, refs[pname], kind.params.get(pname), value, file, line, ctx)
-            problem = range_problem(pname, value, kind.params.get(pname), kind.range_of(pname))
+            unit = kind.unit_of(pname, values)
+            _note_implausible(warnings, spec, es, pname, refs[pname], unit, value, file, line, ctx)
+            problem = range_problem(pname, value, unit, kind.range_of(pname))
             if problem:
                 raise SpringnetError(problem, **blame(spec, refs[pname], file, line, ctx))
         label = es.name or (refs.get(kind.primary) if kind.primary else None) or f"{es.type}_{es.a}_{es.b}"
@@ -193,6 +211,10 @@ def build_network(spec: ModelSpec) -> Network:
         labels.add(label)
         el = Element(index=es.index, label=label, kind=kind, a=es.a, b=es.b, values=values, refs=refs,
                      line=line, file=file)
+        if kind.fractional:                 # no law f(e, v): its K(s) (network.springpot), f0 ... None
+            el.symbol_names = {k: refs[k] or own_symbol(k, es.index, spec.parameters) for k in values}
+            elements.append(el)
+            continue
         try:
             numeric = kind.law(E_SYM, V_SYM, {k: sp.Float(v) for k, v in values.items()})
             el.f0, el.f1 = split_rate(sp.sympify(numeric))

@@ -17,7 +17,8 @@ from dataclasses import dataclass
 from types import SimpleNamespace
 
 
-RANGES = {"positive": " (positive)", "nonnegative": " (not negative)", "poisson": ", in (-1, 0.5]"}
+RANGES = {"positive": " (positive)", "nonnegative": " (not negative)", "poisson": ", in (-1, 0.5]",
+          "fraction": ", strictly between 0 and 1"}
 
 
 def range_problem(name: str, value: float, unit: str, kind: str | None) -> str | None:
@@ -29,6 +30,9 @@ def range_problem(name: str, value: float, unit: str, kind: str | None) -> str |
         return f"{name} = {value:g}{unit} must not be negative"
     if kind == "poisson" and not -1 < value < 0.5 + 1e-12:
         return f"{name} = {value:g} must lie in (-1, 0.5]"
+    if kind == "fraction" and not 0 < value < 1:
+        return (f"{name} = {value:g} must lie strictly between 0 and 1 (a springpot of order 0 is a spring, of "
+                "order 1 a dashpot: use a spring or a dashpot element)")
     return None
 
 

@@ -41,7 +41,7 @@ def tables():
     """(section of docs/format.md, {key: Field or None}) for every table the loader checks input with."""
     out = [("model files", dict.fromkeys(TOP_KEYS))]
     for name, cls in ELEMENTS.items():
-        out.append(("elements", dict.fromkeys([name, *ELEMENT_KEYS, *cls.params, *cls.extra_keys])))
+        out.append(("elements", dict.fromkeys([name, *ELEMENT_KEYS, *cls.params, *cls.extra_keys, *cls.optional])))
     for law, names in STATIC_LAWS.items():
         out.append(("static sample laws", dict.fromkeys([law, *names])))
     for name, exp in EXPERIMENTS.items():
@@ -171,7 +171,7 @@ def _schema_keys():
                            *(f"tip.{k}" for k in TIP_KEYS)])]
     for name, cls in ELEMENTS.items():
         out.append((f"element {name}", d[f"element_{name}"]["properties"], [*ELEMENT_KEYS, *cls.params,
-                                                                             *cls.extra_keys]))
+                                                                             *cls.extra_keys, *cls.optional]))
     for name, exp in EXPERIMENTS.items():
         out.append((f"experiment {name}", d[f"experiment_{name}"]["properties"], exp.fields))
     for law, names in STATIC_LAWS.items():
