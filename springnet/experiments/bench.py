@@ -143,8 +143,8 @@ def _step_limit(transform, scale):
 
 def laplace_step(model, phase: str, amplitude: float, t_step: float, t) -> tuple[dict, dict]:
     """The step response of a linear network with springpots, by the inverse Laplace transform (solver.laplace)
-    of the nodal K(s) (network.nodal): held, F(s) = K(s) x_0 / s less the impulse c_inf x_0 of the dashpots at
-    the step (c_inf = lim K(s)/s); free, X(s) = F_0 / (s K(s)). Internal nodes: x_j = x_probe (1 - u_j). At the
+    of the nodal K(s) (network.nodal): held, the reaction -K(s) x_0 / s less the impulse -c_inf x_0 of the
+    dashpots at the step (c_inf = lim K(s)/s); free, X(s) = F_0 / (s K(s)). Internal nodes: x_j = x_probe (1 - u_j). At the
     step itself the limit s -> infinity (the initial value theorem; infinite where a springpot meets the step
     without a spring in series). Returns (columns, solver info)."""
     import numpy as np
@@ -158,7 +158,7 @@ def laplace_step(model, phase: str, amplitude: float, t_step: float, t) -> tuple
     def transform(s):
         K, u = nodal.laplace_stiffness(s, nodes=True)
         x = amplitude / s if held else amplitude / (s * K)
-        first = (K - c_inf * s) * amplitude / s if held else x
+        first = -(K - c_inf * s) * amplitude / s if held else x       # (the reaction: the network pushes back)
         return np.concatenate([first[..., None], x[..., None], x[..., None] * (1 - u)], axis=-1)
 
     after = t >= t_step

@@ -7,8 +7,8 @@ other scene integrates states: there each springpot is replaced by a Maxwell lad
 over the band the scene needs, and the scene runs on that ordinary network. Its summary lists per springpot
 the band, the arms and the error reached (``springpots``).
 
-The band of a scene (each springpot's own ``band:`` wins): from 1/duration (a tip scene in steady state:
-1/(100 T), T its drive period) to the fastest rate the run resolves, FAST_RATE times its fastest sampled rate
+The band of a scene (each springpot's own ``band:`` wins): from a decade below 1/duration (a tip scene in
+steady state: 1/(100 T), T its drive period) to the fastest rate the run resolves, FAST_RATE times its fastest sampled rate
 (a tip scene: FAST_RATE times its drive frequency, the harmonics of the contact; a bench run: its samples).
 """
 from __future__ import annotations
@@ -19,6 +19,8 @@ EXACT = ("dynamic",)                 # exact on any network with springpots
 EXACT_IF_LINEAR = ("relaxation", "creep")
 FAST_RATE = 1000.0                   # the band's top: this times the scene's drive or sampling rate
 SLOW_PERIODS = 100.0                 # a steady tip scene's band starts at 1/(100 T)
+SLOW_SPAN = 10.0                     # a transient's band starts a decade below 1/duration (its response at
+                                     # t = duration is made of rates down to 1/(2 pi t))
 
 
 def needs_ladder(model, exp) -> bool:
@@ -33,12 +35,11 @@ def scene_band(model, exp, p) -> tuple:
     """(f_lo, f_hi) in Hz: the band of frequencies the scene ``exp`` with parsed keys ``p`` needs."""
     name = exp.name
     if name in ("tapping", "approach"):
-        cant = p.get("cantilever") or {}
-        f = cant.get("drive_frequency") or cant.get("f0") or 75e3
+        f = p["cantilever"].f_drive
         return f / SLOW_PERIODS, FAST_RATE * f
     if name == "prescribed":
         f = p["frequency"]
-        return f / max(p.get("cycles") or 1, 1), FAST_RATE * f
+        return f / (SLOW_SPAN * max(p.get("cycles") or 1, 1)), FAST_RATE * f
     if name in ("relaxation", "creep"):
         span = p["duration"] - p["t_step"]
         times = p.get("times")
@@ -51,22 +52,20 @@ def scene_band(model, exp, p) -> tuple:
             finest = span * 10.0 ** -LOG_DECADES
         else:
             finest = span / max(int(p.get("points") or 2) - 1, 1)
-        return 1.0 / span, FAST_RATE / finest
+        return 1.0 / (SLOW_SPAN * span), FAST_RATE / finest
     if name == "ramp":
         span = 2 * abs(p["from"] - p["to"]) / p["velocity"] + (p.get("dwell") or 0.0)
         hi = FAST_RATE * max(int(p.get("points") or 2) - 1, 1) / span
-        cant = p.get("cantilever") or {}
-        if p.get("dynamic") and cant.get("f0"):
-            hi = max(hi, FAST_RATE * cant["f0"])
-        return 1.0 / span, hi
+        if p.get("dynamic") and p.get("cantilever") is not None:
+            hi = max(hi, FAST_RATE * p["cantilever"].f_drive)
+        return 1.0 / (SLOW_SPAN * span), hi
     raise SpringnetError(f"the {name} experiment does not run on networks with springpots yet (their Maxwell "
                          "ladders need one band for all its runs): run its scenes one by one")
 
 
-def ladder_model(model, band):
-    """(the Model whose network has each springpot replaced by its ladder, the summary entries): the ladders fitted
-    over each springpot's own band, else ``band``, within its tolerance."""
-    from ..api import Model
+def ladder_spec(model, band):
+    """(the ModelSpec whose network has each springpot replaced by its ladder, the summary entries): the ladders
+    fitted over each springpot's own band, else ``band``, within its tolerance."""
     from ..network.ladder import fit_ladder, ladder_elements
     from ..io.model import ElementSpec
     net, spec = model.network, model.spec.copy()
@@ -97,14 +96,12 @@ def ladder_model(model, band):
     for i, es in enumerate(elements, start=1):
         es.index = i
     spec.elements = elements
-    return Model(spec), entries
+    return spec, entries
 
 
-def run_on_ladders(model, exp, params, raw=None, file=None, **kw):
-    """Run ``exp`` on the ladder network of ``model`` (Model._run there); the summary says so per springpot."""
-    band = scene_band(model, exp, params)
-    ladder, entries = ladder_model(model, band)
-    result = ladder._run(exp, params, raw=raw, file=file, **kw)
+def on_ladders(model, ladder, result, entries):
+    """``result`` of a scene run on the ``ladder`` model of ``model``: its summary with the model's parameters
+    and, per springpot, its ladder (``springpots``)."""
     result.summary["model_parameters"] = dict(model.network.parameters)
     result.summary["springpots"] = entries
     result.summary_hints.update({f"model_parameters.{k}": u for k, u in model.parameter_units().items()})

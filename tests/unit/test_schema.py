@@ -65,6 +65,8 @@ SEMANTIC = {
     "undefined_parameter_name.yaml": "a name not in parameters:", "nonpositive_dashpot.yaml": "range",
     "disconnected.yaml": "graph", "no_path_to_ground.yaml": "graph", "missing_probe.yaml": "graph",
     "dangling_node.yaml": "graph", "nonlinear_rate.yaml": "law not linear in v",
+    "springpot_alpha_one.yaml": "range", "springpot_wrong_unit.yaml": "dimension",
+    "springpot_bad_band.yaml": "range",
     "code_injection.yaml": "expression syntax", "code_injection_attribute.yaml": "expression syntax",
     "duration_huge_integer.yaml": "beyond double precision", "parameter_overflow.yaml": "beyond double precision",
     "duration_nan.yaml": "NaN", "t_step_inf.yaml": "infinite", "tapping_tip_nan.yaml": "NaN",
