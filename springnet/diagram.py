@@ -1,7 +1,7 @@
 """Network schematics: any model drawn as the paper draws its models (its Figs. 1a, 2a, 3a/c/e, 5a).
 
 Zigzag springs, dashpot pistons, the DMT element as a bed of springs, nonlinear dashpots with an
-arrow, a custom element as a labelled box; hatched ground at the bottom, the probe node at the top with
+arrow, a springpot as a diamond marked α, a custom element as a labelled box; hatched ground at the bottom, the probe node at the top with
 the tip above it; every element labelled with its values and units. A static sample law
 (``tip_force:``) is drawn as the tip over a surface held by the law's elements.
 
@@ -38,7 +38,7 @@ MAX_SIDE = 30000            # pixels on one side
 
 # sizes in inches (the axes map one data unit to one inch)
 GLYPH = {"spring": (0.26, 0.56), "dashpot": (0.30, 0.56), "hertz_dashpot": (0.40, 0.56),
-         "damper": (0.40, 0.56), "dmt": (0.50, 0.56), "custom": (None, 0.56)}
+         "damper": (0.40, 0.56), "dmt": (0.50, 0.56), "springpot": (0.34, 0.56), "custom": (None, 0.56)}
 BOX_H = 0.34                # the custom box (the rest of its glyph height is leads)
 LABEL_GAP = 0.08            # glyph to its label
 COLUMN_PAD = 0.14           # between a column's label and the next column's glyph
@@ -200,6 +200,8 @@ def items_of(model) -> tuple[list, str, str]:
             lines.append(_short(f"f = {el.kind.spec.get('force', '')}"))
         elif kind == "custom":                 # an element type without a glyph of its own: a box
             box = _short(el.type, MAX_NAME)
+        elif kind == "springpot":              # a diamond with its order inside
+            box = "\u03b1"
         lines += _value_lines(spec, el, units)
         items.append(Item(el.index, el.label, kind, el.a, el.b, "\n".join(lines), box))
     return items, net.probe, spec.name
@@ -210,7 +212,7 @@ def _value_lines(spec, el, units) -> list:
     parts = []
     for pname, value in el.values.items():
         ref = el.refs.get(pname)
-        unit = el.kind.parameter_unit(pname)
+        unit = el.unit(pname)
         if unit is None:
             unit = units.get(ref) if ref else None
         symbol = ref or own_symbol(pname, el.index, spec.parameters)
@@ -251,7 +253,8 @@ def _value(value, unit) -> str:
 
 
 def _pretty_unit(text: str) -> str:
-    text = re.sub(r"(?:\*\*|\^)(-?\d+)", lambda m: m.group(1).translate(SUPERSCRIPT), text)
+    # (a fractional power, a springpot's s^0.3, stays written as a power: no superscript decimal point)
+    text = re.sub(r"(?:\*\*|\^)(-?\d+)(?![\d.])", lambda m: m.group(1).translate(SUPERSCRIPT), text)
     return text.replace("*", "·")
 
 
@@ -735,6 +738,14 @@ def _draw_glyph(ax, it, x, y, w, h, measure) -> ElementArtists:
             d = (pt - pb) / (m + 1)
             pen.move(sx, pt).line(*[(sx + (zw / 2 if k % 2 == 0 else -zw / 2), pt - (k + 1) * d) for k in range(m)])
             pen.line((sx, pb))
+    elif it.kind == "springpot":           # a diamond (between spring and dashpot) with alpha inside
+        half = 0.21 * h
+        face = "white"
+        pen.move(x, top).line((x, y + half))
+        pen.move(x, y - half).line((x, bot))
+        pen.move(x, y + half).line((x + w / 2, y), (x, y - half), (x - w / 2, y)).close()
+        inner = ax.text(x, y, it.box, fontsize=BOX_FONT * measure.scale, ha="center", va="center", parse_math=False,
+                        gid=f"element-{it.index}-box")
     else:                                   # custom: a box with its law's signature inside
         face = "white"
         pen.move(x, top).line((x, y + BOX_H / 2))

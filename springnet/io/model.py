@@ -72,7 +72,12 @@ class ModelSpec:
 
 
 def presets_dir() -> Path:
-    """The folder of the shipped presets (package data after install, or the repo's models/)."""
+    """The folder of the shipped presets: the checkout's own models/ when springnet runs from a source
+    checkout (beside pyproject.toml: an editable install elsewhere maps springnet.models to its own tree),
+    else the package data of the install."""
+    checkout = Path(__file__).resolve().parents[2]
+    if (checkout / "pyproject.toml").is_file() and (checkout / "models" / "__init__.py").is_file():
+        return checkout / "models"
     try:
         from importlib import resources
         d = Path(str(resources.files("springnet.models")))

@@ -21,7 +21,7 @@ from springnet import diagram
 from springnet.cli import main
 from springnet.errors import SpringnetError
 from springnet.io.model import MAX_ELEMENTS, preset_names
-from springnet.io.units import human
+from springnet.io.units import PREFIXED, human, parameter_text
 
 ROOT = Path(__file__).resolve().parents[2]
 TOL = 0.5          # pixels
@@ -155,9 +155,9 @@ def check_labels(d, model):
     for el in model.network.elements:
         text = d.elements[el.label].label.get_text()
         for pname, value in el.values.items():
-            unit = el.kind.parameter_unit(pname)
+            unit = el.unit(pname)           # (a springpot's c_alpha: N*s^alpha/m at its alpha, no SI prefix)
             if unit:
-                shown = human(value, unit).replace("*", "·")
+                shown = (human(value, unit) if unit in PREFIXED else parameter_text(value, unit)).replace("*", "·")
                 assert shown in text, (el.label, shown, text)
 
 

@@ -88,11 +88,13 @@ def test_snls_reaction_is_not_the_tip_radius():
 def _display_names(model):
     """Every symbol of the shown equations and laws -> its displayed name (and the reaction's name)."""
     net = model.network
-    systems = [derive(net, phase, numeric=False) for phase in ("free", "held")]
+    # (springpots: no phase equations, and no law f(e, v): show prints their K*)
+    systems = [] if net.springpots else [derive(net, phase, numeric=False) for phase in ("free", "held")]
     names = _Names(net, systems)
     symbols = set()
     for el in net.elements:
-        symbols |= sp.sympify(el.f0_sym + el.f1_sym).free_symbols
+        if not el.is_fractional:
+            symbols |= sp.sympify(el.f0_sym + el.f1_sym).free_symbols
     for sysm in systems:
         for expr in list(sysm.rhs) + list(sysm.residual) + list(sysm.outputs.values()):
             symbols |= sp.sympify(expr).free_symbols
