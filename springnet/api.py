@@ -117,7 +117,7 @@ class Model:
 
     def static_stiffness_estimate(self) -> float:
         """Sum of all linear spring stiffnesses (a scale for tolerances)."""
-        ks = [el.values.get("k", 0.0) for el in self.network.elements]
+        ks = [el.values.get(el.kind.primary, 0.0) for el in self.network.elements if el.type == "spring"]
         return float(sum(ks)) or 1.0
 
     def rest_eigenvalues(self, phase: str) -> np.ndarray:
@@ -147,6 +147,33 @@ class Model:
         """Relaxation times (s) of the held network, from the eigenvalues of its linear(ised) state matrix;
         raises :class:`~springnet.equations.derive.NoRestMatrix` when it has none at rest."""
         return sorted(float(-1 / e.real) for e in self.rest_eigenvalues("held") if e.real < 0)
+
+    def relaxation_series(self):
+        """The held network's relaxation function as a Prony series, exact for a linear network: the reaction
+        per unit step of the probe, with the sign that makes a spring's positive, ``G(t) = g_inf + sum_i g_i
+        exp(-t/tau_i) (+ g_0 delta(t))``: a dict of ``g_inf``, ``g``, ``tau``, ``g_0`` (N/m, N/m, s, N*s/m; for a
+        material E(t): Pa, Pa, s, Pa*s, E_inf and E_i). Raises SpringnetError for a nonlinear network."""
+        from .solver.linear import NoSeries, relaxation_series
+        key = ("series",)
+        if key not in self._phases:
+            lf = self.phase("held").linear
+            if lf is None or "reaction" not in lf.outputs:
+                raise SpringnetError(f"model '{self.name}' is not a linear network: its relaxation function has no "
+                                     "Prony series", file=self.spec.file)
+            Cy, Dw = lf.outputs["reaction"]
+            try:
+                g_inf, g, tau, g0 = relaxation_series(lf.A, lf.B, -np.asarray(Cy), -np.asarray(Dw))
+            except NoSeries as err:
+                raise SpringnetError(f"model '{self.name}': the relaxation function has no Prony series ({err})",
+                                     file=self.spec.file) from None
+            self._phases[key] = {"g_inf": g_inf, "g": [float(x) for x in g], "tau": [float(x) for x in tau],
+                                 "g_0": g0}
+        return dict(self._phases[key])
+
+    @property
+    def is_material(self) -> bool:
+        """A material (docs/physics.md §14): every element gives a modulus (spring E, dashpot eta)."""
+        return self.network is not None and self.network.material
 
     def solver_options(self, p):
         """The solver block of parsed experiment keys ``p``, with the bench experiments' defaults."""
@@ -182,8 +209,8 @@ class Model:
 
     simulate = run
 
-    def relaxation(self, displacement, duration, t_step=0.0, points=None, spacing=None, times=None,
-                   solver=None) -> Result:
+    def relaxation(self, displacement=None, duration=None, t_step=0.0, points=None, spacing=None, times=None,
+                   solver=None, strain=None) -> Result:
         """Stress relaxation (docs/physics.md §4): the probe is held at 0 until ``t_step``, then at
         ``displacement`` (e.g. ``"-5 nm"``), for ``duration``; ``points`` samples (default 2001),
         ``spacing`` ``"linear"`` or ``"log"`` (log-spaced after the step), or the sample ``times``;
@@ -191,18 +218,25 @@ class Model:
 
         The timeseries has t, the holding force, surface, every node's x_<node>, every element's
         force_<label> (and power_<label> of rate elements); the summary initial_force, final_force,
-        relaxed_fraction and relaxation_times. Values are SI floats or quantity strings."""
-        return self._experiment("relaxation", dict(displacement=displacement, duration=duration, t_step=t_step,
-                                                   points=points, spacing=spacing, times=times, solver=solver))
+        relaxed_fraction and relaxation_times. Values are SI floats or quantity strings.
 
-    def creep(self, force, duration, t_step=0.0, points=None, spacing=None, times=None, solver=None) -> Result:
+        A material (docs/physics.md §14) takes ``strain`` instead of ``displacement``: the timeseries has the
+        stress (Pa) and strain, the summary initial_stress and final_stress."""
+        return self._experiment("relaxation", dict(displacement=displacement, duration=duration, t_step=t_step,
+                                                   points=points, spacing=spacing, times=times, solver=solver,
+                                                   strain=strain))
+
+    def creep(self, force=None, duration=None, t_step=0.0, points=None, spacing=None, times=None, solver=None,
+              stress=None) -> Result:
         """Creep (docs/physics.md §4): a constant ``force`` on the probe (e.g. ``"-35 nN"``, downward) from
         ``t_step`` on, for ``duration``; sampling and ``solver`` as for :meth:`relaxation`.
 
         The timeseries has t, surface (the probe's position), force (the applied one), the nodes and
-        the element forces; the summary instant_displacement and final_displacement."""
+        the element forces; the summary instant_displacement and final_displacement. A material takes
+        ``stress`` (Pa) instead of ``force``: the timeseries has the strain, the summary instant_strain and
+        final_strain."""
         return self._experiment("creep", dict(force=force, duration=duration, t_step=t_step, points=points,
-                                              spacing=spacing, times=times, solver=solver))
+                                              spacing=spacing, times=times, solver=solver, stress=stress))
 
     def dynamic(self, f_min=1.0, f_max=1e8, points=200, amplitude=None, frequencies=None) -> Result:
         """Complex stiffness K*(f) = K' + i K'' at the probe, exact (docs/physics.md §4): ``points``

@@ -85,10 +85,14 @@ def _plot_step(result, outdir: Path, column: str, title: str, name: str):
 
 
 def plot_relaxation(result, outdir: Path):
+    if "stress" in result.timeseries:           # a material (docs/physics.md §14)
+        return _plot_step(result, outdir, "stress", "stress relaxation (material)", "relaxation")
     return _plot_step(result, outdir, "force", "stress relaxation (holding force)", "relaxation")
 
 
 def plot_creep(result, outdir: Path):
+    if "strain" in result.timeseries:
+        return _plot_step(result, outdir, "strain", "creep (material: strain)", "creep")
     return _plot_step(result, outdir, "surface", "creep (surface position)", "creep")
 
 
@@ -96,12 +100,15 @@ def plot_dynamic(result, outdir: Path):
     plt = _plt()
     sp = result.spectrum
     fig, (ax, ax2) = plt.subplots(1, 2, figsize=(10, 4))
-    ax.loglog(sp["frequency"], np.abs(sp["storage"]), label="storage K'")
-    ax.loglog(sp["frequency"], np.abs(sp["loss"]), label="loss K''")
-    ax.set(xlabel=header("frequency", "Hz"), ylabel=header("|storage|, |loss|", unit_of("storage")),
-           title=f"{result.model}: complex stiffness K* = K' + i K''")
+    material = "storage_modulus" in sp             # a material: E* = E' + i E'' (docs/physics.md §14)
+    store, loss, K = ("storage_modulus", "loss_modulus", "E") if material else ("storage", "loss", "K")
+    ax.loglog(sp["frequency"], np.abs(sp[store]), label=f"{store} {K}'")
+    ax.loglog(sp["frequency"], np.abs(sp[loss]), label=f"{loss} {K}''")
+    what = "complex modulus" if material else "complex stiffness"
+    ax.set(xlabel=header("frequency", "Hz"), ylabel=header(f"|{store}|, |{loss}|", unit_of(store)),
+           title=f"{result.model}: {what} {K}* = {K}' + i {K}''")
     ax2.semilogx(sp["frequency"], sp["loss_tangent"])
-    ax2.set(xlabel=header("frequency", "Hz"), ylabel="loss_tangent (K''/K')")
+    ax2.set(xlabel=header("frequency", "Hz"), ylabel=f"loss_tangent ({K}''/{K}')")
     for a in (ax, ax2):
         a.grid(alpha=0.3, which="both")
     return [_save(fig, outdir / "dynamic.png", [(ax, {})])]

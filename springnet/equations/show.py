@@ -31,6 +31,9 @@ def describe(model, latex: bool = False, numeric: bool = False) -> str:
     names = _Names(net, systems.values())
     units = parameter_units(net, spec)
     lines.append(f"probe: {net.probe}    nodes: {', '.join(net.nodes)} (+ ground)")
+    if net.material:
+        lines.append("material: every element gives a modulus (E in Pa, eta in Pa*s); the network per unit area and "
+                     "length, its reaction a stress (Pa) per unit strain (docs/physics.md §14)")
     lines.append("elements:")
     lines += _columns([[f"{el.index}.", el.label, el.type, f"{el.a}-{el.b}", _element_values(spec, el, units)]
                        for el in net.elements])
@@ -42,7 +45,28 @@ def describe(model, latex: bool = False, numeric: bool = False) -> str:
             f"probe held at {inputs[0]}(t), velocity {inputs[1]}"
         lines += ["", f"phase {phase} ({what}; {names.reaction}: the network's reaction on the probe):"]
         lines += _phase_lines(sysm, names, latex)
-    return "\n".join(lines)
+    return "\n".join(lines + _relaxation_lines(model))
+
+
+def _relaxation_lines(model) -> list[str]:
+    """The relaxation function of a linear network in closed form (a Prony series, Model.relaxation_series):
+    the material's relaxation modulus E(t) in Pa, or the network's G(t) in N/m; nothing for a nonlinear one."""
+    from ..errors import SpringnetError
+    if not model.network.is_linear:
+        return []
+    try:
+        s = model.relaxation_series()
+    except SpringnetError:
+        return []
+    material = model.network.material
+    name, unit, vunit = ("E(t)", "Pa", "Pa*s") if material else ("G(t)", "N/m", "N*s/m")
+    terms = [parameter_text(s["g_inf"], unit, DIGITS)] if s["g_inf"] or not s["g"] else []
+    terms += [f"{parameter_text(g, unit, DIGITS)} exp(-t/{parameter_text(tau, 's', DIGITS)})"
+              for g, tau in zip(s["g"], s["tau"])]
+    if s["g_0"]:
+        terms.append(f"{parameter_text(s['g_0'], vunit, DIGITS)} delta(t)")
+    what = "relaxation modulus" if material else "relaxation function (reaction per unit probe step)"
+    return ["", f"{what}:", f"  {name} = " + " + ".join(terms)]
 
 
 def _phase_lines(sysm, names, latex) -> list[str]:

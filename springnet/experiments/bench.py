@@ -10,7 +10,7 @@ import time
 
 import numpy as np
 
-from ..errors import SimulationError
+from ..errors import SimulationError, SpringnetError
 from ..solver.budget import Budget
 from ..results import Result
 from .base import MAX_EVALUATIONS, MAX_POINTS, SOLVER_KEYS, Experiment, Field, check_step_times, register, with_relaxation_times
@@ -124,20 +124,41 @@ def _jump(phase, y0, u0, u1, limit, budget):
 
 
 def step_timeseries(model, phase, Y, W, t, first: dict) -> dict:
-    """Columns of a bench step run: ``first`` (t, force, surface in the order wanted),
-    then every internal node's position and every element's force and dashpot's power."""
+    """Columns of a bench step run: ``first`` (t, force, surface in the order wanted; a value ``(name, sign)``:
+    that output times the sign), then every internal node's position and every element's force and dashpot's
+    power (a material: each node's strain, each element's stress and its dissipated power per unit volume)."""
     out = phase.outputs(Y, W)
     pos = phase.positions(Y, W)
     ts = {"t": t}
     for k, v in first.items():
-        ts[k] = out[v] if isinstance(v, str) else v
+        if isinstance(v, tuple):
+            ts[k] = v[1] * out[v[0]]
+        else:
+            ts[k] = out[v] if isinstance(v, str) else v
+    material = model.network.material
     for node in phase.node_names:
         if node != model.network.probe:
-            ts[f"x_{node}"] = pos[node]
+            ts[f"strain_{node}" if material else f"x_{node}"] = pos[node]
     for k, v in out.items():
         if k.startswith(("force_", "power_")):
+            if material:
+                k = "stress_" + k[6:] if k.startswith("force_") else "power_density_" + k[6:]
             ts[k] = v
     return ts
+
+
+def material_input(model, p, network_key, material_key, example):
+    """The step of a bench experiment: ``p[network_key]`` over a network, ``p[material_key]`` over a material
+    (docs/physics.md §14), the other refused with one clear message (located at the key written)."""
+    material = model.network.material
+    want, other = (material_key, network_key) if material else (network_key, material_key)
+    if p.get(other) is not None:
+        what = "a material (its elements give moduli)" if material else "a network of stiffnesses, not a material"
+        raise SpringnetError(f"{other} is for {'networks' if material else 'materials'}; model '{model.name}' is "
+                             f"{what}: give {want} (e.g. {want}: {example[want]})", key=other)
+    if p.get(want) is None:
+        raise SpringnetError(f"missing key '{want}' (e.g. {want}: {example[want]})", key=None)
+    return p[want]
 
 
 class StepExperiment(Experiment):
@@ -168,7 +189,7 @@ class StepExperiment(Experiment):
                       p["spacing"])
         before, after_step, scale = self.inputs(model, p)
         Y, W, info = step_run(phase, before, after_step, p["t_step"], t, model.solver_options(p), state_scale=scale)
-        ts = step_timeseries(model, phase, Y, W, t, self.columns(W))
+        ts = step_timeseries(model, phase, Y, W, t, self.columns(W, model.network.material))
         summary = self.summary(model, ts, t >= p["t_step"])
         if phase.implicit:
             summary["constraint_residual"] = phase.max_residual
@@ -180,21 +201,30 @@ class Relaxation(StepExperiment):
     """Stress relaxation: the probe held at 0, stepped to displacement at t_step; the force F(t) to hold it."""
     name = "relaxation"
     phase = "held"
-    fields = StepExperiment.step_fields("displacement", Field("m", required=True, doc="probe step, e.g. -5 nm"),
-                                        "time of the step (the probe is at 0 before)")
+    fields = {**StepExperiment.step_fields("displacement", Field("m", doc="probe step, e.g. -5 nm (a network)"),
+                                           "time of the step (the probe is at 0 before)"),
+              "strain": Field("", doc="strain step of a material, e.g. 0.01 (docs/physics.md §14)")}
+    requires_one_of = ("displacement", "strain")
+    EXAMPLE = {"displacement": "-5 nm", "strain": 0.01}
 
     def inputs(self, model, p):
-        u1 = p["displacement"]
+        u1 = material_input(model, p, "displacement", "strain", self.EXAMPLE)
         return [0.0, 0.0], [u1, 0.0], max(abs(u1), 1e-12)
 
-    def columns(self, W):
+    def columns(self, W, material=False):
+        # a material: strain plays the displacement and the stress its reaction with the sign of a spring's
+        # E strain (tension positive)
+        if material:
+            return {"stress": ("reaction", -1.0), "strain": "surface"}
         return {"force": "reaction", "surface": "surface"}
 
     def summary(self, model, ts, after):
-        F = ts["force"]
+        material = model.network.material
+        F = ts["stress" if material else "force"]
+        name = "stress" if material else "force"
         return with_relaxation_times(model, {
-            "initial_force": float(F[after][0]) if after.any() else 0.0,
-            "final_force": float(F[-1]),
+            f"initial_{name}": float(F[after][0]) if after.any() else 0.0,
+            f"final_{name}": float(F[-1]),
             "relaxed_fraction": float(1 - F[-1] / F[after][0]) if after.any() and F[after][0] != 0 else 0.0,
         })
 
@@ -204,17 +234,23 @@ class Creep(StepExperiment):
     """Creep: a constant force on the probe from t_step on; the surface position x(t)."""
     name = "creep"
     phase = "free"
-    fields = StepExperiment.step_fields("force", Field("N", required=True, doc="applied force, e.g. -35 nN (downward)"),
-                                        "time the force is switched on")
+    fields = {**StepExperiment.step_fields("force", Field("N", doc="applied force, e.g. -35 nN (downward; a network)"),
+                                           "time the force is switched on"),
+              "stress": Field("Pa", doc="applied stress on a material, e.g. 1 kPa (docs/physics.md §14)")}
+    requires_one_of = ("force", "stress")
+    EXAMPLE = {"force": "-35 nN", "stress": "1 kPa"}
 
     def inputs(self, model, p):
-        F = p["force"]
+        F = material_input(model, p, "force", "stress", self.EXAMPLE)
         return [0.0], [F], max(abs(F) / max(model.static_stiffness_estimate(), 1e-30), 1e-15)
 
-    def columns(self, W):
+    def columns(self, W, material=False):
+        if material:
+            return {"strain": "surface", "stress": W[0]}
         return {"surface": "surface", "force": W[0]}
 
     def summary(self, model, ts, after):
-        x = ts["surface"]
-        return {"instant_displacement": float(x[after][0]) if after.any() else 0.0,
-                "final_displacement": float(x[-1])}
+        name = "strain" if model.network.material else "displacement"
+        x = ts["strain" if model.network.material else "surface"]
+        return {f"instant_{name}": float(x[after][0]) if after.any() else 0.0,
+                f"final_{name}": float(x[-1])}

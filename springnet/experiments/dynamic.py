@@ -24,7 +24,8 @@ PEAK_CANDIDATES = 5            # local maxima of the scan refined (the highest)
 
 @register
 class Dynamic(Experiment):
-    """Complex stiffness K*(w) = K' + i K'' at the probe and the loss tangent, from f_min to f_max."""
+    """Complex stiffness K*(w) = K' + i K'' at the probe and the loss tangent, from f_min to f_max (a material:
+    the complex modulus E* = E' + i E'' in Pa)."""
     name = "dynamic"
     fields = {
         "f_min": Field("Hz", 1.0, doc="lowest frequency of the spectrum"),
@@ -69,10 +70,13 @@ class Dynamic(Experiment):
         K = nodal.complex_stiffness(2 * np.pi * f)
         with np.errstate(divide="ignore", invalid="ignore"):
             tan = np.where(K.real != 0, K.imag / np.where(K.real != 0, K.real, 1.0), np.inf)
-        spec = {"frequency": f, "storage": K.real, "loss": K.imag, "loss_tangent": tan}
+        material = model.network.material
+        # a material: the same solve per unit area and length, E* = E' + i E'' (Pa)
+        spec = {"frequency": f, "storage_modulus" if material else "storage": K.real,
+                "loss_modulus" if material else "loss": K.imag, "loss_tangent": tan}
         peak, f_peak = nodal.peak_loss_tangent(f, tan) if f.size else (None, None)
         summary = {
-            "static_stiffness": nodal.static_stiffness(),
+            "static_modulus" if material else "static_stiffness": nodal.static_stiffness(),
             "peak_loss_tangent": peak,
             "peak_loss_tangent_frequency": f_peak,
             "linearised_about_rest": nodal.linearised,

@@ -38,6 +38,9 @@ UNITS = {
     "tip_velocity": "m/s", "F_vdw": "N",
     # spectrum.csv (dynamic)
     "frequency": "Hz", "storage": "N/m", "loss": "N/m", "loss_tangent": "1",
+    # materials (docs/physics.md §14): bench columns and summaries, the complex modulus
+    "stress": "Pa", "strain": "1", "initial_stress": "Pa", "final_stress": "Pa", "instant_strain": "1",
+    "final_strain": "1", "storage_modulus": "Pa", "loss_modulus": "Pa", "static_modulus": "Pa",
     # bench summaries
     "initial_force": "N", "final_force": "N", "relaxed_fraction": "1", "relaxation_times": "s",
     "constraint_residual": "N", "instant_displacement": "m", "final_displacement": "m",
@@ -89,6 +92,9 @@ RULES = [
     (re.compile(r"v_.+"), "m/s"),       # velocity of an internal node
     (re.compile(r"z\d+"), "m"),         # deflection of cantilever mode i
     (re.compile(r"v\d+"), "m/s"),       # velocity of cantilever mode i
+    (re.compile(r"strain_.+"), "1"),    # strain of a material's internal node
+    (re.compile(r"stress_.+"), "Pa"),   # stress of a material's element (its label)
+    (re.compile(r"power_density_.+"), "W/m^3"),   # power dissipated per unit volume in a material's dashpot
     (re.compile(r"force_.+"), "N"),     # force of an element (its label)
     (re.compile(r"power_.+"), "W"),     # power dissipated in a rate element
     (re.compile(r".+_s"), "s"),         # wall_time_s, run_time_s, max_wall_time_s, ...

@@ -310,7 +310,7 @@ def _check_parameter_value(key, value, file, line):
 
 
 def _read_elements(spec, data, file):
-    from ..network.elements import REGISTRY
+    from ..network.elements import REGISTRY, modulus_keys
     elements = data.get("elements")
     if elements is None:
         raise SpringnetError("missing key 'elements' (a list of springs, dashpots, ...) or 'tip_force'",
@@ -334,7 +334,7 @@ def _read_elements(spec, data, file):
             raise SpringnetError(f"unknown element type '{shorten(etype)}'" + did_you_mean(etype, REGISTRY)
                                  + f" (known: {', '.join(sorted(REGISTRY))})", file=file, line=line, context=ctx)
         cls = REGISTRY[etype]
-        allowed = ("type", "between", "name") + tuple(cls.params) + cls.extra_keys
+        allowed = ("type", "between", "name") + tuple(cls.params) + modulus_keys(etype) + cls.extra_keys
         unknown = [key for key in item if key not in allowed]
 
         def refuse_unknown(context):

@@ -162,8 +162,17 @@ def _element(cls) -> dict:
                                             "a quantity string or a name from parameters:")
     for key in cls.extra_keys:
         props[key] = _described({"type": "string", "minLength": 1}, cls.param_docs.get(key, ""))
-    return {"type": "object", "description": _first_line(cls.__doc__), "properties": props,
-            "required": ["type", "between", *cls.params, *cls.extra_keys], "additionalProperties": False}
+    required = ["type", "between", *cls.params, *cls.extra_keys]
+    out = {"type": "object", "description": _first_line(cls.__doc__), "properties": props,
+           "required": required, "additionalProperties": False}
+    from ..network.elements import MODULUS_DOCS, MODULUS_FORMS
+    if cls.name in MODULUS_FORMS and MODULUS_FORMS[cls.name][0] != MODULUS_FORMS[cls.name][1]:
+        stiff, mod, unit = MODULUS_FORMS[cls.name]      # a material's element gives its modulus instead
+        props[mod] = _described(QUANTITY, f"{MODULUS_DOCS.get(mod, mod)}{_unit_text(unit)}, instead of {stiff}: a "
+                                          "number (SI), a quantity string or a name from parameters:")
+        required.remove(stiff)
+        out["oneOf"] = [{"required": [stiff]}, {"required": [mod]}]
+    return out
 
 
 # ---------------------------------------------------------------------------- experiments

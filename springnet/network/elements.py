@@ -16,6 +16,36 @@ from .static import HERTZ, PARAMETERS, hertz, repulsion, symbolic
 
 REGISTRY: dict[str, type["ElementType"]] = {}
 
+# The modulus form of an element kind (docs/physics.md §14): kind -> (stiffness key, modulus key, modulus unit).
+# A network whose elements all give the modulus key is a material: E plays k, eta plays c (per unit area and
+# length), so the engines run it unchanged. One entry per kind that has such a form.
+MODULUS_FORMS: dict[str, tuple[str, str, str]] = {
+    "spring": ("k", "E", "Pa"),
+    "dashpot": ("c", "eta", "Pa*s"),
+}
+MODULUS_DOCS = {"E": "Young's modulus (not negative; a material's spring)",
+                "eta": "viscosity (positive; a material's dashpot)"}
+
+
+def modulus_keys(etype: str) -> tuple[str, ...]:
+    """The key a kind takes in a material besides its own parameters (``E`` of a spring), if any."""
+    entry = MODULUS_FORMS.get(etype)
+    return (entry[1],) if entry and entry[1] != entry[0] else ()
+
+
+def form_of(etype: str, raw) -> str | None:
+    """``"modulus"`` or ``"stiffness"``: which form an element written as ``raw`` (its YAML mapping) takes; None
+    when it does not say (neither key written, or a kind whose two keys are one name)."""
+    entry = MODULUS_FORMS.get(etype)
+    if entry is None:
+        return "stiffness"
+    stiff, mod, _ = entry
+    if stiff == mod:
+        return None
+    if mod in raw:
+        return "modulus"
+    return "stiffness" if stiff in raw else None
+
 
 def register(cls):
     REGISTRY[cls.name] = cls
@@ -34,8 +64,25 @@ class ElementType:
     primary: str | None = None           # the parameter that names the element in outputs
     extra_keys: tuple[str, ...] = ()     # YAML keys other than parameters
 
-    def __init__(self, spec: dict | None = None):
+    modulus = False                      # the modulus form (MODULUS_FORMS): an element of a material
+
+    def __init__(self, spec: dict | None = None, modulus: bool = False):
         self.spec = spec or {}
+        if modulus:
+            self._as_modulus()
+
+    def _as_modulus(self):
+        """This element in its modulus form: the stiffness key replaced by the modulus key and unit (the law,
+        which reads ``p[self.primary]``, is the same)."""
+        stiff, mod, unit = MODULUS_FORMS[self.name]
+        rename = {stiff: mod}
+        self.params = {rename.get(k, k): (unit if k == stiff else u) for k, u in self.params.items()}
+        self.param_docs = {rename.get(k, k): MODULUS_DOCS.get(mod, d) if k == stiff else d
+                           for k, d in self.param_docs.items()}
+        for attr in ("positive", "nonnegative", "poisson"):
+            setattr(self, attr, tuple(rename.get(k, k) for k in getattr(self, attr)))
+        self.primary = rename.get(self.primary, self.primary)
+        self.modulus = True
 
     def parameter_names(self) -> list[str]:
         return list(self.params)
@@ -54,7 +101,7 @@ class ElementType:
 
 @register
 class Spring(ElementType):
-    """Linear spring: f = k e."""
+    """Linear spring: f = k e (in a material: stress = E strain)."""
     name = "spring"
     params = {"k": "N/m"}
     param_docs = {"k": "stiffness (not negative)"}
@@ -62,12 +109,12 @@ class Spring(ElementType):
     primary = "k"
 
     def law(self, e, v, p):
-        return p["k"] * e
+        return p[self.primary] * e
 
 
 @register
 class Dashpot(ElementType):
-    """Linear dashpot: f = c v."""
+    """Linear dashpot: f = c v (in a material: stress = eta strain rate)."""
     name = "dashpot"
     params = {"c": "N*s/m"}
     param_docs = {"c": "damping coefficient (positive)"}
@@ -75,7 +122,7 @@ class Dashpot(ElementType):
     primary = "c"
 
     def law(self, e, v, p):
-        return p["c"] * v
+        return p[self.primary] * v
 
 
 @register

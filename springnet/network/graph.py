@@ -16,7 +16,7 @@ from ..io.loader import shorten
 from ..io.model import ModelSpec
 from ..io.units import implausible, quantity
 from .dimensions import check_dimensions
-from .elements import REGISTRY, Custom, split_rate, E_SYM, V_SYM
+from .elements import MODULUS_FORMS, REGISTRY, Custom, form_of, split_rate, E_SYM, V_SYM
 from .static import range_problem
 
 GROUND = "ground"
@@ -93,6 +93,7 @@ class Network:
     file: str | None = None
     parameters: dict = field(default_factory=dict)   # name -> SI float (those that were resolved)
     graph: "Graph" = None      # the nodes and the elements joining them (validate)
+    material: bool = False     # every element in its modulus form (E, eta): a material (docs/physics.md §14)
     warnings: list = field(default_factory=list)     # on implausible bare numbers (io.units.PLAUSIBLE)
 
     @property
@@ -160,11 +161,12 @@ def build_network(spec: ModelSpec) -> Network:
     resolved = {}
     labels = set()
     warnings = []
+    material = material_form(spec)
     for es in spec.elements:
         cls = REGISTRY[es.type]
         ctx, line, file = es.context, es.line, es.file or spec.file
         try:
-            kind = cls(es.raw, parameter_names=list(spec.parameters)) if cls is Custom else cls(es.raw)
+            kind = cls(es.raw, parameter_names=list(spec.parameters)) if cls is Custom else cls(es.raw, modulus=material)
         except SpringnetError as err:
             raise err.located(file=file, line=line, context=ctx) from None
         values, refs = {}, {}
@@ -204,10 +206,31 @@ def build_network(spec: ModelSpec) -> Network:
             raise err.located(file=file, line=line, context=ctx) from None
         elements.append(el)
     net = Network(name=spec.name, probe=spec.probe, elements=elements, file=spec.file, parameters=resolved,
-                  warnings=warnings)
+                  warnings=warnings, material=material)
     validate(net)
     check_dimensions(net, spec)
     return net
+
+
+def material_form(spec: ModelSpec) -> bool:
+    """Whether the model's elements are a material (each in its modulus form, network.elements.MODULUS_FORMS) or
+    a network of stiffnesses; an element of the other form than the first that says is refused, named."""
+    forms = [(es, form_of(es.type, es.raw)) for es in spec.elements]
+    decided = [(es, f) for es, f in forms if f is not None]
+    if not decided:
+        return False
+    first, form = decided[0]
+    for es, f in decided[1:]:
+        if f != form:
+            mat, net = (first, es) if form == "modulus" else (es, first)
+            moduli = ", ".join(f"{kind} {mod} ({unit})" for kind, (_, mod, unit) in MODULUS_FORMS.items())
+            entry = MODULUS_FORMS.get(net.type)
+            given = f"gives {entry[0]}" if entry else "has no modulus form"
+            raise SpringnetError(f"mixes stiffness and modulus elements: it {given}, but {mat.context} gives a "
+                                 f"modulus ({MODULUS_FORMS[mat.type][1]}), which makes the model a material; a "
+                                 f"material's elements all give moduli ({moduli}), a network's all give "
+                                 "stiffnesses (k, c, ...)", file=es.file or spec.file, line=es.line, context=es.context)
+    return form == "modulus"
 
 
 def _note_implausible(warnings, spec, es, pname, ref, unit, value, file, line, ctx):

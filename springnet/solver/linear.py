@@ -58,3 +58,34 @@ def _by_expm(A, b, y0, tau):
         E = linalg.expm(M[None, :, :] * t[:, None, None])
         out[:, start:start + 512] = (E[:, :n, :n] @ y0 + E[:, :n, n]).T
     return out
+
+
+class NoSeries(ValueError):
+    """A linear phase whose step response is no sum of decaying exponentials (rates not real and negative)."""
+
+
+def relaxation_series(A, B, C, D, rtol=1e-12):
+    """The relaxation function of a held linear phase as a Prony series: the output ``o = C y + D w`` per unit
+    step of the held position at t = 0 (inputs ``w = [u, ud]``, ``ydot = A y + B w``) is
+    ``g_inf + sum_i g_i exp(-t / tau_i) + g_0 delta(t)`` exactly. Returns ``(g_inf, g, tau, g_0)`` (arrays for
+    g, tau, slowest first). From the eigen-decomposition of A: the step makes the states jump by ``B[:, 1]``
+    (the rate input is an impulse), then relax to their equilibrium along A's modes. Raises NoSeries when a
+    rate is not real and negative or the modes are too ill-conditioned to separate."""
+    A, B = np.asarray(A, dtype=float), np.asarray(B, dtype=float)
+    C, D = np.asarray(C, dtype=float), np.asarray(D, dtype=float)
+    n = A.shape[0]
+    g0 = float(D[1]) if D.size > 1 else 0.0
+    if n == 0:
+        return float(D[0]), np.zeros(0), np.zeros(0), g0
+    lam, V = np.linalg.eig(A)
+    if np.max(np.abs(lam.imag)) > rtol * np.max(np.abs(lam)) or np.linalg.cond(V) > 1e8:
+        raise NoSeries("its rates are not distinct real numbers")
+    lam, V = lam.real, V.real
+    if np.any(lam >= 0):
+        raise NoSeries("a rate is not negative (a mode that does not relax)")
+    y0 = B[:, 1]
+    gvec = np.linalg.solve(V, A @ y0 + B[:, 0])          # y = y0 + V diag((e^(lam t) - 1)/lam) g
+    amp = (C @ V) * gvec / lam
+    g_inf = float(C @ y0 + D[0] - np.sum(amp))
+    order = np.argsort(lam)[::-1]                         # slowest (smallest |lam|) first
+    return g_inf, amp[order], -1.0 / lam[order], g0

@@ -102,6 +102,12 @@ CASES = [
     case("unknown_experiment_key.yaml", (11,), "displacment:",
          ["unknown key 'displacment'", "did you mean 'displacement'?"],
          show=False),
+    # Issue 23: a material's elements all give moduli; a material's bench step is a strain
+    case("material_mixed.yaml", (6,), "k: 3 N/m",
+         ["mixes stiffness and modulus elements", "gives k", "element 1 (spring surface-ground) gives a modulus (E)"],
+         context="element 2 (spring surface-n1)"),
+    case("material_displacement.yaml", (8,), "displacement: -5 nm",
+         ["displacement is for networks", "is a material", "give strain"], show=False),
     case("nonpositive_dashpot.yaml", (9,), "c: 0}",
          ["element", "dashpot", "positive"],
          context="element 3 (dashpot n1-ground)"),
@@ -251,7 +257,7 @@ CASES = [
          ["model: 'secret_keys.yaml' is not a springnet model file"]),
     # Issue 17: an unknown key inside an element is named, with a suggestion, before between: is read.
     case("element_misspelt_between.yaml", (6,), "betwen: [surface, n1]",
-         ["unknown key 'betwen' (did you mean 'between'?)", "(spring takes: k)"],
+         ["unknown key 'betwen' (did you mean 'between'?)", "(spring takes: k, E)"],
          context="element 2 (spring)"),
     # Issue 17: a scene's override is blamed at the scene's line, the preset's element following.
     case("scene_override_negative_dashpot.yaml", (4,), "c: -1e-5 N*s/m",

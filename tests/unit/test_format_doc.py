@@ -15,7 +15,7 @@ from springnet.experiments.tapping import CANTILEVER_FIELDS, STEADY_FIELDS, TIP_
 from springnet.io.model import STATIC_LAWS, TOP_KEYS
 from springnet.io.schema import schema
 from springnet.io.units import quantity
-from springnet.network.elements import REGISTRY as ELEMENTS
+from springnet.network.elements import REGISTRY as ELEMENTS, modulus_keys
 
 DOC = Path(__file__).resolve().parents[2] / "docs" / "format.md"
 ELEMENT_KEYS = ("type", "between", "name")
@@ -41,7 +41,7 @@ def tables():
     """(section of docs/format.md, {key: Field or None}) for every table the loader checks input with."""
     out = [("model files", dict.fromkeys(TOP_KEYS))]
     for name, cls in ELEMENTS.items():
-        out.append(("elements", dict.fromkeys([name, *ELEMENT_KEYS, *cls.params, *cls.extra_keys])))
+        out.append(("elements", dict.fromkeys([name, *ELEMENT_KEYS, *cls.params, *modulus_keys(name), *cls.extra_keys])))
     for law, names in STATIC_LAWS.items():
         out.append(("static sample laws", dict.fromkeys([law, *names])))
     for name, exp in EXPERIMENTS.items():
@@ -171,7 +171,7 @@ def _schema_keys():
                            *(f"tip.{k}" for k in TIP_KEYS)])]
     for name, cls in ELEMENTS.items():
         out.append((f"element {name}", d[f"element_{name}"]["properties"], [*ELEMENT_KEYS, *cls.params,
-                                                                             *cls.extra_keys]))
+                                                                             *modulus_keys(name), *cls.extra_keys]))
     for name, exp in EXPERIMENTS.items():
         out.append((f"experiment {name}", d[f"experiment_{name}"]["properties"], exp.fields))
     for law, names in STATIC_LAWS.items():
