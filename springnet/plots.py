@@ -321,6 +321,8 @@ def plot_ramp(result, outdir: Path):
     if not ts:
         return []
     s = result.summary
+    if s.get("indenter"):
+        return plot_indentation(result, outdir)
     fig, (ax, ax2, ax3) = plt.subplots(1, 3, figsize=(15, 4.5))
     fb, ub = _scaled(ts["base"], "m")
     ff, uf = _scaled(ts["force"], "N")
@@ -344,6 +346,47 @@ def plot_ramp(result, outdir: Path):
                   f"adhesion {human(s.get('adhesion_force', float('nan')), 'N')}")
     ax3.set(xlabel=header("indentation", ui), ylabel=header("force", uf), title="force against indentation")
     for a in (ax, ax2, ax3):
+        a.grid(alpha=0.3)
+    return [_save(fig, outdir / "ramp.png", [(ax, {"fontsize": 8})])]
+
+
+def plot_indentation(result, outdir: Path):
+    """An indentation ramp over a material (docs/physics.md §14): force against indentation per leg (approach
+    blue, dwell grey, retract red, in contact), with the Hertz curve of the fitted modulus up to hertz_depth;
+    and force against time, the dwell's relaxation marked."""
+    plt = _plt()
+    ts, s = result.timeseries, result.summary
+    fig, (ax, ax2) = plt.subplots(1, 2, figsize=(12, 4.5))
+    on = ts["contact"] > 0
+    ff, uf = _scaled(ts["force"], "N")
+    fi, ui = _scaled(np.where(on, ts["indentation"], 0.0), "m")
+    ft, ut = _scaled(ts["t"], "s")
+    colors = {0.0: ("tab:blue", "approach"), 1.0: ("0.5", "dwell"), 2.0: ("tab:red", "retract")}
+    for code, (color, label) in colors.items():
+        m = on & (ts["leg"] == code)
+        if m.any():
+            ax.plot(ts["indentation"][m] / fi, ts["force"][m] / ff, color=color, lw=1.4, label=label)
+    ind = s["indenter"]
+    E, depth = s.get("hertz_modulus"), s.get("hertz_depth")
+    if E and depth:
+        d = np.linspace(0.0, depth, 200)
+        ax.plot(d / fi, ind["C"] * E * d ** ind["exponent"] / ff, color="k", ls="--", lw=1,
+                label=f"Hertz fit, E_Hertz = {human(E, 'Pa')} (to {human(depth, 'm')})")
+    shape = (f"sphere R = {human(ind['R'], 'm')}" if ind["shape"] == "sphere"
+             else f"cone {ind['half_angle_deg']:.4g} deg")
+    ax.set(xlabel=header("indentation", ui), ylabel=header("force", uf),
+           title=f"{result.model}: {shape}, hysteresis {human(s.get('hysteresis_energy', float('nan')), 'J')}")
+    ax.set_xlim(left=0.0)
+    ax2.plot(ts["t"] / ft, ts["force"] / ff, color="k", lw=1)
+    for code, (color, label) in colors.items():
+        m = ts["leg"] == code
+        if m.any():
+            ax2.axvspan(ts["t"][m][0] / ft, ts["t"][m][-1] / ft, color=color, alpha=0.08, lw=0)
+    title = f"max {human(s.get('max_force', float('nan')), 'N')}"
+    if s.get("dwell_force_start") is not None:
+        title += (f"; dwell {human(s['dwell_force_start'], 'N')} -> {human(s['dwell_force_end'], 'N')}")
+    ax2.set(xlabel=header("t", ut), ylabel=header("force", uf), title=title)
+    for a in (ax, ax2):
         a.grid(alpha=0.3)
     return [_save(fig, outdir / "ramp.png", [(ax, {"fontsize": 8})])]
 

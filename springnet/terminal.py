@@ -9,7 +9,7 @@ from __future__ import annotations
 # the symbols of docs/physics.md for the headline quantities (the summary.json key is printed beside them)
 SYMBOLS = {"amplitude": "A1", "phase_deg": "phase", "setpoint": "A1/A01", "dissipated_energy": "E_ts",
            "dashpot_dissipation": "E_dash", "vdw_work": "W_vdw", "max_force": "F_max", "max_indentation": "delta_max",
-           "amplitude_2": "A2", "phase_2_deg": "phase_2", "mode2_tip_work": "E_ts,2"}
+           "amplitude_2": "A2", "phase_2_deg": "phase_2", "mode2_tip_work": "E_ts,2", "hertz_modulus": "E_Hertz"}
 
 
 DIGITS = 4          # significant digits of the terminal summary (more where two values would print alike)
@@ -35,7 +35,7 @@ def summary_text(s) -> str:
         if unit == "J" and isinstance(value, float) and value != 0:
             text += f" ({human(value / ELECTRONVOLT, 'eV', d)})"
         note = key if key in SYMBOLS else ""
-        if key in BALANCES:
+        if key in BALANCES and any(t in keys for t in BALANCES[key]):
             note = f"{note}, the sum of:" if note else "the sum of:"
         rows.append(("  " * indent[key] + SYMBOLS.get(key, key), text, note))
     lines = [f"{s['model']}: {s['experiment']} in {human(s['wall_time_s'], 's')}"]
@@ -87,12 +87,14 @@ UNRESOLVED_PHASES = ("phase_deg", "phase_2_deg")
 
 def _headline_keys(s):
     keys = ["initial_force", "final_force", "instant_displacement", "final_displacement", "static_stiffness",
+            "initial_stress", "final_stress", "instant_strain", "final_strain", "static_modulus",   # a material
             "peak_loss_tangent", "peak_loss_tangent_frequency", "amplitude", "phase_deg", "setpoint",
             "amplitude_2", "phase_2_deg", "mode2_tip_work",                            # bimodal
             "dissipated_energy", "dashpot_dissipation", "vdw_work", "max_force", "max_indentation",
             "contact_fraction", "steady_state", "periods", "constraint_residual",
             "adhesion_force", "hysteresis_energy", "cantilever_damping", "jump_losses",  # ramp
             "stored_energy_change", "energy_balance_residual",
+            "hertz_modulus", "hertz_depth", "dwell_force_start", "dwell_force_end",        # indentation
             "points", "jumps_found", "time_per_point_s"]                               # approach
     return [k for k in keys if k in s and (s[k] is not None or k in UNRESOLVED_PHASES)]
 

@@ -71,6 +71,12 @@ UNITS = {
     "surface_after": "m", "force_before": "N", "force_after": "N", "velocity": "m/s", "max_evaluations": "1",
     "snap_in_base": "m", "pull_off_base": "m", "pull_off_force": "N", "drive_force": "N",
     "energy_balance_relative": "1",
+    # indentation ramps over a material (docs/physics.md §14)
+    "hertz_modulus": "Pa", "hertz_depth": "m", "hertz_points": "1", "base_work": "J", "dwell_force_start": "N",
+    "dwell_force_end": "N", "dwell_relaxed_fraction": "1", "dwell_indentation_change": "m", "solves": "1",
+    "indenter.exponent": "1", "indenter.nu": "1", "indenter.half_angle_deg": "deg", "indenter.R": "m",
+    "relaxation_modulus.E_inf": "Pa", "relaxation_modulus.E": "Pa", "relaxation_modulus.tau": "s",
+    "relaxation_modulus.eta_0": "Pa*s",
     # approach curves (approach.csv columns, summary keys)
     "direction": "1", "repulsive": "1", "z_c_before": "m", "z_c_after": "m", "amplitude_before": "m",
     "amplitude_after": "m", "phase_deg_before": "deg", "phase_deg_after": "deg", "check_amplitude": "m",
