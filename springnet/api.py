@@ -301,7 +301,7 @@ class Model:
                                                  samples_per_period=samples_per_period))
 
     def ramp(self, from_, to, velocity=None, dwell=None, back=None, dynamic=None, cantilever=None, tip=None,
-             points=None, solver=None) -> Result:
+             points=None, solver=None, indenter=None, rigid=None, hertz_depth=None) -> Result:
         """A force ramp (force spectroscopy, docs/physics.md §12): the cantilever's base moves from ``from_``
         (the block's ``from``, e.g. ``"30 nm"``) to ``to`` (e.g. ``"-5 nm"``) at ``velocity`` (default
         ``"1 um/s"``), rests ``dwell`` (default 0 s) and, with ``back`` (default true), returns.
@@ -313,10 +313,17 @@ class Model:
         The timeseries has t, base, tip, surface, gap, force (k_1 times the deflection), reaction,
         indentation, contact, leg (0 approach, 1 dwell, 2 retract) and the nodes; the summary max_force,
         adhesion_force, hysteresis_energy (-∮ F dz_b) with its parts (dashpot_dissipation, vdw_work,
-        jump_losses, stored_energy_change) and the snap_in and pull_off points."""
+        jump_losses, stored_energy_change) and the snap_in and pull_off points.
+
+        Over a material (docs/physics.md §14) the ramp indents it: ``indenter`` ``{"shape": "sphere", "R": "5 um",
+        "nu": 0.5}`` or ``{"shape": "cone", "half_angle": "35 deg", "nu": 0.5}`` (required), ``rigid``: the tip
+        follows the base (a prescribed indentation), ``hertz_depth``: the depth the Hertz modulus is fitted to
+        (default half the approach's largest indentation). The summary has hertz_modulus, hysteresis_energy
+        (the loop's area), the dwell's forces and the contact and pull-off points."""
         return self._experiment("ramp", {"from": from_, "to": to, "velocity": velocity, "dwell": dwell,
                                          "back": back, "dynamic": dynamic, "cantilever": cantilever, "tip": tip,
-                                         "points": points, "solver": solver})
+                                         "points": points, "solver": solver, "indenter": indenter, "rigid": rigid,
+                                         "hertz_depth": hertz_depth})
 
     def sweep(self, base, vary, curves=None, workers=None, scheduler=None, scheduler_timeout=10.0, store=None,
               progress=None) -> Result:

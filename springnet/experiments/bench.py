@@ -157,7 +157,7 @@ def material_input(model, p, network_key, material_key, example):
         raise SpringnetError(f"{other} is for {'networks' if material else 'materials'}; model '{model.name}' is "
                              f"{what}: give {want} (e.g. {want}: {example[want]})", key=other)
     if p.get(want) is None:
-        raise SpringnetError(f"missing key '{want}' (e.g. {want}: {example[want]})", key=None)
+        raise SpringnetError(f"missing key '{want}' (e.g. {want}: {example[want]})", key="type")
     return p[want]
 
 

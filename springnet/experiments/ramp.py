@@ -131,7 +131,7 @@ class Ramp(Experiment):
         if p["indenter"] is None:
             raise SpringnetError(f"model '{model.name}' is a material: a ramp over it needs an indenter, e.g. "
                                  "indenter: {shape: sphere, R: 5 um, nu: 0.5} or {shape: cone, half_angle: 35 deg, "
-                                 "nu: 0.5}", key=None)
+                                 "nu: 0.5}", key="type")
         if p["dynamic"]:
             raise SpringnetError("dynamic: true is not available for a ramp over a material (its cantilever is "
                                  "quasi-static, or rigid)", key="dynamic")
