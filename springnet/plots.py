@@ -405,29 +405,38 @@ def _plot_ramp_sweep(result, outdir: Path, runs):
         unit = result.column_unit(key) or ""
         fx, ux = _scaled(x, unit) if unit not in ("", "1") else (1.0, "")
         E = np.array([r.get("hysteresis_energy", np.nan) for r in rr], dtype=float)
-        A = np.array([r.get("adhesion_force", np.nan) for r in rr], dtype=float)
+        # the right axis: the adhesion force, or over a material the Hertz modulus (docs/physics.md §14)
+        right, runit = ("hertz_modulus", "Pa") if any(r.get("hertz_modulus") is not None for r in rr) \
+            else ("adhesion_force", "N")
+        A = np.array([np.nan if r.get(right) is None else r[right] for r in rr], dtype=float)
         fE, uE = _scaled(E, "J")
-        fA, uA = _scaled(A, "N")
+        fA, uA = _scaled(A, runit)
         ax.plot(x / fx, E / fE, "o-", color="tab:blue", label=f"hysteresis_energy (left, {uE})")
         ax.set(xlabel=header(key, ux), ylabel=header("hysteresis_energy", uE), title=f"{result.model}: ramps")
         ax.tick_params(axis="y", colors="tab:blue")
         axb = ax.twinx()
-        axb.plot(x / fx, A / fA, "s--", color="tab:red", label="adhesion_force")
-        axb.set_ylabel(header("adhesion_force", uA), color="tab:red")
+        axb.plot(x / fx, A / fA, "s--", color="tab:red", label=right)
+        axb.set_ylabel(header(right, uA), color="tab:red")
         axb.tick_params(axis="y", colors="tab:red")
         axb.ticklabel_format(axis="y", useOffset=False)
         if np.isfinite(A).any():
             axb.set_ylim(0.0, 1.2 * float(np.nanmax(A / fA)) or 1.0)
         if key.split(".")[-1] == "velocity" and np.all(x > 0):
             ax.set_xscale("log")
-        ax.plot([], [], "s--", color="tab:red", label=f"adhesion_force (right, {uA})")
+        ax.plot([], [], "s--", color="tab:red", label=f"{right} (right, {uA})")
         ax.grid(alpha=0.3)
         legends.append((ax, {"fontsize": 8}))
     curves = getattr(result, "curves", None) or []
-    if curves:
+    if curves and all("indentation" in c for c in curves):      # over a material: force against indentation
+        legends += _curve_family(result, ax2, curves, [np.asarray(c["indentation"], dtype=float) * 1e6
+                                                       for c in curves],
+                                 [np.asarray(c["force"]) * 1e9 for c in curves])
+        ax2.set(xlabel=header("indentation", "µm"), ylabel=header("force", "nN"), title="force against indentation")
+    elif curves:
         legends += _curve_family(result, ax2, curves, [np.asarray(c["base"]) * 1e9 for c in curves],
                                  [np.asarray(c["force"]) * 1e9 for c in curves])
-    ax2.set(xlabel=header("base", "nm"), ylabel=header("force", "nN"), title="force against base")
+    if not (curves and all("indentation" in c for c in curves)):
+        ax2.set(xlabel=header("base", "nm"), ylabel=header("force", "nN"), title="force against base")
     ax2.grid(alpha=0.3)
     return [_save(fig, outdir / "ramp_sweep.png", legends)]
 

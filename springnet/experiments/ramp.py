@@ -135,7 +135,7 @@ class Ramp(Experiment):
         if p["dynamic"]:
             raise SpringnetError("dynamic: true is not available for a ramp over a material (its cantilever is "
                                  "quasi-static, or rigid)", key="dynamic")
-        if p["tip_raw"] is not None:
+        if p["tip_raw"]:                               # (a sweep hands an empty one)
             raise SpringnetError("tip: (van der Waals attraction) does not apply to a ramp over a material: the "
                                  "indenter takes no attraction (its shape and size are in indenter:)", key="tip")
         if not p["from"] > 0:

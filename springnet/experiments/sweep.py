@@ -46,7 +46,8 @@ BIMODAL_COLUMNS = ["amplitude_2", "phase_2_deg", "setpoint_2", "virial_2", "clev
 # a sweep of force ramps (base type: ramp): the columns of sweep.csv
 RAMP_COLUMNS = ["max_force", "adhesion_force", "hysteresis_energy", "dashpot_dissipation", "vdw_work", "jump_losses",
                 "cantilever_damping", "stored_energy_change", "energy_balance_residual", "max_indentation",
-                "contact_time_s", "snap_in_base", "pull_off_base", "pull_off_force"]
+                "contact_time_s", "snap_in_base", "pull_off_base", "pull_off_force",
+                "hertz_modulus", "dwell_force_start", "dwell_force_end"]          # (over a material)
 
 
 @register
@@ -564,6 +565,8 @@ def _ramp_point(model, exp_raw, given, file, keep_curve, budget=None):
         every = max(1, ts["t"].size // 2000)
         res["curve"] = {"base": ts["base"][::every].tolist(), "force": ts["force"][::every].tolist(),
                         "leg": ts["leg"][::every].tolist()}
+        if summary.get("indenter"):             # over a material: also the indentation in contact
+            res["curve"]["indentation"] = np.where(ts["contact"] > 0, ts["indentation"], np.nan)[::every].tolist()
     return res
 
 

@@ -1,0 +1,15 @@
+# The rate dependence of the hydrogel's indentation: the same ramp at four base velocities. Slow ramps see
+# the relaxed modulus (E_Hertz near 10 kPa), fast ones the instantaneous one (near 30 kPa); the loop's area
+# peaks in between (docs/physics.md §14).
+model: hydrogel_indentation.yaml
+experiment:
+  type: sweep
+  base:
+    type: ramp
+    from: 1 um
+    to: -2 um
+    cantilever: {k: 0.5 N/m}
+    indenter: {shape: sphere, R: 5 um, nu: 0.5}
+    points: 401
+  vary:
+    velocity: [1 um/s, 10 um/s, 100 um/s, 1 mm/s]
