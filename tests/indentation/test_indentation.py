@@ -212,3 +212,20 @@ def test_bad_input_is_one_clear_line(case, tmp_path):
     lines = [ln for ln in p.stderr.splitlines() if ln.strip()]
     assert len(lines) == 1 and "Traceback" not in p.stderr, p.stderr
     assert expected in lines[0] and lines[0].startswith("error: ") and ".yaml:" in lines[0], lines[0]
+
+
+def test_show_and_dynamic_of_a_material(tmp_path):
+    """``springnet show`` says the model is a material and prints E(t); the dynamic experiment gives the
+    complex modulus E* = E1 + E2 i w tau / (1 + i w tau) in Pa."""
+    (tmp_path / "m.yaml").write_text(MODEL)
+    p = subprocess.run([sys.executable, "-m", "springnet", "show", str(tmp_path / "m.yaml")], capture_output=True,
+                       text=True, timeout=300)
+    assert p.returncode == 0, p.stderr
+    assert "material: every element gives a modulus" in p.stdout
+    assert "E(t) = 10 kPa + 20 kPa exp(-t/10 ms)" in p.stdout
+    r = material().dynamic(f_min=0.1, f_max=1e4, points=30)
+    w = 2 * np.pi * r.spectrum["frequency"]
+    ref = E1 + E2 * 1j * w * TAU / (1 + 1j * w * TAU)
+    assert np.allclose(r.spectrum["storage_modulus"], ref.real, rtol=1e-12)
+    assert np.allclose(r.spectrum["loss_modulus"], ref.imag, rtol=1e-12)
+    assert r.summary["static_modulus"] == pytest.approx(E1) and r.summary["units"]["static_modulus"] == "Pa"

@@ -11,6 +11,7 @@ import springnet  # noqa: F401  (registers the experiment types)
 from springnet.cli import EXIT_SIGNAL, build_parser
 from springnet.experiments.base import REGISTRY as EXPERIMENTS, SOLVER_KEYS, Field
 from springnet.experiments.sweep import CANTILEVER_KEYS, EXPERIMENT_KEYS, TIP_KEYS
+from springnet.experiments.ramp import INDENTER_FIELDS
 from springnet.experiments.tapping import CANTILEVER_FIELDS, STEADY_FIELDS, TIP_FIELDS, Tapping
 from springnet.io.model import STATIC_LAWS, TOP_KEYS
 from springnet.io.schema import schema
@@ -50,6 +51,7 @@ def tables():
     out.append(("solver block", dict(SOLVER_KEYS)))
     for fields in (CANTILEVER_FIELDS, TIP_FIELDS, STEADY_FIELDS):
         out.append(("tapping", dict(fields)))
+    out.append(("ramp", dict(INDENTER_FIELDS)))
     out.append(("sweep", dict.fromkeys([*EXPERIMENT_KEYS, *CANTILEVER_KEYS, *TIP_KEYS])))
     return out
 

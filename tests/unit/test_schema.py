@@ -61,6 +61,8 @@ NOT_YAML = {
     "alias_bomb.yaml": "expands beyond the loader's limit", "deep_nesting.yaml": "nested beyond the loader's limit",
 }
 SEMANTIC = {
+    "material_mixed.yaml": "stiffness and modulus elements across elements",
+    "material_displacement.yaml": "a network's key on a material",
     "wrong_unit.yaml": "dimension", "wrong_unit_via_parameter.yaml": "dimension", "bad_quantity.yaml": "unit syntax",
     "undefined_parameter_name.yaml": "a name not in parameters:", "nonpositive_dashpot.yaml": "range",
     "disconnected.yaml": "graph", "no_path_to_ground.yaml": "graph", "missing_probe.yaml": "graph",
