@@ -78,6 +78,8 @@ def _plot_step(result, outdir: Path, column: str, title: str, name: str):
     t0 = result.summary.get("parameters", {}).get("t_step", 0.0) or 0.0
     m = ts["t"] > t0
     ax2.semilogx((ts["t"][m] - t0) / ft, ts[column][m] / fy)
+    from matplotlib.ticker import NullFormatter
+    ax2.xaxis.set_minor_formatter(NullFormatter())      # (a span of under two decades labels its minor ticks)
     ax2.set(xlabel=header("t - t_step", ut), ylabel=ylabel, title="log time after the step")
     for a in (ax, ax2):
         a.grid(alpha=0.3)

@@ -117,8 +117,20 @@ SCENES = {
                   "  vary: {velocity: [1 um/s, 10 um/s, 100 um/s]}\n",
     "approach": "model: dmt_garcia\nexperiment: {type: approach, z_c: {from: 3 nm, to: 1 nm, step: 0.5 nm}, "
                 "cantilever: {Q: [220], free_amplitude: 2 nm}}\n",
+    # a material (docs/physics.md §14): its bench plots and its indentation ramps
+    "material_relaxation": f"model: {EXAMPLES / 'hydrogel_indentation.yaml'}\nexperiment: {{type: relaxation, "
+                           "strain: 0.01, duration: 50 ms, points: 40}\n",
+    "material_dynamic": f"model: {EXAMPLES / 'hydrogel_indentation.yaml'}\nexperiment: {{type: dynamic, "
+                        "f_min: 0.1 Hz, f_max: 10 kHz, points: 20}\n",
+    "indentation": f"model: {EXAMPLES / 'hydrogel_indentation.yaml'}\nexperiment: {{type: ramp, from: 1 um, to: -2 um, "
+                   "velocity: 10 um/s, dwell: 0.1 s, cantilever: {k: 0.5 N/m}, indenter: {shape: cone, "
+                   "half_angle: 35 deg}, points: 200}\n",
+    "indentation_sweep": f"model: {EXAMPLES / 'hydrogel_indentation.yaml'}\nexperiment:\n  type: sweep\n"
+                         "  base: {type: ramp, from: 1 um, to: -2 um, cantilever: {k: 0.5 N/m}, indenter: {shape: "
+                         "sphere, R: 5 um}, points: 150}\n  vary: {velocity: [1 um/s, 100 um/s]}\n",
 }
-PLOTS = {"relaxation": ["relaxation.png"], "creep": ["creep.png"], "dynamic": ["dynamic.png"],
+PLOTS = {"material_relaxation": ["relaxation.png"], "material_dynamic": ["dynamic.png"], "indentation": ["ramp.png"],
+         "indentation_sweep": ["ramp_sweep.png"], "relaxation": ["relaxation.png"], "creep": ["creep.png"], "dynamic": ["dynamic.png"],
          "prescribed": ["prescribed.png"], "tapping": ["force_distance.png", "period.png"],
          "sweep": ["dissipation_vs_setpoint.png", "dissipation_vs_frequency.png", "force_distance_curves.png"],
          "ramp": ["ramp.png"], "ramp_sweep": ["ramp_sweep.png"], "approach": ["approach.png"]}
