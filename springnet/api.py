@@ -117,7 +117,7 @@ class Model:
 
     def static_stiffness_estimate(self) -> float:
         """Sum of all linear spring stiffnesses (a scale for tolerances)."""
-        ks = [el.values.get("k", 0.0) for el in self.network.elements]
+        ks = [el.values.get(el.kind.primary, 0.0) for el in self.network.elements if el.type == "spring"]
         return float(sum(ks)) or 1.0
 
     def rest_eigenvalues(self, phase: str) -> np.ndarray:
@@ -153,6 +153,33 @@ class Model:
                                "spectrum of times, not a finite set")
         return sorted(float(-1 / e.real) for e in self.rest_eigenvalues("held") if e.real < 0)
 
+    def relaxation_series(self):
+        """The held network's relaxation function as a Prony series, exact for a linear network: the reaction
+        per unit step of the probe, with the sign that makes a spring's positive, ``G(t) = g_inf + sum_i g_i
+        exp(-t/tau_i) (+ g_0 delta(t))``: a dict of ``g_inf``, ``g``, ``tau``, ``g_0`` (N/m, N/m, s, N*s/m; for a
+        material E(t): Pa, Pa, s, Pa*s, E_inf and E_i). Raises SpringnetError for a nonlinear network."""
+        from .solver.linear import NoSeries, relaxation_series
+        key = ("series",)
+        if key not in self._phases:
+            lf = self.phase("held").linear
+            if lf is None or "reaction" not in lf.outputs:
+                raise SpringnetError(f"model '{self.name}' is not a linear network: its relaxation function has no "
+                                     "Prony series", file=self.spec.file)
+            Cy, Dw = lf.outputs["reaction"]
+            try:
+                g_inf, g, tau, g0 = relaxation_series(lf.A, lf.B, -np.asarray(Cy), -np.asarray(Dw))
+            except NoSeries as err:
+                raise SpringnetError(f"model '{self.name}': the relaxation function has no Prony series ({err})",
+                                     file=self.spec.file) from None
+            self._phases[key] = {"g_inf": g_inf, "g": [float(x) for x in g], "tau": [float(x) for x in tau],
+                                 "g_0": g0}
+        return dict(self._phases[key])
+
+    @property
+    def is_material(self) -> bool:
+        """A material (docs/physics.md §14): every element gives a modulus (spring E, dashpot eta)."""
+        return self.network is not None and self.network.material
+
     def solver_options(self, p):
         """The solver block of parsed experiment keys ``p``, with the bench experiments' defaults."""
         return parse_solver(p.get("solver"), self.spec.experiment_file, DEFAULT_SOLVER)
@@ -187,8 +214,8 @@ class Model:
 
     simulate = run
 
-    def relaxation(self, displacement, duration, t_step=0.0, points=None, spacing=None, times=None,
-                   solver=None) -> Result:
+    def relaxation(self, displacement=None, duration=None, t_step=0.0, points=None, spacing=None, times=None,
+                   solver=None, strain=None) -> Result:
         """Stress relaxation (docs/physics.md §4): the probe is held at 0 until ``t_step``, then at
         ``displacement`` (e.g. ``"-5 nm"``), for ``duration``; ``points`` samples (default 2001),
         ``spacing`` ``"linear"`` or ``"log"`` (log-spaced after the step), or the sample ``times``;
@@ -196,18 +223,25 @@ class Model:
 
         The timeseries has t, the holding force, surface, every node's x_<node>, every element's
         force_<label> (and power_<label> of rate elements); the summary initial_force, final_force,
-        relaxed_fraction and relaxation_times. Values are SI floats or quantity strings."""
-        return self._experiment("relaxation", dict(displacement=displacement, duration=duration, t_step=t_step,
-                                                   points=points, spacing=spacing, times=times, solver=solver))
+        relaxed_fraction and relaxation_times. Values are SI floats or quantity strings.
 
-    def creep(self, force, duration, t_step=0.0, points=None, spacing=None, times=None, solver=None) -> Result:
+        A material (docs/physics.md §14) takes ``strain`` instead of ``displacement``: the timeseries has the
+        stress (Pa) and strain, the summary initial_stress and final_stress."""
+        return self._experiment("relaxation", dict(displacement=displacement, duration=duration, t_step=t_step,
+                                                   points=points, spacing=spacing, times=times, solver=solver,
+                                                   strain=strain))
+
+    def creep(self, force=None, duration=None, t_step=0.0, points=None, spacing=None, times=None, solver=None,
+              stress=None) -> Result:
         """Creep (docs/physics.md §4): a constant ``force`` on the probe (e.g. ``"-35 nN"``, downward) from
         ``t_step`` on, for ``duration``; sampling and ``solver`` as for :meth:`relaxation`.
 
         The timeseries has t, surface (the probe's position), force (the applied one), the nodes and
-        the element forces; the summary instant_displacement and final_displacement."""
+        the element forces; the summary instant_displacement and final_displacement. A material takes
+        ``stress`` (Pa) instead of ``force``: the timeseries has the strain, the summary instant_strain and
+        final_strain."""
         return self._experiment("creep", dict(force=force, duration=duration, t_step=t_step, points=points,
-                                              spacing=spacing, times=times, solver=solver))
+                                              spacing=spacing, times=times, solver=solver, stress=stress))
 
     def dynamic(self, f_min=1.0, f_max=1e8, points=200, amplitude=None, frequencies=None) -> Result:
         """Complex stiffness K*(f) = K' + i K'' at the probe, exact (docs/physics.md §4): ``points``
@@ -272,7 +306,7 @@ class Model:
                                                  samples_per_period=samples_per_period))
 
     def ramp(self, from_, to, velocity=None, dwell=None, back=None, dynamic=None, cantilever=None, tip=None,
-             points=None, solver=None) -> Result:
+             points=None, solver=None, indenter=None, rigid=None, hertz_depth=None) -> Result:
         """A force ramp (force spectroscopy, docs/physics.md §12): the cantilever's base moves from ``from_``
         (the block's ``from``, e.g. ``"30 nm"``) to ``to`` (e.g. ``"-5 nm"``) at ``velocity`` (default
         ``"1 um/s"``), rests ``dwell`` (default 0 s) and, with ``back`` (default true), returns.
@@ -284,10 +318,17 @@ class Model:
         The timeseries has t, base, tip, surface, gap, force (k_1 times the deflection), reaction,
         indentation, contact, leg (0 approach, 1 dwell, 2 retract) and the nodes; the summary max_force,
         adhesion_force, hysteresis_energy (-∮ F dz_b) with its parts (dashpot_dissipation, vdw_work,
-        jump_losses, stored_energy_change) and the snap_in and pull_off points."""
+        jump_losses, stored_energy_change) and the snap_in and pull_off points.
+
+        Over a material (docs/physics.md §14) the ramp indents it: ``indenter`` ``{"shape": "sphere", "R": "5 um",
+        "nu": 0.5}`` or ``{"shape": "cone", "half_angle": "35 deg", "nu": 0.5}`` (required), ``rigid``: the tip
+        follows the base (a prescribed indentation), ``hertz_depth``: the depth the Hertz modulus is fitted to
+        (default half the approach's largest indentation). The summary has hertz_modulus, hysteresis_energy
+        (the loop's area), the dwell's forces and the contact and pull-off points."""
         return self._experiment("ramp", {"from": from_, "to": to, "velocity": velocity, "dwell": dwell,
                                          "back": back, "dynamic": dynamic, "cantilever": cantilever, "tip": tip,
-                                         "points": points, "solver": solver})
+                                         "points": points, "solver": solver, "indenter": indenter, "rigid": rigid,
+                                         "hertz_depth": hertz_depth})
 
     def sweep(self, base, vary, curves=None, workers=None, scheduler=None, scheduler_timeout=10.0, store=None,
               progress=None) -> Result:

@@ -78,6 +78,8 @@ def _plot_step(result, outdir: Path, column: str, title: str, name: str):
     t0 = result.summary.get("parameters", {}).get("t_step", 0.0) or 0.0
     m = ts["t"] > t0
     ax2.semilogx((ts["t"][m] - t0) / ft, ts[column][m] / fy)
+    from matplotlib.ticker import NullFormatter
+    ax2.xaxis.set_minor_formatter(NullFormatter())      # (a span of under two decades labels its minor ticks)
     ax2.set(xlabel=header("t - t_step", ut), ylabel=ylabel, title="log time after the step")
     for a in (ax, ax2):
         a.grid(alpha=0.3)
@@ -85,10 +87,14 @@ def _plot_step(result, outdir: Path, column: str, title: str, name: str):
 
 
 def plot_relaxation(result, outdir: Path):
+    if "stress" in result.timeseries:           # a material (docs/physics.md §14)
+        return _plot_step(result, outdir, "stress", "stress relaxation (material)", "relaxation")
     return _plot_step(result, outdir, "force", "stress relaxation (holding force)", "relaxation")
 
 
 def plot_creep(result, outdir: Path):
+    if "strain" in result.timeseries:
+        return _plot_step(result, outdir, "strain", "creep (material: strain)", "creep")
     return _plot_step(result, outdir, "surface", "creep (surface position)", "creep")
 
 
@@ -96,12 +102,15 @@ def plot_dynamic(result, outdir: Path):
     plt = _plt()
     sp = result.spectrum
     fig, (ax, ax2) = plt.subplots(1, 2, figsize=(10, 4))
-    ax.loglog(sp["frequency"], np.abs(sp["storage"]), label="storage K'")
-    ax.loglog(sp["frequency"], np.abs(sp["loss"]), label="loss K''")
-    ax.set(xlabel=header("frequency", "Hz"), ylabel=header("|storage|, |loss|", unit_of("storage")),
-           title=f"{result.model}: complex stiffness K* = K' + i K''")
+    material = "storage_modulus" in sp             # a material: E* = E' + i E'' (docs/physics.md §14)
+    store, loss, K = ("storage_modulus", "loss_modulus", "E") if material else ("storage", "loss", "K")
+    ax.loglog(sp["frequency"], np.abs(sp[store]), label=f"{store} {K}'")
+    ax.loglog(sp["frequency"], np.abs(sp[loss]), label=f"{loss} {K}''")
+    what = "complex modulus" if material else "complex stiffness"
+    ax.set(xlabel=header("frequency", "Hz"), ylabel=header(f"|{store}|, |{loss}|", unit_of(store)),
+           title=f"{result.model}: {what} {K}* = {K}' + i {K}''")
     ax2.semilogx(sp["frequency"], sp["loss_tangent"])
-    ax2.set(xlabel=header("frequency", "Hz"), ylabel="loss_tangent (K''/K')")
+    ax2.set(xlabel=header("frequency", "Hz"), ylabel=f"loss_tangent ({K}''/{K}')")
     for a in (ax, ax2):
         a.grid(alpha=0.3, which="both")
     return [_save(fig, outdir / "dynamic.png", [(ax, {})])]
@@ -314,6 +323,8 @@ def plot_ramp(result, outdir: Path):
     if not ts:
         return []
     s = result.summary
+    if s.get("indenter"):
+        return plot_indentation(result, outdir)
     fig, (ax, ax2, ax3) = plt.subplots(1, 3, figsize=(15, 4.5))
     fb, ub = _scaled(ts["base"], "m")
     ff, uf = _scaled(ts["force"], "N")
@@ -341,6 +352,47 @@ def plot_ramp(result, outdir: Path):
     return [_save(fig, outdir / "ramp.png", [(ax, {"fontsize": 8})])]
 
 
+def plot_indentation(result, outdir: Path):
+    """An indentation ramp over a material (docs/physics.md §14): force against indentation per leg (approach
+    blue, dwell grey, retract red, in contact), with the Hertz curve of the fitted modulus up to hertz_depth;
+    and force against time, the dwell's relaxation marked."""
+    plt = _plt()
+    ts, s = result.timeseries, result.summary
+    fig, (ax, ax2) = plt.subplots(1, 2, figsize=(12, 4.5))
+    on = ts["contact"] > 0
+    ff, uf = _scaled(ts["force"], "N")
+    fi, ui = _scaled(np.where(on, ts["indentation"], 0.0), "m")
+    ft, ut = _scaled(ts["t"], "s")
+    colors = {0.0: ("tab:blue", "approach"), 1.0: ("0.5", "dwell"), 2.0: ("tab:red", "retract")}
+    for code, (color, label) in colors.items():
+        m = on & (ts["leg"] == code)
+        if m.any():
+            ax.plot(ts["indentation"][m] / fi, ts["force"][m] / ff, color=color, lw=1.4, label=label)
+    ind = s["indenter"]
+    E, depth = s.get("hertz_modulus"), s.get("hertz_depth")
+    if E and depth:
+        d = np.linspace(0.0, depth, 200)
+        ax.plot(d / fi, ind["C"] * E * d ** ind["exponent"] / ff, color="k", ls="--", lw=1,
+                label=f"Hertz fit, E_Hertz = {human(E, 'Pa')} (to {human(depth, 'm')})")
+    shape = (f"sphere R = {human(ind['R'], 'm')}" if ind["shape"] == "sphere"
+             else f"cone {ind['half_angle_deg']:.4g} deg")
+    ax.set(xlabel=header("indentation", ui), ylabel=header("force", uf),
+           title=f"{result.model}: {shape}, hysteresis {human(s.get('hysteresis_energy', float('nan')), 'J')}")
+    ax.set_xlim(left=0.0)
+    ax2.plot(ts["t"] / ft, ts["force"] / ff, color="k", lw=1)
+    for code, (color, label) in colors.items():
+        m = ts["leg"] == code
+        if m.any():
+            ax2.axvspan(ts["t"][m][0] / ft, ts["t"][m][-1] / ft, color=color, alpha=0.08, lw=0)
+    title = f"max {human(s.get('max_force', float('nan')), 'N')}"
+    if s.get("dwell_force_start") is not None:
+        title += (f"; dwell {human(s['dwell_force_start'], 'N')} -> {human(s['dwell_force_end'], 'N')}")
+    ax2.set(xlabel=header("t", ut), ylabel=header("force", uf), title=title)
+    for a in (ax, ax2):
+        a.grid(alpha=0.3)
+    return [_save(fig, outdir / "ramp.png", [(ax, {"fontsize": 8})])]
+
+
 def _plot_ramp_sweep(result, outdir: Path, runs):
     """A sweep of force ramps: hysteresis energy and adhesion force against the first vary name (log axis
     for a velocity), one legend for both axes, and every ramp's force against the base."""
@@ -355,29 +407,38 @@ def _plot_ramp_sweep(result, outdir: Path, runs):
         unit = result.column_unit(key) or ""
         fx, ux = _scaled(x, unit) if unit not in ("", "1") else (1.0, "")
         E = np.array([r.get("hysteresis_energy", np.nan) for r in rr], dtype=float)
-        A = np.array([r.get("adhesion_force", np.nan) for r in rr], dtype=float)
+        # the right axis: the adhesion force, or over a material the Hertz modulus (docs/physics.md §14)
+        right, runit = ("hertz_modulus", "Pa") if any(r.get("hertz_modulus") is not None for r in rr) \
+            else ("adhesion_force", "N")
+        A = np.array([np.nan if r.get(right) is None else r[right] for r in rr], dtype=float)
         fE, uE = _scaled(E, "J")
-        fA, uA = _scaled(A, "N")
+        fA, uA = _scaled(A, runit)
         ax.plot(x / fx, E / fE, "o-", color="tab:blue", label=f"hysteresis_energy (left, {uE})")
         ax.set(xlabel=header(key, ux), ylabel=header("hysteresis_energy", uE), title=f"{result.model}: ramps")
         ax.tick_params(axis="y", colors="tab:blue")
         axb = ax.twinx()
-        axb.plot(x / fx, A / fA, "s--", color="tab:red", label="adhesion_force")
-        axb.set_ylabel(header("adhesion_force", uA), color="tab:red")
+        axb.plot(x / fx, A / fA, "s--", color="tab:red", label=right)
+        axb.set_ylabel(header(right, uA), color="tab:red")
         axb.tick_params(axis="y", colors="tab:red")
         axb.ticklabel_format(axis="y", useOffset=False)
         if np.isfinite(A).any():
             axb.set_ylim(0.0, 1.2 * float(np.nanmax(A / fA)) or 1.0)
         if key.split(".")[-1] == "velocity" and np.all(x > 0):
             ax.set_xscale("log")
-        ax.plot([], [], "s--", color="tab:red", label=f"adhesion_force (right, {uA})")
+        ax.plot([], [], "s--", color="tab:red", label=f"{right} (right, {uA})")
         ax.grid(alpha=0.3)
         legends.append((ax, {"fontsize": 8}))
     curves = getattr(result, "curves", None) or []
-    if curves:
+    if curves and all("indentation" in c for c in curves):      # over a material: force against indentation
+        legends += _curve_family(result, ax2, curves, [np.asarray(c["indentation"], dtype=float) * 1e6
+                                                       for c in curves],
+                                 [np.asarray(c["force"]) * 1e9 for c in curves])
+        ax2.set(xlabel=header("indentation", "µm"), ylabel=header("force", "nN"), title="force against indentation")
+    elif curves:
         legends += _curve_family(result, ax2, curves, [np.asarray(c["base"]) * 1e9 for c in curves],
                                  [np.asarray(c["force"]) * 1e9 for c in curves])
-    ax2.set(xlabel=header("base", "nm"), ylabel=header("force", "nN"), title="force against base")
+    if not (curves and all("indentation" in c for c in curves)):
+        ax2.set(xlabel=header("base", "nm"), ylabel=header("force", "nN"), title="force against base")
     ax2.grid(alpha=0.3)
     return [_save(fig, outdir / "ramp_sweep.png", legends)]
 

@@ -38,6 +38,9 @@ UNITS = {
     "tip_velocity": "m/s", "F_vdw": "N",
     # spectrum.csv (dynamic)
     "frequency": "Hz", "storage": "N/m", "loss": "N/m", "loss_tangent": "1",
+    # materials (docs/physics.md §14): bench columns and summaries, the complex modulus
+    "stress": "Pa", "strain": "1", "initial_stress": "Pa", "final_stress": "Pa", "instant_strain": "1",
+    "final_strain": "1", "storage_modulus": "Pa", "loss_modulus": "Pa", "static_modulus": "Pa",
     # bench summaries
     "initial_force": "N", "final_force": "N", "relaxed_fraction": "1", "relaxation_times": "s",
     "constraint_residual": "N", "instant_displacement": "m", "final_displacement": "m",
@@ -72,6 +75,12 @@ UNITS = {
     "surface_after": "m", "force_before": "N", "force_after": "N", "velocity": "m/s", "max_evaluations": "1",
     "snap_in_base": "m", "pull_off_base": "m", "pull_off_force": "N", "drive_force": "N",
     "energy_balance_relative": "1",
+    # indentation ramps over a material (docs/physics.md §14)
+    "hertz_modulus": "Pa", "hertz_depth": "m", "hertz_points": "1", "base_work": "J", "dwell_force_start": "N",
+    "dwell_force_end": "N", "dwell_relaxed_fraction": "1", "dwell_indentation_change": "m", "solves": "1",
+    "indenter.exponent": "1", "indenter.nu": "1", "indenter.half_angle_deg": "deg", "indenter.R": "m",
+    "relaxation_modulus.E_inf": "Pa", "relaxation_modulus.E": "Pa", "relaxation_modulus.tau": "s",
+    "relaxation_modulus.eta_0": "Pa*s",
     # approach curves (approach.csv columns, summary keys)
     "direction": "1", "repulsive": "1", "z_c_before": "m", "z_c_after": "m", "amplitude_before": "m",
     "amplitude_after": "m", "phase_deg_before": "deg", "phase_deg_after": "deg", "check_amplitude": "m",
@@ -93,6 +102,9 @@ RULES = [
     (re.compile(r"v_.+"), "m/s"),       # velocity of an internal node
     (re.compile(r"z\d+"), "m"),         # deflection of cantilever mode i
     (re.compile(r"v\d+"), "m/s"),       # velocity of cantilever mode i
+    (re.compile(r"strain_.+"), "1"),    # strain of a material's internal node
+    (re.compile(r"stress_.+"), "Pa"),   # stress of a material's element (its label)
+    (re.compile(r"power_density_.+"), "W/m^3"),   # power dissipated per unit volume in a material's dashpot
     (re.compile(r"force_.+"), "N"),     # force of an element (its label)
     (re.compile(r"power_.+"), "W"),     # power dissipated in a rate element
     (re.compile(r".+_s"), "s"),         # wall_time_s, run_time_s, max_wall_time_s, ...

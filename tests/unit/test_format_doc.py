@@ -11,11 +11,12 @@ import springnet  # noqa: F401  (registers the experiment types)
 from springnet.cli import EXIT_SIGNAL, build_parser
 from springnet.experiments.base import REGISTRY as EXPERIMENTS, SOLVER_KEYS, Field
 from springnet.experiments.sweep import CANTILEVER_KEYS, EXPERIMENT_KEYS, TIP_KEYS
+from springnet.experiments.ramp import INDENTER_FIELDS
 from springnet.experiments.tapping import CANTILEVER_FIELDS, STEADY_FIELDS, TIP_FIELDS, Tapping
 from springnet.io.model import STATIC_LAWS, TOP_KEYS
 from springnet.io.schema import schema
 from springnet.io.units import quantity
-from springnet.network.elements import REGISTRY as ELEMENTS
+from springnet.network.elements import REGISTRY as ELEMENTS, modulus_keys
 
 DOC = Path(__file__).resolve().parents[2] / "docs" / "format.md"
 ELEMENT_KEYS = ("type", "between", "name")
@@ -41,7 +42,7 @@ def tables():
     """(section of docs/format.md, {key: Field or None}) for every table the loader checks input with."""
     out = [("model files", dict.fromkeys(TOP_KEYS))]
     for name, cls in ELEMENTS.items():
-        out.append(("elements", dict.fromkeys([name, *ELEMENT_KEYS, *cls.params, *cls.extra_keys, *cls.optional])))
+        out.append(("elements", dict.fromkeys([name, *ELEMENT_KEYS, *cls.params, *modulus_keys(name), *cls.extra_keys, *cls.optional])))
     for law, names in STATIC_LAWS.items():
         out.append(("static sample laws", dict.fromkeys([law, *names])))
     for name, exp in EXPERIMENTS.items():
@@ -50,6 +51,7 @@ def tables():
     out.append(("solver block", dict(SOLVER_KEYS)))
     for fields in (CANTILEVER_FIELDS, TIP_FIELDS, STEADY_FIELDS):
         out.append(("tapping", dict(fields)))
+    out.append(("ramp", dict(INDENTER_FIELDS)))
     out.append(("sweep", dict.fromkeys([*EXPERIMENT_KEYS, *CANTILEVER_KEYS, *TIP_KEYS])))
     return out
 
@@ -171,7 +173,7 @@ def _schema_keys():
                            *(f"tip.{k}" for k in TIP_KEYS)])]
     for name, cls in ELEMENTS.items():
         out.append((f"element {name}", d[f"element_{name}"]["properties"], [*ELEMENT_KEYS, *cls.params,
-                                                                             *cls.extra_keys, *cls.optional]))
+                                                                             *modulus_keys(name), *cls.extra_keys, *cls.optional]))
     for name, exp in EXPERIMENTS.items():
         out.append((f"experiment {name}", d[f"experiment_{name}"]["properties"], exp.fields))
     for law, names in STATIC_LAWS.items():
