@@ -30,6 +30,7 @@ from ..errors import SpringnetError
 from .linear import LinearNetwork, linear_coefficients
 
 SETPOINT_MISS = 1e-3        # a sweep row whose setpoint was missed by more than this (relative) failed
+RAMP_FD_STEP = 1e-5         # ramp data: the forward-difference step (the ramp integrates to rtol 1e-8)
 RESIDUAL_CAP = 1e150        # a normalised residual beyond this is a very bad point: capped (its square stays finite)
 
 
@@ -56,14 +57,27 @@ class LinearEngine(Engine):
     kind = "linear"
     analytic = True
 
-    def __init__(self, entry, lin):
+    def __init__(self, entry, lin, free=None):
         self.entry = entry
         self.lin = lin
+        # the fit's free parameters: the network's are lin.free; the others (a ramp's contact point and
+        # baseline) do not act on these data: their rows of the sensitivities are zero
+        self.free = list(free) if free is not None else list(lin.free)
         self.describe = {"relaxation": "exact step response of the linear network, analytic sensitivities",
                          "creep": "exact step response of the linear network, analytic sensitivities",
                          "dynamic": "exact nodal solve of K*(w), analytic sensitivities"}[entry.kind]
 
     def predict(self, values, sensitivities=False):
+        pred, jac, n = self._predict({k: values[k] for k in self.lin.free}, sensitivities)
+        if jac is not None and self.free != list(self.lin.free):
+            rows = [self.free.index(name) for name in self.lin.free]
+            for o, J in jac.items():
+                full = np.zeros((len(self.free),) + J.shape[1:], dtype=J.dtype)
+                full[rows] = J
+                jac[o] = full
+        return pred, jac, n
+
+    def _predict(self, values, sensitivities=False):
         e = self.entry
         if e.kind == "relaxation":
             out, J = self.lin.step("held", values, [e.params["displacement"], 0.0], e.params["t_step"], e.grid,
@@ -78,11 +92,18 @@ class LinearEngine(Engine):
         return pred, jac, 0
 
 
+def model_values(values):
+    """The model's parameters among the fit's values (without the data's contact point and baseline)."""
+    from .spec import DATA_PARAMETERS
+    return {k: v for k, v in values.items() if k not in DATA_PARAMETERS}
+
+
 def model_with(spec, values):
-    """A springnet Model of ``spec`` with ``values`` (name -> SI) for its parameters."""
+    """A springnet Model of ``spec`` with ``values`` (name -> SI) for its parameters (the data's own free
+    parameters, contact point and baseline, left out)."""
     from ..api import Model
     s = spec.copy()
-    for k, v in values.items():
+    for k, v in model_values(values).items():
         s.parameters[k] = float(v)
     return Model(s)
 
@@ -110,6 +131,98 @@ class ExperimentEngine(Engine):
     def __init__(self, entry, spec):
         self.entry = entry
         self.spec = spec
+
+
+def ramp_block(entry, values):
+    """The parsed ramp block of ``entry`` in the model's frame: ``from`` and ``to`` are on the data's base axis,
+    the model's surface is at the data's contact point (``values['contact_point']``, default 0), so the
+    model's ramp runs from ``from - contact_point`` to ``to - contact_point``; every other key as given."""
+    p = dict(entry.params)
+    p.pop("filled_from_data", None)
+    shift = float(values.get("contact_point", 0.0))
+    p["from"] = entry.params["from"] - shift
+    p["to"] = entry.params["to"] - shift
+    return p
+
+
+def ramp_sampling(entry):
+    """(points, exact): the ramp's rows, and whether the data's times are among them. A springnet ramp
+    samples ``points`` times evenly over the ramp (and the instants of contact and release): data on such a
+    grid are read at those very samples; other times are read by linear interpolation between the samples
+    either side within one phase (never across a jump), on a grid of the block's ``points`` or else four
+    times the data's rows (at least 2001)."""
+    from ..experiments.base import MAX_POINTS
+    t, t_end = np.sort(entry.grid), entry.base["t_end"]
+    if t_end > 0 and t.size >= 2:
+        dt = float(np.min(np.diff(np.unique(t)))) if np.unique(t).size >= 2 else 0.0
+        if dt > 0:
+            n = int(round(t_end / dt)) + 1
+            if 2 <= n <= MAX_POINTS:
+                grid = np.linspace(0.0, t_end, n)
+                j = np.rint(t / t_end * (n - 1)).astype(int)
+                if np.all(np.abs(grid[j] - t) <= 1e-9 * t_end):
+                    return n, True
+    given = entry.raw_experiment.get("points") if isinstance(entry.raw_experiment, dict) else None
+    points = int(entry.params["points"]) if given is not None else max(2001, 4 * entry.n)
+    return min(points, MAX_POINTS), False
+
+
+def read_ramp(ts, times):
+    """The ramp's force at ``times`` from its timeseries (rows by time; a contact or release is two rows at one
+    instant, the phase that ends first): at a sample's own time its value, between samples the straight line
+    between the samples either side, which are in one phase (a time just after a jump lies between the jump's
+    second row and the next sample). Also an estimate of that reading's error: the same reading from every
+    other sample, at the samples left out, over 4 (linear interpolation's error goes as the spacing squared)."""
+    tm = np.asarray(ts["t"], dtype=float)
+    fm = np.asarray(ts["force"], dtype=float)
+    times = np.asarray(times, dtype=float)
+    hi = np.clip(np.searchsorted(tm, times, side="right"), 1, tm.size - 1)
+    lo = hi - 1
+    exact = tm[lo] == times
+    width = tm[hi] - tm[lo]
+    with np.errstate(invalid="ignore", divide="ignore"):
+        w = np.where(width > 0, (times - tm[lo]) / np.where(width > 0, width, 1.0), 0.0)
+    out = np.where(exact, fm[lo], fm[lo] + w * (fm[hi] - fm[lo]))
+    samples = np.flatnonzero(np.asarray(ts.get("event", np.zeros(tm.size))) == 0)
+    if samples.size >= 5:
+        odd = samples[1:-1:2]
+        keep = np.setdiff1d(np.arange(tm.size), odd)
+        ts2 = {"t": tm[keep], "force": fm[keep]}
+        h = np.clip(np.searchsorted(ts2["t"], tm[odd], side="right"), 1, keep.size - 1)
+        l_ = h - 1
+        wd = ts2["t"][h] - ts2["t"][l_]
+        ww = np.where(wd > 0, (tm[odd] - ts2["t"][l_]) / np.where(wd > 0, wd, 1.0), 0.0)
+        est = float(np.max(np.abs(ts2["force"][l_] + ww * (ts2["force"][h] - ts2["force"][l_]) - fm[odd]))) / 4
+    else:
+        est = float("nan")
+    return out, est
+
+
+def run_ramp(spec, entry, values):
+    """The force of ramp data at the data's times by springnet's ramp (the model rebuilt with the values), plus
+    the fitted baseline; and the reading's error estimate (0 when the data's times are the ramp's samples)."""
+    from ..experiments.ramp import Ramp
+    model = model_with(spec, values)
+    p = ramp_block(entry, values)
+    points, exact = ramp_sampling(entry)
+    p["points"] = points
+    result, _ = Ramp().run(model, p)
+    force, est = read_ramp(result.timeseries, entry.grid)
+    return {"force": force + float(values.get("baseline", 0.0))}, (0.0 if exact else est)
+
+
+class RampEngine(Engine):
+    kind = "ramp"
+
+    def __init__(self, entry, spec):
+        self.entry = entry
+        self.spec = spec
+        points, exact = ramp_sampling(entry)
+        self.describe = ("springnet ramp run per evaluation (model rebuilt), read at the data's times: "
+                         + (f"they are {points} of the ramp's own samples" if exact else
+                            f"linear interpolation between the ramp's {points} samples, within a phase")
+                         + "; finite differences")
+        self.interpolation_error = None      # the reading's error estimate at the last evaluation (N)
 
 
 def sweep_chains(entry):
@@ -140,7 +253,7 @@ def run_sweep_rows(spec, entry, values, rows, guesses=None):
     from ..api import Model, apply_overrides
     from ..experiments.sweep import Sweep, _failed_point, _run_point
     sweep = Sweep()
-    s = apply_overrides(spec.copy(), {k: float(v) for k, v in values.items()}, source="fit value")
+    s = apply_overrides(spec.copy(), {k: float(v) for k, v in model_values(values).items()}, source="fit value")
     models = _STATE.setdefault("models", {})
     runs_cache = _STATE.setdefault("tipruns", {})
     if len(models) > 8:
@@ -265,9 +378,12 @@ def _task(kind, index, values, rows, guesses=None):
     if kind == "sweep":
         return run_sweep_rows(_STATE["spec"], entry, values, rows, guesses)
     try:
+        if kind == "ramp":
+            pred, est = run_ramp(_STATE["spec"], entry, values)
+            return pred, None, est
         return run_experiment(_STATE["spec"], entry, values), None
     except SpringnetError as err:
-        return None, str(err)
+        return (None, str(err), None) if kind == "ramp" else (None, str(err))
 
 
 _LINEAR_CACHE: dict = {}
@@ -372,13 +488,18 @@ class Problem:
         if linear_ok:
             from .spec import _build
             net = _build(spec)
-            lin = _linear_network(spec, net, [f.name for f in self.free])
+            lin = _linear_network(spec, net, self.spec.model_free_names)
         engines = []
         for e in self.entries:
             if e.kind == "sweep":
                 engines.append(SweepEngine(e, spec))
+            elif e.kind == "ramp":
+                if jacobian == "analytic":
+                    raise SpringnetError("fit.jacobian: analytic is not available for ramp data; use auto",
+                                         file=self.spec.file)
+                engines.append(RampEngine(e, spec))
             elif lin is not None:
-                engines.append(LinearEngine(e, lin))
+                engines.append(LinearEngine(e, lin, [f.name for f in self.free]))
             else:
                 if jacobian == "analytic":
                     raise SpringnetError(f"fit.jacobian: analytic needs a linear spring-dashpot network; "
@@ -393,7 +514,8 @@ class Problem:
     def default_step(self):
         if self.fd_step is not None:
             return self.fd_step
-        return 1e-4 if any(g.kind == "sweep" for g in self.engines) else 1e-6
+        return 1e-4 if any(g.kind == "sweep" for g in self.engines) else \
+            RAMP_FD_STEP if any(g.kind == "ramp" for g in self.engines) else 1e-6
 
     # -- coordinates
     def values(self, x):
@@ -431,8 +553,8 @@ class Problem:
                         pred = {o: np.full(e.n, np.nan) for o in e.observables}
                         jac = None
                     out[k][i], jacs[k][i] = pred, jac
-                elif g.kind == "experiment":
-                    pool_jobs.append(("experiment", k, i, None))
+                elif g.kind in ("experiment", "ramp"):
+                    pool_jobs.append((g.kind, k, i, None))
                 elif i in self.z_guess and "setpoint" in e.points[0]:
                     # z_c known from an earlier evaluation: the rows need no chain; as many groups of rows
                     # per vector as there are workers to spare, of 4 rows at least (a group builds the
@@ -470,8 +592,10 @@ class Problem:
             results = [_task(kind, i, vals[k], rows, guesses[i]) for kind, k, i, rows in jobs]
         sweep_results = {}
         for (kind, k, i, rows), res in zip(jobs, results):
-            if kind == "experiment":
-                pred, err = res
+            if kind in ("experiment", "ramp"):
+                pred, err = res[:2]
+                if kind == "ramp" and k == 0 and pred is not None:
+                    self.engines[i].interpolation_error = res[2]
                 self.model_runs += 1
                 if pred is None:
                     self._note([f"{self.entries[i].label}: {err}"])

@@ -69,16 +69,17 @@ FIT_KEYS = {
 }
 DATA_KEYS = {
     "file": "the CSV file (relative to the fit file)",
-    "experiment": "the experiment that produced the data (relaxation, creep, dynamic or sweep)",
+    "experiment": "the experiment that produced the data (relaxation, creep, dynamic, ramp or sweep)",
     "weight": "relative weight of the file's residuals (default 1)",
     "columns": "the observables to fit (default: every observable column of the file)",
 }
 API_DATA_KEYS = dict(DATA_KEYS, table="the data as columns, {'t [us]': [...], 'force [nN]': [...]} (Python only)")
 
-FIT_EXPERIMENTS = ("relaxation", "creep", "dynamic", "sweep")
-GRID = {"relaxation": ("t", "s"), "creep": ("t", "s"), "dynamic": ("frequency", "Hz")}
+FIT_EXPERIMENTS = ("relaxation", "creep", "dynamic", "ramp", "sweep")
+GRID = {"relaxation": ("t", "s"), "creep": ("t", "s"), "dynamic": ("frequency", "Hz"), "ramp": ("t", "s")}
 OBSERVABLES = {
     "relaxation": {"force": "N"},
+    "ramp": {"force": "N"},
     "creep": {"surface": "m"},
     "dynamic": {"storage": "N/m", "loss": "N/m"},
     "sweep": {"amplitude": "m", "phase_deg": "deg", "dissipated_energy": "J", "virial": "J", "max_force": "N",
@@ -86,6 +87,14 @@ OBSERVABLES = {
 }
 FROM_DATA = {"relaxation": ("times", "points", "spacing"), "creep": ("times", "points", "spacing"),
              "dynamic": ("f_min", "f_max", "points", "frequencies")}
+# free parameters of the data, not of the model (ramp data only): name -> (SI unit, meaning)
+DATA_PARAMETERS = {
+    "contact_point": ("m", "where the sample's surface lies on the data's base-position axis: the model's base is "
+                           "the data's minus it"),
+    "baseline": ("N", "a constant force offset of the data: the model's force plus it is compared with the data's"),
+}
+RAMP_FROM_DATA = ("from", "to", "velocity")      # a ramp's keys the data's t and base columns give when left out
+BASE_TOLERANCE = 1e-3    # of the span: the data's base column must follow the ramp's schedule this closely
 SWEEP_KEYS = {"type": "sweep", "base": "the tapping block every row of the data was run with",
               "vary": "the data's vary columns (default: those named like a vary name)"}
 TEXT_COLUMNS = ("error",)         # the text columns springnet writes (sweep.csv)
@@ -100,6 +109,7 @@ class FreeParameter:
     unit: str | None               # SI unit ('' dimensionless, None: unknown)
     log: bool                      # fitted in log space (a positive lower bound)
     line: int | None = None
+    data_parameter: bool = False   # a parameter of the data (DATA_PARAMETERS), not of the model
 
     def to_x(self, value):
         return math.log(value) if self.log else value / self.scale
@@ -138,6 +148,8 @@ class DataEntry:
     vary_columns: dict | None = None          # sweep: vary name -> column
     targets: dict | None = None               # sweep: vary name -> (where, name, unit)
     base: dict | None = None                  # sweep: the tapping base block
+    left_out: list = field(default_factory=list)   # ramp: rows of the file not fitted, and why
+    interpolation: str = ""                   # ramp: how the model is read at the data's times
     ignored: list = field(default_factory=list)
     warnings: list = field(default_factory=list)   # columns that look meant but are not used, ...
     line: int | None = None
@@ -172,6 +184,11 @@ class FitSpec:
     @property
     def free_names(self):
         return [f.name for f in self.free]
+
+    @property
+    def model_free_names(self):
+        """The free parameters of the model (not the data's contact point and baseline)."""
+        return [f.name for f in self.free if not f.data_parameter]
 
 
 # ---------------------------------------------------------------------------- reading
@@ -208,6 +225,7 @@ def parse_fit(data, file: str, base_dir: Path | None, *, model=None, api=False) 
     _starts(fit, free, file)
     opts = _options(fit, file)
     entries = _data(fit, spec, free, file, base_dir, api)
+    _data_parameters_used(free, entries, file)
     name = data.get("name") or Path(file).stem
     description = data.get("description") or ""
     for key, value in (("name", name), ("description", description)):
@@ -300,11 +318,17 @@ def _free(fit, spec, file):
     for name, bounds in free_raw.items():
         line = line_of(free_raw, name) or fline
         where = {"file": file, "line": line, "context": f"fit.free {shorten(name)}"}
-        if name not in spec.parameters:
+        data_parameter = isinstance(name, str) and name in DATA_PARAMETERS
+        if data_parameter and name in spec.parameters:
+            raise SpringnetError(f"'{name}' is both a parameter of model '{spec.name}' and the ramp data's "
+                                 f"{name} (fit.free {name}: {DATA_PARAMETERS[name][1]}); rename the model's "
+                                 "parameter", **where)
+        if not data_parameter and name not in spec.parameters:
             raise SpringnetError(f"'{shorten(name)}' is not a parameter of model '{spec.name}'"
-                                 + did_you_mean(name, spec.parameters)
-                                 + f" (its parameters: {', '.join(spec.parameters) or 'none'})", **where)
-        unit = units.get(name)
+                                 + did_you_mean(name, list(spec.parameters) + list(DATA_PARAMETERS))
+                                 + f" (its parameters: {', '.join(spec.parameters) or 'none'}; of ramp data: "
+                                 f"{', '.join(DATA_PARAMETERS)})", **where)
+        unit = DATA_PARAMETERS[name][0] if data_parameter else units.get(name)
         if not isinstance(bounds, list) or len(bounds) != 2:
             raise SpringnetError(f"bounds must be a list [lower, upper] such as [0.1 {unit or 'N/m'}, "
                                  f"100 {unit or 'N/m'}], not {kind_of(bounds)}", **where)
@@ -315,11 +339,23 @@ def _free(fit, spec, file):
         if not lo < hi:
             raise SpringnetError(f"the lower bound {human(lo, unit or '')} must be below the upper bound "
                                  f"{human(hi, unit or '')}", **where)
-        log = lo > 0
+        log = lo > 0 and not data_parameter       # a shift and an offset: linear, whatever their bounds' sign
         start = math.sqrt(lo * hi) if log else 0.5 * (lo + hi)
-        out.append(FreeParameter(name=name, lower=lo, upper=hi, start=start, unit=unit, log=log, line=line))
-    _check_bounds(spec, out, file)
+        out.append(FreeParameter(name=name, lower=lo, upper=hi, start=start, unit=unit, log=log, line=line,
+                                 data_parameter=data_parameter))
+    _check_bounds(spec, [f for f in out if not f.data_parameter], file)
     return out
+
+
+def _data_parameters_used(free, entries, file):
+    """The data's free parameters (contact point, baseline) need ramp data to act on."""
+    if any(e.kind == "ramp" for e in entries):
+        return
+    for f in free:
+        if f.data_parameter:
+            raise SpringnetError(f"fit.free {f.name}: {DATA_PARAMETERS[f.name][1]}; it needs ramp data (an entry of "
+                                 "fit.data with experiment: {type: ramp, ...}), and this fit has none", file=file,
+                                 line=f.line, context=f"fit.free {f.name}")
 
 
 def _check_bounds(spec, free, file):
@@ -493,6 +529,8 @@ def _entry(index, item, spec, free, file, base_dir, line, ctx, api):
     where = {"file": file, "line": eline, "context": ectx}
     if kind == "sweep":
         _sweep_entry(entry, raw, spec, free, file, where)
+    elif kind == "ramp":
+        _ramp_entry(entry, raw, spec, file, where)
     else:
         _bench_entry(entry, raw, spec, file, where)
     _observables(entry, item, spec, file, at("columns"), ctx)
@@ -549,6 +587,147 @@ def _bench_entry(entry, raw, spec, file, where):
         params = REGISTRY[kind].parse(block, file)
     entry.params = params
     entry.ignored = [n for n in table.names if n != gname]
+
+
+def _ramp_entry(entry, raw, spec, file, where):
+    """Ramp data: force against time (a ``t`` column) or against the base position (``base``, per leg: the
+    ``leg`` column, else the rows down to the lowest base are the approach and the rest the retract). Every
+    row becomes a time of the ramp (a base position on a leg is one time of its schedule), so the model is
+    read at the data's own instants. The experiment block is springnet's ramp block as it is; ``from``,
+    ``to`` and ``velocity`` default to what the data's base (and t) columns give. Rows a springnet ramp
+    marks as a contact or release (``event`` 1 or 2: two rows at one instant, either side of a jump) are
+    left out: when a jump happens is an outcome of the parameters, not a condition of the measurement."""
+    from ..afm.ramp import schedule
+    from ..experiments.ramp import Ramp
+    table = entry.table
+    has_t, has_base = table.has("t"), table.has("base")
+    if not has_t and not has_base:
+        raise SpringnetError("a ramp data file needs a t column (s) or a base column (m, the base position) beside "
+                             f"force; its header names {', '.join(table.names)}", file=table.file,
+                             line=table.header_line)
+    keep = np.ones(table.rows, dtype=bool)
+    if table.has("event"):
+        ev = table.column("event", "")
+        keep &= ev == 0
+        if np.any(~keep):
+            entry.left_out.append(f"{int(np.sum(~keep))} rows at a contact or release (event 1 and 2: either side "
+                                  "of a jump, at an instant the parameters decide)")
+    if not np.any(keep):
+        raise SpringnetError("every row is a contact or release row (event 1 or 2): no data to fit", file=table.file,
+                             line=table.header_line)
+    if np.any(~keep):
+        table = _rows(table, keep)
+        entry.table = table
+    t = table.column("t", "s") if has_t else None
+    base = table.column("base", "m") if has_base else None
+    legs_col = table.column("leg", "") if table.has("leg") else None
+    block = copy.copy(raw) if isinstance(raw, LineDict) else _to_linedict(dict(raw))
+    filled = []
+    if base is not None:
+        if "from" not in block:
+            block["from"] = float(base[int(np.argmin(t))] if t is not None else base[0])
+            filled.append("from")
+        if "to" not in block:
+            block["to"] = float(np.min(base))
+            filled.append("to")
+    if t is not None and base is not None and "velocity" not in block:
+        approach = (legs_col == 0) if legs_col is not None else (t <= t[int(np.argmin(base))])
+        if np.sum(approach) >= 2 and np.ptp(t[approach]) > 0:
+            slope = np.polyfit(t[approach], base[approach], 1)[0]
+            if slope < 0:
+                block["velocity"] = float(-slope)
+                filled.append("velocity")
+    for key in ("from", "to"):
+        if key not in block:
+            raise SpringnetError(f"missing key '{key}' (a ramp's {key}: the data file has no base column to take it "
+                                 "from)", **where)
+    params = Ramp().parse(block, file)
+    legs = schedule(params["from"], params["to"], params["velocity"], params["dwell"], params["back"])
+    t_end = legs[-1].t1
+    span = params["from"] - params["to"]
+    if t is None:
+        t = _times_of_base(base, legs_col, legs, table, span)
+    else:
+        if np.min(t) < 0:
+            i = int(np.argmin(t))
+            raise SpringnetError(f"t = {t[i]:g} s is negative (t = 0 is the start of the ramp, at from)",
+                                 file=table.file, line=table.lines[i])
+        if np.max(t) > t_end * (1 + 1e-9):
+            i = int(np.argmax(t))
+            raise SpringnetError(f"t = {t[i]:g} s lies after the end of the ramp (t = {t_end:g} s: from, to, velocity, "
+                                 "dwell and back of the experiment block)", file=table.file, line=table.lines[i])
+        if base is not None:
+            expected = np.array([_base_at(legs, ti) for ti in t])
+            miss = np.abs(expected - base)
+            i = int(np.argmax(miss))
+            if miss[i] > BASE_TOLERANCE * span:
+                raise SpringnetError(f"the data's base at t = {t[i]:g} s is {base[i]:g} m, the ramp of the experiment "
+                                     f"block puts it at {expected[i]:g} m (from {params['from']:g} m, to "
+                                     f"{params['to']:g} m, velocity {params['velocity']:g} m/s, dwell "
+                                     f"{params['dwell']:g} s): they disagree beyond {BASE_TOLERANCE:g} of the span",
+                                     file=table.file, line=table.lines[i])
+    entry.grid, entry.grid_name = t, "t"
+    entry.params = params
+    entry.params["filled_from_data"] = filled
+    entry.base = {"legs": legs, "t_end": t_end, "base": np.array([_base_at(legs, ti) for ti in t]),
+                  "given_base": base is not None}
+    entry.ignored = [n for n in table.names if n not in ("t", "base", "leg", "event")]
+
+
+def _rows(table, keep):
+    """The table's rows where ``keep`` is true."""
+    idx = np.flatnonzero(keep)
+    return DataTable(file=table.file, names=list(table.names), units=dict(table.units),
+                     cells={n: [c[i] for i in idx] for n, c in table.cells.items()},
+                     lines=[table.lines[i] for i in idx], header_line=table.header_line)
+
+
+def _base_at(legs, t):
+    for leg in legs:
+        if t <= leg.t1:
+            return leg.base(t)
+    return legs[-1].base(t)
+
+
+LEG_CODES = {0: "approach", 1: "dwell", 2: "retract"}
+
+
+def _times_of_base(base, legs_col, legs, table, span):
+    """The ramp time of every row of base-position data: on its leg (the ``leg`` column, else the rows down
+    to the first lowest base are the approach and the rest the retract), the one time the schedule puts the
+    base there."""
+    by_name = {leg.name: leg for leg in legs}
+    if legs_col is None:
+        low = int(np.argmin(base))
+        names = ["approach" if i <= low else "retract" for i in range(base.size)]
+        for i in range(1, low + 1):
+            if base[i] > base[i - 1] + BASE_TOLERANCE * span:
+                raise SpringnetError(f"base = {base[i]:g} m rises before the lowest base: without a leg column the "
+                                     "rows down to the lowest base are the approach (in file order); add a leg column "
+                                     "(0 approach, 1 dwell, 2 retract) or a t column", file=table.file,
+                                     line=table.lines[i])
+    else:
+        names = []
+        for i, code in enumerate(legs_col):
+            if code not in LEG_CODES:
+                raise SpringnetError(f"leg = {code:g} must be 0 (approach), 1 (dwell) or 2 (retract)", file=table.file,
+                                     line=table.lines[i])
+            names.append(LEG_CODES[int(code)])
+    t = np.empty(base.size)
+    for i, (z, name) in enumerate(zip(base, names)):
+        if name == "dwell":
+            raise SpringnetError("a dwell row has the one base position of the dwell: its time is not given by the "
+                                 "base; give a t column", file=table.file, line=table.lines[i])
+        leg = by_name.get(name)
+        if leg is None:
+            raise SpringnetError(f"a {name} row, but the experiment's ramp has no {name} (back: false?)",
+                                 file=table.file, line=table.lines[i])
+        lo, hi = sorted((leg.z0, leg.base(leg.t1)))
+        if not lo - BASE_TOLERANCE * span <= z <= hi + BASE_TOLERANCE * span:
+            raise SpringnetError(f"base = {z:g} m lies outside the {name} of the experiment's ramp ({lo:g} m to "
+                                 f"{hi:g} m)", file=table.file, line=table.lines[i])
+        t[i] = min(max(leg.t0 + (z - leg.z0) / leg.velocity, leg.t0), leg.t1)
+    return t
 
 
 def vary_names(spec) -> list:
