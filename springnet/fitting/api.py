@@ -16,7 +16,7 @@ from ..results import atomic_write, make_folder
 from . import report
 from .residuals import Problem, rms as rms_of
 from .solve import optimise, statistics
-from .spec import FitSpec, parse_fit, parameter_units
+from .spec import DATA_PARAMETERS, FitSpec, parse_fit, parameter_units
 
 SIGMA_SANE = (1e-4, 1e4)      # a reduced chi-square outside this: the sigma columns are not the data's scatter
 
@@ -120,6 +120,8 @@ def run_fit(spec: FitSpec, workers=1, show_progress=None) -> FitResult:
                                if e.sigma[o] is not None else "rms of the column" for o in e.observables},
                      "residual_rms": rms, "weighted_ssr": wssr, "engine": g.describe,
                      "ignored_columns": list(e.ignored)})
+        if e.kind == "ramp":
+            data[-1].update(_ramp_record(e, g))
     kinds = {g.kind for g in problem.engines}
     if kinds == {"linear"}:
         jac = "analytic"
@@ -166,6 +168,19 @@ def run_fit(spec: FitSpec, workers=1, show_progress=None) -> FitResult:
         "warnings": warnings, "notes": list(problem.notes),
     }
     return FitResult(spec, summary, values, preds, J, r)
+
+
+def _ramp_record(entry, engine):
+    """What fit.json says of ramp data: the rows left out, the keys the data gave, how the model is read at
+    the data's times and the reading's error estimate at the optimum (N; 0: the data's times are samples)."""
+    from .residuals import ramp_sampling
+    points, exact = ramp_sampling(entry)
+    return {"left_out_rows": list(entry.left_out), "from_data": list(entry.params.get("filled_from_data", [])),
+            "grid": "base position on each leg (times by the ramp's schedule)" if not entry.table.has("t")
+            else "t",
+            "ramp_points": points, "read_at": "the ramp's own samples" if exact else
+            "linear interpolation between the ramp's samples within one phase",
+            "interpolation_error_estimate": engine.interpolation_error}
 
 
 def _sigma_warnings(spec, problem, st, r):
@@ -314,6 +329,8 @@ def candidate_raw(raw, spec: FitSpec, candidate: str):
     by_name = {f.name: f for f in spec.free}
     by_unit = {}
     for f in spec.free:
+        if f.data_parameter:
+            continue
         lo, hi = by_unit.get(f.unit, (f.lower, f.upper))
         by_unit[f.unit] = (min(lo, f.lower), max(hi, f.upper))
     free = LineDict()
@@ -325,6 +342,10 @@ def candidate_raw(raw, spec: FitSpec, candidate: str):
     else:
         from .spec import _build
         used = list(_build(cspec).parameters)
+    for f in spec.free:                       # the data's contact point and baseline: for every candidate
+        if f.data_parameter:
+            free[f.name] = LineList([f.lower, f.upper])
+            free.key_lines[f.name] = f.line or free.line
     for name in used:
         if name in by_name:
             f = by_name[name]
@@ -334,7 +355,7 @@ def candidate_raw(raw, spec: FitSpec, candidate: str):
             if unit in by_unit and unit is not None:
                 free[name] = LineList(list(by_unit[unit]))
         free.key_lines[name] = free.line
-    if not free:
+    if all(name in DATA_PARAMETERS for name in free):
         raise SpringnetError(f"--compare: model '{candidate}' has no parameter of the units the fit file frees "
                              f"({', '.join(sorted(str(u) for u in by_unit))})", file=spec.file)
     fit["free"] = free

@@ -12,7 +12,7 @@ AXIS = {"t": "time", "frequency": "frequency", "force": "force", "surface": "sur
         "storage": "storage stiffness K'", "loss": "loss stiffness K''", "amplitude": "amplitude A1",
         "phase_deg": "phase", "dissipated_energy": "dissipated energy E_ts", "virial": "virial V_ts",
         "max_force": "peak force", "max_indentation": "peak indentation", "setpoint": "setpoint A1/A01",
-        "z_c": "z_c", "f0": "f0"}
+        "z_c": "z_c", "f0": "f0", "base": "base position z_b"}
 
 
 def _factor(values, unit):
@@ -49,11 +49,13 @@ def plot_fit(result, outdir) -> list:
             from ..experiments.sweep import CANTILEVER_KEYS, EXPERIMENT_KEYS, TIP_KEYS
             unit = {**EXPERIMENT_KEYS, **CANTILEVER_KEYS, **TIP_KEYS}.get(key.split(".")[-1], "")
             xraw, xname = np.array([p[key] for p in entry.points]), key
+        elif entry.kind == "ramp":                  # force against the data's base position, in time order
+            xraw, xname, unit = entry.base["base"], "base", "m"
         else:
             xraw, xname, unit = entry.grid, entry.grid_name, "s" if entry.grid_name == "t" else "Hz"
         x, xunit = _scaled(xraw, unit)
-        order = np.argsort(xraw, kind="stable")
-        log_x = entry.kind == "dynamic" or (entry.kind != "sweep" and _log_spaced(xraw))
+        order = np.argsort(entry.grid if entry.kind == "ramp" else xraw, kind="stable")
+        log_x = entry.kind == "dynamic" or (entry.kind not in ("sweep", "ramp") and _log_spaced(xraw))
         for j, o in enumerate(obs):
             ax, axr = axes[0, j], axes[1, j]
             fy, yunit = _factor(np.concatenate([entry.y[o], pred[o]]), entry.units[o])

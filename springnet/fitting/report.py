@@ -140,10 +140,28 @@ def _flow(obj) -> str:
     return text[1:-1]
 
 
-def experiment_block(entry):
+def experiment_block(entry, values=None):
     """The experiment of ``entry`` as a block `springnet simulate` runs on the data's grid (the data's own times
-    or frequencies), and a note when the grid is too long to list (None otherwise); or (None, None)."""
+    or frequencies), and a note when the grid is too long to list (None otherwise); or (None, None). A ramp:
+    its block in the model's frame (``from`` and ``to`` less the fitted contact point), sampled as the fit
+    read it."""
     raw = {k: v for k, v in _plain(dict(entry.raw_experiment)).items()}
+    if entry.kind == "ramp":
+        from .residuals import ramp_sampling
+        values = values or {}
+        shift = float(values.get("contact_point", 0.0))
+        raw["from"] = repr(entry.params["from"] - shift) + " m"
+        raw["to"] = repr(entry.params["to"] - shift) + " m"
+        if "velocity" in entry.params.get("filled_from_data", ()):
+            raw["velocity"] = repr(entry.params["velocity"]) + " m/s"
+        raw["points"] = ramp_sampling(entry)[0]
+        notes = []
+        if shift:
+            notes.append(f"from and to are the data's less the fitted contact point {human(shift, 'm', 6)}")
+        if values.get("baseline"):
+            notes.append(f"the fitted baseline {human(values['baseline'], 'N', 6)} is the data's, not the model's "
+                         "(add it to the simulated force)")
+        return raw, "; ".join(notes) or None
     if entry.kind in ("relaxation", "creep"):
         raw.setdefault("duration", float(np.max(entry.grid)))
         listed = _listed(entry.grid)
@@ -221,7 +239,7 @@ def fitted_model_yaml(result) -> str:
             body.append(f"  - {_flow(dict(es.raw))}")
     exp = None
     for entry in fit.data:
-        exp, note = experiment_block(entry)
+        exp, note = experiment_block(entry, result.values)
         if exp is not None:
             if note:
                 lines.append(f"# experiment: {entry.label}'s; {note}")

@@ -124,7 +124,7 @@ def _fit_block() -> dict:
 def _fit_experiment(name, experiments) -> dict:
     """A fit's experiment: the experiment's block without the keys the data give (duration defaults to the
     data's last time), or a fit's sweep (base: a tapping block, vary: the data's vary columns)."""
-    from ..fitting.spec import FROM_DATA, SWEEP_KEYS
+    from ..fitting.spec import FROM_DATA, RAMP_FROM_DATA, SWEEP_KEYS
     if name == "sweep":
         from ..experiments.tapping import Tapping
         props = {"type": {"const": "sweep"}, "base": _described(_block(Tapping.fields, "tapping", type_optional=True),
@@ -134,7 +134,7 @@ def _fit_experiment(name, experiments) -> dict:
     exp = experiments[name]
     fields = {key: f for key, f in exp.fields.items() if key not in FROM_DATA.get(name, ())}
     out = _block(fields, type_const=name)
-    out["required"] = [key for key in out["required"] if key != "duration"]
+    out["required"] = [key for key in out["required"] if key != "duration" and key not in RAMP_FROM_DATA]
     out["description"] = _first_line(type(exp).__doc__)
     return out
 

@@ -63,7 +63,7 @@ CASES = [
          files={"sub/x": ""}),
     case("tapping is not a fit experiment", fit_file(data="    - {file: relax.csv, experiment: {type: tapping, "
                                                             "z_c: 80 nm}}\n"), 5,
-         "must be relaxation, creep, dynamic or sweep", "a sweep with one row"),
+         "must be relaxation, creep, dynamic, ramp or sweep", "a sweep with one row"),
     case("times from the data", fit_file(data="    - {file: relax.csv, experiment: {type: relaxation, "
                                               "displacement: -5 nm, times: [0, 1 us]}}\n"), 5,
          "times: the data file's t column gives the model's grid"),
