@@ -172,7 +172,9 @@ def read_ramp(ts, times):
     instant, the phase that ends first): at a sample's own time its value, between samples the straight line
     between the samples either side, which are in one phase (a time just after a jump lies between the jump's
     second row and the next sample). Also an estimate of that reading's error: the same reading from every
-    other sample, at the samples left out, over 4 (linear interpolation's error goes as the spacing squared)."""
+    other sample, at the samples left out, over 2 (linear interpolation's error goes as the spacing where the
+    curve has a kink, the base's turn at ``to``, and as its square where it is smooth: over 2 is the bound of
+    the two)."""
     tm = np.asarray(ts["t"], dtype=float)
     fm = np.asarray(ts["force"], dtype=float)
     times = np.asarray(times, dtype=float)
@@ -192,7 +194,7 @@ def read_ramp(ts, times):
         l_ = h - 1
         wd = ts2["t"][h] - ts2["t"][l_]
         ww = np.where(wd > 0, (tm[odd] - ts2["t"][l_]) / np.where(wd > 0, wd, 1.0), 0.0)
-        est = float(np.max(np.abs(ts2["force"][l_] + ww * (ts2["force"][h] - ts2["force"][l_]) - fm[odd]))) / 4
+        est = float(np.max(np.abs(ts2["force"][l_] + ww * (ts2["force"][h] - ts2["force"][l_]) - fm[odd]))) / 2
     else:
         est = float("nan")
     return out, est
