@@ -9,6 +9,11 @@ afm.csv: dissipated energy and phase vs setpoint of a Kelvin-Voigt sample (k = 7
     under a one-mode cantilever (4 N/m, 75 kHz, Q 220, A01 100 nm). A tapping run has no closed form: these
     are springnet's own tapping runs at tight tolerances (solver.rtol 1e-11, steady.tol 1e-10), with 0.5 %
     noise on each value (seed 3) and the matching sigma columns.
+ramp.csv: a force curve of the same SLS as an instrument gives it: springnet's own ramp (the base from 5 nm
+    to -10 nm and back at 1 mm/s, the default 4 N/m lever, no attraction: tip.hamaker 0, 101 samples), the
+    force against the base position with a leg column, the base axis's zero 2 nm below the surface (the
+    contact point at base = 2 nm), a 0.15 nN baseline offset and Gaussian noise of 1 % of the curve's rms
+    (seed 4).
 """
 from __future__ import annotations
 
@@ -69,7 +74,24 @@ def afm():
           "(seed 3); make_data.py")
 
 
+def ramp():
+    import springnet
+    shift, baseline = 2e-9, 0.15e-9
+    r = springnet.load("sls").ramp("5 nm", "-10 nm", velocity="1 mm/s", points=101, tip={"hamaker": 0})
+    ts = r.timeseries
+    keep = ts["event"] == 0              # the rows springnet adds at contact and release: not a measurement's
+    force = ts["force"] + 0.01 * np.sqrt(np.mean(ts["force"] ** 2)) * np.random.default_rng(4).standard_normal(
+        ts["force"].size) + baseline
+    write(HERE / "ramp.csv", {"base [nm]": (ts["base"][keep] + shift) * 1e9, "force [nN]": force[keep] * 1e9,
+                              "leg": ts["leg"][keep]},
+          "SLS k_e = 7.5 N/m, k = 7.5 N/m, c = 5e-5 N*s/m; force ramp from 5 nm to -10 nm and back at 1 mm/s,\n"
+          "cantilever 4 N/m, no attraction; springnet's ramp (101 samples), base axis shifted by +2 nm (contact\n"
+          "point at base = 2 nm), baseline +0.15 nN, 1 % rms Gaussian noise (seed 4); make_data.py")
+
+
 if __name__ == "__main__":
-    sls()
-    afm()
-    print(f"wrote {HERE / 'relaxation.csv'}, {HERE / 'creep.csv'}, {HERE / 'afm.csv'}")
+    import sys
+    which = sys.argv[1:] or ["sls", "afm", "ramp"]
+    for name in which:
+        {"sls": sls, "afm": afm, "ramp": ramp}[name]()
+    print(f"wrote the data of {', '.join(which)} into {HERE}")

@@ -22,19 +22,27 @@ RAMP = {"type": "ramp", "from": "5 nm", "to": "-10 nm", "velocity": "1 mm/s"}
 NOISE = 0.01
 
 
+# without attraction: no snap-in and no pull-off. A jump makes the sum of squares a step function of the
+# parameters for a row between the model's jump and the data's (its residual the jump's size), which a
+# contact point, that moves the jumps, meets at once (docs/fitting.md, "Force curves")
+NO_ATTRACTION = {"hamaker": 0}
+
+
 @functools.lru_cache(maxsize=None)
-def clean_curve(points):
+def clean_curve(points, attraction=True):
     """springnet's ramp over the SLS (its preset values, TRUE): its timeseries (t, base, force, leg, event)."""
     model = springnet.load("sls")
-    r = model.ramp(RAMP["from"], RAMP["to"], velocity=RAMP["velocity"], points=points)
+    r = model.ramp(RAMP["from"], RAMP["to"], velocity=RAMP["velocity"], points=points,
+                   tip=None if attraction else NO_ATTRACTION)
     ts = r.timeseries
     return {k: np.array(ts[k]) for k in ("t", "base", "force", "leg", "event")}
 
 
-def ramp_file(path, points=61, seed=0, shift=0.0, baseline=0.0, columns=("t", "base", "force", "leg", "event")):
+def ramp_file(path, points=61, seed=0, shift=0.0, baseline=0.0, columns=("t", "base", "force", "leg", "event"),
+              attraction=True):
     """A data file as a user would have it: springnet's ramp, 1 % noise (of the curve's rms), the base axis
     shifted by ``shift`` (the surface at base = shift) and a force offset ``baseline``."""
-    ts = clean_curve(points)
+    ts = clean_curve(points, attraction)
     force = noisy(ts["force"], NOISE, seed) + baseline
     cols = {"t [us]": ts["t"] * 1e6, "base [nm]": (ts["base"] + shift) * 1e9, "force [nN]": force * 1e9,
             "leg": ts["leg"], "event": ts["event"]}
@@ -95,15 +103,34 @@ def test_interpolated_times_are_said_and_estimated(tmp_path):
     assert abs(res.values["c"] - 5e-5) < 3 * res.standard_errors["c"]
 
 
+def test_free_contact_point_and_baseline_alone(tmp_path):
+    """The network known, only the contact point (surface at base = -0.8 nm) and a -0.2 nN baseline free
+    (from 0): both recovered within two of their errors, in linear coordinates, reported as parameters."""
+    shift, base = -0.8e-9, -0.2e-9
+    path = ramp_file(tmp_path / "ramp.csv", points=41, seed=3, shift=shift, baseline=base, attraction=False)
+    res = record("ramp: contact point and baseline alone", springnet.fit(
+        "sls", data=[{"file": str(path), "experiment": {"type": "ramp", "velocity": "1 mm/s", "tip": NO_ATTRACTION}}],
+        free={"contact_point": ["-3 nm", "3 nm"], "baseline": ["-1 nN", "1 nN"]}))
+    assert res.converged and res.identifiable, res.text()
+    z = z_scores(res, {"contact_point": shift, "baseline": base})
+    assert all(abs(v) < 2 for v in z.values()), (res.values, z)
+    assert res.summary["optimizer"]["coordinates"] == {"contact_point": "linear", "baseline": "linear"}
+    assert res.summary["data"][0]["from_data"] == ["from", "to"]
+    assert set(res.summary["fixed_parameters"]) == set(TRUE)
+
+
+@pytest.mark.slow
 def test_free_contact_point_and_baseline_are_recovered(tmp_path):
     """Base-position data (no t column; a leg column) whose surface lies at base = 1.2 nm, with a 0.3 nN
     baseline: contact_point and baseline are fitted with the network (from the network's true values, the
     contact point and baseline from 0), each within two of its errors."""
     shift, base = 1.2e-9, 0.3e-9
-    path = ramp_file(tmp_path / "ramp.csv", seed=1, shift=shift, baseline=base, columns=("base", "force", "leg"))
+    path = ramp_file(tmp_path / "ramp.csv", seed=1, shift=shift, baseline=base, columns=("base", "force", "leg"),
+                     attraction=False)
     assert "t" not in read_csv(path)
     res = record("ramp: SLS + contact point + baseline", springnet.fit(
-        "sls", data=[{"file": str(path), "experiment": {"type": "ramp", "velocity": "1 mm/s"}}],
+        "sls", data=[{"file": str(path), "experiment": {"type": "ramp", "velocity": "1 mm/s",
+                                                        "tip": NO_ATTRACTION}}],
         free=dict(FREE, contact_point=["-3 nm", "3 nm"], baseline=["-1 nN", "1 nN"]), start=TRUE))
     assert res.converged
     z = z_scores(res, dict(TRUE, contact_point=shift, baseline=base))
@@ -120,14 +147,16 @@ def test_free_contact_point_and_baseline_are_recovered(tmp_path):
     assert "contact_point" not in text.split("parameters:")[1].split("elements:")[0]
 
 
+@pytest.mark.slow
 def test_compare_ranks_networks_on_a_force_curve(tmp_path, capsys):
     """`springnet fit --compare sls,kelvin_voigt` on the SLS's force curve: SLS first by AIC, the contact point
     freed in both candidates."""
-    ramp_file(tmp_path / "ramp.csv", points=41, seed=2)
+    ramp_file(tmp_path / "ramp.csv", points=41, seed=2, attraction=False)
     fit = tmp_path / "ramp_fit.yaml"
     fit.write_text("model: sls\nfit:\n  free:\n    k_e: [0.5 N/m, 50 N/m]\n    k: [0.5 N/m, 50 N/m]\n"
                    "    c: [1e-6 N*s/m, 1e-3 N*s/m]\n    contact_point: [-2 nm, 2 nm]\n  data:\n"
-                   "    - {file: ramp.csv, experiment: {type: ramp, from: 5 nm, to: -10 nm, velocity: 1 mm/s}}\n")
+                   "    - {file: ramp.csv, experiment: {type: ramp, from: 5 nm, to: -10 nm, velocity: 1 mm/s, "
+                   "tip: {hamaker: 0}}}\n")
     out = tmp_path / "cmp"
     status = main(["fit", "--compare", "sls,kelvin_voigt", str(fit), "--out", str(out), "-q"])
     assert status == 0, capsys.readouterr()
@@ -158,6 +187,9 @@ def test_force_curve_errors_are_honest_monte_carlo(tmp_path):
             est[n].append(res.values[n])
             ses[n].append(res.standard_errors[n])
     zs = np.abs(np.array(zs))
+    print(f"\nramp Monte Carlo: fraction |z| < 2 = {np.mean(zs < 2):.3f}, max |z| = {zs.max():.2f}; "
+          + ", ".join(f"{n}: mean {np.mean(est[n]):.5g}, sd {np.std(est[n], ddof=1):.3g}, mean se {np.mean(ses[n]):.3g}"
+                      for n in TRUE))
     assert np.mean(zs < 2) >= 0.9, zs
     for n in TRUE:
         ratio = np.mean(ses[n]) / np.std(est[n], ddof=1)
