@@ -50,3 +50,10 @@ def test_readme_afm_fit_output_is_what_the_command_prints(tmp_path, monkeypatch,
     """The AFM example (about a minute of tapping runs in two worker processes)."""
     command = "springnet fit examples/fit/kv_afm.yaml --plot --workers 2"
     assert masked(run(command, tmp_path, monkeypatch, capsys)) == masked(readme_output(command))
+
+
+@pytest.mark.slow
+def test_readme_force_curve_fit_output_is_what_the_command_prints(tmp_path, monkeypatch, capsys):
+    """The force-curve example (85 ramps, about 30 s of CPU)."""
+    command = "springnet fit examples/fit/sls_ramp.yaml --plot"
+    assert masked(run(command, tmp_path, monkeypatch, capsys)) == masked(readme_output(command))
