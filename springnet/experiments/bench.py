@@ -177,9 +177,15 @@ def laplace_step(model, phase: str, amplitude: float, t_step: float, t) -> tuple
                             "dashpots take an impulse at the step and that has springpots; the samples after it are")
         cols[np.flatnonzero(after)[tau == 0]] = jump
     probe_x = cols[:, 1] if held else cols[:, 0]
-    ts = {"t": t, "force": cols[:, 0] if held else np.where(after, amplitude, 0.0), "surface": probe_x}
+    load = cols[:, 0] if held else np.where(after, amplitude, 0.0)
+    if model.network.material:
+        # a material: the strain plays the displacement, the stress the reaction with a spring's E strain sign
+        # (tension positive), as step_timeseries writes them
+        ts = ({"t": t, "stress": -load, "strain": probe_x} if held else {"t": t, "strain": probe_x, "stress": load})
+    else:
+        ts = {"t": t, "force": load, "surface": probe_x}
     for j, node in enumerate(inner):
-        ts[f"x_{node}"] = cols[:, 2 + j]
+        ts[f"strain_{node}" if model.network.material else f"x_{node}"] = cols[:, 2 + j]
     info = {"method": "inverse Laplace transform of the nodal K(s) (Talbot contour)", "nodes": NODES,
             "inversion_error": err}
     if warnings:

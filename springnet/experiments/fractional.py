@@ -89,7 +89,7 @@ def ladder_spec(model, band):
             elements.append(es)
             continue
         el = next(e for e in net.elements if e.index == es.index)
-        for raw in ladder_elements(el.label, es.a, es.b, ladders[es.index], taken):
+        for raw in ladder_elements(el.label, es.a, es.b, ladders[es.index], taken, material=net.material):
             taken.update(raw["between"])
             elements.append(ElementSpec(index=len(elements) + 1, type=raw["type"], a=raw["between"][0],
                                         b=raw["between"][1], raw=raw, line=es.line, name=raw["name"], file=es.file))

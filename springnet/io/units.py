@@ -31,6 +31,7 @@ UNIT_NAMES = {
 # the element's exponent (a springpot's c_alpha between nodes is N*s^alpha/m), and its human name
 FRACTIONAL_UNITS = {
     "N*s^{alpha}/m": "a springpot coefficient",
+    "Pa*s^{alpha}": "a material's springpot coefficient",
 }
 MAX_TEXT = 200             # characters of a quantity string
 MAX_UNIT_POWER = 64

@@ -23,6 +23,7 @@ REGISTRY: dict[str, type["ElementType"]] = {}
 MODULUS_FORMS: dict[str, tuple[str, str, str]] = {
     "spring": ("k", "E", "Pa"),
     "dashpot": ("c", "eta", "Pa*s"),
+    "springpot": ("c_alpha", "c_alpha", "Pa*s^{alpha}"),   # one key: its unit follows the rest of the model
 }
 MODULUS_DOCS = {"E": "Young's modulus (not negative; a material's spring)",
                 "eta": "viscosity (positive; a material's dashpot)"}
@@ -154,8 +155,8 @@ class Springpot(ElementType):
     assert form in FRACTIONAL_UNITS
     TOLERANCE = 1e-4
 
-    def __init__(self, spec=None):
-        super().__init__(spec)
+    def __init__(self, spec=None, modulus=False):
+        super().__init__(spec, modulus)
         from ..io.units import quantity
         self.band = None
         band = self.spec.get("band")
@@ -178,7 +179,8 @@ class Springpot(ElementType):
         if pname != "c_alpha":
             return self.parameter_unit(pname)
         alpha = values.get("alpha")
-        return fractional_unit(self.form, alpha) if alpha is not None and 0 < alpha < 1 else None
+        # N*s^alpha/m, or Pa*s^alpha in a material (the modulus form, MODULUS_FORMS)
+        return fractional_unit(self.params["c_alpha"], alpha) if alpha is not None and 0 < alpha < 1 else None
 
     def range_of(self, pname):
         return "fraction" if pname == "alpha" else super().range_of(pname)

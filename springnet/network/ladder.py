@@ -113,18 +113,22 @@ def fit_ladder(c_alpha: float, alpha: float, band, tolerance: float) -> Ladder:
                          "or a shorter scene)")
 
 
-def ladder_elements(label: str, a: str, b: str, ladder: Ladder, taken) -> list[dict]:
+def ladder_elements(label: str, a: str, b: str, ladder: Ladder, taken, material: bool = False) -> list[dict]:
     """The YAML element mappings of a ladder between nodes ``a`` and ``b``: the spring k_0, one spring and one
-    dashpot per arm (through a new node ``<label>_arm<j>``, a name not in ``taken``), the dashpot c_inf."""
+    dashpot per arm (through a new node ``<label>_arm<j>``, a name not in ``taken``), the dashpot c_inf. In a
+    material (``material``) the springs give E and the dashpots eta (the ladder's values are then in Pa, Pa*s)."""
+    from .elements import MODULUS_FORMS
+    k_key = MODULUS_FORMS["spring"][1] if material else "k"
+    c_key = MODULUS_FORMS["dashpot"][1] if material else "c"
     out = []
     if ladder.k0 > 0:
-        out.append({"type": "spring", "between": [a, b], "k": float(ladder.k0), "name": f"{label}_k0"})
+        out.append({"type": "spring", "between": [a, b], k_key: float(ladder.k0), "name": f"{label}_k0"})
     for j, (k, tau) in enumerate(zip(ladder.k, ladder.tau), start=1):
         node = f"{label}_arm{j}"
         while node in taken:
             node += "_"
-        out.append({"type": "spring", "between": [a, node], "k": float(k), "name": f"{label}_k{j}"})
-        out.append({"type": "dashpot", "between": [node, b], "c": float(k * tau), "name": f"{label}_c{j}"})
+        out.append({"type": "spring", "between": [a, node], k_key: float(k), "name": f"{label}_k{j}"})
+        out.append({"type": "dashpot", "between": [node, b], c_key: float(k * tau), "name": f"{label}_c{j}"})
     if ladder.c_inf > 0:
-        out.append({"type": "dashpot", "between": [a, b], "c": float(ladder.c_inf), "name": f"{label}_c_inf"})
+        out.append({"type": "dashpot", "between": [a, b], c_key: float(ladder.c_inf), "name": f"{label}_c_inf"})
     return out

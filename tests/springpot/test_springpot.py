@@ -167,3 +167,34 @@ def test_tapping_dissipation_converges_as_the_ladder_tightens():
     d1, d2 = abs(energies[1] - energies[0]), abs(energies[2] - energies[1])
     assert d2 < d1
     assert d2 < 1e-2 * abs(energies[2])
+
+
+def material(elements):
+    """The same elements in a material's form: springs give E (Pa), springpots c_alpha in Pa*s^alpha."""
+    out = []
+    for el in elements:
+        el = dict(el)
+        if "k" in el:
+            el["E"] = el.pop("k")
+        out.append(el)
+    return springnet.from_dict({"name": "fractional_material", "elements": out})
+
+
+def test_a_springpot_in_a_material_takes_pa_s_alpha_and_relaxes_exactly():
+    """A fractional Maxwell material (E in Pa, c_alpha in Pa*s^alpha): stress = E strain E_alpha(-(t/tau)^alpha),
+    tension positive; creep of the fractional Kelvin-Voigt material likewise; N*s^alpha/m is refused there."""
+    eps = 0.01
+    r = material(MAXWELL).relaxation(strain=eps, duration=100 * TAU, points=31, spacing="log")
+    t, sig = r.timeseries["t"], r.timeseries["stress"]
+    exact = [K * eps * mittag_leffler(ALPHA, (ti / TAU) ** ALPHA) for ti in t]
+    assert relative(sig, exact) < 1e-8
+    assert r.summary["initial_stress"] == pytest.approx(K * eps, rel=1e-12)
+    c = material(KELVIN_VOIGT).creep(stress=100.0, duration=100 * TAU, points=31, spacing="log")
+    t, strain = c.timeseries["t"], c.timeseries["strain"]
+    after = t > 0
+    exact = np.array([100.0 / K * (1 - mittag_leffler(ALPHA, (ti / TAU) ** ALPHA)) for ti in t])
+    assert relative(strain[after], exact[after]) < 1e-8
+    wrong = [{"type": "spring", "between": ["surface", "n1"], "E": "1 kPa"},
+             springpot("n1", "ground", c=f"2 N*s^{ALPHA}/m")]
+    with pytest.raises(springnet.SpringnetError, match=r"wrong unit.*Pa\*s\^0\.3"):
+        springnet.from_dict({"name": "bad", "elements": wrong})
