@@ -2,6 +2,7 @@
 from __future__ import annotations
 
 import math
+import re
 
 import numpy as np
 import yaml
@@ -38,12 +39,18 @@ def combination_text(c) -> str:
     return f"{' + '.join(c['parameters'])} = {with_error(c['value'], c['standard_error'], c['unit'])}"
 
 
+def shown_unit(unit: str) -> str:
+    """A unit as the summary prints it: a fractional exponent to four digits ('Pa*s^0.2919' for c_alpha's unit at
+    a fitted alpha of 0.29193515...; fit.json and fitted_model.yaml keep it exact)."""
+    return re.sub(r"\^(\d+\.\d{5,})", lambda m: "^" + f"{float(m.group(1)):.4g}", unit)
+
+
 def parameter_lines(summary, indent="  "):
     params = summary["parameters"]
     width = max([len(n) for n in params] + [9])
     lines = [f"{indent}{'parameter':<{width}}  value ± standard error          relative   95 % interval"]
     for name, p in params.items():
-        unit = p["unit"] or ""
+        unit = shown_unit(p["unit"] or "")
         if p["status"] in ("undetermined", "at_bound"):
             why = "; ".join(p["flags"])
             lines.append(f"{indent}{name:<{width}}  {STATUS_WORDS[p['status']]} by the data: {why} "
@@ -207,7 +214,7 @@ def fitted_model_yaml(result) -> str:
     """A model file with the fitted values, which `springnet simulate` runs as it is."""
     spec = result.spec.model
     fit = result.spec
-    units = {f.name: f.unit for f in fit.free}
+    units = {name: p["unit"] for name, p in result.summary["parameters"].items()}    # at the fitted values
     params = {}
     for name, raw in spec.parameters.items():
         if name in result.values:
@@ -219,7 +226,7 @@ def fitted_model_yaml(result) -> str:
              "# fitted values (standard errors in fit.json):"]
     for name, p in result.summary["parameters"].items():
         state = "" if p["identifiable"] else f"  <- {STATUS_WORDS[p['status']].lower()} by the data"
-        lines.append(f"#   {name} = {with_error(p['value'], p['standard_error'], p['unit'])}{state}")
+        lines.append(f"#   {name} = {with_error(p['value'], p['standard_error'], shown_unit(p['unit'] or ''))}{state}")
     for c in result.summary.get("determined_combinations") or []:
         lines.append(f"#   determined: {combination_text(c)}")
     doc = {"name": f"{spec.name}_fit", "description": f"{spec.name} with parameters fitted by springnet fit to {files}"}

@@ -202,13 +202,14 @@ def read_ramp(ts, times):
 
 def run_ramp(spec, entry, values):
     """The force of ramp data at the data's times by springnet's ramp (the model rebuilt with the values), plus
-    the fitted baseline; and the reading's error estimate (0 when the data's times are the ramp's samples)."""
+    the fitted baseline; and the reading's error estimate (0 when the data's times are the ramp's samples). The
+    ramp runs as the model's own does (a springpot on its Maxwell ladder, fitted at these values)."""
     from ..experiments.ramp import Ramp
     model = model_with(spec, values)
     p = ramp_block(entry, values)
     points, exact = ramp_sampling(entry)
     p["points"] = points
-    result, _ = Ramp().run(model, p)
+    result = model._run(Ramp(), p)
     force, est = read_ramp(result.timeseries, entry.grid)
     return {"force": force + float(values.get("baseline", 0.0))}, (0.0 if exact else est)
 

@@ -22,6 +22,7 @@ import numpy as np
 
 from ..errors import SpringnetError
 from .residuals import OutOfTime, Problem
+from .spec import units_at
 from .symmetry import canonical, interchangeable
 
 RSE_UNDETERMINED = 1.0       # a relative standard error above this: the data do not determine the parameter
@@ -174,6 +175,7 @@ def statistics(spec, problem: Problem, x, active):
     vals = problem.values(x)
     tq = float(stdtrit(dof, 0.975)) if dof > 0 else math.nan       # Student's t, 97.5 % quantile
     params = {}
+    units = units_at(spec.model, vals)         # (c_alpha's unit at the fitted alpha)
     for j, f in enumerate(spec.free):
         v = vals[f.name]
         se_v = f.dvalue_dx(v) * float(se_x[j])
@@ -208,7 +210,7 @@ def statistics(spec, problem: Problem, x, active):
         if interval is not None and not all(math.isfinite(b) for b in interval):
             interval = None                 # beyond double precision: no interval to state
         params[f.name] = {
-            "value": v, "unit": f.unit, "standard_error": se_v if math.isfinite(se_v) else None,
+            "value": v, "unit": f.unit if f.data_parameter else units.get(f.name, f.unit), "standard_error": se_v if math.isfinite(se_v) else None,
             "relative_standard_error": rse if math.isfinite(rse) else None,
             "interval_95": interval, "status": status, "identifiable": status in ("determined", "correlated"),
             "flags": flags, "bounds": [f.lower, f.upper], "start": f.start, "log_scale": f.log,

@@ -307,6 +307,16 @@ def parameter_units(spec, net=None) -> dict:
     return {name: ("" if unit == "1" else unit) for name, unit in dimensions.parameter_units(net, spec).items()}
 
 
+def units_at(spec, values) -> dict:
+    """:func:`parameter_units` of the model with ``values`` (name -> SI) for its parameters: a unit that depends
+    on another parameter (a springpot's c_alpha, N*s^alpha/m or Pa*s^alpha, on alpha) is the one at those values."""
+    s = spec.copy()
+    for name, v in values.items():
+        if name in s.parameters:
+            s.parameters[name] = float(v)
+    return parameter_units(s)
+
+
 def _free(fit, spec, file):
     free_raw = fit["free"]
     fline = fit.line_of("free")
