@@ -14,6 +14,11 @@ ramp.csv: a force curve of the same SLS as an instrument gives it: springnet's o
     force against the base position with a leg column, the base axis's zero 2 nm below the surface (the
     contact point at base = 2 nm), a 0.15 nN baseline offset and Gaussian noise of 1 % of the curve's rms
     (seed 4).
+indentation.csv: a force curve of a soft material: springnet's own indentation ramp over the hydrogel SLS of
+    examples/hydrogel_indentation.yaml (E_inf = 10 kPa, E_arm = 20 kPa, eta = 200 Pa*s; a 5 um sphere, nu 0.5,
+    on a 0.5 N/m lever: the base from 1 um to -2 um at 10 um/s, a 0.1 s dwell, back; 101 samples), t, base,
+    force and leg, the base axis's zero 0.3 um below the surface (the contact point at base = 0.3 um), a 1 nN
+    baseline offset and Gaussian noise of 1 % of the curve's rms (seed 5).
 """
 from __future__ import annotations
 
@@ -89,9 +94,25 @@ def ramp():
           "point at base = 2 nm), baseline +0.15 nN, 1 % rms Gaussian noise (seed 4); make_data.py")
 
 
+def indentation():
+    import springnet
+    shift, baseline, points = 0.3e-6, 1e-9, 101
+    model = springnet.load(str(HERE.parent / "hydrogel_indentation.yaml"))
+    ts = model.run(overrides={"points": points}).timeseries
+    keep = np.isin(ts["t"], np.linspace(0.0, ts["t"][-1], points))    # not the row added at the contact
+    force = ts["force"][keep]
+    force = force + 0.01 * np.sqrt(np.mean(force ** 2)) * np.random.default_rng(5).standard_normal(force.size) + baseline
+    write(HERE / "indentation.csv", {"t [ms]": ts["t"][keep] * 1e3, "base [um]": (ts["base"][keep] + shift) * 1e6,
+                                     "force [nN]": force * 1e9, "leg": ts["leg"][keep]},
+          "hydrogel SLS material E_inf = 10 kPa, E_arm = 20 kPa, eta = 200 Pa*s (examples/hydrogel_indentation.yaml)\n"
+          "indented by a 5 um sphere (nu 0.5) on a 0.5 N/m lever: base from 1 um to -2 um at 10 um/s, dwell 0.1 s,\n"
+          "back; springnet's indentation ramp (101 samples), base axis shifted by +0.3 um (contact point at base =\n"
+          "0.3 um), baseline +1 nN, 1 % rms Gaussian noise (seed 5); make_data.py")
+
+
 if __name__ == "__main__":
     import sys
-    which = sys.argv[1:] or ["sls", "afm", "ramp"]
+    which = sys.argv[1:] or ["sls", "afm", "ramp", "indentation"]
     for name in which:
-        {"sls": sls, "afm": afm, "ramp": ramp}[name]()
+        {"sls": sls, "afm": afm, "ramp": ramp, "indentation": indentation}[name]()
     print(f"wrote the data of {', '.join(which)} into {HERE}")
