@@ -32,7 +32,7 @@ SLS_TRUE = {"E_inf": 1e4, "E_arm": 2e4, "eta": 200.0}
 SLS_FREE = {"E_inf": ["1 kPa", "100 kPa"], "E_arm": ["1 kPa", "100 kPa"], "eta": ["10 Pa*s", "10000 Pa*s"]}
 
 # a spring in series with a springpot (fractional Maxwell: E(t) = E0 E_alpha(-(t/tau)^alpha), tau^alpha =
-# c_alpha/E0, tau = 32 ms); the ladder's tolerance loosened to 1e-3 (15 arms instead of 26 at 1e-4: the ladder's
+# c_alpha/E0, tau = 26 ms); the ladder's tolerance loosened to 1e-3 (15 arms instead of 26 at 1e-4: the ladder's
 # error, 6e-4 of K*, is well below the 1 % noise), which halves a run's cost
 POWER_LAW = """name: gel_power_law
 description: power-law material, a spring E0 in series with a springpot (c_alpha in Pa*s^alpha)
