@@ -99,9 +99,9 @@ def test_indentation_fit_recovers_the_sls_material(tmp_path):
 
 @pytest.mark.slow
 def test_free_contact_point_and_baseline_of_an_indentation(tmp_path):
-    """The surface at base = 0.15 um on the data's axis, a 2 nN baseline: both fitted with the SLS (from the
+    """The surface at base = 0.4 um on the data's axis, a 2 nN baseline: both fitted with the SLS (from the
     bounds' means), each within two of its errors, the moduli within three."""
-    shift, base = 0.15e-6, 2e-9
+    shift, base = 0.4e-6, 2e-9
     path = curve_file(tmp_path / "curve.csv", "sls", 61, seed=1, shift=shift, baseline=base)
     exp = {k: v for k, v in RAMP.items() if k not in ("from", "to")}          # from and to: the data's base
     res = record("indentation: SLS + contact point + baseline", fit(
