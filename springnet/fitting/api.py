@@ -317,10 +317,15 @@ class CompareResult:
         return written
 
 
+SPRINGPOT_ALPHA = (0.02, 0.98)      # --compare: a candidate springpot's order, free within these bounds
+SPRINGPOT_C_SPAN = (1e-3, 1e3)      # and its coefficient within these factors of the candidate's own value
+
+
 def candidate_raw(raw, spec: FitSpec, candidate: str):
     """The fit file's mapping with ``model: candidate`` and its free parameters: the ones the fit file
     names, and every other parameter its elements use whose unit is that of a free parameter of the fit
-    file (bounds: the widest of theirs). Other parameters keep the candidate's values."""
+    file (bounds: the widest of theirs), and a springpot's alpha and c_alpha (SPRINGPOT_ALPHA, SPRINGPOT_C_SPAN)
+    when the fit file frees any model parameter. Other parameters keep the candidate's values."""
     from .spec import _model
     data = copy.deepcopy(raw)
     data["model"] = candidate
@@ -337,11 +342,20 @@ def candidate_raw(raw, spec: FitSpec, candidate: str):
     fit = data["fit"]
     free.line = fit.line_of("free") if isinstance(fit, LineDict) else None
     units = parameter_units(cspec)
+    fractional = {}                 # a springpot's parameters (named in parameters:) -> (bounds in SI)
     if cspec.is_static:
         used = list(cspec.parameters)
     else:
         from .spec import _build
-        used = list(_build(cspec).parameters)
+        net = _build(cspec)
+        used = list(net.parameters)
+        for el in net.springpots:
+            for key, (lo, hi) in (("alpha", SPRINGPOT_ALPHA), ("c_alpha", SPRINGPOT_C_SPAN)):
+                name = el.refs.get(key)
+                if name:
+                    v = el.values[key]
+                    fractional[name] = (lo, hi) if key == "alpha" else (v * lo, v * hi)
+    frees_model = any(not f.data_parameter for f in spec.free)
     for f in spec.free:                       # the data's contact point and baseline: for every candidate
         if f.data_parameter:
             free[f.name] = LineList([f.lower, f.upper])
@@ -350,6 +364,11 @@ def candidate_raw(raw, spec: FitSpec, candidate: str):
         if name in by_name:
             f = by_name[name]
             free[name] = LineList([f.lower, f.upper])
+        elif name in fractional and frees_model:
+            # a springpot's order and coefficient have no counterpart of their unit in a fit file of ordinary
+            # elements: free in every candidate that has them (alpha within SPRINGPOT_ALPHA, c_alpha within
+            # SPRINGPOT_C_SPAN of the candidate's value), so that fractional models compete on equal terms
+            free[name] = LineList(list(fractional[name]))
         else:
             unit = units.get(name)
             if unit in by_unit and unit is not None:

@@ -6,6 +6,7 @@ evaluation); a free contact point and baseline; the fitted model file at the fit
 from __future__ import annotations
 
 import functools
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -168,3 +169,21 @@ def test_power_law_fit_file_end_to_end(tmp_path, capsys):
     assert alpha != 0.3 and abs(alpha - 0.3) < 0.1
     assert f"Pa*s^{alpha!r}" in (out / "fitted_model.yaml").read_text()
     assert np.isfinite(fitted.run().summary["max_force"])
+
+
+def test_compare_frees_a_fractional_candidates_springpot():
+    """--compare of an SLS-material fit against a power-law material: the candidate's E0 takes the fit file's
+    modulus bounds, and its springpot's alpha and c_alpha are free too (they have no counterpart of their unit in
+    the fit file), within SPRINGPOT_ALPHA and SPRINGPOT_C_SPAN of the candidate's own value."""
+    from springnet.fitting.api import SPRINGPOT_ALPHA, SPRINGPOT_C_SPAN, candidate_raw
+    from springnet.fitting.spec import load_fit_file
+    from springnet.io.loader import load_yaml_file
+    repo = Path(__file__).resolve().parents[2]
+    path = repo / "examples" / "fit" / "gel_indentation.yaml"
+    spec = load_fit_file(path)
+    data = candidate_raw(load_yaml_file(path), spec, str(repo / "examples" / "power_law_gel.yaml"))
+    free = {k: list(v) for k, v in data["fit"]["free"].items()}
+    assert set(free) == {"E0", "c", "alpha", "contact_point", "baseline"}
+    assert free["alpha"] == list(SPRINGPOT_ALPHA)
+    assert free["c"] == pytest.approx([1e4 * SPRINGPOT_C_SPAN[0], 1e4 * SPRINGPOT_C_SPAN[1]])
+    assert free["E0"] == pytest.approx([1e3, 1e5])
