@@ -111,6 +111,13 @@ class _Stop(Exception):
 EXIT_SIGNAL = {"SIGINT": 130, "SIGTERM": 143}
 
 
+def _quiet_shutdown():
+    """An interrupted process is about to exit: objects a signal left half-built (numba/llvmlite's, when it
+    arrives during a compilation) may fail in their finalizers at shutdown; Python would print those as
+    "Exception ignored in ..." tracebacks. The one line saying why the run stopped is the whole message."""
+    sys.unraisablehook = lambda unraisable: None
+
+
 def _stopped(err, folder) -> _Stop:
     """An interrupted run: a sweep keeps its finished points and writes sweep.csv with them and a
     summary.json marked incomplete; a single run leaves no summary.json."""
@@ -328,9 +335,12 @@ def main(argv=None) -> int:
         print(f"error: {err}", file=sys.stderr)
         return 2
     except _Stop as stop:
+        if stop.status in EXIT_SIGNAL.values():
+            _quiet_shutdown()
         print(f"error: {stop}", file=sys.stderr)
         return stop.status
     except KeyboardInterrupt as err:
+        _quiet_shutdown()
         signame = getattr(err, "signame", "SIGINT")
         print(f"error: interrupted ({signame})", file=sys.stderr)
         return EXIT_SIGNAL.get(signame, 130)

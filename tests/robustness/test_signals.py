@@ -170,3 +170,24 @@ def test_handlers_are_restored_after_main(tmp_path, fake_engine):
     proc = run_cli("simulate", write_scene(tmp_path / "s.yaml"), "--out", tmp_path / "out", "--workers", "1")
     assert proc.returncode == 0, proc
     assert (signal.getsignal(signal.SIGINT), signal.getsignal(signal.SIGTERM)) == before
+
+
+def test_an_interrupt_prints_one_line_even_when_finalizers_fail(tmp_path):
+    """A signal that arrives during a numba compilation can leave llvmlite objects half-built; their finalizers
+    then fail at shutdown and Python would print "Exception ignored in ..." tracebacks after springnet's
+    one-line message (seen in CI). An object whose finalizer fails stands in for them here."""
+    import subprocess
+    code = (
+        "import sys\n"
+        "import springnet.cli as cli\n"
+        "class HalfBuilt:\n"
+        "    def __del__(self):\n"
+        "        raise AttributeError('half-built')\n"
+        "keep = [HalfBuilt()]\n"
+        "def interrupted(args):\n"
+        "    raise KeyboardInterrupt\n"
+        "cli.cmd_presets = interrupted\n"
+        "sys.exit(cli.main(['presets']))\n")
+    proc = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=120, cwd=tmp_path)
+    assert proc.returncode == 130, proc.stderr
+    assert proc.stderr.splitlines() == ["error: interrupted (SIGINT)"], proc.stderr
