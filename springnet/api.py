@@ -369,7 +369,7 @@ class Model:
             raise SpringnetError(f"the {exp.name} experiment needs a network, but model '{self.name}' is the static "
                                  f"sample law {self.spec.tip_force} (use a tapping experiment)", file=self.spec.file)
         from .experiments.fractional import ladder_spec, needs_ladder, on_ladders, scene_band
-        if needs_ladder(self, exp):              # springpots: the scene on their Maxwell ladders
+        if needs_ladder(self, exp, params):      # springpots: the scene on their Maxwell ladders
             spec, entries = ladder_spec(self, scene_band(self, exp, params))
             ladder = Model(spec)
             return on_ladders(self, ladder, ladder._run(exp, params, raw=raw, file=file, **kw), entries)

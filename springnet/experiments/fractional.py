@@ -23,10 +23,13 @@ SLOW_SPAN = 10.0                     # a transient's band starts a decade below 
                                      # t = duration is made of rates down to 1/(2 pi t))
 
 
-def needs_ladder(model, exp) -> bool:
-    """Whether ``exp`` on ``model`` runs on the springpots' ladders."""
+def needs_ladder(model, exp, p=None) -> bool:
+    """Whether ``exp`` (parsed keys ``p``) on ``model`` runs on the springpots' ladders. A sweep of ramps does not
+    as a whole: each of its ramps runs through the model (experiments.sweep), on a ladder over its own band."""
     net = model.network
     if net is None or not net.springpots:
+        return False
+    if exp.name == "sweep" and p is not None and (p.get("base_raw") or {}).get("type") == "ramp":
         return False
     return not (exp.name in EXACT or (exp.name in EXACT_IF_LINEAR and net.is_linear))
 
@@ -60,7 +63,7 @@ def scene_band(model, exp, p) -> tuple:
             hi = max(hi, FAST_RATE * p["cantilever"].f_drive)
         return 1.0 / (SLOW_SPAN * span), hi
     raise SpringnetError(f"the {name} experiment does not run on networks with springpots yet (their Maxwell "
-                         "ladders need one band for all its runs): run its scenes one by one")
+                         "ladders need one band for all its runs; a sweep of ramps does): run its scenes one by one")
 
 
 def ladder_spec(model, band):

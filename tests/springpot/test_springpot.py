@@ -198,3 +198,19 @@ def test_a_springpot_in_a_material_takes_pa_s_alpha_and_relaxes_exactly():
              springpot("n1", "ground", c=f"2 N*s^{ALPHA}/m")]
     with pytest.raises(springnet.SpringnetError, match=r"wrong unit.*Pa\*s\^0\.3"):
         springnet.from_dict({"name": "bad", "elements": wrong})
+
+
+def test_a_velocity_sweep_of_indentation_ramps_over_a_power_law_material():
+    """A sweep of ramps over a springpot material: each ramp runs on its own Maxwell ladder (its own band); the
+    apparent Hertz modulus of a power-law material grows with the indentation rate, and the ladder's error is
+    within its tolerance at every point."""
+    m = springnet.from_dict({"name": "power_law_gel", "parameters": {"E0": "30 kPa", "c": "10 kPa*s^0.3"},
+                             "elements": [{"type": "spring", "between": ["surface", "n1"], "E": "E0"},
+                                          springpot("n1", "ground", c="c", tolerance=1e-3)]})
+    r = m.sweep(base={"type": "ramp", "from": "1 um", "to": "-2 um", "cantilever": {"k": "0.5 N/m"},
+                      "indenter": {"shape": "sphere", "R": "5 um", "nu": 0.5}, "points": 101},
+                vary={"velocity": ["1 um/s", "100 um/s"]}, workers=1)
+    rows = r.extra_csv["sweep.csv"]
+    E = list(rows["hertz_modulus"])
+    assert len(E) == 2 and E[1] > 1.5 * E[0] > 0
+    assert not r.summary["failed_points"]
