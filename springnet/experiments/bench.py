@@ -141,7 +141,7 @@ def _step_limit(transform, scale):
     return np.where(np.abs(d2) <= 1e-12 * np.abs(f3), f3, limit)       # (settled to round-off)
 
 
-def laplace_step(model, phase: str, amplitude: float, t_step: float, t) -> tuple[dict, dict]:
+def laplace_step(model, phase: str, amplitude: float, t_step: float, t, columns) -> tuple[dict, dict]:
     """The step response of a linear network with springpots, by the inverse Laplace transform (solver.laplace)
     of the nodal K(s) (network.nodal): held, the reaction -K(s) x_0 / s less the impulse -c_inf x_0 of the
     dashpots at the step (c_inf = lim K(s)/s); free, X(s) = F_0 / (s K(s)). Internal nodes: x_j = x_probe (1 - u_j). At the
@@ -176,21 +176,33 @@ def laplace_step(model, phase: str, amplitude: float, t_step: float, t) -> tuple
             warnings.append("the force at the step instant itself is not computed (NaN) for a network whose "
                             "dashpots take an impulse at the step and that has springpots; the samples after it are")
         cols[np.flatnonzero(after)[tau == 0]] = jump
-    probe_x = cols[:, 1] if held else cols[:, 0]
-    load = cols[:, 0] if held else np.where(after, amplitude, 0.0)
-    if model.network.material:
-        # a material: the strain plays the displacement, the stress the reaction with a spring's E strain sign
-        # (tension positive), as step_timeseries writes them
-        ts = ({"t": t, "stress": -load, "strain": probe_x} if held else {"t": t, "strain": probe_x, "stress": load})
-    else:
-        ts = {"t": t, "force": load, "surface": probe_x}
+    out = {"reaction": cols[:, 0] if held else np.zeros(t.size), "surface": cols[:, 1] if held else cols[:, 0]}
+    # ``columns`` (the experiment's, as step_timeseries takes them) of the outputs and the input (the applied force)
+    ts = {"t": t, **_first_columns(columns([np.where(after, amplitude, 0.0)], model.network.material), out)}
     for j, node in enumerate(inner):
-        ts[f"strain_{node}" if model.network.material else f"x_{node}"] = cols[:, 2 + j]
+        ts[node_column(model, node)] = cols[:, 2 + j]
     info = {"method": "inverse Laplace transform of the nodal K(s) (Talbot contour)", "nodes": NODES,
             "inversion_error": err}
     if warnings:
         info["warnings"] = warnings
     return ts, info
+
+
+def _first_columns(first: dict, out: dict) -> dict:
+    """A step run's leading columns: ``first`` maps a column to an output's name, ``(name, sign)`` (that output
+    times the sign) or an array (an input)."""
+    cols = {}
+    for k, v in first.items():
+        if isinstance(v, tuple):
+            cols[k] = v[1] * out[v[0]]
+        else:
+            cols[k] = out[v] if isinstance(v, str) else v
+    return cols
+
+
+def node_column(model, node: str) -> str:
+    """The column of an internal node's position: x_<node> (m), or strain_<node> in a material."""
+    return f"strain_{node}" if model.network.material else f"x_{node}"
 
 
 def step_timeseries(model, phase, Y, W, t, first: dict) -> dict:
@@ -199,16 +211,11 @@ def step_timeseries(model, phase, Y, W, t, first: dict) -> dict:
     power (a material: each node's strain, each element's stress and its dissipated power per unit volume)."""
     out = phase.outputs(Y, W)
     pos = phase.positions(Y, W)
-    ts = {"t": t}
-    for k, v in first.items():
-        if isinstance(v, tuple):
-            ts[k] = v[1] * out[v[0]]
-        else:
-            ts[k] = out[v] if isinstance(v, str) else v
+    ts = {"t": t, **_first_columns(first, out)}
     material = model.network.material
     for node in phase.node_names:
         if node != model.network.probe:
-            ts[f"strain_{node}" if material else f"x_{node}"] = pos[node]
+            ts[node_column(model, node)] = pos[node]
     for k, v in out.items():
         if k.startswith(("force_", "power_")):
             if material:
@@ -257,7 +264,7 @@ class StepExperiment(Experiment):
         t = time_grid(p["duration"], p["t_step"], p["points"], times if times is not None else p["times"],
                       p["spacing"])
         if model.network.springpots:            # a linear network with springpots: K(s), inverted
-            ts, info = laplace_step(model, self.phase, self.inputs(model, p)[1][0], p["t_step"], t)
+            ts, info = laplace_step(model, self.phase, self.inputs(model, p)[1][0], p["t_step"], t, self.columns)
             return Result(self.name, model.name, ts, self.summary(model, ts, t >= p["t_step"])), info
         phase = model.phase(self.phase)
         before, after_step, scale = self.inputs(model, p)
